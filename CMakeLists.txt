@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.25)
+project(homeward VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the real-time and perception budgets are stated for optimised code.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(HOMEWARD_WERROR "Treat compiler warnings as errors" OFF)
+option(HOMEWARD_BUILD_TESTS "Build the GoogleTest suites and benchmarks" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(iceoryx_hoofs REQUIRED)
+find_package(iceoryx_posh REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
+find_package(Ceres REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(spdlog REQUIRED)
+if(HOMEWARD_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  find_package(benchmark QUIET)
+endif()
+
+# One interface target carries the project's warning set, so every library opts in alike.
+add_library(homeward_warnings INTERFACE)
+target_compile_options(homeward_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                                                   -Wnon-virtual-dtor -Wold-style-cast)
+if(HOMEWARD_WERROR)
+  target_compile_options(homeward_warnings INTERFACE -Werror)
+endif()
+
+# Where executables and the RouDi configuration land, so tests and scripts find them.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(HOMEWARD_CONFIG_DIR ${CMAKE_SOURCE_DIR}/config)
+
+add_subdirectory(common)
+add_subdirectory(ipc)
+
+if(HOMEWARD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

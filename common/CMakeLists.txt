@@ -1,0 +1,13 @@
+# common: SE(3)/SO(3) maths, time, configuration loading. Depends on Eigen and yaml-cpp only;
+# yaml-cpp stays inside config.cpp so that users of the headers do not pay for it.
+add_library(homeward_common
+  src/so3.cpp
+  src/se3.cpp
+  src/clock.cpp
+  src/config.cpp
+)
+add_library(homeward::common ALIAS homeward_common)
+target_include_directories(homeward_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(homeward_common
+  PUBLIC Eigen3::Eigen
+  PRIVATE yaml-cpp homeward_warnings)

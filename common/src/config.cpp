@@ -1,0 +1,206 @@
+#include "homeward/common/config.hpp"
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+namespace homeward {
+namespace {
+
+std::string line_of(const YAML::Node& node) {
+  const YAML::Mark mark = node.Mark();
+  if (mark.line < 0) {
+    return "";
+  }
+  return " (line " + std::to_string(mark.line + 1) + ")";
+}
+
+std::string text_of(const YAML::Node& node) {
+  if (node.IsScalar()) {
+    return "'" + node.Scalar() + "'";
+  }
+  if (node.IsSequence()) {
+    return "a list";
+  }
+  if (node.IsMap()) {
+    return "a mapping";
+  }
+  return "nothing";
+}
+
+template <class T>
+constexpr const char* type_name() {
+  if constexpr (std::is_same_v<T, bool>) {
+    return "true or false";
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    return "a string";
+  } else if constexpr (std::is_integral_v<T> && std::is_unsigned_v<T>) {
+    return "a non-negative integer";
+  } else if constexpr (std::is_integral_v<T>) {
+    return "an integer";
+  } else if constexpr (std::is_floating_point_v<T>) {
+    return "a number";
+  } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+    return "a list of strings";
+  } else if constexpr (std::is_same_v<T, std::vector<std::vector<double>>>) {
+    return "a list of lists of numbers";
+  } else {
+    return "a list of numbers";
+  }
+}
+
+}  // namespace
+
+ConfigError::ConfigError(std::string source, std::string key, std::string problem)
+    : std::runtime_error(source + ": " + (key.empty() ? std::string() : key + ": ") + problem),
+      source_(std::move(source)),
+      key_(std::move(key)),
+      problem_(std::move(problem)) {}
+
+struct ConfigNode::Impl {
+  YAML::Node node;
+  std::string source;
+  std::string prefix;  // dotted path of this node, "" for the root
+  std::shared_ptr<std::set<std::string>> touched;
+};
+
+ConfigNode::ConfigNode(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+ConfigNode ConfigNode::parse(const std::string& text, const std::string& source) {
+  auto impl = std::make_shared<Impl>();
+  impl->source = source;
+  impl->touched = std::make_shared<std::set<std::string>>();
+  try {
+    impl->node = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(source, "",
+                      "not valid YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
+                          std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  if (!impl->node.IsNull() && !impl->node.IsMap()) {
+    throw ConfigError(source, "", "the top level must be a mapping of keys to values");
+  }
+  return ConfigNode(std::move(impl));
+}
+
+ConfigNode ConfigNode::load_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    throw ConfigError(path, "", "cannot open the file for reading");
+  }
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse(buffer.str(), path);
+}
+
+const std::string& ConfigNode::source() const { return impl_->source; }
+
+std::string ConfigNode::path_of(const std::string& key) const {
+  return impl_->prefix.empty() ? key : impl_->prefix + "." + key;
+}
+
+bool ConfigNode::has(const std::string& key) const {
+  return impl_->node.IsMap() && impl_->node[key].IsDefined() && !impl_->node[key].IsNull();
+}
+
+ConfigNode ConfigNode::section(const std::string& key) const {
+  auto impl = std::make_shared<Impl>();
+  impl->source = impl_->source;
+  impl->prefix = path_of(key);
+  impl->touched = impl_->touched;
+  impl_->touched->insert(impl->prefix);
+  if (has(key)) {
+    impl->node = impl_->node[key];
+    if (!impl->node.IsMap()) {
+      throw ConfigError(impl_->source, impl->prefix,
+                        "expected a mapping, got " + text_of(impl->node) + line_of(impl->node));
+    }
+  }
+  return ConfigNode(std::move(impl));
+}
+
+template <class T>
+void ConfigNode::read(const std::string& key, T& value) const {
+  const std::string path = path_of(key);
+  impl_->touched->insert(path);
+  if (!has(key)) {
+    return;
+  }
+  const YAML::Node child = impl_->node[key];
+  try {
+    value = child.as<T>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError(
+        impl_->source, path,
+        std::string("expected ") + type_name<T>() + ", got " + text_of(child) + line_of(child));
+  }
+}
+
+namespace {
+template <std::size_t N>
+void read_fixed(const ConfigNode& node, const std::string& key, std::array<double, N>& value) {
+  std::vector<double> v(value.begin(), value.end());
+  node.read(key, v);
+  node.require(v.size() == N, key, "expected a list of " + std::to_string(N) + " numbers");
+  std::copy(v.begin(), v.end(), value.begin());
+}
+}  // namespace
+
+template <>
+void ConfigNode::read(const std::string& key, std::array<double, 2>& value) const {
+  read_fixed(*this, key, value);
+}
+template <>
+void ConfigNode::read(const std::string& key, std::array<double, 3>& value) const {
+  read_fixed(*this, key, value);
+}
+template <>
+void ConfigNode::read(const std::string& key, std::array<double, 4>& value) const {
+  read_fixed(*this, key, value);
+}
+
+template void ConfigNode::read(const std::string&, bool&) const;
+template void ConfigNode::read(const std::string&, int&) const;
+template void ConfigNode::read(const std::string&, int64_t&) const;
+template void ConfigNode::read(const std::string&, uint32_t&) const;
+template void ConfigNode::read(const std::string&, uint64_t&) const;
+template void ConfigNode::read(const std::string&, double&) const;
+template void ConfigNode::read(const std::string&, float&) const;
+template void ConfigNode::read(const std::string&, std::string&) const;
+template void ConfigNode::read(const std::string&, std::vector<double>&) const;
+template void ConfigNode::read(const std::string&, std::vector<std::string>&) const;
+template void ConfigNode::read(const std::string&, std::vector<std::vector<double>>&) const;
+
+void ConfigNode::require(bool condition, const std::string& key, const std::string& problem) const {
+  if (!condition) {
+    std::string where;
+    if (has(key)) {
+      where = line_of(impl_->node[key]);
+    }
+    throw ConfigError(impl_->source, path_of(key), problem + where);
+  }
+}
+
+void ConfigNode::reject_unknown_keys() const {
+  if (!impl_->node.IsMap()) {
+    return;
+  }
+  const auto& touched = *impl_->touched;
+  for (const auto& entry : impl_->node) {
+    const std::string key = entry.first.as<std::string>();
+    const std::string path = path_of(key);
+    if (touched.count(path) == 0) {
+      throw ConfigError(impl_->source, path,
+                        "unknown key" + line_of(entry.first) +
+                            "; it is not a setting here (check its spelling and indentation)");
+    }
+    if (entry.second.IsMap()) {
+      ConfigNode child = section(key);
+      child.reject_unknown_keys();
+    }
+  }
+}
+
+}  // namespace homeward

@@ -1,0 +1,38 @@
+#pragma once
+// Control to the ground station and the logs: state, what was commanded, and loop health.
+
+#include <cstdint>
+
+namespace homeward::ipc {
+
+enum class ControlState : uint8_t { kIdle = 0, kLearn, kReturn, kHold, kHomeHover, kManual };
+
+struct ControlStatus {
+  static constexpr uint16_t kVersion = 1;
+
+  uint16_t version = kVersion;
+  ControlState state = ControlState::kIdle;
+  ControlState previous_state = ControlState::kIdle;
+  uint16_t last_transition_cause = 0;  // control_rt's TransitionCause
+  uint16_t reserved = 0;
+  uint32_t safety_flags = 0;  // control_rt's SafetyFlag bits
+  int64_t t_ns = 0;
+  int64_t last_transition_t_ns = 0;
+  double cross_track_m = 0.0;
+  double distance_to_home_m = 0.0;
+  double cmd_roll_rad = 0.0;
+  double cmd_pitch_rad = 0.0;
+  double cmd_yaw_rate_rad_s = 0.0;
+  double cmd_climb_rate_mps = 0.0;
+  double cmd_gimbal_pitch_rad = 0.0;
+  double cmd_gimbal_yaw_rad = 0.0;
+  double snapshot_age_ms = 0.0;
+  uint64_t cycles = 0;
+  uint64_t deadline_misses = 0;
+  uint32_t wakeup_p50_us = 0;
+  uint32_t wakeup_p99_us = 0;
+  uint32_t wakeup_max_us = 0;
+  uint32_t compute_p99_us = 0;
+};
+
+}  // namespace homeward::ipc

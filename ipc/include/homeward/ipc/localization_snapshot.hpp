@@ -1,0 +1,48 @@
+#pragma once
+// Perception to control, every frame: where the live view (leaf) is relative to the learned
+// route (trunk), and the next stretch of the route, so control can follow the path without the
+// pose graph.
+
+#include <cstdint>
+
+#include "homeward/ipc/pose_msg.hpp"
+
+namespace homeward::ipc {
+
+enum class Phase : uint8_t { kIdle = 0, kLearn, kReturn };
+
+/// A privileged vertex ahead along the direction of travel, in the trunk frame.
+struct WindowVertex {
+  uint64_t id = 0;
+  PoseMsg T_trunk_vertex;
+};
+
+struct LocalizationSnapshot {
+  static constexpr uint16_t kVersion = 1;
+  static constexpr uint32_t kMaxWindow = 16;
+
+  uint16_t version = kVersion;
+  Phase phase = Phase::kIdle;
+  bool vo_ok = false;
+  bool localized = false;  // the last keyframe localised against the map (else dead-reckoning)
+  uint8_t reserved[3] = {};
+  uint32_t window_count = 0;
+  uint64_t sequence = 0;
+  int64_t image_t_ns = 0;    // capture time of the frame this snapshot describes
+  int64_t publish_t_ns = 0;  // when perception published it
+  PoseMsg T_leaf_trunk;
+  // Covariance of T_leaf_trunk, 6x6 row-major, on a left perturbation xi = [rho; phi].
+  double covariance[36] = {};
+  uint64_t trunk_vertex_id = 0;
+  WindowVertex window[kMaxWindow];
+  double leaf_velocity_in_trunk_mps[3] = {0.0, 0.0, 0.0};
+  uint32_t vo_inliers = 0;
+  uint32_t localization_inliers = 0;
+  uint32_t consecutive_failures = 0;  // localisation failures since the last success
+  uint32_t reserved2 = 0;
+  PoseMsg T_sensor_vehicle_leaf;
+  PoseMsg T_sensor_vehicle_trunk;
+  double distance_to_start_m = 0.0;  // along the route, from the trunk to its first vertex
+};
+
+}  // namespace homeward::ipc

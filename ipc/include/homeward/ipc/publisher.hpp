@@ -1,0 +1,97 @@
+#pragma once
+// A typed iceoryx 2.0 publisher for homeward's messages. Messages are written in place in the
+// shared-memory chunk that subscribers will read (zero-copy): publish() hands the loaned chunk
+// to a callback that fills it.
+//
+// Never call from the RT loop: iceoryx 2.0's publish path takes a mutex without priority
+// inheritance (DESIGN.md); the loop hands messages to a helper thread through an SpscRing.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+
+#include <iceoryx_posh/popo/publisher.hpp>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/ipc/messages.hpp"
+#include "homeward/ipc/topics.hpp"
+
+namespace homeward::ipc {
+
+struct PublisherOptions {
+  /// Messages kept for late subscribers that ask for history (iceoryx allows up to 16).
+  uint64_t history = 0;
+  /// When a subscriber that asked to block publishers has a full queue, wait for it instead of
+  /// dropping its oldest message. For commands, where nothing may be lost.
+  bool wait_for_slow_subscribers = false;
+};
+
+template <class T>
+class Publisher {
+  static_assert(is_message_v<T>, "only homeward messages travel through iceoryx");
+
+ public:
+  explicit Publisher(const Topic& topic, const PublisherOptions& options = {}) {
+    iox::popo::PublisherOptions o;
+    o.historyCapacity = options.history;
+    o.subscriberTooSlowPolicy = options.wait_for_slow_subscribers
+                                    ? iox::popo::ConsumerTooSlowPolicy::WAIT_FOR_CONSUMER
+                                    : iox::popo::ConsumerTooSlowPolicy::DISCARD_OLDEST_DATA;
+    publisher_ = std::make_unique<iox::popo::Publisher<T>>(
+        iox::capro::ServiceDescription{
+            iox::capro::IdString_t(iox::cxx::TruncateToCapacity, topic.service),
+            iox::capro::IdString_t(iox::cxx::TruncateToCapacity, topic.instance),
+            iox::capro::IdString_t(iox::cxx::TruncateToCapacity, topic.event)},
+        o);
+  }
+
+  /// Loans a chunk, lets fill(T&) write the message in place, and publishes it. The chunk
+  /// arrives constructed by T's default constructor (StereoFrame's leaves its pixels alone).
+  /// Returns false, and counts it, when the memory pool has no free chunk.
+  template <class Fill>
+  bool publish(Fill&& fill) {
+    auto loaned = publisher_->loan();
+    if (loaned.has_error()) {
+      loan_failures_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    auto& sample = loaned.value();
+    fill(*sample);
+    sample->version = T::kVersion;
+    sample.publish();
+    published_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
+
+  bool publish_copy(const T& value) {
+    return publish([&value](T& chunk) { chunk = value; });
+  }
+
+  bool has_subscribers() const { return publisher_->hasSubscribers(); }
+
+  /// Polls until a subscriber is connected, or timeout_ns passes. What is published before a
+  /// subscriber is connected is lost unless both sides use history.
+  bool wait_for_subscribers(int64_t timeout_ns) const {
+    const int64_t deadline = monotonic_now_ns() + timeout_ns;
+    while (!has_subscribers()) {
+      if (monotonic_now_ns() > deadline) {
+        return false;
+      }
+      struct timespec ts {
+        0, 1'000'000
+      };
+      nanosleep(&ts, nullptr);
+    }
+    return true;
+  }
+
+  uint64_t published() const { return published_.load(std::memory_order_relaxed); }
+  uint64_t loan_failures() const { return loan_failures_.load(std::memory_order_relaxed); }
+
+ private:
+  std::unique_ptr<iox::popo::Publisher<T>> publisher_;
+  std::atomic<uint64_t> published_{0};
+  std::atomic<uint64_t> loan_failures_{0};
+};
+
+}  // namespace homeward::ipc

@@ -1,0 +1,46 @@
+#pragma once
+// Control to perception (and to the logs), 50 Hz: what perception needs to know about the
+// vehicle at each frame. Frames: vehicle is FLU (x forward, y left, z up), local is ENU with its
+// origin at the arming point; the drivers convert from the autopilot's FRD/NED.
+
+#include <cstdint>
+
+#include "homeward/ipc/pose_msg.hpp"
+
+namespace homeward::ipc {
+
+enum class AutopilotMode : uint8_t {
+  kUnknown = 0,
+  kManual,    // a pilot flies (stabilised, altitude or position hold)
+  kMission,   // GPS waypoint mission (learn phase)
+  kOffboard,  // following homeward's setpoints (PX4 OFFBOARD, ArduPilot GUIDED_NOGPS)
+  kHold,      // the autopilot's own loiter or hover
+  kLand,
+  kReturnToLaunch,
+};
+
+struct VehicleState {
+  static constexpr uint16_t kVersion = 1;
+
+  uint16_t version = kVersion;
+  AutopilotMode autopilot_mode = AutopilotMode::kUnknown;
+  bool armed = false;
+  bool autopilot_link_ok = false;
+  bool gps_ok = false;       // 3D fix and position valid
+  uint8_t gps_fix_type = 0;  // as GPS_RAW_INT.fix_type (0-1 no fix, 3 3D, 6 RTK fixed)
+  uint8_t gps_satellites = 0;
+  bool gimbal_ok = false;
+  bool position_valid = false;  // position_local_m is trustworthy (GPS-aided)
+  uint8_t reserved[6] = {};
+  int64_t t_ns = 0;
+  // Gimbal joints (roll, pitch, yaw), radians, and the camera mount they give.
+  double gimbal_joint_rad[3] = {0.0, 0.0, 0.0};
+  PoseMsg T_sensor_vehicle;
+  // Attitude of the vehicle in the local level frame, C_local_vehicle as a quaternion.
+  PoseMsg T_local_vehicle;  // translation = position_local_m when position_valid
+  double angular_rate_rad_s[3] = {0.0, 0.0, 0.0};  // body FLU
+  double velocity_local_mps[3] = {0.0, 0.0, 0.0};  // ENU
+  double altitude_m = 0.0;                         // above the arming point
+};
+
+}  // namespace homeward::ipc

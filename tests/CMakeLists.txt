@@ -1,0 +1,46 @@
+include(GoogleTest)
+
+# One test executable per library, mirroring the folders.
+function(homeward_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;PROPERTIES" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main homeward_warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${ARG_PROPERTIES}
+    ENVIRONMENT "HOMEWARD_DATA=$ENV{HOMEWARD_DATA}")
+endfunction()
+
+homeward_test(test_common
+  SOURCES common/test_so3.cpp common/test_se3.cpp common/test_clock.cpp common/test_config.cpp
+  LIBS homeward::common)
+
+homeward_test(test_ipc
+  SOURCES ipc/test_spsc_ring.cpp ipc/test_messages.cpp
+  LIBS homeward::ipc)
+
+# Tests that need RouDi: one per host, so they hold a lock and never run concurrently.
+add_executable(homeward-ipc-test-peer ipc/ipc_test_peer.cpp)
+target_link_libraries(homeward-ipc-test-peer PRIVATE homeward::ipc homeward_warnings)
+homeward_test(test_ipc_roudi
+  SOURCES ipc/test_roudi_ipc.cpp
+  LIBS homeward::ipc
+  PROPERTIES RESOURCE_LOCK roudi)
+target_compile_definitions(test_ipc_roudi PRIVATE
+  HOMEWARD_TEST_PEER="$<TARGET_FILE:homeward-ipc-test-peer>")
+add_dependencies(test_ipc_roudi homeward-ipc-test-peer)
+
+# The SPSC ring's stress test again under ThreadSanitizer. A plain program rather than a GoogleTest
+# suite so that everything in it is instrumented; it fails on any race report (exit code 66).
+add_executable(spsc_ring_tsan ipc/spsc_ring_tsan.cpp)
+target_include_directories(spsc_ring_tsan PRIVATE ${PROJECT_SOURCE_DIR}/ipc/include)
+target_compile_options(spsc_ring_tsan PRIVATE -fsanitize=thread -O1 -g)
+target_link_options(spsc_ring_tsan PRIVATE -fsanitize=thread)
+target_link_libraries(spsc_ring_tsan PRIVATE Threads::Threads homeward_warnings)
+add_test(NAME spsc_ring_tsan COMMAND spsc_ring_tsan)
+set_tests_properties(spsc_ring_tsan PROPERTIES
+  ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1:exitcode=66")
+
+# The StereoFrame constructor test reads chunk bytes the constructor must not touch. GCC's
+# lifetime dead-store elimination treats memory before a constructor as dead, which would make
+# that read meaningless in a single translation unit; in iceoryx the chunk comes from shared
+# memory the compiler cannot see, so the test compiles the way that case behaves.
+set_source_files_properties(ipc/test_messages.cpp PROPERTIES COMPILE_OPTIONS -fno-lifetime-dse)

@@ -1,0 +1,54 @@
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <new>
+
+#include "homeward/ipc/messages.hpp"
+
+namespace homeward {
+namespace {
+
+TEST(Messages, StereoFrameConstructorLeavesPixelsAlone) {
+  // iceoryx constructs the loaned chunk with T's default constructor; zeroing 1.8 MB per frame
+  // would cost about as much as the transport itself. Simulate a reused chunk.
+  alignas(ipc::StereoFrame) static unsigned char storage[sizeof(ipc::StereoFrame)];
+  std::memset(storage, 0xAB, sizeof(storage));
+  auto* frame = new (storage) ipc::StereoFrame();
+  EXPECT_EQ(frame->version, ipc::StereoFrame::kVersion);
+  EXPECT_EQ(frame->width, 0);
+  EXPECT_EQ(frame->sequence, 0u);
+  EXPECT_EQ(frame->left[0], 0xAB);
+  EXPECT_EQ(frame->right[ipc::StereoFrame::kMaxPixels - 1], 0xAB);
+  frame->~StereoFrame();
+}
+
+TEST(Messages, StereoFrameHoldsA672x376Pair) {
+  ipc::StereoFrame* frame = new ipc::StereoFrame();
+  frame->width = 672;
+  frame->height = 376;
+  EXPECT_TRUE(frame->fits());
+  EXPECT_EQ(frame->pixels() * 2u, 505344u);
+  frame->width = 1281;
+  EXPECT_FALSE(frame->fits());
+  delete frame;
+}
+
+TEST(Messages, PoseRoundTripsThroughTheWire) {
+  const Transform T = Transform::exp((Vector6d() << 1.0, -2.0, 3.0, 0.1, -0.4, 2.0).finished());
+  const Transform back = ipc::from_msg(ipc::to_msg(T));
+  EXPECT_LT((back.matrix() - T.matrix()).norm(), 1e-12);
+  // The default pose is the identity.
+  EXPECT_LT((ipc::from_msg(ipc::PoseMsg{}).matrix() - Eigen::Matrix4d::Identity()).norm(),
+            0.0 + 1e-15);
+}
+
+TEST(Messages, EveryMessageStartsWithItsVersion) {
+  EXPECT_EQ(ipc::LocalizationSnapshot{}.version, ipc::LocalizationSnapshot::kVersion);
+  EXPECT_EQ(ipc::VehicleState{}.version, ipc::VehicleState::kVersion);
+  EXPECT_EQ(ipc::OperatorCommand{}.version, ipc::OperatorCommand::kVersion);
+  EXPECT_EQ(ipc::ControlStatus{}.version, ipc::ControlStatus::kVersion);
+  EXPECT_LT(sizeof(ipc::LocalizationSnapshot), 16384u - 64u) << "must fit RouDi's 16 KiB pool";
+}
+
+}  // namespace
+}  // namespace homeward
