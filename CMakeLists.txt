@@ -49,6 +49,7 @@ set(HOMEWARD_CONFIG_DIR ${CMAKE_SOURCE_DIR}/config)
 
 add_subdirectory(common)
 add_subdirectory(ipc)
+add_subdirectory(drivers)
 
 if(HOMEWARD_BUILD_TESTS)
   enable_testing()

@@ -44,3 +44,7 @@ set_tests_properties(spsc_ring_tsan PROPERTIES
 # that read meaningless in a single translation unit; in iceoryx the chunk comes from shared
 # memory the compiler cannot see, so the test compiles the way that case behaves.
 set_source_files_properties(ipc/test_messages.cpp PROPERTIES COMPILE_OPTIONS -fno-lifetime-dse)
+
+homeward_test(test_drivers
+  SOURCES drivers/test_sha256.cpp drivers/test_mavlink.cpp
+  LIBS homeward::drivers)

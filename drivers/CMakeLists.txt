@@ -1,0 +1,11 @@
+# drivers: serial, MAVLink 2 and the autopilot driver, CAN transports, DroneCAN and the gimbal
+# driver. Knows nothing of VT&R; depends on common (and ipc's SPSC ring) only.
+add_library(homeward_drivers
+  src/mavlink/sha256.cpp
+  src/mavlink/frame.cpp
+)
+add_library(homeward::drivers ALIAS homeward_drivers)
+target_include_directories(homeward_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(homeward_drivers
+  PUBLIC homeward::common Threads::Threads
+  PRIVATE homeward_warnings)
