@@ -3,9 +3,13 @@
 add_library(homeward_drivers
   src/mavlink/sha256.cpp
   src/mavlink/frame.cpp
+  src/serial/serial_port.cpp
+  src/autopilot/frame_conversion.cpp
+  src/autopilot/autopilot_link.cpp
+  src/autopilot/autopilot_driver.cpp
 )
 add_library(homeward::drivers ALIAS homeward_drivers)
 target_include_directories(homeward_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(homeward_drivers
-  PUBLIC homeward::common Threads::Threads
+  PUBLIC homeward::common Threads::Threads util
   PRIVATE homeward_warnings)

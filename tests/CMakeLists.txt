@@ -11,10 +11,11 @@ endfunction()
 
 homeward_test(test_common
   SOURCES common/test_so3.cpp common/test_se3.cpp common/test_clock.cpp common/test_config.cpp
+    common/test_spsc_ring.cpp common/test_latest_value.cpp
   LIBS homeward::common)
 
 homeward_test(test_ipc
-  SOURCES ipc/test_spsc_ring.cpp ipc/test_messages.cpp
+  SOURCES ipc/test_messages.cpp
   LIBS homeward::ipc)
 
 # Tests that need RouDi: one per host, so they hold a lock and never run concurrently.
@@ -30,8 +31,8 @@ add_dependencies(test_ipc_roudi homeward-ipc-test-peer)
 
 # The SPSC ring's stress test again under ThreadSanitizer. A plain program rather than a GoogleTest
 # suite so that everything in it is instrumented; it fails on any race report (exit code 66).
-add_executable(spsc_ring_tsan ipc/spsc_ring_tsan.cpp)
-target_include_directories(spsc_ring_tsan PRIVATE ${PROJECT_SOURCE_DIR}/ipc/include)
+add_executable(spsc_ring_tsan common/spsc_ring_tsan.cpp)
+target_include_directories(spsc_ring_tsan PRIVATE ${PROJECT_SOURCE_DIR}/common/include)
 target_compile_options(spsc_ring_tsan PRIVATE -fsanitize=thread -O1 -g)
 target_link_options(spsc_ring_tsan PRIVATE -fsanitize=thread)
 target_link_libraries(spsc_ring_tsan PRIVATE Threads::Threads homeward_warnings)
@@ -46,5 +47,6 @@ set_tests_properties(spsc_ring_tsan PROPERTIES
 set_source_files_properties(ipc/test_messages.cpp PROPERTIES COMPILE_OPTIONS -fno-lifetime-dse)
 
 homeward_test(test_drivers
-  SOURCES drivers/test_sha256.cpp drivers/test_mavlink.cpp
+  SOURCES drivers/test_sha256.cpp drivers/test_mavlink.cpp drivers/test_serial.cpp
+    drivers/test_frame_conversion.cpp drivers/test_autopilot_link.cpp drivers/test_autopilot_e2e.cpp
   LIBS homeward::drivers)

@@ -43,6 +43,31 @@ uint64_t get_u48(const uint8_t* p) {
 
 }  // namespace
 
+bool parse_signing_key(const std::string& hex, SecretKey& key) {
+  if (hex.size() != 2 * key.size()) {
+    return false;
+  }
+  for (std::size_t i = 0; i < key.size(); ++i) {
+    uint8_t byte = 0;
+    for (int j = 0; j < 2; ++j) {
+      const char c = hex[2 * i + static_cast<std::size_t>(j)];
+      uint8_t v = 0;
+      if (c >= '0' && c <= '9') {
+        v = static_cast<uint8_t>(c - '0');
+      } else if (c >= 'a' && c <= 'f') {
+        v = static_cast<uint8_t>(c - 'a' + 10);
+      } else if (c >= 'A' && c <= 'F') {
+        v = static_cast<uint8_t>(c - 'A' + 10);
+      } else {
+        return false;
+      }
+      byte = static_cast<uint8_t>((byte << 4) | v);
+    }
+    key[i] = byte;
+  }
+  return true;
+}
+
 const MessageInfo* find_message_info(uint32_t msgid) {
   for (const auto& info : kTable) {
     if (info.id == msgid) {

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
 
 #include "homeward/drivers/mavlink/message_codec.hpp"
 
@@ -28,6 +29,9 @@ constexpr std::size_t kMaxFrameLength =
 constexpr uint8_t kIncompatSigned = 0x01;
 
 using SecretKey = std::array<uint8_t, 32>;
+
+/// Parses a 64-hex-digit signing key. False if it is not exactly that.
+bool parse_signing_key(const std::string& hex, SecretKey& key);
 
 /// One received frame; payload is zero-filled past len, so decoders never see stale bytes.
 struct Frame {

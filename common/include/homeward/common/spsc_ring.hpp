@@ -1,7 +1,9 @@
 #pragma once
 // A bounded single-producer/single-consumer ring, wait-free on both sides (Lamport's queue with
 // the cached-index refinement of Rigtorp's SPSCQueue). The RT loop uses it to hand fixed-size
-// messages to its helper threads without locks, allocation or system calls.
+// messages to its helper threads (drivers, telemetry, iceoryx publishing) without locks,
+// allocation or system calls. It lives in common, not ipc, because it joins threads of one
+// process and the drivers, which may not depend on ipc, use it too.
 //
 // Memory ordering: the producer writes the slot, then publishes it with a release store of
 // head_; the consumer's acquire load of head_ makes the slot visible. Symmetrically for tail_.
@@ -15,7 +17,7 @@
 #include <new>
 #include <type_traits>
 
-namespace homeward::ipc {
+namespace homeward {
 
 inline constexpr std::size_t kCacheLine = 64;
 
@@ -90,4 +92,4 @@ class SpscRing {
   alignas(kCacheLine) std::array<T, Capacity> slots_{};
 };
 
-}  // namespace homeward::ipc
+}  // namespace homeward

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <thread>
 
-#include "homeward/ipc/spsc_ring.hpp"
+#include "homeward/common/spsc_ring.hpp"
 
 namespace homeward::test {
 
@@ -27,7 +27,7 @@ struct StressResult {
 
 template <std::size_t Capacity>
 StressResult run_spsc_stress(uint64_t count) {
-  ipc::SpscRing<StressItem, Capacity> ring;
+  SpscRing<StressItem, Capacity> ring;
   StressResult result;
   std::thread producer([&ring, &result, count] {
     for (uint64_t s = 0; s < count; ++s) {

@@ -1,13 +1,13 @@
 #include <gtest/gtest.h>
 
-#include "homeward/ipc/spsc_ring.hpp"
+#include "homeward/common/spsc_ring.hpp"
 #include "spsc_stress.hpp"
 
 namespace homeward {
 namespace {
 
 TEST(SpscRing, FifoUntilFullThenRefusesAndCounts) {
-  ipc::SpscRing<int, 4> ring;
+  SpscRing<int, 4> ring;
   int out = 0;
   EXPECT_FALSE(ring.try_pop(out));
   for (int i = 0; i < 4; ++i) {
@@ -24,7 +24,7 @@ TEST(SpscRing, FifoUntilFullThenRefusesAndCounts) {
 }
 
 TEST(SpscRing, WrapsAroundManyTimes) {
-  ipc::SpscRing<uint32_t, 8> ring;
+  SpscRing<uint32_t, 8> ring;
   uint32_t next_out = 0;
   for (uint32_t i = 0; i < 1000; ++i) {
     ASSERT_TRUE(ring.try_push(i));
@@ -43,7 +43,7 @@ TEST(SpscRing, WrapsAroundManyTimes) {
 }
 
 TEST(SpscRing, LatestValueReadingKeepsTheNewest) {
-  ipc::SpscRing<int, 8> ring;
+  SpscRing<int, 8> ring;
   for (int i = 1; i <= 5; ++i) {
     ring.try_push(i);
   }
@@ -56,8 +56,8 @@ TEST(SpscRing, LatestValueReadingKeepsTheNewest) {
 
 TEST(SpscRing, IndicesSitOnSeparateCacheLines) {
   // The layout is what keeps producer and consumer from false sharing.
-  EXPECT_GE(alignof(ipc::SpscRing<int, 4>), ipc::kCacheLine);
-  EXPECT_GE(sizeof(ipc::SpscRing<int, 4>), 3 * ipc::kCacheLine);
+  EXPECT_GE(alignof(SpscRing<int, 4>), kCacheLine);
+  EXPECT_GE(sizeof(SpscRing<int, 4>), 3 * kCacheLine);
 }
 
 TEST(SpscRing, TwoThreadStressDeliversEverythingInOrder) {

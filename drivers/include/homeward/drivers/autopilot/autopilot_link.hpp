@@ -1,0 +1,124 @@
+#pragma once
+// The offboard protocol that PX4 and ArduPilot accept, as pure logic: it consumes decoded
+// frames and the time, and produces the frames to send. No I/O and no clock of its own, so tests
+// drive it frame by frame; AutopilotDriver is the thread and serial port around it.
+//
+// What it does (PROTOCOLS.md, "Offboard semantics"):
+// - a companion HEARTBEAT (MAV_TYPE_ONBOARD_CONTROLLER, component 191) at 1 Hz;
+// - a SET_ATTITUDE_TARGET stream at the setpoint rate while the control loop's setpoint is
+//   fresh; it stops when the setpoint goes stale, so the autopilot's own loss-of-offboard
+//   failsafe takes over if control dies;
+// - vertical speed carried as the profile wants it: ArduPilot (GUID_OPTIONS bit 3 clear) reads
+//   thrust 0..1 as a climb rate with 0.5 holding altitude; PX4 reads normalised thrust, so the
+//   PX4 profile closes the vertical-speed loop itself (PI around the hover thrust, divided by
+//   the tilt's cosine);
+// - mode switches with COMMAND_LONG (MAV_CMD_DO_SET_MODE), retried until COMMAND_ACK; a switch
+//   to offboard waits until the stream has run for the configured lead (PX4 requires > 2 Hz for
+//   > 1 s before OFFBOARD is accepted);
+// - telemetry (HEARTBEAT, ATTITUDE, LOCAL_POSITION_NED, GPS_RAW_INT, SYS_STATUS) decoded into
+//   AutopilotTelemetry in FLU/ENU, and link loss when heartbeats stop.
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "homeward/common/config.hpp"
+#include "homeward/drivers/autopilot/autopilot_types.hpp"
+#include "homeward/drivers/mavlink/frame.hpp"
+
+namespace homeward::drivers {
+
+enum class AutopilotProfile : uint8_t { kPx4, kArduPilot };
+
+struct AutopilotConfig {
+  std::string device = "/dev/ttyUSB0";
+  int baud = 921600;
+  AutopilotProfile profile = AutopilotProfile::kArduPilot;
+  uint8_t system_id = 1;  // the companion shares the vehicle's system id
+  uint8_t component_id = 191;
+  uint8_t target_system = 1;
+  uint8_t target_component = 1;
+  double setpoint_rate_hz = 50.0;
+  double heartbeat_rate_hz = 1.0;
+  double link_timeout_s = 1.5;
+  double setpoint_max_age_s = 0.2;
+  double offboard_stream_lead_s = 1.1;
+  double command_retry_s = 0.5;
+  int command_attempts = 4;
+  // ArduPilot: the climb rates that thrust 1 and thrust 0 stand for (PILOT_SPEED_UP/DN).
+  double climb_rate_max_up_mps = 2.5;
+  double climb_rate_max_down_mps = 1.5;
+  // PX4: vertical-speed loop around the hover thrust.
+  double hover_thrust = 0.5;
+  double climb_kp = 0.08;
+  double climb_ki = 0.03;
+  double thrust_min = 0.1;
+  double thrust_max = 0.9;
+  // Optional MAVLink signing of the autopilot link (a 64-hex-digit key).
+  std::string signing_key_hex;
+
+  void read(const ConfigNode& node);
+  void validate(const ConfigNode& node) const;
+};
+
+/// The autopilot's custom_mode for a FlightMode, and back.
+uint32_t encode_custom_mode(AutopilotProfile profile, FlightMode mode);
+FlightMode decode_custom_mode(AutopilotProfile profile, uint32_t custom_mode);
+/// COMMAND_LONG param2/param3 of MAV_CMD_DO_SET_MODE for a mode.
+void set_mode_params(AutopilotProfile profile, FlightMode mode, float& param2, float& param3);
+
+class AutopilotLink {
+ public:
+  static constexpr std::size_t kOutputCapacity = 4 * mavlink::kMaxFrameLength;
+
+  explicit AutopilotLink(const AutopilotConfig& config);
+
+  void on_frame(const mavlink::Frame& frame, int64_t now_ns);
+  /// A new setpoint goes out at the next produce(), then repeats at the setpoint rate.
+  void set_setpoint(const AttitudeSetpoint& setpoint) {
+    setpoint_ = setpoint;
+    setpoint_new_ = true;
+  }
+  void request_mode(const ModeRequest& request, int64_t now_ns);
+
+  /// Writes the frames due at now_ns into out (kOutputCapacity bytes). Returns the byte count.
+  std::size_t produce(int64_t now_ns, uint8_t* out);
+  /// When produce() next has something to send.
+  int64_t next_due_ns() const;
+
+  AutopilotTelemetry telemetry(int64_t now_ns) const;
+  /// The outcome of the last mode request, once, when it is known.
+  bool take_mode_result(ModeResult& out);
+  /// The thrust the last setpoint frame carried, for tests and logs.
+  float last_thrust() const { return last_thrust_; }
+
+ private:
+  struct Pending {
+    ModeRequest request;
+    int attempts = 0;
+    int64_t last_sent_ns = 0;
+    uint8_t confirmation = 0;
+  };
+
+  std::size_t encode_setpoint(int64_t now_ns, uint8_t* out);
+  float thrust_for(double climb_rate_mps, double dt_s);
+
+  AutopilotConfig config_;
+  mavlink::Encoder encoder_;
+  AutopilotTelemetry telemetry_;
+  std::optional<AttitudeSetpoint> setpoint_;
+  std::optional<Pending> pending_;
+  std::optional<ModeResult> result_;
+  int64_t next_heartbeat_ns_ = 0;
+  int64_t next_setpoint_ns_ = 0;
+  int64_t stream_start_ns_ = -1;
+  int64_t last_setpoint_sent_ns_ = -1;
+  double climb_integral_ = 0.0;
+  float last_thrust_ = 0.0f;
+  int64_t boot_ns_ = -1;
+  bool setpoint_new_ = false;
+  bool heard_heartbeat_ = false;
+};
+
+}  // namespace homeward::drivers

@@ -1,0 +1,81 @@
+#pragma once
+// What the control loop and the autopilot driver exchange, in homeward's frames (FLU body,
+// ENU local). Fixed-size and trivially copyable, so they travel through SpscRings.
+
+#include <cstdint>
+
+namespace homeward::drivers {
+
+/// The flight modes homeward asks for or sees, independent of the autopilot's own numbering.
+enum class FlightMode : uint8_t {
+  kUnknown = 0,
+  kManual,    // a pilot flies: PX4 POSCTL, ArduPilot LOITER (or ALT_HOLD without GPS)
+  kMission,   // the GPS waypoint mission
+  kOffboard,  // following homeward's setpoints: PX4 OFFBOARD, ArduPilot GUIDED_NOGPS
+  kHold,      // the autopilot's own hover: PX4 AUTO.LOITER, ArduPilot LOITER / ALT_HOLD
+  kLand,
+  kReturnToLaunch,
+};
+
+const char* to_string(FlightMode mode);
+
+/// An attitude setpoint for the offboard stream. Roll and pitch are ZYX Euler angles of the FLU
+/// body in ENU (positive pitch tilts the nose down); yaw is commanded as a rate, positive
+/// counter-clockwise seen from above; climb rate is positive up.
+struct AttitudeSetpoint {
+  int64_t t_ns = 0;
+  double roll_rad = 0.0;
+  double pitch_rad = 0.0;
+  double yaw_rate_rad_s = 0.0;
+  double climb_rate_mps = 0.0;
+};
+
+struct ModeRequest {
+  uint32_t id = 0;
+  FlightMode mode = FlightMode::kUnknown;
+};
+
+/// Acknowledgement of a ModeRequest (or its failure after retries).
+struct ModeResult {
+  uint32_t id = 0;
+  FlightMode mode = FlightMode::kUnknown;
+  bool accepted = false;
+  uint8_t mav_result = 0;  // MAV_RESULT, 255 when no COMMAND_ACK came
+};
+
+struct AutopilotTelemetry {
+  int64_t t_ns = 0;  // when this snapshot was made
+  int64_t last_heartbeat_ns = 0;
+  bool link_ok = false;  // a heartbeat from the autopilot within the link timeout
+  bool armed = false;
+  FlightMode mode = FlightMode::kUnknown;
+  uint32_t custom_mode = 0;  // as the autopilot reported it
+  // Attitude: C_enu_flu as a quaternion (w, x, y, z), and its ZYX Euler angles.
+  double q_enu_flu[4] = {1.0, 0.0, 0.0, 0.0};
+  double roll_rad = 0.0;
+  double pitch_rad = 0.0;
+  double yaw_rad = 0.0;
+  double rates_flu_rad_s[3] = {0.0, 0.0, 0.0};
+  int64_t attitude_t_ns = 0;
+  // Local position and velocity, ENU.
+  double position_enu_m[3] = {0.0, 0.0, 0.0};
+  double velocity_enu_mps[3] = {0.0, 0.0, 0.0};
+  int64_t position_t_ns = 0;
+  // GPS.
+  uint8_t gps_fix_type = 0;
+  uint8_t gps_satellites = 0;
+  bool gps_ok = false;  // 3D fix or better
+  int32_t gps_lat_e7 = 0;
+  int32_t gps_lon_e7 = 0;
+  int32_t gps_alt_mm = 0;
+  int64_t gps_t_ns = 0;
+  // Battery.
+  double battery_voltage_v = 0.0;
+  int8_t battery_remaining_pct = -1;
+  // Link health (this driver's counters).
+  uint64_t frames_in = 0;
+  uint64_t frames_dropped = 0;
+  uint64_t setpoints_out = 0;
+};
+
+}  // namespace homeward::drivers

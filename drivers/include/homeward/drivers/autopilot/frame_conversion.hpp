@@ -1,0 +1,34 @@
+#pragma once
+// The one place where homeward's frames (vehicle FLU: x forward, y left, z up; local ENU: x
+// east, y north, z up) meet MAVLink's (body FRD: x forward, y right, z down; local NED: x north,
+// y east, z down). Both pairs are related by fixed proper rotations:
+//   C_enu_ned = [0 1 0; 1 0 0; 0 0 -1]      C_flu_frd = diag(1, -1, -1)
+// so an attitude converts as C_enu_flu = C_enu_ned C_ned_frd C_frd_flu.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace homeward::drivers {
+
+/// Roll, pitch, yaw (ZYX Euler angles, radians) of a body in its local level frame.
+struct Euler {
+  double roll = 0.0;
+  double pitch = 0.0;
+  double yaw = 0.0;
+};
+
+Eigen::Vector3d ned_to_enu(const Eigen::Vector3d& v_ned);
+Eigen::Vector3d enu_to_ned(const Eigen::Vector3d& v_enu);
+/// Body vectors and rates: FRD <-> FLU (negates y and z).
+Eigen::Vector3d frd_to_flu(const Eigen::Vector3d& v_frd);
+Eigen::Vector3d flu_to_frd(const Eigen::Vector3d& v_flu);
+
+/// Rotation from ZYX Euler angles, C = Rz(yaw) Ry(pitch) Rx(roll), and back.
+Eigen::Matrix3d euler_to_rotation(const Euler& e);
+Euler rotation_to_euler(const Eigen::Matrix3d& C);
+
+/// MAVLink ATTITUDE (FRD body in NED) to C_enu_flu, and its inverse.
+Eigen::Matrix3d attitude_ned_frd_to_enu_flu(const Euler& ned_frd);
+Euler attitude_enu_flu_to_ned_frd(const Eigen::Matrix3d& C_enu_flu);
+
+}  // namespace homeward::drivers

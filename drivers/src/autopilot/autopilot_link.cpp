@@ -1,0 +1,416 @@
+#include "homeward/drivers/autopilot/autopilot_link.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/drivers/autopilot/frame_conversion.hpp"
+#include "homeward/drivers/mavlink/constants.hpp"
+#include "homeward/drivers/mavlink/messages.hpp"
+
+namespace homeward::drivers {
+
+using namespace mavlink;
+
+namespace {
+
+// PX4 px4_custom_mode.h: main modes and AUTO sub modes; custom_mode = main << 16 | sub << 24.
+constexpr uint32_t kPx4Manual = 1, kPx4Altctl = 2, kPx4Posctl = 3, kPx4Auto = 4, kPx4Acro = 5,
+                   kPx4Offboard = 6, kPx4Stabilized = 7;
+constexpr uint32_t kPx4AutoLoiter = 3, kPx4AutoMission = 4, kPx4AutoRtl = 5, kPx4AutoLand = 6;
+// ArduPilot Copter flight mode numbers (mode.h).
+constexpr uint32_t kApStabilize = 0, kApAltHold = 2, kApAuto = 3, kApGuided = 4, kApLoiter = 5,
+                   kApRtl = 6, kApLand = 9, kApPosHold = 16, kApGuidedNoGps = 20;
+
+}  // namespace
+
+const char* to_string(FlightMode mode) {
+  switch (mode) {
+    case FlightMode::kManual:
+      return "MANUAL";
+    case FlightMode::kMission:
+      return "MISSION";
+    case FlightMode::kOffboard:
+      return "OFFBOARD";
+    case FlightMode::kHold:
+      return "HOLD";
+    case FlightMode::kLand:
+      return "LAND";
+    case FlightMode::kReturnToLaunch:
+      return "RTL";
+    default:
+      return "UNKNOWN";
+  }
+}
+
+void AutopilotConfig::read(const ConfigNode& n) {
+  n.read("device", device);
+  n.read("baud", baud);
+  std::string p = profile == AutopilotProfile::kPx4 ? "px4" : "ardupilot";
+  n.read("profile", p);
+  n.require(p == "px4" || p == "ardupilot", "profile", "must be px4 or ardupilot");
+  profile = p == "px4" ? AutopilotProfile::kPx4 : AutopilotProfile::kArduPilot;
+  int v = system_id;
+  n.read("system_id", v);
+  n.require(v >= 1 && v <= 255, "system_id", "must be in [1, 255]");
+  system_id = static_cast<uint8_t>(v);
+  v = component_id;
+  n.read("component_id", v);
+  n.require(v >= 1 && v <= 255, "component_id", "must be in [1, 255]");
+  component_id = static_cast<uint8_t>(v);
+  v = target_system;
+  n.read("target_system", v);
+  n.require(v >= 1 && v <= 255, "target_system", "must be in [1, 255]");
+  target_system = static_cast<uint8_t>(v);
+  v = target_component;
+  n.read("target_component", v);
+  n.require(v >= 0 && v <= 255, "target_component", "must be in [0, 255]");
+  target_component = static_cast<uint8_t>(v);
+  n.read("setpoint_rate_hz", setpoint_rate_hz);
+  n.read("heartbeat_rate_hz", heartbeat_rate_hz);
+  n.read("link_timeout_s", link_timeout_s);
+  n.read("setpoint_max_age_s", setpoint_max_age_s);
+  n.read("offboard_stream_lead_s", offboard_stream_lead_s);
+  n.read("command_retry_s", command_retry_s);
+  n.read("command_attempts", command_attempts);
+  n.read("climb_rate_max_up_mps", climb_rate_max_up_mps);
+  n.read("climb_rate_max_down_mps", climb_rate_max_down_mps);
+  n.read("hover_thrust", hover_thrust);
+  n.read("climb_kp", climb_kp);
+  n.read("climb_ki", climb_ki);
+  n.read("thrust_min", thrust_min);
+  n.read("thrust_max", thrust_max);
+  n.read("signing_key_hex", signing_key_hex);
+}
+
+void AutopilotConfig::validate(const ConfigNode& n) const {
+  n.require(setpoint_rate_hz > 2.0 && setpoint_rate_hz <= 500.0, "setpoint_rate_hz",
+            "must be in (2, 500] Hz (PX4 needs more than 2 Hz)");
+  n.require(heartbeat_rate_hz >= 1.0, "heartbeat_rate_hz", "must be at least 1 Hz");
+  n.require(link_timeout_s > 0.0, "link_timeout_s", "must be > 0");
+  n.require(setpoint_max_age_s > 0.0, "setpoint_max_age_s", "must be > 0");
+  n.require(command_attempts >= 1, "command_attempts", "must be at least 1");
+  n.require(climb_rate_max_up_mps > 0.0 && climb_rate_max_down_mps > 0.0, "climb_rate_max_up_mps",
+            "climb rate limits must be > 0");
+  n.require(hover_thrust > 0.0 && hover_thrust < 1.0, "hover_thrust", "must be in (0, 1)");
+  n.require(thrust_min >= 0.0 && thrust_max <= 1.0 && thrust_min < thrust_max, "thrust_min",
+            "need 0 <= thrust_min < thrust_max <= 1");
+  SecretKey k{};
+  n.require(signing_key_hex.empty() || parse_signing_key(signing_key_hex, k), "signing_key_hex",
+            "must be 64 hexadecimal digits");
+}
+
+uint32_t encode_custom_mode(AutopilotProfile profile, FlightMode mode) {
+  if (profile == AutopilotProfile::kPx4) {
+    auto px4 = [](uint32_t main, uint32_t sub) { return (main << 16) | (sub << 24); };
+    switch (mode) {
+      case FlightMode::kManual:
+        return px4(kPx4Altctl, 0);
+      case FlightMode::kMission:
+        return px4(kPx4Auto, kPx4AutoMission);
+      case FlightMode::kOffboard:
+        return px4(kPx4Offboard, 0);
+      case FlightMode::kHold:
+        return px4(kPx4Auto, kPx4AutoLoiter);
+      case FlightMode::kLand:
+        return px4(kPx4Auto, kPx4AutoLand);
+      case FlightMode::kReturnToLaunch:
+        return px4(kPx4Auto, kPx4AutoRtl);
+      default:
+        return 0;
+    }
+  }
+  switch (mode) {
+    case FlightMode::kManual:
+      return kApAltHold;  // flies without GPS, unlike LOITER
+    case FlightMode::kMission:
+      return kApAuto;
+    case FlightMode::kOffboard:
+      return kApGuidedNoGps;
+    case FlightMode::kHold:
+      return kApLoiter;
+    case FlightMode::kLand:
+      return kApLand;
+    case FlightMode::kReturnToLaunch:
+      return kApRtl;
+    default:
+      return kApStabilize;
+  }
+}
+
+FlightMode decode_custom_mode(AutopilotProfile profile, uint32_t cm) {
+  if (profile == AutopilotProfile::kPx4) {
+    const uint32_t main = (cm >> 16) & 0xFF;
+    const uint32_t sub = (cm >> 24) & 0xFF;
+    switch (main) {
+      case kPx4Manual:
+      case kPx4Altctl:
+      case kPx4Posctl:
+      case kPx4Acro:
+      case kPx4Stabilized:
+        return FlightMode::kManual;
+      case kPx4Offboard:
+        return FlightMode::kOffboard;
+      case kPx4Auto:
+        switch (sub) {
+          case kPx4AutoMission:
+            return FlightMode::kMission;
+          case kPx4AutoLoiter:
+            return FlightMode::kHold;
+          case kPx4AutoRtl:
+            return FlightMode::kReturnToLaunch;
+          case kPx4AutoLand:
+            return FlightMode::kLand;
+          default:
+            return FlightMode::kUnknown;
+        }
+      default:
+        return FlightMode::kUnknown;
+    }
+  }
+  switch (cm) {
+    case kApStabilize:
+    case kApAltHold:
+    case kApPosHold:
+      return FlightMode::kManual;
+    case kApAuto:
+      return FlightMode::kMission;
+    case kApGuided:
+    case kApGuidedNoGps:
+      return FlightMode::kOffboard;
+    case kApLoiter:
+      return FlightMode::kHold;
+    case kApRtl:
+      return FlightMode::kReturnToLaunch;
+    case kApLand:
+      return FlightMode::kLand;
+    default:
+      return FlightMode::kUnknown;
+  }
+}
+
+void set_mode_params(AutopilotProfile profile, FlightMode mode, float& param2, float& param3) {
+  const uint32_t cm = encode_custom_mode(profile, mode);
+  if (profile == AutopilotProfile::kPx4) {
+    param2 = static_cast<float>((cm >> 16) & 0xFF);
+    param3 = static_cast<float>((cm >> 24) & 0xFF);
+  } else {
+    param2 = static_cast<float>(cm);
+    param3 = 0.0f;
+  }
+}
+
+AutopilotLink::AutopilotLink(const AutopilotConfig& config)
+    : config_(config), encoder_(config.system_id, config.component_id) {
+  SecretKey key{};
+  if (!config.signing_key_hex.empty() && parse_signing_key(config.signing_key_hex, key)) {
+    encoder_.enable_signing(key, 0);
+  }
+}
+
+void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
+  if (f.sysid != config_.target_system) {
+    return;
+  }
+  ++telemetry_.frames_in;
+  Heartbeat hb;
+  Attitude att;
+  LocalPositionNed pos;
+  GpsRawInt gps;
+  SysStatus sys;
+  CommandAck ack;
+  if (decode(f, hb)) {
+    if (hb.type == kMavTypeGcs || hb.autopilot == kMavAutopilotInvalid) {
+      return;  // another companion or a ground station, not the autopilot
+    }
+    telemetry_.last_heartbeat_ns = now_ns;
+    heard_heartbeat_ = true;
+    telemetry_.armed = (hb.base_mode & kModeFlagSafetyArmed) != 0;
+    telemetry_.custom_mode = hb.custom_mode;
+    telemetry_.mode = decode_custom_mode(config_.profile, hb.custom_mode);
+  } else if (decode(f, att)) {
+    const Eigen::Matrix3d C = attitude_ned_frd_to_enu_flu(Euler{att.roll, att.pitch, att.yaw});
+    const Eigen::Quaterniond q(C);
+    telemetry_.q_enu_flu[0] = q.w();
+    telemetry_.q_enu_flu[1] = q.x();
+    telemetry_.q_enu_flu[2] = q.y();
+    telemetry_.q_enu_flu[3] = q.z();
+    const Euler e = rotation_to_euler(C);
+    telemetry_.roll_rad = e.roll;
+    telemetry_.pitch_rad = e.pitch;
+    telemetry_.yaw_rad = e.yaw;
+    const Eigen::Vector3d w =
+        frd_to_flu(Eigen::Vector3d(att.rollspeed, att.pitchspeed, att.yawspeed));
+    for (int i = 0; i < 3; ++i) {
+      telemetry_.rates_flu_rad_s[i] = w[i];
+    }
+    telemetry_.attitude_t_ns = now_ns;
+  } else if (decode(f, pos)) {
+    const Eigen::Vector3d p = ned_to_enu(Eigen::Vector3d(pos.x, pos.y, pos.z));
+    const Eigen::Vector3d v = ned_to_enu(Eigen::Vector3d(pos.vx, pos.vy, pos.vz));
+    for (int i = 0; i < 3; ++i) {
+      telemetry_.position_enu_m[i] = p[i];
+      telemetry_.velocity_enu_mps[i] = v[i];
+    }
+    telemetry_.position_t_ns = now_ns;
+  } else if (decode(f, gps)) {
+    telemetry_.gps_fix_type = gps.fix_type;
+    telemetry_.gps_satellites = gps.satellites_visible;
+    telemetry_.gps_ok = gps.fix_type >= kGpsFix3d;
+    telemetry_.gps_lat_e7 = gps.lat;
+    telemetry_.gps_lon_e7 = gps.lon;
+    telemetry_.gps_alt_mm = gps.alt;
+    telemetry_.gps_t_ns = now_ns;
+  } else if (decode(f, sys)) {
+    telemetry_.battery_voltage_v = sys.voltage_battery / 1000.0;
+    telemetry_.battery_remaining_pct = sys.battery_remaining;
+  } else if (decode(f, ack)) {
+    if (pending_ && ack.command == kCmdDoSetMode) {
+      const bool ok = ack.result == kResultAccepted;
+      // IN_PROGRESS (5) is not final: wait for the real answer.
+      if (ack.result != 5) {
+        result_ = ModeResult{pending_->request.id, pending_->request.mode, ok, ack.result};
+        pending_.reset();
+      }
+    }
+  }
+}
+
+void AutopilotLink::request_mode(const ModeRequest& request, int64_t now_ns) {
+  if (pending_) {
+    result_ = ModeResult{pending_->request.id, pending_->request.mode, false, 255};
+  }
+  pending_ = Pending{request, 0, now_ns, 0};
+}
+
+float AutopilotLink::thrust_for(double climb_rate_mps, double dt_s) {
+  if (config_.profile == AutopilotProfile::kArduPilot) {
+    // 0.5 holds altitude; 1 and 0 stand for the maximum climb and descent rates.
+    const double t = climb_rate_mps >= 0.0
+                         ? 0.5 + 0.5 * climb_rate_mps / config_.climb_rate_max_up_mps
+                         : 0.5 + 0.5 * climb_rate_mps / config_.climb_rate_max_down_mps;
+    return static_cast<float>(std::clamp(t, 0.0, 1.0));
+  }
+  // PX4: normalised thrust. PI on the vertical-speed error around the hover thrust, with the
+  // tilt's cosine compensated so that tilting to accelerate does not sink the vehicle.
+  const double vz = telemetry_.velocity_enu_mps[2];
+  const double error = climb_rate_mps - vz;
+  climb_integral_ = std::clamp(climb_integral_ + error * dt_s, -2.0, 2.0);
+  const double tilt = std::cos(telemetry_.roll_rad) * std::cos(telemetry_.pitch_rad);
+  const double raw =
+      (config_.hover_thrust + config_.climb_kp * error + config_.climb_ki * climb_integral_) /
+      std::max(tilt, 0.5);
+  return static_cast<float>(std::clamp(raw, config_.thrust_min, config_.thrust_max));
+}
+
+std::size_t AutopilotLink::encode_setpoint(int64_t now_ns, uint8_t* out) {
+  const AttitudeSetpoint& sp = *setpoint_;
+  // Hold the current heading and command its rate: the quaternion carries the measured yaw.
+  const Euler enu{sp.roll_rad, sp.pitch_rad, telemetry_.yaw_rad};
+  const Euler ned = attitude_enu_flu_to_ned_frd(euler_to_rotation(enu));
+  const Eigen::Quaterniond q(euler_to_rotation(ned));
+  SetAttitudeTarget m;
+  m.time_boot_ms = static_cast<uint32_t>((now_ns - boot_ns_) / kNsPerMs);
+  m.q[0] = static_cast<float>(q.w());
+  m.q[1] = static_cast<float>(q.x());
+  m.q[2] = static_cast<float>(q.y());
+  m.q[3] = static_cast<float>(q.z());
+  m.body_yaw_rate = static_cast<float>(-sp.yaw_rate_rad_s);  // FLU z up -> FRD z down
+  const double dt = last_setpoint_sent_ns_ < 0 ? 1.0 / config_.setpoint_rate_hz
+                                               : ns_to_seconds(now_ns - last_setpoint_sent_ns_);
+  m.thrust = thrust_for(sp.climb_rate_mps, std::min(dt, 0.1));
+  last_thrust_ = m.thrust;
+  m.target_system = config_.target_system;
+  m.target_component = config_.target_component;
+  // PX4 takes the yaw rate alone; ArduPilot takes body rates all or none (zero roll and pitch
+  // rates with the attitude).
+  m.type_mask = config_.profile == AutopilotProfile::kPx4
+                    ? static_cast<uint8_t>(kAttBodyRollRateIgnore | kAttBodyPitchRateIgnore)
+                    : static_cast<uint8_t>(0);
+  last_setpoint_sent_ns_ = now_ns;
+  ++telemetry_.setpoints_out;
+  return encoder_.encode(m, out);
+}
+
+std::size_t AutopilotLink::produce(int64_t now_ns, uint8_t* out) {
+  if (boot_ns_ < 0) {
+    boot_ns_ = now_ns;
+  }
+  std::size_t n = 0;
+  if (now_ns >= next_heartbeat_ns_) {
+    Heartbeat hb;
+    hb.type = kMavTypeOnboardController;
+    hb.autopilot = kMavAutopilotInvalid;
+    hb.system_status = kMavStateActive;
+    n += encoder_.encode(hb, out + n);
+    next_heartbeat_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.heartbeat_rate_hz);
+  }
+  const bool fresh =
+      setpoint_ && now_ns - setpoint_->t_ns <= seconds_to_ns(config_.setpoint_max_age_s);
+  if (!fresh) {
+    stream_start_ns_ = -1;  // the stream has stopped: the autopilot's failsafe will act
+    climb_integral_ = 0.0;
+    last_setpoint_sent_ns_ = -1;
+  } else if (setpoint_new_ || now_ns >= next_setpoint_ns_) {
+    setpoint_new_ = false;
+    if (stream_start_ns_ < 0) {
+      stream_start_ns_ = now_ns;
+    }
+    n += encode_setpoint(now_ns, out + n);
+    next_setpoint_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.setpoint_rate_hz);
+  }
+  if (pending_ && now_ns - pending_->last_sent_ns >= 0) {
+    const bool needs_stream = pending_->request.mode == FlightMode::kOffboard;
+    const bool stream_ready =
+        stream_start_ns_ >= 0 &&
+        now_ns - stream_start_ns_ >= seconds_to_ns(config_.offboard_stream_lead_s);
+    if (!needs_stream || stream_ready) {
+      if (pending_->attempts >= config_.command_attempts) {
+        result_ = ModeResult{pending_->request.id, pending_->request.mode, false, 255};
+        pending_.reset();
+      } else {
+        CommandLong cmd;
+        cmd.command = kCmdDoSetMode;
+        cmd.target_system = config_.target_system;
+        cmd.target_component = config_.target_component;
+        cmd.confirmation = pending_->confirmation++;
+        cmd.param1 = kModeFlagCustomModeEnabled;
+        set_mode_params(config_.profile, pending_->request.mode, cmd.param2, cmd.param3);
+        n += encoder_.encode(cmd, out + n);
+        ++pending_->attempts;
+        pending_->last_sent_ns = now_ns + seconds_to_ns(config_.command_retry_s);
+      }
+    }
+  }
+  return n;
+}
+
+int64_t AutopilotLink::next_due_ns() const {
+  int64_t due = next_heartbeat_ns_;
+  if (setpoint_) {
+    due = std::min(due, setpoint_new_ ? 0 : next_setpoint_ns_);
+  }
+  if (pending_) {
+    due = std::min(due, pending_->last_sent_ns);
+  }
+  return due;
+}
+
+AutopilotTelemetry AutopilotLink::telemetry(int64_t now_ns) const {
+  AutopilotTelemetry t = telemetry_;
+  t.t_ns = now_ns;
+  t.link_ok =
+      heard_heartbeat_ && now_ns - t.last_heartbeat_ns <= seconds_to_ns(config_.link_timeout_s);
+  return t;
+}
+
+bool AutopilotLink::take_mode_result(ModeResult& out) {
+  if (!result_) {
+    return false;
+  }
+  out = *result_;
+  result_.reset();
+  return true;
+}
+
+}  // namespace homeward::drivers

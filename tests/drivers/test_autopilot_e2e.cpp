@@ -1,0 +1,153 @@
+// The autopilot driver end to end on a pseudo-terminal: the control side streams setpoints at
+// 50 Hz for 10 s through the driver's SPSC ring while a peer on the master end plays the
+// autopilot, sending telemetry at 50 Hz and bursts of garbage. The peer must receive every
+// setpoint with its content, and the driver must count the garbage and recover within a frame.
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <random>
+#include <thread>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/drivers/autopilot/autopilot_driver.hpp"
+#include "homeward/drivers/autopilot/frame_conversion.hpp"
+#include "homeward/drivers/mavlink/constants.hpp"
+#include "homeward/drivers/mavlink/messages.hpp"
+
+namespace homeward {
+namespace {
+
+using namespace drivers;
+using namespace drivers::mavlink;
+
+void write_all(int fd, const uint8_t* data, std::size_t n) {
+  while (n > 0) {
+    const ssize_t w = write(fd, data, n);
+    if (w > 0) {
+      data += w;
+      n -= static_cast<std::size_t>(w);
+    } else {
+      usleep(100);
+    }
+  }
+}
+
+TEST(AutopilotDriverEndToEnd, FiftyHertzForTenSecondsWithGarbageOnTheLine) {
+  PseudoTerminal pty = open_pseudo_terminal();
+  AutopilotConfig config;
+  config.device = pty.slave_path;
+  config.profile = AutopilotProfile::kArduPilot;
+  AutopilotDriver driver(config);
+  driver.start();
+
+  std::atomic<bool> stop{false};
+  std::map<int, double> received_roll;  // setpoint index (from pitch) -> roll received
+  uint64_t telemetry_sent = 0;
+  uint64_t garbage_bytes = 0;
+  std::thread autopilot([&] {
+    Encoder enc(1, 1);
+    Parser parser;
+    std::mt19937 rng(5);
+    uint8_t buf[kMaxFrameLength];
+    uint8_t in[1024];
+    int64_t next_tx = monotonic_now_ns();
+    int burst = 0;
+    while (!stop.load()) {
+      const int64_t now = monotonic_now_ns();
+      if (now >= next_tx) {
+        next_tx += 20 * kNsPerMs;
+        Heartbeat hb;
+        hb.type = kMavTypeQuadrotor;
+        hb.autopilot = kMavAutopilotArdupilotmega;
+        hb.custom_mode = 20;
+        write_all(pty.master_fd, buf, enc.encode(hb, buf));
+        Attitude att;
+        att.time_boot_ms = static_cast<uint32_t>(telemetry_sent);
+        att.yaw = 0.5f;
+        write_all(pty.master_fd, buf, enc.encode(att, buf));
+        ++telemetry_sent;
+        if (++burst % 25 == 0) {
+          // Half a second of clean line, then 64 bytes of noise between two frames.
+          uint8_t noise[64];
+          for (auto& b : noise) {
+            b = static_cast<uint8_t>(rng());
+          }
+          noise[10] = kMagicV2;
+          write_all(pty.master_fd, noise, sizeof(noise));
+          garbage_bytes += sizeof(noise);
+        }
+      }
+      const ssize_t n = read(pty.master_fd, in, sizeof(in));
+      if (n > 0) {
+        parser.push(in, static_cast<std::size_t>(n));
+        Frame f;
+        while (parser.next(f)) {
+          SetAttitudeTarget sp;
+          if (decode(f, sp)) {
+            const Eigen::Quaterniond q(sp.q[0], sp.q[1], sp.q[2], sp.q[3]);
+            const Euler e = rotation_to_euler(q.toRotationMatrix());
+            // The control side encodes its index in the pitch: -pitch_frd = i * 1e-4.
+            const int index = static_cast<int>(std::lround(-e.pitch / 1e-4));
+            received_roll[index] = e.roll;
+          }
+        }
+      } else {
+        usleep(200);
+      }
+    }
+  });
+
+  // The control side: 500 setpoints at 50 Hz.
+  const int kSetpoints = 500;
+  int64_t next = monotonic_now_ns();
+  AutopilotTelemetry telemetry;
+  bool saw_link = false;
+  for (int i = 0; i < kSetpoints; ++i) {
+    AttitudeSetpoint sp;
+    sp.t_ns = monotonic_now_ns();
+    sp.roll_rad = 0.01 * (i % 20);
+    sp.pitch_rad = i * 1e-4;
+    sp.climb_rate_mps = 0.0;
+    driver.push_setpoint(sp);
+    if (driver.latest_telemetry(telemetry)) {
+      saw_link = saw_link || telemetry.link_ok;
+    }
+    next += 20 * kNsPerMs;
+    timespec ts{static_cast<time_t>(next / kNsPerSecond), static_cast<long>(next % kNsPerSecond)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+  }
+  usleep(100000);
+  stop = true;
+  autopilot.join();
+  const auto stats = driver.stats();
+  driver.stop();
+  close_pseudo_terminal(pty);
+
+  // Every setpoint arrived, with its content.
+  int missing = 0;
+  int wrong = 0;
+  for (int i = 0; i < kSetpoints; ++i) {
+    const auto it = received_roll.find(i);
+    if (it == received_roll.end()) {
+      ++missing;
+    } else if (std::abs(it->second - 0.01 * (i % 20)) > 1e-5) {
+      ++wrong;
+    }
+  }
+  EXPECT_EQ(missing, 0);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_TRUE(saw_link);
+  EXPECT_NEAR(telemetry.yaw_rad, M_PI / 2 - 0.5, 1e-5) << "NED yaw 0.5 rad is ENU pi/2 - 0.5";
+  // The garbage was seen and counted; at most the frame right after each burst may be lost.
+  EXPECT_GE(stats.parser.bytes_discarded, garbage_bytes);
+  const uint64_t bursts = garbage_bytes / 64;
+  EXPECT_GE(stats.parser.frames + bursts, 2 * telemetry_sent - 2);
+}
+
+}  // namespace
+}  // namespace homeward

@@ -1,0 +1,271 @@
+// The offboard protocol as pure logic, driven with a fake clock frame by frame.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/drivers/autopilot/autopilot_link.hpp"
+#include "homeward/drivers/autopilot/frame_conversion.hpp"
+#include "homeward/drivers/mavlink/constants.hpp"
+#include "homeward/drivers/mavlink/messages.hpp"
+
+namespace homeward {
+namespace {
+
+using namespace drivers;
+using namespace drivers::mavlink;
+
+// The autopilot's side of the line in these tests.
+struct FakeAutopilot {
+  Encoder encoder{1, 1};
+  Parser parser;
+  std::vector<Frame> received;
+
+  void take(const uint8_t* data, std::size_t n) {
+    parser.push(data, n);
+    Frame f;
+    while (parser.next(f)) {
+      received.push_back(f);
+    }
+  }
+  template <class M>
+  Frame frame_of(const M& m) {
+    uint8_t buf[kMaxFrameLength];
+    const std::size_t n = encoder.encode(m, buf);
+    Parser p;
+    p.push(buf, n);
+    Frame f;
+    EXPECT_TRUE(p.next(f));
+    return f;
+  }
+  template <class M>
+  std::vector<M> all() const {
+    std::vector<M> out;
+    for (const auto& f : received) {
+      M m;
+      if (decode(f, m)) {
+        out.push_back(m);
+      }
+    }
+    return out;
+  }
+};
+
+int64_t ms(int64_t v) { return v * kNsPerMs; }
+
+void run(AutopilotLink& link, FakeAutopilot& ap, int64_t from_ns, int64_t to_ns, int64_t step_ns) {
+  uint8_t out[AutopilotLink::kOutputCapacity];
+  for (int64_t t = from_ns; t < to_ns; t += step_ns) {
+    ap.take(out, link.produce(t, out));
+  }
+}
+
+TEST(AutopilotLink, SendsACompanionHeartbeatAtOneHertz) {
+  AutopilotConfig config;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  run(link, ap, 0, ms(3500), ms(10));
+  const auto hbs = ap.all<Heartbeat>();
+  ASSERT_EQ(hbs.size(), 4u);
+  EXPECT_EQ(hbs[0].type, kMavTypeOnboardController);
+  EXPECT_EQ(ap.received[0].compid, kCompOnboardComputer);
+}
+
+TEST(AutopilotLink, StreamsSetpointsWhileFreshAndStopsWhenStale) {
+  AutopilotConfig config;
+  config.setpoint_rate_hz = 50;
+  config.setpoint_max_age_s = 0.2;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  AttitudeSetpoint sp;
+  sp.t_ns = 0;
+  sp.roll_rad = 0.1;
+  link.set_setpoint(sp);
+  run(link, ap, 0, ms(1000), ms(1));
+  // Fresh for 200 ms at 50 Hz: 11 frames (t = 0, 20, ..., 200 ms), then silence so that the
+  // autopilot's loss-of-offboard failsafe takes over.
+  EXPECT_EQ(ap.all<SetAttitudeTarget>().size(), 11u);
+}
+
+TEST(AutopilotLink, ArduPilotThrustIsAClimbRateAroundOneHalf) {
+  AutopilotConfig config;
+  config.profile = AutopilotProfile::kArduPilot;
+  config.climb_rate_max_up_mps = 2.0;
+  config.climb_rate_max_down_mps = 1.0;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  const double climbs[] = {0.0, 1.0, 2.0, 5.0, -0.5, -3.0};
+  const float expected[] = {0.5f, 0.75f, 1.0f, 1.0f, 0.25f, 0.0f};
+  for (int i = 0; i < 6; ++i) {
+    AttitudeSetpoint sp;
+    sp.t_ns = ms(20 * i);
+    sp.climb_rate_mps = climbs[i];
+    link.set_setpoint(sp);
+    run(link, ap, ms(20 * i), ms(20 * i) + 1, 1);
+  }
+  const auto sps = ap.all<SetAttitudeTarget>();
+  ASSERT_EQ(sps.size(), 6u);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_FLOAT_EQ(sps[static_cast<std::size_t>(i)].thrust, expected[i]) << climbs[i];
+    EXPECT_EQ(sps[static_cast<std::size_t>(i)].type_mask, 0) << "ArduPilot: rates all or none";
+  }
+}
+
+TEST(AutopilotLink, Px4ClosesTheVerticalSpeedLoop) {
+  AutopilotConfig config;
+  config.profile = AutopilotProfile::kPx4;
+  config.hover_thrust = 0.5;
+  config.climb_kp = 0.1;
+  config.climb_ki = 0.0;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  // Level and still: thrust = hover + kp * (climb_cmd - 0).
+  AttitudeSetpoint sp;
+  sp.climb_rate_mps = 1.0;
+  link.set_setpoint(sp);
+  run(link, ap, 0, 1, 1);
+  // Climbing at 1 m/s already: back to hover thrust.
+  LocalPositionNed pos;
+  pos.vz = -1.0f;  // NED: up is negative
+  link.on_frame(ap.frame_of(pos), ms(10));
+  sp.t_ns = ms(20);
+  link.set_setpoint(sp);
+  run(link, ap, ms(20), ms(20) + 1, 1);
+  const auto sps = ap.all<SetAttitudeTarget>();
+  ASSERT_EQ(sps.size(), 2u);
+  EXPECT_NEAR(sps[0].thrust, 0.6f, 1e-6);
+  EXPECT_NEAR(sps[1].thrust, 0.5f, 1e-6);
+  EXPECT_EQ(sps[0].type_mask, kAttBodyRollRateIgnore | kAttBodyPitchRateIgnore);
+}
+
+TEST(AutopilotLink, SetpointCarriesAttitudeInNedAndYawRateInFrd) {
+  AutopilotConfig config;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  // The vehicle heads north: NED yaw 0, ENU yaw +90 degrees.
+  Attitude att;
+  link.on_frame(ap.frame_of(att), 0);
+  AttitudeSetpoint sp;
+  sp.roll_rad = 0.1;
+  sp.pitch_rad = 0.2;       // FLU: nose down
+  sp.yaw_rate_rad_s = 0.3;  // counter-clockwise from above
+  link.set_setpoint(sp);
+  run(link, ap, 0, 1, 1);
+  const auto sps = ap.all<SetAttitudeTarget>();
+  ASSERT_EQ(sps.size(), 1u);
+  const Eigen::Quaterniond q(sps[0].q[0], sps[0].q[1], sps[0].q[2], sps[0].q[3]);
+  const Euler ned = rotation_to_euler(q.toRotationMatrix());
+  EXPECT_NEAR(ned.roll, 0.1, 1e-6);
+  EXPECT_NEAR(ned.pitch, -0.2, 1e-6) << "FRD pitch is nose up";
+  EXPECT_NEAR(ned.yaw, 0.0, 1e-6) << "keeps the measured heading";
+  EXPECT_NEAR(sps[0].body_yaw_rate, -0.3, 1e-6);
+}
+
+TEST(AutopilotLink, OffboardSwitchWaitsForTheStreamThenRetriesUntilAcked) {
+  AutopilotConfig config;
+  config.profile = AutopilotProfile::kPx4;
+  config.offboard_stream_lead_s = 1.0;
+  config.command_retry_s = 0.5;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  link.request_mode(ModeRequest{7, FlightMode::kOffboard}, 0);
+  uint8_t out[AutopilotLink::kOutputCapacity];
+  for (int64_t t = 0; t < ms(1800); t += ms(20)) {
+    AttitudeSetpoint sp;
+    sp.t_ns = t;
+    link.set_setpoint(sp);
+    ap.take(out, link.produce(t, out));
+  }
+  auto cmds = ap.all<CommandLong>();
+  ASSERT_EQ(cmds.size(), 2u) << "first at 1.0 s (after the stream lead), a retry at 1.5 s";
+  EXPECT_EQ(cmds[0].command, kCmdDoSetMode);
+  EXPECT_EQ(cmds[0].param1, 1.0f);
+  EXPECT_EQ(cmds[0].param2, 6.0f) << "PX4 OFFBOARD main mode";
+  EXPECT_EQ(cmds[1].confirmation, 1);
+  ModeResult r;
+  EXPECT_FALSE(link.take_mode_result(r));
+  CommandAck ack;
+  ack.command = kCmdDoSetMode;
+  ack.result = kResultAccepted;
+  link.on_frame(ap.frame_of(ack), ms(1800));
+  ASSERT_TRUE(link.take_mode_result(r));
+  EXPECT_EQ(r.id, 7u);
+  EXPECT_TRUE(r.accepted);
+}
+
+TEST(AutopilotLink, UnansweredModeRequestFailsAfterItsAttempts) {
+  AutopilotConfig config;
+  config.command_attempts = 3;
+  config.command_retry_s = 0.5;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  link.request_mode(ModeRequest{1, FlightMode::kLand}, 0);
+  run(link, ap, 0, ms(2000), ms(10));
+  EXPECT_EQ(ap.all<CommandLong>().size(), 3u);
+  ModeResult r;
+  ASSERT_TRUE(link.take_mode_result(r));
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.mav_result, 255);
+}
+
+TEST(AutopilotLink, TelemetryIsDecodedIntoEnuAndTheLinkTimesOut) {
+  AutopilotConfig config;
+  config.link_timeout_s = 1.5;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  EXPECT_FALSE(link.telemetry(0).link_ok);
+  Heartbeat hb;
+  hb.type = kMavTypeQuadrotor;
+  hb.autopilot = kMavAutopilotArdupilotmega;
+  hb.base_mode = kModeFlagSafetyArmed | kModeFlagCustomModeEnabled;
+  hb.custom_mode = 20;
+  link.on_frame(ap.frame_of(hb), ms(100));
+  LocalPositionNed pos;
+  pos.x = 10;   // north
+  pos.y = 5;    // east
+  pos.z = -12;  // up 12 m
+  link.on_frame(ap.frame_of(pos), ms(110));
+  GpsRawInt gps;
+  gps.fix_type = 3;
+  gps.satellites_visible = 14;
+  link.on_frame(ap.frame_of(gps), ms(120));
+  auto t = link.telemetry(ms(200));
+  EXPECT_TRUE(t.link_ok);
+  EXPECT_TRUE(t.armed);
+  EXPECT_EQ(t.mode, FlightMode::kOffboard);
+  EXPECT_DOUBLE_EQ(t.position_enu_m[0], 5.0);
+  EXPECT_DOUBLE_EQ(t.position_enu_m[1], 10.0);
+  EXPECT_DOUBLE_EQ(t.position_enu_m[2], 12.0);
+  EXPECT_TRUE(t.gps_ok);
+  // Exactly at the timeout the link still counts as up; one nanosecond later it is lost.
+  EXPECT_TRUE(link.telemetry(ms(100) + seconds_to_ns(1.5)).link_ok);
+  EXPECT_FALSE(link.telemetry(ms(100) + seconds_to_ns(1.5) + 1).link_ok);
+  gps.fix_type = 1;
+  link.on_frame(ap.frame_of(gps), ms(300));
+  EXPECT_FALSE(link.telemetry(ms(300)).gps_ok);
+}
+
+TEST(AutopilotLink, CustomModesRoundTripForBothProfiles) {
+  for (auto profile : {AutopilotProfile::kPx4, AutopilotProfile::kArduPilot}) {
+    for (auto mode : {FlightMode::kManual, FlightMode::kMission, FlightMode::kOffboard,
+                      FlightMode::kHold, FlightMode::kLand, FlightMode::kReturnToLaunch}) {
+      EXPECT_EQ(decode_custom_mode(profile, encode_custom_mode(profile, mode)), mode)
+          << to_string(mode);
+    }
+  }
+  // PROTOCOLS.md: PX4 custom_mode = main << 16 | sub << 24; OFFBOARD is main 6.
+  EXPECT_EQ(encode_custom_mode(AutopilotProfile::kPx4, FlightMode::kOffboard), 6u << 16);
+  EXPECT_EQ(encode_custom_mode(AutopilotProfile::kArduPilot, FlightMode::kOffboard), 20u);
+}
+
+TEST(AutopilotLink, ConfigRejectsAPx4IncompatibleRate) {
+  const ConfigNode node = ConfigNode::parse("setpoint_rate_hz: 1\n", "autopilot.yaml");
+  AutopilotConfig c;
+  c.read(node);
+  EXPECT_THROW(c.validate(node), ConfigError);
+}
+
+}  // namespace
+}  // namespace homeward
