@@ -50,3 +50,10 @@ homeward_test(test_drivers
   SOURCES drivers/test_sha256.cpp drivers/test_mavlink.cpp drivers/test_serial.cpp
     drivers/test_frame_conversion.cpp drivers/test_autopilot_link.cpp drivers/test_autopilot_e2e.cpp
   LIBS homeward::drivers)
+
+# Interoperability with node-mavlink, where node is installed (skips cleanly otherwise).
+homeward_test(test_mavlink_interop
+  SOURCES drivers/test_mavlink_interop.cpp
+  LIBS homeward::drivers)
+target_compile_definitions(test_mavlink_interop PRIVATE
+  HOMEWARD_INTEROP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/interop")
