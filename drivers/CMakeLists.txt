@@ -7,6 +7,14 @@ add_library(homeward_drivers
   src/autopilot/frame_conversion.cpp
   src/autopilot/autopilot_link.cpp
   src/autopilot/autopilot_driver.cpp
+  src/can/can_transport.cpp
+  src/can/socketcan_transport.cpp
+  src/can/userspace_can_bus.cpp
+  src/dronecan/float16.cpp
+  src/dronecan/transfer.cpp
+  src/dronecan/messages.cpp
+  src/gimbal/gimbal_link.cpp
+  src/gimbal/gimbal_driver.cpp
 )
 add_library(homeward::drivers ALIAS homeward_drivers)
 target_include_directories(homeward_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

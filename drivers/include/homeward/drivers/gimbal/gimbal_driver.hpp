@@ -1,0 +1,41 @@
+#pragma once
+// The gimbal driver: a thread that owns the CAN transport and the GimbalLink and exchanges
+// fixed-size values with the control loop through wait-free LatestValue channels.
+
+#include <atomic>
+#include <memory>
+#include <thread>
+
+#include "homeward/common/latest_value.hpp"
+#include "homeward/drivers/can/can_transport.hpp"
+#include "homeward/drivers/gimbal/gimbal_link.hpp"
+
+namespace homeward::drivers {
+
+class GimbalDriver {
+ public:
+  /// Opens the bus named in config.bus. Throws std::runtime_error when it cannot.
+  explicit GimbalDriver(const GimbalConfig& config);
+  ~GimbalDriver();
+  GimbalDriver(const GimbalDriver&) = delete;
+  GimbalDriver& operator=(const GimbalDriver&) = delete;
+
+  void start();
+  void stop();
+
+  // Control-loop side.
+  void push_command(const GimbalCommand& command) noexcept { commands_.write(command); }
+  bool latest_state(GimbalState& out) noexcept { return states_.read(out); }
+
+ private:
+  void run();
+  GimbalConfig config_;
+  std::unique_ptr<CanTransport> bus_;
+  GimbalLink link_;
+  LatestValue<GimbalCommand> commands_;
+  LatestValue<GimbalState> states_;
+  std::atomic<bool> running_{false};
+  std::thread thread_;
+};
+
+}  // namespace homeward::drivers

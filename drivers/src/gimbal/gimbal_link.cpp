@@ -1,0 +1,161 @@
+#include "homeward/drivers/gimbal/gimbal_link.hpp"
+
+#include <Eigen/Geometry>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/drivers/autopilot/frame_conversion.hpp"
+#include "homeward/drivers/dronecan/messages.hpp"
+
+namespace homeward::drivers {
+
+using namespace dronecan;
+
+namespace {
+const Eigen::Matrix3d kFluFromFrd = Eigen::Vector3d(1, -1, -1).asDiagonal();
+}  // namespace
+
+void GimbalConfig::read(const ConfigNode& n) {
+  n.read("bus", bus);
+  int v = node_id;
+  n.read("node_id", v);
+  n.require(v >= 1 && v <= 127, "node_id", "must be in [1, 127]");
+  node_id = static_cast<uint8_t>(v);
+  v = gimbal_node_id;
+  n.read("gimbal_node_id", v);
+  n.require(v >= 0 && v <= 127, "gimbal_node_id", "must be in [0, 127] (0: any)");
+  gimbal_node_id = static_cast<uint8_t>(v);
+  v = gimbal_id;
+  n.read("gimbal_id", v);
+  n.require(v >= 0 && v <= 255, "gimbal_id", "must be in [0, 255]");
+  gimbal_id = static_cast<uint8_t>(v);
+  v = priority;
+  n.read("priority", v);
+  n.require(v >= 0 && v <= 31, "priority", "must be in [0, 31]");
+  priority = static_cast<uint8_t>(v);
+  n.read("command_rate_hz", command_rate_hz);
+  n.read("command_max_age_s", command_max_age_s);
+  n.read("offline_timeout_s", offline_timeout_s);
+}
+
+void GimbalConfig::validate(const ConfigNode& n) const {
+  n.require(command_rate_hz > 0.0 && command_rate_hz <= 1000.0, "command_rate_hz",
+            "must be in (0, 1000] Hz");
+  n.require(offline_timeout_s > 0.0, "offline_timeout_s", "must be > 0");
+  n.require(command_max_age_s > 0.0, "command_max_age_s", "must be > 0");
+}
+
+void joints_to_quaternion_xyzw(double roll, double pitch, double yaw, float* xyzw) {
+  const Eigen::Matrix3d C_flu = euler_to_rotation(Euler{roll, pitch, yaw});
+  const Eigen::Quaterniond q(kFluFromFrd * C_flu * kFluFromFrd);
+  xyzw[0] = static_cast<float>(q.x());
+  xyzw[1] = static_cast<float>(q.y());
+  xyzw[2] = static_cast<float>(q.z());
+  xyzw[3] = static_cast<float>(q.w());
+}
+
+void quaternion_xyzw_to_joints(const float* xyzw, double& roll, double& pitch, double& yaw) {
+  Eigen::Quaterniond q(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
+  if (q.norm() < 1e-6) {
+    q = Eigen::Quaterniond::Identity();
+  }
+  const Eigen::Matrix3d C_flu = kFluFromFrd * q.normalized().toRotationMatrix() * kFluFromFrd;
+  const Euler e = rotation_to_euler(C_flu);
+  roll = e.roll;
+  pitch = e.pitch;
+  yaw = e.yaw;
+}
+
+GimbalLink::GimbalLink(const GimbalConfig& config) : config_(config) {
+  receiver_.accept(NodeStatus::kId, NodeStatus::kSignature);
+  receiver_.accept(GimbalStatus::kId, GimbalStatus::kSignature);
+  state_.gimbal_node_id = config.gimbal_node_id;
+}
+
+void GimbalLink::on_frame(const can_frame& frame, int64_t now_ns) {
+  Transfer t;
+  if (!receiver_.on_frame(frame, now_ns, t) || t.source_node == config_.node_id) {
+    return;
+  }
+  if (t.data_type_id == GimbalStatus::kId) {
+    GimbalStatus s;
+    if (!s.deserialize(t.payload.data(), t.length) || s.gimbal_id != config_.gimbal_id) {
+      return;
+    }
+    if (state_.gimbal_node_id == 0) {
+      state_.gimbal_node_id = t.source_node;
+    }
+    if (t.source_node != state_.gimbal_node_id) {
+      return;
+    }
+    quaternion_xyzw_to_joints(s.camera_orientation_in_body_frame_xyzw.data(), state_.roll_rad,
+                              state_.pitch_rad, state_.yaw_rad);
+    state_.status_received = true;
+    state_.last_status_ns = now_ns;
+  } else if (t.data_type_id == NodeStatus::kId) {
+    if (state_.gimbal_node_id != 0 && t.source_node != state_.gimbal_node_id) {
+      return;
+    }
+    NodeStatus ns;
+    if (!ns.deserialize(t.payload.data(), t.length)) {
+      return;
+    }
+    state_.health = ns.health;
+    state_.node_mode = ns.mode;
+    state_.last_node_status_ns = now_ns;
+    heard_node_ = true;
+  }
+}
+
+std::size_t GimbalLink::produce(int64_t now_ns, can_frame* out) {
+  if (start_ns_ < 0) {
+    start_ns_ = now_ns;
+  }
+  std::size_t n = 0;
+  uint8_t payload[32];
+  if (now_ns >= next_node_status_ns_) {
+    NodeStatus ns;
+    ns.uptime_sec = static_cast<uint32_t>((now_ns - start_ns_) / kNsPerSecond);
+    ns.health = NodeStatus::kHealthOk;
+    ns.mode = NodeStatus::kModeOperational;
+    const std::size_t len = ns.serialize(payload);
+    const auto frames = encode_transfer(config_.priority, NodeStatus::kId, config_.node_id,
+                                        status_tid_++, NodeStatus::kSignature, payload, len);
+    for (std::size_t i = 0; i < frames.count; ++i) {
+      out[n++] = frames.frames[i];
+    }
+    next_node_status_ns_ = now_ns + kNsPerSecond;
+  }
+  const bool fresh =
+      has_command_ && now_ns - command_.t_ns <= seconds_to_ns(config_.command_max_age_s);
+  if (fresh && now_ns >= next_command_ns_) {
+    AngularCommand cmd;
+    cmd.gimbal_id = config_.gimbal_id;
+    cmd.mode = AngularCommand::kModeOrientationBodyFrame;
+    joints_to_quaternion_xyzw(command_.roll_rad, command_.pitch_rad, command_.yaw_rad,
+                              cmd.quaternion_xyzw.data());
+    const std::size_t len = cmd.serialize(payload);
+    const auto frames = encode_transfer(config_.priority, AngularCommand::kId, config_.node_id,
+                                        command_tid_++, AngularCommand::kSignature, payload, len);
+    for (std::size_t i = 0; i < frames.count; ++i) {
+      out[n++] = frames.frames[i];
+    }
+    ++state_.commands_sent;
+    next_command_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.command_rate_hz);
+  }
+  return n;
+}
+
+int64_t GimbalLink::next_due_ns() const {
+  return has_command_ ? std::min(next_node_status_ns_, next_command_ns_) : next_node_status_ns_;
+}
+
+GimbalState GimbalLink::state(int64_t now_ns) const {
+  GimbalState s = state_;
+  s.t_ns = now_ns;
+  s.online = heard_node_ &&
+             now_ns - state_.last_node_status_ns <= seconds_to_ns(config_.offline_timeout_s);
+  s.receiver = receiver_.stats();
+  return s;
+}
+
+}  // namespace homeward::drivers
