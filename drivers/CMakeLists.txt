@@ -21,3 +21,21 @@ target_include_directories(homeward_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(homeward_drivers
   PUBLIC homeward::common Threads::Threads util
   PRIVATE homeward_warnings)
+
+# Camera sources: a separate target because they need OpenCV (decoding, rectification) and
+# ipc's StereoFrame, which the autopilot and gimbal drivers (linked into control) must not pull.
+add_library(homeward_camera
+  src/camera/stereo_source.cpp
+  src/camera/kitti_source.cpp
+  src/camera/euroc_source.cpp
+  src/camera/v4l2_source.cpp
+)
+add_library(homeward::camera ALIAS homeward_camera)
+target_include_directories(homeward_camera PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(homeward_camera
+  PUBLIC homeward::common homeward::ipc opencv_core
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d homeward_warnings)
+
+add_executable(homeward-camera tools/camera_main.cpp)
+target_link_libraries(homeward-camera PRIVATE homeward::camera homeward::ipc CLI11::CLI11
+                                              homeward_warnings)

@@ -2,6 +2,7 @@
 add_library(homeward_ipc
   src/runtime.cpp
   src/roudi_process.cpp
+  src/service_description.cpp
 )
 add_library(homeward::ipc ALIAS homeward_ipc)
 target_include_directories(homeward_ipc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

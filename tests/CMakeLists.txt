@@ -58,3 +58,26 @@ homeward_test(test_mavlink_interop
   LIBS homeward::drivers)
 target_compile_definitions(test_mavlink_interop PRIVATE
   HOMEWARD_INTEROP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/interop")
+
+homeward_test(test_camera
+  SOURCES drivers/test_camera.cpp
+  LIBS homeward::camera opencv_imgcodecs)
+target_compile_definitions(test_camera PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+homeward_test(test_camera_process
+  SOURCES drivers/test_camera_process.cpp
+  LIBS homeward::ipc
+  PROPERTIES RESOURCE_LOCK roudi)
+target_compile_definitions(test_camera_process PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HOMEWARD_CAMERA_BIN="$<TARGET_FILE:homeward-camera>")
+add_dependencies(test_camera_process homeward-camera)
+
+# The parsers' fuzz targets, briefly, where clang is installed (the full 60 s runs are
+# tests/fuzz/run_fuzzers.sh).
+find_program(HOMEWARD_CLANGXX clang++)
+if(HOMEWARD_CLANGXX)
+  add_test(NAME fuzz_smoke COMMAND ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzzers.sh 5)
+  set_tests_properties(fuzz_smoke PROPERTIES
+    ENVIRONMENT "HOMEWARD_FUZZ_DIR=${CMAKE_BINARY_DIR}/fuzz;HOMEWARD_FUZZ_CXX=${HOMEWARD_CLANGXX}"
+    TIMEOUT 300)
+endif()

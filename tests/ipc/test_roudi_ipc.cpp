@@ -3,8 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -18,66 +16,21 @@
 #include "homeward/ipc/roudi_process.hpp"
 #include "homeward/ipc/runtime.hpp"
 #include "homeward/ipc/subscriber.hpp"
+#include "roudi_fixture.hpp"
 #include "test_patterns.hpp"
-
-extern char** environ;
 
 namespace homeward {
 namespace {
 
-ipc::RoudiProcess* g_roudi = nullptr;
-
-void stop_roudi() {
-  delete g_roudi;
-  g_roudi = nullptr;
-}
-
-// One RouDi and one iceoryx runtime per test process. RouDi is stopped by an atexit handler
-// registered before the runtime exists, so it runs after the runtime's static destructor has
-// unregistered from it.
-class RoudiIpc : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    if (g_roudi != nullptr) {
-      return;
-    }
-    ipc::RoudiOptions options;
-    options.log_file = ::testing::TempDir() + "homeward-test-roudi.log";
-    g_roudi = new ipc::RoudiProcess(options);
-    std::atexit(stop_roudi);
-    ipc::init_runtime("homeward-test-ipc-" + std::to_string(getpid()));
-  }
-};
+class RoudiIpc : public test::RoudiTest {};
 
 pid_t spawn_peer(const std::vector<std::string>& args) {
   std::vector<std::string> all = {HOMEWARD_TEST_PEER};
   all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) {
-    argv.push_back(a.data());
-  }
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) {
-    return -1;
-  }
-  return pid;
+  return test::spawn_process(all);
 }
 
-// The peer's exit code, or -1 if it did not exit within the timeout (then it is killed).
-int wait_peer(pid_t pid, int64_t timeout_ns) {
-  const int64_t deadline = monotonic_now_ns() + timeout_ns;
-  int status = 0;
-  while (waitpid(pid, &status, WNOHANG) != pid) {
-    if (monotonic_now_ns() > deadline) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      return -1;
-    }
-    usleep(2000);
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int wait_peer(pid_t pid, int64_t timeout_ns) { return test::wait_process(pid, timeout_ns); }
 
 // True if p lies in a shared-memory mapping (/dev/shm) of this process: the chunk is read where
 // the publisher wrote it, not from a private copy.

@@ -9,11 +9,13 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <type_traits>
 
 #include <iceoryx_posh/popo/publisher.hpp>
 
 #include "homeward/common/clock.hpp"
 #include "homeward/ipc/messages.hpp"
+#include "homeward/ipc/service_description.hpp"
 #include "homeward/ipc/topics.hpp"
 
 namespace homeward::ipc {
@@ -37,17 +39,13 @@ class Publisher {
     o.subscriberTooSlowPolicy = options.wait_for_slow_subscribers
                                     ? iox::popo::ConsumerTooSlowPolicy::WAIT_FOR_CONSUMER
                                     : iox::popo::ConsumerTooSlowPolicy::DISCARD_OLDEST_DATA;
-    publisher_ = std::make_unique<iox::popo::Publisher<T>>(
-        iox::capro::ServiceDescription{
-            iox::capro::IdString_t(iox::cxx::TruncateToCapacity, topic.service),
-            iox::capro::IdString_t(iox::cxx::TruncateToCapacity, topic.instance),
-            iox::capro::IdString_t(iox::cxx::TruncateToCapacity, topic.event)},
-        o);
+    publisher_ = std::make_unique<iox::popo::Publisher<T>>(to_service_description(topic), o);
   }
 
   /// Loans a chunk, lets fill(T&) write the message in place, and publishes it. The chunk
   /// arrives constructed by T's default constructor (StereoFrame's leaves its pixels alone).
-  /// Returns false, and counts it, when the memory pool has no free chunk.
+  /// A fill that returns bool can decline (false): the chunk goes back unpublished.
+  /// Returns false when nothing was published; a pool with no free chunk is also counted.
   template <class Fill>
   bool publish(Fill&& fill) {
     auto loaned = publisher_->loan();
@@ -56,7 +54,13 @@ class Publisher {
       return false;
     }
     auto& sample = loaned.value();
-    fill(*sample);
+    if constexpr (std::is_same_v<decltype(fill(*sample)), bool>) {
+      if (!fill(*sample)) {
+        return false;
+      }
+    } else {
+      fill(*sample);
+    }
     sample->version = T::kVersion;
     sample.publish();
     published_.fetch_add(1, std::memory_order_relaxed);

@@ -14,6 +14,7 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/ipc/messages.hpp"
+#include "homeward/ipc/service_description.hpp"
 #include "homeward/ipc/topics.hpp"
 
 namespace homeward::ipc {
@@ -39,12 +40,7 @@ class Subscriber {
     o.queueFullPolicy = options.block_publisher_when_full
                             ? iox::popo::QueueFullPolicy::BLOCK_PRODUCER
                             : iox::popo::QueueFullPolicy::DISCARD_OLDEST_DATA;
-    subscriber_ = std::make_unique<iox::popo::Subscriber<T>>(
-        iox::capro::ServiceDescription{
-            iox::capro::IdString_t(iox::cxx::TruncateToCapacity, topic.service),
-            iox::capro::IdString_t(iox::cxx::TruncateToCapacity, topic.instance),
-            iox::capro::IdString_t(iox::cxx::TruncateToCapacity, topic.event)},
-        o);
+    subscriber_ = std::make_unique<iox::popo::Subscriber<T>>(to_service_description(topic), o);
   }
 
   /// Queued reading: calls visit(const T&) on the oldest unread message, in shared memory (no

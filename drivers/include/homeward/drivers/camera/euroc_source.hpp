@@ -1,0 +1,33 @@
+#pragma once
+// The EuRoC ASL layout: mav0/cam0 and mav0/cam1, each with data.csv (timestamp in ns, file
+// name), data/ and sensor.yaml (T_BS, intrinsics [fu, fv, cu, cv], radial-tangential
+// distortion [k1, k2, p1, p2], resolution). The pair is undistorted and rectified with OpenCV's
+// stereoRectify from the two T_BS, so rows correspond as the stereo matcher requires.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "homeward/drivers/camera/stereo_source.hpp"
+
+namespace homeward::drivers {
+
+class EurocSource final : public StereoSource {
+ public:
+  EurocSource(const std::string& dir, const SourceOptions& options);
+  ~EurocSource() override;
+  bool next(ipc::StereoFrame& frame) override;
+  double rate_hz() const override { return rate_hz_; }
+  long remaining() const override;
+  std::string describe() const override;
+  const std::string& error() const override { return error_; }
+  ipc::StereoCalibration calibration() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  double rate_hz_ = 20.0;
+  std::string error_;
+};
+
+}  // namespace homeward::drivers

@@ -1,0 +1,52 @@
+#pragma once
+// Sources of rectified stereo pairs: datasets (KITTI odometry, EuRoC ASL) and live UVC stereo
+// cameras through V4L2. Each writes straight into a StereoFrame (in practice the chunk loaned
+// from iceoryx), so a frame is copied once, from the decoder into shared memory.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "homeward/ipc/stereo_frame.hpp"
+
+namespace homeward::drivers {
+
+/// Which frames of a dataset to take: i with first <= i < last, every stride-th.
+struct FrameRange {
+  std::size_t first = 0;
+  std::size_t last = SIZE_MAX;
+  std::size_t stride = 1;
+  bool contains(std::size_t i) const { return i >= first && i < last && (i - first) % stride == 0; }
+};
+
+/// Parses "A:B[:STRIDE]" (either bound may be empty). Throws std::invalid_argument.
+FrameRange parse_frame_range(const std::string& text);
+
+struct SourceOptions {
+  FrameRange frames;
+  /// Resize every image to this size (0 keeps the source's), scaling the calibration with it.
+  uint16_t width = 0;
+  uint16_t height = 0;
+};
+
+class StereoSource {
+ public:
+  virtual ~StereoSource() = default;
+  /// Fills frame with the next pair (pixels, size, calibration, sequence, t_ns = the dataset's
+  /// capture time or CLOCK_MONOTONIC for live cameras). False at the end or on an error.
+  virtual bool next(ipc::StereoFrame& frame) = 0;
+  /// Nominal frame rate, for pacing playback.
+  virtual double rate_hz() const = 0;
+  /// Frames left to read (datasets), or -1 for a live camera.
+  virtual long remaining() const = 0;
+  virtual std::string describe() const = 0;
+  /// Why next() returned false, when it was an error rather than the end.
+  virtual const std::string& error() const = 0;
+};
+
+/// "kitti:DIR", "euroc:DIR" or "v4l2:/dev/videoN[:WIDTHxHEIGHT]". Throws std::runtime_error
+/// naming the path and the problem.
+std::unique_ptr<StereoSource> open_stereo_source(const std::string& spec,
+                                                 const SourceOptions& options = {});
+
+}  // namespace homeward::drivers

@@ -1,0 +1,108 @@
+// homeward-camera: publishes a stereo source's frames to iceoryx as StereoFrame, at the
+// source's rate, written straight into the loaned shared-memory chunk.
+//   homeward-camera --source kitti:DIR|euroc:DIR|v4l2:/dev/video0 [--frames A:B[:S]]
+//                   [--resize 672x376] [--speed 1.0] [--loop]
+// RouDi must be running. Dataset frames are stamped with CLOCK_MONOTONIC at the moment they are
+// "captured" (start time plus their offset in the dataset), as a live camera's would be.
+
+#include <time.h>
+
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/drivers/camera/stereo_source.hpp"
+#include "homeward/ipc/publisher.hpp"
+#include "homeward/ipc/runtime.hpp"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace homeward;
+  CLI::App app{"homeward-camera: stereo frames to iceoryx"};
+  std::string source_spec;
+  std::string frames;
+  std::string resize;
+  double speed = 1.0;
+  bool loop = false;
+  app.add_option("--source", source_spec, "kitti:DIR, euroc:DIR or v4l2:/dev/videoN")->required();
+  app.add_option("--frames", frames, "dataset frames A:B[:STRIDE]");
+  app.add_option("--resize", resize, "WIDTHxHEIGHT for every image");
+  app.add_option("--speed", speed, "playback speed for datasets")->check(CLI::PositiveNumber);
+  app.add_flag("--loop", loop, "start a dataset again at its end");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    drivers::SourceOptions options;
+    if (!frames.empty()) {
+      options.frames = drivers::parse_frame_range(frames);
+    }
+    if (!resize.empty()) {
+      const auto x = resize.find('x');
+      if (x == std::string::npos) {
+        throw std::runtime_error("--resize must be WIDTHxHEIGHT");
+      }
+      options.width = static_cast<uint16_t>(std::stoi(resize.substr(0, x)));
+      options.height = static_cast<uint16_t>(std::stoi(resize.substr(x + 1)));
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    ipc::init_runtime("homeward-camera");
+    ipc::Publisher<ipc::StereoFrame> publisher(ipc::topics::kStereoFrame);
+    uint64_t published = 0;
+    uint64_t sequence = 0;
+    do {
+      auto source = drivers::open_stereo_source(source_spec, options);
+      std::fprintf(stderr, "homeward-camera: %s at %.1f Hz\n", source->describe().c_str(),
+                   source->rate_hz() * speed);
+      const bool live = source->remaining() < 0;
+      const int64_t start = monotonic_now_ns();
+      int64_t first_t = -1;
+      bool ok = true;
+      while (!g_stop && ok) {
+        bool end = false;
+        const bool sent = publisher.publish([&](ipc::StereoFrame& f) {
+          if (!source->next(f)) {
+            end = true;
+            return false;
+          }
+          f.sequence = sequence++;
+          if (!live) {
+            // Pace by the dataset's own timestamps, then stamp the frame as captured now.
+            if (first_t < 0) {
+              first_t = f.t_ns;
+            }
+            const int64_t due = start + static_cast<int64_t>((f.t_ns - first_t) / speed);
+            timespec ts{static_cast<time_t>(due / kNsPerSecond),
+                        static_cast<long>(due % kNsPerSecond)};
+            clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+            f.t_ns = monotonic_now_ns();
+          }
+          return true;
+        });
+        if (end) {
+          if (!source->error().empty()) {
+            std::fprintf(stderr, "homeward-camera: %s\n", source->error().c_str());
+            return 1;
+          }
+          ok = false;
+        } else if (sent) {
+          ++published;
+        }
+      }
+    } while (loop && !g_stop);
+    std::fprintf(stderr, "homeward-camera: published %llu frames\n",
+                 static_cast<unsigned long long>(published));
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "homeward-camera: %s\n", e.what());
+    return 1;
+  }
+}
