@@ -50,6 +50,7 @@ set(HOMEWARD_CONFIG_DIR ${CMAKE_SOURCE_DIR}/config)
 add_subdirectory(common)
 add_subdirectory(ipc)
 add_subdirectory(drivers)
+add_subdirectory(control_rt)
 
 if(HOMEWARD_BUILD_TESTS)
   enable_testing()

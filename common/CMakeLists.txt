@@ -5,6 +5,7 @@ add_library(homeward_common
   src/se3.cpp
   src/clock.cpp
   src/config.cpp
+  src/camera_mount.cpp
 )
 add_library(homeward::common ALIAS homeward_common)
 target_include_directories(homeward_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -81,3 +81,13 @@ if(HOMEWARD_CLANGXX)
     ENVIRONMENT "HOMEWARD_FUZZ_DIR=${CMAKE_BINARY_DIR}/fuzz;HOMEWARD_FUZZ_CXX=${HOMEWARD_CLANGXX}"
     TIMEOUT 300)
 endif()
+
+homeward_test(test_control
+  SOURCES control/test_path_follower.cpp control/test_state_machine.cpp
+    control/test_safety_monitor.cpp control/test_control_core.cpp
+  LIBS homeward::control)
+target_compile_definitions(test_control PRIVATE HOMEWARD_CONFIG_DIR="${HOMEWARD_CONFIG_DIR}")
+
+homeward_test(test_rt_alloc
+  SOURCES control/test_rt_alloc.cpp
+  LIBS homeward::control homeward_alloc_counter)

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "homeward/ipc/control_status.hpp"
 #include "homeward/ipc/pose_msg.hpp"
 
 namespace homeward::ipc {
@@ -30,10 +31,12 @@ struct VehicleState {
   uint8_t gps_fix_type = 0;  // as GPS_RAW_INT.fix_type (0-1 no fix, 3 3D, 6 RTK fixed)
   uint8_t gps_satellites = 0;
   bool gimbal_ok = false;
-  bool position_valid = false;  // position_local_m is trustworthy (GPS-aided)
-  uint8_t reserved[6] = {};
+  bool position_valid = false;                       // position_local_m is trustworthy (GPS-aided)
+  ControlState control_state = ControlState::kIdle;  // the mission phase, control's authority
+  uint8_t reserved[5] = {};
   int64_t t_ns = 0;
-  // Gimbal joints (roll, pitch, yaw), radians, and the camera mount they give.
+  // Gimbal joints (roll, pitch, yaw), radians, and the camera mount they give. `vehicle` is the
+  // level heading frame (camera_mount.hpp): T_sensor_vehicle includes the body's roll and pitch.
   double gimbal_joint_rad[3] = {0.0, 0.0, 0.0};
   PoseMsg T_sensor_vehicle;
   // Attitude of the vehicle in the local level frame, C_local_vehicle as a quaternion.

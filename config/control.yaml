@@ -1,0 +1,64 @@
+# homeward-control defaults. Every key is optional; an unknown key is an error.
+rt:
+  rate_hz: 50          # up to 1000
+  priority: 80         # SCHED_FIFO
+  cpu: -1              # pin the loop to a CPU; -1: any
+  lock_memory: true
+  prefault_stack_kib: 256
+mission:
+  gps_loss_confirm_s: 0.5
+  arrival_radius_m: 1.5
+  status_rate_hz: 10
+follower:
+  mode: paper          # paper | curvature
+  speed_mps: 3.0
+  zeta_theta: 0.9
+  tau_theta: 1.6
+  zeta_z: 0.8
+  tau_z: 1.0
+  tau_psi: 1.5
+  max_tilt_rad: 0.30
+  max_climb_rate_mps: 1.5
+  max_yaw_rate_rad_s: 0.6
+  altitude_offset_m: 0.0
+  arrival_decel_mps2: 0.6
+  blend_m: 4.0
+  max_lateral_accel_mps2: 1.5
+  corner_decel_mps2: 1.0
+gimbal_controller:
+  roll_limit_rad: 0.6
+  pitch_min_rad: -0.5
+  pitch_max_rad: 1.57
+  yaw_limit_rad: 3.0
+  max_rate_rad_s: 1.5
+safety:
+  snapshot_hold_s: 0.5
+  snapshot_manual_s: 2.0
+  localization_hold_s: 0.6
+  localization_manual_s: 2.0
+  min_inliers: 15
+  max_position_sigma_m: 1.5
+  max_jump_m: 2.0
+  autopilot_timeout_s: 1.5
+  gimbal_timeout_s: 3.0
+  gimbal_offline_action: hold
+  operator_timeout_s: 5.0
+  ack_timeout_s: 3.0
+autopilot:
+  device: /dev/ttyUSB0
+  baud: 921600
+  profile: ardupilot   # ardupilot (GUIDED_NOGPS) | px4 (OFFBOARD)
+  system_id: 1
+  component_id: 191
+  target_system: 1
+  target_component: 1
+  setpoint_rate_hz: 50
+gimbal:
+  bus: ucan:/tmp/homeward-can0.sock   # or socketcan:can0
+  node_id: 10
+  gimbal_node_id: 0
+  command_rate_hz: 50
+  offline_timeout_s: 3.0
+mount:
+  p_mount_in_body: [0.15, 0.0, -0.10]
+  p_sensor_in_mount: [0.0, 0.0, 0.0]

@@ -1,0 +1,91 @@
+#pragma once
+// One cycle of the control loop, as pure logic: the newest inputs and the time in, the commands
+// for the autopilot and the gimbal, the status and any state transitions out. No I/O, no clock,
+// no allocation, no lock: ControlProcess (the I/O shell) and homeward-rtbench call step() from
+// the SCHED_FIFO thread, the tests call it with a fake clock.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "homeward/control_rt/control_config.hpp"
+#include "homeward/control_rt/gimbal_controller.hpp"
+#include "homeward/control_rt/path_follower.hpp"
+#include "homeward/control_rt/safety_monitor.hpp"
+#include "homeward/control_rt/state_machine.hpp"
+#include "homeward/drivers/autopilot/autopilot_types.hpp"
+#include "homeward/drivers/gimbal/gimbal_link.hpp"
+#include "homeward/ipc/control_status.hpp"
+#include "homeward/ipc/localization_snapshot.hpp"
+#include "homeward/ipc/operator_command.hpp"
+
+namespace homeward::control {
+
+struct ControlInputs {
+  int64_t now_ns = 0;
+  /// The newest snapshot, and whether it arrived since the last cycle.
+  const ipc::LocalizationSnapshot* snapshot = nullptr;
+  bool snapshot_new = false;
+  const drivers::AutopilotTelemetry* autopilot = nullptr;
+  const drivers::GimbalState* gimbal = nullptr;
+  /// Operator commands that arrived since the last cycle, oldest first.
+  const ipc::OperatorCommand* commands = nullptr;
+  std::size_t command_count = 0;
+  /// When the operator link was last heard (a command or a ground heartbeat); 0: never.
+  int64_t operator_heard_ns = 0;
+  /// The outcome of the last mode request, when it arrived this cycle.
+  const drivers::ModeResult* mode_result = nullptr;
+};
+
+struct ControlOutputs {
+  bool send_setpoint = false;
+  drivers::AttitudeSetpoint setpoint;
+  bool send_gimbal = false;
+  drivers::GimbalCommand gimbal;
+  bool request_mode = false;
+  drivers::ModeRequest mode;
+  std::array<Transition, 4> transitions{};
+  std::size_t transition_count = 0;
+  ipc::ControlStatus status;
+  FollowOutput follow;  // the follower's internals, for logs and the bench's trajectory file
+};
+
+class ControlCore {
+ public:
+  explicit ControlCore(const ControlConfig& config);
+  void step(const ControlInputs& in, ControlOutputs& out);
+  State state() const { return machine_.state(); }
+
+ private:
+  void transition(std::optional<Transition> t, ControlOutputs& out);
+  void accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t now_ns);
+  bool build_follow_input(int64_t now_ns, FollowInput& in) const;
+  void request(drivers::FlightMode mode, int64_t now_ns, ControlOutputs& out);
+  void on_state_entered(State s, int64_t now_ns, ControlOutputs& out);
+
+  ControlConfig config_;
+  PathFollower follower_;
+  GimbalController gimbal_controller_;
+  SafetyMonitor monitor_;
+  StateMachine machine_;
+
+  ipc::LocalizationSnapshot snapshot_{};  // the last valid one
+  bool snapshot_seen_ = false;
+  int64_t snapshot_ns_ = 0;
+  bool snapshot_invalid_ = false;
+  bool snapshot_jump_ = false;
+  bool localization_good_ = false;
+  int64_t localization_good_ns_ = 0;
+
+  int64_t gps_bad_since_ns_ = -1;
+  uint32_t next_mode_id_ = 1;
+  bool mode_pending_ = false;
+  int64_t mode_sent_ns_ = 0;
+  uint32_t mode_pending_id_ = 0;
+  bool mode_rejected_ = false;
+  int64_t last_step_ns_ = -1;
+  Transition last_transition_{};
+  uint64_t cycles_ = 0;
+};
+
+}  // namespace homeward::control

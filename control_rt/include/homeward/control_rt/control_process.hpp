@@ -1,0 +1,28 @@
+#pragma once
+// homeward-control's I/O shell: the drivers' threads, iceoryx, the RT loop around ControlCore,
+// and a helper thread that publishes VehicleState and ControlStatus and logs transitions. The
+// loop thread only takes (iceoryx take(), LatestValue and SpscRing reads), steps the core and
+// writes to rings: it never publishes, logs or blocks.
+
+#include <atomic>
+#include <cstdint>
+
+#include "homeward/control_rt/control_config.hpp"
+#include "homeward/control_rt/rt_loop.hpp"
+
+namespace homeward::control {
+
+class ControlProcess {
+ public:
+  explicit ControlProcess(const ControlConfig& config) : config_(config) {}
+  /// Runs until stop becomes true. iceoryx's runtime must be initialised. Returns an exit code.
+  int run(const std::atomic<bool>& stop);
+  /// The loop's statistics after run() returned.
+  const RtLoopStats& loop_stats() const { return stats_; }
+
+ private:
+  ControlConfig config_;
+  RtLoopStats stats_;
+};
+
+}  // namespace homeward::control

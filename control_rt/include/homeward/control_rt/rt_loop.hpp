@@ -1,0 +1,84 @@
+#pragma once
+// The hard-real-time loop runner: a thread at SCHED_FIFO with locked memory and a pre-faulted
+// stack, optionally pinned to a CPU, waking on absolute CLOCK_MONOTONIC deadlines with
+// clock_nanosleep(TIMER_ABSTIME). Each cycle records its wake-up latency (the time past the
+// deadline, as cyclictest measures it) and its compute time in fixed histograms.
+//
+// After a stall longer than a period the loop does not run the missed cycles back to back: like
+// cyclictest it skips to the next deadline in the future, and counts every skipped period as a
+// deadline miss. A cycle whose compute ends after the next deadline is a miss too.
+//
+// Without the privileges (not root, no CAP_SYS_NICE / RLIMIT_RTPRIO, RLIMIT_MEMLOCK too low) it
+// runs with normal scheduling and says so once, in warning().
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <thread>
+
+#include "homeward/control_rt/latency_histogram.hpp"
+
+namespace homeward::control {
+
+struct RtLoopOptions {
+  double rate_hz = 50.0;
+  int priority = 80;
+  int cpu = -1;
+  bool lock_memory = true;
+  int prefault_stack_kib = 256;
+  uint64_t max_cycles = 0;  // 0: until stop()
+  /// Cycles at the start that are not recorded (caches, page tables and first-time paths).
+  uint64_t warmup_cycles = 0;
+};
+
+struct RtLoopStats {
+  uint64_t cycles = 0;           // recorded (after warm-up)
+  uint64_t deadline_misses = 0;  // late computes plus skipped periods
+  uint64_t skipped_periods = 0;
+  LatencyHistogram wakeup;
+  LatencyHistogram compute;
+  bool realtime = false;  // SCHED_FIFO was granted
+  bool memory_locked = false;
+  int tid = 0;  // the loop thread's kernel id
+};
+
+class RtLoop {
+ public:
+  /// body(now_ns, deadline_ns): one cycle's work; called from the loop thread only.
+  using Body = std::function<void(int64_t now_ns, int64_t deadline_ns)>;
+
+  RtLoop(const RtLoopOptions& options, Body body);
+  ~RtLoop();
+  RtLoop(const RtLoop&) = delete;
+  RtLoop& operator=(const RtLoop&) = delete;
+
+  void start();
+  void stop();
+  /// Waits until max_cycles have run (or stop()).
+  void join();
+  bool running() const { return running_.load(); }
+
+  /// Callbacks on the loop thread around the recorded (steady-state) cycles: for tests and the
+  /// benchmark to open per-thread counters. Set before start().
+  std::function<void()> on_steady_state_begin;
+  std::function<void()> on_steady_state_end;
+
+  /// Valid after join() or stop().
+  const RtLoopStats& stats() const { return stats_; }
+  const std::string& warning() const { return warning_; }
+
+ private:
+  void run();
+  void prepare();
+
+  RtLoopOptions options_;
+  Body body_;
+  RtLoopStats stats_;
+  std::string warning_;
+  std::atomic<bool> running_{false};
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+}  // namespace homeward::control

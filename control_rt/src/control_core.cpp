@@ -1,0 +1,319 @@
+#include "homeward/control_rt/control_core.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/ipc/pose_msg.hpp"
+
+namespace homeward::control {
+
+using drivers::FlightMode;
+using ipc::CommandType;
+
+namespace {
+
+bool finite(const ipc::PoseMsg& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.qx) &&
+         std::isfinite(p.qy) && std::isfinite(p.qz) && std::isfinite(p.qw) &&
+         std::abs(p.qx * p.qx + p.qy * p.qy + p.qz * p.qz + p.qw * p.qw - 1.0) < 1e-3;
+}
+
+bool finite(const ipc::LocalizationSnapshot& s) {
+  if (!finite(s.T_leaf_trunk) || !finite(s.T_sensor_vehicle_leaf) ||
+      !finite(s.T_sensor_vehicle_trunk) || !std::isfinite(s.distance_to_start_m) ||
+      s.window_count > ipc::LocalizationSnapshot::kMaxWindow) {
+    return false;
+  }
+  for (double c : s.covariance) {
+    if (!std::isfinite(c)) {
+      return false;
+    }
+  }
+  for (double v : s.leaf_velocity_in_trunk_mps) {
+    if (!std::isfinite(v)) {
+      return false;
+    }
+  }
+  for (uint32_t i = 0; i < s.window_count; ++i) {
+    if (!finite(s.window[i].T_trunk_vertex)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The leaf's position in the trunk *sensor* frame, p = T_trunk_leaf origin.
+Eigen::Vector3d leaf_in_trunk(const ipc::LocalizationSnapshot& s) {
+  return ipc::from_msg(s.T_leaf_trunk).inverse().r();
+}
+
+bool vision_state(State s, State resume) {
+  return s == State::kReturn || s == State::kHomeHover ||
+         (s == State::kHold && resume != State::kLearn);
+}
+
+}  // namespace
+
+ControlCore::ControlCore(const ControlConfig& config)
+    : config_(config),
+      follower_(config.follower),
+      gimbal_controller_(config.gimbal_controller),
+      monitor_(config.safety) {}
+
+void ControlCore::transition(std::optional<Transition> t, ControlOutputs& out) {
+  if (!t) {
+    return;
+  }
+  if (out.transition_count < out.transitions.size()) {
+    out.transitions[out.transition_count++] = *t;
+  }
+  last_transition_ = *t;
+  on_state_entered(t->to, t->t_ns, out);
+}
+
+void ControlCore::request(FlightMode mode, int64_t now_ns, ControlOutputs& out) {
+  out.request_mode = true;
+  out.mode = drivers::ModeRequest{next_mode_id_++, mode};
+  mode_pending_ = true;
+  mode_pending_id_ = out.mode.id;
+  mode_sent_ns_ = now_ns;
+  mode_rejected_ = false;
+}
+
+void ControlCore::on_state_entered(State s, int64_t now_ns, ControlOutputs& out) {
+  switch (s) {
+    case State::kReturn:
+    case State::kHomeHover:
+      // Localisation is judged from here on; the stream starts now, the offboard switch follows
+      // once the driver has streamed long enough.
+      if (localization_good_ns_ < now_ns && !localization_good_) {
+        localization_good_ns_ = now_ns;
+      }
+      if (!snapshot_seen_) {
+        snapshot_ns_ = now_ns;
+      }
+      request(FlightMode::kOffboard, now_ns, out);
+      break;
+    case State::kHold:
+      if (machine_.resume_state() == State::kLearn) {
+        request(FlightMode::kHold, now_ns, out);  // GPS is there: the autopilot's own loiter
+      }
+      break;
+    case State::kLearn:
+      break;  // the autopilot flies the mission; perception builds the map
+    case State::kManual:
+      request(FlightMode::kManual, now_ns, out);
+      break;
+    case State::kIdle:
+      break;
+  }
+}
+
+void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t now_ns) {
+  if (!finite(s)) {
+    snapshot_invalid_ = true;
+    return;  // never used, and its arrival does not refresh the watchdog
+  }
+  snapshot_invalid_ = false;
+  // A jump: the leaf moved, in the previous trunk's frame, further than its velocity explains.
+  snapshot_jump_ = false;
+  if (snapshot_seen_) {
+    const Eigen::Vector3d p_new = leaf_in_trunk(s);
+    Eigen::Vector3d p_new_in_old = p_new;
+    bool comparable = s.trunk_vertex_id == snapshot_.trunk_vertex_id;
+    for (uint32_t i = 0; !comparable && i < snapshot_.window_count; ++i) {
+      if (snapshot_.window[i].id == s.trunk_vertex_id) {
+        p_new_in_old = ipc::from_msg(snapshot_.window[i].T_trunk_vertex) * p_new;
+        comparable = true;
+      }
+    }
+    if (comparable) {
+      const double dt = std::max(0.0, ns_to_seconds(s.image_t_ns - snapshot_.image_t_ns));
+      const Eigen::Vector3d v(snapshot_.leaf_velocity_in_trunk_mps[0],
+                              snapshot_.leaf_velocity_in_trunk_mps[1],
+                              snapshot_.leaf_velocity_in_trunk_mps[2]);
+      const Eigen::Vector3d predicted = leaf_in_trunk(snapshot_) + v * dt;
+      if ((p_new_in_old - predicted).norm() > config_.safety.max_jump_m) {
+        snapshot_jump_ = true;
+        return;
+      }
+    }
+  }
+  snapshot_ = s;
+  snapshot_seen_ = true;
+  snapshot_ns_ = now_ns;
+  const double sigma = std::sqrt(std::max({s.covariance[0], s.covariance[7], s.covariance[14]}));
+  localization_good_ = s.localized && s.localization_inliers >= config_.safety.min_inliers &&
+                       sigma <= config_.safety.max_position_sigma_m;
+  if (localization_good_) {
+    localization_good_ns_ = now_ns;
+  }
+}
+
+bool ControlCore::build_follow_input(int64_t now_ns, FollowInput& in) const {
+  if (!snapshot_seen_) {
+    return false;
+  }
+  const auto& s = snapshot_;
+  const Transform T_leaf_trunk = ipc::from_msg(s.T_leaf_trunk);
+  const Transform T_sv_leaf = ipc::from_msg(s.T_sensor_vehicle_leaf);
+  const Transform T_sv_trunk = ipc::from_msg(s.T_sensor_vehicle_trunk);
+  // The leaf vehicle in the trunk vehicle frame (both level heading frames).
+  const Transform T_vtrunk_vleaf = (T_sv_trunk.inverse() * T_leaf_trunk.inverse()) * T_sv_leaf;
+  const Eigen::Matrix3d C_vtrunk_strunk = T_sv_trunk.C().transpose();
+  in.v_leaf = C_vtrunk_strunk * Eigen::Vector3d(s.leaf_velocity_in_trunk_mps[0],
+                                                s.leaf_velocity_in_trunk_mps[1],
+                                                s.leaf_velocity_in_trunk_mps[2]);
+  // The snapshot is as old as its image: carry the leaf forward to now at its velocity.
+  const double age = std::clamp(ns_to_seconds(now_ns - s.image_t_ns), 0.0, 0.5);
+  in.p_leaf = T_vtrunk_vleaf.r() + in.v_leaf * age;
+  const Eigen::Matrix3d& C = T_vtrunk_vleaf.C();
+  in.psi = std::atan2(C(1, 0), C(0, 0));
+  // Window vertices: their vehicle origins, taking the trunk's camera mount for each.
+  const Transform T_vtrunk_strunk = T_sv_trunk.inverse();
+  const Eigen::Vector3d vehicle_in_sensor = T_sv_trunk.r();
+  in.window_count = std::min<std::size_t>(s.window_count, in.window.size());
+  for (std::size_t i = 0; i < in.window_count; ++i) {
+    in.window[i] =
+        T_vtrunk_strunk * (ipc::from_msg(s.window[i].T_trunk_vertex) * vehicle_in_sensor);
+  }
+  in.distance_to_start_m = s.distance_to_start_m;
+  return true;
+}
+
+void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
+  const int64_t now = in.now_ns;
+  out.send_setpoint = false;
+  out.send_gimbal = false;
+  out.request_mode = false;
+  out.transition_count = 0;
+  const double dt =
+      last_step_ns_ < 0 ? 1.0 / config_.rt.rate_hz : ns_to_seconds(now - last_step_ns_);
+  last_step_ns_ = now;
+  ++cycles_;
+
+  if (in.snapshot != nullptr && in.snapshot_new) {
+    accept_snapshot(*in.snapshot, now);
+  }
+  if (in.mode_result != nullptr && mode_pending_ && in.mode_result->id == mode_pending_id_) {
+    mode_pending_ = false;
+    mode_rejected_ = !in.mode_result->accepted;
+  }
+
+  // Operator commands first: they are what a person asked for.
+  for (std::size_t i = 0; i < in.command_count; ++i) {
+    const CommandType c = in.commands[i].type;
+    if (c == CommandType::kStartMission) {
+      request(FlightMode::kMission, now, out);
+      continue;
+    }
+    transition(machine_.on_command(c, now), out);
+  }
+
+  // GPS loss in the learn phase starts the return by itself.
+  if (in.autopilot != nullptr && machine_.state() == State::kLearn) {
+    if (!in.autopilot->gps_ok && in.autopilot->link_ok) {
+      if (gps_bad_since_ns_ < 0) {
+        gps_bad_since_ns_ = now;
+      }
+      if (now - gps_bad_since_ns_ >= seconds_to_ns(config_.mission.gps_loss_confirm_s)) {
+        transition(machine_.on_gps_lost(now), out);
+      }
+    } else {
+      gps_bad_since_ns_ = -1;
+    }
+  }
+
+  // Safety.
+  SafetyInputs si;
+  si.now_ns = now;
+  si.vision_required = vision_state(machine_.state(), machine_.resume_state());
+  si.snapshot_seen = snapshot_seen_ || si.vision_required;
+  si.snapshot_ns = snapshot_ns_;
+  si.snapshot_invalid = snapshot_invalid_;
+  si.snapshot_jump = snapshot_jump_;
+  si.localization_good = localization_good_;
+  si.localization_good_ns = localization_good_ns_;
+  if (in.autopilot != nullptr && in.autopilot->last_heartbeat_ns != 0) {
+    si.autopilot_seen = true;
+    si.autopilot_ns = in.autopilot->last_heartbeat_ns;
+  }
+  if (in.gimbal != nullptr && in.gimbal->last_node_status_ns != 0) {
+    si.gimbal_seen = true;
+    si.gimbal_ns = in.gimbal->last_node_status_ns;
+  }
+  si.operator_seen = in.operator_heard_ns != 0;
+  si.operator_ns = in.operator_heard_ns;
+  si.mode_pending = mode_pending_;
+  si.mode_sent_ns = mode_sent_ns_;
+  si.mode_rejected = mode_rejected_;
+  const SafetyVerdict verdict = monitor_.evaluate(si);
+  transition(machine_.on_safety(verdict, now), out);
+
+  // Arrival at the start of the route.
+  FollowInput fin;
+  const bool have_path = build_follow_input(now, fin);
+  if (machine_.state() == State::kReturn && have_path && localization_good_ &&
+      fin.window_count <= 1 &&
+      std::max(0.0, fin.distance_to_start_m) +
+              (fin.window_count == 0 ? fin.p_leaf.head<2>().norm() : 0.0) <=
+          config_.mission.arrival_radius_m) {
+    transition(machine_.on_arrived_home(now), out);
+  }
+
+  // Commands for the state we are in.
+  const double body_roll = in.autopilot != nullptr ? in.autopilot->roll_rad : 0.0;
+  const double body_pitch = in.autopilot != nullptr ? in.autopilot->pitch_rad : 0.0;
+  const State state = machine_.state();
+  out.follow = FollowOutput{};
+  if ((state == State::kReturn || state == State::kHomeHover) && have_path) {
+    if (state == State::kReturn) {
+      out.follow = follower_.follow(fin);
+    } else {
+      // Hover over the start of the route: the first vertex, the trunk or the last in the window.
+      const Eigen::Vector3d target =
+          fin.window_count > 0 ? fin.window[fin.window_count - 1] : Eigen::Vector3d::Zero();
+      out.follow = follower_.hold_position(fin, target);
+    }
+    out.send_setpoint = true;
+    out.setpoint = drivers::AttitudeSetpoint{now, out.follow.roll_rad, out.follow.pitch_rad,
+                                             out.follow.yaw_rate_rad_s, out.follow.climb_rate_mps};
+    const GimbalOutput g = gimbal_controller_.step(ipc::from_msg(snapshot_.T_leaf_trunk),
+                                                   ipc::from_msg(snapshot_.T_sensor_vehicle_leaf),
+                                                   body_roll, body_pitch, dt);
+    out.send_gimbal = true;
+    out.gimbal = drivers::GimbalCommand{now, g.joints.roll, g.joints.pitch, g.joints.yaw};
+  } else if (state == State::kHold && machine_.resume_state() != State::kLearn) {
+    // Hover in place: level, no climb, no turn. Gimbal stays where it was last commanded.
+    out.send_setpoint = true;
+    out.setpoint = drivers::AttitudeSetpoint{now, 0.0, 0.0, 0.0, 0.0};
+    const GimbalJoints& j = gimbal_controller_.last_command();
+    out.send_gimbal = true;
+    out.gimbal = drivers::GimbalCommand{now, j.roll, j.pitch, j.yaw};
+  } else if ((state == State::kReturn || state == State::kHomeHover) && !have_path) {
+    out.send_setpoint = true;  // no snapshot yet: hover while the first one comes
+    out.setpoint = drivers::AttitudeSetpoint{now, 0.0, 0.0, 0.0, 0.0};
+  }
+
+  auto& st = out.status;
+  st.version = ipc::ControlStatus::kVersion;
+  st.state = state;
+  st.previous_state = last_transition_.from;
+  st.last_transition_cause = static_cast<uint16_t>(last_transition_.cause);
+  st.last_transition_t_ns = last_transition_.t_ns;
+  st.safety_flags = verdict.flags;
+  st.t_ns = now;
+  st.cross_track_m = out.follow.cross_track_m;
+  st.distance_to_home_m = snapshot_seen_ ? snapshot_.distance_to_start_m : 0.0;
+  st.cmd_roll_rad = out.send_setpoint ? out.setpoint.roll_rad : 0.0;
+  st.cmd_pitch_rad = out.send_setpoint ? out.setpoint.pitch_rad : 0.0;
+  st.cmd_yaw_rate_rad_s = out.send_setpoint ? out.setpoint.yaw_rate_rad_s : 0.0;
+  st.cmd_climb_rate_mps = out.send_setpoint ? out.setpoint.climb_rate_mps : 0.0;
+  st.cmd_gimbal_pitch_rad = out.send_gimbal ? out.gimbal.pitch_rad : 0.0;
+  st.cmd_gimbal_yaw_rad = out.send_gimbal ? out.gimbal.yaw_rad : 0.0;
+  st.snapshot_age_ms = snapshot_seen_ ? ns_to_seconds(now - snapshot_.image_t_ns) * 1e3 : -1.0;
+  st.cycles = cycles_;
+}
+
+}  // namespace homeward::control

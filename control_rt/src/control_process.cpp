@@ -1,0 +1,211 @@
+#include "homeward/control_rt/control_process.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <memory>
+#include <thread>
+
+#include "homeward/common/camera_mount.hpp"
+#include "homeward/common/clock.hpp"
+#include "homeward/common/latest_value.hpp"
+#include "homeward/common/spsc_ring.hpp"
+#include "homeward/control_rt/control_core.hpp"
+#include "homeward/drivers/autopilot/autopilot_driver.hpp"
+#include "homeward/drivers/gimbal/gimbal_driver.hpp"
+#include "homeward/ipc/messages.hpp"
+#include "homeward/ipc/publisher.hpp"
+#include "homeward/ipc/subscriber.hpp"
+
+namespace homeward::control {
+namespace {
+
+// What the loop hands the helper thread each cycle (latest value wins).
+struct LoopReport {
+  ipc::ControlStatus status;
+  drivers::AutopilotTelemetry autopilot;
+  drivers::GimbalState gimbal;
+};
+
+ipc::VehicleState vehicle_state(const LoopReport& r, const CameraMount& mount) {
+  ipc::VehicleState v;
+  const auto& a = r.autopilot;
+  v.t_ns = monotonic_now_ns();
+  v.autopilot_link_ok = a.link_ok;
+  v.armed = a.armed;
+  switch (a.mode) {
+    case drivers::FlightMode::kManual:
+      v.autopilot_mode = ipc::AutopilotMode::kManual;
+      break;
+    case drivers::FlightMode::kMission:
+      v.autopilot_mode = ipc::AutopilotMode::kMission;
+      break;
+    case drivers::FlightMode::kOffboard:
+      v.autopilot_mode = ipc::AutopilotMode::kOffboard;
+      break;
+    case drivers::FlightMode::kHold:
+      v.autopilot_mode = ipc::AutopilotMode::kHold;
+      break;
+    case drivers::FlightMode::kLand:
+      v.autopilot_mode = ipc::AutopilotMode::kLand;
+      break;
+    case drivers::FlightMode::kReturnToLaunch:
+      v.autopilot_mode = ipc::AutopilotMode::kReturnToLaunch;
+      break;
+    default:
+      v.autopilot_mode = ipc::AutopilotMode::kUnknown;
+      break;
+  }
+  v.gps_ok = a.gps_ok;
+  v.gps_fix_type = a.gps_fix_type;
+  v.gps_satellites = a.gps_satellites;
+  v.gimbal_ok = r.gimbal.online;
+  v.position_valid = a.gps_ok;
+  v.control_state = r.status.state;
+  const GimbalJoints joints{r.gimbal.roll_rad, r.gimbal.pitch_rad, r.gimbal.yaw_rad};
+  v.gimbal_joint_rad[0] = joints.roll;
+  v.gimbal_joint_rad[1] = joints.pitch;
+  v.gimbal_joint_rad[2] = joints.yaw;
+  v.T_sensor_vehicle = ipc::to_msg(T_sensor_vehicle(mount, joints, a.roll_rad, a.pitch_rad));
+  const Eigen::Quaterniond q(a.q_enu_flu[0], a.q_enu_flu[1], a.q_enu_flu[2], a.q_enu_flu[3]);
+  v.T_local_vehicle = ipc::to_msg(
+      Transform(q, Eigen::Vector3d(a.position_enu_m[0], a.position_enu_m[1], a.position_enu_m[2])));
+  for (int i = 0; i < 3; ++i) {
+    v.angular_rate_rad_s[i] = a.rates_flu_rad_s[i];
+    v.velocity_local_mps[i] = a.velocity_enu_mps[i];
+  }
+  v.altitude_m = a.position_enu_m[2];
+  return v;
+}
+
+}  // namespace
+
+int ControlProcess::run(const std::atomic<bool>& stop) {
+  drivers::AutopilotDriver autopilot(config_.autopilot);
+  std::unique_ptr<drivers::GimbalDriver> gimbal;
+  try {
+    gimbal = std::make_unique<drivers::GimbalDriver>(config_.gimbal);
+  } catch (const std::exception& e) {
+    // Flying without gimbal control is still flying: the safety monitor sees it offline.
+    spdlog::error("control: gimbal bus unavailable: {}; the gimbal will be reported offline",
+                  e.what());
+  }
+  autopilot.start();
+  if (gimbal) {
+    gimbal->start();
+  }
+
+  ipc::Subscriber<ipc::LocalizationSnapshot> snapshots(ipc::topics::kLocalizationSnapshot,
+                                                       ipc::SubscriberOptions{.queue_capacity = 4});
+  ipc::Subscriber<ipc::OperatorCommand> commands(ipc::topics::kOperatorCommand,
+                                                 ipc::SubscriberOptions{.queue_capacity = 32});
+
+  ControlCore core(config_);
+  LatestValue<LoopReport> reports;
+  SpscRing<Transition, 64> transitions;
+
+  // Everything the loop touches is allocated here, before the first cycle.
+  auto snapshot = std::make_unique<ipc::LocalizationSnapshot>();
+  drivers::AutopilotTelemetry telemetry;
+  drivers::GimbalState gimbal_state;
+  std::array<ipc::OperatorCommand, 8> command_buffer{};
+  int64_t operator_heard_ns = 0;
+  bool have_snapshot = false;
+  ControlOutputs out;
+  LoopReport report;
+
+  RtLoopOptions options;
+  options.rate_hz = config_.rt.rate_hz;
+  options.priority = config_.rt.priority;
+  options.cpu = config_.rt.cpu;
+  options.lock_memory = config_.rt.lock_memory;
+  options.prefault_stack_kib = config_.rt.prefault_stack_kib;
+  RtLoop loop(options, [&](int64_t now, int64_t) {
+    ControlInputs in;
+    in.now_ns = now;
+    in.snapshot_new = snapshots.take_latest(*snapshot);
+    have_snapshot = have_snapshot || in.snapshot_new;
+    in.snapshot = have_snapshot ? snapshot.get() : nullptr;
+    std::size_t n = 0;
+    while (n < command_buffer.size() &&
+           commands.take([&](const ipc::OperatorCommand& c) { command_buffer[n++] = c; })) {
+    }
+    if (n > 0) {
+      operator_heard_ns = now;
+    }
+    in.commands = command_buffer.data();
+    in.command_count = n;
+    in.operator_heard_ns = operator_heard_ns;
+    autopilot.latest_telemetry(telemetry);
+    in.autopilot = &telemetry;
+    if (gimbal) {
+      gimbal->latest_state(gimbal_state);
+      in.gimbal = &gimbal_state;
+    }
+    drivers::ModeResult result;
+    const bool have_result = autopilot.take_mode_result(result);
+    in.mode_result = have_result ? &result : nullptr;
+
+    core.step(in, out);
+
+    if (out.send_setpoint) {
+      autopilot.push_setpoint(out.setpoint);
+    }
+    if (out.request_mode) {
+      autopilot.push_mode_request(out.mode);
+    }
+    if (out.send_gimbal && gimbal) {
+      gimbal->push_command(out.gimbal);
+    }
+    for (std::size_t i = 0; i < out.transition_count; ++i) {
+      transitions.try_push(out.transitions[i]);
+    }
+    report.status = out.status;
+    report.autopilot = telemetry;
+    report.gimbal = gimbal_state;
+    reports.write(report);
+  });
+  loop.start();
+
+  // The helper thread's work, here on the calling thread: publish and log.
+  ipc::Publisher<ipc::VehicleState> vehicle_pub(ipc::topics::kVehicleState);
+  ipc::Publisher<ipc::ControlStatus> status_pub(ipc::topics::kControlStatus);
+  const int64_t status_period = static_cast<int64_t>(1e9 / config_.mission.status_rate_hz);
+  int64_t next_status = 0;
+  bool warned = false;
+  LoopReport latest;
+  bool have_report = false;
+  const int64_t start = monotonic_now_ns();
+  while (!stop.load()) {
+    if (!warned && !loop.warning().empty()) {
+      spdlog::warn("control: {}", loop.warning());
+      warned = true;
+    }
+    Transition t;
+    while (transitions.try_pop(t)) {
+      spdlog::info("control: {} -> {}: {} (t = {:.3f} s)", to_string(t.from), to_string(t.to),
+                   to_string(t.cause), ns_to_seconds(t.t_ns - start));
+    }
+    if (reports.read(latest)) {
+      have_report = true;
+      vehicle_pub.publish_copy(vehicle_state(latest, config_.mount));
+    }
+    const int64_t now = monotonic_now_ns();
+    if (have_report && now >= next_status) {
+      status_pub.publish_copy(latest.status);
+      next_status = now + status_period;
+    }
+    timespec ts{0, 10'000'000};  // 100 Hz: VehicleState at the loop's rate up to that
+    nanosleep(&ts, nullptr);
+  }
+  loop.stop();
+  stats_ = loop.stats();
+  if (gimbal) {
+    gimbal->stop();
+  }
+  autopilot.stop();
+  spdlog::info("control: stopped after {} cycles, {} deadline misses, wake-up p99 {:.0f} us",
+               stats_.cycles, stats_.deadline_misses, stats_.wakeup.percentile_us(0.99));
+  return 0;
+}
+
+}  // namespace homeward::control

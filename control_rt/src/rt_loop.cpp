@@ -1,0 +1,135 @@
+#include "homeward/control_rt/rt_loop.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <sys/syscall.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "homeward/common/clock.hpp"
+
+namespace homeward::control {
+namespace {
+
+timespec to_timespec(int64_t ns) {
+  return timespec{static_cast<time_t>(ns / kNsPerSecond), static_cast<long>(ns % kNsPerSecond)};
+}
+
+// Touches the stack the loop will use, so that its pages are mapped (and, with mlockall, locked)
+// before the first deadline rather than faulted in during one.
+__attribute__((noinline)) void prefault_stack(int kib) {
+  volatile unsigned char* buffer =
+      static_cast<volatile unsigned char*>(alloca(static_cast<std::size_t>(kib) * 1024));
+  for (int i = 0; i < kib * 1024; i += 4096) {
+    buffer[i] = 0;
+  }
+}
+
+}  // namespace
+
+RtLoop::RtLoop(const RtLoopOptions& options, Body body)
+    : options_(options), body_(std::move(body)) {}
+
+RtLoop::~RtLoop() { stop(); }
+
+void RtLoop::start() {
+  if (running_.exchange(true)) {
+    return;
+  }
+  stop_ = false;
+  thread_ = std::thread([this] { run(); });
+}
+
+void RtLoop::stop() {
+  stop_ = true;
+  join();
+}
+
+void RtLoop::join() {
+  if (thread_.joinable()) {
+    thread_.join();
+  }
+  running_ = false;
+}
+
+void RtLoop::prepare() {
+  stats_.tid = static_cast<int>(syscall(SYS_gettid));
+  if (options_.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(options_.cpu, &set);
+    if (pthread_setaffinity_np(pthread_self(), sizeof(set), &set) != 0) {
+      warning_ += "cannot pin the loop to CPU " + std::to_string(options_.cpu) + "; ";
+    }
+  }
+  if (options_.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+      stats_.memory_locked = true;
+    } else {
+      warning_ += std::string("mlockall failed (") + std::strerror(errno) +
+                  "): page faults may stall the loop; ";
+    }
+  }
+  prefault_stack(options_.prefault_stack_kib);
+  sched_param param{};
+  param.sched_priority = options_.priority;
+  const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  if (err == 0) {
+    stats_.realtime = true;
+  } else {
+    warning_ += std::string("no SCHED_FIFO (") + std::strerror(err) +
+                "): running with normal scheduling, latency is not bounded; ";
+  }
+}
+
+void RtLoop::run() {
+  prepare();
+  const int64_t period = static_cast<int64_t>(1e9 / options_.rate_hz);
+  int64_t deadline = monotonic_now_ns() + period;
+  uint64_t cycle = 0;
+  bool steady = false;
+  while (!stop_.load(std::memory_order_relaxed)) {
+    if (options_.max_cycles > 0 && cycle >= options_.warmup_cycles + options_.max_cycles) {
+      break;
+    }
+    const timespec ts = to_timespec(deadline);
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+    const int64_t woke = monotonic_now_ns();
+    if (!steady && cycle >= options_.warmup_cycles) {
+      steady = true;
+      if (on_steady_state_begin) {
+        on_steady_state_begin();
+      }
+    }
+    body_(woke, deadline);
+    const int64_t done = monotonic_now_ns();
+    const int64_t next = deadline + period;
+    if (steady) {
+      stats_.wakeup.record(woke - deadline);
+      stats_.compute.record(done - woke);
+      ++stats_.cycles;
+    }
+    deadline = next;
+    // A compute that ends after the next deadline misses it. After a stall the loop skips to
+    // the next deadline in the future instead of running late cycles back to back; every
+    // skipped period counts as a missed deadline.
+    while (deadline <= done) {
+      deadline += period;
+      if (steady) {
+        ++stats_.skipped_periods;
+        ++stats_.deadline_misses;
+      }
+    }
+    ++cycle;
+  }
+  if (steady && on_steady_state_end) {
+    on_steady_state_end();
+  }
+}
+
+}  // namespace homeward::control

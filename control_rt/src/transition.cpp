@@ -1,0 +1,69 @@
+#include "homeward/control_rt/transition.hpp"
+
+namespace homeward::control {
+
+const char* to_string(State state) {
+  switch (state) {
+    case State::kIdle:
+      return "IDLE";
+    case State::kLearn:
+      return "LEARN";
+    case State::kReturn:
+      return "RETURN";
+    case State::kHold:
+      return "HOLD";
+    case State::kHomeHover:
+      return "HOME_HOVER";
+    case State::kManual:
+      return "MANUAL";
+  }
+  return "?";
+}
+
+const char* to_string(Cause cause) {
+  switch (cause) {
+    case Cause::kNone:
+      return "none";
+    case Cause::kOperatorLearn:
+      return "operator: learn";
+    case Cause::kOperatorReturn:
+      return "operator: return";
+    case Cause::kOperatorHold:
+      return "operator: hold";
+    case Cause::kOperatorResume:
+      return "operator: resume";
+    case Cause::kOperatorRelease:
+      return "operator: release to pilot";
+    case Cause::kOperatorTakeAuthority:
+      return "operator: take authority";
+    case Cause::kGpsLost:
+      return "GPS lost";
+    case Cause::kArrivedHome:
+      return "arrived at the start of the route";
+    case Cause::kSnapshotStale:
+      return "localisation snapshot stale";
+    case Cause::kSnapshotLost:
+      return "localisation snapshots lost";
+    case Cause::kSnapshotInvalid:
+      return "localisation snapshot invalid (NaN/Inf)";
+    case Cause::kSnapshotJump:
+      return "localisation jumped";
+    case Cause::kLocalizationWeak:
+      return "localisation weak (inliers/covariance)";
+    case Cause::kLocalizationLost:
+      return "localisation lost";
+    case Cause::kLocalizationRecovered:
+      return "localisation recovered";
+    case Cause::kAutopilotLinkLost:
+      return "autopilot link lost";
+    case Cause::kGimbalOffline:
+      return "gimbal offline";
+    case Cause::kModeRejected:
+      return "autopilot did not accept the mode switch";
+    case Cause::kOperatorLinkLost:
+      return "operator link lost";
+  }
+  return "?";
+}
+
+}  // namespace homeward::control

@@ -1,0 +1,254 @@
+// One mission through ControlCore with a fake clock: learn, GPS lost, the return along a
+// straight route with a lateral offset, a snapshot outage (HOLD, then recovery), arrival and
+// HOME_HOVER; and the gimbal controller's geometry.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "homeward/common/camera_mount.hpp"
+#include "homeward/common/clock.hpp"
+#include "homeward/control_rt/control_core.hpp"
+#include "homeward/control_rt/gimbal_controller.hpp"
+
+namespace homeward::control {
+namespace {
+
+// The camera looks straight back along the route, level: sensor z = vehicle -x.
+Transform sensor_looking_back() {
+  GimbalJoints j;
+  j.yaw = M_PI;
+  return T_sensor_vehicle(CameraMount{}, j, 0.0, 0.0);
+}
+
+// A snapshot for a leaf at p_leaf (trunk vehicle frame) on a route of vertices every 5 m along
+// -x towards the start at x = -start_distance... in trunk coordinates the next vertex is at -5.
+ipc::LocalizationSnapshot snapshot_at(const Eigen::Vector3d& p_leaf_v, double distance_to_start,
+                                      int64_t t_ns, uint64_t trunk_id) {
+  ipc::LocalizationSnapshot s;
+  const Transform T_sv = sensor_looking_back();
+  const Transform T_vtrunk_vleaf(Eigen::Matrix3d::Identity(), p_leaf_v);
+  // T_leaf_trunk (sensor frames) = T_sv * T_vleaf_vtrunk * T_vs
+  const Transform T_leaf_trunk = T_sv * T_vtrunk_vleaf.inverse() * T_sv.inverse();
+  s.T_leaf_trunk = ipc::to_msg(T_leaf_trunk);
+  s.T_sensor_vehicle_leaf = ipc::to_msg(T_sv);
+  s.T_sensor_vehicle_trunk = ipc::to_msg(T_sv);
+  s.image_t_ns = t_ns;
+  s.publish_t_ns = t_ns;
+  s.localized = true;
+  s.vo_ok = true;
+  s.localization_inliers = 80;
+  s.covariance[0] = s.covariance[7] = s.covariance[14] = 0.01;
+  s.trunk_vertex_id = trunk_id;
+  const int n = static_cast<int>(std::min(3.0, std::floor(distance_to_start / 5.0)));
+  for (int i = 0; i < n; ++i) {
+    // Vertex i+1 is 5 (i+1) m behind the trunk along vehicle -x.
+    const Transform T_vtrunk_vvertex(Eigen::Matrix3d::Identity(),
+                                     Eigen::Vector3d(-5.0 * (i + 1), 0.0, 0.0));
+    s.window[i].id = trunk_id - static_cast<uint64_t>(i) - 1;
+    s.window[i].T_trunk_vertex = ipc::to_msg(T_sv * T_vtrunk_vvertex * T_sv.inverse());
+  }
+  s.window_count = static_cast<uint32_t>(n);
+  s.distance_to_start_m = distance_to_start;
+  return s;
+}
+
+struct Harness {
+  ControlConfig config;
+  ControlCore core;
+  drivers::AutopilotTelemetry autopilot;
+  drivers::GimbalState gimbal;
+  ipc::LocalizationSnapshot snapshot;
+  std::vector<Transition> transitions;
+  ControlOutputs out;
+  int64_t now = kNsPerSecond;
+
+  explicit Harness(const ControlConfig& c) : config(c), core(c) {
+    autopilot.link_ok = true;
+    autopilot.gps_ok = true;
+    gimbal.online = true;
+  }
+  void step(const ipc::LocalizationSnapshot* s, std::vector<ipc::OperatorCommand> cmds = {},
+            const drivers::ModeResult* result = nullptr) {
+    now += 20 * kNsPerMs;
+    autopilot.last_heartbeat_ns = now;
+    gimbal.last_node_status_ns = now;
+    ControlInputs in;
+    in.now_ns = now;
+    if (s != nullptr) {
+      snapshot = *s;
+      in.snapshot_new = true;
+    }
+    in.snapshot = &snapshot;
+    in.autopilot = &autopilot;
+    in.gimbal = &gimbal;
+    in.commands = cmds.data();
+    in.command_count = cmds.size();
+    in.operator_heard_ns = now;
+    in.mode_result = result;
+    core.step(in, out);
+    for (std::size_t i = 0; i < out.transition_count; ++i) {
+      transitions.push_back(out.transitions[i]);
+    }
+  }
+};
+
+ipc::OperatorCommand command(ipc::CommandType t) {
+  ipc::OperatorCommand c;
+  c.type = t;
+  return c;
+}
+
+TEST(ControlCore, LearnGpsLossReturnHoldRecoverAndHomeHover) {
+  Harness h{ControlConfig{}};
+  h.step(nullptr, {command(ipc::CommandType::kLearn)});
+  EXPECT_EQ(h.core.state(), State::kLearn);
+  EXPECT_FALSE(h.out.send_setpoint) << "in the learn phase the autopilot flies the mission";
+
+  // GPS goes bad: confirmed after 0.5 s, the return starts by itself and asks for offboard.
+  h.autopilot.gps_ok = false;
+  for (int i = 0; i < 30 && h.core.state() == State::kLearn; ++i) {
+    h.step(nullptr);
+  }
+  ASSERT_EQ(h.core.state(), State::kReturn);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kGpsLost);
+  EXPECT_TRUE(h.out.request_mode);
+  EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kOffboard);
+  drivers::ModeResult ok{h.out.mode.id, drivers::FlightMode::kOffboard, true, 0};
+
+  // Flying back: 2 m to the right of the route, 20 m from home.
+  auto s = snapshot_at(Eigen::Vector3d(0.0, -2.0, 0.0), 20.0, h.now, 100);
+  h.step(&s, {}, &ok);
+  ASSERT_TRUE(h.out.send_setpoint);
+  EXPECT_NEAR(h.out.follow.cross_track_m, 2.0, 1e-6);
+  EXPECT_LT(h.out.setpoint.roll_rad, 0.0) << "bank left (FLU roll < 0) towards the route";
+  EXPECT_LT(h.out.setpoint.pitch_rad, 0.0) << "the route runs along -x: tilt nose up to go back";
+  EXPECT_TRUE(h.out.send_gimbal);
+
+  // Perception stalls: HOLD after 0.5 s, hovering level.
+  for (int i = 0; i < 30 && h.core.state() == State::kReturn; ++i) {
+    h.step(nullptr);
+  }
+  ASSERT_EQ(h.core.state(), State::kHold);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kSnapshotStale);
+  EXPECT_DOUBLE_EQ(h.out.setpoint.roll_rad, 0.0);
+  EXPECT_DOUBLE_EQ(h.out.setpoint.pitch_rad, 0.0);
+
+  // It comes back: the return resumes.
+  s = snapshot_at(Eigen::Vector3d(0.0, -1.0, 0.0), 19.0, h.now, 100);
+  h.step(&s);
+  EXPECT_EQ(h.core.state(), State::kReturn);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kLocalizationRecovered);
+
+  // Arriving: the trunk is the start of the route and the leaf is on it.
+  s = snapshot_at(Eigen::Vector3d(0.3, 0.2, 0.0), 0.0, h.now, 1);
+  h.step(&s);
+  EXPECT_EQ(h.core.state(), State::kHomeHover);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kArrivedHome);
+  EXPECT_TRUE(h.out.send_setpoint);
+
+  // The pilot takes over.
+  h.step(nullptr, {command(ipc::CommandType::kReleaseToPilot)});
+  EXPECT_EQ(h.core.state(), State::kManual);
+  EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kManual);
+  EXPECT_FALSE(h.out.send_setpoint);
+}
+
+TEST(ControlCore, NanSnapshotIsNeverUsedAndEndsInHold) {
+  Harness h{ControlConfig{}};
+  h.step(nullptr, {command(ipc::CommandType::kReturn)});
+  drivers::ModeResult ok{h.out.mode.id, drivers::FlightMode::kOffboard, true, 0};
+  auto good = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
+  h.step(&good, {}, &ok);
+  auto bad = good;
+  bad.T_leaf_trunk.x = std::nan("");
+  for (int i = 0; i < 30 && h.core.state() == State::kReturn; ++i) {
+    bad.image_t_ns = h.now;
+    h.step(&bad);
+    EXPECT_TRUE(std::isfinite(h.out.setpoint.roll_rad));
+  }
+  EXPECT_EQ(h.core.state(), State::kHold);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kSnapshotInvalid);
+}
+
+TEST(ControlCore, AJumpOfTheLeafIsRejected) {
+  Harness h{ControlConfig{}};
+  h.step(nullptr, {command(ipc::CommandType::kReturn)});
+  drivers::ModeResult ok{h.out.mode.id, drivers::FlightMode::kOffboard, true, 0};
+  auto s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
+  h.step(&s, {}, &ok);
+  for (int i = 0; i < 30 && h.core.state() == State::kReturn; ++i) {
+    s = snapshot_at(Eigen::Vector3d(0.0, 5.0, 0.0), 50.0, h.now, 10);  // 5 m sideways at once
+    h.step(&s);
+  }
+  EXPECT_EQ(h.core.state(), State::kHold);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kSnapshotJump);
+}
+
+TEST(ControlCore, UnacknowledgedOffboardSwitchReleasesToThePilot) {
+  Harness h{ControlConfig{}};
+  h.step(nullptr, {command(ipc::CommandType::kReturn)});
+  for (int i = 0; i < 200 && h.core.state() != State::kManual; ++i) {
+    auto s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
+    h.step(&s);
+  }
+  EXPECT_EQ(h.core.state(), State::kManual);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kModeRejected);
+}
+
+TEST(GimbalController, CommandsTheOrientationTheTrunkHad) {
+  GimbalControllerConfig c;
+  c.max_rate_rad_s = 100.0;
+  GimbalController g(c);
+  const CameraMount mount;
+  // The live camera looks 0.2 rad further left than the trunk camera did: turn it right.
+  GimbalJoints live;
+  live.pitch = 0.3;
+  live.yaw = 0.2;
+  const Transform T_sv_leaf = T_sensor_vehicle(mount, live, 0.0, 0.0);
+  GimbalJoints trunk;
+  trunk.pitch = 0.3;
+  const Transform T_sv_trunk = T_sensor_vehicle(mount, trunk, 0.0, 0.0);
+  // Same vehicle pose: T_leaf_trunk = T_sv_leaf T_sv_trunk^-1.
+  const Transform T_leaf_trunk = T_sv_leaf * T_sv_trunk.inverse();
+  const auto out = g.step(T_leaf_trunk, T_sv_leaf, 0.0, 0.0, 0.02);
+  EXPECT_NEAR(out.joints.yaw, 0.0, 1e-9);
+  EXPECT_NEAR(out.joints.pitch, 0.3, 1e-9);
+  EXPECT_NEAR(out.orientation_error_rad, 0.2, 1e-9);
+}
+
+TEST(GimbalController, RespectsRateAndJointLimits) {
+  GimbalControllerConfig c;
+  c.max_rate_rad_s = 1.0;
+  c.pitch_max_rad = 0.5;
+  GimbalController g(c);
+  g.reset(GimbalJoints{});
+  const CameraMount mount;
+  GimbalJoints level;
+  const Transform T_sv = T_sensor_vehicle(mount, level, 0.0, 0.0);
+  // The trunk camera looked 1 rad down: the command may move 0.02 rad per 20 ms step, up to 0.5.
+  GimbalJoints down;
+  down.pitch = 1.0;
+  const Transform T_leaf_trunk = T_sv * T_sensor_vehicle(mount, down, 0.0, 0.0).inverse();
+  auto out = g.step(T_leaf_trunk, T_sv, 0.0, 0.0, 0.02);
+  EXPECT_NEAR(out.joints.pitch, 0.02, 1e-9);
+  EXPECT_TRUE(out.limited);
+  for (int i = 0; i < 100; ++i) {
+    out = g.step(T_leaf_trunk, T_sv, 0.0, 0.0, 0.02);
+  }
+  EXPECT_NEAR(out.joints.pitch, 0.5, 1e-9);
+}
+
+TEST(ControlConfig, TheShippedDefaultsLoadAndAMisspeltKeyIsRejected) {
+  const auto c = load_control_config(HOMEWARD_CONFIG_DIR "/control.yaml");
+  EXPECT_EQ(c.rt.rate_hz, 50.0);
+  EXPECT_EQ(c.autopilot.profile, drivers::AutopilotProfile::kArduPilot);
+  const ConfigNode bad = ConfigNode::parse("follower: {speed_mpss: 3}\n", "bad.yaml");
+  ControlConfig cc;
+  cc.read(bad);
+  EXPECT_THROW(bad.reject_unknown_keys(), ConfigError);
+}
+
+}  // namespace
+}  // namespace homeward::control
