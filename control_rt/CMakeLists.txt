@@ -26,3 +26,7 @@ target_link_libraries(homeward_control PRIVATE spdlog::spdlog)
 add_executable(homeward-control tools/control_main.cpp)
 target_link_libraries(homeward-control PRIVATE homeward::control CLI11::CLI11 spdlog::spdlog
                                                homeward_warnings)
+
+add_executable(homeward-rtbench tools/rtbench_main.cpp)
+target_link_libraries(homeward-rtbench PRIVATE homeward::control homeward_alloc_counter
+                                               CLI11::CLI11 homeward_warnings)

@@ -1,5 +1,6 @@
 #include "homeward/control_rt/rt_loop.hpp"
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -58,6 +59,14 @@ void RtLoop::join() {
 
 void RtLoop::prepare() {
   stats_.tid = static_cast<int>(syscall(SYS_gettid));
+  if (options_.cpu_dma_latency_zero) {
+    // The PM QoS request lasts while the file stays open (kernel Documentation/power/pm_qos).
+    dma_latency_fd_ = open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+    const int32_t zero = 0;
+    if (dma_latency_fd_ < 0 || write(dma_latency_fd_, &zero, sizeof(zero)) != sizeof(zero)) {
+      warning_ += "cannot hold /dev/cpu_dma_latency at 0; ";
+    }
+  }
   if (options_.cpu >= 0) {
     cpu_set_t set;
     CPU_ZERO(&set);
@@ -129,6 +138,10 @@ void RtLoop::run() {
   }
   if (steady && on_steady_state_end) {
     on_steady_state_end();
+  }
+  if (dma_latency_fd_ >= 0) {
+    close(dma_latency_fd_);
+    dma_latency_fd_ = -1;
   }
 }
 

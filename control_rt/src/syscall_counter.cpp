@@ -97,8 +97,10 @@ void SyscallCounter::reset() {
   }
 }
 
+// The total counter is enabled last and disabled first, so that of the counters' own ioctls
+// only the one that disables it is counted (its entry precedes the disabling).
 void SyscallCounter::enable() {
-  for (int fd : {fd_total_, fd_futex_, fd_sleep_}) {
+  for (int fd : {fd_futex_, fd_sleep_, fd_total_}) {
     if (fd >= 0) {
       ioctl(fd, PERF_EVENT_IOC_ENABLE, 0);
     }

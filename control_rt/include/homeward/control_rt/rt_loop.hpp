@@ -27,6 +27,9 @@ struct RtLoopOptions {
   int cpu = -1;
   bool lock_memory = true;
   int prefault_stack_kib = 256;
+  /// Hold /dev/cpu_dma_latency at 0 while the loop runs, keeping the CPUs out of deep idle
+  /// states whose exit latency would add to every wake-up (as cyclictest does by default).
+  bool cpu_dma_latency_zero = true;
   uint64_t max_cycles = 0;  // 0: until stop()
   /// Cycles at the start that are not recorded (caches, page tables and first-time paths).
   uint64_t warmup_cycles = 0;
@@ -76,6 +79,7 @@ class RtLoop {
   Body body_;
   RtLoopStats stats_;
   std::string warning_;
+  int dma_latency_fd_ = -1;
   std::atomic<bool> running_{false};
   std::atomic<bool> stop_{false};
   std::thread thread_;

@@ -22,6 +22,7 @@ class SyscallCounter {
   void reset();
   void enable();
   void disable();
+  /// All system calls, including the one ioctl that disable() makes on this thread.
   uint64_t total() const;
   uint64_t futex() const;
   uint64_t clock_nanosleep() const;
