@@ -51,6 +51,7 @@ add_subdirectory(common)
 add_subdirectory(ipc)
 add_subdirectory(drivers)
 add_subdirectory(control_rt)
+add_subdirectory(perception)
 
 if(HOMEWARD_BUILD_TESTS)
   enable_testing()

@@ -91,3 +91,8 @@ target_compile_definitions(test_control PRIVATE HOMEWARD_CONFIG_DIR="${HOMEWARD_
 homeward_test(test_rt_alloc
   SOURCES control/test_rt_alloc.cpp
   LIBS homeward::control homeward_alloc_counter)
+
+homeward_test(test_perception
+  SOURCES perception/test_estimation.cpp perception/test_vo_kitti.cpp
+  LIBS homeward::perception homeward::camera)
+target_compile_definitions(test_perception PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,19 @@
+# perception: features, stereo landmarks, VO (MLESAC + Ceres), pose graph and storage.
+# OpenCV and Ceres stay inside a few translation units to keep builds lean.
+add_library(homeward_perception
+  src/features.cpp
+  src/stereo_landmarks.cpp
+  src/mlesac.cpp
+  src/pose_refiner.cpp
+  src/visual_odometry.cpp
+  src/trajectory_eval.cpp
+)
+add_library(homeward::perception ALIAS homeward_perception)
+target_include_directories(homeward_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(homeward_perception
+  PUBLIC homeward::common homeward::ipc opencv_core
+  PRIVATE opencv_features2d opencv_imgproc Ceres::ceres homeward_warnings)
+
+add_executable(homeward-replay tools/replay_main.cpp)
+target_link_libraries(homeward-replay PRIVATE homeward::perception homeward::camera CLI11::CLI11
+                                              homeward_warnings)

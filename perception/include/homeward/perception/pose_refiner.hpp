@@ -1,0 +1,53 @@
+#pragma once
+// Ceres refinement of a camera pose against fixed landmarks: the stereo reprojection error of
+// each reference landmark into the current left and right images, under a robust (Cauchy) loss,
+// starting from MLESAC's estimate. Returns the pose and its covariance on a left perturbation
+// xi = [rho; phi] of T_cur_ref (homeward's convention, se3.hpp).
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "homeward/common/config.hpp"
+#include "homeward/common/se3.hpp"
+#include "homeward/ipc/stereo_frame.hpp"
+
+namespace homeward::perception {
+
+struct StereoObservation {
+  Eigen::Vector3d p_ref;  // the landmark in the reference frame (fixed)
+  double u = 0.0;         // its observation in the current left image
+  double v = 0.0;
+  double u_right = 0.0;  // and the current right image (same row when rectified)
+  double sigma_px = 1.0;
+};
+
+struct RefineConfig {
+  double cauchy_scale = 2.0;  // in units of sigma
+  int max_iterations = 10;
+  double inlier_threshold = 3.0;  // whitened reprojection error for counting inliers
+
+  void read(const ConfigNode& node);
+  void validate(const ConfigNode& node) const;
+};
+
+struct RefineResult {
+  bool ok = false;
+  Transform T_cur_ref;
+  Matrix6d covariance = Matrix6d::Identity();
+  int inliers = 0;
+  double final_cost = 0.0;
+};
+
+/// The whitened stereo reprojection error of one observation, sqrt(|r|^2 / 3), in sigmas.
+double reprojection_error(const Transform& T_cur_ref, const StereoObservation& o,
+                          const ipc::StereoCalibration& calibration);
+
+/// With want_covariance false the covariance is left at identity (it costs as much as the
+/// solve): intermediate passes skip it.
+RefineResult refine_pose(const Transform& T_cur_ref_initial,
+                         const std::vector<StereoObservation>& observations,
+                         const ipc::StereoCalibration& calibration, const RefineConfig& config,
+                         bool want_covariance = true);
+
+}  // namespace homeward::perception

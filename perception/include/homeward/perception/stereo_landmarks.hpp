@@ -1,0 +1,54 @@
+#pragma once
+// Stereo landmarks: left-right matching along rectified rows within a disparity range, and
+// triangulation with a 3x3 covariance from pixel noise.
+//
+// For a rectified pair with focal length f, principal point (cx, cy) and baseline b, a left
+// pixel (u, v) with disparity d = u - u_right triangulates to
+//   z = f b / d,  x = (u - cx) z / f,  y = (v - cy) z / f.
+// With independent pixel noise sigma on u, v and u_right, first-order propagation gives
+// Sigma = sigma^2 J J^T, J = d(x, y, z)/d(u, v, u_right) (Matthies and Shafer 1987).
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "homeward/common/config.hpp"
+#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/perception/features.hpp"
+
+namespace homeward::perception {
+
+struct StereoConfig {
+  double min_disparity_px = 0.5;
+  double max_disparity_px = 150.0;
+  double max_row_error_px = 1.5;
+  int max_descriptor_distance = 60;  // ORB Hamming
+  double ratio = 0.85;               // best / second best
+  double pixel_sigma_px = 0.7;
+  double max_depth_m = 80.0;
+
+  void read(const ConfigNode& node);
+  void validate(const ConfigNode& node) const;
+};
+
+struct StereoLandmarks {
+  std::vector<Eigen::Vector3d> points;  // left camera (sensor) frame
+  std::vector<Eigen::Matrix3d> covariances;
+  std::vector<Eigen::Vector2d> left_px;  // (u, v)
+  std::vector<double> right_u;
+  std::vector<int> octave;
+  cv::Mat descriptors;  // row i describes landmark i
+  std::size_t size() const { return points.size(); }
+};
+
+/// Triangulates one stereo observation; returns false for a disparity out of range.
+bool triangulate(const ipc::StereoCalibration& c, double u, double v, double u_right,
+                 double pixel_sigma, Eigen::Vector3d& p, Eigen::Matrix3d& cov);
+
+StereoLandmarks match_stereo(const Features& left, const Features& right,
+                             const ipc::StereoCalibration& calibration, const StereoConfig& config,
+                             int norm_type);
+
+}  // namespace homeward::perception

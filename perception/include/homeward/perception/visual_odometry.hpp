@@ -1,0 +1,103 @@
+#pragma once
+// Stereo visual odometry, frame to keyframe (Warren et al. 2019, IV-A, with OpenCV and Ceres in
+// place of GPU SURF and STEAM): every frame's stereo landmarks are matched to the last
+// keyframe's by descriptor; MLESAC over minimal sets of 3 landmark correspondences gives the
+// relative transform and the inliers; Ceres refines the pose against the keyframe's landmarks
+// (held fixed) under a robust loss. A frame becomes a keyframe when the inliers drop below a
+// minimum or the motion since the keyframe exceeds a translation or rotation threshold.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+
+#include "homeward/common/config.hpp"
+#include "homeward/common/se3.hpp"
+#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/perception/features.hpp"
+#include "homeward/perception/mlesac.hpp"
+#include "homeward/perception/pose_refiner.hpp"
+#include "homeward/perception/stereo_landmarks.hpp"
+
+namespace homeward::perception {
+
+struct VoConfig {
+  FeatureConfig features;
+  StereoConfig stereo;
+  MlesacConfig mlesac;
+  RefineConfig refine;
+  double match_ratio = 0.8;
+  int max_match_distance = 64;
+  int min_inliers = 25;            // fewer: the frame's VO failed
+  int keyframe_min_inliers = 120;  // fewer: make this frame a keyframe
+  double keyframe_translation_m = 1.0;
+  double keyframe_rotation_rad = 0.17;
+
+  void read(const ConfigNode& node);
+  void validate(const ConfigNode& node) const;
+};
+
+/// A keyframe's data, as the pose graph stores it.
+struct Keyframe {
+  uint64_t id = 0;
+  int64_t t_ns = 0;
+  StereoLandmarks landmarks;
+};
+
+struct VoTiming {
+  double extraction_ms = 0.0;
+  double stereo_ms = 0.0;
+  double matching_ms = 0.0;
+  double estimation_ms = 0.0;  // MLESAC and refinement
+};
+
+struct VoResult {
+  bool ok = false;             // the motion estimate is from vision (else dead-reckoned)
+  bool new_keyframe = false;   // this frame became a keyframe
+  Transform T_frame_keyframe;  // the frame relative to the keyframe it was tracked against
+  Matrix6d covariance = Matrix6d::Identity();
+  int landmarks = 0;
+  int matches = 0;
+  int inliers = 0;
+  VoTiming timing;
+};
+
+class VisualOdometry {
+ public:
+  explicit VisualOdometry(const VoConfig& config);
+
+  /// Processes one rectified pair. The first frame becomes the first keyframe.
+  VoResult process(const ipc::StereoFrame& frame);
+
+  /// The keyframe the last frame was tracked against (or that it became).
+  const Keyframe& keyframe() const { return *keyframe_; }
+  /// When process() made a new keyframe: the edge from the previous keyframe, as
+  /// T_new_previous, and its covariance.
+  const Transform& last_keyframe_edge() const { return edge_T_new_prev_; }
+  const Matrix6d& last_keyframe_edge_covariance() const { return edge_cov_; }
+
+  /// Landmarks of a frame, with timing: extraction and stereo matching.
+  StereoLandmarks landmarks_of(const ipc::StereoFrame& frame, VoTiming& timing);
+  /// Frame-to-reference estimation on landmarks: matching, MLESAC, refinement.
+  VoResult estimate(const StereoLandmarks& reference, const StereoLandmarks& current,
+                    const ipc::StereoCalibration& calibration, const Transform& prior);
+
+ private:
+  VoConfig config_;
+  std::unique_ptr<FeatureExtractor> extractor_;
+  std::unique_ptr<Keyframe> keyframe_;
+  uint64_t next_id_ = 0;
+  Transform last_T_frame_keyframe_;
+  Transform velocity_;  // the last frame-to-frame motion, for the prior after a failure
+  Transform edge_T_new_prev_;
+  Matrix6d edge_cov_ = Matrix6d::Identity();
+  std::mt19937 rng_{42};
+};
+
+/// Matches current descriptors to reference ones (k = 2, ratio test, distance bound).
+/// Returns pairs (reference index, current index).
+std::vector<std::pair<int, int>> match_descriptors(const cv::Mat& reference, const cv::Mat& current,
+                                                   int norm_type, double ratio,
+                                                   double max_distance);
+
+}  // namespace homeward::perception

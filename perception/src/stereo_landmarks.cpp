@@ -1,0 +1,131 @@
+#include "homeward/perception/stereo_landmarks.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace homeward::perception {
+
+void StereoConfig::read(const ConfigNode& n) {
+  n.read("min_disparity_px", min_disparity_px);
+  n.read("max_disparity_px", max_disparity_px);
+  n.read("max_row_error_px", max_row_error_px);
+  n.read("max_descriptor_distance", max_descriptor_distance);
+  n.read("ratio", ratio);
+  n.read("pixel_sigma_px", pixel_sigma_px);
+  n.read("max_depth_m", max_depth_m);
+}
+
+void StereoConfig::validate(const ConfigNode& n) const {
+  n.require(min_disparity_px > 0.0 && max_disparity_px > min_disparity_px, "max_disparity_px",
+            "need 0 < min_disparity_px < max_disparity_px");
+  n.require(max_row_error_px > 0.0, "max_row_error_px", "must be > 0");
+  n.require(ratio > 0.0 && ratio <= 1.0, "ratio", "must be in (0, 1]");
+  n.require(pixel_sigma_px > 0.0, "pixel_sigma_px", "must be > 0");
+  n.require(max_depth_m > 0.0, "max_depth_m", "must be > 0");
+}
+
+bool triangulate(const ipc::StereoCalibration& c, double u, double v, double u_right, double sigma,
+                 Eigen::Vector3d& p, Eigen::Matrix3d& cov) {
+  const double d = u - u_right;
+  if (!(d > 0.0)) {
+    return false;
+  }
+  const double fb = c.fx * c.baseline_m;
+  const double z = fb / d;
+  const double x = (u - c.cx) * z / c.fx;
+  const double y = (v - c.cy) * z / c.fy;
+  p = Eigen::Vector3d(x, y, z);
+  // J = d(x, y, z) / d(u, v, u_right): the disparity shares u's noise, so the three measured
+  // coordinates, not (u, v, d), are the independent ones.
+  Eigen::Matrix3d J;
+  J << z / c.fx - x / d, 0.0, x / d,  //
+      -y / d, z / c.fy, y / d,        //
+      -z / d, 0.0, z / d;
+  cov = (sigma * sigma) * J * J.transpose();
+  return true;
+}
+
+namespace {
+
+double distance(const cv::Mat& a, int i, const cv::Mat& b, int j, int norm) {
+  return cv::norm(a.row(i), b.row(j), norm);
+}
+
+}  // namespace
+
+StereoLandmarks match_stereo(const Features& left, const Features& right,
+                             const ipc::StereoCalibration& calibration, const StereoConfig& cfg,
+                             int norm) {
+  StereoLandmarks out;
+  if (left.keypoints.empty() || right.keypoints.empty()) {
+    out.descriptors = cv::Mat(0, left.descriptors.cols, left.descriptors.type());
+    return out;
+  }
+  // Rows of the right image, so that each left point looks only along its epipolar band.
+  int max_row = 0;
+  for (const auto& k : right.keypoints) {
+    max_row = std::max(max_row, static_cast<int>(k.pt.y));
+  }
+  std::vector<std::vector<int>> by_row(static_cast<std::size_t>(max_row) + 1);
+  for (int j = 0; j < static_cast<int>(right.keypoints.size()); ++j) {
+    by_row[static_cast<std::size_t>(right.keypoints[static_cast<std::size_t>(j)].pt.y)].push_back(
+        j);
+  }
+  std::vector<int> rows_taken;
+  const double threshold = norm == cv::NORM_HAMMING ? cfg.max_descriptor_distance : 250.0;
+  for (int i = 0; i < static_cast<int>(left.keypoints.size()); ++i) {
+    const auto& kl = left.keypoints[static_cast<std::size_t>(i)];
+    // Keypoints found at coarser pyramid levels are located less precisely: widen the band.
+    const double row_error = cfg.max_row_error_px * std::pow(1.3, kl.octave);
+    const int r0 = std::max(0, static_cast<int>(std::floor(kl.pt.y - row_error)));
+    const int r1 = std::min(max_row, static_cast<int>(std::ceil(kl.pt.y + row_error)));
+    double best = std::numeric_limits<double>::max();
+    double second = best;
+    int best_j = -1;
+    for (int r = r0; r <= r1; ++r) {
+      for (int j : by_row[static_cast<std::size_t>(r)]) {
+        const auto& kr = right.keypoints[static_cast<std::size_t>(j)];
+        const double d = kl.pt.x - kr.pt.x;
+        if (d < cfg.min_disparity_px || d > cfg.max_disparity_px ||
+            std::abs(kr.pt.y - kl.pt.y) > row_error || std::abs(kr.octave - kl.octave) > 1) {
+          continue;
+        }
+        const double dist = distance(left.descriptors, i, right.descriptors, j, norm);
+        if (dist < best) {
+          second = best;
+          best = dist;
+          best_j = j;
+        } else if (dist < second) {
+          second = dist;
+        }
+      }
+    }
+    if (best_j < 0 || best > threshold || best > cfg.ratio * second) {
+      continue;
+    }
+    const auto& kr = right.keypoints[static_cast<std::size_t>(best_j)];
+    Eigen::Vector3d p;
+    Eigen::Matrix3d cov;
+    // Pixel noise grows with the pyramid level the feature was found at.
+    const double sigma = cfg.pixel_sigma_px * std::pow(1.2, kl.octave);
+    if (!triangulate(calibration, kl.pt.x, kl.pt.y, kr.pt.x, sigma, p, cov) ||
+        p.z() > cfg.max_depth_m) {
+      continue;
+    }
+    out.points.push_back(p);
+    out.covariances.push_back(cov);
+    out.left_px.emplace_back(kl.pt.x, kl.pt.y);
+    out.right_u.push_back(kr.pt.x);
+    out.octave.push_back(kl.octave);
+    rows_taken.push_back(i);
+  }
+  out.descriptors =
+      cv::Mat(static_cast<int>(rows_taken.size()), left.descriptors.cols, left.descriptors.type());
+  for (int k = 0; k < static_cast<int>(rows_taken.size()); ++k) {
+    left.descriptors.row(rows_taken[static_cast<std::size_t>(k)]).copyTo(out.descriptors.row(k));
+  }
+  return out;
+}
+
+}  // namespace homeward::perception

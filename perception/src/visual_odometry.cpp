@@ -1,0 +1,220 @@
+#include "homeward/perception/visual_odometry.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+
+#include <opencv2/features2d.hpp>
+
+#include "homeward/common/clock.hpp"
+
+namespace homeward::perception {
+
+void VoConfig::read(const ConfigNode& n) {
+  features.read(n.section("features"));
+  stereo.read(n.section("stereo"));
+  mlesac.read(n.section("mlesac"));
+  refine.read(n.section("refine"));
+  n.read("match_ratio", match_ratio);
+  n.read("max_match_distance", max_match_distance);
+  n.read("min_inliers", min_inliers);
+  n.read("keyframe_min_inliers", keyframe_min_inliers);
+  n.read("keyframe_translation_m", keyframe_translation_m);
+  n.read("keyframe_rotation_rad", keyframe_rotation_rad);
+}
+
+void VoConfig::validate(const ConfigNode& n) const {
+  features.validate(n.section("features"));
+  stereo.validate(n.section("stereo"));
+  mlesac.validate(n.section("mlesac"));
+  refine.validate(n.section("refine"));
+  n.require(match_ratio > 0.0 && match_ratio <= 1.0, "match_ratio", "must be in (0, 1]");
+  n.require(min_inliers >= 3, "min_inliers", "must be at least 3");
+  n.require(keyframe_min_inliers >= min_inliers, "keyframe_min_inliers",
+            "must be at least min_inliers");
+  n.require(keyframe_translation_m > 0.0, "keyframe_translation_m", "must be > 0");
+  n.require(keyframe_rotation_rad > 0.0, "keyframe_rotation_rad", "must be > 0");
+}
+
+namespace {
+double ms_since(int64_t t0) { return static_cast<double>(monotonic_now_ns() - t0) / 1e6; }
+}  // namespace
+
+std::vector<std::pair<int, int>> match_descriptors(const cv::Mat& reference, const cv::Mat& current,
+                                                   int norm_type, double ratio,
+                                                   double max_distance) {
+  std::vector<std::pair<int, int>> out;
+  if (reference.empty() || current.empty() || reference.rows < 2) {
+    return out;
+  }
+  cv::BFMatcher matcher(norm_type, false);
+  std::vector<std::vector<cv::DMatch>> knn;
+  matcher.knnMatch(current, reference, knn, 2);
+  // One reference landmark may be claimed by one current landmark only: keep the closest.
+  std::vector<int> owner(static_cast<std::size_t>(reference.rows), -1);
+  std::vector<float> owner_distance(static_cast<std::size_t>(reference.rows), 1e9f);
+  for (const auto& m : knn) {
+    if (m.size() < 2 || m[0].distance > max_distance || m[0].distance > ratio * m[1].distance) {
+      continue;
+    }
+    const auto r = static_cast<std::size_t>(m[0].trainIdx);
+    if (m[0].distance < owner_distance[r]) {
+      owner_distance[r] = m[0].distance;
+      owner[r] = m[0].queryIdx;
+    }
+  }
+  for (std::size_t r = 0; r < owner.size(); ++r) {
+    if (owner[r] >= 0) {
+      out.emplace_back(static_cast<int>(r), owner[r]);
+    }
+  }
+  return out;
+}
+
+VisualOdometry::VisualOdometry(const VoConfig& config)
+    : config_(config), extractor_(make_feature_extractor(config.features)) {}
+
+StereoLandmarks VisualOdometry::landmarks_of(const ipc::StereoFrame& frame, VoTiming& timing) {
+  const cv::Mat left(frame.height, frame.width, CV_8UC1, const_cast<uint8_t*>(frame.left));
+  const cv::Mat right(frame.height, frame.width, CV_8UC1, const_cast<uint8_t*>(frame.right));
+  int64_t t0 = monotonic_now_ns();
+  const Features fl = extractor_->extract(left);
+  const Features fr = extractor_->extract_candidates(right);
+  timing.extraction_ms = ms_since(t0);
+  t0 = monotonic_now_ns();
+  StereoLandmarks lm =
+      match_stereo(fl, fr, frame.calibration, config_.stereo, extractor_->norm_type());
+  timing.stereo_ms = ms_since(t0);
+  return lm;
+}
+
+VoResult VisualOdometry::estimate(const StereoLandmarks& ref, const StereoLandmarks& cur,
+                                  const ipc::StereoCalibration& calibration,
+                                  const Transform& prior) {
+  VoResult r;
+  r.landmarks = static_cast<int>(cur.size());
+  int64_t t0 = monotonic_now_ns();
+  const auto pairs = match_descriptors(ref.descriptors, cur.descriptors, extractor_->norm_type(),
+                                       config_.match_ratio, config_.max_match_distance);
+  r.timing.matching_ms = ms_since(t0);
+  r.matches = static_cast<int>(pairs.size());
+  r.T_frame_keyframe = prior;
+  t0 = monotonic_now_ns();
+  if (static_cast<int>(pairs.size()) < config_.min_inliers) {
+    r.timing.estimation_ms = ms_since(t0);
+    return r;
+  }
+  // MLESAC on 3D-3D correspondences: p_cur = T_cur_ref p_ref.
+  std::vector<Correspondence> corr;
+  corr.reserve(pairs.size());
+  for (const auto& [i_ref, i_cur] : pairs) {
+    corr.push_back(Correspondence{cur.points[static_cast<std::size_t>(i_cur)],
+                                  ref.points[static_cast<std::size_t>(i_ref)],
+                                  cur.covariances[static_cast<std::size_t>(i_cur)] +
+                                      ref.covariances[static_cast<std::size_t>(i_ref)]});
+  }
+  const MlesacResult m = mlesac(corr, config_.mlesac, rng_);
+  // Refine with the reference landmarks fixed: first over every match under the robust loss,
+  // then again over the reprojection inliers alone. Two seeds: MLESAC's hypothesis, and the
+  // motion prior (the last motion carried on), because a 3D-3D fit is dominated by the depth
+  // noise of far points and can miss where reprojection does not. The seed that ends with more
+  // inliers wins.
+  std::vector<StereoObservation> obs;
+  obs.reserve(pairs.size());
+  for (const auto& [i_ref, i_cur] : pairs) {
+    const auto ic = static_cast<std::size_t>(i_cur);
+    obs.push_back(StereoObservation{ref.points[static_cast<std::size_t>(i_ref)],
+                                    cur.left_px[ic].x(), cur.left_px[ic].y(), cur.right_u[ic],
+                                    config_.stereo.pixel_sigma_px * std::pow(1.2, cur.octave[ic])});
+  }
+  auto two_pass = [&](const Transform& seed) {
+    RefineResult first = refine_pose(seed, obs, calibration, config_.refine, false);
+    if (!first.ok) {
+      return first;
+    }
+    std::vector<StereoObservation> inliers;
+    for (const auto& o : obs) {
+      if (reprojection_error(first.T_cur_ref, o, calibration) <= config_.refine.inlier_threshold) {
+        inliers.push_back(o);
+      }
+    }
+    if (static_cast<int>(inliers.size()) < config_.min_inliers) {
+      return first;
+    }
+    return refine_pose(first.T_cur_ref, inliers, calibration, config_.refine, false);
+  };
+  RefineResult refined = two_pass(prior);
+  if (m.ok && m.inliers.size() >= 3) {
+    const RefineResult from_mlesac = two_pass(m.T_a_b);
+    if (from_mlesac.ok && (!refined.ok || from_mlesac.inliers > refined.inliers)) {
+      refined = from_mlesac;
+    }
+  }
+  if (refined.ok && refined.inliers >= config_.min_inliers) {
+    // The covariance of the winner, on its inliers.
+    std::vector<StereoObservation> inliers;
+    for (const auto& o : obs) {
+      if (reprojection_error(refined.T_cur_ref, o, calibration) <=
+          config_.refine.inlier_threshold) {
+        inliers.push_back(o);
+      }
+    }
+    const RefineResult with_cov =
+        refine_pose(refined.T_cur_ref, inliers, calibration, config_.refine, true);
+    if (with_cov.ok) {
+      refined = with_cov;
+    }
+  }
+  r.timing.estimation_ms = ms_since(t0);
+  if (!refined.ok || refined.inliers < config_.min_inliers) {
+    return r;
+  }
+  r.ok = true;
+  r.T_frame_keyframe = refined.T_cur_ref;
+  r.covariance = refined.covariance;
+  r.inliers = refined.inliers;
+  return r;
+}
+
+VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
+  VoTiming timing;
+  StereoLandmarks current = landmarks_of(frame, timing);
+  if (!keyframe_) {
+    keyframe_ = std::make_unique<Keyframe>(Keyframe{next_id_++, frame.t_ns, std::move(current)});
+    VoResult r;
+    r.ok = true;
+    r.new_keyframe = true;
+    r.landmarks = static_cast<int>(keyframe_->landmarks.size());
+    r.timing = timing;
+    edge_T_new_prev_ = Transform();
+    edge_cov_ = Matrix6d::Identity() * 1e-12;
+    return r;
+  }
+  // The prior: the last estimate against this keyframe, moved on by the last frame's motion.
+  const Transform prior = velocity_ * last_T_frame_keyframe_;
+  VoResult r = estimate(keyframe_->landmarks, current, frame.calibration, prior);
+  r.timing.extraction_ms = timing.extraction_ms;
+  r.timing.stereo_ms = timing.stereo_ms;
+  if (!r.ok) {
+    // Dead-reckon on the constant-velocity prior, with a covariance that says so.
+    r.T_frame_keyframe = prior;
+    r.covariance = Matrix6d::Identity();
+    r.covariance.topLeftCorner<3, 3>() *= 0.25;      // (0.5 m)^2
+    r.covariance.bottomRightCorner<3, 3>() *= 0.01;  // (0.1 rad)^2
+  }
+  velocity_ = r.T_frame_keyframe * last_T_frame_keyframe_.inverse();
+  const bool far = r.T_frame_keyframe.translation_norm() > config_.keyframe_translation_m ||
+                   r.T_frame_keyframe.rotation_angle() > config_.keyframe_rotation_rad;
+  if (!r.ok || r.inliers < config_.keyframe_min_inliers || far) {
+    r.new_keyframe = true;
+    edge_T_new_prev_ = r.T_frame_keyframe;
+    edge_cov_ = r.covariance;
+    keyframe_ = std::make_unique<Keyframe>(Keyframe{next_id_++, frame.t_ns, std::move(current)});
+    last_T_frame_keyframe_ = Transform();
+  } else {
+    last_T_frame_keyframe_ = r.T_frame_keyframe;
+  }
+  return r;
+}
+
+}  // namespace homeward::perception
