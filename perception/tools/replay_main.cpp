@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,7 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/drivers/camera/stereo_source.hpp"
+#include "homeward/perception/map_store.hpp"
 #include "homeward/perception/trajectory_eval.hpp"
 #include "homeward/perception/visual_odometry.hpp"
 
@@ -31,7 +34,7 @@ double percentile(std::vector<double> v, double q) {
 
 int learn(const std::string& dataset, const std::string& trajectory_path, const std::string& frames,
           const std::string& resize, const std::string& config_path,
-          const std::string& ground_truth) {
+          const std::string& ground_truth, const std::string& map_dir) {
   drivers::SourceOptions options;
   if (!frames.empty()) {
     options.frames = drivers::parse_frame_range(frames);
@@ -54,6 +57,15 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
   auto frame = std::make_unique<ipc::StereoFrame>();
   Transform T_first_keyframe;
   std::vector<Transform> estimate;
+  // The map: every keyframe a privileged vertex, every keyframe step a privileged edge. Only
+  // the newest few vertices keep their landmarks in RAM; the rest live in the store.
+  std::unique_ptr<perception::MapStore> store;
+  if (!map_dir.empty()) {
+    store = std::make_unique<perception::MapStore>(map_dir);
+  }
+  perception::PoseGraph graph;
+  constexpr std::size_t kResident = 8;
+  std::optional<uint64_t> previous_vertex;
   std::vector<double> frame_ms;
   int n = 0;
   int keyframes = 0;
@@ -67,6 +79,32 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
     if (r.new_keyframe) {
       T_first_keyframe = T_first_frame;
       ++keyframes;
+      if (store) {
+        const auto& kf = vo.keyframe();
+        perception::Vertex v;
+        v.id = kf.id;
+        v.t_ns = kf.t_ns;
+        v.privileged = true;
+        v.landmark_count = kf.landmarks.size();
+        v.location = store->append_vertex(v, kf.landmarks);
+        v.landmarks = std::make_shared<const perception::StereoLandmarks>(kf.landmarks);
+        graph.add_vertex(std::move(v));
+        if (previous_vertex) {
+          perception::Edge e;
+          e.from = *previous_vertex;
+          e.to = kf.id;
+          e.T_to_from = vo.last_keyframe_edge();
+          e.covariance = vo.last_keyframe_edge_covariance();
+          store->append_edge(e);
+          graph.add_edge(e);
+        }
+        previous_vertex = kf.id;
+        std::set<uint64_t> keep;
+        for (uint64_t id : graph.window(kf.id, static_cast<int>(kResident) - 1, 0)) {
+          keep.insert(id);
+        }
+        perception::MemoryManager(graph, map_dir).keep_only(keep);
+      }
     }
     failures += r.ok ? 0 : 1;
     estimate.push_back(T_first_frame);
@@ -93,6 +131,12 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
   mean /= std::max<std::size_t>(1, frame_ms.size());
   std::printf("frames %d, keyframes %d, VO failures %d, mean frame time %.1f ms (p99 %.1f ms)\n", n,
               keyframes, failures, mean, percentile(frame_ms, 0.99));
+  if (store) {
+    std::printf(
+        "map %s: %zu vertices, %zu edges, %.1f KiB on disk, %zu vertices' landmarks in RAM\n",
+        map_dir.c_str(), graph.vertex_count(), graph.edge_count(),
+        static_cast<double>(store->bytes_written()) / 1024.0, graph.resident_landmark_vertices());
+  }
   if (!ground_truth.empty()) {
     // Ground truth of the frames taken, in the first taken frame's coordinates.
     const auto all = perception::read_kitti_poses(ground_truth);
@@ -131,7 +175,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (learn_cmd->parsed()) {
-      return learn(dataset, trajectory, frames, resize, config, ground_truth);
+      return learn(dataset, trajectory, frames, resize, config, ground_truth, map);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "homeward-replay: %s\n", e.what());

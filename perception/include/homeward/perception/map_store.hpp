@@ -1,0 +1,82 @@
+#pragma once
+// The map on disk: an append-only log of protobuf records (proto/map.proto), one segment file
+// per writing session (MAPDIR/graph-0000.log, graph-0001.log, ...). A record is
+//   "HWM1" | u32 payload length | u32 CRC-32C of the payload | payload
+// and is appended and fdatasync'ed before it counts, so a crash leaves every earlier record
+// whole and at most a torn last one, which loading detects by its length or CRC and reports.
+// Existing segments are never written again: a corrupt record is reported with its path and
+// offset and left as it is. A write that fails (a full disk) is cut back, so the segment stays
+// a sequence of whole records.
+//
+// The memory manager keeps only the landmarks that are wanted in RAM (learn: the newest
+// vertices; return: a window around the trunk) and reloads the rest from their records.
+
+#include <cstdint>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "homeward/perception/pose_graph.hpp"
+
+namespace homeward::perception {
+
+uint32_t crc32c(const uint8_t* data, std::size_t n, uint32_t crc = 0);
+
+struct MapLoadReport {
+  std::size_t vertices = 0;
+  std::size_t edges = 0;
+  std::size_t segments = 0;
+  bool torn_tail = false;             // a record cut short at the end of a segment (a crash)
+  std::vector<std::string> problems;  // one line per bad record: path, offset, what is wrong
+};
+
+class MapStore {
+ public:
+  /// Opens MAPDIR for writing (creating it), in a new segment. Throws std::runtime_error.
+  explicit MapStore(const std::string& dir);
+  ~MapStore();
+  MapStore(const MapStore&) = delete;
+  MapStore& operator=(const MapStore&) = delete;
+
+  /// Appends the vertex with its landmarks; returns where its record is. Throws on I/O errors
+  /// (the segment is cut back to its last whole record first).
+  RecordLocation append_vertex(const Vertex& vertex, const StereoLandmarks& landmarks);
+  void append_edge(const Edge& edge);
+
+  const std::string& dir() const { return dir_; }
+  const std::string& segment_path() const { return path_; }
+  uint64_t bytes_written() const { return offset_; }
+
+  /// Reads every segment of MAPDIR into graph (vertex landmarks only if keep_landmarks).
+  /// Never throws for bad records: they are skipped and reported.
+  static MapLoadReport load(const std::string& dir, PoseGraph& graph, bool keep_landmarks);
+  /// The landmarks of the vertex record at location. Throws std::runtime_error naming the
+  /// file and offset if the record is unreadable.
+  static std::shared_ptr<const StereoLandmarks> load_landmarks(const std::string& dir,
+                                                               const RecordLocation& location);
+  static std::string segment_name(const std::string& dir, uint32_t segment);
+
+ private:
+  void append(const std::string& payload, uint64_t& record_offset);
+  std::string dir_;
+  std::string path_;
+  uint32_t segment_ = 0;
+  int fd_ = -1;
+  uint64_t offset_ = 0;
+};
+
+/// Keeps the landmarks of the wanted vertices in RAM, and only those (of the ones stored).
+class MemoryManager {
+ public:
+  MemoryManager(PoseGraph& graph, std::string map_dir) : graph_(graph), dir_(std::move(map_dir)) {}
+  /// Loads the wanted vertices' landmarks that are not resident; evicts every other vertex's
+  /// that is safely on disk. Returns how many were loaded.
+  std::size_t keep_only(const std::set<uint64_t>& wanted);
+
+ private:
+  PoseGraph& graph_;
+  std::string dir_;
+};
+
+}  // namespace homeward::perception

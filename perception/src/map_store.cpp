@@ -1,0 +1,352 @@
+#include "homeward/perception/map_store.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "map.pb.h"
+
+namespace homeward::perception {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr char kMagic[4] = {'H', 'W', 'M', '1'};
+constexpr std::size_t kHeader = 12;
+constexpr uint32_t kMaxRecord = 64u << 20;
+
+std::array<uint32_t, 256> crc_table() {
+  std::array<uint32_t, 256> t{};
+  for (uint32_t i = 0; i < 256; ++i) {
+    uint32_t c = i;
+    for (int k = 0; k < 8; ++k) {
+      c = (c & 1) != 0 ? 0x82F63B78u ^ (c >> 1) : c >> 1;  // CRC-32C, reflected polynomial
+    }
+    t[i] = c;
+  }
+  return t;
+}
+
+void put_u32(uint8_t* p, uint32_t v) {
+  for (int i = 0; i < 4; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
+}
+uint32_t get_u32(const uint8_t* p) {
+  return static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8) |
+         (static_cast<uint32_t>(p[2]) << 16) | (static_cast<uint32_t>(p[3]) << 24);
+}
+
+void to_proto(const Transform& T, map::Pose* p) {
+  const Eigen::Quaterniond q = T.quaternion();
+  p->set_x(T.r().x());
+  p->set_y(T.r().y());
+  p->set_z(T.r().z());
+  p->set_qx(q.x());
+  p->set_qy(q.y());
+  p->set_qz(q.z());
+  p->set_qw(q.w());
+}
+
+bool from_proto(const map::Pose& p, Transform& T) {
+  const Eigen::Quaterniond q(p.qw(), p.qx(), p.qy(), p.qz());
+  if (std::abs(q.norm() - 1.0) > 1e-6) {
+    return false;
+  }
+  T = Transform(q, Eigen::Vector3d(p.x(), p.y(), p.z()));
+  return true;
+}
+
+std::shared_ptr<StereoLandmarks> landmarks_from(const map::Vertex& v, std::string& problem) {
+  auto lm = std::make_shared<StereoLandmarks>();
+  const int n = v.landmarks_size();
+  lm->descriptors = cv::Mat(n, v.descriptor_cols(), v.descriptor_type());
+  const std::size_t row_bytes = lm->descriptors.cols * lm->descriptors.elemSize();
+  for (int i = 0; i < n; ++i) {
+    const auto& l = v.landmarks(i);
+    if (l.covariance_size() != 9 || l.feature_descriptor().size() != row_bytes) {
+      problem = "landmark " + std::to_string(i) + " is malformed";
+      return nullptr;
+    }
+    lm->points.emplace_back(l.x(), l.y(), l.z());
+    Eigen::Matrix3d c;
+    for (int k = 0; k < 9; ++k) c(k / 3, k % 3) = l.covariance(k);
+    lm->covariances.push_back(c);
+    lm->left_px.emplace_back(l.u(), l.v());
+    lm->right_u.push_back(l.u_right());
+    lm->octave.push_back(l.octave());
+    std::memcpy(lm->descriptors.ptr(i), l.feature_descriptor().data(), row_bytes);
+  }
+  return lm;
+}
+
+// Reads one record at offset; returns false with problem set when it is bad.
+bool read_record(std::ifstream& in, uint64_t offset, uint64_t file_size, map::Record& record,
+                 uint64_t& next, std::string& problem, bool& torn) {
+  torn = false;
+  if (offset + kHeader > file_size) {
+    problem = "record header cut short";
+    torn = true;
+    return false;
+  }
+  uint8_t header[kHeader];
+  in.seekg(static_cast<std::streamoff>(offset));
+  in.read(reinterpret_cast<char*>(header), kHeader);
+  if (std::memcmp(header, kMagic, 4) != 0) {
+    problem = "no record marker";
+    return false;
+  }
+  const uint32_t length = get_u32(header + 4);
+  const uint32_t crc = get_u32(header + 8);
+  if (length > kMaxRecord) {
+    problem = "implausible record length " + std::to_string(length);
+    return false;
+  }
+  if (offset + kHeader + length > file_size) {
+    problem = "record cut short (" + std::to_string(file_size - offset - kHeader) + " of " +
+              std::to_string(length) + " bytes)";
+    torn = true;
+    return false;
+  }
+  std::string payload(length, '\0');
+  in.read(payload.data(), length);
+  next = offset + kHeader + length;
+  if (crc32c(reinterpret_cast<const uint8_t*>(payload.data()), length) != crc) {
+    problem = "checksum mismatch";
+    return false;
+  }
+  if (!record.ParseFromString(payload)) {
+    problem = "not a valid map record";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+uint32_t crc32c(const uint8_t* data, std::size_t n, uint32_t crc) {
+  static const auto table = crc_table();
+  crc = ~crc;
+  for (std::size_t i = 0; i < n; ++i) {
+    crc = table[(crc ^ data[i]) & 0xFF] ^ (crc >> 8);
+  }
+  return ~crc;
+}
+
+std::string MapStore::segment_name(const std::string& dir, uint32_t segment) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "graph-%04u.log", segment);
+  return (fs::path(dir) / name).string();
+}
+
+MapStore::MapStore(const std::string& dir) : dir_(dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    throw std::runtime_error(dir + ": cannot create the map directory: " + ec.message());
+  }
+  while (fs::exists(segment_name(dir, segment_))) {
+    ++segment_;
+  }
+  path_ = segment_name(dir, segment_);
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    throw std::runtime_error(path_ + ": cannot create: " + std::strerror(errno));
+  }
+}
+
+MapStore::~MapStore() {
+  if (fd_ >= 0) {
+    ::fsync(fd_);
+    ::close(fd_);
+  }
+}
+
+void MapStore::append(const std::string& payload, uint64_t& record_offset) {
+  std::string buffer(kHeader + payload.size(), '\0');
+  auto* p = reinterpret_cast<uint8_t*>(buffer.data());
+  std::memcpy(p, kMagic, 4);
+  put_u32(p + 4, static_cast<uint32_t>(payload.size()));
+  put_u32(p + 8, crc32c(reinterpret_cast<const uint8_t*>(payload.data()), payload.size()));
+  std::memcpy(p + kHeader, payload.data(), payload.size());
+  std::size_t done = 0;
+  while (done < buffer.size()) {
+    const ssize_t w = ::write(fd_, buffer.data() + done, buffer.size() - done);
+    if (w < 0 && errno == EINTR) {
+      continue;
+    }
+    if (w <= 0) {
+      const int err = errno;
+      // Cut the partial record away: the segment stays a sequence of whole records.
+      if (::ftruncate(fd_, static_cast<off_t>(offset_)) == 0) {
+        ::lseek(fd_, static_cast<off_t>(offset_), SEEK_SET);
+      }
+      throw std::runtime_error(path_ + ": writing a map record failed: " + std::strerror(err));
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  if (::fdatasync(fd_) != 0) {
+    const int err = errno;
+    if (::ftruncate(fd_, static_cast<off_t>(offset_)) == 0) {
+      ::lseek(fd_, static_cast<off_t>(offset_), SEEK_SET);
+    }
+    throw std::runtime_error(path_ + ": flushing a map record failed: " + std::strerror(err));
+  }
+  record_offset = offset_;
+  offset_ += buffer.size();
+}
+
+RecordLocation MapStore::append_vertex(const Vertex& v, const StereoLandmarks& lm) {
+  map::Record record;
+  auto* pv = record.mutable_vertex();
+  pv->set_id(v.id);
+  pv->set_t_ns(v.t_ns);
+  to_proto(v.T_sensor_vehicle, pv->mutable_t_sensor_vehicle());
+  pv->set_privileged(v.privileged);
+  pv->set_descriptor_type(lm.descriptors.type());
+  pv->set_descriptor_cols(lm.descriptors.cols);
+  const std::size_t row_bytes = lm.descriptors.cols * lm.descriptors.elemSize();
+  for (std::size_t i = 0; i < lm.size(); ++i) {
+    auto* l = pv->add_landmarks();
+    l->set_x(lm.points[i].x());
+    l->set_y(lm.points[i].y());
+    l->set_z(lm.points[i].z());
+    for (int k = 0; k < 9; ++k) l->add_covariance(lm.covariances[i](k / 3, k % 3));
+    l->set_u(static_cast<float>(lm.left_px[i].x()));
+    l->set_v(static_cast<float>(lm.left_px[i].y()));
+    l->set_u_right(static_cast<float>(lm.right_u[i]));
+    l->set_octave(lm.octave[i]);
+    l->set_feature_descriptor(lm.descriptors.ptr(static_cast<int>(i)), row_bytes);
+  }
+  RecordLocation loc;
+  append(record.SerializeAsString(), loc.offset);
+  loc.segment = segment_;
+  loc.valid = true;
+  return loc;
+}
+
+void MapStore::append_edge(const Edge& e) {
+  map::Record record;
+  auto* pe = record.mutable_edge();
+  pe->set_from_id(e.from);
+  pe->set_to_id(e.to);
+  to_proto(e.T_to_from, pe->mutable_t_to_from());
+  for (int k = 0; k < 36; ++k) pe->add_covariance(e.covariance(k / 6, k % 6));
+  pe->set_privileged(e.privileged);
+  pe->set_type(e.type == EdgeType::kTemporal ? map::Edge::TEMPORAL : map::Edge::SPATIAL);
+  uint64_t unused = 0;
+  append(record.SerializeAsString(), unused);
+}
+
+MapLoadReport MapStore::load(const std::string& dir, PoseGraph& graph, bool keep_landmarks) {
+  MapLoadReport report;
+  std::vector<map::Edge> edges;
+  for (uint32_t segment = 0; fs::exists(segment_name(dir, segment)); ++segment) {
+    const std::string path = segment_name(dir, segment);
+    ++report.segments;
+    std::ifstream in(path, std::ios::binary);
+    const uint64_t size = fs::file_size(path);
+    uint64_t offset = 0;
+    while (offset < size) {
+      map::Record record;
+      uint64_t next = offset;
+      std::string problem;
+      bool torn = false;
+      if (!read_record(in, offset, size, record, next, problem, torn)) {
+        report.problems.push_back(path + " at byte " + std::to_string(offset) + ": " + problem);
+        if (torn || next == offset) {
+          report.torn_tail = report.torn_tail || torn;
+          break;  // the framing is lost from here on in this segment
+        }
+        offset = next;  // a whole record with bad content: skip just it
+        continue;
+      }
+      if (record.has_vertex()) {
+        const auto& pv = record.vertex();
+        Vertex v;
+        v.id = pv.id();
+        v.t_ns = pv.t_ns();
+        v.privileged = pv.privileged();
+        v.landmark_count = static_cast<std::size_t>(pv.landmarks_size());
+        v.location = RecordLocation{segment, offset, true};
+        std::string bad;
+        if (!from_proto(pv.t_sensor_vehicle(), v.T_sensor_vehicle)) {
+          report.problems.push_back(path + " at byte " + std::to_string(offset) + ": vertex " +
+                                    std::to_string(v.id) + " has an invalid T_sensor_vehicle");
+        } else if (keep_landmarks && !(v.landmarks = landmarks_from(pv, bad))) {
+          report.problems.push_back(path + " at byte " + std::to_string(offset) + ": vertex " +
+                                    std::to_string(v.id) + ": " + bad);
+        } else {
+          graph.add_vertex(std::move(v));
+          ++report.vertices;
+        }
+      } else if (record.has_edge()) {
+        edges.push_back(record.edge());
+      }
+      offset = next;
+    }
+  }
+  for (const auto& pe : edges) {
+    Edge e;
+    e.from = pe.from_id();
+    e.to = pe.to_id();
+    e.privileged = pe.privileged();
+    e.type = pe.type() == map::Edge::TEMPORAL ? EdgeType::kTemporal : EdgeType::kSpatial;
+    if (!from_proto(pe.t_to_from(), e.T_to_from) || pe.covariance_size() != 36 ||
+        !graph.has_vertex(e.from) || !graph.has_vertex(e.to)) {
+      report.problems.push_back(dir + ": edge " + std::to_string(e.from) + " -> " +
+                                std::to_string(e.to) + " is invalid or joins a missing vertex");
+      continue;
+    }
+    for (int k = 0; k < 36; ++k) e.covariance(k / 6, k % 6) = pe.covariance(k);
+    graph.add_edge(e);
+    ++report.edges;
+  }
+  return report;
+}
+
+std::shared_ptr<const StereoLandmarks> MapStore::load_landmarks(const std::string& dir,
+                                                                const RecordLocation& loc) {
+  const std::string path = segment_name(dir, loc.segment);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw std::runtime_error(path + ": cannot be read");
+  }
+  map::Record record;
+  uint64_t next = 0;
+  std::string problem;
+  bool torn = false;
+  if (!read_record(in, loc.offset, fs::file_size(path), record, next, problem, torn) ||
+      !record.has_vertex()) {
+    throw std::runtime_error(path + " at byte " + std::to_string(loc.offset) + ": " +
+                             (problem.empty() ? "not a vertex record" : problem));
+  }
+  std::string bad;
+  auto lm = landmarks_from(record.vertex(), bad);
+  if (!lm) {
+    throw std::runtime_error(path + " at byte " + std::to_string(loc.offset) + ": " + bad);
+  }
+  return lm;
+}
+
+std::size_t MemoryManager::keep_only(const std::set<uint64_t>& wanted) {
+  std::size_t loaded = 0;
+  for (const auto& [id, v] : graph_.vertices()) {
+    Vertex& vertex = graph_.vertex(id);
+    const bool want = wanted.count(id) != 0;
+    if (want && !vertex.landmarks && vertex.location.valid) {
+      vertex.landmarks = MapStore::load_landmarks(dir_, vertex.location);
+      ++loaded;
+    } else if (!want && vertex.landmarks && vertex.location.valid) {
+      vertex.landmarks.reset();
+    }
+  }
+  return loaded;
+}
+
+}  // namespace homeward::perception

@@ -1,0 +1,134 @@
+#include "homeward/perception/pose_graph.hpp"
+
+#include <stdexcept>
+
+namespace homeward::perception {
+
+void PoseGraph::add_vertex(Vertex v) {
+  const uint64_t id = v.id;
+  vertices_[id] = std::move(v);
+}
+
+void PoseGraph::add_edge(const Edge& e) {
+  if (!has_vertex(e.from) || !has_vertex(e.to)) {
+    throw std::invalid_argument("edge " + std::to_string(e.from) + " -> " + std::to_string(e.to) +
+                                " joins a vertex the graph does not have");
+  }
+  edges_.push_back(e);
+  if (e.privileged && e.type == EdgeType::kTemporal) {
+    next_edge_[e.from] = edges_.size() - 1;
+    prev_edge_[e.to] = edges_.size() - 1;
+  }
+}
+
+const Vertex& PoseGraph::vertex(uint64_t id) const {
+  const auto it = vertices_.find(id);
+  if (it == vertices_.end()) {
+    throw std::out_of_range("no vertex " + std::to_string(id) + " in the pose graph");
+  }
+  return it->second;
+}
+
+Vertex& PoseGraph::vertex(uint64_t id) {
+  return const_cast<Vertex&>(static_cast<const PoseGraph*>(this)->vertex(id));
+}
+
+const Edge* PoseGraph::edge(uint64_t from, uint64_t to) const {
+  const auto it = next_edge_.find(from);
+  if (it != next_edge_.end() && edges_[it->second].to == to) {
+    return &edges_[it->second];
+  }
+  for (const auto& e : edges_) {
+    if (e.from == from && e.to == to) {
+      return &e;
+    }
+  }
+  return nullptr;
+}
+
+std::optional<Transform> PoseGraph::transform(uint64_t to, uint64_t from) const {
+  if (const Edge* e = edge(from, to)) {
+    return e->T_to_from;
+  }
+  if (const Edge* e = edge(to, from)) {
+    return e->T_to_from.inverse();
+  }
+  return std::nullopt;
+}
+
+std::optional<uint64_t> PoseGraph::next_privileged(uint64_t id) const {
+  const auto it = next_edge_.find(id);
+  if (it == next_edge_.end()) {
+    return std::nullopt;
+  }
+  return edges_[it->second].to;
+}
+
+std::optional<uint64_t> PoseGraph::previous_privileged(uint64_t id) const {
+  const auto it = prev_edge_.find(id);
+  if (it == prev_edge_.end()) {
+    return std::nullopt;
+  }
+  return edges_[it->second].from;
+}
+
+std::vector<uint64_t> PoseGraph::window(uint64_t id, int before, int after) const {
+  std::vector<uint64_t> back;
+  uint64_t cur = id;
+  for (int i = 0; i < before; ++i) {
+    const auto p = previous_privileged(cur);
+    if (!p) {
+      break;
+    }
+    back.push_back(*p);
+    cur = *p;
+  }
+  std::vector<uint64_t> out(back.rbegin(), back.rend());
+  out.push_back(id);
+  cur = id;
+  for (int i = 0; i < after; ++i) {
+    const auto n = next_privileged(cur);
+    if (!n) {
+      break;
+    }
+    out.push_back(*n);
+    cur = *n;
+  }
+  return out;
+}
+
+std::optional<Transform> PoseGraph::chain_transform(uint64_t a, uint64_t b) const {
+  // Walk from b towards a in whichever direction reaches it.
+  for (bool forward : {true, false}) {
+    Transform T_cur_b;  // T_current_b
+    uint64_t cur = b;
+    bool found = cur == a;
+    for (std::size_t steps = 0; !found && steps < vertices_.size(); ++steps) {
+      const auto next = forward ? next_privileged(cur) : previous_privileged(cur);
+      if (!next) {
+        break;
+      }
+      const auto T_next_cur = transform(*next, cur);
+      if (!T_next_cur) {
+        break;
+      }
+      T_cur_b = *T_next_cur * T_cur_b;
+      cur = *next;
+      found = cur == a;
+    }
+    if (found) {
+      return T_cur_b;
+    }
+  }
+  return std::nullopt;
+}
+
+std::size_t PoseGraph::resident_landmark_vertices() const {
+  std::size_t n = 0;
+  for (const auto& [id, v] : vertices_) {
+    n += v.landmarks != nullptr;
+  }
+  return n;
+}
+
+}  // namespace homeward::perception

@@ -1,0 +1,217 @@
+// The map on disk: round trip, corruption reported with its path and never written over, a
+// torn record from a crash, a writer killed in the middle of a write, a full disk, and the
+// memory manager's eviction and reload.
+
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "homeward/perception/map_store.hpp"
+
+namespace homeward::perception {
+namespace {
+
+namespace fs = std::filesystem;
+
+StereoLandmarks landmarks(int n, int seed) {
+  std::mt19937 rng(static_cast<uint32_t>(seed));
+  std::uniform_real_distribution<double> u(-5, 5);
+  StereoLandmarks lm;
+  lm.descriptors = cv::Mat(n, 32, CV_8U);
+  for (int i = 0; i < n; ++i) {
+    lm.points.emplace_back(u(rng), u(rng), 10 + u(rng));
+    lm.covariances.push_back(Eigen::Matrix3d::Identity() * 0.01 * (i + 1));
+    lm.left_px.emplace_back(100 + i, 50 + i);
+    lm.right_u.push_back(90 + i);
+    lm.octave.push_back(i % 3);
+    for (int k = 0; k < 32; ++k) lm.descriptors.at<uint8_t>(i, k) = static_cast<uint8_t>(rng());
+  }
+  return lm;
+}
+
+std::string fresh_dir(const std::string& name) {
+  const std::string dir =
+      ::testing::TempDir() + "homeward_map_" + name + "_" + std::to_string(getpid());
+  fs::remove_all(dir);
+  return dir;
+}
+
+// Writes a chain of n vertices with edges 1 m apart.
+void write_chain(const std::string& dir, int n) {
+  MapStore store(dir);
+  for (int i = 0; i < n; ++i) {
+    Vertex v;
+    v.id = static_cast<uint64_t>(i);
+    v.t_ns = i * 100;
+    v.T_sensor_vehicle = Transform::exp((Vector6d() << 0.1, 0, 0, 0, 0.2, 0).finished());
+    store.append_vertex(v, landmarks(20 + i, i));
+    if (i > 0) {
+      Edge e;
+      e.from = static_cast<uint64_t>(i - 1);
+      e.to = static_cast<uint64_t>(i);
+      e.T_to_from = Transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-1.0, 0, 0));
+      e.covariance = Matrix6d::Identity() * 0.001;
+      store.append_edge(e);
+    }
+  }
+}
+
+TEST(MapStore, RoundTripsVerticesLandmarksAndEdges) {
+  const std::string dir = fresh_dir("roundtrip");
+  write_chain(dir, 5);
+  PoseGraph g;
+  const auto report = MapStore::load(dir, g, true);
+  EXPECT_TRUE(report.problems.empty());
+  EXPECT_EQ(report.vertices, 5u);
+  EXPECT_EQ(report.edges, 4u);
+  const auto& v3 = g.vertex(3);
+  ASSERT_TRUE(v3.landmarks);
+  const auto expected = landmarks(23, 3);
+  ASSERT_EQ(v3.landmarks->size(), expected.size());
+  EXPECT_TRUE(v3.landmarks->points[7].isApprox(expected.points[7]));
+  EXPECT_EQ(cv::norm(v3.landmarks->descriptors, expected.descriptors, cv::NORM_HAMMING), 0.0);
+  EXPECT_NEAR(v3.T_sensor_vehicle.log()(4), 0.2, 1e-12);
+  EXPECT_EQ(*g.next_privileged(2), 3u);
+  EXPECT_EQ(*g.previous_privileged(2), 1u);
+  EXPECT_EQ(g.window(2, 1, 2), (std::vector<uint64_t>{1, 2, 3, 4}));
+  EXPECT_NEAR(g.chain_transform(4, 0)->r().x(), -4.0, 1e-12);
+  EXPECT_NEAR(g.chain_transform(0, 4)->r().x(), 4.0, 1e-12);
+}
+
+TEST(MapStore, ACorruptRecordIsReportedWithItsPathAndLeftUntouched) {
+  const std::string dir = fresh_dir("corrupt");
+  write_chain(dir, 4);
+  const std::string seg = MapStore::segment_name(dir, 0);
+  // Flip a byte inside the second record's payload.
+  std::fstream f(seg, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp(2000);
+  char c = 0;
+  f.seekg(2000);
+  f.get(c);
+  f.seekp(2000);
+  f.put(static_cast<char>(c ^ 0x5A));
+  f.close();
+  const auto before = fs::file_size(seg);
+  std::ifstream a(seg, std::ios::binary);
+  const std::string bytes_before((std::istreambuf_iterator<char>(a)), {});
+  PoseGraph g;
+  const auto report = MapStore::load(dir, g, true);
+  // The bad record, then the edges that joined the vertex it held.
+  ASSERT_GE(report.problems.size(), 1u);
+  EXPECT_NE(report.problems[0].find(seg), std::string::npos) << report.problems[0];
+  EXPECT_NE(report.problems[0].find("checksum"), std::string::npos) << report.problems[0];
+  EXPECT_LT(report.vertices, 4u);
+  EXPECT_GE(report.vertices, 2u) << "the records after the bad one still load";
+  std::ifstream b(seg, std::ios::binary);
+  const std::string bytes_after((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_EQ(fs::file_size(seg), before);
+  EXPECT_EQ(bytes_after, bytes_before) << "loading never writes";
+}
+
+TEST(MapStore, ATornLastRecordLeavesTheRestLoadable) {
+  const std::string dir = fresh_dir("torn");
+  write_chain(dir, 3);
+  const std::string seg = MapStore::segment_name(dir, 0);
+  fs::resize_file(seg, fs::file_size(seg) - 7);
+  PoseGraph g;
+  const auto report = MapStore::load(dir, g, true);
+  EXPECT_TRUE(report.torn_tail);
+  EXPECT_EQ(report.vertices, 3u);
+  EXPECT_EQ(report.edges, 1u) << "the last edge was the torn record";
+  // A new writer never appends to the damaged segment: it opens the next one.
+  MapStore again(dir);
+  EXPECT_EQ(again.segment_path(), MapStore::segment_name(dir, 1));
+}
+
+TEST(MapStore, AWriterKilledMidWriteLeavesALoadableMap) {
+  const std::string dir = fresh_dir("killed");
+  const pid_t child = fork();
+  if (child == 0) {
+    MapStore store(dir);
+    for (uint64_t i = 0;; ++i) {
+      Vertex v;
+      v.id = i;
+      store.append_vertex(v, landmarks(400, static_cast<int>(i)));
+    }
+  }
+  usleep(300000);
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  PoseGraph g;
+  const auto report = MapStore::load(dir, g, true);
+  EXPECT_GT(report.vertices, 0u);
+  EXPECT_LE(report.problems.size(), 1u) << "at most the record being written when killed";
+  for (const auto& [id, v] : g.vertices()) {
+    ASSERT_TRUE(v.landmarks);
+    EXPECT_EQ(v.landmarks->size(), 400u);
+  }
+}
+
+TEST(MapStore, AFullDiskFailsClearlyAndKeepsWholeRecords) {
+  // A file-size limit stands in for a full disk: writes past it fail (EFBIG) as they would with
+  // ENOSPC, in a child process so that the limit stays there.
+  const std::string dir = fresh_dir("full");
+  int pipe_fd[2];
+  ASSERT_EQ(pipe(pipe_fd), 0);
+  const pid_t child = fork();
+  if (child == 0) {
+    signal(SIGXFSZ, SIG_IGN);
+    rlimit limit{20000, 20000};
+    setrlimit(RLIMIT_FSIZE, &limit);
+    MapStore store(dir);
+    int written = 0;
+    try {
+      for (uint64_t i = 0; i < 100; ++i) {
+        Vertex v;
+        v.id = i;
+        store.append_vertex(v, landmarks(60, static_cast<int>(i)));
+        ++written;
+      }
+    } catch (const std::runtime_error& e) {
+      const std::string message = std::to_string(written) + " " + e.what();
+      [[maybe_unused]] auto n = write(pipe_fd[1], message.data(), message.size());
+    }
+    _exit(0);
+  }
+  close(pipe_fd[1]);
+  char buf[512] = {};
+  [[maybe_unused]] auto n = read(pipe_fd[0], buf, sizeof(buf) - 1);
+  close(pipe_fd[0]);
+  int status = 0;
+  waitpid(child, &status, 0);
+  const std::string message(buf);
+  const int written = std::atoi(buf);
+  EXPECT_GT(written, 0);
+  EXPECT_NE(message.find(MapStore::segment_name(dir, 0)), std::string::npos) << message;
+  PoseGraph g;
+  const auto report = MapStore::load(dir, g, true);
+  EXPECT_TRUE(report.problems.empty()) << report.problems.front();
+  EXPECT_EQ(report.vertices, static_cast<std::size_t>(written)) << "every acknowledged record";
+}
+
+TEST(MemoryManager, EvictsAndReloadsLandmarks) {
+  const std::string dir = fresh_dir("memory");
+  write_chain(dir, 10);
+  PoseGraph g;
+  MapStore::load(dir, g, false);
+  EXPECT_EQ(g.resident_landmark_vertices(), 0u);
+  MemoryManager mm(g, dir);
+  EXPECT_EQ(mm.keep_only({3, 4, 5}), 3u);
+  EXPECT_EQ(g.resident_landmark_vertices(), 3u);
+  EXPECT_EQ(g.vertex(4).landmarks->size(), 24u);
+  EXPECT_EQ(mm.keep_only({5, 6}), 1u);
+  EXPECT_EQ(g.resident_landmark_vertices(), 2u);
+  EXPECT_FALSE(g.vertex(3).landmarks);
+}
+
+}  // namespace
+}  // namespace homeward::perception
