@@ -304,9 +304,9 @@ MapLoadReport MapStore::load(const std::string& dir, PoseGraph& graph, bool keep
       continue;
     }
     for (int k = 0; k < 36; ++k) e.covariance(k / 6, k % 6) = pe.covariance(k);
-    graph.add_edge(e);
-    ++report.edges;
+    graph.add_edge(e);  // a later record of the same edge (a refinement) replaces the earlier
   }
+  report.edges = graph.edge_count();
   return report;
 }
 

@@ -14,6 +14,12 @@ void PoseGraph::add_edge(const Edge& e) {
     throw std::invalid_argument("edge " + std::to_string(e.from) + " -> " + std::to_string(e.to) +
                                 " joins a vertex the graph does not have");
   }
+  for (auto& existing : edges_) {
+    if (existing.from == e.from && existing.to == e.to) {
+      existing = e;
+      return;
+    }
+  }
   edges_.push_back(e);
   if (e.privileged && e.type == EdgeType::kTemporal) {
     next_edge_[e.from] = edges_.size() - 1;

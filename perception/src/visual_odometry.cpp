@@ -173,6 +173,12 @@ VoResult VisualOdometry::estimate(const StereoLandmarks& ref, const StereoLandma
   r.T_frame_keyframe = refined.T_cur_ref;
   r.covariance = refined.covariance;
   r.inliers = refined.inliers;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (reprojection_error(refined.T_cur_ref, obs[k], calibration) <=
+        config_.refine.inlier_threshold) {
+      r.inlier_pairs.push_back(pairs[k]);
+    }
+  }
   return r;
 }
 
@@ -180,7 +186,8 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
   VoTiming timing;
   StereoLandmarks current = landmarks_of(frame, timing);
   if (!keyframe_) {
-    keyframe_ = std::make_unique<Keyframe>(Keyframe{next_id_++, frame.t_ns, std::move(current)});
+    keyframe_ =
+        std::make_unique<Keyframe>(Keyframe{next_id_++, frame.t_ns, std::move(current), {}});
     VoResult r;
     r.ok = true;
     r.new_keyframe = true;
@@ -209,7 +216,8 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
     r.new_keyframe = true;
     edge_T_new_prev_ = r.T_frame_keyframe;
     edge_cov_ = r.covariance;
-    keyframe_ = std::make_unique<Keyframe>(Keyframe{next_id_++, frame.t_ns, std::move(current)});
+    keyframe_ = std::make_unique<Keyframe>(
+        Keyframe{next_id_++, frame.t_ns, std::move(current), r.inlier_pairs});
     last_T_frame_keyframe_ = Transform();
   } else {
     last_T_frame_keyframe_ = r.T_frame_keyframe;

@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -19,6 +20,7 @@
 #include "homeward/perception/map_store.hpp"
 #include "homeward/perception/trajectory_eval.hpp"
 #include "homeward/perception/visual_odometry.hpp"
+#include "homeward/perception/windowed_refinement.hpp"
 
 using namespace homeward;
 
@@ -34,7 +36,7 @@ double percentile(std::vector<double> v, double q) {
 
 int learn(const std::string& dataset, const std::string& trajectory_path, const std::string& frames,
           const std::string& resize, const std::string& config_path,
-          const std::string& ground_truth, const std::string& map_dir) {
+          const std::string& ground_truth, const std::string& map_dir, bool refine) {
   drivers::SourceOptions options;
   if (!frames.empty()) {
     options.frames = drivers::parse_frame_range(frames);
@@ -64,8 +66,35 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
     store = std::make_unique<perception::MapStore>(map_dir);
   }
   perception::PoseGraph graph;
-  constexpr std::size_t kResident = 8;
+  constexpr std::size_t kResident = 12;
   std::optional<uint64_t> previous_vertex;
+  std::unique_ptr<perception::WindowedRefiner> refiner;
+  std::vector<std::pair<uint64_t, Transform>> frame_in_keyframe;  // for the refined trajectory
+  std::vector<double> frame_times;
+  int refinements = 0;
+  std::vector<double> refine_ms;
+  auto apply_refinements = [&] {
+    while (refiner) {
+      auto result = refiner->take_result();
+      if (!result) {
+        break;
+      }
+      ++refinements;
+      refine_ms.push_back(result->time_ms);
+      for (const auto& re : result->edges) {
+        const perception::Edge* old = graph.edge(re.from, re.to);
+        if (old == nullptr) {
+          continue;
+        }
+        perception::Edge e = *old;
+        e.T_to_from = re.T_to_from;
+        graph.add_edge(e);
+        if (store) {
+          store->append_edge(e);
+        }
+      }
+    }
+  };
   std::vector<double> frame_ms;
   int n = 0;
   int keyframes = 0;
@@ -74,20 +103,27 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
   while (source->next(*frame)) {
     const int64_t t0 = monotonic_now_ns();
     const auto r = vo.process(*frame);
+    if (refine && !refiner) {
+      refiner = std::make_unique<perception::WindowedRefiner>(perception::WindowConfig{},
+                                                              frame->calibration);
+    }
     frame_ms.push_back(static_cast<double>(monotonic_now_ns() - t0) / 1e6);
     const Transform T_first_frame = T_first_keyframe * r.T_frame_keyframe.inverse();
     if (r.new_keyframe) {
       T_first_keyframe = T_first_frame;
       ++keyframes;
-      if (store) {
-        const auto& kf = vo.keyframe();
+      const auto& kf = vo.keyframe();
+      auto shared_landmarks = std::make_shared<const perception::StereoLandmarks>(kf.landmarks);
+      {
         perception::Vertex v;
         v.id = kf.id;
         v.t_ns = kf.t_ns;
         v.privileged = true;
         v.landmark_count = kf.landmarks.size();
-        v.location = store->append_vertex(v, kf.landmarks);
-        v.landmarks = std::make_shared<const perception::StereoLandmarks>(kf.landmarks);
+        if (store) {
+          v.location = store->append_vertex(v, kf.landmarks);
+        }
+        v.landmarks = shared_landmarks;
         graph.add_vertex(std::move(v));
         if (previous_vertex) {
           perception::Edge e;
@@ -95,18 +131,31 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
           e.to = kf.id;
           e.T_to_from = vo.last_keyframe_edge();
           e.covariance = vo.last_keyframe_edge_covariance();
-          store->append_edge(e);
+          if (store) {
+            store->append_edge(e);
+          }
           graph.add_edge(e);
+        }
+        if (refiner) {
+          refiner->add_keyframe(perception::WindowKeyframe{
+              kf.id, shared_landmarks, kf.matches_to_previous, vo.last_keyframe_edge(),
+              vo.last_keyframe_edge_covariance()});
         }
         previous_vertex = kf.id;
         std::set<uint64_t> keep;
         for (uint64_t id : graph.window(kf.id, static_cast<int>(kResident) - 1, 0)) {
           keep.insert(id);
         }
-        perception::MemoryManager(graph, map_dir).keep_only(keep);
+        if (store) {
+          perception::MemoryManager(graph, map_dir).keep_only(keep);
+        }
       }
     }
+    apply_refinements();
     failures += r.ok ? 0 : 1;
+    frame_in_keyframe.emplace_back(vo.keyframe().id,
+                                   r.new_keyframe ? Transform() : r.T_frame_keyframe);
+    frame_times.push_back(ns_to_seconds(frame->t_ns));
     estimate.push_back(T_first_frame);
     const Eigen::Quaterniond q = T_first_frame.quaternion();
     char line[256];
@@ -123,14 +172,53 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
   if (!source->error().empty()) {
     throw std::runtime_error(source->error());
   }
+  if (refiner) {
+    refiner->drain();
+    apply_refinements();
+  }
+  // The trajectory on the refined map: keyframe poses from the graph's (refined) edges, each
+  // frame placed by its VO estimate against its keyframe.
+  std::map<uint64_t, Transform> T_first_kf;
+  std::vector<Transform> refined_estimate;
+  if (!graph.vertices().empty()) {
+    uint64_t id = graph.vertices().begin()->first;
+    T_first_kf[id] = Transform();
+    while (auto next = graph.next_privileged(id)) {
+      T_first_kf[*next] = T_first_kf[id] * graph.transform(*next, id)->inverse();
+      id = *next;
+    }
+    for (std::size_t i = 0; i < frame_in_keyframe.size(); ++i) {
+      const auto& [kf, T_frame_kf] = frame_in_keyframe[i];
+      refined_estimate.push_back(T_first_kf.count(kf) ? T_first_kf[kf] * T_frame_kf.inverse()
+                                                      : estimate[i]);
+    }
+  }
+  if (refiner) {
+    // Rewrite the trajectory file with the refined poses: what the stored map says.
+    std::ofstream out(trajectory_path);
+    for (std::size_t i = 0; i < refined_estimate.size(); ++i) {
+      const auto& T = refined_estimate[i];
+      const Eigen::Quaterniond q = T.quaternion();
+      char line[256];
+      std::snprintf(line, sizeof(line), "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", frame_times[i],
+                    T.r().x(), T.r().y(), T.r().z(), q.x(), q.y(), q.z(), q.w());
+      out << line;
+    }
+  }
   std::fprintf(stderr, "\n");
   double mean = 0.0;
   for (double v : frame_ms) {
     mean += v;
   }
   mean /= std::max<std::size_t>(1, frame_ms.size());
-  std::printf("frames %d, keyframes %d, VO failures %d, mean frame time %.1f ms (p99 %.1f ms)\n", n,
-              keyframes, failures, mean, percentile(frame_ms, 0.99));
+  std::printf(
+      "frames %d, keyframes %d, VO failures %d, frame time mean %.1f ms, median %.1f ms, "
+      "p99 %.1f ms\n",
+      n, keyframes, failures, mean, percentile(frame_ms, 0.5), percentile(frame_ms, 0.99));
+  if (refiner) {
+    std::printf("windowed refinement: %d runs, median %.1f ms, p99 %.1f ms\n", refinements,
+                percentile(refine_ms, 0.5), percentile(refine_ms, 0.99));
+  }
   if (store) {
     std::printf(
         "map %s: %zu vertices, %zu edges, %.1f KiB on disk, %zu vertices' landmarks in RAM\n",
@@ -151,8 +239,14 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
       T = T_first * T;
     }
     const auto d = perception::drift(estimate, truth);
-    std::printf("drift: path %.1f m, end-point error %.3f m (%.2f%%), ATE RMSE %.3f m\n",
-                d.path_length_m, d.end_error_m, d.end_drift_percent, d.ate_rmse_m);
+    std::printf(
+        "drift (VO, online): path %.1f m, end-point error %.3f m (%.2f%%), ATE RMSE %.3f m\n",
+        d.path_length_m, d.end_error_m, d.end_drift_percent, d.ate_rmse_m);
+    if (refiner) {
+      const auto dr = perception::drift(refined_estimate, truth);
+      std::printf("drift (refined map): end-point error %.3f m (%.2f%%), ATE RMSE %.3f m\n",
+                  dr.end_error_m, dr.end_drift_percent, dr.ate_rmse_m);
+    }
   }
   return 0;
 }
@@ -171,11 +265,13 @@ int main(int argc, char** argv) {
   learn_cmd->add_option("--resize", resize, "WIDTHxHEIGHT");
   learn_cmd->add_option("--config", config, "perception configuration (YAML, section vo)");
   std::string ground_truth;
+  bool no_refine = false;
+  learn_cmd->add_flag("--no-refine", no_refine, "VO only, without the windowed refinement");
   learn_cmd->add_option("--ground-truth", ground_truth, "KITTI poses.txt to report drift against");
   CLI11_PARSE(app, argc, argv);
   try {
     if (learn_cmd->parsed()) {
-      return learn(dataset, trajectory, frames, resize, config, ground_truth, map);
+      return learn(dataset, trajectory, frames, resize, config, ground_truth, map, !no_refine);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "homeward-replay: %s\n", e.what());

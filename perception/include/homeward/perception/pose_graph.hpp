@@ -47,6 +47,7 @@ struct Edge {
 class PoseGraph {
  public:
   void add_vertex(Vertex v);
+  /// Adds an edge; one between the same vertices replaces the earlier (a refined estimate).
   void add_edge(const Edge& e);
 
   bool has_vertex(uint64_t id) const { return vertices_.count(id) != 0; }

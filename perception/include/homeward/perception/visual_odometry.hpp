@@ -42,6 +42,9 @@ struct Keyframe {
   uint64_t id = 0;
   int64_t t_ns = 0;
   StereoLandmarks landmarks;
+  /// Landmark pairs (index in the previous keyframe, index in this one) that VO found
+  /// consistent: the tracks the windowed refinement joins.
+  std::vector<std::pair<int, int>> matches_to_previous;
 };
 
 struct VoTiming {
@@ -59,6 +62,8 @@ struct VoResult {
   int landmarks = 0;
   int matches = 0;
   int inliers = 0;
+  /// (reference index, current index) of the matches consistent with the estimate.
+  std::vector<std::pair<int, int>> inlier_pairs;
   VoTiming timing;
 };
 

@@ -1,0 +1,94 @@
+#pragma once
+// Windowed refinement after each keyframe (Warren et al. 2019, IV-A: "windowed bundle
+// adjustment"): a Ceres bundle adjustment of the last keyframes and the landmarks they share,
+// the oldest pose fixed, with the stereo reprojection error of every observation under a
+// robust loss. Landmarks are joined into tracks through the VO inliers that linked each
+// keyframe to the one before it; keyframe steps without enough shared landmarks (a VO failure)
+// keep their VO estimate as a prior, so the window never floats. The refined relative
+// transforms replace the VO edges. Runs in its own thread; results are picked up by the owner.
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "homeward/common/config.hpp"
+#include "homeward/common/se3.hpp"
+#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/perception/stereo_landmarks.hpp"
+
+namespace homeward::perception {
+
+struct WindowConfig {
+  int window = 8;  // keyframes, the paper's 5-10
+  int max_iterations = 8;
+  double cauchy_scale = 2.0;
+  double pixel_sigma_px = 0.7;
+  int min_shared_landmarks = 12;  // fewer between two keyframes: keep the VO edge as a prior
+
+  void read(const ConfigNode& node);
+  void validate(const ConfigNode& node) const;
+};
+
+struct WindowKeyframe {
+  uint64_t id = 0;
+  std::shared_ptr<const StereoLandmarks> landmarks;
+  /// Landmark pairs (index in the previous keyframe, index in this one) that VO matched.
+  std::vector<std::pair<int, int>> matches_to_previous;
+  /// T_this_previous from VO, and its covariance (unused for the first).
+  Transform T_this_previous;
+  Matrix6d covariance = Matrix6d::Identity();
+};
+
+struct RefinedEdge {
+  uint64_t from = 0;
+  uint64_t to = 0;
+  Transform T_to_from;
+};
+
+struct WindowResult {
+  std::vector<RefinedEdge> edges;
+  int tracks = 0;
+  int observations = 0;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  double time_ms = 0.0;
+};
+
+/// One bundle adjustment over the window (oldest first). Pure: no threads.
+WindowResult refine_window(const std::vector<WindowKeyframe>& window,
+                           const ipc::StereoCalibration& calibration, const WindowConfig& config);
+
+class WindowedRefiner {
+ public:
+  WindowedRefiner(const WindowConfig& config, const ipc::StereoCalibration& calibration);
+  ~WindowedRefiner();
+  WindowedRefiner(const WindowedRefiner&) = delete;
+  WindowedRefiner& operator=(const WindowedRefiner&) = delete;
+
+  /// Adds a keyframe; the window of the last `window` keyframes is refined in the thread.
+  void add_keyframe(WindowKeyframe keyframe);
+  /// A finished refinement, if any (oldest first).
+  std::optional<WindowResult> take_result();
+  /// Waits until every queued refinement has finished.
+  void drain();
+
+ private:
+  void run();
+  WindowConfig config_;
+  ipc::StereoCalibration calibration_;
+  std::deque<WindowKeyframe> window_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<std::vector<WindowKeyframe>> jobs_;
+  std::deque<WindowResult> results_;
+  bool busy_ = false;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+}  // namespace homeward::perception
