@@ -173,6 +173,14 @@ template void ConfigNode::read(const std::string&, std::vector<double>&) const;
 template void ConfigNode::read(const std::string&, std::vector<std::string>&) const;
 template void ConfigNode::read(const std::string&, std::vector<std::vector<double>>&) const;
 
+void ConfigNode::read_byte(const std::string& key, uint8_t& value, int min, int max) const {
+  int v = value;
+  read(key, v);
+  require(v >= min && v <= max, key,
+          "must be an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  value = static_cast<uint8_t>(v);
+}
+
 void ConfigNode::require(bool condition, const std::string& key, const std::string& problem) const {
   if (!condition) {
     std::string where;

@@ -1,4 +1,5 @@
 #include "homeward/drivers/can/socketcan_transport.hpp"
+#include "frame_io.hpp"
 
 #include <linux/can/raw.h>
 #include <net/if.h>
@@ -64,30 +65,11 @@ SocketCanTransport::~SocketCanTransport() {
 }
 
 bool SocketCanTransport::send(const can_frame& frame) {
-  if (write(fd_, &frame, sizeof(frame)) != static_cast<ssize_t>(sizeof(frame))) {
-    ++stats_.errors;
-    return false;
-  }
-  ++stats_.frames_out;
-  return true;
+  return detail::send_frame(fd_, frame, stats_);
 }
 
 int SocketCanTransport::receive(can_frame& frame, int timeout_ms) {
-  pollfd p{fd_, POLLIN, 0};
-  const int r = poll(&p, 1, timeout_ms);
-  if (r <= 0) {
-    return r < 0 && errno != EINTR ? -1 : 0;
-  }
-  const ssize_t n = read(fd_, &frame, sizeof(frame));
-  if (n == static_cast<ssize_t>(sizeof(frame))) {
-    ++stats_.frames_in;
-    return 1;
-  }
-  if (n < 0 && (errno == EAGAIN || errno == EINTR)) {
-    return 0;
-  }
-  ++stats_.errors;
-  return -1;
+  return detail::receive_frame(fd_, frame, timeout_ms, stats_);
 }
 
 }  // namespace homeward::drivers

@@ -1,4 +1,5 @@
 #include "homeward/drivers/can/userspace_can_bus.hpp"
+#include "frame_io.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -161,31 +162,11 @@ UserspaceCanTransport::~UserspaceCanTransport() {
 }
 
 bool UserspaceCanTransport::send(const can_frame& frame) {
-  if (::send(fd_, &frame, sizeof(frame), MSG_DONTWAIT | MSG_NOSIGNAL) !=
-      static_cast<ssize_t>(sizeof(frame))) {
-    ++stats_.errors;
-    return false;
-  }
-  ++stats_.frames_out;
-  return true;
+  return detail::send_frame(fd_, frame, stats_);
 }
 
 int UserspaceCanTransport::receive(can_frame& frame, int timeout_ms) {
-  pollfd p{fd_, POLLIN, 0};
-  const int r = poll(&p, 1, timeout_ms);
-  if (r <= 0) {
-    return r < 0 && errno != EINTR ? -1 : 0;
-  }
-  const ssize_t n = recv(fd_, &frame, sizeof(frame), MSG_DONTWAIT);
-  if (n == static_cast<ssize_t>(sizeof(frame))) {
-    ++stats_.frames_in;
-    return 1;
-  }
-  if (n < 0 && (errno == EAGAIN || errno == EINTR)) {
-    return 0;
-  }
-  ++stats_.errors;
-  return -1;
+  return detail::receive_frame(fd_, frame, timeout_ms, stats_);
 }
 
 }  // namespace homeward::drivers

@@ -16,22 +16,10 @@ const Eigen::Matrix3d kFluFromFrd = Eigen::Vector3d(1, -1, -1).asDiagonal();
 
 void GimbalConfig::read(const ConfigNode& n) {
   n.read("bus", bus);
-  int v = node_id;
-  n.read("node_id", v);
-  n.require(v >= 1 && v <= 127, "node_id", "must be in [1, 127]");
-  node_id = static_cast<uint8_t>(v);
-  v = gimbal_node_id;
-  n.read("gimbal_node_id", v);
-  n.require(v >= 0 && v <= 127, "gimbal_node_id", "must be in [0, 127] (0: any)");
-  gimbal_node_id = static_cast<uint8_t>(v);
-  v = gimbal_id;
-  n.read("gimbal_id", v);
-  n.require(v >= 0 && v <= 255, "gimbal_id", "must be in [0, 255]");
-  gimbal_id = static_cast<uint8_t>(v);
-  v = priority;
-  n.read("priority", v);
-  n.require(v >= 0 && v <= 31, "priority", "must be in [0, 31]");
-  priority = static_cast<uint8_t>(v);
+  n.read_byte("node_id", node_id, 1, 127);
+  n.read_byte("gimbal_node_id", gimbal_node_id, 0, 127);  // 0: any
+  n.read_byte("gimbal_id", gimbal_id, 0, 255);
+  n.read_byte("priority", priority, 0, 31);
   n.read("command_rate_hz", command_rate_hz);
   n.read("command_max_age_s", command_max_age_s);
   n.read("offline_timeout_s", offline_timeout_s);

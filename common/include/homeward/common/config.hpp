@@ -54,6 +54,10 @@ class ConfigNode {
   template <class T>
   void read(const std::string& key, T& value) const;
 
+  /// Reads an integer in [min, max] into a byte (ids, priorities). yaml-cpp would read a
+  /// uint8_t as a character, so this goes through int and checks the range.
+  void read_byte(const std::string& key, uint8_t& value, int min, int max) const;
+
   /// Throws ConfigError(source, key, problem) unless condition holds.
   void require(bool condition, const std::string& key, const std::string& problem) const;
 

@@ -14,6 +14,7 @@
 #include <iceoryx_posh/popo/publisher.hpp>
 
 #include "homeward/common/clock.hpp"
+#include "homeward/common/wait_until.hpp"
 #include "homeward/ipc/messages.hpp"
 #include "homeward/ipc/service_description.hpp"
 #include "homeward/ipc/topics.hpp"
@@ -76,17 +77,7 @@ class Publisher {
   /// Polls until a subscriber is connected, or timeout_ns passes. What is published before a
   /// subscriber is connected is lost unless both sides use history.
   bool wait_for_subscribers(int64_t timeout_ns) const {
-    const int64_t deadline = monotonic_now_ns() + timeout_ns;
-    while (!has_subscribers()) {
-      if (monotonic_now_ns() > deadline) {
-        return false;
-      }
-      struct timespec ts {
-        0, 1'000'000
-      };
-      nanosleep(&ts, nullptr);
-    }
-    return true;
+    return wait_until([this] { return has_subscribers(); }, timeout_ns);
   }
 
   uint64_t published() const { return published_.load(std::memory_order_relaxed); }

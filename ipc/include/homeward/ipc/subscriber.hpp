@@ -13,6 +13,7 @@
 #include <iceoryx_posh/popo/subscriber.hpp>
 
 #include "homeward/common/clock.hpp"
+#include "homeward/common/wait_until.hpp"
 #include "homeward/ipc/messages.hpp"
 #include "homeward/ipc/service_description.hpp"
 #include "homeward/ipc/topics.hpp"
@@ -93,17 +94,7 @@ class Subscriber {
 
   /// Polls until the subscription is established, or timeout_ns passes.
   bool wait_for_subscription(int64_t timeout_ns) const {
-    const int64_t deadline = monotonic_now_ns() + timeout_ns;
-    while (!subscribed()) {
-      if (monotonic_now_ns() > deadline) {
-        return false;
-      }
-      struct timespec ts {
-        0, 1'000'000
-      };
-      nanosleep(&ts, nullptr);
-    }
-    return true;
+    return wait_until([this] { return subscribed(); }, timeout_ns);
   }
 
   /// True once if messages were dropped because the queue overflowed since the last call.
