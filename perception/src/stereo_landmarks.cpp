@@ -1,6 +1,7 @@
 #include "homeward/perception/stereo_landmarks.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -14,6 +15,7 @@ void StereoConfig::read(const ConfigNode& n) {
   n.read("ratio", ratio);
   n.read("pixel_sigma_px", pixel_sigma_px);
   n.read("max_depth_m", max_depth_m);
+  n.read("subpixel", subpixel);
 }
 
 void StereoConfig::validate(const ConfigNode& n) const {
@@ -54,9 +56,51 @@ double distance(const cv::Mat& a, int i, const cv::Mat& b, int j, int norm) {
 
 }  // namespace
 
+double refine_disparity(const cv::Mat& left, const cv::Mat& right, double u_left, double v,
+                        double u_right_guess, int half, int radius) {
+  const int ul = static_cast<int>(std::lround(u_left));
+  const int vr = static_cast<int>(std::lround(v));
+  const int ur0 = static_cast<int>(std::lround(u_right_guess));
+  if (vr - half < 0 || vr + half >= left.rows || ul - half < 0 || ul + half >= left.cols ||
+      ur0 - radius - half < 0 || ur0 + radius + half >= right.cols) {
+    return u_right_guess;
+  }
+  // The left block is centred on the rounded keypoint; the fractional part is added back.
+  const double frac = u_left - ul;
+  std::array<double, 16> sad{};
+  const int n = 2 * radius + 1;
+  for (int k = 0; k < n; ++k) {
+    const int ur = ur0 - radius + k;
+    int sum = 0;
+    for (int dy = -half; dy <= half; ++dy) {
+      const uint8_t* a = left.ptr<uint8_t>(vr + dy) + ul - half;
+      const uint8_t* b = right.ptr<uint8_t>(vr + dy) + ur - half;
+      for (int dx = 0; dx <= 2 * half; ++dx) {
+        sum += std::abs(static_cast<int>(a[dx]) - static_cast<int>(b[dx]));
+      }
+    }
+    sad[static_cast<std::size_t>(k)] = sum;
+  }
+  int best = 0;
+  for (int k = 1; k < n; ++k) {
+    if (sad[static_cast<std::size_t>(k)] < sad[static_cast<std::size_t>(best)]) {
+      best = k;
+    }
+  }
+  if (best == 0 || best == n - 1) {
+    return u_right_guess;  // no interior minimum: keep the descriptor match
+  }
+  const double a = sad[static_cast<std::size_t>(best - 1)];
+  const double b = sad[static_cast<std::size_t>(best)];
+  const double c = sad[static_cast<std::size_t>(best + 1)];
+  const double denom = a - 2.0 * b + c;
+  const double offset = denom > 0.0 ? 0.5 * (a - c) / denom : 0.0;
+  return ur0 - radius + best + offset + frac;
+}
+
 StereoLandmarks match_stereo(const Features& left, const Features& right,
                              const ipc::StereoCalibration& calibration, const StereoConfig& cfg,
-                             int norm) {
+                             int norm, const cv::Mat& left_image, const cv::Mat& right_image) {
   StereoLandmarks out;
   if (left.keypoints.empty() || right.keypoints.empty()) {
     out.descriptors = cv::Mat(0, left.descriptors.cols, left.descriptors.type());
@@ -105,18 +149,27 @@ StereoLandmarks match_stereo(const Features& left, const Features& right,
       continue;
     }
     const auto& kr = right.keypoints[static_cast<std::size_t>(best_j)];
+    double u_right = kr.pt.x;
+    // Pixel noise grows with the pyramid level the feature was found at, unless block
+    // matching measured the disparity at full resolution.
+    double sigma = cfg.pixel_sigma_px * std::pow(1.2, kl.octave);
+    if (cfg.subpixel && !left_image.empty()) {
+      const double refined = refine_disparity(left_image, right_image, kl.pt.x, kl.pt.y, u_right);
+      if (refined != u_right && std::abs(refined - u_right) < 3.0) {
+        u_right = refined;
+        sigma = cfg.pixel_sigma_px;
+      }
+    }
     Eigen::Vector3d p;
     Eigen::Matrix3d cov;
-    // Pixel noise grows with the pyramid level the feature was found at.
-    const double sigma = cfg.pixel_sigma_px * std::pow(1.2, kl.octave);
-    if (!triangulate(calibration, kl.pt.x, kl.pt.y, kr.pt.x, sigma, p, cov) ||
+    if (!triangulate(calibration, kl.pt.x, kl.pt.y, u_right, sigma, p, cov) ||
         p.z() > cfg.max_depth_m) {
       continue;
     }
     out.points.push_back(p);
     out.covariances.push_back(cov);
     out.left_px.emplace_back(kl.pt.x, kl.pt.y);
-    out.right_u.push_back(kr.pt.x);
+    out.right_u.push_back(u_right);
     out.octave.push_back(kl.octave);
     rows_taken.push_back(i);
   }

@@ -83,7 +83,7 @@ StereoLandmarks VisualOdometry::landmarks_of(const ipc::StereoFrame& frame, VoTi
   timing.extraction_ms = ms_since(t0);
   t0 = monotonic_now_ns();
   StereoLandmarks lm =
-      match_stereo(fl, fr, frame.calibration, config_.stereo, extractor_->norm_type());
+      match_stereo(fl, fr, frame.calibration, config_.stereo, extractor_->norm_type(), left, right);
   timing.stereo_ms = ms_since(t0);
   return lm;
 }

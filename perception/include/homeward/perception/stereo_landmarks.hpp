@@ -28,6 +28,7 @@ struct StereoConfig {
   double ratio = 0.85;               // best / second best
   double pixel_sigma_px = 0.7;
   double max_depth_m = 80.0;
+  bool subpixel = true;
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
@@ -47,8 +48,19 @@ struct StereoLandmarks {
 bool triangulate(const ipc::StereoCalibration& c, double u, double v, double u_right,
                  double pixel_sigma, Eigen::Vector3d& p, Eigen::Matrix3d& cov);
 
+/// With the images given, each match's right-image column is refined to sub-pixel precision by
+/// block matching along the row (SAD over a window, parabola through the minimum), as
+/// libviso2 does: keypoints found on coarse pyramid levels are otherwise quantised to their
+/// level's pixel, which at small disparities is most of the depth error.
 StereoLandmarks match_stereo(const Features& left, const Features& right,
                              const ipc::StereoCalibration& calibration, const StereoConfig& config,
-                             int norm_type);
+                             int norm_type, const cv::Mat& left_image = cv::Mat(),
+                             const cv::Mat& right_image = cv::Mat());
+
+/// The sub-pixel column in right of the block around (u_left, v) of left, searched within
+/// +-radius of u_right_guess. Returns u_right_guess when the block does not fit or the minimum
+/// lies on the search border.
+double refine_disparity(const cv::Mat& left, const cv::Mat& right, double u_left, double v,
+                        double u_right_guess, int half_window = 5, int radius = 3);
 
 }  // namespace homeward::perception
