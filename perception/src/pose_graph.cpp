@@ -14,11 +14,10 @@ void PoseGraph::add_edge(const Edge& e) {
     throw std::invalid_argument("edge " + std::to_string(e.from) + " -> " + std::to_string(e.to) +
                                 " joins a vertex the graph does not have");
   }
-  for (auto& existing : edges_) {
-    if (existing.from == e.from && existing.to == e.to) {
-      existing = e;
-      return;
-    }
+  // A refined estimate replaces the edge it refines (found in O(log n) along the chain).
+  if (const Edge* existing = edge(e.from, e.to)) {
+    edges_[static_cast<std::size_t>(existing - edges_.data())] = e;
+    return;
   }
   edges_.push_back(e);
   if (e.privileged && e.type == EdgeType::kTemporal) {
@@ -45,7 +44,7 @@ const Edge* PoseGraph::edge(uint64_t from, uint64_t to) const {
     return &edges_[it->second];
   }
   for (const auto& e : edges_) {
-    if (e.from == from && e.to == to) {
+    if (!(e.privileged && e.type == EdgeType::kTemporal) && e.from == from && e.to == to) {
       return &e;
     }
   }

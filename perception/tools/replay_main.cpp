@@ -4,11 +4,15 @@
 // Runs VO over the frames, writes the per-frame trajectory of the left camera in the first
 // frame's coordinates (TUM: t tx ty tz qx qy qz qw, t in seconds), and ends with a summary.
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
 #include <optional>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -251,6 +255,70 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
   return 0;
 }
 
+// Resident memory of this process, from /proc/self/statm (pages).
+double rss_mib() {
+  std::ifstream statm("/proc/self/statm");
+  long pages = 0;
+  long resident = 0;
+  statm >> pages >> resident;
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1 << 20);
+}
+
+// A long synthetic route through the store and the memory manager: keyframes with as many
+// landmarks as real ones, only a window resident. Prints resident memory as the route grows.
+int memory(int keyframes, int landmarks_per_keyframe, const std::string& map_dir, int resident) {
+  perception::MapStore store(map_dir);
+  perception::PoseGraph graph;
+  perception::MemoryManager manager(graph, map_dir);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-10.0, 10.0);
+  const double start_rss = rss_mib();
+  std::printf("%10s %12s %14s %16s\n", "keyframes", "route (km)", "resident MiB",
+              "map on disk MiB");
+  for (int k = 0; k < keyframes; ++k) {
+    auto lm = std::make_shared<perception::StereoLandmarks>();
+    lm->descriptors = cv::Mat(landmarks_per_keyframe, 32, CV_8U);
+    cv::randu(lm->descriptors, 0, 255);
+    for (int i = 0; i < landmarks_per_keyframe; ++i) {
+      lm->points.emplace_back(u(rng), u(rng), 15.0 + u(rng));
+      lm->covariances.push_back(Eigen::Matrix3d::Identity() * 0.01);
+      lm->left_px.emplace_back(336.0 + u(rng), 188.0 + u(rng));
+      lm->right_u.push_back(330.0 + u(rng));
+      lm->octave.push_back(0);
+    }
+    perception::Vertex v;
+    v.id = static_cast<uint64_t>(k);
+    v.landmark_count = lm->size();
+    v.location = store.append_vertex(v, *lm);
+    v.landmarks = lm;
+    graph.add_vertex(std::move(v));
+    if (k > 0) {
+      perception::Edge e;
+      e.from = static_cast<uint64_t>(k - 1);
+      e.to = static_cast<uint64_t>(k);
+      e.T_to_from = Transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -1.0));
+      store.append_edge(e);
+      graph.add_edge(e);
+    }
+    std::set<uint64_t> keep;
+    for (int j = std::max(0, k - resident + 1); j <= k; ++j) {
+      keep.insert(static_cast<uint64_t>(j));
+    }
+    manager.keep_only(keep);
+    if ((k + 1) % std::max(1, keyframes / 10) == 0) {
+      std::printf("%10d %12.2f %14.1f %16.1f\n", k + 1, (k + 1) / 1000.0, rss_mib(),
+                  static_cast<double>(store.bytes_written()) / (1 << 20));
+    }
+  }
+  std::printf(
+      "memory: %d keyframes (1 m apart) of %d landmarks, %d resident: RSS %.1f MiB at the "
+      "start, %.1f MiB at the end; %.1f KiB on disk per keyframe\n",
+      keyframes, landmarks_per_keyframe, resident, start_rss, rss_mib(),
+      static_cast<double>(store.bytes_written()) / 1024.0 / keyframes);
+  std::filesystem::remove_all(map_dir);  // a benchmark's map, not worth keeping
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -268,8 +336,21 @@ int main(int argc, char** argv) {
   bool no_refine = false;
   learn_cmd->add_flag("--no-refine", no_refine, "VO only, without the windowed refinement");
   learn_cmd->add_option("--ground-truth", ground_truth, "KITTI poses.txt to report drift against");
+  auto* memory_cmd = app.add_subcommand("memory", "resident memory over a long synthetic route");
+  int mem_keyframes = 5000;
+  int mem_landmarks = 400;
+  int mem_resident = 12;
+  std::string mem_map = "/tmp/homeward-memory-map";
+  memory_cmd->add_option("--keyframes", mem_keyframes, "keyframes, 1 m apart");
+  memory_cmd->add_option("--landmarks", mem_landmarks, "landmarks per keyframe");
+  memory_cmd->add_option("--resident", mem_resident, "keyframes kept in RAM");
+  memory_cmd->add_option("--map", mem_map, "map directory (replaced)");
   CLI11_PARSE(app, argc, argv);
   try {
+    if (memory_cmd->parsed()) {
+      std::filesystem::remove_all(mem_map);
+      return memory(mem_keyframes, mem_landmarks, mem_map, mem_resident);
+    }
     if (learn_cmd->parsed()) {
       return learn(dataset, trajectory, frames, resize, config, ground_truth, map, !no_refine);
     }
