@@ -7,6 +7,7 @@ add_library(homeward_perception
   src/mlesac.cpp
   src/pose_refiner.cpp
   src/visual_odometry.cpp
+  src/motion_triangulation.cpp
   src/trajectory_eval.cpp
   src/pose_graph.cpp
   src/map_store.cpp

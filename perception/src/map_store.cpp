@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 #include "map.pb.h"
@@ -80,6 +81,10 @@ std::shared_ptr<StereoLandmarks> landmarks_from(const map::Vertex& v, std::strin
     lm->left_px.emplace_back(l.u(), l.v());
     lm->right_u.push_back(l.u_right());
     lm->octave.push_back(l.octave());
+    lm->from_motion.push_back(l.from_motion() ? 1 : 0);
+    if (l.from_motion()) {
+      lm->right_u.back() = std::numeric_limits<double>::quiet_NaN();
+    }
     std::memcpy(lm->descriptors.ptr(i), l.feature_descriptor().data(), row_bytes);
   }
   return lm;
@@ -221,6 +226,7 @@ RecordLocation MapStore::append_vertex(const Vertex& v, const StereoLandmarks& l
     l->set_v(static_cast<float>(lm.left_px[i].y()));
     l->set_u_right(static_cast<float>(lm.right_u[i]));
     l->set_octave(lm.octave[i]);
+    l->set_from_motion(!lm.stereo(i));
     l->set_feature_descriptor(lm.descriptors.ptr(static_cast<int>(i)), row_bytes);
   }
   RecordLocation loc;

@@ -42,7 +42,7 @@ struct StereoReprojection {
     const T w = T(1.0 / obs.sigma_px);
     r[0] = (u - T(obs.u)) * w;
     r[1] = (v - T(obs.v)) * w;
-    r[2] = (ur - T(obs.u_right)) * w;
+    r[2] = obs.has_right ? (ur - T(obs.u_right)) * w : T(0.0);
     return true;
   }
 
@@ -61,8 +61,8 @@ double reprojection_error(const Transform& T, const StereoObservation& o,
   const double u = c.fx * p.x() / p.z() + c.cx;
   const double v = c.fy * p.y() / p.z() + c.cy;
   const double ur = c.fx * (p.x() - c.baseline_m) / p.z() + c.cx;
-  const double du = u - o.u, dv = v - o.v, dr = ur - o.u_right;
-  return std::sqrt((du * du + dv * dv + dr * dr) / 3.0) / o.sigma_px;
+  const double du = u - o.u, dv = v - o.v, dr = o.has_right ? ur - o.u_right : 0.0;
+  return std::sqrt((du * du + dv * dv + dr * dr) / (o.has_right ? 3.0 : 2.0)) / o.sigma_px;
 }
 
 RefineResult refine_pose(const Transform& initial, const std::vector<StereoObservation>& obs,

@@ -100,8 +100,10 @@ double refine_disparity(const cv::Mat& left, const cv::Mat& right, double u_left
 
 StereoLandmarks match_stereo(const Features& left, const Features& right,
                              const ipc::StereoCalibration& calibration, const StereoConfig& cfg,
-                             int norm, const cv::Mat& left_image, const cv::Mat& right_image) {
+                             int norm, const cv::Mat& left_image, const cv::Mat& right_image,
+                             MonoFeatures* unmatched) {
   StereoLandmarks out;
+  std::vector<uint8_t> used(left.keypoints.size(), 0);
   if (left.keypoints.empty() || right.keypoints.empty()) {
     out.descriptors = cv::Mat(0, left.descriptors.cols, left.descriptors.type());
     return out;
@@ -171,7 +173,28 @@ StereoLandmarks match_stereo(const Features& left, const Features& right,
     out.left_px.emplace_back(kl.pt.x, kl.pt.y);
     out.right_u.push_back(u_right);
     out.octave.push_back(kl.octave);
+    out.from_motion.push_back(0);
     rows_taken.push_back(i);
+    used[static_cast<std::size_t>(i)] = 1;
+  }
+  if (unmatched != nullptr) {
+    std::vector<int> rest;
+    for (std::size_t i = 0; i < used.size(); ++i) {
+      if (used[i] == 0) {
+        rest.push_back(static_cast<int>(i));
+      }
+    }
+    unmatched->px.clear();
+    unmatched->octave.clear();
+    unmatched->descriptors =
+        cv::Mat(static_cast<int>(rest.size()), left.descriptors.cols, left.descriptors.type());
+    for (int k = 0; k < static_cast<int>(rest.size()); ++k) {
+      const int i = rest[static_cast<std::size_t>(k)];
+      const auto& kp = left.keypoints[static_cast<std::size_t>(i)];
+      unmatched->px.emplace_back(kp.pt.x, kp.pt.y);
+      unmatched->octave.push_back(kp.octave);
+      left.descriptors.row(i).copyTo(unmatched->descriptors.row(k));
+    }
   }
   out.descriptors =
       cv::Mat(static_cast<int>(rows_taken.size()), left.descriptors.cols, left.descriptors.type());

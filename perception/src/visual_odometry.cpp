@@ -15,6 +15,11 @@ void VoConfig::read(const ConfigNode& n) {
   stereo.read(n.section("stereo"));
   mlesac.read(n.section("mlesac"));
   refine.read(n.section("refine"));
+  const ConfigNode m = n.section("motion");
+  m.read("min_parallax_rad", motion.min_parallax_rad);
+  m.read("max_reprojection_px", motion.max_reprojection_px);
+  m.read("max_depth_m", motion.max_depth_m);
+  n.read("triangulate_from_motion", triangulate_from_motion);
   n.read("match_ratio", match_ratio);
   n.read("max_match_distance", max_match_distance);
   n.read("min_inliers", min_inliers);
@@ -38,6 +43,24 @@ void VoConfig::validate(const ConfigNode& n) const {
 
 namespace {
 double ms_since(int64_t t0) { return static_cast<double>(monotonic_now_ns() - t0) / 1e6; }
+
+void append(StereoLandmarks& to, const StereoLandmarks& more) {
+  if (more.size() == 0) {
+    return;
+  }
+  if (to.from_motion.size() != to.size()) {
+    to.from_motion.assign(to.size(), 0);
+  }
+  to.points.insert(to.points.end(), more.points.begin(), more.points.end());
+  to.covariances.insert(to.covariances.end(), more.covariances.begin(), more.covariances.end());
+  to.left_px.insert(to.left_px.end(), more.left_px.begin(), more.left_px.end());
+  to.right_u.insert(to.right_u.end(), more.right_u.begin(), more.right_u.end());
+  to.octave.insert(to.octave.end(), more.octave.begin(), more.octave.end());
+  to.from_motion.insert(to.from_motion.end(), more.from_motion.begin(), more.from_motion.end());
+  cv::Mat joined;
+  cv::vconcat(to.descriptors, more.descriptors, joined);
+  to.descriptors = joined;
+}
 }  // namespace
 
 std::vector<std::pair<int, int>> match_descriptors(const cv::Mat& reference, const cv::Mat& current,
@@ -74,7 +97,8 @@ std::vector<std::pair<int, int>> match_descriptors(const cv::Mat& reference, con
 VisualOdometry::VisualOdometry(const VoConfig& config)
     : config_(config), extractor_(make_feature_extractor(config.features)) {}
 
-StereoLandmarks VisualOdometry::landmarks_of(const ipc::StereoFrame& frame, VoTiming& timing) {
+StereoLandmarks VisualOdometry::landmarks_of(const ipc::StereoFrame& frame, VoTiming& timing,
+                                             MonoFeatures* mono) {
   const cv::Mat left(frame.height, frame.width, CV_8UC1, const_cast<uint8_t*>(frame.left));
   const cv::Mat right(frame.height, frame.width, CV_8UC1, const_cast<uint8_t*>(frame.right));
   int64_t t0 = monotonic_now_ns();
@@ -82,13 +106,14 @@ StereoLandmarks VisualOdometry::landmarks_of(const ipc::StereoFrame& frame, VoTi
   const Features fr = extractor_->extract_candidates(right);
   timing.extraction_ms = ms_since(t0);
   t0 = monotonic_now_ns();
-  StereoLandmarks lm =
-      match_stereo(fl, fr, frame.calibration, config_.stereo, extractor_->norm_type(), left, right);
+  StereoLandmarks lm = match_stereo(fl, fr, frame.calibration, config_.stereo,
+                                    extractor_->norm_type(), left, right, mono);
   timing.stereo_ms = ms_since(t0);
   return lm;
 }
 
 VoResult VisualOdometry::estimate(const StereoLandmarks& ref, const StereoLandmarks& cur,
+                                  const MonoFeatures& cur_mono,
                                   const ipc::StereoCalibration& calibration,
                                   const Transform& prior) {
   VoResult r;
@@ -96,8 +121,23 @@ VoResult VisualOdometry::estimate(const StereoLandmarks& ref, const StereoLandma
   int64_t t0 = monotonic_now_ns();
   const auto pairs = match_descriptors(ref.descriptors, cur.descriptors, extractor_->norm_type(),
                                        config_.match_ratio, config_.max_match_distance);
+  // Reference landmarks not matched in 3D may still be seen in the left image only.
+  std::vector<std::pair<int, int>> mono_pairs;
+  if (!cur_mono.descriptors.empty()) {
+    std::vector<uint8_t> taken(ref.size(), 0);
+    for (const auto& pr : pairs) {
+      taken[static_cast<std::size_t>(pr.first)] = 1;
+    }
+    for (const auto& pr :
+         match_descriptors(ref.descriptors, cur_mono.descriptors, extractor_->norm_type(),
+                           config_.match_ratio, config_.max_match_distance)) {
+      if (taken[static_cast<std::size_t>(pr.first)] == 0) {
+        mono_pairs.push_back(pr);
+      }
+    }
+  }
   r.timing.matching_ms = ms_since(t0);
-  r.matches = static_cast<int>(pairs.size());
+  r.matches = static_cast<int>(pairs.size() + mono_pairs.size());
   r.T_frame_keyframe = prior;
   t0 = monotonic_now_ns();
   if (static_cast<int>(pairs.size()) < config_.min_inliers) {
@@ -120,12 +160,19 @@ VoResult VisualOdometry::estimate(const StereoLandmarks& ref, const StereoLandma
   // noise of far points and can miss where reprojection does not. The seed that ends with more
   // inliers wins.
   std::vector<StereoObservation> obs;
-  obs.reserve(pairs.size());
+  obs.reserve(pairs.size() + mono_pairs.size());
   for (const auto& [i_ref, i_cur] : pairs) {
     const auto ic = static_cast<std::size_t>(i_cur);
     obs.push_back(StereoObservation{ref.points[static_cast<std::size_t>(i_ref)],
                                     cur.left_px[ic].x(), cur.left_px[ic].y(), cur.right_u[ic],
-                                    config_.stereo.pixel_sigma_px * std::pow(1.2, cur.octave[ic])});
+                                    config_.stereo.pixel_sigma_px * std::pow(1.2, cur.octave[ic]),
+                                    cur.stereo(ic)});
+  }
+  for (const auto& [i_ref, i_cur] : mono_pairs) {
+    const auto ic = static_cast<std::size_t>(i_cur);
+    obs.push_back(StereoObservation{
+        ref.points[static_cast<std::size_t>(i_ref)], cur_mono.px[ic].x(), cur_mono.px[ic].y(), 0.0,
+        config_.stereo.pixel_sigma_px * std::pow(1.2, cur_mono.octave[ic]), false});
   }
   auto two_pass = [&](const Transform& seed) {
     RefineResult first = refine_pose(seed, obs, calibration, config_.refine, false);
@@ -173,10 +220,15 @@ VoResult VisualOdometry::estimate(const StereoLandmarks& ref, const StereoLandma
   r.T_frame_keyframe = refined.T_cur_ref;
   r.covariance = refined.covariance;
   r.inliers = refined.inliers;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (reprojection_error(refined.T_cur_ref, obs[k], calibration) <=
+  for (std::size_t k = 0; k < obs.size(); ++k) {
+    if (reprojection_error(refined.T_cur_ref, obs[k], calibration) >
         config_.refine.inlier_threshold) {
+      continue;
+    }
+    if (k < pairs.size()) {
       r.inlier_pairs.push_back(pairs[k]);
+    } else {
+      ++r.mono_inliers;
     }
   }
   return r;
@@ -184,10 +236,11 @@ VoResult VisualOdometry::estimate(const StereoLandmarks& ref, const StereoLandma
 
 VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
   VoTiming timing;
-  StereoLandmarks current = landmarks_of(frame, timing);
+  MonoFeatures mono;
+  StereoLandmarks current = landmarks_of(frame, timing, &mono);
   if (!keyframe_) {
-    keyframe_ =
-        std::make_unique<Keyframe>(Keyframe{next_id_++, frame.t_ns, std::move(current), {}});
+    keyframe_ = std::make_unique<Keyframe>(
+        Keyframe{next_id_++, frame.t_ns, std::move(current), {}, std::move(mono)});
     VoResult r;
     r.ok = true;
     r.new_keyframe = true;
@@ -199,7 +252,7 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
   }
   // The prior: the last estimate against this keyframe, moved on by the last frame's motion.
   const Transform prior = velocity_ * last_T_frame_keyframe_;
-  VoResult r = estimate(keyframe_->landmarks, current, frame.calibration, prior);
+  VoResult r = estimate(keyframe_->landmarks, current, mono, frame.calibration, prior);
   r.timing.extraction_ms = timing.extraction_ms;
   r.timing.stereo_ms = timing.stereo_ms;
   if (!r.ok) {
@@ -216,8 +269,18 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
     r.new_keyframe = true;
     edge_T_new_prev_ = r.T_frame_keyframe;
     edge_cov_ = r.covariance;
+    if (r.ok && config_.triangulate_from_motion) {
+      // Far landmarks: the features neither keyframe could place in stereo, across the
+      // baseline VO just measured. Appended after the stereo landmarks, whose indices the
+      // refinement's tracks use.
+      const StereoLandmarks distant =
+          triangulate_from_motion(keyframe_->mono, mono, r.T_frame_keyframe, frame.calibration,
+                                  config_.motion, extractor_->norm_type());
+      r.motion_landmarks = static_cast<int>(distant.size());
+      append(current, distant);
+    }
     keyframe_ = std::make_unique<Keyframe>(
-        Keyframe{next_id_++, frame.t_ns, std::move(current), r.inlier_pairs});
+        Keyframe{next_id_++, frame.t_ns, std::move(current), r.inlier_pairs, std::move(mono)});
     last_T_frame_keyframe_ = Transform();
   } else {
     last_T_frame_keyframe_ = r.T_frame_keyframe;

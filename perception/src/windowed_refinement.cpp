@@ -27,8 +27,9 @@ namespace {
 
 // Stereo reprojection of a free landmark (in the window's first frame) into keyframe k.
 struct BaReprojection {
-  BaReprojection(double u, double v, double ur, double sigma, const ipc::StereoCalibration& c)
-      : u_(u), v_(v), ur_(ur), w_(1.0 / sigma), c_(c) {}
+  BaReprojection(double u, double v, double ur, double sigma, const ipc::StereoCalibration& c,
+                 bool has_right)
+      : u_(u), v_(v), ur_(ur), w_(1.0 / sigma), c_(c), has_right_(has_right) {}
   template <class T>
   bool operator()(const T* q, const T* t, const T* point, T* r) const {
     const Eigen::Quaternion<T> quat(q[3], q[0], q[1], q[2]);
@@ -45,11 +46,13 @@ struct BaReprojection {
     const T iz = T(1.0) / p.z();
     r[0] = (T(c_.fx) * p.x() * iz + T(c_.cx) - T(u_)) * T(w_);
     r[1] = (T(c_.fy) * p.y() * iz + T(c_.cy) - T(v_)) * T(w_);
-    r[2] = (T(c_.fx) * (p.x() - T(c_.baseline_m)) * iz + T(c_.cx) - T(ur_)) * T(w_);
+    r[2] = has_right_ ? (T(c_.fx) * (p.x() - T(c_.baseline_m)) * iz + T(c_.cx) - T(ur_)) * T(w_)
+                      : T(0.0);
     return true;
   }
   double u_, v_, ur_, w_;
   ipc::StereoCalibration c_;
+  bool has_right_;
 };
 
 // The same, observed in the fixed first keyframe (identity pose).
@@ -164,7 +167,7 @@ WindowResult refine_window(const std::vector<WindowKeyframe>& w, const ipc::Ster
         ++result.tracks;
       }
       const BaReprojection f(lm.left_px[i].x(), lm.left_px[i].y(), lm.right_u[i],
-                             cfg.pixel_sigma_px * std::pow(1.2, lm.octave[i]), cal);
+                             cfg.pixel_sigma_px * std::pow(1.2, lm.octave[i]), cal, lm.stereo(i));
       if (k == 0) {
         problem.AddResidualBlock(
             new ceres::AutoDiffCostFunction<BaReprojectionFixed, 3, 3>(new BaReprojectionFixed(f)),

@@ -76,6 +76,8 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
   std::vector<std::pair<uint64_t, Transform>> frame_in_keyframe;  // for the refined trajectory
   std::vector<double> frame_times;
   int refinements = 0;
+  long motion_landmarks = 0;
+  long mono_inliers = 0;
   std::vector<double> refine_ms;
   auto apply_refinements = [&] {
     while (refiner) {
@@ -157,6 +159,8 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
     }
     apply_refinements();
     failures += r.ok ? 0 : 1;
+    motion_landmarks += r.motion_landmarks;
+    mono_inliers += r.mono_inliers;
     frame_in_keyframe.emplace_back(vo.keyframe().id,
                                    r.new_keyframe ? Transform() : r.T_frame_keyframe);
     frame_times.push_back(ns_to_seconds(frame->t_ns));
@@ -219,6 +223,11 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
       "frames %d, keyframes %d, VO failures %d, frame time mean %.1f ms, median %.1f ms, "
       "p99 %.1f ms\n",
       n, keyframes, failures, mean, percentile(frame_ms, 0.5), percentile(frame_ms, 0.99));
+  std::printf(
+      "landmarks triangulated from motion: %.1f per keyframe; left-image-only inliers: "
+      "%.1f per frame\n",
+      keyframes > 0 ? static_cast<double>(motion_landmarks) / keyframes : 0.0,
+      n > 0 ? static_cast<double>(mono_inliers) / n : 0.0);
   if (refiner) {
     std::printf("windowed refinement: %d runs, median %.1f ms, p99 %.1f ms\n", refinements,
                 percentile(refine_ms, 0.5), percentile(refine_ms, 0.99));
@@ -346,6 +355,9 @@ int main(int argc, char** argv) {
   memory_cmd->add_option("--resident", mem_resident, "keyframes kept in RAM");
   memory_cmd->add_option("--map", mem_map, "map directory (replaced)");
   CLI11_PARSE(app, argc, argv);
+  // Perception's frame pipeline is one thread by design (the refinement has its own): keep
+  // OpenCV from spreading it over the cores, so that the timings are one core's.
+  cv::setNumThreads(1);
   try {
     if (memory_cmd->parsed()) {
       std::filesystem::remove_all(mem_map);

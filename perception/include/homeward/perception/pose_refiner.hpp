@@ -20,6 +20,7 @@ struct StereoObservation {
   double v = 0.0;
   double u_right = 0.0;  // and the current right image (same row when rectified)
   double sigma_px = 1.0;
+  bool has_right = true;  // false: seen in the left image only (a far or unmatched feature)
 };
 
 struct RefineConfig {
@@ -39,7 +40,7 @@ struct RefineResult {
   double final_cost = 0.0;
 };
 
-/// The whitened stereo reprojection error of one observation, sqrt(|r|^2 / 3), in sigmas.
+/// The whitened reprojection error of one observation, RMS over its coordinates, in sigmas.
 double reprojection_error(const Transform& T_cur_ref, const StereoObservation& o,
                           const ipc::StereoCalibration& calibration);
 

@@ -38,10 +38,21 @@ struct StereoLandmarks {
   std::vector<Eigen::Vector3d> points;  // left camera (sensor) frame
   std::vector<Eigen::Matrix3d> covariances;
   std::vector<Eigen::Vector2d> left_px;  // (u, v)
-  std::vector<double> right_u;
+  std::vector<double> right_u;           // NaN for a landmark triangulated from motion
   std::vector<int> octave;
-  cv::Mat descriptors;  // row i describes landmark i
+  std::vector<uint8_t> from_motion;  // 1: triangulated across keyframes, not in stereo
+  cv::Mat descriptors;               // row i describes landmark i
   std::size_t size() const { return points.size(); }
+  bool stereo(std::size_t i) const { return from_motion.empty() || from_motion[i] == 0; }
+};
+
+/// Left-image features that found no stereo partner: candidates for triangulation from motion,
+/// and 2D observations for pose estimation.
+struct MonoFeatures {
+  std::vector<Eigen::Vector2d> px;
+  std::vector<int> octave;
+  cv::Mat descriptors;
+  std::size_t size() const { return px.size(); }
 };
 
 /// Triangulates one stereo observation; returns false for a disparity out of range.
@@ -55,7 +66,8 @@ bool triangulate(const ipc::StereoCalibration& c, double u, double v, double u_r
 StereoLandmarks match_stereo(const Features& left, const Features& right,
                              const ipc::StereoCalibration& calibration, const StereoConfig& config,
                              int norm_type, const cv::Mat& left_image = cv::Mat(),
-                             const cv::Mat& right_image = cv::Mat());
+                             const cv::Mat& right_image = cv::Mat(),
+                             MonoFeatures* unmatched = nullptr);
 
 /// The sub-pixel column in right of the block around (u_left, v) of left, searched within
 /// +-radius of u_right_guess. Returns u_right_guess when the block does not fit or the minimum

@@ -16,6 +16,7 @@
 #include "homeward/ipc/stereo_frame.hpp"
 #include "homeward/perception/features.hpp"
 #include "homeward/perception/mlesac.hpp"
+#include "homeward/perception/motion_triangulation.hpp"
 #include "homeward/perception/pose_refiner.hpp"
 #include "homeward/perception/stereo_landmarks.hpp"
 
@@ -26,6 +27,8 @@ struct VoConfig {
   StereoConfig stereo;
   MlesacConfig mlesac;
   RefineConfig refine;
+  MotionTriangulationConfig motion;
+  bool triangulate_from_motion = true;  // far landmarks across keyframes
   double match_ratio = 0.8;
   int max_match_distance = 64;
   int min_inliers = 25;            // fewer: the frame's VO failed
@@ -45,6 +48,8 @@ struct Keyframe {
   /// Landmark pairs (index in the previous keyframe, index in this one) that VO found
   /// consistent: the tracks the windowed refinement joins.
   std::vector<std::pair<int, int>> matches_to_previous;
+  /// Left features without a stereo partner, for triangulation from motion with the next.
+  MonoFeatures mono;
 };
 
 struct VoTiming {
@@ -62,7 +67,10 @@ struct VoResult {
   int landmarks = 0;
   int matches = 0;
   int inliers = 0;
-  /// (reference index, current index) of the matches consistent with the estimate.
+  int mono_inliers = 0;      // of which seen in the left image only
+  int motion_landmarks = 0;  // triangulated from motion when this frame became a keyframe
+  /// (reference index, current stereo landmark index) of the 3D matches consistent with the
+  /// estimate.
   std::vector<std::pair<int, int>> inlier_pairs;
   VoTiming timing;
 };
@@ -81,11 +89,15 @@ class VisualOdometry {
   const Transform& last_keyframe_edge() const { return edge_T_new_prev_; }
   const Matrix6d& last_keyframe_edge_covariance() const { return edge_cov_; }
 
-  /// Landmarks of a frame, with timing: extraction and stereo matching.
-  StereoLandmarks landmarks_of(const ipc::StereoFrame& frame, VoTiming& timing);
-  /// Frame-to-reference estimation on landmarks: matching, MLESAC, refinement.
+  /// Landmarks of a frame, with timing: extraction and stereo matching; the left features
+  /// without a stereo partner go to mono.
+  StereoLandmarks landmarks_of(const ipc::StereoFrame& frame, VoTiming& timing,
+                               MonoFeatures* mono = nullptr);
+  /// Frame-to-reference estimation: matching (3D to the current stereo landmarks, 2D to its
+  /// left-only features), MLESAC on the 3D matches, refinement on all.
   VoResult estimate(const StereoLandmarks& reference, const StereoLandmarks& current,
-                    const ipc::StereoCalibration& calibration, const Transform& prior);
+                    const MonoFeatures& current_mono, const ipc::StereoCalibration& calibration,
+                    const Transform& prior);
 
  private:
   VoConfig config_;
