@@ -8,6 +8,7 @@ add_library(homeward_perception
   src/pose_refiner.cpp
   src/visual_odometry.cpp
   src/motion_triangulation.cpp
+  src/localization_chain.cpp
   src/trajectory_eval.cpp
   src/pose_graph.cpp
   src/map_store.cpp

@@ -1,0 +1,85 @@
+#pragma once
+// The localisation chain of VT&R (Paton et al.; VT&R3's LocalizationChain): where the live view
+// is relative to the learned (privileged) route, updated every frame.
+//
+//   trunk   the privileged vertex closest to the leaf (searched near the last trunk, both ways
+//           along the route, so it works while the route is flown in reverse);
+//   branch  the privileged vertex of the last successful localisation;
+//   twig    the live keyframe that was localised against the branch;
+//   leaf    the latest frame.
+//
+//   T_leaf_trunk = T_leaf_twig * T_twig_branch * T_branch_trunk
+//
+// T_leaf_twig comes from VO at every frame (and carries over new live keyframes by composing
+// their VO edges), T_twig_branch from localisation, T_branch_trunk from the privileged chain of
+// the pose graph. When localisation fails the chain dead-reckons on VO, says it is not
+// localised, and counts the consecutive failures. Pure logic: no threads, no clock.
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+
+#include "homeward/common/se3.hpp"
+#include "homeward/perception/pose_graph.hpp"
+
+namespace homeward::perception {
+
+struct ChainConfig {
+  int search_radius = 6;                   // privileged vertices either side of the last trunk
+  double rotation_weight_m_per_rad = 2.0;  // trunk cost = |t| + w * angle
+  int velocity_window = 8;                 // frames in the constant-velocity fit
+};
+
+class LocalizationChain {
+ public:
+  LocalizationChain(const PoseGraph& graph, const ChainConfig& config)
+      : graph_(graph), config_(config) {}
+
+  /// Starts the chain: the leaf is at T_leaf_vertex from a privileged vertex (a first
+  /// localisation, or the end of the learned route at the start of the return).
+  void initialise(uint64_t vertex, const Transform& T_leaf_vertex, int64_t t_ns);
+
+  /// Every frame: the leaf relative to the current twig, from VO.
+  void update_leaf(const Transform& T_leaf_twig, int64_t t_ns);
+  /// A new live keyframe: the old twig's estimate moves on to it by the VO edge T_new_old,
+  /// until a localisation of the new keyframe replaces it.
+  void new_twig(const Transform& T_new_twig_old_twig);
+  /// A localisation of the current twig against privileged vertex `branch`.
+  void localised(uint64_t branch, const Transform& T_twig_branch, const Matrix6d& covariance);
+  /// A failed localisation of the current twig.
+  void localisation_failed() {
+    ++consecutive_failures_;
+    localized_ = false;
+  }
+
+  bool initialised() const { return initialised_; }
+  bool localized() const { return localized_; }
+  uint32_t consecutive_failures() const { return consecutive_failures_; }
+  uint64_t trunk() const { return trunk_; }
+  uint64_t branch() const { return branch_; }
+  Transform T_leaf_trunk() const;
+  Transform T_twig_branch() const { return T_twig_branch_; }
+  const Matrix6d& covariance() const { return covariance_; }
+  /// Leaf velocity in the trunk frame from a least-squares constant-velocity fit over the
+  /// recent leaf positions.
+  Eigen::Vector3d leaf_velocity_in_trunk() const;
+
+ private:
+  void search_trunk();
+
+  const PoseGraph& graph_;
+  ChainConfig config_;
+  bool initialised_ = false;
+  bool localized_ = false;
+  uint32_t consecutive_failures_ = 0;
+  uint64_t trunk_ = 0;
+  uint64_t branch_ = 0;
+  Transform T_leaf_twig_;
+  Transform T_twig_branch_;
+  Transform T_branch_trunk_;
+  Matrix6d covariance_ = Matrix6d::Identity();
+  // Leaf positions in the branch frame (fixed between localisations), for the velocity fit.
+  std::deque<std::pair<int64_t, Eigen::Vector3d>> history_;
+};
+
+}  // namespace homeward::perception
