@@ -9,6 +9,7 @@ add_library(homeward_perception
   src/visual_odometry.cpp
   src/motion_triangulation.cpp
   src/localization_chain.cpp
+  src/map_localizer.cpp
   src/trajectory_eval.cpp
   src/pose_graph.cpp
   src/map_store.cpp

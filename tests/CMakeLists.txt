@@ -98,3 +98,10 @@ homeward_test(test_perception
     perception/test_localization_chain.cpp
   LIBS homeward::perception homeward::camera)
 target_compile_definitions(test_perception PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+homeward_test(test_replay_return
+  SOURCES perception/test_replay_return.cpp
+  LIBS homeward::perception)
+target_compile_definitions(test_replay_return PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HOMEWARD_REPLAY_BIN="$<TARGET_FILE:homeward-replay>")
+add_dependencies(test_replay_return homeward-replay)

@@ -21,6 +21,8 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/drivers/camera/stereo_source.hpp"
+#include "homeward/perception/localization_chain.hpp"
+#include "homeward/perception/map_localizer.hpp"
 #include "homeward/perception/map_store.hpp"
 #include "homeward/perception/trajectory_eval.hpp"
 #include "homeward/perception/visual_odometry.hpp"
@@ -328,6 +330,115 @@ int memory(int keyframes, int landmarks_per_keyframe, const std::string& map_dir
   return 0;
 }
 
+// A second pass against a learned map: VO on the live frames, each live keyframe localised
+// against the map around the chain's trunk, one CSV row per frame.
+int return_pass(const std::string& dataset, const std::string& map_dir, const std::string& out_path,
+                const std::string& frames, bool reverse) {
+  perception::PoseGraph graph;
+  const auto report = perception::MapStore::load(map_dir, graph, false);
+  for (const auto& problem : report.problems) {
+    std::fprintf(stderr, "homeward-replay: map: %s\n", problem.c_str());
+  }
+  if (graph.vertex_count() == 0) {
+    throw std::runtime_error(map_dir + ": no usable vertices in the map");
+  }
+  drivers::SourceOptions options;
+  if (!frames.empty()) {
+    options.frames = drivers::parse_frame_range(frames);
+  }
+  options.reverse = reverse;
+  auto source = drivers::open_stereo_source(dataset, options);
+  perception::VoConfig vo_config;
+  perception::VisualOdometry vo(vo_config);
+  perception::MapLocalizer localizer(vo_config, perception::LocalizerConfig{});
+  perception::LocalizationChain chain(graph, perception::ChainConfig{});
+  perception::MemoryManager memory(graph, map_dir);
+  const uint64_t first_vertex = graph.vertices().begin()->first;
+  std::ofstream out(out_path);
+  if (!out) {
+    throw std::runtime_error(out_path + ": cannot be written");
+  }
+  out << "t_ns,localized,trunk_id,trunk_t_ns,x,y,z,qx,qy,qz,qw,inliers,map_x,map_y,map_z,map_qx,"
+         "map_qy,map_qz,map_qw\n";
+  auto frame = std::make_unique<ipc::StereoFrame>();
+  int n = 0;
+  int localized_frames = 0;
+  int last_inliers = 0;
+  int64_t tick = 0;
+  auto keep_around = [&](uint64_t trunk, int radius) {
+    std::set<uint64_t> keep;
+    for (uint64_t id : graph.window(trunk, radius, radius)) {
+      keep.insert(id);
+    }
+    memory.keep_only(keep);
+  };
+  while (source->next(*frame)) {
+    tick += kNsPerSecond / 10;  // the chain sees time moving forward, whatever the order
+    const auto r = vo.process(*frame);
+    const auto& kf = vo.keyframe();
+    if (!chain.initialised()) {
+      // Find where on the route we are: localise against every vertex, keep the best.
+      perception::VoResult best;
+      uint64_t best_vertex = first_vertex;
+      for (const auto& [id, v] : graph.vertices()) {
+        keep_around(id, 1);
+        const auto attempt =
+            localizer.localise(graph, id, kf.landmarks, kf.mono, frame->calibration, Transform());
+        if (attempt.ok && attempt.inliers > best.inliers) {
+          best = attempt;
+          best_vertex = id;
+        }
+      }
+      if (best.ok) {
+        chain.initialise(best_vertex, best.T_frame_keyframe * r.T_frame_keyframe.inverse(), tick);
+        chain.update_leaf(r.new_keyframe ? Transform() : r.T_frame_keyframe, tick);
+        last_inliers = best.inliers;
+      }
+    } else if (r.new_keyframe) {
+      chain.new_twig(vo.last_keyframe_edge());
+      chain.update_leaf(Transform(), tick);
+      keep_around(chain.trunk(), localizer.config().window_before + 2);
+      const uint64_t trunk = chain.trunk();
+      const auto loc = localizer.localise(graph, trunk, kf.landmarks, kf.mono, frame->calibration,
+                                          chain.T_leaf_trunk());
+      if (loc.ok) {
+        chain.localised(trunk, loc.T_frame_keyframe, loc.covariance);
+        chain.update_leaf(Transform(), tick);
+        last_inliers = loc.inliers;
+      } else {
+        chain.localisation_failed();
+        last_inliers = 0;
+      }
+    } else {
+      chain.update_leaf(r.T_frame_keyframe, tick);
+    }
+    if (chain.initialised()) {
+      const Transform T = chain.T_leaf_trunk();
+      const Eigen::Quaterniond q = T.quaternion();
+      const Transform T_first_leaf =
+          graph.chain_transform(first_vertex, chain.trunk()).value_or(Transform()) * T.inverse();
+      const Eigen::Quaterniond qm = T_first_leaf.quaternion();
+      char line[512];
+      std::snprintf(line, sizeof(line),
+                    "%lld,%d,%llu,%lld,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.9f,%d,%.6f,%.6f,%.6f,%.9f,"
+                    "%.9f,%.9f,%.9f\n",
+                    static_cast<long long>(frame->t_ns), chain.localized() ? 1 : 0,
+                    static_cast<unsigned long long>(chain.trunk()),
+                    static_cast<long long>(graph.vertex(chain.trunk()).t_ns), T.r().x(), T.r().y(),
+                    T.r().z(), q.x(), q.y(), q.z(), q.w(), last_inliers, T_first_leaf.r().x(),
+                    T_first_leaf.r().y(), T_first_leaf.r().z(), qm.x(), qm.y(), qm.z(), qm.w());
+      out << line;
+      localized_frames += chain.localized() ? 1 : 0;
+    } else {
+      out << frame->t_ns << ",0,0,0,0,0,0,0,0,0,1,0,0,0,0,0,0,0,1\n";
+    }
+    ++n;
+  }
+  std::printf("frames %d, localised %d (%.1f%%), map of %zu vertices\n", n, localized_frames,
+              n > 0 ? 100.0 * localized_frames / n : 0.0, graph.vertex_count());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -354,11 +465,22 @@ int main(int argc, char** argv) {
   memory_cmd->add_option("--landmarks", mem_landmarks, "landmarks per keyframe");
   memory_cmd->add_option("--resident", mem_resident, "keyframes kept in RAM");
   memory_cmd->add_option("--map", mem_map, "map directory (replaced)");
+  auto* return_cmd = app.add_subcommand("return", "localise a second pass against a learned map");
+  std::string r_dataset, r_map, r_out, r_frames;
+  bool r_reverse = false;
+  return_cmd->add_option("--dataset", r_dataset, "kitti:DIR or euroc:DIR")->required();
+  return_cmd->add_option("--map", r_map, "map directory from homeward-replay learn")->required();
+  return_cmd->add_option("--out", r_out, "per-frame CSV to write")->required();
+  return_cmd->add_option("--frames", r_frames, "frames A:B[:STRIDE]");
+  return_cmd->add_flag("--reverse", r_reverse, "play the frames last first");
   CLI11_PARSE(app, argc, argv);
   // Perception's frame pipeline is one thread by design (the refinement has its own): keep
   // OpenCV from spreading it over the cores, so that the timings are one core's.
   cv::setNumThreads(1);
   try {
+    if (return_cmd->parsed()) {
+      return return_pass(r_dataset, r_map, r_out, r_frames, r_reverse);
+    }
     if (memory_cmd->parsed()) {
       std::filesystem::remove_all(mem_map);
       return memory(mem_keyframes, mem_landmarks, mem_map, mem_resident);

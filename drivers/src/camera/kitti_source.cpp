@@ -125,7 +125,13 @@ KittiSequence read_kitti_sequence(const std::string& dir_text) {
 
 KittiSource::KittiSource(const std::string& dir, const SourceOptions& options)
     : sequence_(read_kitti_sequence(dir)), options_(options) {
-  index_ = options_.frames.first;
+  for (std::size_t i = options_.frames.first;
+       i < std::min(options_.frames.last, sequence_.left.size()); i += options_.frames.stride) {
+    order_.push_back(i);
+  }
+  if (options_.reverse) {
+    std::reverse(order_.begin(), order_.end());
+  }
   if (sequence_.times_s.size() > 1) {
     const double span = sequence_.times_s.back() - sequence_.times_s.front();
     if (span > 0) {
@@ -135,34 +141,28 @@ KittiSource::KittiSource(const std::string& dir, const SourceOptions& options)
   }
 }
 
-long KittiSource::remaining() const {
-  const std::size_t end = std::min(options_.frames.last, sequence_.left.size());
-  if (index_ >= end) {
-    return 0;
-  }
-  return static_cast<long>((end - index_ + options_.frames.stride - 1) / options_.frames.stride);
-}
+long KittiSource::remaining() const { return static_cast<long>(order_.size() - position_); }
 
 std::string KittiSource::describe() const {
   return "KITTI " + sequence_.dir + " (" + std::to_string(sequence_.left.size()) + " frames)";
 }
 
 bool KittiSource::next(ipc::StereoFrame& frame) {
-  const std::size_t end = std::min(options_.frames.last, sequence_.left.size());
-  if (index_ >= end) {
+  if (position_ >= order_.size()) {
     return false;
   }
-  const cv::Mat left = cv::imread(sequence_.left[index_], cv::IMREAD_GRAYSCALE);
-  const cv::Mat right = cv::imread(sequence_.right[index_], cv::IMREAD_GRAYSCALE);
+  const std::size_t index = order_[position_];
+  const cv::Mat left = cv::imread(sequence_.left[index], cv::IMREAD_GRAYSCALE);
+  const cv::Mat right = cv::imread(sequence_.right[index], cv::IMREAD_GRAYSCALE);
   if (left.empty() || right.empty() || left.size() != right.size()) {
-    error_ = sequence_.left[index_] + ": cannot be decoded, or its pair differs in size";
+    error_ = sequence_.left[index] + ": cannot be decoded, or its pair differs in size";
     return false;
   }
   const int w = options_.width > 0 ? options_.width : left.cols;
   const int h = options_.height > 0 ? options_.height : left.rows;
   if (w > static_cast<int>(ipc::StereoFrame::kMaxWidth) ||
       h > static_cast<int>(ipc::StereoFrame::kMaxHeight)) {
-    error_ = sequence_.left[index_] + ": larger than a StereoFrame holds";
+    error_ = sequence_.left[index] + ": larger than a StereoFrame holds";
     return false;
   }
   frame.width = static_cast<uint16_t>(w);
@@ -171,10 +171,10 @@ bool KittiSource::next(ipc::StereoFrame& frame) {
   detail::store_gray(right, w, h, frame.right);
   frame.calibration = detail::scale_calibration(sequence_.calibration, left.cols, left.rows, w, h);
   frame.sequence = sequence_number_++;
-  frame.t_ns = seconds_to_ns(sequence_.times_s[index_]);
+  frame.t_ns = seconds_to_ns(sequence_.times_s[index]);
   frame.exposure_us = 0;
-  last_index_ = index_;
-  index_ += options_.frames.stride;
+  last_index_ = index;
+  ++position_;
   return true;
 }
 

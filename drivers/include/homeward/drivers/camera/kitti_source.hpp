@@ -39,7 +39,8 @@ class KittiSource final : public StereoSource {
  private:
   KittiSequence sequence_;
   SourceOptions options_;
-  std::size_t index_ = 0;
+  std::vector<std::size_t> order_;  // dataset indices to play, in playing order
+  std::size_t position_ = 0;
   std::size_t last_index_ = 0;
   uint64_t sequence_number_ = 0;
   double rate_hz_ = 10.0;

@@ -27,6 +27,9 @@ struct SourceOptions {
   /// Resize every image to this size (0 keeps the source's), scaling the calibration with it.
   uint16_t width = 0;
   uint16_t height = 0;
+  /// Play the selected frames last first (a second pass flown the other way), keeping each
+  /// frame's own timestamp. Datasets only.
+  bool reverse = false;
 };
 
 class StereoSource {

@@ -1,0 +1,78 @@
+// The return phase on real data, through the real executable: learn on the even frames of the
+// shared KITTI sequence, then localise the odd frames played in reverse against that map. At
+// least 95% of the frames must be localised, and the leaf's position relative to its trunk must
+// be within 0.3 m of the ground truth's relative position.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../drivers/shared_data.hpp"
+#include "homeward/perception/trajectory_eval.hpp"
+
+namespace homeward::perception {
+namespace {
+
+TEST(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
+  if (!test::have_kitti_seq1()) {
+    GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
+  }
+  const std::string tmp = ::testing::TempDir() + "homeward_return_" + std::to_string(getpid());
+  std::filesystem::remove_all(tmp);
+  std::filesystem::create_directories(tmp);
+  const std::string data = test::kitti_seq1_dir();
+  const std::string bin = HOMEWARD_REPLAY_BIN;
+  ASSERT_EQ(std::system((bin + " learn --dataset kitti:" + data + " --frames 0:51:2 --trajectory " +
+                         tmp + "/learn.tum --map " + tmp + "/map > " + tmp + "/learn.log 2>&1")
+                            .c_str()),
+            0);
+  ASSERT_EQ(std::system((bin + " return --dataset kitti:" + data + " --map " + tmp +
+                         "/map --frames 1:51:2 --reverse --out " + tmp + "/loc.csv > " + tmp +
+                         "/return.log 2>&1")
+                            .c_str()),
+            0);
+  const auto truth = read_kitti_poses(data + "/poses.txt");
+  std::ifstream csv(tmp + "/loc.csv");
+  std::string line;
+  std::getline(csv, line);  // header
+  int rows = 0;
+  int localised = 0;
+  int within = 0;
+  double worst = 0.0;
+  while (std::getline(csv, line)) {
+    std::vector<double> v;
+    std::stringstream s(line);
+    for (std::string cell; std::getline(s, cell, ',');) {
+      v.push_back(std::stod(cell));
+    }
+    ASSERT_EQ(v.size(), 19u) << line;
+    ++rows;
+    if (v[1] < 0.5) {
+      continue;
+    }
+    ++localised;
+    const auto leaf = static_cast<std::size_t>(std::lround(v[0] / 1e8));
+    const auto trunk = static_cast<std::size_t>(std::lround(v[3] / 1e8));
+    const Eigen::Vector3d gt = (truth[leaf].inverse() * truth[trunk]).r();
+    const double e = (Eigen::Vector3d(v[4], v[5], v[6]) - gt).norm();
+    worst = std::max(worst, e);
+    within += e <= 0.3;
+  }
+  EXPECT_EQ(rows, 25);
+  EXPECT_GE(localised, static_cast<int>(std::ceil(0.95 * rows)));
+  EXPECT_EQ(within, localised) << "worst leaf-to-trunk error " << worst << " m";
+  std::printf(
+      "return on kitti_odometry_seq1 (odd frames, reversed): %d/%d localised, worst "
+      "leaf-to-trunk error %.3f m\n",
+      localised, rows, worst);
+  std::filesystem::remove_all(tmp);
+}
+
+}  // namespace
+}  // namespace homeward::perception
