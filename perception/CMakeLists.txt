@@ -28,3 +28,11 @@ set_source_files_properties(${HOMEWARD_MAP_PROTO_SRCS} PROPERTIES COMPILE_OPTION
 add_executable(homeward-replay tools/replay_main.cpp)
 target_link_libraries(homeward-replay PRIVATE homeward::perception homeward::camera CLI11::CLI11
                                               homeward_warnings)
+
+# The perception process (iceoryx in, snapshots out).
+add_library(homeward_perception_process src/perception_process.cpp)
+target_link_libraries(homeward_perception_process PUBLIC homeward::perception homeward::ipc
+                                                  PRIVATE homeward_warnings)
+add_executable(homeward-perception tools/perception_main.cpp)
+target_link_libraries(homeward-perception PRIVATE homeward_perception_process CLI11::CLI11
+                                                  homeward_warnings)

@@ -105,3 +105,13 @@ homeward_test(test_replay_return
 target_compile_definitions(test_replay_return PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HOMEWARD_REPLAY_BIN="$<TARGET_FILE:homeward-replay>")
 add_dependencies(test_replay_return homeward-replay)
+
+homeward_test(test_perception_process
+  SOURCES perception/test_perception_process.cpp
+  LIBS homeward::perception homeward::ipc
+  PROPERTIES RESOURCE_LOCK roudi)
+target_compile_definitions(test_perception_process PRIVATE
+  HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HOMEWARD_PERCEPTION_BIN="$<TARGET_FILE:homeward-perception>"
+  HOMEWARD_CAMERA_BIN="$<TARGET_FILE:homeward-camera>")
+add_dependencies(test_perception_process homeward-perception homeward-camera)

@@ -32,11 +32,13 @@ int main(int argc, char** argv) {
   std::string resize;
   double speed = 1.0;
   bool loop = false;
+  bool reverse = false;
   app.add_option("--source", source_spec, "kitti:DIR, euroc:DIR or v4l2:/dev/videoN")->required();
   app.add_option("--frames", frames, "dataset frames A:B[:STRIDE]");
   app.add_option("--resize", resize, "WIDTHxHEIGHT for every image");
   app.add_option("--speed", speed, "playback speed for datasets")->check(CLI::PositiveNumber);
   app.add_flag("--loop", loop, "start a dataset again at its end");
+  app.add_flag("--reverse", reverse, "play a dataset's frames last first");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -52,6 +54,7 @@ int main(int argc, char** argv) {
       options.width = static_cast<uint16_t>(std::stoi(resize.substr(0, x)));
       options.height = static_cast<uint16_t>(std::stoi(resize.substr(x + 1)));
     }
+    options.reverse = reverse;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     ipc::init_runtime("homeward-camera");
@@ -79,7 +82,8 @@ int main(int argc, char** argv) {
             if (first_t < 0) {
               first_t = f.t_ns;
             }
-            const int64_t due = start + static_cast<int64_t>((f.t_ns - first_t) / speed);
+            const int64_t offset = reverse ? first_t - f.t_ns : f.t_ns - first_t;
+            const int64_t due = start + static_cast<int64_t>(offset / speed);
             timespec ts{static_cast<time_t>(due / kNsPerSecond),
                         static_cast<long>(due % kNsPerSecond)};
             clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);

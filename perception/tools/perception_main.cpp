@@ -1,0 +1,42 @@
+// homeward-perception --config FILE [--map DIR]
+// The perception process. RouDi must be running.
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+
+#include "homeward/ipc/runtime.hpp"
+#include "homeward/perception/perception_process.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"homeward-perception: VO, the map, localisation and the chain"};
+  std::string config_path;
+  std::string map_dir;
+  app.add_option("--config", config_path, "perception configuration (YAML)");
+  app.add_option("--map", map_dir, "map directory (overrides map_dir)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    homeward::perception::PerceptionConfig config;
+    if (!config_path.empty()) {
+      config = homeward::load_config<homeward::perception::PerceptionConfig>(config_path);
+    }
+    if (!map_dir.empty()) {
+      config.map_dir = map_dir;
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    homeward::ipc::init_runtime("homeward-perception");
+    homeward::perception::PerceptionProcess process(config);
+    return process.run(g_stop);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "homeward-perception: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,109 @@
+// homeward-perception as a process, with homeward-camera feeding it real KITTI frames through
+// RouDi: it builds a map while told to learn, and after a restart (a new process, the map only
+// on disk) it finds its place on the route again and publishes localised snapshots while the
+// frames come back in reverse.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "../drivers/shared_data.hpp"
+#include "../ipc/roudi_fixture.hpp"
+#include "homeward/ipc/publisher.hpp"
+#include "homeward/ipc/subscriber.hpp"
+#include "homeward/perception/map_store.hpp"
+
+namespace homeward::perception {
+namespace {
+
+class PerceptionProcess : public test::RoudiTest {};
+
+struct Seen {
+  int snapshots = 0;
+  int vo_ok = 0;
+  int localized = 0;
+  ipc::Phase phase = ipc::Phase::kIdle;
+};
+
+Seen watch(ipc::Subscriber<ipc::LocalizationSnapshot>& sub, pid_t camera, int64_t timeout_ns) {
+  Seen seen;
+  const int64_t deadline = monotonic_now_ns() + timeout_ns;
+  int status = 0;
+  while (monotonic_now_ns() < deadline) {
+    const bool got = sub.take([&](const ipc::LocalizationSnapshot& s) {
+      ++seen.snapshots;
+      seen.vo_ok += s.vo_ok;
+      seen.localized += s.localized;
+      seen.phase = s.phase;
+    });
+    if (!got) {
+      if (waitpid(camera, &status, WNOHANG) == camera) {
+        usleep(500000);  // the last frames' snapshots
+        while (sub.take([&](const ipc::LocalizationSnapshot& s) {
+          ++seen.snapshots;
+          seen.vo_ok += s.vo_ok;
+          seen.localized += s.localized;
+        })) {
+        }
+        break;
+      }
+      usleep(2000);
+    }
+  }
+  return seen;
+}
+
+TEST_F(PerceptionProcess, LearnsAMapThenAfterARestartLocalisesTheWayBack) {
+  if (!test::have_kitti_seq1()) {
+    GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
+  }
+  const std::string map = ::testing::TempDir() + "homeward_process_map_" + std::to_string(getpid());
+  std::filesystem::remove_all(map);
+  const std::string kitti = "kitti:" + test::kitti_seq1_dir();
+  ipc::Subscriber<ipc::LocalizationSnapshot> sub(ipc::topics::kLocalizationSnapshot,
+                                                 ipc::SubscriberOptions{.queue_capacity = 64});
+  ipc::Publisher<ipc::OperatorCommand> operator_pub(ipc::topics::kOperatorCommand);
+
+  // Learn on frames 0-29.
+  pid_t perception = test::spawn_process({HOMEWARD_PERCEPTION_BIN, "--map", map});
+  ASSERT_GT(perception, 0);
+  ASSERT_TRUE(operator_pub.wait_for_subscribers(20 * kNsPerSecond));
+  ipc::OperatorCommand learn;
+  learn.type = ipc::CommandType::kLearn;
+  operator_pub.publish_copy(learn);
+  ASSERT_TRUE(sub.wait_for_subscription(20 * kNsPerSecond));
+  usleep(300000);
+  pid_t camera = test::spawn_process(
+      {HOMEWARD_CAMERA_BIN, "--source", kitti, "--frames", "0:30", "--speed", "0.5"});
+  const Seen learned = watch(sub, camera, 60 * kNsPerSecond);
+  kill(perception, SIGTERM);
+  EXPECT_EQ(test::wait_process(perception, 20 * kNsPerSecond), 0);
+  EXPECT_GE(learned.snapshots, 25);
+  EXPECT_GE(learned.vo_ok, learned.snapshots - 2);
+  EXPECT_EQ(learned.phase, ipc::Phase::kLearn);
+  PoseGraph graph;
+  const auto report = MapStore::load(map, graph, false);
+  EXPECT_TRUE(report.problems.empty());
+  EXPECT_GE(graph.vertex_count(), 10u);
+
+  // A new process: the map only on disk; the frames come back the other way.
+  perception = test::spawn_process({HOMEWARD_PERCEPTION_BIN, "--map", map});
+  ASSERT_TRUE(wait_until([&] { return operator_pub.has_subscribers(); }, 20 * kNsPerSecond));
+  usleep(300000);
+  ipc::OperatorCommand ret;
+  ret.type = ipc::CommandType::kReturn;
+  operator_pub.publish_copy(ret);
+  usleep(300000);
+  camera = test::spawn_process({HOMEWARD_CAMERA_BIN, "--source", kitti, "--frames", "1:29:2",
+                                "--reverse", "--speed", "0.5"});
+  const Seen returned = watch(sub, camera, 60 * kNsPerSecond);
+  kill(perception, SIGTERM);
+  EXPECT_EQ(test::wait_process(perception, 20 * kNsPerSecond), 0);
+  EXPECT_GE(returned.snapshots, 12);
+  EXPECT_EQ(returned.phase, ipc::Phase::kReturn);
+  EXPECT_GE(returned.localized, returned.snapshots - 2) << "relocalised after the restart";
+  std::filesystem::remove_all(map);
+}
+
+}  // namespace
+}  // namespace homeward::perception
