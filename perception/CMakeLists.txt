@@ -10,6 +10,7 @@ add_library(homeward_perception
   src/motion_triangulation.cpp
   src/localization_chain.cpp
   src/map_localizer.cpp
+  src/return_tracker.cpp
   src/trajectory_eval.cpp
   src/pose_graph.cpp
   src/map_store.cpp

@@ -11,6 +11,7 @@
 #include "homeward/ipc/publisher.hpp"
 #include "homeward/ipc/subscriber.hpp"
 #include "homeward/perception/map_store.hpp"
+#include "homeward/perception/return_tracker.hpp"
 
 namespace homeward::perception {
 
@@ -50,16 +51,14 @@ int PerceptionProcess::run(const std::atomic<bool>& stop) {
   ipc::DataWaiter<ipc::StereoFrame> waiter(frames);
 
   VisualOdometry vo(config_.vo);
-  MapLocalizer localizer(config_.vo, LocalizerConfig{});
   PoseGraph graph;
   std::unique_ptr<MapStore> store;
-  std::unique_ptr<LocalizationChain> chain;
+  std::unique_ptr<ReturnTracker> tracker;
   ipc::VehicleState state;
   bool have_state = false;
   ipc::Phase phase = ipc::Phase::kIdle;
   std::optional<uint64_t> previous_vertex;
   uint64_t sequence = 0;
-  int last_inliers = 0;
   int64_t tick = 0;
 
   auto keep = [&](const std::vector<uint64_t>& ids) {
@@ -79,7 +78,7 @@ int PerceptionProcess::run(const std::atomic<bool>& stop) {
       std::fprintf(stderr, "homeward-perception: loaded %zu vertices from %s\n",
                    graph.vertex_count(), config_.map_dir.c_str());
     }
-    chain = std::make_unique<LocalizationChain>(graph, ChainConfig{});
+    tracker = std::make_unique<ReturnTracker>(graph, config_.map_dir, config_.vo);
     phase = ipc::Phase::kReturn;
   };
 
@@ -143,42 +142,10 @@ int PerceptionProcess::run(const std::atomic<bool>& stop) {
           s.trunk_vertex_id = kf.id;
           s.T_leaf_trunk = ipc::to_msg(r.new_keyframe ? Transform() : r.T_frame_keyframe);
           s.T_sensor_vehicle_trunk = ipc::to_msg(T_sv);
-        } else if (phase == ipc::Phase::kReturn && chain) {
-          if (!chain->initialised()) {
-            VoResult best;
-            uint64_t best_vertex = 0;
-            for (const auto& [id, vertex] : graph.vertices()) {
-              keep(graph.window(id, 1, 1));
-              const auto attempt = localizer.localise(graph, id, kf.landmarks, kf.mono,
-                                                      frame.calibration, Transform());
-              if (attempt.ok && attempt.inliers > best.inliers) {
-                best = attempt;
-                best_vertex = id;
-              }
-            }
-            if (best.ok) {
-              chain->initialise(best_vertex, best.T_frame_keyframe * r.T_frame_keyframe.inverse(),
-                                tick);
-              last_inliers = best.inliers;
-            }
-          } else if (r.new_keyframe) {
-            chain->new_twig(vo.last_keyframe_edge());
-            chain->update_leaf(Transform(), tick);
-            keep(graph.window(chain->trunk(), 5, 5));
-            const uint64_t trunk = chain->trunk();
-            const auto loc = localizer.localise(graph, trunk, kf.landmarks, kf.mono,
-                                                frame.calibration, chain->T_leaf_trunk());
-            if (loc.ok) {
-              chain->localised(trunk, loc.T_frame_keyframe, loc.covariance);
-              last_inliers = loc.inliers;
-            } else {
-              chain->localisation_failed();
-              last_inliers = 0;
-            }
-            chain->update_leaf(Transform(), tick);
-          } else {
-            chain->update_leaf(r.T_frame_keyframe, tick);
-          }
+        } else if (phase == ipc::Phase::kReturn && tracker) {
+          tracker->on_frame(r, vo, frame.calibration, tick);
+          const LocalizationChain* chain = &tracker->chain();
+          const int last_inliers = tracker->last_inliers();
           if (chain->initialised()) {
             const uint64_t trunk = chain->trunk();
             s.localized = chain->localized();

@@ -24,6 +24,7 @@
 #include "homeward/perception/localization_chain.hpp"
 #include "homeward/perception/map_localizer.hpp"
 #include "homeward/perception/map_store.hpp"
+#include "homeward/perception/return_tracker.hpp"
 #include "homeward/perception/trajectory_eval.hpp"
 #include "homeward/perception/visual_odometry.hpp"
 #include "homeward/perception/windowed_refinement.hpp"
@@ -350,9 +351,8 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   auto source = drivers::open_stereo_source(dataset, options);
   perception::VoConfig vo_config;
   perception::VisualOdometry vo(vo_config);
-  perception::MapLocalizer localizer(vo_config, perception::LocalizerConfig{});
-  perception::LocalizationChain chain(graph, perception::ChainConfig{});
-  perception::MemoryManager memory(graph, map_dir);
+  perception::ReturnTracker tracker(graph, map_dir, vo_config);
+  const perception::LocalizationChain& chain = tracker.chain();
   const uint64_t first_vertex = graph.vertices().begin()->first;
   std::ofstream out(out_path);
   if (!out) {
@@ -363,55 +363,12 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   auto frame = std::make_unique<ipc::StereoFrame>();
   int n = 0;
   int localized_frames = 0;
-  int last_inliers = 0;
   int64_t tick = 0;
-  auto keep_around = [&](uint64_t trunk, int radius) {
-    std::set<uint64_t> keep;
-    for (uint64_t id : graph.window(trunk, radius, radius)) {
-      keep.insert(id);
-    }
-    memory.keep_only(keep);
-  };
   while (source->next(*frame)) {
     tick += kNsPerSecond / 10;  // the chain sees time moving forward, whatever the order
     const auto r = vo.process(*frame);
-    const auto& kf = vo.keyframe();
-    if (!chain.initialised()) {
-      // Find where on the route we are: localise against every vertex, keep the best.
-      perception::VoResult best;
-      uint64_t best_vertex = first_vertex;
-      for (const auto& [id, v] : graph.vertices()) {
-        keep_around(id, 1);
-        const auto attempt =
-            localizer.localise(graph, id, kf.landmarks, kf.mono, frame->calibration, Transform());
-        if (attempt.ok && attempt.inliers > best.inliers) {
-          best = attempt;
-          best_vertex = id;
-        }
-      }
-      if (best.ok) {
-        chain.initialise(best_vertex, best.T_frame_keyframe * r.T_frame_keyframe.inverse(), tick);
-        chain.update_leaf(r.new_keyframe ? Transform() : r.T_frame_keyframe, tick);
-        last_inliers = best.inliers;
-      }
-    } else if (r.new_keyframe) {
-      chain.new_twig(vo.last_keyframe_edge());
-      chain.update_leaf(Transform(), tick);
-      keep_around(chain.trunk(), localizer.config().window_before + 2);
-      const uint64_t trunk = chain.trunk();
-      const auto loc = localizer.localise(graph, trunk, kf.landmarks, kf.mono, frame->calibration,
-                                          chain.T_leaf_trunk());
-      if (loc.ok) {
-        chain.localised(trunk, loc.T_frame_keyframe, loc.covariance);
-        chain.update_leaf(Transform(), tick);
-        last_inliers = loc.inliers;
-      } else {
-        chain.localisation_failed();
-        last_inliers = 0;
-      }
-    } else {
-      chain.update_leaf(r.T_frame_keyframe, tick);
-    }
+    tracker.on_frame(r, vo, frame->calibration, tick);
+    const int last_inliers = tracker.last_inliers();
     if (chain.initialised()) {
       const Transform T = chain.T_leaf_trunk();
       const Eigen::Quaterniond q = T.quaternion();

@@ -1,0 +1,41 @@
+#pragma once
+// The return phase's per-frame logic, shared by homeward-perception and homeward-replay: keep
+// the localisation chain up to date from each VO result. The first live keyframe is placed by
+// localising it against every vertex of the route (also after a restart); each later live
+// keyframe is localised against the map around the chain's trunk, and the frames between
+// dead-reckon on VO. The memory manager keeps the landmarks around the trunk resident.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "homeward/perception/localization_chain.hpp"
+#include "homeward/perception/map_localizer.hpp"
+#include "homeward/perception/map_store.hpp"
+#include "homeward/perception/pose_graph.hpp"
+#include "homeward/perception/visual_odometry.hpp"
+
+namespace homeward::perception {
+
+class ReturnTracker {
+ public:
+  /// graph must outlive the tracker; map_dir is where its landmarks are stored.
+  ReturnTracker(PoseGraph& graph, std::string map_dir, const VoConfig& vo);
+
+  /// One frame's VO result (with the keyframe VO tracked it against) at time t_ns.
+  void on_frame(const VoResult& r, const VisualOdometry& vo,
+                const ipc::StereoCalibration& calibration, int64_t t_ns);
+
+  const LocalizationChain& chain() const { return chain_; }
+  int last_inliers() const { return last_inliers_; }
+
+ private:
+  void keep_around(uint64_t vertex, int radius);
+  PoseGraph& graph_;
+  MemoryManager memory_;
+  MapLocalizer localizer_;
+  LocalizationChain chain_;
+  int last_inliers_ = 0;
+};
+
+}  // namespace homeward::perception
