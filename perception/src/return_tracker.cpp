@@ -1,13 +1,17 @@
 #include "homeward/perception/return_tracker.hpp"
 
+#include <algorithm>
 #include <set>
+
+#include "homeward/common/clock.hpp"
 
 namespace homeward::perception {
 
-ReturnTracker::ReturnTracker(PoseGraph& graph, std::string map_dir, const VoConfig& vo)
+ReturnTracker::ReturnTracker(PoseGraph& graph, std::string map_dir, const VoConfig& vo,
+                             const LocalizerConfig& localizer)
     : graph_(graph),
       memory_(graph, std::move(map_dir)),
-      localizer_(vo, LocalizerConfig{}),
+      localizer_(vo, localizer),
       chain_(graph, ChainConfig{}) {}
 
 void ReturnTracker::keep_around(uint64_t vertex, int radius) {
@@ -21,6 +25,7 @@ void ReturnTracker::keep_around(uint64_t vertex, int radius) {
 void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
                              const ipc::StereoCalibration& calibration, int64_t t_ns) {
   const Keyframe& kf = vo.keyframe();
+  last_ms_ = 0.0;
   if (!chain_.initialised()) {
     // Where on the route are we? Localise against every vertex and keep the best.
     VoResult best;
@@ -48,10 +53,13 @@ void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
   }
   chain_.new_twig(vo.last_keyframe_edge());
   chain_.update_leaf(Transform(), t_ns);
-  keep_around(chain_.trunk(), localizer_.config().window_before + 2);
+  keep_around(chain_.trunk(),
+              std::max(localizer_.config().window_before, localizer_.config().window_after) + 2);
   const uint64_t trunk = chain_.trunk();
+  const int64_t t0 = monotonic_now_ns();
   const auto loc =
       localizer_.localise(graph_, trunk, kf.landmarks, kf.mono, calibration, chain_.T_leaf_trunk());
+  last_ms_ = static_cast<double>(monotonic_now_ns() - t0) / 1e6;
   if (loc.ok) {
     chain_.localised(trunk, loc.T_frame_keyframe, loc.covariance);
     chain_.update_leaf(Transform(), t_ns);

@@ -334,7 +334,7 @@ int memory(int keyframes, int landmarks_per_keyframe, const std::string& map_dir
 // A second pass against a learned map: VO on the live frames, each live keyframe localised
 // against the map around the chain's trunk, one CSV row per frame.
 int return_pass(const std::string& dataset, const std::string& map_dir, const std::string& out_path,
-                const std::string& frames, bool reverse) {
+                const std::string& frames, bool reverse, int window) {
   perception::PoseGraph graph;
   const auto report = perception::MapStore::load(map_dir, graph, false);
   for (const auto& problem : report.problems) {
@@ -351,7 +351,11 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   auto source = drivers::open_stereo_source(dataset, options);
   perception::VoConfig vo_config;
   perception::VisualOdometry vo(vo_config);
-  perception::ReturnTracker tracker(graph, map_dir, vo_config);
+  perception::LocalizerConfig localizer_config;
+  localizer_config.window_before = window;
+  localizer_config.window_after = window;
+  perception::ReturnTracker tracker(graph, map_dir, vo_config, localizer_config);
+  std::vector<double> localisation_ms;
   const perception::LocalizationChain& chain = tracker.chain();
   const uint64_t first_vertex = graph.vertices().begin()->first;
   std::ofstream out(out_path);
@@ -368,6 +372,9 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
     tick += kNsPerSecond / 10;  // the chain sees time moving forward, whatever the order
     const auto r = vo.process(*frame);
     tracker.on_frame(r, vo, frame->calibration, tick);
+    if (tracker.last_localisation_ms() > 0.0) {
+      localisation_ms.push_back(tracker.last_localisation_ms());
+    }
     const int last_inliers = tracker.last_inliers();
     if (chain.initialised()) {
       const Transform T = chain.T_leaf_trunk();
@@ -393,6 +400,11 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   }
   std::printf("frames %d, localised %d (%.1f%%), map of %zu vertices\n", n, localized_frames,
               n > 0 ? 100.0 * localized_frames / n : 0.0, graph.vertex_count());
+  std::printf(
+      "localisation per keyframe, window of %d vertices: median %.1f ms, p99 %.1f ms "
+      "(%zu keyframes)\n",
+      2 * window + 1, percentile(localisation_ms, 0.5), percentile(localisation_ms, 0.99),
+      localisation_ms.size());
   return 0;
 }
 
@@ -430,13 +442,16 @@ int main(int argc, char** argv) {
   return_cmd->add_option("--out", r_out, "per-frame CSV to write")->required();
   return_cmd->add_option("--frames", r_frames, "frames A:B[:STRIDE]");
   return_cmd->add_flag("--reverse", r_reverse, "play the frames last first");
+  int r_window = 3;
+  return_cmd->add_option("--window", r_window, "privileged vertices either side of the trunk")
+      ->check(CLI::Range(0, 20));
   CLI11_PARSE(app, argc, argv);
   // Perception's frame pipeline is one thread by design (the refinement has its own): keep
   // OpenCV from spreading it over the cores, so that the timings are one core's.
   cv::setNumThreads(1);
   try {
     if (return_cmd->parsed()) {
-      return return_pass(r_dataset, r_map, r_out, r_frames, r_reverse);
+      return return_pass(r_dataset, r_map, r_out, r_frames, r_reverse, r_window);
     }
     if (memory_cmd->parsed()) {
       std::filesystem::remove_all(mem_map);

@@ -20,7 +20,8 @@ namespace homeward::perception {
 class ReturnTracker {
  public:
   /// graph must outlive the tracker; map_dir is where its landmarks are stored.
-  ReturnTracker(PoseGraph& graph, std::string map_dir, const VoConfig& vo);
+  ReturnTracker(PoseGraph& graph, std::string map_dir, const VoConfig& vo,
+                const LocalizerConfig& localizer = {});
 
   /// One frame's VO result (with the keyframe VO tracked it against) at time t_ns.
   void on_frame(const VoResult& r, const VisualOdometry& vo,
@@ -28,6 +29,8 @@ class ReturnTracker {
 
   const LocalizationChain& chain() const { return chain_; }
   int last_inliers() const { return last_inliers_; }
+  /// Time of the last keyframe localisation (migration, matching, estimation), ms; 0 if none.
+  double last_localisation_ms() const { return last_ms_; }
 
  private:
   void keep_around(uint64_t vertex, int radius);
@@ -36,6 +39,7 @@ class ReturnTracker {
   MapLocalizer localizer_;
   LocalizationChain chain_;
   int last_inliers_ = 0;
+  double last_ms_ = 0.0;
 };
 
 }  // namespace homeward::perception
