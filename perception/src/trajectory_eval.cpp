@@ -1,6 +1,7 @@
 #include "homeward/perception/trajectory_eval.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -54,6 +55,18 @@ std::vector<Transform> read_kitti_poses(const std::string& path) {
     out.emplace_back(T);
   }
   return out;
+}
+
+void write_tum(std::ostream& out, const std::vector<double>& times_s,
+               const std::vector<Transform>& poses) {
+  for (std::size_t i = 0; i < poses.size() && i < times_s.size(); ++i) {
+    const Transform& T = poses[i];
+    const Eigen::Quaterniond q = T.quaternion();
+    char line[256];
+    std::snprintf(line, sizeof(line), "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", times_s[i],
+                  T.r().x(), T.r().y(), T.r().z(), q.x(), q.y(), q.z(), q.w());
+    out << line;
+  }
 }
 
 DriftStats drift(const std::vector<Transform>& est, const std::vector<Transform>& gt) {

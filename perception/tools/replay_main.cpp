@@ -21,8 +21,6 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/drivers/camera/stereo_source.hpp"
-#include "homeward/perception/localization_chain.hpp"
-#include "homeward/perception/map_localizer.hpp"
 #include "homeward/perception/map_store.hpp"
 #include "homeward/perception/return_tracker.hpp"
 #include "homeward/perception/trajectory_eval.hpp"
@@ -151,12 +149,10 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
               vo.last_keyframe_edge_covariance()});
         }
         previous_vertex = kf.id;
-        std::set<uint64_t> keep;
-        for (uint64_t id : graph.window(kf.id, static_cast<int>(kResident) - 1, 0)) {
-          keep.insert(id);
-        }
         if (store) {
-          perception::MemoryManager(graph, map_dir).keep_only(keep);
+          const auto window = graph.window(kf.id, static_cast<int>(kResident) - 1, 0);
+          perception::MemoryManager(graph, map_dir)
+              .keep_only(std::set<uint64_t>(window.begin(), window.end()));
         }
       }
     }
@@ -168,12 +164,6 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
                                    r.new_keyframe ? Transform() : r.T_frame_keyframe);
     frame_times.push_back(ns_to_seconds(frame->t_ns));
     estimate.push_back(T_first_frame);
-    const Eigen::Quaterniond q = T_first_frame.quaternion();
-    char line[256];
-    std::snprintf(line, sizeof(line), "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n",
-                  ns_to_seconds(frame->t_ns), T_first_frame.r().x(), T_first_frame.r().y(),
-                  T_first_frame.r().z(), q.x(), q.y(), q.z(), q.w());
-    trajectory << line;
     ++n;
     if (n % 50 == 0 || n == total) {
       std::fprintf(stderr, "\rhomeward-replay: frame %d/%ld, %d keyframes, %d inliers", n, total,
@@ -204,18 +194,8 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
                                                       : estimate[i]);
     }
   }
-  if (refiner) {
-    // Rewrite the trajectory file with the refined poses: what the stored map says.
-    std::ofstream out(trajectory_path);
-    for (std::size_t i = 0; i < refined_estimate.size(); ++i) {
-      const auto& T = refined_estimate[i];
-      const Eigen::Quaterniond q = T.quaternion();
-      char line[256];
-      std::snprintf(line, sizeof(line), "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", frame_times[i],
-                    T.r().x(), T.r().y(), T.r().z(), q.x(), q.y(), q.z(), q.w());
-      out << line;
-    }
-  }
+  // The trajectory written is what the stored map says: refined when refining, else VO's.
+  perception::write_tum(trajectory, frame_times, refiner ? refined_estimate : estimate);
   std::fprintf(stderr, "\n");
   double mean = 0.0;
   for (double v : frame_ms) {

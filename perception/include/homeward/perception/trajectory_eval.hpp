@@ -2,6 +2,7 @@
 // Trajectory files and their errors against ground truth: TUM ("t tx ty tz qx qy qz qw") and
 // KITTI poses (12 numbers per line, the 3x4 T_first_current row-major).
 
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,9 @@ struct StampedPose {
 /// Throws std::runtime_error naming the file and line on malformed input.
 std::vector<StampedPose> read_tum(const std::string& path);
 std::vector<Transform> read_kitti_poses(const std::string& path);
+/// Writes one TUM line per pose; times and poses have the same length.
+void write_tum(std::ostream& out, const std::vector<double>& times_s,
+               const std::vector<Transform>& poses);
 
 struct DriftStats {
   double path_length_m = 0.0;      // of the ground truth
