@@ -52,6 +52,7 @@ add_subdirectory(ipc)
 add_subdirectory(drivers)
 add_subdirectory(control_rt)
 add_subdirectory(perception)
+add_subdirectory(hil)
 
 if(HOMEWARD_BUILD_TESTS)
   enable_testing()

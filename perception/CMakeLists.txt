@@ -11,6 +11,7 @@ add_library(homeward_perception
   src/localization_chain.cpp
   src/map_localizer.cpp
   src/return_tracker.cpp
+  src/perception_core.cpp
   src/trajectory_eval.cpp
   src/pose_graph.cpp
   src/map_store.cpp

@@ -30,13 +30,23 @@ void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
     // Where on the route are we? Localise against every vertex and keep the best.
     VoResult best;
     uint64_t best_vertex = 0;
-    for (const auto& [id, vertex] : graph_.vertices()) {
+    auto attempt_at = [&](uint64_t id) {
       keep_around(id, 1);
       const auto attempt =
           localizer_.localise(graph_, id, kf.landmarks, kf.mono, calibration, Transform());
       if (attempt.ok && attempt.inliers > best.inliers) {
         best = attempt;
         best_vertex = id;
+      }
+    };
+    if (hint_ && graph_.has_vertex(*hint_)) {
+      for (uint64_t id : graph_.window(*hint_, 4, 0)) {
+        attempt_at(id);
+      }
+    }
+    if (!best.ok) {
+      for (const auto& [id, vertex] : graph_.vertices()) {
+        attempt_at(id);
       }
     }
     if (best.ok) {

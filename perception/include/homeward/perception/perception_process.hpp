@@ -8,22 +8,9 @@
 #include <atomic>
 #include <string>
 
-#include "homeward/common/config.hpp"
-#include "homeward/perception/localization_chain.hpp"
-#include "homeward/perception/map_localizer.hpp"
-#include "homeward/perception/visual_odometry.hpp"
+#include "homeward/perception/perception_core.hpp"
 
 namespace homeward::perception {
-
-struct PerceptionConfig {
-  std::string map_dir = "/tmp/homeward-map";
-  VoConfig vo;
-  int resident_keyframes = 12;
-  int snapshot_window = 8;  // upcoming privileged vertices in each snapshot (at most 16)
-
-  void read(const ConfigNode& node);
-  void validate(const ConfigNode& node) const;
-};
 
 class PerceptionProcess {
  public:

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "homeward/perception/localization_chain.hpp"
@@ -27,6 +28,11 @@ class ReturnTracker {
   void on_frame(const VoResult& r, const VisualOdometry& vo,
                 const ipc::StereoCalibration& calibration, int64_t t_ns);
 
+  /// Where the live view probably is (the last learned vertex, when the return follows the
+  /// learn phase without a restart): the first placement tries its neighbourhood before
+  /// searching the whole route.
+  void set_hint(uint64_t vertex) { hint_ = vertex; }
+
   const LocalizationChain& chain() const { return chain_; }
   int last_inliers() const { return last_inliers_; }
   /// Time of the last keyframe localisation (migration, matching, estimation), ms; 0 if none.
@@ -38,6 +44,7 @@ class ReturnTracker {
   MemoryManager memory_;
   MapLocalizer localizer_;
   LocalizationChain chain_;
+  std::optional<uint64_t> hint_;
   int last_inliers_ = 0;
   double last_ms_ = 0.0;
 };

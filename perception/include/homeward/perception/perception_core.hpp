@@ -1,0 +1,75 @@
+#pragma once
+// homeward-perception's per-frame logic, without I/O: a stereo frame and the newest vehicle
+// state in, a LocalizationSnapshot out. The map is built while control says LEARN and the live
+// view is localised against it while control says RETURN, HOLD or HOME_HOVER. The process shell
+// (perception_process.cpp) feeds it from iceoryx; the bench's lockstep mode calls it directly on
+// simulated time, so both fly the same code.
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "homeward/common/config.hpp"
+#include "homeward/ipc/localization_snapshot.hpp"
+#include "homeward/ipc/operator_command.hpp"
+#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/ipc/vehicle_state.hpp"
+#include "homeward/perception/map_store.hpp"
+#include "homeward/perception/pose_graph.hpp"
+#include "homeward/perception/return_tracker.hpp"
+#include "homeward/perception/visual_odometry.hpp"
+
+namespace homeward::perception {
+
+struct PerceptionConfig {
+  std::string map_dir = "/tmp/homeward-map";
+  VoConfig vo;
+  int resident_keyframes = 12;
+  int snapshot_window = 8;  // upcoming privileged vertices in each snapshot (at most 16)
+
+  void read(const ConfigNode& node);
+  void validate(const ConfigNode& node) const;
+};
+
+/// What one frame did, for logs and the bench's report.
+struct FrameReport {
+  VoResult vo;
+  bool keyframe_localisation = false;  // a return keyframe was localised against the map (try)
+  bool localised = false;              // ... and succeeded
+  int localisation_inliers = 0;
+  double localisation_ms = 0.0;
+  double frame_ms = 0.0;  // VO, map or localisation: the whole frame's work
+};
+
+class PerceptionCore {
+ public:
+  explicit PerceptionCore(const PerceptionConfig& config);
+  ~PerceptionCore();
+
+  void on_command(ipc::CommandType command);
+  void on_vehicle_state(const ipc::VehicleState& state);
+
+  /// One frame. Fills every field of the snapshot but publish_t_ns.
+  FrameReport process(const ipc::StereoFrame& frame, ipc::LocalizationSnapshot& s);
+
+  ipc::Phase phase() const { return phase_; }
+  const PoseGraph& graph() const { return graph_; }
+
+ private:
+  void enter_return();
+  void learn(const VoResult& r, const Transform& T_sv, ipc::LocalizationSnapshot& s);
+  void fill_return(ipc::LocalizationSnapshot& s) const;
+
+  PerceptionConfig config_;
+  VisualOdometry vo_;
+  PoseGraph graph_;
+  std::unique_ptr<MapStore> store_;
+  std::unique_ptr<ReturnTracker> tracker_;
+  ipc::VehicleState state_;
+  bool have_state_ = false;
+  ipc::Phase phase_ = ipc::Phase::kIdle;
+  std::optional<uint64_t> previous_vertex_;
+  uint64_t sequence_ = 0;
+};
+
+}  // namespace homeward::perception

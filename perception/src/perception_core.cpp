@@ -1,0 +1,179 @@
+#include "homeward/perception/perception_core.hpp"
+
+#include <cstdio>
+#include <set>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/ipc/pose_msg.hpp"
+
+namespace homeward::perception {
+
+void PerceptionConfig::read(const ConfigNode& n) {
+  n.read("map_dir", map_dir);
+  vo.read(n.section("vo"));
+  n.read("resident_keyframes", resident_keyframes);
+  n.read("snapshot_window", snapshot_window);
+}
+
+void PerceptionConfig::validate(const ConfigNode& n) const {
+  n.require(!map_dir.empty(), "map_dir", "must name a directory");
+  vo.validate(n.section("vo"));
+  n.require(resident_keyframes >= 2, "resident_keyframes", "must be at least 2");
+  n.require(snapshot_window >= 1 &&
+                snapshot_window <= static_cast<int>(ipc::LocalizationSnapshot::kMaxWindow),
+            "snapshot_window", "must be in [1, 16]");
+}
+
+namespace {
+
+bool return_state(ipc::ControlState s) {
+  return s == ipc::ControlState::kReturn || s == ipc::ControlState::kHold ||
+         s == ipc::ControlState::kHomeHover;
+}
+
+}  // namespace
+
+PerceptionCore::PerceptionCore(const PerceptionConfig& config) : config_(config), vo_(config.vo) {}
+
+PerceptionCore::~PerceptionCore() = default;
+
+void PerceptionCore::on_command(ipc::CommandType c) {
+  if (c == ipc::CommandType::kLearn && phase_ == ipc::Phase::kIdle) {
+    phase_ = ipc::Phase::kLearn;
+  } else if (c == ipc::CommandType::kReturn) {
+    enter_return();
+  }
+}
+
+void PerceptionCore::on_vehicle_state(const ipc::VehicleState& state) {
+  state_ = state;
+  have_state_ = true;
+  if (state.control_state == ipc::ControlState::kLearn && phase_ == ipc::Phase::kIdle) {
+    phase_ = ipc::Phase::kLearn;
+  } else if (return_state(state.control_state)) {
+    enter_return();
+  }
+}
+
+void PerceptionCore::enter_return() {
+  if (phase_ == ipc::Phase::kReturn) {
+    return;
+  }
+  store_.reset();  // every record is on disk
+  if (graph_.vertex_count() == 0) {
+    // A restart in the middle of a return: the map is on disk.
+    const auto report = MapStore::load(config_.map_dir, graph_, false);
+    for (const auto& p : report.problems) {
+      std::fprintf(stderr, "homeward-perception: map: %s\n", p.c_str());
+    }
+    std::fprintf(stderr, "homeward-perception: loaded %zu vertices from %s\n",
+                 graph_.vertex_count(), config_.map_dir.c_str());
+  }
+  tracker_ = std::make_unique<ReturnTracker>(graph_, config_.map_dir, config_.vo);
+  if (previous_vertex_) {
+    tracker_->set_hint(*previous_vertex_);  // the return starts where the learn phase ended
+  }
+  phase_ = ipc::Phase::kReturn;
+}
+
+void PerceptionCore::learn(const VoResult& r, const Transform& T_sv, ipc::LocalizationSnapshot& s) {
+  const Keyframe& kf = vo_.keyframe();
+  if (r.new_keyframe) {
+    if (!store_) {
+      store_ = std::make_unique<MapStore>(config_.map_dir);
+    }
+    Vertex v;
+    v.id = kf.id;
+    v.t_ns = kf.t_ns;
+    v.T_sensor_vehicle = T_sv;
+    v.landmark_count = kf.landmarks.size();
+    v.location = store_->append_vertex(v, kf.landmarks);
+    v.landmarks = std::make_shared<const StereoLandmarks>(kf.landmarks);
+    graph_.add_vertex(std::move(v));
+    if (previous_vertex_) {
+      Edge e;
+      e.from = *previous_vertex_;
+      e.to = kf.id;
+      e.T_to_from = vo_.last_keyframe_edge();
+      e.covariance = vo_.last_keyframe_edge_covariance();
+      store_->append_edge(e);
+      graph_.add_edge(e);
+    }
+    previous_vertex_ = kf.id;
+    const auto ids = graph_.window(kf.id, config_.resident_keyframes - 1, 0);
+    MemoryManager(graph_, config_.map_dir).keep_only(std::set<uint64_t>(ids.begin(), ids.end()));
+  }
+  s.trunk_vertex_id = kf.id;
+  s.T_leaf_trunk = ipc::to_msg(r.new_keyframe ? Transform() : r.T_frame_keyframe);
+  s.T_sensor_vehicle_trunk = ipc::to_msg(T_sv);
+}
+
+void PerceptionCore::fill_return(ipc::LocalizationSnapshot& s) const {
+  const LocalizationChain& chain = tracker_->chain();
+  if (!chain.initialised()) {
+    return;
+  }
+  const uint64_t trunk = chain.trunk();
+  s.localized = chain.localized();
+  s.trunk_vertex_id = trunk;
+  s.T_leaf_trunk = ipc::to_msg(chain.T_leaf_trunk());
+  const Matrix6d& cov = chain.covariance();
+  for (int i = 0; i < 36; ++i) {
+    s.covariance[i] = cov(i / 6, i % 6);
+  }
+  s.localization_inliers = static_cast<uint32_t>(tracker_->last_inliers());
+  s.consecutive_failures = chain.consecutive_failures();
+  s.T_sensor_vehicle_trunk = ipc::to_msg(graph_.vertex(trunk).T_sensor_vehicle);
+  const Eigen::Vector3d v = chain.leaf_velocity_in_trunk();
+  for (int i = 0; i < 3; ++i) {
+    s.leaf_velocity_in_trunk_mps[i] = v[i];
+  }
+  // The route ahead on the way home: towards the first vertex.
+  uint64_t id = trunk;
+  double distance = 0.0;
+  uint32_t count = 0;
+  while (auto prev = graph_.previous_privileged(id)) {
+    const auto T_trunk_prev = graph_.chain_transform(trunk, *prev);
+    distance += graph_.transform(*prev, id).value_or(Transform()).translation_norm();
+    if (count < static_cast<uint32_t>(config_.snapshot_window) && T_trunk_prev) {
+      s.window[count].id = *prev;
+      s.window[count].T_trunk_vertex = ipc::to_msg(*T_trunk_prev);
+      ++count;
+    }
+    id = *prev;
+  }
+  s.window_count = count;
+  s.distance_to_start_m = distance;
+}
+
+FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::LocalizationSnapshot& s) {
+  const int64_t t0 = monotonic_now_ns();
+  FrameReport report;
+  report.vo = vo_.process(frame);
+  const VoResult& r = report.vo;
+  const Transform T_sv = have_state_ ? ipc::from_msg(state_.T_sensor_vehicle) : Transform();
+  s = ipc::LocalizationSnapshot{};
+  s.sequence = sequence_++;
+  s.image_t_ns = frame.t_ns;
+  s.phase = phase_;
+  s.vo_ok = r.ok;
+  s.vo_inliers = static_cast<uint32_t>(r.inliers);
+  s.T_sensor_vehicle_leaf = ipc::to_msg(T_sv);
+  if (phase_ == ipc::Phase::kLearn) {
+    learn(r, T_sv, s);
+  } else if (phase_ == ipc::Phase::kReturn && tracker_) {
+    const bool was_initialised = tracker_->chain().initialised();
+    tracker_->on_frame(r, vo_, frame.calibration, frame.t_ns);
+    if (r.new_keyframe || (!was_initialised && tracker_->chain().initialised())) {
+      report.keyframe_localisation = true;
+      report.localised = tracker_->last_inliers() > 0;
+      report.localisation_inliers = tracker_->last_inliers();
+      report.localisation_ms = tracker_->last_localisation_ms();
+    }
+    fill_return(s);
+  }
+  report.frame_ms = static_cast<double>(monotonic_now_ns() - t0) / 1e6;
+  return report;
+}
+
+}  // namespace homeward::perception
