@@ -8,6 +8,7 @@ add_library(homeward_control
   src/state_machine.cpp
   src/control_config.cpp
   src/control_core.cpp
+  src/vehicle_state_builder.cpp
   src/rt_loop.cpp
   src/syscall_counter.cpp
 )

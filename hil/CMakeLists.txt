@@ -13,3 +13,29 @@ target_link_libraries(homeward_hil_sim PUBLIC homeward::common opencv_core
 add_executable(homeward-render-bench tools/render_bench_main.cpp)
 target_link_libraries(homeward-render-bench PRIVATE homeward::hil_sim opencv_imgcodecs
                                                     CLI11::CLI11 homeward_warnings)
+
+target_sources(homeward_hil_sim PRIVATE
+  src/vehicle_model.cpp
+  src/gimbal_model.cpp
+  src/sim_autopilot.cpp
+  src/sim_gimbal.cpp
+  src/scenario.cpp
+  src/bench.cpp
+)
+target_link_libraries(homeward_hil_sim PUBLIC homeward::drivers homeward::ipc)
+
+# The mission runner: bench, perception and control together, and the report.
+add_library(homeward_hil_mission
+  src/fault_injector.cpp
+  src/mission_report.cpp
+  src/report_plots.cpp
+  src/lockstep_mission.cpp
+)
+add_library(homeward::hil_mission ALIAS homeward_hil_mission)
+target_link_libraries(homeward_hil_mission
+  PUBLIC homeward::hil_sim homeward::control homeward::perception
+  PRIVATE opencv_imgproc opencv_imgcodecs homeward_warnings)
+
+add_executable(homeward-mission tools/mission_main.cpp)
+target_link_libraries(homeward-mission PRIVATE homeward::hil_mission CLI11::CLI11
+                                               homeward_warnings)

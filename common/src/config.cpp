@@ -121,6 +121,34 @@ ConfigNode ConfigNode::section(const std::string& key) const {
   return ConfigNode(std::move(impl));
 }
 
+std::vector<ConfigNode> ConfigNode::sections(const std::string& key) const {
+  std::vector<ConfigNode> out;
+  const std::string path = path_of(key);
+  impl_->touched->insert(path);
+  if (!has(key)) {
+    return out;
+  }
+  const YAML::Node list = impl_->node[key];
+  if (!list.IsSequence()) {
+    throw ConfigError(impl_->source, path,
+                      "expected a list of mappings, got " + text_of(list) + line_of(list));
+  }
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    auto impl = std::make_shared<Impl>();
+    impl->source = impl_->source;
+    impl->prefix = path + "[" + std::to_string(i) + "]";
+    impl->touched = impl_->touched;
+    impl->node = list[i];
+    if (!impl->node.IsMap()) {
+      throw ConfigError(impl_->source, impl->prefix,
+                        "expected a mapping, got " + text_of(impl->node) + line_of(impl->node));
+    }
+    impl_->touched->insert(impl->prefix);
+    out.push_back(ConfigNode(std::move(impl)));
+  }
+  return out;
+}
+
 template <class T>
 void ConfigNode::read(const std::string& key, T& value) const {
   const std::string path = path_of(key);
@@ -207,6 +235,10 @@ void ConfigNode::reject_unknown_keys() const {
     if (entry.second.IsMap()) {
       ConfigNode child = section(key);
       child.reject_unknown_keys();
+    } else if (entry.second.IsSequence() && entry.second.size() > 0 && entry.second[0].IsMap()) {
+      for (const ConfigNode& child : sections(key)) {
+        child.reject_unknown_keys();
+      }
     }
   }
 }

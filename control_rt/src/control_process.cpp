@@ -10,6 +10,7 @@
 #include "homeward/common/latest_value.hpp"
 #include "homeward/common/spsc_ring.hpp"
 #include "homeward/control_rt/control_core.hpp"
+#include "homeward/control_rt/vehicle_state_builder.hpp"
 #include "homeward/drivers/autopilot/autopilot_driver.hpp"
 #include "homeward/drivers/gimbal/gimbal_driver.hpp"
 #include "homeward/ipc/messages.hpp"
@@ -25,57 +26,6 @@ struct LoopReport {
   drivers::AutopilotTelemetry autopilot;
   drivers::GimbalState gimbal;
 };
-
-ipc::VehicleState vehicle_state(const LoopReport& r, const CameraMount& mount) {
-  ipc::VehicleState v;
-  const auto& a = r.autopilot;
-  v.t_ns = monotonic_now_ns();
-  v.autopilot_link_ok = a.link_ok;
-  v.armed = a.armed;
-  switch (a.mode) {
-    case drivers::FlightMode::kManual:
-      v.autopilot_mode = ipc::AutopilotMode::kManual;
-      break;
-    case drivers::FlightMode::kMission:
-      v.autopilot_mode = ipc::AutopilotMode::kMission;
-      break;
-    case drivers::FlightMode::kOffboard:
-      v.autopilot_mode = ipc::AutopilotMode::kOffboard;
-      break;
-    case drivers::FlightMode::kHold:
-      v.autopilot_mode = ipc::AutopilotMode::kHold;
-      break;
-    case drivers::FlightMode::kLand:
-      v.autopilot_mode = ipc::AutopilotMode::kLand;
-      break;
-    case drivers::FlightMode::kReturnToLaunch:
-      v.autopilot_mode = ipc::AutopilotMode::kReturnToLaunch;
-      break;
-    default:
-      v.autopilot_mode = ipc::AutopilotMode::kUnknown;
-      break;
-  }
-  v.gps_ok = a.gps_ok;
-  v.gps_fix_type = a.gps_fix_type;
-  v.gps_satellites = a.gps_satellites;
-  v.gimbal_ok = r.gimbal.online;
-  v.position_valid = a.gps_ok;
-  v.control_state = r.status.state;
-  const GimbalJoints joints{r.gimbal.roll_rad, r.gimbal.pitch_rad, r.gimbal.yaw_rad};
-  v.gimbal_joint_rad[0] = joints.roll;
-  v.gimbal_joint_rad[1] = joints.pitch;
-  v.gimbal_joint_rad[2] = joints.yaw;
-  v.T_sensor_vehicle = ipc::to_msg(T_sensor_vehicle(mount, joints, a.roll_rad, a.pitch_rad));
-  const Eigen::Quaterniond q(a.q_enu_flu[0], a.q_enu_flu[1], a.q_enu_flu[2], a.q_enu_flu[3]);
-  v.T_local_vehicle = ipc::to_msg(
-      Transform(q, Eigen::Vector3d(a.position_enu_m[0], a.position_enu_m[1], a.position_enu_m[2])));
-  for (int i = 0; i < 3; ++i) {
-    v.angular_rate_rad_s[i] = a.rates_flu_rad_s[i];
-    v.velocity_local_mps[i] = a.velocity_enu_mps[i];
-  }
-  v.altitude_m = a.position_enu_m[2];
-  return v;
-}
 
 }  // namespace
 
@@ -187,7 +137,8 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
     }
     if (reports.read(latest)) {
       have_report = true;
-      vehicle_pub.publish_copy(vehicle_state(latest, config_.mount));
+      vehicle_pub.publish_copy(make_vehicle_state(latest.status, latest.autopilot, latest.gimbal,
+                                                  config_.mount, monotonic_now_ns()));
     }
     const int64_t now = monotonic_now_ns();
     if (have_report && now >= next_status) {

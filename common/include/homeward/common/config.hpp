@@ -48,6 +48,9 @@ class ConfigNode {
   /// A nested mapping; an absent key gives an empty section (every member keeps its default).
   ConfigNode section(const std::string& key) const;
 
+  /// A list of mappings (each item a section, named "key[i]" in errors); absent: empty.
+  std::vector<ConfigNode> sections(const std::string& key) const;
+
   /// Reads key into value if present; keeps value (the default) if absent. Supported types:
   /// bool, int, int64_t, uint32_t, uint64_t, double, float, std::string, std::vector<double>,
   /// std::vector<std::string>, std::vector<std::vector<double>>, std::array<double, 2|3|4>.

@@ -1,0 +1,58 @@
+#pragma once
+// The simulated world the real software flies in: village, airframe, wind, gimbal, autopilot
+// and camera, advanced together on one clock. Its faces to homeward are the protocols: MAVLink
+// bytes to and from the autopilot, DroneCAN frames to and from the gimbal, and rendered stereo
+// frames. The lockstep runner and homeward-hil (real time) both drive it.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "homeward/common/camera_mount.hpp"
+#include "homeward/common/se3.hpp"
+#include "homeward/hil/gimbal_model.hpp"
+#include "homeward/hil/scenario.hpp"
+#include "homeward/hil/sim_autopilot.hpp"
+#include "homeward/hil/sim_gimbal.hpp"
+#include "homeward/hil/stereo_renderer.hpp"
+#include "homeward/hil/vehicle_model.hpp"
+#include "homeward/hil/world.hpp"
+#include "homeward/ipc/stereo_frame.hpp"
+
+namespace homeward::hil {
+
+class Bench {
+ public:
+  Bench(const Scenario& scenario, const CameraMount& mount);
+
+  /// Advances the physics by dt_s to now_ns: the autopilot's inner loops, the airframe, the
+  /// gimbal.
+  void step(int64_t now_ns, double dt_s);
+  /// Renders the pair the camera sees now into frame (header, calibration and pixels).
+  void render(int64_t now_ns, uint64_t sequence, ipc::StereoFrame& frame);
+
+  /// The left camera's true pose, and the level heading frame's (`vehicle`).
+  Transform T_world_sensor() const;
+  Transform T_world_vehicle() const;
+
+  const World& world() const { return *world_; }
+  VehicleModel& vehicle() { return vehicle_; }
+  const VehicleModel& vehicle() const { return vehicle_; }
+  GimbalModel& gimbal() { return gimbal_; }
+  const GimbalModel& gimbal() const { return gimbal_; }
+  SimAutopilot& autopilot() { return autopilot_; }
+  SimGimbal& gimbal_node() { return gimbal_node_; }
+  const CameraConfig& camera() const { return renderer_->config(); }
+
+ private:
+  std::unique_ptr<World> world_;
+  CameraMount mount_;
+  VehicleModel vehicle_;
+  GimbalModel gimbal_;
+  SimAutopilot autopilot_;
+  SimGimbal gimbal_node_;
+  std::unique_ptr<StereoRenderer> renderer_;
+  int64_t last_frame_ns_ = -1;
+};
+
+}  // namespace homeward::hil

@@ -1,0 +1,96 @@
+#pragma once
+// What a mission run records and what it concludes: per control tick and per keyframe samples
+// with ground truth, the transitions and faults, and the report's figures (report.json), the
+// trajectory file (trajectory.csv) and the paper's plots.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "homeward/hil/scenario.hpp"
+
+namespace homeward::hil {
+
+struct TickSample {
+  double t_s = 0.0;
+  Eigen::Vector3d p{0.0, 0.0, 0.0};  // true position, ENU
+  double roll = 0.0, pitch = 0.0, yaw = 0.0;
+  Eigen::Matrix3d C_world_sensor = Eigen::Matrix3d::Identity();  // true camera attitude
+  // Perception's estimate as control used it: the leaf in the trunk frame.
+  uint64_t trunk = 0;
+  Eigen::Vector3d p_leaf_in_trunk{0.0, 0.0, 0.0};
+  Eigen::Vector4d q_leaf_trunk{1.0, 0.0, 0.0, 0.0};  // w, x, y, z of C_leaf_trunk
+  bool localized = false;
+  double cmd_roll = 0.0, cmd_pitch = 0.0, cmd_yaw_rate = 0.0, cmd_climb = 0.0;
+  double gimbal_roll = 0.0, gimbal_pitch = 0.0, gimbal_yaw = 0.0;
+  double cross_track_estimated_m = 0.0;
+  std::string state;
+  std::string autopilot_mode;
+  double snapshot_age_ms = -1.0;
+};
+
+struct KeyframeSample {
+  double t_s = 0.0;
+  Eigen::Vector3d p{0.0, 0.0, 0.0};
+  bool localised = false;
+  int inliers = 0;
+  double camera_error_deg = 0.0;   // true camera attitude against the taught one nearby
+  double vehicle_error_deg = 0.0;  // vehicle heading against the taught heading nearby
+};
+
+struct TransitionRecord {
+  double t_s = 0.0;
+  std::string from, to, cause;
+};
+
+struct FaultRecord {
+  std::string type;
+  double at_s = 0.0;
+  double detected_after_ms = -1.0;  // < 0: not detected
+  std::string action;
+  bool map_intact = true;
+};
+
+struct Stats {
+  double rms = 0.0, p95 = 0.0, max = 0.0, p50 = 0.0, p99 = 0.0, p10 = 0.0, median = 0.0;
+  std::size_t count = 0;
+};
+Stats stats_of(std::vector<double> v);
+
+struct MissionRecord {
+  std::vector<TickSample> ticks;
+  std::vector<Eigen::Vector3d> learned_path;  // true positions while LEARN
+  std::vector<TickSample> learned_ticks;      // the same ticks, with attitudes
+  std::vector<KeyframeSample> keyframes;      // return keyframes
+  std::vector<TransitionRecord> transitions;
+  std::vector<FaultRecord> faults;
+  std::vector<std::string> autopilot_events;
+  std::vector<double> perception_frame_ms;
+  std::vector<double> snapshot_age_ms;    // at control, during the return
+  std::vector<double> control_wakeup_us;  // real time only
+  int vo_frames = 0;
+  int vo_failures = 0;
+  std::optional<Eigen::Vector3d> home;  // the true position at the first keyframe of the map
+  std::string result = "timeout";
+  double home_error_m = -1.0;
+  double home_error_horizontal_m = -1.0;
+  double duration_s = 0.0;
+  double wall_s = 0.0;
+  std::string mode = "lockstep";
+};
+
+struct CrossTrack {
+  std::vector<double> station_m;  // along the learned path
+  std::vector<double> error_m;
+};
+/// Distances of the return's positions from the learned path (shifted by the altitude offset),
+/// perpendicular to it: the y-z error of the paper.
+CrossTrack cross_track(const MissionRecord& r, double altitude_offset_m);
+
+/// Writes report.json (returns its text), trajectory.csv and the plots into dir.
+std::string write_report(const Scenario& scenario, const MissionRecord& r,
+                         const std::vector<Container>& containers, const std::string& dir,
+                         bool& pass);
+
+}  // namespace homeward::hil

@@ -1,0 +1,73 @@
+#pragma once
+// A mission scenario (YAML): the route, the speeds, the weather, when GPS fails, the faults to
+// inject and the criteria a run must meet. Unknown keys are errors, as everywhere in homeward.
+//
+//   name: suffield-loop
+//   seed: 7
+//   route: {altitude_m: 12, waypoints: [[0, 0], [150, 0], [150, 80], [0, 80], [0, 10]]}
+//   learn: {speed_mps: 7}
+//   return: {speed_mps: 3, altitude_offset_m: 0, control: visual}
+//   wind: {mean_mps: [2, 0, 0], gust_mps: 3}
+//   gps_failure: {at: route_end}          # or {at_s: 60}
+//   faults: [{type: camera_freeze, at_s: 120, duration_s: 2}]
+//   pass: {cross_track_max_m: 1.5, cross_track_rms_m: 0.5, home_error_max_m: 2.0}
+//   bench: {world: {...}, camera: {...}, vehicle: {...}, gimbal: {...}, autopilot: {...}}
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "homeward/hil/gimbal_model.hpp"
+#include "homeward/hil/sim_autopilot.hpp"
+#include "homeward/hil/stereo_renderer.hpp"
+#include "homeward/hil/vehicle_model.hpp"
+#include "homeward/hil/world.hpp"
+
+namespace homeward::hil {
+
+struct FaultSpec {
+  std::string type;  // see fault_injector.hpp for the kinds
+  double at_s = 0.0;
+  double duration_s = 0.0;
+  double magnitude = 0.0;  // kind-specific (a jump in metres, a squall in m/s, ...)
+};
+
+struct PassCriteria {
+  double cross_track_max_m = 3.6;
+  double cross_track_rms_m = 1.5;
+  double home_error_max_m = 2.0;
+  double min_localization_rate = 0.0;  // of return keyframes localised
+};
+
+struct Scenario {
+  std::string name = "unnamed";
+  uint32_t seed = 7;
+  double altitude_m = 12.0;
+  std::vector<Eigen::Vector2d> waypoints;
+  double learn_speed_mps = 7.0;
+  double return_speed_mps = 3.0;
+  double return_altitude_offset_m = 0.0;
+  std::string return_control = "visual";  // visual | gps
+  WindConfig wind;
+  bool gps_failure_at_route_end = true;
+  double gps_failure_at_s = -1.0;
+  std::vector<FaultSpec> faults;
+  PassCriteria pass;
+  double hover_s = 8.0;                 // hover at home this long before the run ends
+  double timeout_s = 0.0;               // 0: from the route's length and the speeds
+  double perception_latency_ms = 40.0;  // lockstep: when a snapshot reaches control
+  WorldConfig world;
+  CameraConfig camera;
+  VehicleConfig vehicle;
+  GimbalModelConfig gimbal;
+  SimAutopilotConfig autopilot;
+
+  double route_length_m() const;
+  double effective_timeout_s() const;
+  void read(const ConfigNode& node);
+  void validate(const ConfigNode& node) const;
+};
+
+Scenario load_scenario(const std::string& path);
+
+}  // namespace homeward::hil

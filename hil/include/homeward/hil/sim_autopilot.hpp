@@ -1,0 +1,137 @@
+#pragma once
+// The bench's autopilot: what PX4 or ArduPilot would be to homeward-control, speaking MAVLink 2
+// through the drivers' codec. It estimates the vehicle's state as a real one would (GPS with a
+// slowly wandering error, baro altitude, no horizontal position without GPS), and flies:
+//   - HOLD (ArduPilot LOITER / PX4 AUTO.LOITER): position hold; needs GPS;
+//   - MISSION (AUTO): take-off over the launch point, then the waypoints at the mission speed,
+//     slowing for corners, holding at the last one; needs GPS;
+//   - OFFBOARD (GUIDED_NOGPS / OFFBOARD): attitude, yaw rate and thrust from
+//     SET_ATTITUDE_TARGET; when the stream stops for offboard_timeout_s it holds (level, no
+//     climb) for failsafe_hold_s, then lands: the loss-of-setpoint failsafe;
+//   - MANUAL (ALT_HOLD / ALTCTL): the pilot's sticks centred: level, holding altitude;
+//   - LAND.
+// Losing GPS in a mode that needs it drops to MANUAL (ArduPilot's EKF failsafe with
+// FS_EKF_ACTION = 2, AltHold), as the vehicle then drifts with the wind until homeward acts.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "homeward/common/config.hpp"
+#include "homeward/drivers/autopilot/autopilot_link.hpp"
+#include "homeward/drivers/mavlink/frame.hpp"
+#include "homeward/hil/vehicle_model.hpp"
+
+namespace homeward::hil {
+
+struct SimAutopilotConfig {
+  std::string profile = "ardupilot";  // ardupilot | px4
+  double gps_sigma_m = 0.5;           // horizontal GPS error, standard deviation
+  double gps_vertical_sigma_m = 0.8;
+  double gps_tau_s = 30.0;  // how slowly the error wanders
+  double baro_sigma_m = 0.05;
+  double gps_rate_hz = 5.0;
+  double attitude_rate_hz = 50.0;
+  double position_rate_hz = 30.0;
+  double offboard_timeout_s = 1.0;  // PX4 COM_OF_LOSS_T; ArduPilot GUID_TIMEOUT is 3 s
+  double failsafe_hold_s = 5.0;     // then LAND
+  double land_speed_mps = 0.7;
+  double position_gain = 0.9;  // 1/s: position error to velocity
+  double velocity_gain = 1.8;  // 1/s: velocity error to acceleration
+  double altitude_gain = 1.0;
+  double climb_gain = 3.0;
+  double max_tilt_rad = 0.45;
+  double max_accel_mps2 = 3.0;
+  double climb_rate_max_up_mps = 2.5;  // as homeward's AutopilotConfig (PILOT_SPEED_UP/DN)
+  double climb_rate_max_down_mps = 1.5;
+  double hover_thrust = 0.5;  // PX4's normalised hover thrust
+  double waypoint_radius_m = 2.0;
+  double corner_speed_mps = 1.5;
+  double lookahead_m = 5.0;
+  double max_yaw_rate_rad_s = 0.8;
+
+  void read(const ConfigNode& node);
+  void validate(const ConfigNode& node) const;
+};
+
+struct AutopilotEvent {
+  int64_t t_ns = 0;
+  std::string text;
+  bool failsafe = false;
+};
+
+class SimAutopilot {
+ public:
+  SimAutopilot(const SimAutopilotConfig& config, const VehicleConfig& vehicle, uint32_t seed);
+
+  /// The GPS mission the ground station uploaded: ENU waypoints at their altitude, flown in
+  /// order after a vertical take-off to the first one's altitude.
+  void set_mission(const std::vector<Eigen::Vector3d>& waypoints, double speed_mps);
+  void set_gps_available(bool available, int64_t now_ns);
+  bool gps_available() const { return gps_ok_; }
+
+  /// Bytes from the companion computer (homeward-control's serial port).
+  void receive(const uint8_t* data, std::size_t n, int64_t now_ns);
+  /// Telemetry due at now_ns, appended to out.
+  void transmit(int64_t now_ns, const VehicleTruth& truth, std::vector<uint8_t>& out);
+  /// The inner loops, once per physics step.
+  ActuatorCommand control(int64_t now_ns, const VehicleTruth& truth, double dt_s);
+
+  drivers::FlightMode mode() const { return mode_; }
+  bool armed() const { return armed_; }
+  bool mission_complete() const { return mission_done_; }
+  bool in_failsafe() const { return failsafe_ != Failsafe::kNone; }
+  const std::vector<AutopilotEvent>& events() const { return events_; }
+  const drivers::mavlink::ParserStats& parser_stats() const { return parser_.stats(); }
+
+ private:
+  enum class Failsafe { kNone, kHold, kLand };
+  void set_mode(drivers::FlightMode mode, int64_t now_ns, const std::string& why, bool failsafe);
+  void handle(const drivers::mavlink::Frame& f, int64_t now_ns);
+  void estimate(const VehicleTruth& truth, double dt);
+  ActuatorCommand position_control(const Eigen::Vector3d& p_target, const Eigen::Vector3d& v_ff,
+                                   double yaw_target, bool have_yaw, const VehicleTruth& truth);
+  ActuatorCommand vertical(double roll, double pitch, double yaw_rate, double climb,
+                           const VehicleTruth& truth) const;
+
+  SimAutopilotConfig config_;
+  VehicleConfig vehicle_;
+  drivers::AutopilotProfile profile_;
+  std::mt19937 rng_;
+  drivers::mavlink::Parser parser_;
+  drivers::mavlink::Encoder encoder_;
+  drivers::FlightMode mode_ = drivers::FlightMode::kHold;
+  bool armed_ = true;  // the pilot armed it on the launch pad
+  bool gps_ok_ = true;
+  Failsafe failsafe_ = Failsafe::kNone;
+  int64_t failsafe_since_ns_ = 0;
+  // Estimator.
+  Eigen::Vector3d gps_error_{0.0, 0.0, 0.0};
+  Eigen::Vector3d p_est_{0.0, 0.0, 0.0};
+  Eigen::Vector3d v_est_{0.0, 0.0, 0.0};
+  bool estimate_init_ = false;
+  // Hold target.
+  Eigen::Vector3d hold_target_{0.0, 0.0, 0.0};
+  double hold_yaw_ = 0.0;
+  bool hold_init_ = false;
+  // Mission.
+  std::vector<Eigen::Vector3d> mission_;
+  double mission_speed_ = 5.0;
+  std::size_t leg_ = 0;
+  bool taking_off_ = true;
+  bool mission_done_ = false;
+  // Offboard.
+  drivers::AttitudeSetpoint setpoint_;
+  double setpoint_thrust_ = 0.5;
+  int64_t setpoint_ns_ = -1;
+  // Telemetry schedule.
+  int64_t next_heartbeat_ns_ = 0, next_attitude_ns_ = 0, next_position_ns_ = 0, next_gps_ns_ = 0,
+          next_sys_ns_ = 0;
+  int64_t boot_ns_ = -1;
+  std::vector<uint8_t> pending_out_;  // acknowledgements, sent with the next telemetry
+  std::vector<AutopilotEvent> events_;
+};
+
+}  // namespace homeward::hil

@@ -1,0 +1,69 @@
+#include "homeward/hil/bench.hpp"
+
+#include "homeward/common/clock.hpp"
+
+namespace homeward::hil {
+
+namespace {
+
+std::vector<Eigen::Vector2d> with_home(const Scenario& s) {
+  std::vector<Eigen::Vector2d> route = s.waypoints;
+  route.insert(route.begin(), Eigen::Vector2d::Zero());  // the launch point
+  return route;
+}
+
+}  // namespace
+
+Bench::Bench(const Scenario& scenario, const CameraMount& mount)
+    : world_(std::make_unique<World>(scenario.world, scenario.seed, with_home(scenario))),
+      mount_(mount),
+      vehicle_(scenario.vehicle, scenario.wind, scenario.seed),
+      gimbal_(scenario.gimbal),
+      autopilot_(scenario.autopilot, scenario.vehicle, scenario.seed),
+      gimbal_node_(gimbal_),
+      renderer_(std::make_unique<StereoRenderer>(*world_, scenario.camera, scenario.seed)) {
+  vehicle_.reset(Eigen::Vector3d::Zero(), 0.0);
+  std::vector<Eigen::Vector3d> mission;
+  for (const auto& w : scenario.waypoints) {
+    mission.emplace_back(w.x(), w.y(), scenario.altitude_m);
+  }
+  autopilot_.set_mission(mission, scenario.learn_speed_mps);
+}
+
+void Bench::step(int64_t now_ns, double dt) {
+  const ActuatorCommand cmd = autopilot_.control(now_ns, vehicle_.truth(), dt);
+  vehicle_.step(cmd, dt);
+  const auto& t = vehicle_.truth();
+  gimbal_.step(ns_to_seconds(now_ns), dt, t.roll, t.pitch, t.yaw);
+}
+
+Transform Bench::T_world_vehicle() const {
+  const auto& t = vehicle_.truth();
+  return Transform(rotation_from_euler(0.0, 0.0, t.yaw), t.p_enu);
+}
+
+Transform Bench::T_world_sensor() const {
+  const auto& t = vehicle_.truth();
+  return T_world_vehicle() * T_sensor_vehicle(mount_, gimbal_.joints(), t.roll, t.pitch).inverse();
+}
+
+void Bench::render(int64_t now_ns, uint64_t sequence, ipc::StereoFrame& frame) {
+  const CameraConfig& c = renderer_->config();
+  const double dt = last_frame_ns_ < 0 ? 1.0 / c.rate_hz : ns_to_seconds(now_ns - last_frame_ns_);
+  last_frame_ns_ = now_ns;
+  frame.version = ipc::StereoFrame::kVersion;
+  frame.width = static_cast<uint16_t>(c.width);
+  frame.height = static_cast<uint16_t>(c.height);
+  frame.sequence = sequence;
+  frame.t_ns = now_ns;
+  frame.calibration =
+      ipc::StereoCalibration{c.fx, c.fy, c.principal_x(), c.principal_y(), c.baseline_m};
+  // Motion blur over the exposure: the pose then, extrapolated by the velocity for the end.
+  const Transform T0 = T_world_sensor();
+  const auto& t = vehicle_.truth();
+  const Transform T1(T0.C(), T0.r() + t.v_enu * c.motion_blur_s);
+  renderer_->render_pair(T0, T1, dt, frame.left, frame.right);
+  frame.exposure_us = static_cast<uint16_t>(std::min(65535.0, 2000.0 * renderer_->exposure_gain()));
+}
+
+}  // namespace homeward::hil

@@ -1,0 +1,225 @@
+#include "homeward/hil/mission_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "homeward/hil/report_plots.hpp"
+
+namespace homeward::hil {
+
+Stats stats_of(std::vector<double> v) {
+  Stats s;
+  s.count = v.size();
+  if (v.empty()) {
+    return s;
+  }
+  std::sort(v.begin(), v.end());
+  auto q = [&](double f) {
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(f * static_cast<double>(v.size())))];
+  };
+  double sq = 0.0;
+  for (double x : v) {
+    sq += x * x;
+  }
+  s.rms = std::sqrt(sq / static_cast<double>(v.size()));
+  s.p10 = q(0.10);
+  s.p50 = s.median = q(0.5);
+  s.p95 = q(0.95);
+  s.p99 = q(0.99);
+  s.max = v.back();
+  return s;
+}
+
+CrossTrack cross_track(const MissionRecord& r, double altitude_offset_m) {
+  CrossTrack out;
+  const auto& path = r.learned_path;
+  if (path.size() < 2) {
+    return out;
+  }
+  std::vector<double> station(path.size(), 0.0);
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    station[i] = station[i - 1] + (path[i] - path[i - 1]).norm();
+  }
+  const Eigen::Vector3d offset(0.0, 0.0, altitude_offset_m);
+  for (const auto& t : r.ticks) {
+    if (t.state != "RETURN") {
+      continue;
+    }
+    double best = 1e18, best_s = 0.0;
+    for (std::size_t i = 1; i < path.size(); ++i) {
+      const Eigen::Vector3d a = path[i - 1] + offset;
+      const Eigen::Vector3d ab = path[i] - path[i - 1];
+      const double len2 = ab.squaredNorm();
+      const double u = len2 > 1e-12 ? std::clamp((t.p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      const double d = (a + u * ab - t.p).norm();
+      if (d < best) {
+        best = d;
+        best_s = station[i - 1] + u * std::sqrt(len2);
+      }
+    }
+    out.station_m.push_back(best_s);
+    out.error_m.push_back(best);
+  }
+  return out;
+}
+
+namespace {
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\u%04x", c);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string num(double v) {
+  if (!std::isfinite(v)) {
+    return "null";
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.4g", v);
+  return buf;
+}
+
+}  // namespace
+
+std::string write_report(const Scenario& sc, const MissionRecord& r,
+                         const std::vector<Container>& containers, const std::string& dir,
+                         bool& pass) {
+  const CrossTrack xt = cross_track(r, sc.return_altitude_offset_m);
+  const Stats ct = stats_of(xt.error_m);
+  int localised = 0;
+  std::vector<double> inliers;
+  for (const auto& k : r.keyframes) {
+    localised += k.localised ? 1 : 0;
+    inliers.push_back(k.inliers);
+  }
+  const double success =
+      r.keyframes.empty() ? 0.0 : static_cast<double>(localised) / r.keyframes.size();
+  const Stats in = stats_of(inliers);
+  const Stats pf = stats_of(r.perception_frame_ms);
+  const Stats age = stats_of(r.snapshot_age_ms);
+  const Stats wake = stats_of(r.control_wakeup_us);
+
+  std::vector<std::string> failures;
+  if (r.result != "home") {
+    failures.push_back("result is " + r.result + ", not home");
+  }
+  if (ct.count == 0 || ct.max > sc.pass.cross_track_max_m) {
+    failures.push_back("cross-track max " + num(ct.max) + " m > " + num(sc.pass.cross_track_max_m) +
+                       " m");
+  }
+  if (ct.rms > sc.pass.cross_track_rms_m) {
+    failures.push_back("cross-track rms " + num(ct.rms) + " m > " + num(sc.pass.cross_track_rms_m) +
+                       " m");
+  }
+  if (r.home_error_m < 0.0 || r.home_error_m > sc.pass.home_error_max_m) {
+    failures.push_back("home error " + num(r.home_error_m) + " m > " +
+                       num(sc.pass.home_error_max_m) + " m");
+  }
+  if (success < sc.pass.min_localization_rate) {
+    failures.push_back("localisation success " + num(success) + " < " +
+                       num(sc.pass.min_localization_rate));
+  }
+  pass = failures.empty();
+
+  std::ostringstream j;
+  j << "{\n";
+  j << "  \"scenario\": " << json_string(sc.name) << ",\n";
+  j << "  \"mode\": " << json_string(r.mode) << ",\n";
+  j << "  \"result\": " << json_string(r.result) << ",\n";
+  j << "  \"pass\": " << (pass ? "true" : "false") << ",\n";
+  j << "  \"failed_criteria\": [";
+  for (std::size_t i = 0; i < failures.size(); ++i) {
+    j << (i ? ", " : "") << json_string(failures[i]);
+  }
+  j << "],\n";
+  j << "  \"duration_s\": " << num(r.duration_s) << ",\n";
+  j << "  \"wall_s\": " << num(r.wall_s) << ",\n";
+  j << "  \"route\": {\"length_m\": " << num(sc.route_length_m())
+    << ", \"altitude_m\": " << num(sc.altitude_m)
+    << ", \"learn_speed_mps\": " << num(sc.learn_speed_mps)
+    << ", \"return_speed_mps\": " << num(sc.return_speed_mps)
+    << ", \"return_altitude_offset_m\": " << num(sc.return_altitude_offset_m) << "},\n";
+  j << "  \"return\": {\"cross_track_m\": {\"rms\": " << num(ct.rms) << ", \"p95\": " << num(ct.p95)
+    << ", \"max\": " << num(ct.max) << ", \"samples\": " << ct.count
+    << "}, \"home_error_m\": " << num(r.home_error_m)
+    << ", \"home_error_horizontal_m\": " << num(r.home_error_horizontal_m) << "},\n";
+  j << "  \"localization\": {\"keyframes\": " << r.keyframes.size()
+    << ", \"localized\": " << localised << ", \"success_rate\": " << num(success)
+    << ", \"inliers\": {\"median\": " << num(in.median) << ", \"p10\": " << num(in.p10) << "}},\n";
+  j << "  \"vo\": {\"frames\": " << r.vo_frames << ", \"failures\": " << r.vo_failures << "},\n";
+  j << "  \"timing\": {\"perception_frame_ms\": {\"p50\": " << num(pf.p50)
+    << ", \"p99\": " << num(pf.p99) << "}, \"snapshot_age_ms\": {\"p50\": " << num(age.p50)
+    << ", \"p99\": " << num(age.p99) << "}, \"control_wakeup_us\": ";
+  if (wake.count == 0) {
+    // Lockstep runs on simulated time: there is no wake-up to measure.
+    j << "{\"p50\": null, \"p99\": null, \"max\": null}";
+  } else {
+    j << "{\"p50\": " << num(wake.p50) << ", \"p99\": " << num(wake.p99)
+      << ", \"max\": " << num(wake.max) << "}";
+  }
+  j << "},\n";
+  j << "  \"safety\": {\"transitions\": [";
+  for (std::size_t i = 0; i < r.transitions.size(); ++i) {
+    const auto& t = r.transitions[i];
+    j << (i ? ",\n    " : "\n    ") << "{\"t_s\": " << num(t.t_s)
+      << ", \"from\": " << json_string(t.from) << ", \"to\": " << json_string(t.to)
+      << ", \"cause\": " << json_string(t.cause) << "}";
+  }
+  j << "]},\n";
+  j << "  \"autopilot_events\": [";
+  for (std::size_t i = 0; i < r.autopilot_events.size(); ++i) {
+    j << (i ? ", " : "") << json_string(r.autopilot_events[i]);
+  }
+  j << "],\n";
+  j << "  \"faults\": [";
+  for (std::size_t i = 0; i < r.faults.size(); ++i) {
+    const auto& f = r.faults[i];
+    j << (i ? ",\n    " : "\n    ") << "{\"type\": " << json_string(f.type)
+      << ", \"at_s\": " << num(f.at_s) << ", \"detected_after_ms\": "
+      << (f.detected_after_ms < 0.0 ? std::string("null") : num(f.detected_after_ms))
+      << ", \"action\": " << json_string(f.action)
+      << ", \"map_intact\": " << (f.map_intact ? "true" : "false") << "}";
+  }
+  j << "]\n}\n";
+  const std::string text = j.str();
+  std::ofstream(dir + "/report.json") << text;
+
+  std::ofstream csv(dir + "/trajectory.csv");
+  csv << "t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,trunk,leaf_x_m,leaf_y_m,leaf_z_m,leaf_qw,"
+         "leaf_qx,leaf_qy,leaf_qz,localized,cmd_roll_rad,cmd_pitch_rad,cmd_yaw_rate_rad_s,"
+         "cmd_climb_mps,gimbal_roll_rad,gimbal_pitch_rad,gimbal_yaw_rad,cross_track_est_m,"
+         "snapshot_age_ms,state,autopilot_mode\n";
+  char line[512];
+  for (const auto& t : r.ticks) {
+    std::snprintf(line, sizeof(line),
+                  "%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f,%llu,%.3f,%.3f,%.3f,%.5f,%.5f,%.5f,%.5f,%d,"
+                  "%.4f,%.4f,%.4f,%.3f,%.4f,%.4f,%.4f,%.3f,%.1f,%s,%s\n",
+                  t.t_s, t.p.x(), t.p.y(), t.p.z(), t.roll, t.pitch, t.yaw,
+                  static_cast<unsigned long long>(t.trunk), t.p_leaf_in_trunk.x(),
+                  t.p_leaf_in_trunk.y(), t.p_leaf_in_trunk.z(), t.q_leaf_trunk[0],
+                  t.q_leaf_trunk[1], t.q_leaf_trunk[2], t.q_leaf_trunk[3], t.localized ? 1 : 0,
+                  t.cmd_roll, t.cmd_pitch, t.cmd_yaw_rate, t.cmd_climb, t.gimbal_roll,
+                  t.gimbal_pitch, t.gimbal_yaw, t.cross_track_estimated_m, t.snapshot_age_ms,
+                  t.state.c_str(), t.autopilot_mode.c_str());
+    csv << line;
+  }
+  write_mission_plots(r, xt, containers, dir);
+  return text;
+}
+
+}  // namespace homeward::hil

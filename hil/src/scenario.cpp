@@ -1,0 +1,110 @@
+#include "homeward/hil/scenario.hpp"
+
+namespace homeward::hil {
+
+double Scenario::route_length_m() const {
+  double length = 0.0;
+  for (std::size_t i = 1; i < waypoints.size(); ++i) {
+    length += (waypoints[i] - waypoints[i - 1]).norm();
+  }
+  return length;
+}
+
+double Scenario::effective_timeout_s() const {
+  if (timeout_s > 0.0) {
+    return timeout_s;
+  }
+  // Take-off, the learn phase, the return at its speed with margin for corners and holds, and
+  // the hover at home.
+  const double length = route_length_m() + waypoints.front().norm();
+  return 30.0 + length / learn_speed_mps * 1.5 + length / return_speed_mps * 2.0 + hover_s;
+}
+
+void Scenario::read(const ConfigNode& n) {
+  n.read("name", name);
+  int seed_value = static_cast<int>(seed);
+  n.read("seed", seed_value);
+  seed = static_cast<uint32_t>(seed_value);
+  const ConfigNode route = n.section("route");
+  route.read("altitude_m", altitude_m);
+  std::vector<std::vector<double>> wps;
+  route.read("waypoints", wps);
+  waypoints.clear();
+  for (const auto& w : wps) {
+    if (w.size() != 2) {
+      route.require(false, "waypoints", "each waypoint must be [east, north] in metres");
+    }
+    waypoints.emplace_back(w[0], w[1]);
+  }
+  n.section("learn").read("speed_mps", learn_speed_mps);
+  const ConfigNode ret = n.section("return");
+  ret.read("speed_mps", return_speed_mps);
+  ret.read("altitude_offset_m", return_altitude_offset_m);
+  ret.read("control", return_control);
+  wind.read(n.section("wind"));
+  const ConfigNode gps = n.section("gps_failure");
+  if (gps.has("at")) {
+    std::string at;
+    gps.read("at", at);
+    gps.require(at == "route_end", "at", "must be route_end (or give at_s)");
+    gps_failure_at_route_end = true;
+  }
+  if (gps.has("at_s")) {
+    gps.read("at_s", gps_failure_at_s);
+    gps_failure_at_route_end = false;
+  }
+  faults.clear();
+  for (const ConfigNode& f : n.sections("faults")) {
+    FaultSpec spec;
+    f.read("type", spec.type);
+    f.read("at_s", spec.at_s);
+    f.read("duration_s", spec.duration_s);
+    f.read("magnitude", spec.magnitude);
+    f.require(!spec.type.empty(), "type", "every fault needs a type");
+    f.require(spec.at_s >= 0.0 && spec.duration_s >= 0.0, "at_s", "times must be >= 0");
+    faults.push_back(spec);
+  }
+  const ConfigNode p = n.section("pass");
+  p.read("cross_track_max_m", pass.cross_track_max_m);
+  p.read("cross_track_rms_m", pass.cross_track_rms_m);
+  p.read("home_error_max_m", pass.home_error_max_m);
+  p.read("min_localization_rate", pass.min_localization_rate);
+  n.read("hover_s", hover_s);
+  n.read("timeout_s", timeout_s);
+  n.read("perception_latency_ms", perception_latency_ms);
+  const ConfigNode bench = n.section("bench");
+  world.read(bench.section("world"));
+  camera.read(bench.section("camera"));
+  vehicle.read(bench.section("vehicle"));
+  gimbal.read(bench.section("gimbal"));
+  autopilot.read(bench.section("autopilot"));
+}
+
+void Scenario::validate(const ConfigNode& n) const {
+  const ConfigNode route = n.section("route");
+  route.require(waypoints.size() >= 2, "waypoints", "the route needs at least two waypoints");
+  route.require(altitude_m >= 3.0 && altitude_m <= 60.0, "altitude_m", "must be in [3, 60] m");
+  n.section("learn").require(learn_speed_mps > 0.5 && learn_speed_mps <= 20.0, "speed_mps",
+                             "must be in (0.5, 20] m/s");
+  const ConfigNode ret = n.section("return");
+  ret.require(return_speed_mps > 0.3 && return_speed_mps <= 20.0, "speed_mps",
+              "must be in (0.3, 20] m/s");
+  ret.require(return_control == "visual" || return_control == "gps", "control",
+              "must be visual or gps");
+  ret.require(altitude_m + return_altitude_offset_m >= 3.0, "altitude_offset_m",
+              "would bring the return below 3 m");
+  wind.validate(n.section("wind"));
+  n.require(hover_s >= 1.0, "hover_s", "must be at least 1 s");
+  n.require(perception_latency_ms >= 0.0 && perception_latency_ms < 500.0, "perception_latency_ms",
+            "must be in [0, 500)");
+  const ConfigNode bench = n.section("bench");
+  world.validate(bench.section("world"));
+  camera.validate(bench.section("camera"));
+  vehicle.validate(bench.section("vehicle"));
+  gimbal.validate(bench.section("gimbal"));
+  autopilot.validate(bench.section("autopilot"));
+}
+
+Scenario load_scenario(const std::string& path) { return load_config<Scenario>(path); }
+
+}  // namespace homeward::hil

@@ -1,0 +1,444 @@
+#include "homeward/hil/sim_autopilot.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "homeward/common/camera_mount.hpp"
+#include "homeward/common/clock.hpp"
+#include "homeward/drivers/autopilot/frame_conversion.hpp"
+#include "homeward/drivers/mavlink/constants.hpp"
+#include "homeward/drivers/mavlink/messages.hpp"
+
+namespace homeward::hil {
+
+using drivers::FlightMode;
+namespace mav = drivers::mavlink;
+
+void SimAutopilotConfig::read(const ConfigNode& n) {
+  n.read("profile", profile);
+  n.read("gps_sigma_m", gps_sigma_m);
+  n.read("gps_vertical_sigma_m", gps_vertical_sigma_m);
+  n.read("gps_tau_s", gps_tau_s);
+  n.read("baro_sigma_m", baro_sigma_m);
+  n.read("gps_rate_hz", gps_rate_hz);
+  n.read("attitude_rate_hz", attitude_rate_hz);
+  n.read("position_rate_hz", position_rate_hz);
+  n.read("offboard_timeout_s", offboard_timeout_s);
+  n.read("failsafe_hold_s", failsafe_hold_s);
+  n.read("land_speed_mps", land_speed_mps);
+  n.read("position_gain", position_gain);
+  n.read("velocity_gain", velocity_gain);
+  n.read("altitude_gain", altitude_gain);
+  n.read("climb_gain", climb_gain);
+  n.read("max_tilt_rad", max_tilt_rad);
+  n.read("max_accel_mps2", max_accel_mps2);
+  n.read("climb_rate_max_up_mps", climb_rate_max_up_mps);
+  n.read("climb_rate_max_down_mps", climb_rate_max_down_mps);
+  n.read("hover_thrust", hover_thrust);
+  n.read("waypoint_radius_m", waypoint_radius_m);
+  n.read("corner_speed_mps", corner_speed_mps);
+  n.read("lookahead_m", lookahead_m);
+  n.read("max_yaw_rate_rad_s", max_yaw_rate_rad_s);
+}
+
+void SimAutopilotConfig::validate(const ConfigNode& n) const {
+  n.require(profile == "ardupilot" || profile == "px4", "profile", "must be ardupilot or px4");
+  n.require(gps_sigma_m >= 0.0 && gps_vertical_sigma_m >= 0.0 && baro_sigma_m >= 0.0, "gps_sigma_m",
+            "noise must be >= 0");
+  n.require(gps_tau_s > 0.0, "gps_tau_s", "must be > 0");
+  n.require(gps_rate_hz > 0.0 && attitude_rate_hz > 0.0 && position_rate_hz > 0.0, "gps_rate_hz",
+            "rates must be > 0");
+  n.require(offboard_timeout_s > 0.0 && failsafe_hold_s >= 0.0, "offboard_timeout_s",
+            "must be > 0");
+  n.require(max_tilt_rad > 0.05 && max_tilt_rad < 1.0, "max_tilt_rad", "must be in (0.05, 1)");
+  n.require(hover_thrust > 0.05 && hover_thrust < 0.95, "hover_thrust", "must be in (0.05, 0.95)");
+  n.require(waypoint_radius_m > 0.0 && lookahead_m > 0.0, "waypoint_radius_m", "must be > 0");
+}
+
+SimAutopilot::SimAutopilot(const SimAutopilotConfig& config, const VehicleConfig& vehicle,
+                           uint32_t seed)
+    : config_(config),
+      vehicle_(vehicle),
+      profile_(config.profile == "px4" ? drivers::AutopilotProfile::kPx4
+                                       : drivers::AutopilotProfile::kArduPilot),
+      rng_(seed * 134775813u + 1),
+      encoder_(1, mav::kCompAutopilot) {}
+
+void SimAutopilot::set_mission(const std::vector<Eigen::Vector3d>& waypoints, double speed_mps) {
+  mission_ = waypoints;
+  mission_speed_ = speed_mps;
+  leg_ = 0;
+  taking_off_ = true;
+  mission_done_ = false;
+}
+
+void SimAutopilot::set_mode(FlightMode mode, int64_t now_ns, const std::string& why,
+                            bool failsafe) {
+  if (mode == mode_ && !failsafe) {
+    return;
+  }
+  events_.push_back(AutopilotEvent{
+      now_ns,
+      std::string(drivers::to_string(mode_)) + " -> " + drivers::to_string(mode) + ": " + why,
+      failsafe});
+  mode_ = mode;
+  hold_init_ = false;
+  if (mode != FlightMode::kOffboard) {
+    failsafe_ = mode == FlightMode::kLand && failsafe ? Failsafe::kLand : Failsafe::kNone;
+  }
+}
+
+void SimAutopilot::set_gps_available(bool available, int64_t now_ns) {
+  if (available == gps_ok_) {
+    return;
+  }
+  gps_ok_ = available;
+  events_.push_back(AutopilotEvent{now_ns, available ? "GPS: 3D fix" : "GPS: no fix", false});
+  if (!available && (mode_ == FlightMode::kHold || mode_ == FlightMode::kMission)) {
+    set_mode(FlightMode::kManual, now_ns, "EKF failsafe, no position (FS_EKF_ACTION AltHold)",
+             true);
+  }
+}
+
+void SimAutopilot::receive(const uint8_t* data, std::size_t n, int64_t now_ns) {
+  std::size_t off = 0;
+  mav::Frame f;
+  while (off < n) {
+    off += parser_.push(data + off, n - off);
+    while (parser_.next(f)) {
+      handle(f, now_ns);
+    }
+  }
+}
+
+void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
+  mav::SetAttitudeTarget sp;
+  mav::CommandLong cmd;
+  if (mav::decode(f, sp)) {
+    const Eigen::Quaterniond q(sp.q[0], sp.q[1], sp.q[2], sp.q[3]);
+    const drivers::Euler ned = drivers::rotation_to_euler(q.normalized().toRotationMatrix());
+    const drivers::Euler enu =
+        drivers::rotation_to_euler(drivers::attitude_ned_frd_to_enu_flu(ned));
+    setpoint_.roll_rad = enu.roll;
+    setpoint_.pitch_rad = enu.pitch;
+    setpoint_.yaw_rate_rad_s = -sp.body_yaw_rate;  // FRD z down -> FLU z up
+    setpoint_thrust_ = sp.thrust;
+    setpoint_ns_ = now_ns;
+    if (mode_ == FlightMode::kOffboard && failsafe_ == Failsafe::kHold) {
+      failsafe_ = Failsafe::kNone;
+      events_.push_back(AutopilotEvent{now_ns, "offboard setpoints resumed", false});
+    }
+  } else if (mav::decode(f, cmd)) {
+    uint8_t result = mav::kResultAccepted;
+    if (cmd.command == mav::kCmdDoSetMode) {
+      uint32_t custom = 0;
+      if (profile_ == drivers::AutopilotProfile::kPx4) {
+        custom =
+            (static_cast<uint32_t>(cmd.param2) << 16) | (static_cast<uint32_t>(cmd.param3) << 24);
+      } else {
+        custom = static_cast<uint32_t>(cmd.param2);
+      }
+      const FlightMode wanted = drivers::decode_custom_mode(profile_, custom);
+      const bool needs_gps = wanted == FlightMode::kHold || wanted == FlightMode::kMission;
+      const bool offboard_ready =
+          wanted != FlightMode::kOffboard ||
+          (setpoint_ns_ >= 0 && now_ns - setpoint_ns_ <= seconds_to_ns(config_.offboard_timeout_s));
+      if (wanted == FlightMode::kUnknown) {
+        result = mav::kResultUnsupported;
+      } else if ((needs_gps && !gps_ok_) || !armed_ || !offboard_ready) {
+        result = mav::kResultDenied;
+      } else {
+        set_mode(wanted, now_ns, "commanded by the companion", false);
+        failsafe_ = Failsafe::kNone;
+      }
+    } else if (cmd.command == mav::kCmdComponentArmDisarm) {
+      armed_ = cmd.param1 > 0.5f;
+    } else if (cmd.command == mav::kCmdMissionStart) {
+      if (gps_ok_ && armed_ && !mission_.empty()) {
+        set_mode(FlightMode::kMission, now_ns, "MISSION_START", false);
+      } else {
+        result = mav::kResultDenied;
+      }
+    } else {
+      result = mav::kResultUnsupported;
+    }
+    mav::CommandAck ack;
+    ack.command = cmd.command;
+    ack.result = result;
+    ack.target_system = f.sysid;
+    ack.target_component = f.compid;
+    uint8_t buf[mav::kMaxFrameLength];
+    const std::size_t len = encoder_.encode(ack, buf);
+    pending_out_.insert(pending_out_.end(), buf, buf + len);
+  }
+}
+
+void SimAutopilot::estimate(const VehicleTruth& truth, double dt) {
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const double a = std::exp(-dt / config_.gps_tau_s);
+  const double b = std::sqrt(1.0 - a * a);
+  gps_error_ = a * gps_error_ + b * Eigen::Vector3d(config_.gps_sigma_m * n01(rng_),
+                                                    config_.gps_sigma_m * n01(rng_),
+                                                    config_.gps_vertical_sigma_m * n01(rng_));
+  const double baro = truth.p_enu.z() + config_.baro_sigma_m * n01(rng_);
+  if (gps_ok_ || !estimate_init_) {
+    p_est_ = truth.p_enu + gps_error_;
+    v_est_ = truth.v_enu;
+    estimate_init_ = true;
+  }
+  // Altitude from the barometer (blended with GPS by a real EKF; the baro alone is enough here).
+  p_est_.z() = baro;
+  v_est_.z() = truth.v_enu.z();
+}
+
+ActuatorCommand SimAutopilot::vertical(double roll, double pitch, double yaw_rate, double climb,
+                                       const VehicleTruth& truth) const {
+  ActuatorCommand c;
+  c.roll_rad = roll;
+  c.pitch_rad = pitch;
+  c.yaw_rate_rad_s = yaw_rate;
+  const double tilt = std::max(0.5, std::cos(truth.roll) * std::cos(truth.pitch));
+  c.thrust_n = vehicle_.mass_kg *
+               (VehicleModel::kGravity + config_.climb_gain * (climb - v_est_.z())) / tilt;
+  return c;
+}
+
+ActuatorCommand SimAutopilot::position_control(const Eigen::Vector3d& p_target,
+                                               const Eigen::Vector3d& v_ff, double yaw_target,
+                                               bool have_yaw, const VehicleTruth& truth) {
+  Eigen::Vector2d v_d =
+      v_ff.head<2>() + config_.position_gain * (p_target.head<2>() - p_est_.head<2>());
+  const double v_max = std::max(2.0, v_ff.head<2>().norm() * 1.2);
+  if (v_d.norm() > v_max) {
+    v_d *= v_max / v_d.norm();
+  }
+  // Drag feed-forward (the autopilot is tuned for its airframe), then the velocity loop.
+  const double k = vehicle_.drag_linear_per_s + vehicle_.drag_quadratic_per_m * v_d.norm();
+  Eigen::Vector2d a = k * v_d + config_.velocity_gain * (v_d - v_est_.head<2>());
+  if (a.norm() > config_.max_accel_mps2) {
+    a *= config_.max_accel_mps2 / a.norm();
+  }
+  const double psi = truth.yaw;
+  const double a_forward = a.x() * std::cos(psi) + a.y() * std::sin(psi);
+  const double a_left = -a.x() * std::sin(psi) + a.y() * std::cos(psi);
+  const double g = VehicleModel::kGravity;
+  const double pitch =
+      std::clamp(std::atan(a_forward / g), -config_.max_tilt_rad, config_.max_tilt_rad);
+  const double roll =
+      std::clamp(std::atan(-a_left / g), -config_.max_tilt_rad, config_.max_tilt_rad);
+  double yaw_rate = 0.0;
+  if (have_yaw) {
+    yaw_rate = std::clamp(1.5 * std::remainder(yaw_target - psi, 2.0 * M_PI),
+                          -config_.max_yaw_rate_rad_s, config_.max_yaw_rate_rad_s);
+  }
+  const double climb = std::clamp(config_.altitude_gain * (p_target.z() - p_est_.z()) + v_ff.z(),
+                                  -config_.climb_rate_max_down_mps, config_.climb_rate_max_up_mps);
+  return vertical(roll, pitch, yaw_rate, climb, truth);
+}
+
+ActuatorCommand SimAutopilot::control(int64_t now_ns, const VehicleTruth& truth, double dt) {
+  estimate(truth, dt);
+  if (!armed_) {
+    return ActuatorCommand{};
+  }
+  if (!hold_init_) {
+    hold_target_ = p_est_;
+    hold_yaw_ = truth.yaw;
+    hold_init_ = true;
+  }
+  const double g = VehicleModel::kGravity;
+  switch (mode_) {
+    case FlightMode::kHold:
+      if (truth.landed) {
+        return ActuatorCommand{0.0, 0.0, 0.0, 0.5 * vehicle_.mass_kg * g};  // idle on the pad
+      }
+      return position_control(hold_target_, Eigen::Vector3d::Zero(), hold_yaw_, true, truth);
+    case FlightMode::kMission: {
+      if (mission_.empty()) {
+        return position_control(hold_target_, Eigen::Vector3d::Zero(), hold_yaw_, true, truth);
+      }
+      if (taking_off_) {
+        const Eigen::Vector3d target(hold_target_.x(), hold_target_.y(), mission_.front().z());
+        if (std::abs(p_est_.z() - target.z()) < 0.5) {
+          taking_off_ = false;
+          events_.push_back(AutopilotEvent{now_ns, "mission: take-off complete", false});
+        }
+        return position_control(target, Eigen::Vector3d::Zero(), hold_yaw_, true, truth);
+      }
+      if (mission_done_ || leg_ + 1 >= mission_.size()) {
+        if (!mission_done_) {
+          mission_done_ = true;
+          events_.push_back(AutopilotEvent{now_ns, "mission: last waypoint reached", false});
+        }
+        return position_control(mission_.back(), Eigen::Vector3d::Zero(), hold_yaw_, false, truth);
+      }
+      const Eigen::Vector3d& a = mission_[leg_];
+      const Eigen::Vector3d& b = mission_[leg_ + 1];
+      const Eigen::Vector2d ab = (b - a).head<2>();
+      const double len = std::max(ab.norm(), 1e-6);
+      const Eigen::Vector2d dir = ab / len;
+      const double s = std::clamp((p_est_.head<2>() - a.head<2>()).dot(dir), 0.0, len);
+      const Eigen::Vector2d carrot = a.head<2>() + dir * std::min(len, s + config_.lookahead_m);
+      const double to_end = (b.head<2>() - p_est_.head<2>()).norm();
+      double speed = mission_speed_;
+      if (leg_ + 2 < mission_.size()) {
+        // Slow for the corner: v^2 = v_corner^2 + 2 a d.
+        speed = std::min(speed, std::sqrt(config_.corner_speed_mps * config_.corner_speed_mps +
+                                          2.0 * 1.2 * std::max(0.0, to_end - 1.0)));
+      } else {
+        speed = std::min(speed, std::sqrt(2.0 * 1.0 * to_end) + 0.3);
+      }
+      const Eigen::Vector2d towards = carrot - p_est_.head<2>();
+      const Eigen::Vector2d v = towards.norm() > 1e-6
+                                    ? Eigen::Vector2d(towards.normalized() * speed)
+                                    : Eigen::Vector2d::Zero();
+      const double z = a.z() + (b.z() - a.z()) * s / len;
+      hold_yaw_ = std::atan2(dir.y(), dir.x());
+      if (to_end < config_.waypoint_radius_m) {
+        ++leg_;
+      }
+      // The carrot sets the velocity; the position term only holds the leg's altitude.
+      ActuatorCommand c =
+          position_control(Eigen::Vector3d(p_est_.x(), p_est_.y(), z),
+                           Eigen::Vector3d(v.x(), v.y(), 0.0), hold_yaw_, true, truth);
+      hold_target_ = p_est_;
+      return c;
+    }
+    case FlightMode::kOffboard: {
+      const bool stale =
+          setpoint_ns_ < 0 || now_ns - setpoint_ns_ > seconds_to_ns(config_.offboard_timeout_s);
+      if (stale && failsafe_ == Failsafe::kNone) {
+        failsafe_ = Failsafe::kHold;
+        failsafe_since_ns_ = now_ns;
+        hold_target_ = p_est_;
+        events_.push_back(AutopilotEvent{now_ns, "offboard setpoints lost: failsafe hold", true});
+      }
+      if (failsafe_ == Failsafe::kHold) {
+        if (now_ns - failsafe_since_ns_ > seconds_to_ns(config_.failsafe_hold_s)) {
+          set_mode(FlightMode::kLand, now_ns, "offboard loss failsafe: land", true);
+          return vertical(0.0, 0.0, 0.0, -config_.land_speed_mps, truth);
+        }
+        if (gps_ok_) {
+          return position_control(hold_target_, Eigen::Vector3d::Zero(), hold_yaw_, false, truth);
+        }
+        return vertical(0.0, 0.0, 0.0, config_.altitude_gain * (hold_target_.z() - p_est_.z()),
+                        truth);
+      }
+      double climb = 0.0;
+      if (profile_ == drivers::AutopilotProfile::kArduPilot) {
+        const double t = setpoint_thrust_ - 0.5;
+        climb = t >= 0.0 ? 2.0 * t * config_.climb_rate_max_up_mps
+                         : 2.0 * t * config_.climb_rate_max_down_mps;
+        return vertical(setpoint_.roll_rad, setpoint_.pitch_rad, setpoint_.yaw_rate_rad_s, climb,
+                        truth);
+      }
+      ActuatorCommand c;
+      c.roll_rad = setpoint_.roll_rad;
+      c.pitch_rad = setpoint_.pitch_rad;
+      c.yaw_rate_rad_s = setpoint_.yaw_rate_rad_s;
+      c.thrust_n = setpoint_thrust_ / config_.hover_thrust * vehicle_.mass_kg * g;
+      return c;
+    }
+    case FlightMode::kManual:
+      return vertical(0.0, 0.0, 0.0,
+                      std::clamp(config_.altitude_gain * (hold_target_.z() - p_est_.z()),
+                                 -config_.climb_rate_max_down_mps, config_.climb_rate_max_up_mps),
+                      truth);
+    case FlightMode::kLand:
+      if (truth.landed) {
+        if (armed_) {
+          armed_ = false;
+          events_.push_back(AutopilotEvent{now_ns, "landed: disarmed", false});
+        }
+        return ActuatorCommand{};
+      }
+      if (gps_ok_) {
+        ActuatorCommand c =
+            position_control(hold_target_, Eigen::Vector3d::Zero(), hold_yaw_, false, truth);
+        return vertical(c.roll_rad, c.pitch_rad, 0.0, -config_.land_speed_mps, truth);
+      }
+      return vertical(0.0, 0.0, 0.0, -config_.land_speed_mps, truth);
+    default:
+      return vertical(0.0, 0.0, 0.0, 0.0, truth);
+  }
+}
+
+void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vector<uint8_t>& out) {
+  if (boot_ns_ < 0) {
+    boot_ns_ = now_ns;
+  }
+  out.insert(out.end(), pending_out_.begin(), pending_out_.end());
+  pending_out_.clear();
+  uint8_t buf[mav::kMaxFrameLength];
+  auto put = [&](std::size_t len) { out.insert(out.end(), buf, buf + len); };
+  const uint32_t boot_ms = static_cast<uint32_t>((now_ns - boot_ns_) / kNsPerMs);
+  if (now_ns >= next_heartbeat_ns_) {
+    mav::Heartbeat hb;
+    hb.type = mav::kMavTypeQuadrotor;
+    hb.autopilot = profile_ == drivers::AutopilotProfile::kPx4 ? mav::kMavAutopilotPx4
+                                                               : mav::kMavAutopilotArdupilotmega;
+    hb.base_mode = static_cast<uint8_t>(mav::kModeFlagCustomModeEnabled |
+                                        (armed_ ? mav::kModeFlagSafetyArmed : 0));
+    hb.custom_mode = drivers::encode_custom_mode(profile_, mode_);
+    hb.system_status = armed_ ? mav::kMavStateActive : mav::kMavStateStandby;
+    put(encoder_.encode(hb, buf));
+    next_heartbeat_ns_ = now_ns + kNsPerSecond;
+  }
+  if (now_ns >= next_attitude_ns_) {
+    mav::Attitude att;
+    att.time_boot_ms = boot_ms;
+    const drivers::Euler ned = drivers::attitude_enu_flu_to_ned_frd(
+        rotation_from_euler(truth.roll, truth.pitch, truth.yaw));
+    att.roll = static_cast<float>(ned.roll);
+    att.pitch = static_cast<float>(ned.pitch);
+    att.yaw = static_cast<float>(ned.yaw);
+    const Eigen::Vector3d w = drivers::flu_to_frd(truth.rates_flu);
+    att.rollspeed = static_cast<float>(w.x());
+    att.pitchspeed = static_cast<float>(w.y());
+    att.yawspeed = static_cast<float>(w.z());
+    put(encoder_.encode(att, buf));
+    next_attitude_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.attitude_rate_hz);
+  }
+  if (gps_ok_ && now_ns >= next_position_ns_) {
+    mav::LocalPositionNed pos;
+    pos.time_boot_ms = boot_ms;
+    const Eigen::Vector3d p = drivers::enu_to_ned(p_est_);
+    const Eigen::Vector3d v = drivers::enu_to_ned(v_est_);
+    pos.x = static_cast<float>(p.x());
+    pos.y = static_cast<float>(p.y());
+    pos.z = static_cast<float>(p.z());
+    pos.vx = static_cast<float>(v.x());
+    pos.vy = static_cast<float>(v.y());
+    pos.vz = static_cast<float>(v.z());
+    put(encoder_.encode(pos, buf));
+    next_position_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.position_rate_hz);
+  }
+  if (now_ns >= next_gps_ns_) {
+    mav::GpsRawInt gps;
+    gps.time_usec = static_cast<uint64_t>((now_ns - boot_ns_) / 1000);
+    // Around the paper's site (CFB Suffield, Alberta), a flat-earth offset is plenty here.
+    constexpr double kLat0 = 50.2717, kLon0 = -111.1760, kR = 6378137.0;
+    const Eigen::Vector3d p = truth.p_enu + gps_error_;
+    gps.lat = static_cast<int32_t>((kLat0 + p.y() / kR * 180.0 / M_PI) * 1e7);
+    gps.lon = static_cast<int32_t>(
+        (kLon0 + p.x() / (kR * std::cos(kLat0 * M_PI / 180.0)) * 180.0 / M_PI) * 1e7);
+    gps.alt = static_cast<int32_t>((750.0 + p.z()) * 1000.0);
+    gps.fix_type = gps_ok_ ? mav::kGpsFix3d : mav::kGpsFixNone;
+    gps.satellites_visible = gps_ok_ ? 14 : 0;
+    gps.eph = gps_ok_ ? 80 : 9999;
+    gps.epv = gps_ok_ ? 120 : 9999;
+    put(encoder_.encode(gps, buf));
+    next_gps_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.gps_rate_hz);
+  }
+  if (now_ns >= next_sys_ns_) {
+    mav::SysStatus sys;
+    const double hours = ns_to_seconds(now_ns - boot_ns_) / 3600.0;
+    sys.voltage_battery = static_cast<uint16_t>(std::max(21.0, 25.2 - 6.0 * hours) * 1000.0);
+    sys.battery_remaining = static_cast<int8_t>(std::max(0.0, 100.0 - 150.0 * hours));
+    sys.current_battery = 3500;
+    put(encoder_.encode(sys, buf));
+    next_sys_ns_ = now_ns + kNsPerSecond;
+  }
+}
+
+}  // namespace homeward::hil
