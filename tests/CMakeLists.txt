@@ -115,3 +115,12 @@ target_compile_definitions(test_perception_process PRIVATE
   HOMEWARD_PERCEPTION_BIN="$<TARGET_FILE:homeward-perception>"
   HOMEWARD_CAMERA_BIN="$<TARGET_FILE:homeward-camera>")
 add_dependencies(test_perception_process homeward-perception homeward-camera)
+
+homeward_test(test_hil
+  SOURCES hil/test_world_renderer.cpp hil/test_vehicle_gimbal.cpp hil/test_sim_devices.cpp
+  LIBS homeward::hil_sim)
+homeward_test(test_hil_mission
+  SOURCES hil/test_lockstep_mission.cpp
+  LIBS homeward::hil_mission
+  PROPERTIES TIMEOUT 600)
+target_compile_definitions(test_hil_mission PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

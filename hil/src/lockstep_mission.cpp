@@ -52,6 +52,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   pc.map_dir = map_dir;
 
   Bench bench(sc, cc.mount);
+  bench.set_parallel_rendering(true);
   control::ControlCore core(cc);
   drivers::AutopilotLink link(cc.autopilot);
   drivers::mavlink::Parser parser;

@@ -65,7 +65,7 @@ void draw_axes(cv::Mat& img, const Axes& a, const std::string& title, const std:
     }
   }
   cv::rectangle(img, a.area, kInk, 1);
-  cv::putText(img, title, cv::Point(a.area.x, 28), cv::FONT_HERSHEY_SIMPLEX, 0.7, kInk, 2,
+  cv::putText(img, title, cv::Point(a.area.x + 90, 28), cv::FONT_HERSHEY_SIMPLEX, 0.7, kInk, 2,
               cv::LINE_AA);
   cv::putText(img, xl, cv::Point(a.area.x + a.area.width / 2 - 60, img.rows - 12),
               cv::FONT_HERSHEY_SIMPLEX, 0.5, kInk, 1, cv::LINE_AA);

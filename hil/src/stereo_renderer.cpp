@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 namespace homeward::hil {
 
@@ -181,6 +182,14 @@ void StereoRenderer::render_radiance(const Transform& T_world_sensor, float* out
   }
 }
 
+void StereoRenderer::set_parallel(bool parallel) {
+  parallel_ = parallel;
+  if (parallel && !right_renderer_) {
+    right_renderer_ = std::make_unique<StereoRenderer>(world_, config_, 0);
+    right_radiance_.resize(radiance_.size());
+  }
+}
+
 void StereoRenderer::render_blurred(const Transform& T0, const Transform& T1, float* out) {
   if (config_.motion_blur_s <= 0.0) {
     render_radiance(T0, out);
@@ -237,6 +246,18 @@ void StereoRenderer::render_pair(const Transform& T_world_left, const Transform&
   } else {
     const double b = 1.0 - std::exp(-dt_s / config_.exposure_tau_s);
     gain_ += b * (wanted - gain_);
+  }
+  if (parallel_) {
+    // The right eye on a second thread while the left is exposed; the noise stays
+    // deterministic because each eye draws its offset into the table before the split.
+    std::thread right_eye([&] {
+      right_renderer_->render_blurred(T_world_left * T_left_right, T_world_left_end * T_left_right,
+                                      right_radiance_.data());
+    });
+    expose(radiance_.data(), left);
+    right_eye.join();
+    expose(right_radiance_.data(), right);
+    return;
   }
   expose(radiance_.data(), left);
   render_blurred(T_world_left * T_left_right, T_world_left_end * T_left_right, radiance_.data());

@@ -43,6 +43,7 @@ class Bench {
   SimAutopilot& autopilot() { return autopilot_; }
   SimGimbal& gimbal_node() { return gimbal_node_; }
   const CameraConfig& camera() const { return renderer_->config(); }
+  void set_parallel_rendering(bool parallel) { renderer_->set_parallel(parallel); }
 
  private:
   std::unique_ptr<World> world_;

@@ -6,6 +6,7 @@
 // motion blur over the exposure time.
 
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -53,6 +54,10 @@ class StereoRenderer {
   void render_pair(const Transform& T_world_left, const Transform& T_world_left_end, double dt_s,
                    uint8_t* left, uint8_t* right);
 
+  /// Renders the right eye on a second thread (the lockstep bench); the benchmark measures the
+  /// one-core path.
+  void set_parallel(bool parallel);
+
   const CameraConfig& config() const { return config_; }
   double exposure_gain() const { return gain_; }
 
@@ -70,6 +75,9 @@ class StereoRenderer {
   double gain_ = 1.0;
   double illumination_ = 1.0;
   bool first_ = true;
+  bool parallel_ = false;
+  std::unique_ptr<StereoRenderer> right_renderer_;  // its z-buffer and scratch, for the thread
+  std::vector<float> right_radiance_;
 };
 
 }  // namespace homeward::hil

@@ -1,0 +1,94 @@
+// The whole system on the bench: take-off, learn under GPS, GPS loss, the visual return and the
+// hover at home, flown by the real perception and control logic through the real protocols.
+// This is CI's mission (config/scenarios/ci-short.yaml, about 150 m).
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "homeward/common/config.hpp"
+#include "homeward/hil/lockstep_mission.hpp"
+#include "homeward/hil/scenario.hpp"
+
+#ifndef HOMEWARD_SOURCE_DIR
+#error "HOMEWARD_SOURCE_DIR must be defined"
+#endif
+
+namespace homeward::hil {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string scenario_path(const std::string& name) {
+  return std::string(HOMEWARD_SOURCE_DIR) + "/config/scenarios/" + name;
+}
+
+TEST(Scenarios, EveryShippedScenarioLoadsAndValidates) {
+  int count = 0;
+  for (const auto& entry :
+       fs::directory_iterator(std::string(HOMEWARD_SOURCE_DIR) + "/config/scenarios")) {
+    if (entry.path().extension() == ".yaml") {
+      SCOPED_TRACE(entry.path().string());
+      EXPECT_NO_THROW(load_scenario(entry.path().string()));
+      ++count;
+    }
+  }
+  EXPECT_GE(count, 2);
+}
+
+TEST(Scenarios, AMisspeltKeyIsAnErrorNamingItsPath) {
+  const fs::path p = fs::temp_directory_path() / "homeward-bad-scenario.yaml";
+  std::ofstream(p) << "name: x\nroute: {altitude_m: 12, waypoints: [[0, 0], [10, 0]]}\n"
+                      "return: {sped_mps: 3}\n";
+  try {
+    load_scenario(p.string());
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "return.sped_mps");
+  }
+}
+
+TEST(LockstepMission, FliesTheCiRouteHomeByVisionWithinItsBounds) {
+  const Scenario sc = load_scenario(scenario_path("ci-short.yaml"));
+  MissionOptions options;
+  options.out_dir = (fs::temp_directory_path() / "homeward-ci-mission").string();
+  options.progress = false;
+  const MissionOutcome o = run_lockstep_mission(sc, options);
+  const MissionRecord& r = o.record;
+  EXPECT_EQ(r.result, "home");
+  EXPECT_TRUE(o.pass) << o.report_json;
+  const Stats ct = stats_of(cross_track(r, sc.return_altitude_offset_m).error_m);
+  EXPECT_GT(ct.count, 1000u);
+  EXPECT_LE(ct.max, sc.pass.cross_track_max_m);
+  EXPECT_LE(ct.rms, sc.pass.cross_track_rms_m);
+  EXPECT_GE(r.home_error_m, 0.0);
+  EXPECT_LE(r.home_error_m, sc.pass.home_error_max_m);
+  // The return localised against the map nearly everywhere.
+  int localised = 0;
+  for (const auto& k : r.keyframes) {
+    localised += k.localised ? 1 : 0;
+  }
+  ASSERT_GT(r.keyframes.size(), 50u);
+  EXPECT_GE(static_cast<double>(localised) / r.keyframes.size(), 0.95);
+  // The safety log tells the mission's story.
+  ASSERT_GE(r.transitions.size(), 3u);
+  EXPECT_EQ(r.transitions[0].to, "LEARN");
+  EXPECT_EQ(r.transitions[1].cause, "GPS lost");
+  EXPECT_EQ(r.transitions.back().to, "HOME_HOVER");
+  // What it wrote.
+  for (const char* f : {"report.json", "trajectory.csv", "map.png", "cross_track.png",
+                        "inliers.png", "orientation_error.png"}) {
+    EXPECT_TRUE(fs::exists(fs::path(options.out_dir) / f)) << f;
+  }
+  for (const char* key :
+       {"\"scenario\"", "\"result\"", "\"pass\"", "\"cross_track_m\"", "\"home_error_m\"",
+        "\"success_rate\"", "\"inliers\"", "\"vo\"", "\"perception_frame_ms\"",
+        "\"snapshot_age_ms\"", "\"control_wakeup_us\"", "\"transitions\"", "\"faults\""}) {
+    EXPECT_NE(o.report_json.find(key), std::string::npos) << key;
+  }
+}
+
+}  // namespace
+}  // namespace homeward::hil

@@ -1,0 +1,200 @@
+// The simulated autopilot and gimbal against homeward's own protocol logic (AutopilotLink,
+// GimbalLink), byte for byte and frame for frame through the real codecs: what
+// homeward-control would see of a real PX4/ArduPilot and a real DroneCAN gimbal.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <vector>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/drivers/autopilot/autopilot_link.hpp"
+#include "homeward/drivers/gimbal/gimbal_link.hpp"
+#include "homeward/hil/gimbal_model.hpp"
+#include "homeward/hil/sim_autopilot.hpp"
+#include "homeward/hil/sim_gimbal.hpp"
+#include "homeward/hil/vehicle_model.hpp"
+
+namespace homeward::hil {
+namespace {
+
+using drivers::FlightMode;
+
+class AutopilotRig {
+ public:
+  explicit AutopilotRig(const std::string& profile = "ardupilot")
+      : config_(make_config(profile)),
+        vehicle_(VehicleConfig{}, WindConfig{}, 1),
+        sim_(sim_config(profile), VehicleConfig{}, 1),
+        link_(config_) {
+    vehicle_.reset(Eigen::Vector3d(0, 0, 0), 0.0);
+    sim_.set_mission({{0, 0, 10}, {30, 0, 10}}, 5.0);
+  }
+
+  static drivers::AutopilotConfig make_config(const std::string& profile) {
+    drivers::AutopilotConfig c;
+    c.profile =
+        profile == "px4" ? drivers::AutopilotProfile::kPx4 : drivers::AutopilotProfile::kArduPilot;
+    return c;
+  }
+  static SimAutopilotConfig sim_config(const std::string& profile) {
+    SimAutopilotConfig c;
+    c.profile = profile;
+    return c;
+  }
+
+  // Runs for seconds; the companion streams `setpoint` while `stream` is true.
+  void run(double seconds, bool stream = false,
+           drivers::AttitudeSetpoint setpoint = drivers::AttitudeSetpoint{}) {
+    const int64_t end = t_ + seconds_to_ns(seconds);
+    for (; t_ < end; t_ += 2 * kNsPerMs) {
+      vehicle_.step(sim_.control(t_, vehicle_.truth(), 0.002), 0.002);
+      bytes_.clear();
+      sim_.transmit(t_, vehicle_.truth(), bytes_);
+      for (std::size_t off = 0; off < bytes_.size();) {
+        off += parser_.push(bytes_.data() + off, bytes_.size() - off);
+        drivers::mavlink::Frame f;
+        while (parser_.next(f)) {
+          link_.on_frame(f, t_);
+        }
+      }
+      if (stream && t_ % (20 * kNsPerMs) == 0) {
+        setpoint.t_ns = t_;
+        link_.set_setpoint(setpoint);
+      }
+      const std::size_t n = link_.produce(t_, out_.data());
+      sim_.receive(out_.data(), n, t_);
+      drivers::ModeResult r;
+      if (link_.take_mode_result(r)) {
+        results_.push_back(r);
+      }
+    }
+  }
+
+  drivers::AutopilotConfig config_;
+  VehicleModel vehicle_;
+  SimAutopilot sim_;
+  drivers::AutopilotLink link_;
+  drivers::mavlink::Parser parser_;
+  std::vector<uint8_t> bytes_;
+  std::array<uint8_t, drivers::AutopilotLink::kOutputCapacity> out_{};
+  std::vector<drivers::ModeResult> results_;
+  int64_t t_ = 0;
+};
+
+TEST(SimAutopilot, TelemetryDecodesAsARealAutopilotWould) {
+  AutopilotRig rig;
+  rig.run(2.0);
+  const auto tel = rig.link_.telemetry(rig.t_);
+  EXPECT_TRUE(tel.link_ok);
+  EXPECT_TRUE(tel.armed);
+  EXPECT_EQ(tel.mode, FlightMode::kHold);
+  EXPECT_TRUE(tel.gps_ok);
+  EXPECT_EQ(tel.gps_satellites, 14);
+  EXPECT_NEAR(tel.position_enu_m[2], 0.0, 2.0);
+  EXPECT_EQ(rig.parser_.stats().dropped_total(), 0u);
+}
+
+TEST(SimAutopilot, FliesTheMissionWhenAskedAndRejectsItWithoutGps) {
+  AutopilotRig rig;
+  rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
+  rig.run(20.0);
+  ASSERT_EQ(rig.results_.size(), 1u);
+  EXPECT_TRUE(rig.results_[0].accepted);
+  EXPECT_TRUE(rig.sim_.mission_complete());
+  EXPECT_NEAR(rig.vehicle_.truth().p_enu.x(), 30.0, 2.5);
+  EXPECT_NEAR(rig.vehicle_.truth().p_enu.z(), 10.0, 2.0);
+
+  AutopilotRig no_gps;
+  no_gps.sim_.set_gps_available(false, 0);
+  no_gps.link_.request_mode(drivers::ModeRequest{2, FlightMode::kMission}, 0);
+  no_gps.run(2.0);
+  ASSERT_EQ(no_gps.results_.size(), 1u);
+  EXPECT_FALSE(no_gps.results_[0].accepted);
+  EXPECT_EQ(no_gps.results_[0].mav_result, 2);  // MAV_RESULT_DENIED
+}
+
+TEST(SimAutopilot, GpsLossReportsNoFixAndDropsToAltitudeHold) {
+  AutopilotRig rig;
+  rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
+  rig.run(8.0);
+  rig.sim_.set_gps_available(false, rig.t_);
+  rig.run(1.5);
+  const auto tel = rig.link_.telemetry(rig.t_);
+  EXPECT_FALSE(tel.gps_ok);
+  EXPECT_EQ(tel.gps_fix_type, 1);
+  EXPECT_EQ(tel.mode, FlightMode::kManual);  // ALT_HOLD: no position without GPS
+}
+
+TEST(SimAutopilot, OffboardFollowsSetpointsAndFailsSafeWhenTheyStop) {
+  for (const std::string profile : {"ardupilot", "px4"}) {
+    SCOPED_TRACE(profile);
+    AutopilotRig rig(profile);
+    rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
+    rig.run(6.0);  // airborne
+    const double z0 = rig.vehicle_.truth().p_enu.z();
+    rig.link_.request_mode(drivers::ModeRequest{2, FlightMode::kOffboard}, rig.t_);
+    drivers::AttitudeSetpoint sp;
+    sp.pitch_rad = 0.1;
+    sp.climb_rate_mps = 0.5;
+    rig.run(3.0, true, sp);
+    ASSERT_EQ(rig.results_.size(), 2u);
+    EXPECT_TRUE(rig.results_[1].accepted);
+    EXPECT_EQ(rig.sim_.mode(), FlightMode::kOffboard);
+    EXPECT_GT(rig.vehicle_.truth().p_enu.z(), z0 + 0.3);  // it climbs as asked
+    EXPECT_NEAR(rig.vehicle_.truth().pitch, 0.1, 0.02);
+    // The stream stops: hold, then land.
+    rig.run(3.0);
+    EXPECT_TRUE(rig.sim_.in_failsafe());
+    EXPECT_EQ(rig.sim_.mode(), FlightMode::kOffboard);
+    rig.run(5.0);
+    EXPECT_EQ(rig.sim_.mode(), FlightMode::kLand);
+  }
+}
+
+TEST(SimGimbal, ReportsItsJointsOverDroneCanAndFollowsAngularCommands) {
+  GimbalModelConfig config;
+  GimbalModel model(config);
+  SimGimbal node(model);
+  drivers::GimbalConfig gc;
+  drivers::GimbalLink link(gc);
+  std::vector<can_frame> frames;
+  std::array<can_frame, drivers::GimbalLink::kMaxFramesOut> out{};
+  int64_t t = 0;
+  auto run = [&](double seconds) {
+    const int64_t end = t + seconds_to_ns(seconds);
+    for (; t < end; t += 2 * kNsPerMs) {
+      model.step(ns_to_seconds(t), 0.002, 0.0, 0.0, 0.0);
+      frames.clear();
+      node.transmit(t, frames);
+      for (const auto& f : frames) {
+        link.on_frame(f, t);
+      }
+      const std::size_t n = link.produce(t, out.data());
+      for (std::size_t i = 0; i < n; ++i) {
+        node.receive(out[i], t);
+      }
+    }
+  };
+  run(2.0);
+  auto state = link.state(t);
+  EXPECT_TRUE(state.online);
+  EXPECT_EQ(state.gimbal_node_id, 20);
+  EXPECT_NEAR(state.pitch_rad, model.joints().pitch, 1e-3);
+  for (int i = 0; i < 100; ++i) {
+    link.set_command(drivers::GimbalCommand{t, 0.0, 0.4, -0.6});
+    run(0.02);
+  }
+  state = link.state(t);
+  EXPECT_GT(node.commands_received(), 50u);
+  EXPECT_NEAR(model.joints().pitch, 0.4, 1e-3);
+  EXPECT_NEAR(model.joints().yaw, -0.6, 1e-3);
+  EXPECT_NEAR(state.yaw_rad, -0.6, 1e-2);
+  // Silent (power loss): the link reports it offline after DroneCAN's 3 s timeout.
+  node.set_silent(true);
+  run(3.5);
+  EXPECT_FALSE(link.state(t).online);
+}
+
+}  // namespace
+}  // namespace homeward::hil

@@ -1,0 +1,137 @@
+// The village and the camera: what perception sees must be geometrically right (stereo
+// disparity equals fx b / depth) and the world must be the same for the same seed.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "homeward/common/camera_mount.hpp"
+#include "homeward/hil/stereo_renderer.hpp"
+#include "homeward/hil/texture.hpp"
+#include "homeward/hil/world.hpp"
+
+namespace homeward::hil {
+namespace {
+
+const std::vector<Eigen::Vector2d> kRoute = {{0, 0}, {60, 0}, {60, 40}};
+
+WorldConfig small_world() {
+  WorldConfig c;
+  c.margin_m = 20.0;
+  c.texel_m = 0.05;
+  return c;
+}
+
+TEST(FractalNoise, HasZeroMeanAndUnitDeviation) {
+  std::mt19937 rng(3);
+  const auto v = fractal_noise(512, 256, 64.0, 8, 0.8, rng);
+  const double mean = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+  double var = 0.0;
+  for (float x : v) {
+    var += (x - mean) * (x - mean);
+  }
+  EXPECT_NEAR(mean, 0.0, 1e-3);
+  EXPECT_NEAR(std::sqrt(var / v.size()), 1.0, 1e-3);
+}
+
+TEST(Texture, PyramidLevelsKeepTheMeanAndFilteringBlursFineDetail) {
+  // A one-texel checkerboard: unfiltered it alternates 0/255, at a footprint of 4 texels the
+  // sample is its mean, as a lens averaging the detail would see it.
+  std::vector<uint8_t> px(64 * 64);
+  for (int y = 0; y < 64; ++y) {
+    for (int x = 0; x < 64; ++x) {
+      px[y * 64 + x] = ((x + y) % 2) ? 255 : 0;
+    }
+  }
+  const Texture t(64, 64, px);
+  EXPECT_EQ(t.levels(), 7);
+  EXPECT_NEAR(t.sample(10.5f, 10.5f, 1.0f), 0.0f, 1.0f);
+  EXPECT_NEAR(t.sample(10.5f, 11.5f, 1.0f), 255.0f, 1.0f);
+  EXPECT_NEAR(t.sample(10.3f, 11.7f, 4.0f), 127.5f, 2.0f);
+}
+
+TEST(World, IsTheSameForTheSameSeedAndKeepsTheAlleysClear) {
+  const World a(small_world(), 5, kRoute);
+  const World b(small_world(), 5, kRoute);
+  const World c(small_world(), 6, kRoute);
+  ASSERT_EQ(a.containers().size(), b.containers().size());
+  ASSERT_GT(a.containers().size(), 10u);
+  for (std::size_t i = 0; i < a.containers().size(); ++i) {
+    EXPECT_EQ(a.containers()[i].centre, b.containers()[i].centre);
+  }
+  EXPECT_NE(a.containers().front().centre, c.containers().front().centre);
+  // No wall within the alley's half-width of the route at flying height either way.
+  for (double s = 0.0; s <= 100.0; s += 0.5) {
+    const Eigen::Vector2d p = s <= 60.0 ? Eigen::Vector2d(s, 0.0) : Eigen::Vector2d(60.0, s - 60.0);
+    EXPECT_FALSE(a.collides(Eigen::Vector3d(p.x(), p.y(), 1.0))) << "at " << p.transpose();
+  }
+}
+
+// Sum of absolute differences between left row and right row shifted by d (sub-pixel by linear
+// interpolation), over the central block.
+double sad(const std::vector<uint8_t>& l, const std::vector<uint8_t>& r, int w, int h, double d,
+           int half_w = 60, int half_h = 40) {
+  double sum = 0.0;
+  for (int y = h / 2 - half_h; y < h / 2 + half_h; ++y) {
+    for (int x = w / 2 - half_w; x < w / 2 + half_w; ++x) {
+      const double xr = x - d;
+      const int x0 = static_cast<int>(std::floor(xr));
+      const double f = xr - x0;
+      const double v = (1 - f) * r[y * w + x0] + f * r[y * w + x0 + 1];
+      sum += std::abs(l[y * w + x] - v);
+    }
+  }
+  return sum;
+}
+
+TEST(StereoRenderer, DisparityOverFlatGroundIsFocalTimesBaselineOverDepth) {
+  const World world(small_world(), 5, kRoute);
+  CameraConfig cam;
+  cam.read_noise_dn = 0.0;
+  cam.shot_noise_gain = 0.0;
+  StereoRenderer renderer(world, cam, 1);
+  // Looking straight down from 10 m over open grass (away from containers).
+  const Eigen::Matrix3d C = rotation_from_euler(0.0, M_PI / 2, 0.0) * C_mount_sensor();
+  const Transform T(C, Eigen::Vector3d(30.0, 0.0, 10.0));
+  std::vector<uint8_t> left(cam.width * cam.height), right(left.size());
+  renderer.render_pair(T, T, 1.0 / 15, left.data(), right.data());
+  double best = 1e18, best_d = 0.0;
+  for (double d = 0.0; d <= 10.0; d += 0.05) {
+    const double e = sad(left, right, cam.width, cam.height, d);
+    if (e < best) {
+      best = e;
+      best_d = d;
+    }
+  }
+  EXPECT_NEAR(best_d, cam.fx * cam.baseline_m / 10.0, 0.15);
+}
+
+TEST(StereoRenderer, ContainersAppearWherePinholeProjectionPutsThem) {
+  const World world(small_world(), 5, kRoute);
+  CameraConfig cam;
+  cam.read_noise_dn = 0.0;
+  cam.shot_noise_gain = 0.0;
+  StereoRenderer renderer(world, cam, 1);
+  const Container& box = world.containers().front();
+  // Straight above the roof's centre at 10 m: the image centre is roof; the depth there is
+  // 10 - height, so the roof's disparity is larger than the ground's.
+  const Eigen::Matrix3d C = rotation_from_euler(0.0, M_PI / 2, 0.0) * C_mount_sensor();
+  const Transform T(C, Eigen::Vector3d(box.centre.x(), box.centre.y(), 10.0));
+  std::vector<uint8_t> left(cam.width * cam.height), right(left.size());
+  renderer.render_pair(T, T, 1.0 / 15, left.data(), right.data());
+  double best = 1e18, best_d = 0.0;
+  for (double d = 0.0; d <= 12.0; d += 0.05) {
+    const double e = sad(left, right, cam.width, cam.height, d, 30, 20);
+    if (e < best) {
+      best = e;
+      best_d = d;
+    }
+  }
+  EXPECT_NEAR(best_d, cam.fx * cam.baseline_m / (10.0 - box.height), 0.2);
+}
+
+}  // namespace
+}  // namespace homeward::hil
