@@ -81,6 +81,10 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   int64_t operator_heard = 0;
   uint64_t sequence = 0;
   bool mission_started = false, learn_sent = false, gps_failed = false;
+  // return.control: gps, the paper's first experiment: the autopilot flies the route back under
+  // GPS with the taught headings, while perception localises against the map all the way.
+  const bool gps_return = sc.return_control == "gps";
+  bool returning_gps = false;
   int64_t mission_done_ns = -1, home_since = -1, end_at = -1;
   std::size_t events_seen = 0;
   std::vector<Eigen::Vector3d> hover_positions;
@@ -196,7 +200,31 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
       commands[command_count++].type = ipc::CommandType::kLearn;
       learn_sent = true;
     }
-    if (!gps_failed) {
+    if (gps_return) {
+      if (!returning_gps && bench.autopilot().mission_complete()) {
+        if (mission_done_ns < 0) {
+          mission_done_ns = t;
+        }
+        if (t - mission_done_ns >= kNsPerSecond) {
+          std::vector<Eigen::Vector3d> back;
+          std::vector<double> yaw;
+          const double z = sc.altitude_m + sc.return_altitude_offset_m;
+          std::vector<Eigen::Vector2d> route = sc.waypoints;
+          for (auto it = route.rbegin(); it != route.rend(); ++it) {
+            back.emplace_back(it->x(), it->y(), z);
+          }
+          for (std::size_t i = 0; i + 1 < back.size(); ++i) {
+            const Eigen::Vector3d d = back[i] - back[i + 1];  // the taught direction of the leg
+            yaw.push_back(std::atan2(d.y(), d.x()));
+          }
+          bench.autopilot().restart_mission(back, sc.return_speed_mps, yaw, t);
+          perception.on_command(ipc::CommandType::kReturn);
+          returning_gps = true;
+          std::printf("[%7.2f s] bench: GPS return started (return.control: gps)\n",
+                      ns_to_seconds(t));
+        }
+      }
+    } else if (!gps_failed) {
       if (sc.gps_failure_at_route_end && bench.autopilot().mission_complete()) {
         if (mission_done_ns < 0) {
           mission_done_ns = t;
@@ -291,7 +319,8 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     s.autopilot_mode = drivers::to_string(bench.autopilot().mode());
     s.snapshot_age_ms = out.status.snapshot_age_ms;
     const control::State state = core.state();
-    if (state == control::State::kLearn) {
+    s.returning = state == control::State::kReturn || returning_gps;
+    if (state == control::State::kLearn && !returning_gps) {
       rec.learned_path.push_back(truth.p_enu);
       rec.learned_ticks.push_back(s);
     }
@@ -301,7 +330,9 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     rec.ticks.push_back(std::move(s));
 
     // How does it end?
-    if (state == control::State::kHomeHover) {
+    const bool at_home = state == control::State::kHomeHover ||
+                         (returning_gps && bench.autopilot().mission_complete());
+    if (at_home) {
       if (home_since < 0) {
         home_since = t;
       }

@@ -45,7 +45,7 @@ CrossTrack cross_track(const MissionRecord& r, double altitude_offset_m) {
   }
   const Eigen::Vector3d offset(0.0, 0.0, altitude_offset_m);
   for (const auto& t : r.ticks) {
-    if (t.state != "RETURN") {
+    if (!t.returning) {
       continue;
     }
     double best = 1e18, best_s = 0.0;

@@ -216,7 +216,8 @@ void write_mission_plots(const MissionRecord& r, const CrossTrack& xt,
     }
     const TickSample* prev = nullptr;
     for (const auto& t : r.ticks) {
-      const bool returning = t.state == "RETURN" || t.state == "HOME_HOVER" || t.state == "HOLD";
+      const bool returning =
+          t.returning || t.state == "RETURN" || t.state == "HOME_HOVER" || t.state == "HOLD";
       if (returning && prev != nullptr) {
         cv::line(img, a.to_px(prev->p.x(), prev->p.y()), a.to_px(t.p.x(), t.p.y()),
                  cv::Scalar(30, 30, 210), 2, cv::LINE_AA);

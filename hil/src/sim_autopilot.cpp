@@ -72,6 +72,14 @@ void SimAutopilot::set_mission(const std::vector<Eigen::Vector3d>& waypoints, do
   mission_done_ = false;
 }
 
+void SimAutopilot::restart_mission(const std::vector<Eigen::Vector3d>& waypoints, double speed_mps,
+                                   const std::vector<double>& leg_yaw, int64_t now_ns) {
+  set_mission(waypoints, speed_mps);
+  leg_yaw_ = leg_yaw;
+  taking_off_ = false;
+  set_mode(drivers::FlightMode::kMission, now_ns, "new mission uploaded and started", false);
+}
+
 void SimAutopilot::set_mode(FlightMode mode, int64_t now_ns, const std::string& why,
                             bool failsafe) {
   if (mode == mode_ && !failsafe) {
@@ -293,7 +301,7 @@ ActuatorCommand SimAutopilot::control(int64_t now_ns, const VehicleTruth& truth,
                                     ? Eigen::Vector2d(towards.normalized() * speed)
                                     : Eigen::Vector2d::Zero();
       const double z = a.z() + (b.z() - a.z()) * s / len;
-      hold_yaw_ = std::atan2(dir.y(), dir.x());
+      hold_yaw_ = leg_ < leg_yaw_.size() ? leg_yaw_[leg_] : std::atan2(dir.y(), dir.x());
       if (to_end < config_.waypoint_radius_m) {
         ++leg_;
       }

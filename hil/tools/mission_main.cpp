@@ -2,12 +2,16 @@
 // the visual return, the hover at home) and writes report.json, trajectory.csv and the plots.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "homeward/common/config.hpp"
 #include "homeward/hil/lockstep_mission.hpp"
 #include "homeward/hil/mission_report.hpp"
+#include "homeward/hil/report_plots.hpp"
 
 namespace {
 
@@ -37,6 +41,62 @@ void print_summary(const homeward::hil::Scenario& sc, const homeward::hil::Missi
       dir.c_str());
 }
 
+// Every scenario in a folder, in name order: one run each, then box plots of the localisation
+// inliers per keyframe and the cross-track error, one box per scenario (the paper's figures for
+// its speed and altitude experiments), and sweep.json with each run's figures.
+int sweep(const std::string& folder, const std::string& out, const std::string& control_config,
+          bool quiet) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(folder)) {
+    if (e.path().extension() == ".yaml") {
+      files.push_back(e.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) {
+    std::fprintf(stderr, "homeward-mission: no scenarios (*.yaml) in %s\n", folder.c_str());
+    return 2;
+  }
+  fs::create_directories(out);
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> inliers, errors;
+  std::ofstream json(out + "/sweep.json");
+  json << "[\n";
+  bool all_pass = true;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const auto sc = homeward::hil::load_scenario(files[i].string());
+    homeward::hil::MissionOptions options;
+    options.out_dir = out + "/" + sc.name;
+    options.control_config = control_config;
+    options.progress = !quiet;
+    std::printf("--- %s (%zu of %zu)\n", sc.name.c_str(), i + 1, files.size());
+    const auto o = homeward::hil::run_lockstep_mission(sc, options);
+    print_summary(sc, o, options.out_dir);
+    all_pass = all_pass && o.pass;
+    names.push_back(sc.name);
+    std::vector<double> in;
+    for (const auto& k : o.record.keyframes) {
+      in.push_back(k.inliers);
+    }
+    inliers.push_back(in);
+    errors.push_back(homeward::hil::cross_track(o.record, sc.return_altitude_offset_m).error_m);
+    std::string report = o.report_json;
+    while (!report.empty() && (report.back() == '\n' || report.back() == ' ')) {
+      report.pop_back();
+    }
+    json << report << (i + 1 < files.size() ? ",\n" : "\n");
+  }
+  json << "]\n";
+  homeward::hil::write_box_plot(out + "/inliers_box.png", "Localisation inliers per keyframe",
+                                "scenario", "inliers", names, inliers);
+  homeward::hil::write_box_plot(out + "/cross_track_box.png", "Cross-track error on the return",
+                                "scenario", "error [m]", names, errors);
+  std::printf("\nsweep: %zu scenarios, %s; %s/sweep.json, inliers_box.png, cross_track_box.png\n",
+              files.size(), all_pass ? "all passed" : "some failed", out.c_str());
+  return all_pass ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -47,7 +107,12 @@ int main(int argc, char** argv) {
   bool lockstep = false;
   bool realtime = false;
   bool quiet = false;
-  app.add_option("--scenario", scenario_path, "scenario YAML (config/scenarios/)")->required();
+  std::string sweep_dir;
+  auto* one = app.add_option("--scenario", scenario_path, "scenario YAML (config/scenarios/)");
+  app.add_option("--sweep", sweep_dir,
+                 "run every scenario in a folder (config/scenarios/speed, .../altitude) and "
+                 "draw box plots")
+      ->excludes(one);
   app.add_option("--out", out, "directory for report.json, trajectory.csv and plots");
   app.add_option("--control-config", control_config, "homeward-control configuration (YAML)");
   auto* ls = app.add_flag("--lockstep", lockstep,
@@ -57,6 +122,18 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no progress lines");
   CLI11_PARSE(app, argc, argv);
 
+  if (!sweep_dir.empty()) {
+    try {
+      return sweep(sweep_dir, out, control_config, quiet);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "homeward-mission: %s\n", e.what());
+      return 2;
+    }
+  }
+  if (scenario_path.empty()) {
+    std::fprintf(stderr, "homeward-mission: give --scenario FILE or --sweep FOLDER\n");
+    return 2;
+  }
   homeward::hil::Scenario scenario;
   try {
     scenario = homeward::hil::load_scenario(scenario_path);

@@ -35,7 +35,7 @@ TEST(Scenarios, EveryShippedScenarioLoadsAndValidates) {
       ++count;
     }
   }
-  EXPECT_GE(count, 2);
+  EXPECT_GE(count, 12);
 }
 
 TEST(Scenarios, AMisspeltKeyIsAnErrorNamingItsPath) {

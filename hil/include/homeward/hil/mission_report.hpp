@@ -26,6 +26,7 @@ struct TickSample {
   double gimbal_roll = 0.0, gimbal_pitch = 0.0, gimbal_yaw = 0.0;
   double cross_track_estimated_m = 0.0;
   std::string state;
+  bool returning = false;  // on the way home (control's RETURN, or the GPS-flown return)
   std::string autopilot_mode;
   double snapshot_age_ms = -1.0;
 };

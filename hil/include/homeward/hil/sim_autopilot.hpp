@@ -69,6 +69,10 @@ class SimAutopilot {
   /// The GPS mission the ground station uploaded: ENU waypoints at their altitude, flown in
   /// order after a vertical take-off to the first one's altitude.
   void set_mission(const std::vector<Eigen::Vector3d>& waypoints, double speed_mps);
+  /// A new mission flown from where the vehicle is (no take-off), each leg at the given heading
+  /// (condition-yaw items; empty: face the direction of travel). Restarts MISSION mode.
+  void restart_mission(const std::vector<Eigen::Vector3d>& waypoints, double speed_mps,
+                       const std::vector<double>& leg_yaw, int64_t now_ns);
   void set_gps_available(bool available, int64_t now_ns);
   bool gps_available() const { return gps_ok_; }
 
@@ -119,6 +123,7 @@ class SimAutopilot {
   // Mission.
   std::vector<Eigen::Vector3d> mission_;
   double mission_speed_ = 5.0;
+  std::vector<double> leg_yaw_;
   std::size_t leg_ = 0;
   bool taking_off_ = true;
   bool mission_done_ = false;

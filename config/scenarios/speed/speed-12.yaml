@@ -1,0 +1,11 @@
+# Experiment (b) of the paper: learn and return at 12 m/s, the return flown by the autopilot
+# under GPS (the taught headings), homeward localising against the map all the way.
+name: speed-12
+seed: 21
+route:
+  altitude_m: 12
+  waypoints: [[0, 0], [120, 0], [120, 70]]
+learn: {speed_mps: 12}
+return: {speed_mps: 12, altitude_offset_m: 0, control: gps}
+wind: {mean_mps: [1, 1, 0], gust_mps: 2}
+pass: {cross_track_max_m: 3.6, cross_track_rms_m: 1.5, home_error_max_m: 2.0, min_localization_rate: 0.9}
