@@ -30,6 +30,9 @@ add_library(homeward_hil_mission
   src/mission_report.cpp
   src/report_plots.cpp
   src/lockstep_mission.cpp
+  src/child_process.cpp
+  src/realtime_bench.cpp
+  src/realtime_mission.cpp
 )
 add_library(homeward::hil_mission ALIAS homeward_hil_mission)
 target_link_libraries(homeward_hil_mission
@@ -39,3 +42,8 @@ target_link_libraries(homeward_hil_mission
 add_executable(homeward-mission tools/mission_main.cpp)
 target_link_libraries(homeward-mission PRIVATE homeward::hil_mission CLI11::CLI11
                                                homeward_warnings)
+
+add_executable(homeward-hil tools/hil_main.cpp)
+target_link_libraries(homeward-hil PRIVATE homeward::hil_mission CLI11::CLI11 homeward_warnings)
+# homeward-mission --realtime starts these beside it.
+add_dependencies(homeward-mission homeward-hil homeward-perception homeward-control)

@@ -69,7 +69,19 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
   options.cpu = config_.rt.cpu;
   options.lock_memory = config_.rt.lock_memory;
   options.prefault_stack_kib = config_.rt.prefault_stack_kib;
+  // The loop's own wake-up statistics, read on the loop thread (which writes them) once a
+  // second and carried in ControlStatus for the operator and the bench's report.
+  RtLoop* loop_ptr = nullptr;
+  uint32_t wake_p50 = 0, wake_p99 = 0, wake_max = 0, compute_p99 = 0;
+  uint64_t wake_cycles = 0;
   RtLoop loop(options, [&](int64_t now, int64_t) {
+    if (loop_ptr != nullptr && ++wake_cycles % 50 == 0) {
+      const RtLoopStats& st = loop_ptr->stats();
+      wake_p50 = static_cast<uint32_t>(st.wakeup.percentile_us(0.50));
+      wake_p99 = static_cast<uint32_t>(st.wakeup.percentile_us(0.99));
+      wake_max = static_cast<uint32_t>(st.wakeup.max_us());
+      compute_p99 = static_cast<uint32_t>(st.compute.percentile_us(0.99));
+    }
     ControlInputs in;
     in.now_ns = now;
     in.snapshot_new = snapshots.take_latest(*snapshot);
@@ -110,10 +122,16 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
       transitions.try_push(out.transitions[i]);
     }
     report.status = out.status;
+    report.status.wakeup_p50_us = wake_p50;
+    report.status.wakeup_p99_us = wake_p99;
+    report.status.wakeup_max_us = wake_max;
+    report.status.compute_p99_us = compute_p99;
+    report.status.deadline_misses = loop_ptr != nullptr ? loop_ptr->stats().deadline_misses : 0;
     report.autopilot = telemetry;
     report.gimbal = gimbal_state;
     reports.write(report);
   });
+  loop_ptr = &loop;
   loop.start();
 
   // The helper thread's work, here on the calling thread: publish and log.

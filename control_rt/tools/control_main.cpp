@@ -1,4 +1,5 @@
-// homeward-control --config FILE [--serial DEVICE] [--can BUS]
+// homeward-control --config FILE [--serial DEVICE] [--can BUS] [--return-speed V]
+//                  [--altitude-offset M] [--profile ardupilot|px4]
 // The hard-real-time control process. RouDi must be running.
 
 #include <spdlog/spdlog.h>
@@ -25,6 +26,22 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_path, "control configuration (YAML)")->required();
   app.add_option("--serial", serial, "autopilot serial device (overrides autopilot.device)");
   app.add_option("--can", can, "gimbal CAN bus: socketcan:IFACE or ucan:PATH");
+  double return_speed = 0.0;
+  double altitude_offset = 0.0;
+  bool have_offset = false;
+  std::string profile;
+  app.add_option("--return-speed", return_speed,
+                 "speed along the route on the way home, m/s (overrides follower.speed_mps)");
+  app.add_option_function<double>(
+      "--altitude-offset",
+      [&](double v) {
+        altitude_offset = v;
+        have_offset = true;
+      },
+      "fly the return this many metres above the taught path (overrides "
+      "follower.altitude_offset_m)");
+  app.add_option("--profile", profile, "autopilot profile: ardupilot | px4")
+      ->check(CLI::IsMember({"ardupilot", "px4"}));
   CLI11_PARSE(app, argc, argv);
   try {
     auto config = homeward::control::load_control_config(config_path);
@@ -33,6 +50,16 @@ int main(int argc, char** argv) {
     }
     if (!can.empty()) {
       config.gimbal.bus = can;
+    }
+    if (return_speed > 0.0) {
+      config.follower.speed_mps = return_speed;
+    }
+    if (have_offset) {
+      config.follower.altitude_offset_m = altitude_offset;
+    }
+    if (!profile.empty()) {
+      config.autopilot.profile = profile == "px4" ? homeward::drivers::AutopilotProfile::kPx4
+                                                  : homeward::drivers::AutopilotProfile::kArduPilot;
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);

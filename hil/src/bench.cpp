@@ -48,6 +48,11 @@ Transform Bench::T_world_sensor() const {
 }
 
 void Bench::render(int64_t now_ns, uint64_t sequence, ipc::StereoFrame& frame) {
+  render_from(T_world_sensor(), vehicle_.truth().v_enu, now_ns, sequence, frame);
+}
+
+void Bench::render_from(const Transform& T0, const Eigen::Vector3d& v_enu, int64_t now_ns,
+                        uint64_t sequence, ipc::StereoFrame& frame) {
   const CameraConfig& c = renderer_->config();
   const double dt = last_frame_ns_ < 0 ? 1.0 / c.rate_hz : ns_to_seconds(now_ns - last_frame_ns_);
   last_frame_ns_ = now_ns;
@@ -59,11 +64,10 @@ void Bench::render(int64_t now_ns, uint64_t sequence, ipc::StereoFrame& frame) {
   frame.calibration =
       ipc::StereoCalibration{c.fx, c.fy, c.principal_x(), c.principal_y(), c.baseline_m};
   // Motion blur over the exposure: the pose then, extrapolated by the velocity for the end.
-  const Transform T0 = T_world_sensor();
-  const auto& t = vehicle_.truth();
-  const Transform T1(T0.C(), T0.r() + t.v_enu * c.motion_blur_s);
+  const Transform T1(T0.C(), T0.r() + v_enu * c.motion_blur_s);
   renderer_->render_pair(T0, T1, dt, frame.left, frame.right);
-  frame.exposure_us = static_cast<uint16_t>(std::min(65535.0, 2000.0 * renderer_->exposure_gain()));
+  frame.exposure_us =
+      static_cast<uint16_t>(std::min(65535.0, 2000.0 * renderer_->exposure_gain()));
 }
 
 }  // namespace homeward::hil

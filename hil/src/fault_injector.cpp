@@ -1,24 +1,57 @@
 #include "homeward/hil/fault_injector.hpp"
 
+#include <linux/can.h>
+
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "homeward/common/clock.hpp"
+#include "homeward/control_rt/safety_monitor.hpp"
 #include "homeward/hil/bench.hpp"
 #include "homeward/ipc/pose_msg.hpp"
 
 namespace homeward::hil {
 
+const std::vector<std::string>& fault_kinds() {
+  static const std::vector<std::string> kinds = {
+      "perception_kill", "perception_stall",   "snapshot_nan",   "snapshot_jump",
+      "snapshot_no_inliers", "camera_drop",    "camera_freeze",  "camera_black",
+      "serial_cut",      "serial_garbage",     "serial_loss",    "can_silent",
+      "can_garbage",     "gimbal_offline",     "operator_link_loss", "gps_loss_early",
+      "disk_full",       "map_corrupt",        "control_kill",   "cpu_stress",
+      "wind_gust"};
+  return kinds;
+}
+
 namespace {
 
-const char* const kKinds[] = {
-    "camera_freeze",    "autopilot_link_loss", "gimbal_silent",      "gimbal_jam",
-    "snapshot_corrupt", "localization_jump",   "perception_latency", "gust"};
+const char* const kOutcomes[] = {"continue", "hold_recover", "hold", "manual",
+                                 "autopilot_failsafe"};
 
-bool within(const FaultSpec& f, int64_t now_ns) {
-  const double t = ns_to_seconds(now_ns);
-  return t >= f.at_s && t < f.at_s + f.duration_s;
+bool known_outcomes(const std::string& expect) {
+  std::stringstream ss(expect);
+  for (std::string part; std::getline(ss, part, '|');) {
+    bool ok = false;
+    for (const char* o : kOutcomes) {
+      ok = ok || part == o;
+    }
+    if (!ok) {
+      return false;
+    }
+  }
+  return !expect.empty();
+}
+
+bool expects(const std::string& expect, const std::string& observed) {
+  std::stringstream ss(expect);
+  for (std::string part; std::getline(ss, part, '|');) {
+    if (part == observed) {
+      return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace
@@ -26,94 +59,247 @@ bool within(const FaultSpec& f, int64_t now_ns) {
 FaultInjector::FaultInjector(std::vector<FaultSpec> faults) : faults_(std::move(faults)) {
   for (const auto& f : faults_) {
     bool known = false;
-    for (const char* k : kKinds) {
+    for (const auto& k : fault_kinds()) {
       known = known || f.type == k;
     }
     if (!known) {
       std::string list;
-      for (const char* k : kKinds) {
-        list += list.empty() ? k : std::string(", ") + k;
+      for (const auto& k : fault_kinds()) {
+        list += list.empty() ? k : ", " + k;
       }
       throw std::invalid_argument("unknown fault type '" + f.type + "' (known: " + list + ")");
     }
-    records_.push_back(FaultRecord{f.type, f.at_s, -1.0, "none", true});
+    if (!known_outcomes(f.expect)) {
+      throw std::invalid_argument("fault " + f.type + ": unknown expectation '" + f.expect +
+                                  "' (continue, hold_recover, hold, manual, autopilot_failsafe)");
+    }
+    FaultRecord r;
+    r.type = f.type;
+    r.expected = f.expect;
+    records_.push_back(r);
+    Live l;
+    if (f.after == "start") {
+      l.start_ns = seconds_to_ns(f.at_s);
+    }
+    live_.push_back(l);
   }
-  started_.assign(faults_.size(), false);
+}
+
+void FaultInjector::on_return_started(int64_t now_ns) {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    if (faults_[i].after == "return" && live_[i].start_ns < 0) {
+      live_[i].start_ns = now_ns + seconds_to_ns(faults_[i].at_s);
+    }
+  }
+}
+
+bool FaultInjector::within(std::size_t i, int64_t now_ns) const {
+  const Live& l = live_[i];
+  return l.start_ns >= 0 && now_ns >= l.start_ns &&
+         now_ns < l.start_ns + seconds_to_ns(faults_[i].duration_s);
 }
 
 bool FaultInjector::active(const std::string& type, int64_t now_ns) const {
-  for (const auto& f : faults_) {
-    if (f.type == type && within(f, now_ns)) {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    if (faults_[i].type == type && within(i, now_ns)) {
       return true;
     }
   }
   return false;
 }
 
+bool FaultInjector::perception_down(int64_t now_ns) const {
+  return active("perception_kill", now_ns) || active("perception_stall", now_ns);
+}
+
+bool FaultInjector::perception_restart_due(int64_t now_ns) {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    Live& l = live_[i];
+    if (faults_[i].type == "perception_kill" && l.start_ns >= 0 && !l.restarted &&
+        now_ns >= l.start_ns + seconds_to_ns(faults_[i].duration_s)) {
+      l.restarted = true;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool FaultInjector::control_down(int64_t now_ns) const {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    if (faults_[i].type == "control_kill" && live_[i].start_ns >= 0 &&
+        now_ns >= live_[i].start_ns) {
+      return true;  // a killed control process does not come back by itself
+    }
+  }
+  return false;
+}
+
+bool FaultInjector::gps_lost_early(int64_t now_ns) const {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    if (faults_[i].type == "gps_loss_early" && live_[i].start_ns >= 0 &&
+        now_ns >= live_[i].start_ns) {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool FaultInjector::map_corruption_due(int64_t now_ns) {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    Live& l = live_[i];
+    if (faults_[i].type == "map_corrupt" && l.start_ns >= 0 && now_ns >= l.start_ns &&
+        !l.corrupted) {
+      l.corrupted = true;
+      return true;
+    }
+  }
+  return false;
+}
+
+void FaultInjector::disturb_serial(int64_t now_ns, std::vector<uint8_t>& bytes) {
+  if (active("serial_loss", now_ns) && std::bernoulli_distribution(0.5)(rng_)) {
+    bytes.clear();
+  }
+  if (active("serial_garbage", now_ns)) {
+    std::uniform_int_distribution<int> byte(0, 255);
+    const std::size_t n = 8 + rng_() % 24;
+    for (std::size_t i = 0; i < n; ++i) {
+      // Noise between frames, with MAVLink 2's start byte now and then to test resync.
+      bytes.insert(bytes.begin() + static_cast<long>(rng_() % (bytes.size() + 1)),
+                   static_cast<uint8_t>(i % 7 == 0 ? 0xFD : byte(rng_)));
+    }
+  }
+}
+
+int FaultInjector::can_garbage(int64_t now_ns, can_frame* out, int capacity) {
+  if (!active("can_garbage", now_ns) || capacity <= 0) {
+    return 0;
+  }
+  can_frame f{};
+  f.can_id = (rng_() & CAN_EFF_MASK) | CAN_EFF_FLAG;
+  f.len = static_cast<uint8_t>(rng_() % 9);
+  for (int i = 0; i < f.len; ++i) {
+    f.data[i] = static_cast<uint8_t>(rng_());
+  }
+  out[0] = f;
+  return 1;
+}
+
 void FaultInjector::apply(int64_t now_ns, Bench& bench) {
-  bool silent = false, jam = false;
+  bool silent = false;
   Eigen::Vector3d wind = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     const auto& f = faults_[i];
-    if (!within(f, now_ns)) {
+    if (!within(i, now_ns)) {
       continue;
     }
-    started_[i] = true;
-    silent = silent || f.type == "gimbal_silent";
-    jam = jam || f.type == "gimbal_jam";
-    if (f.type == "gust") {
-      wind += Eigen::Vector3d(0.0, -f.magnitude, 0.0);
+    silent = silent || f.type == "gimbal_offline";
+    if (f.type == "wind_gust") {
+      wind += Eigen::Vector3d(0.0, -(f.magnitude > 0.0 ? f.magnitude : 12.0), 0.0);
     }
   }
   bench.gimbal_node().set_silent(silent);
-  bench.gimbal().set_jammed(jam);
   bench.vehicle().set_extra_wind(wind);
 }
 
-double FaultInjector::extra_latency_ms(int64_t now_ns) const {
-  double ms = 0.0;
-  for (const auto& f : faults_) {
-    if (f.type == "perception_latency" && within(f, now_ns)) {
-      ms += f.magnitude;
-    }
-  }
-  return ms;
-}
-
 void FaultInjector::corrupt(int64_t now_ns, ipc::LocalizationSnapshot& s) const {
-  for (const auto& f : faults_) {
-    if (!within(f, now_ns)) {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    const auto& f = faults_[i];
+    if (!within(i, now_ns)) {
       continue;
     }
-    if (f.type == "snapshot_corrupt") {
+    if (f.type == "snapshot_nan") {
       s.T_leaf_trunk.x = std::numeric_limits<double>::quiet_NaN();
-    } else if (f.type == "localization_jump") {
-      // The leaf appears magnitude metres to the side of where it is (in the trunk frame).
-      Transform T = ipc::from_msg(s.T_leaf_trunk);
-      T = T * Transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(f.magnitude, 0.0, 0.0));
+    } else if (f.type == "snapshot_jump") {
+      const double m = f.magnitude > 0.0 ? f.magnitude : 5.0;
+      const Transform T = ipc::from_msg(s.T_leaf_trunk) *
+                          Transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(m, 0.0, 0.0));
       s.T_leaf_trunk = ipc::to_msg(T);
+    } else if (f.type == "snapshot_no_inliers") {
+      s.localization_inliers = 0;
     }
   }
 }
 
-void FaultInjector::on_transition(const control::Transition& t, int64_t now_ns) {
-  const bool safety = t.to == control::State::kHold || t.to == control::State::kManual;
-  if (!safety) {
-    return;
-  }
+void FaultInjector::on_tick(int64_t now_ns, uint32_t flags, control::State state) {
   for (std::size_t i = 0; i < faults_.size(); ++i) {
-    auto& r = records_[i];
-    const double start = faults_[i].at_s;
-    if (started_[i] && r.detected_after_ms < 0.0 && ns_to_seconds(now_ns) >= start) {
-      r.detected_after_ms = (ns_to_seconds(t.t_ns) - start) * 1e3;
-      r.action = control::to_string(t.to);
+    Live& l = live_[i];
+    FaultRecord& r = records_[i];
+    if (l.start_ns < 0 || now_ns < l.start_ns) {
+      continue;
+    }
+    if (!l.began) {
+      l.began = true;
+      l.flags_before = last_flags_;
+      r.at_s = ns_to_seconds(l.start_ns);
+    }
+    const double after_ms = static_cast<double>(now_ns - l.start_ns) / 1e6;
+    const bool new_flag = (flags & ~l.flags_before) != 0;
+    const bool safety_state = state == control::State::kHold || state == control::State::kManual;
+    const bool entered = safety_state && state != last_state_;
+    if (r.detected_after_ms < 0.0 && (new_flag || entered)) {
+      r.detected_after_ms = after_ms;
+    }
+    if (entered) {
+      if (r.acted_after_ms < 0.0) {
+        r.acted_after_ms = after_ms;
+        r.action = control::to_string(state);
+      }
+      l.held = l.held || state == control::State::kHold;
+      l.manual = l.manual || state == control::State::kManual;
+    }
+    if (l.held && !l.manual && last_state_ == control::State::kHold &&
+        (state == control::State::kReturn || state == control::State::kHomeHover)) {
+      l.recovered = true;
+    }
+  }
+  last_flags_ = flags;
+  last_state_ = state;
+}
+
+void FaultInjector::on_autopilot_failsafe(int64_t now_ns) {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    Live& l = live_[i];
+    FaultRecord& r = records_[i];
+    if (l.start_ns < 0 || now_ns < l.start_ns || l.failsafe) {
+      continue;
+    }
+    l.failsafe = true;
+    const double after_ms = static_cast<double>(now_ns - l.start_ns) / 1e6;
+    if (r.detected_after_ms < 0.0) {
+      r.detected_after_ms = after_ms;
+    }
+    if (r.acted_after_ms < 0.0) {
+      r.acted_after_ms = after_ms;
+      r.action = "autopilot failsafe";
     }
   }
 }
 
-void FaultInjector::set_map_intact(bool intact) {
-  for (auto& r : records_) {
-    r.map_intact = intact;
+void FaultInjector::finish(const std::string& result, bool map_intact) {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    Live& l = live_[i];
+    FaultRecord& r = records_[i];
+    r.result = result;
+    // map_corrupt damages a record on purpose: what counts there is that nothing else was.
+    r.map_intact = map_intact;
+    if (!l.began) {
+      r.observed = "not injected";
+    } else if (l.failsafe) {
+      r.observed = "autopilot_failsafe";
+    } else if (l.manual) {
+      r.observed = "manual";
+    } else if (l.held) {
+      r.observed = l.recovered ? "hold_recover" : "hold";
+    } else {
+      r.observed = "continue";
+    }
+    const bool home_expected = expects(r.expected, "continue") ||
+                               expects(r.expected, "hold_recover");
+    const bool outcome_ok = expects(r.expected, r.observed) &&
+                            (!(r.observed == "continue" || r.observed == "hold_recover") ||
+                             result == "home" || !home_expected);
+    r.pass = l.began && outcome_ok && (map_intact || faults_[i].type == "map_corrupt");
   }
 }
 

@@ -6,6 +6,10 @@
 #include <cstdio>
 #include <deque>
 #include <filesystem>
+#include <fstream>
+#include <csignal>
+#include <cstring>
+#include <sys/resource.h>
 #include <memory>
 
 #include "homeward/common/clock.hpp"
@@ -28,9 +32,21 @@ namespace {
 
 constexpr int64_t kPhysicsStepNs = 2 * kNsPerMs;  // 500 Hz
 
-double angle_between_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  const Eigen::AngleAxisd aa(a.transpose() * b);
-  return std::abs(aa.angle()) * 180.0 / M_PI;
+// map_corrupt: overwrites bytes in the middle of the first segment, inside some vertex's
+// record, as a failing flash cell would. The store's CRCs must catch it.
+void corrupt_a_record(const std::string& map_dir) {
+  const std::string path = perception::MapStore::segment_name(map_dir, 0);
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  if (!f) {
+    return;
+  }
+  f.seekg(0, std::ios::end);
+  const std::streamoff size = f.tellg();
+  f.seekp(size / 3);
+  const char junk[64] = "homeward-corrupt";
+  f.write(junk, sizeof(junk));
+  std::printf("bench: map_corrupt: 64 bytes overwritten at byte %lld of %s\n",
+              static_cast<long long>(size / 3), path.c_str());
 }
 
 }  // namespace
@@ -57,8 +73,10 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   drivers::AutopilotLink link(cc.autopilot);
   drivers::mavlink::Parser parser;
   drivers::GimbalLink glink(cc.gimbal);
-  perception::PerceptionCore perception(pc);
+  auto perception = std::make_unique<perception::PerceptionCore>(pc);
   FaultInjector faults(sc.faults);
+  std::signal(SIGXFSZ, SIG_IGN);  // disk_full: writes past the limit fail with EFBIG instead
+  bool fsize_limited = false;
 
   auto frame = std::make_unique<ipc::StereoFrame>();
   std::deque<ipc::LocalizationSnapshot> in_flight;
@@ -70,6 +88,8 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   std::vector<can_frame> can_in;
   std::array<uint8_t, drivers::AutopilotLink::kOutputCapacity> link_out{};
   std::array<can_frame, drivers::GimbalLink::kMaxFramesOut> gimbal_out{};
+  std::vector<uint8_t> to_autopilot;
+  int64_t next_operator_heartbeat = 0;
 
   MissionOutcome outcome;
   MissionRecord& rec = outcome.record;
@@ -85,6 +105,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   // GPS with the taught headings, while perception localises against the map all the way.
   const bool gps_return = sc.return_control == "gps";
   bool returning_gps = false;
+  bool at_return_altitude = false;
   int64_t mission_done_ns = -1, home_since = -1, end_at = -1;
   std::size_t events_seen = 0;
   std::vector<Eigen::Vector3d> hover_positions;
@@ -103,10 +124,28 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     bench.step(t, dt);
     const VehicleTruth& truth = bench.vehicle().truth();
 
+    // disk_full: the file-size limit below every segment's size makes map writes fail.
+    if (faults.disk_full(t) != fsize_limited) {
+      fsize_limited = !fsize_limited;
+      rlimit limit{};
+      getrlimit(RLIMIT_FSIZE, &limit);
+      limit.rlim_cur = fsize_limited ? 4096 : limit.rlim_max;
+      setrlimit(RLIMIT_FSIZE, &limit);
+    }
+    if (faults.map_corruption_due(t)) {
+      corrupt_a_record(map_dir);
+    }
+    if (!gps_failed && faults.gps_lost_early(t)) {
+      bench.autopilot().set_gps_available(false, t);
+      gps_failed = true;
+    }
+    const bool control_alive = !faults.control_down(t);
+
     // Autopilot -> companion, gimbal -> companion.
     bytes.clear();
     bench.autopilot().transmit(t, truth, bytes);
-    if (!faults.autopilot_link_down(t)) {
+    faults.disturb_serial(t, bytes);
+    if (!faults.serial_cut(t) && control_alive) {
       for (std::size_t off = 0; off < bytes.size();) {
         off += parser.push(bytes.data() + off, bytes.size() - off);
         drivers::mavlink::Frame f;
@@ -117,59 +156,75 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     }
     can_in.clear();
     bench.gimbal_node().transmit(t, can_in);
-    for (const auto& f : can_in) {
-      glink.on_frame(f, t);
+    can_frame noise[1];
+    const bool bus_up = !faults.can_silent(t);
+    const int noise_count = faults.can_garbage(t, noise, 1);
+    if (control_alive) {
+      for (const auto& f : can_in) {
+        if (bus_up) {
+          glink.on_frame(f, t);
+        }
+      }
+      for (int i = 0; i < noise_count; ++i) {
+        glink.on_frame(noise[i], t);
+      }
     }
-    // Companion -> autopilot, companion -> gimbal.
-    const std::size_t n = link.produce(t, link_out.data());
-    if (!faults.autopilot_link_down(t)) {
-      bench.autopilot().receive(link_out.data(), n, t);
+    for (int i = 0; i < noise_count; ++i) {
+      bench.gimbal_node().receive(noise[i], t);
     }
-    const std::size_t m = glink.produce(t, gimbal_out.data());
-    for (std::size_t i = 0; i < m; ++i) {
-      bench.gimbal_node().receive(gimbal_out[i], t);
+    // Companion -> autopilot, companion -> gimbal (nothing once control is dead).
+    if (control_alive) {
+      const std::size_t n = link.produce(t, link_out.data());
+      to_autopilot.assign(link_out.begin(), link_out.begin() + static_cast<long>(n));
+      faults.disturb_serial(t, to_autopilot);
+      if (!faults.serial_cut(t)) {
+        bench.autopilot().receive(to_autopilot.data(), to_autopilot.size(), t);
+      }
+      const std::size_t m = glink.produce(t, gimbal_out.data());
+      for (std::size_t i = 0; bus_up && i < m; ++i) {
+        bench.gimbal_node().receive(gimbal_out[i], t);
+      }
     }
 
     // Camera and perception.
     if (t >= next_frame) {
       next_frame += frame_period;
-      if (!faults.camera_down(t)) {
-        bench.render(t, sequence++, *frame);
-        perception.on_vehicle_state(vehicle_state);
+      if (faults.perception_restart_due(t)) {
+        // A new process: VO from scratch, the map from disk.
+        perception = std::make_unique<perception::PerceptionCore>(pc);
+        std::printf("[%7.2f s] bench: perception restarted\n", ns_to_seconds(t));
+      }
+      if (!faults.camera_drop(t)) {
+        if (faults.camera_freeze(t) && sequence > 0) {
+          frame->t_ns = t;  // the same pixels, a new time stamp and sequence number
+          frame->sequence = sequence++;
+        } else {
+          bench.render(t, sequence++, *frame);
+        }
+        if (faults.camera_black(t)) {
+          std::memset(frame->left, 0, frame->pixels());
+          std::memset(frame->right, 0, frame->pixels());
+        }
+      }
+      if (!faults.camera_drop(t) && !faults.perception_down(t)) {
+        perception->on_vehicle_state(vehicle_state);
         ipc::LocalizationSnapshot s;
-        const perception::FrameReport fr = perception.process(*frame, s);
-        s.publish_t_ns = t + latency + static_cast<int64_t>(faults.extra_latency_ms(t) * 1e6);
+        const perception::FrameReport fr = perception->process(*frame, s);
+        s.publish_t_ns = t + latency;
         faults.corrupt(t, s);
-        in_flight.push_back(s);
+        if (!fr.duplicate) {
+          in_flight.push_back(s);
+        }
         ++rec.vo_frames;
         rec.vo_failures += fr.vo.ok ? 0 : 1;
         rec.perception_frame_ms.push_back(fr.frame_ms);
-        if (perception.phase() == ipc::Phase::kLearn && !rec.home && fr.vo.new_keyframe) {
+        if (perception->phase() == ipc::Phase::kLearn && !rec.home && fr.vo.new_keyframe) {
           rec.home = truth.p_enu;
         }
         if (fr.keyframe_localisation) {
-          KeyframeSample k;
-          k.t_s = ns_to_seconds(t);
-          k.p = truth.p_enu;
-          k.localised = fr.localised;
-          k.inliers = fr.localisation_inliers;
-          // The taught pose nearest to here.
-          const TickSample* nearest = nullptr;
-          double best = 1e18;
-          for (const auto& l : rec.learned_ticks) {
-            const double d = (l.p - truth.p_enu).head<2>().squaredNorm();
-            if (d < best) {
-              best = d;
-              nearest = &l;
-            }
-          }
-          if (nearest != nullptr) {
-            k.camera_error_deg =
-                angle_between_deg(nearest->C_world_sensor, bench.T_world_sensor().C());
-            k.vehicle_error_deg =
-                std::abs(std::remainder(truth.yaw - nearest->yaw, 2.0 * M_PI)) * 180.0 / M_PI;
-          }
-          rec.keyframes.push_back(k);
+          rec.keyframes.push_back(keyframe_sample(rec, ns_to_seconds(t), truth.p_enu, truth.yaw,
+                                                  bench.T_world_sensor().C(), fr.localised,
+                                                  fr.localisation_inliers));
         }
       }
     }
@@ -178,6 +233,30 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
       continue;
     }
     next_control += control_period;
+    if (!control_alive) {
+      // Nothing runs in a dead control process; the bench still watches how the flight ends.
+      const auto& events = bench.autopilot().events();
+      for (; events_seen < events.size(); ++events_seen) {
+        const auto& e = events[events_seen];
+        std::printf("[%7.2f s] autopilot: %s\n", ns_to_seconds(e.t_ns), e.text.c_str());
+        rec.autopilot_events.push_back(e.text);
+        if (e.failsafe) {
+          faults.on_autopilot_failsafe(t);
+          finish("failsafe", t, 5 * kNsPerSecond);
+        }
+      }
+      if (truth.landed) {
+        finish(truth.touchdown_speed_mps > 1.5 ? "crash" : "failsafe", t, 0);
+      }
+      if (t >= timeout) {
+        finish("timeout", t, 0);
+      }
+      if (end_at >= 0 && t >= end_at) {
+        rec.duration_s = ns_to_seconds(t);
+        break;
+      }
+      continue;
+    }
 
     // Snapshots reach control after perception's latency.
     bool snapshot_new = false;
@@ -218,7 +297,8 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
             yaw.push_back(std::atan2(d.y(), d.x()));
           }
           bench.autopilot().restart_mission(back, sc.return_speed_mps, yaw, t);
-          perception.on_command(ipc::CommandType::kReturn);
+          perception->on_command(ipc::CommandType::kReturn);
+          faults.on_return_started(t);
           returning_gps = true;
           std::printf("[%7.2f s] bench: GPS return started (return.control: gps)\n",
                       ns_to_seconds(t));
@@ -239,9 +319,15 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
         gps_failed = true;
       }
     }
+    // The ground link's heartbeat, once a second, unless the link is down.
+    if (command_count < commands.size() && t >= next_operator_heartbeat &&
+        !faults.operator_link_down(t)) {
+      commands[command_count++].type = ipc::CommandType::kNone;
+      next_operator_heartbeat = t + kNsPerSecond;
+    }
     for (std::size_t i = 0; i < command_count; ++i) {
       commands[i].t_ns = t;
-      perception.on_command(commands[i].type);
+      perception->on_command(commands[i].type);
       operator_heard = t;
     }
 
@@ -276,7 +362,9 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
       std::printf("[%7.2f s] control: %s -> %s: %s\n", ns_to_seconds(tr.t_ns),
                   control::to_string(tr.from), control::to_string(tr.to),
                   control::to_string(tr.cause));
-      faults.on_transition(tr, t);
+      if (tr.to == control::State::kReturn && tr.from == control::State::kLearn) {
+        faults.on_return_started(t);
+      }
     }
     vehicle_state = control::make_vehicle_state(out.status, telemetry, gstate, cc.mount, t);
     const auto& events = bench.autopilot().events();
@@ -285,9 +373,11 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
       rec.autopilot_events.push_back(std::to_string(ns_to_seconds(e.t_ns)).substr(0, 7) +
                                      " s: " + e.text);
       std::printf("[%7.2f s] autopilot: %s\n", ns_to_seconds(e.t_ns), e.text.c_str());
-      if (e.failsafe && gps_failed && core.state() != control::State::kManual &&
-          e.text.find("EKF") == std::string::npos) {
-        finish("failsafe", t, 3 * kNsPerSecond);
+      if (e.failsafe && e.text.find("EKF") == std::string::npos) {
+        faults.on_autopilot_failsafe(t);
+        if (gps_failed && core.state() != control::State::kManual) {
+          finish("failsafe", t, 3 * kNsPerSecond);
+        }
       }
     }
 
@@ -319,7 +409,14 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     s.autopilot_mode = drivers::to_string(bench.autopilot().mode());
     s.snapshot_age_ms = out.status.snapshot_age_ms;
     const control::State state = core.state();
-    s.returning = state == control::State::kReturn || returning_gps;
+    faults.on_tick(t, out.status.safety_flags, state);
+    // The climb (or descent) to the return's altitude offset is not path following: the
+    // cross-track error counts from when the vehicle first reaches that altitude.
+    if (!at_return_altitude && (state == control::State::kReturn || returning_gps) &&
+        std::abs(truth.p_enu.z() - (sc.altitude_m + sc.return_altitude_offset_m)) < 0.5) {
+      at_return_altitude = true;
+    }
+    s.returning = (state == control::State::kReturn || returning_gps) && at_return_altitude;
     if (state == control::State::kLearn && !returning_gps) {
       rec.learned_path.push_back(truth.p_enu);
       rec.learned_ticks.push_back(s);
@@ -367,7 +464,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
           "[%7.2f s] %-10s at (%6.1f, %6.1f, %5.1f) m, %4.0f m to home on the route, "
           "%zu keyframes mapped, %.1f s wall\n",
           ns_to_seconds(t), control::to_string(state), truth.p_enu.x(), truth.p_enu.y(),
-          truth.p_enu.z(), out.status.distance_to_home_m, perception.graph().vertex_count(),
+          truth.p_enu.z(), out.status.distance_to_home_m, perception->graph().vertex_count(),
           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
       std::fflush(stdout);
     }
@@ -377,21 +474,22 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     }
   }
 
-  if (rec.home && !hover_positions.empty()) {
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& p : hover_positions) {
-      mean += p;
-    }
-    mean /= static_cast<double>(hover_positions.size());
-    const Eigen::Vector3d home = *rec.home + Eigen::Vector3d(0, 0, sc.return_altitude_offset_m);
-    rec.home_error_m = (mean - home).norm();
-    rec.home_error_horizontal_m = (mean - home).head<2>().norm();
+  set_home_error(rec, hover_positions, sc.return_altitude_offset_m);
+  if (fsize_limited) {
+    rlimit limit{};
+    getrlimit(RLIMIT_FSIZE, &limit);
+    limit.rlim_cur = limit.rlim_max;
+    setrlimit(RLIMIT_FSIZE, &limit);
   }
-  if (!sc.faults.empty()) {
-    // Whatever happened, the map on disk must still load whole.
+  {
+    // Whatever happened, the map on disk must still load whole (every record that was
+    // written reads back), and nothing may have been rewritten.
     perception::PoseGraph check;
     const auto loaded = perception::MapStore::load(map_dir, check, false);
-    faults.set_map_intact(loaded.problems.empty() && check.vertex_count() > 0);
+    faults.finish(rec.result, loaded.problems.empty() && check.vertex_count() > 0);
+    for (const auto& p : loaded.problems) {
+      std::printf("mission: map check: %s\n", p.c_str());
+    }
   }
   rec.faults = faults.records();
   rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

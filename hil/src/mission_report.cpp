@@ -1,5 +1,6 @@
 #include "homeward/hil/mission_report.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -66,6 +67,46 @@ CrossTrack cross_track(const MissionRecord& r, double altitude_offset_m) {
   return out;
 }
 
+KeyframeSample keyframe_sample(const MissionRecord& r, double t_s, const Eigen::Vector3d& p,
+                               double yaw, const Eigen::Matrix3d& C_world_sensor, bool localised,
+                               int inliers) {
+  KeyframeSample k;
+  k.t_s = t_s;
+  k.p = p;
+  k.localised = localised;
+  k.inliers = inliers;
+  const TickSample* nearest = nullptr;
+  double best = 1e18;
+  for (const auto& l : r.learned_ticks) {
+    const double d = (l.p - p).head<2>().squaredNorm();
+    if (d < best) {
+      best = d;
+      nearest = &l;
+    }
+  }
+  if (nearest != nullptr) {
+    const Eigen::AngleAxisd aa(nearest->C_world_sensor.transpose() * C_world_sensor);
+    k.camera_error_deg = std::abs(aa.angle()) * 180.0 / M_PI;
+    k.vehicle_error_deg = std::abs(std::remainder(yaw - nearest->yaw, 2.0 * M_PI)) * 180.0 / M_PI;
+  }
+  return k;
+}
+
+void set_home_error(MissionRecord& r, const std::vector<Eigen::Vector3d>& hover,
+                    double altitude_offset_m) {
+  if (!r.home || hover.empty()) {
+    return;
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : hover) {
+    mean += p;
+  }
+  mean /= static_cast<double>(hover.size());
+  const Eigen::Vector3d home = *r.home + Eigen::Vector3d(0, 0, altitude_offset_m);
+  r.home_error_m = (mean - home).norm();
+  r.home_error_horizontal_m = (mean - home).head<2>().norm();
+}
+
 namespace {
 
 std::string json_string(const std::string& s) {
@@ -96,6 +137,19 @@ std::string num(double v) {
 
 }  // namespace
 
+std::string fault_json(const FaultRecord& f) {
+  auto ms = [](double v) { return v < 0.0 ? std::string("null") : num(v); };
+  std::ostringstream j;
+  j << "{\"type\": " << json_string(f.type) << ", \"at_s\": " << num(f.at_s)
+    << ", \"expected\": " << json_string(f.expected) << ", \"observed\": "
+    << json_string(f.observed) << ", \"detected_after_ms\": " << ms(f.detected_after_ms)
+    << ", \"acted_after_ms\": " << ms(f.acted_after_ms) << ", \"action\": "
+    << json_string(f.action) << ", \"map_intact\": " << (f.map_intact ? "true" : "false")
+    << ", \"result\": " << json_string(f.result) << ", \"pass\": " << (f.pass ? "true" : "false")
+    << "}";
+  return j.str();
+}
+
 std::string write_report(const Scenario& sc, const MissionRecord& r,
                          const std::vector<Container>& containers, const std::string& dir,
                          bool& pass) {
@@ -112,7 +166,6 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
   const Stats in = stats_of(inliers);
   const Stats pf = stats_of(r.perception_frame_ms);
   const Stats age = stats_of(r.snapshot_age_ms);
-  const Stats wake = stats_of(r.control_wakeup_us);
 
   std::vector<std::string> failures;
   if (r.result != "home") {
@@ -165,12 +218,13 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
   j << "  \"timing\": {\"perception_frame_ms\": {\"p50\": " << num(pf.p50)
     << ", \"p99\": " << num(pf.p99) << "}, \"snapshot_age_ms\": {\"p50\": " << num(age.p50)
     << ", \"p99\": " << num(age.p99) << "}, \"control_wakeup_us\": ";
-  if (wake.count == 0) {
+  if (!r.control_wakeup_us) {
     // Lockstep runs on simulated time: there is no wake-up to measure.
     j << "{\"p50\": null, \"p99\": null, \"max\": null}";
   } else {
-    j << "{\"p50\": " << num(wake.p50) << ", \"p99\": " << num(wake.p99)
-      << ", \"max\": " << num(wake.max) << "}";
+    const auto& w = *r.control_wakeup_us;
+    j << "{\"p50\": " << num(w[0]) << ", \"p99\": " << num(w[1]) << ", \"max\": " << num(w[2])
+      << "}";
   }
   j << "},\n";
   j << "  \"safety\": {\"transitions\": [";
@@ -189,11 +243,7 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
   j << "  \"faults\": [";
   for (std::size_t i = 0; i < r.faults.size(); ++i) {
     const auto& f = r.faults[i];
-    j << (i ? ",\n    " : "\n    ") << "{\"type\": " << json_string(f.type)
-      << ", \"at_s\": " << num(f.at_s) << ", \"detected_after_ms\": "
-      << (f.detected_after_ms < 0.0 ? std::string("null") : num(f.detected_after_ms))
-      << ", \"action\": " << json_string(f.action)
-      << ", \"map_intact\": " << (f.map_intact ? "true" : "false") << "}";
+    j << (i ? ",\n    " : "\n    ") << fault_json(f);
   }
   j << "]\n}\n";
   const std::string text = j.str();

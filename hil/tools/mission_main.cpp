@@ -11,6 +11,7 @@
 #include "homeward/common/config.hpp"
 #include "homeward/hil/lockstep_mission.hpp"
 #include "homeward/hil/mission_report.hpp"
+#include "homeward/hil/realtime_mission.hpp"
 #include "homeward/hil/report_plots.hpp"
 
 namespace {
@@ -141,18 +142,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "homeward-mission: %s\n", e.what());
     return 2;
   }
-  if (realtime) {
-    std::fprintf(stderr,
-                 "homeward-mission: --realtime (separate processes) is not built yet; use "
-                 "--lockstep\n");
-    return 2;
-  }
   homeward::hil::MissionOptions options;
   options.out_dir = out;
   options.control_config = control_config;
   options.progress = !quiet;
+  options.scenario_path = scenario_path;
   try {
-    const auto outcome = homeward::hil::run_lockstep_mission(scenario, options);
+    const auto outcome = realtime ? homeward::hil::run_realtime_mission(scenario, options)
+                                  : homeward::hil::run_lockstep_mission(scenario, options);
     print_summary(scenario, outcome, out);
     return outcome.pass ? 0 : 1;
   } catch (const std::exception& e) {

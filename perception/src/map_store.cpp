@@ -346,8 +346,13 @@ std::size_t MemoryManager::keep_only(const std::set<uint64_t>& wanted) {
     Vertex& vertex = graph_.vertex(id);
     const bool want = wanted.count(id) != 0;
     if (want && !vertex.landmarks && vertex.location.valid) {
-      vertex.landmarks = MapStore::load_landmarks(dir_, vertex.location);
-      ++loaded;
+      try {
+        vertex.landmarks = MapStore::load_landmarks(dir_, vertex.location);
+        ++loaded;
+      } catch (const std::exception& e) {
+        problems_.push_back("vertex " + std::to_string(id) + ": " + e.what());
+        vertex.location.valid = false;  // never retried, never rewritten
+      }
     } else if (!want && vertex.landmarks && vertex.location.valid) {
       vertex.landmarks.reset();
     }

@@ -37,6 +37,10 @@ PerceptionCore::PerceptionCore(const PerceptionConfig& config) : config_(config)
 
 PerceptionCore::~PerceptionCore() = default;
 
+std::size_t PerceptionCore::unreadable_records() const {
+  return tracker_ ? tracker_->memory_problems().size() : 0;
+}
+
 void PerceptionCore::on_command(ipc::CommandType c) {
   if (c == ipc::CommandType::kLearn && phase_ == ipc::Phase::kIdle) {
     phase_ = ipc::Phase::kLearn;
@@ -79,15 +83,32 @@ void PerceptionCore::enter_return() {
 void PerceptionCore::learn(const VoResult& r, const Transform& T_sv, ipc::LocalizationSnapshot& s) {
   const Keyframe& kf = vo_.keyframe();
   if (r.new_keyframe) {
-    if (!store_) {
-      store_ = std::make_unique<MapStore>(config_.map_dir);
-    }
+    // A failed write (disk full, I/O error) loses nothing: the store cuts its segment back to
+    // the last whole record, and the vertex stays in memory with its landmarks resident (the
+    // memory manager evicts only what is safely on disk), so the return can still use it.
+    auto stored = [&](const char* what, auto&& write) {
+      try {
+        if (!store_) {
+          store_ = std::make_unique<MapStore>(config_.map_dir);
+        }
+        write();
+        return true;
+      } catch (const std::exception& e) {
+        if (storage_failures_++ == 0) {
+          std::fprintf(stderr,
+                       "homeward-perception: map storage failed (%s): %s; the map goes on in "
+                       "memory\n",
+                       what, e.what());
+        }
+        return false;
+      }
+    };
     Vertex v;
     v.id = kf.id;
     v.t_ns = kf.t_ns;
     v.T_sensor_vehicle = T_sv;
     v.landmark_count = kf.landmarks.size();
-    v.location = store_->append_vertex(v, kf.landmarks);
+    stored("vertex", [&] { v.location = store_->append_vertex(v, kf.landmarks); });
     v.landmarks = std::make_shared<const StereoLandmarks>(kf.landmarks);
     graph_.add_vertex(std::move(v));
     if (previous_vertex_) {
@@ -96,7 +117,7 @@ void PerceptionCore::learn(const VoResult& r, const Transform& T_sv, ipc::Locali
       e.to = kf.id;
       e.T_to_from = vo_.last_keyframe_edge();
       e.covariance = vo_.last_keyframe_edge_covariance();
-      store_->append_edge(e);
+      stored("edge", [&] { store_->append_edge(e); });
       graph_.add_edge(e);
     }
     previous_vertex_ = kf.id;
@@ -149,6 +170,25 @@ void PerceptionCore::fill_return(ipc::LocalizationSnapshot& s) const {
 FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::LocalizationSnapshot& s) {
   const int64_t t0 = monotonic_now_ns();
   FrameReport report;
+  // A sparse hash of both images: sensor noise makes two real exposures differ in almost every
+  // pixel, so equal hashes mean the same buffer again.
+  uint64_t hash = 1469598103934665603ull;
+  const uint32_t n = frame.pixels();
+  for (uint32_t i = 0; i < n; i += 61) {
+    hash = (hash ^ frame.left[i]) * 1099511628211ull;
+    hash = (hash ^ frame.right[i]) * 1099511628211ull;
+  }
+  if (hash == last_image_hash_) {
+    report.duplicate = true;
+    if (duplicates_++ % 15 == 0) {
+      std::fprintf(stderr, "homeward-perception: frame %llu repeats the last one's pixels "
+                   "(frozen camera?); not processed\n",
+                   static_cast<unsigned long long>(frame.sequence));
+    }
+    s = ipc::LocalizationSnapshot{};
+    return report;
+  }
+  last_image_hash_ = hash;
   report.vo = vo_.process(frame);
   const VoResult& r = report.vo;
   const Transform T_sv = have_state_ ? ipc::from_msg(state_.T_sensor_vehicle) : Transform();
@@ -169,6 +209,7 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
       report.localised = tracker_->last_inliers() > 0;
       report.localisation_inliers = tracker_->last_inliers();
       report.localisation_ms = tracker_->last_localisation_ms();
+      s.localisation_attempt = report.localised ? 1 : 2;
     }
     fill_return(s);
   }

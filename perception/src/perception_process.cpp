@@ -31,8 +31,9 @@ int PerceptionProcess::run(const std::atomic<bool>& stop) {
     }
     frames.take([&](const ipc::StereoFrame& frame) {
       snapshots.publish([&](ipc::LocalizationSnapshot& s) {
-        core.process(frame, s);
+        const FrameReport r = core.process(frame, s);
         s.publish_t_ns = monotonic_now_ns();
+        return !r.duplicate;  // a frozen camera's repeat is not news
       });
     });
   }

@@ -30,6 +30,10 @@ class Bench {
   void step(int64_t now_ns, double dt_s);
   /// Renders the pair the camera sees now into frame (header, calibration and pixels).
   void render(int64_t now_ns, uint64_t sequence, ipc::StereoFrame& frame);
+  /// The same from a pose taken earlier (real time: the camera thread renders while the physics
+  /// runs on). Touches only the renderer.
+  void render_from(const Transform& T_world_sensor, const Eigen::Vector3d& v_enu, int64_t now_ns,
+                   uint64_t sequence, ipc::StereoFrame& frame);
 
   /// The left camera's true pose, and the level heading frame's (`vehicle`).
   Transform T_world_sensor() const;

@@ -1,17 +1,37 @@
 #pragma once
-// Faults on cue, from the scenario's `faults` list, and what the system did about each: the
-// first safety transition after a fault began is its detection (how long after, and into which
-// state). Kinds:
-//   camera_freeze        no frames reach perception for duration_s
-//   autopilot_link_loss  the serial link drops every byte both ways
-//   gimbal_silent        the gimbal node stops publishing (power loss)
-//   gimbal_jam           the gimbal's joints stop moving
-//   snapshot_corrupt     snapshots carry NaNs
-//   localization_jump    snapshots' T_leaf_trunk jumps sideways by magnitude metres
-//   perception_latency   snapshots reach control magnitude ms late
-//   gust                 an extra wind of magnitude m/s from the north
+// Faults on cue, from the scenario's `faults` list, and what the system did about each.
+//
+// A fault starts at_s seconds after the bench's start, or after the return's start when
+// `after: return`, and lasts duration_s. The first new safety flag, safety transition or
+// autopilot failsafe after it starts is its detection; the first safety transition (HOLD,
+// MANUAL) or autopilot failsafe is the action; what the run then did (continue, HOLD and
+// recover, MANUAL, the autopilot's failsafe) is compared with `expect`.
+//
+// Kinds (the lockstep bench injects them into the same code the processes run):
+//   perception_kill      perception dies; a new one (map from disk) starts after duration_s
+//   perception_stall     perception stops for duration_s, then goes on
+//   snapshot_nan         snapshots carry NaN
+//   snapshot_jump        T_leaf_trunk jumps sideways by magnitude metres (default 5)
+//   snapshot_no_inliers  snapshots report zero localisation inliers
+//   camera_drop          no frames
+//   camera_freeze        the last frame again and again (new timestamps, same pixels)
+//   camera_black         all-black frames
+//   serial_cut           the autopilot link drops every byte both ways
+//   serial_garbage       noise bytes injected into both directions
+//   serial_loss          half of the link's traffic lost
+//   can_silent           the gimbal bus carries nothing either way
+//   can_garbage          noise frames on the gimbal bus
+//   gimbal_offline       the gimbal node stops publishing (NodeStatus and Status)
+//   operator_link_loss   the ground link goes silent
+//   gps_loss_early       GPS fails at at_s, before the end of the route (the return starts there)
+//   disk_full            map writes fail for duration_s during the learn phase
+//   map_corrupt          a stored vertex record is damaged on disk at at_s
+//   control_kill         control stops for good: the autopilot's own failsafe must take over
+//   cpu_stress           stress-ng on every core (real time only)
+//   wind_gust            an extra wind of magnitude m/s from the north (default 12)
 
 #include <cstdint>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -20,30 +40,72 @@
 #include "homeward/hil/scenario.hpp"
 #include "homeward/ipc/localization_snapshot.hpp"
 
+struct can_frame;
+
 namespace homeward::hil {
 
 class Bench;
 
+/// The kinds above, in the order the fault matrix flies them.
+const std::vector<std::string>& fault_kinds();
+
 class FaultInjector {
  public:
-  /// Throws std::invalid_argument naming an unknown kind.
+  /// Throws std::invalid_argument naming an unknown kind or expectation.
   explicit FaultInjector(std::vector<FaultSpec> faults);
 
+  /// The return began (faults with `after: return` count from here).
+  void on_return_started(int64_t now_ns);
+
   void apply(int64_t now_ns, Bench& bench);
-  bool camera_down(int64_t now_ns) const { return active("camera_freeze", now_ns); }
-  bool autopilot_link_down(int64_t now_ns) const { return active("autopilot_link_loss", now_ns); }
-  double extra_latency_ms(int64_t now_ns) const;
+  bool perception_down(int64_t now_ns) const;
+  /// True once, when a killed perception should be started again.
+  bool perception_restart_due(int64_t now_ns);
+  bool camera_drop(int64_t now_ns) const { return active("camera_drop", now_ns); }
+  bool camera_freeze(int64_t now_ns) const { return active("camera_freeze", now_ns); }
+  bool camera_black(int64_t now_ns) const { return active("camera_black", now_ns); }
+  bool serial_cut(int64_t now_ns) const { return active("serial_cut", now_ns); }
+  /// Noise bytes (serial_garbage) or a lost chunk (serial_loss) on bytes about to be delivered.
+  void disturb_serial(int64_t now_ns, std::vector<uint8_t>& bytes);
+  bool can_silent(int64_t now_ns) const { return active("can_silent", now_ns); }
+  /// Noise frames to put on the bus now (can_garbage).
+  int can_garbage(int64_t now_ns, can_frame* out, int capacity);
+  bool operator_link_down(int64_t now_ns) const {
+    return active("operator_link_loss", now_ns);
+  }
+  bool control_down(int64_t now_ns) const;
+  bool disk_full(int64_t now_ns) const { return active("disk_full", now_ns); }
+  /// True once, when map_corrupt should damage the map.
+  bool map_corruption_due(int64_t now_ns);
+  bool gps_lost_early(int64_t now_ns) const;
   void corrupt(int64_t now_ns, ipc::LocalizationSnapshot& s) const;
-  void on_transition(const control::Transition& t, int64_t now_ns);
+
+  /// Every control tick: control's safety flags and state, to time detection and action.
+  void on_tick(int64_t now_ns, uint32_t safety_flags, control::State state);
+  void on_autopilot_failsafe(int64_t now_ns);
+  /// Settles each fault's observed outcome and pass against the run's result.
+  void finish(const std::string& result, bool map_intact);
 
   std::vector<FaultRecord> records() const { return records_; }
-  void set_map_intact(bool intact);
 
  private:
+  struct Live {
+    int64_t start_ns = -1;  // -1 until its origin is known
+    bool began = false;
+    bool restarted = false;
+    bool corrupted = false;
+    uint32_t flags_before = 0;
+    bool held = false, manual = false, failsafe = false, recovered = false;
+  };
   bool active(const std::string& type, int64_t now_ns) const;
+  bool within(std::size_t i, int64_t now_ns) const;
+
   std::vector<FaultSpec> faults_;
   std::vector<FaultRecord> records_;
-  std::vector<bool> started_;
+  std::vector<Live> live_;
+  uint32_t last_flags_ = 0;
+  control::State last_state_ = control::State::kIdle;
+  std::mt19937 rng_{12345};
 };
 
 }  // namespace homeward::hil

@@ -16,6 +16,7 @@ namespace homeward::hil {
 
 struct MissionOptions {
   std::string out_dir = "mission-out";
+  std::string scenario_path;  // real time: the file homeward-hil loads
   std::string control_config;  // empty: defaults (config/control.yaml's values are the same)
   bool progress = true;        // a progress line every 10 simulated seconds
 };

@@ -4,6 +4,7 @@
 // trajectory file (trajectory.csv) and the paper's plots.
 
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,10 +48,15 @@ struct TransitionRecord {
 
 struct FaultRecord {
   std::string type;
-  double at_s = 0.0;
+  double at_s = 0.0;                // when it began, on the bench's clock
+  std::string expected;
+  std::string observed;             // continue | hold_recover | hold | manual | autopilot_failsafe
   double detected_after_ms = -1.0;  // < 0: not detected
-  std::string action;
+  double acted_after_ms = -1.0;     // < 0: no action
+  std::string action = "none";      // the state (or autopilot failsafe) it led to
   bool map_intact = true;
+  std::string result;  // the run's
+  bool pass = false;
 };
 
 struct Stats {
@@ -69,7 +75,8 @@ struct MissionRecord {
   std::vector<std::string> autopilot_events;
   std::vector<double> perception_frame_ms;
   std::vector<double> snapshot_age_ms;    // at control, during the return
-  std::vector<double> control_wakeup_us;  // real time only
+  // Real time only: control loop wake-up latency over the run (p50, p99, max), microseconds.
+  std::optional<std::array<double, 3>> control_wakeup_us;
   int vo_frames = 0;
   int vo_failures = 0;
   std::optional<Eigen::Vector3d> home;  // the true position at the first keyframe of the map
@@ -88,6 +95,19 @@ struct CrossTrack {
 /// Distances of the return's positions from the learned path (shifted by the altitude offset),
 /// perpendicular to it: the y-z error of the paper.
 CrossTrack cross_track(const MissionRecord& r, double altitude_offset_m);
+
+/// A return keyframe's sample: where it was, and the camera's and vehicle's orientation errors
+/// against the taught pose nearest to it.
+KeyframeSample keyframe_sample(const MissionRecord& r, double t_s, const Eigen::Vector3d& p,
+                               double yaw, const Eigen::Matrix3d& C_world_sensor, bool localised,
+                               int inliers);
+
+/// The hover's mean position against home (shifted by the altitude offset) into r.
+void set_home_error(MissionRecord& r, const std::vector<Eigen::Vector3d>& hover,
+                    double altitude_offset_m);
+
+/// One fault's record as a JSON object.
+std::string fault_json(const FaultRecord& f);
 
 /// Writes report.json (returns its text), trajectory.csv and the plots into dir.
 std::string write_report(const Scenario& scenario, const MissionRecord& r,

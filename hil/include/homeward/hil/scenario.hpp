@@ -28,8 +28,12 @@ namespace homeward::hil {
 struct FaultSpec {
   std::string type;  // see fault_injector.hpp for the kinds
   double at_s = 0.0;
+  std::string after = "start";  // start | return: what at_s counts from
   double duration_s = 0.0;
-  double magnitude = 0.0;  // kind-specific (a jump in metres, a squall in m/s, ...)
+  double magnitude = 0.0;  // kind-specific (a jump in metres, a gust in m/s); 0: the default
+  // What the system must do: continue | hold_recover | hold | manual | autopilot_failsafe, or
+  // several separated by '|'.
+  std::string expect = "continue";
 };
 
 struct PassCriteria {

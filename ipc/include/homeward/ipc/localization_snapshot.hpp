@@ -25,7 +25,10 @@ struct LocalizationSnapshot {
   Phase phase = Phase::kIdle;
   bool vo_ok = false;
   bool localized = false;  // the last keyframe localised against the map (else dead-reckoning)
-  uint8_t reserved[3] = {};
+  // The keyframe localisation this frame triggered: 0 none, 1 succeeded, 2 failed. (It was
+  // the first reserved byte, always 0, so readers built before it see "none".)
+  uint8_t localisation_attempt = 0;
+  uint8_t reserved[2] = {};
   uint32_t window_count = 0;
   uint64_t sequence = 0;
   int64_t image_t_ns = 0;    // capture time of the frame this snapshot describes

@@ -71,12 +71,17 @@ class MemoryManager {
  public:
   MemoryManager(PoseGraph& graph, std::string map_dir) : graph_(graph), dir_(std::move(map_dir)) {}
   /// Loads the wanted vertices' landmarks that are not resident; evicts every other vertex's
-  /// that is safely on disk. Returns how many were loaded.
+  /// that is safely on disk. Returns how many were loaded. A record that cannot be read back
+  /// (corrupt, truncated, its file gone) is reported in problems() with its path and offset,
+  /// and its vertex is left without landmarks: localisation skips it rather than the process
+  /// failing, and the file is never rewritten.
   std::size_t keep_only(const std::set<uint64_t>& wanted);
+  const std::vector<std::string>& problems() const { return problems_; }
 
  private:
   PoseGraph& graph_;
   std::string dir_;
+  std::vector<std::string> problems_;
 };
 
 }  // namespace homeward::perception

@@ -39,6 +39,9 @@ struct FrameReport {
   int localisation_inliers = 0;
   double localisation_ms = 0.0;
   double frame_ms = 0.0;  // VO, map or localisation: the whole frame's work
+  // The same pixels as the frame before (a frozen camera or driver): not processed, and the
+  // snapshot must not be published, since it would claim a fresh view that is not.
+  bool duplicate = false;
 };
 
 class PerceptionCore {
@@ -53,6 +56,10 @@ class PerceptionCore {
   FrameReport process(const ipc::StereoFrame& frame, ipc::LocalizationSnapshot& s);
 
   ipc::Phase phase() const { return phase_; }
+  /// Map records that could not be written (disk full, I/O errors) since the start.
+  uint64_t storage_failures() const { return storage_failures_; }
+  /// Stored records that could not be read back during the return (corrupt, truncated).
+  std::size_t unreadable_records() const;
   const PoseGraph& graph() const { return graph_; }
 
  private:
@@ -70,6 +77,9 @@ class PerceptionCore {
   ipc::Phase phase_ = ipc::Phase::kIdle;
   std::optional<uint64_t> previous_vertex_;
   uint64_t sequence_ = 0;
+  uint64_t storage_failures_ = 0;
+  uint64_t last_image_hash_ = 0;
+  uint64_t duplicates_ = 0;
 };
 
 }  // namespace homeward::perception

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "homeward/perception/localization_chain.hpp"
 #include "homeward/perception/map_localizer.hpp"
@@ -33,6 +34,7 @@ class ReturnTracker {
   /// searching the whole route.
   void set_hint(uint64_t vertex) { hint_ = vertex; }
 
+  const std::vector<std::string>& memory_problems() const { return memory_.problems(); }
   const LocalizationChain& chain() const { return chain_; }
   int last_inliers() const { return last_inliers_; }
   /// Time of the last keyframe localisation (migration, matching, estimation), ms; 0 if none.

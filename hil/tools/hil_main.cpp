@@ -1,0 +1,52 @@
+// homeward-hil: the bench in real time, beside the real homeward-perception and
+// homeward-control (RouDi must run). homeward-mission --realtime starts it; to fly by hand:
+//   homeward-hil --scenario config/scenarios/ci-short.yaml
+//   homeward-control --config config/control.yaml --serial /tmp/homeward-hil-autopilot \
+//                    --can ucan:/tmp/homeward-hil-can.sock
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+
+#include "homeward/control_rt/control_config.hpp"
+#include "homeward/hil/realtime_bench.hpp"
+#include "homeward/hil/scenario.hpp"
+#include "homeward/ipc/runtime.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"homeward-hil: vehicle, autopilot, gimbal and camera in real time"};
+  std::string scenario_path;
+  std::string control_config;
+  homeward::hil::RealtimeBenchOptions options;
+  app.add_option("--scenario", scenario_path, "scenario YAML")->required();
+  app.add_option("--pty-link", options.pty_link, "symlink to the autopilot's serial port");
+  app.add_option("--can", options.can_bus, "gimbal bus: ucan:PATH (served here) or socketcan:IF");
+  app.add_option("--control-config", control_config,
+                 "homeward-control's configuration, for the camera mount (default: built-in)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const auto scenario = homeward::hil::load_scenario(scenario_path);
+    if (!control_config.empty()) {
+      options.mount = homeward::control::load_control_config(control_config).mount;
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    homeward::ipc::init_runtime("homeward-hil");
+    homeward::hil::RealtimeBenchStats stats;
+    const int rc = homeward::hil::run_realtime_bench(scenario, options, g_stop, stats);
+    std::printf("homeward-hil: %llu frames rendered, render p50 %.1f ms p99 %.1f ms, %llu late "
+                "physics steps\n",
+                static_cast<unsigned long long>(stats.frames), stats.render_p50_ms,
+                stats.render_p99_ms, static_cast<unsigned long long>(stats.physics_overruns));
+    return rc;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "homeward-hil: %s\n", e.what());
+    return 1;
+  }
+}
