@@ -62,3 +62,9 @@ gimbal:
 mount:
   p_mount_in_body: [0.15, 0.0, -0.10]
   p_sensor_in_mount: [0.0, 0.0, 0.0]
+ground:
+  bind: 0.0.0.0:14551   # the ground link (MAVLink 2, signed) listens here
+  ground: ""            # where status goes; empty: the address the ground station last used
+  key_file: ""          # 64 hex digits, chmod 600; empty: no ground link
+  status_rate_hz: 2
+  heartbeat_rate_hz: 1

@@ -9,6 +9,8 @@ add_library(homeward_control
   src/control_config.cpp
   src/control_core.cpp
   src/vehicle_state_builder.cpp
+  src/ground_link.cpp
+  src/ground_station.cpp
   src/rt_loop.cpp
   src/syscall_counter.cpp
 )
@@ -31,3 +33,6 @@ target_link_libraries(homeward-control PRIVATE homeward::control CLI11::CLI11 sp
 add_executable(homeward-rtbench tools/rtbench_main.cpp)
 target_link_libraries(homeward-rtbench PRIVATE homeward::control homeward_alloc_counter
                                                CLI11::CLI11 homeward_warnings)
+
+add_executable(homeward-gcs tools/gcs_main.cpp)
+target_link_libraries(homeward-gcs PRIVATE homeward::control CLI11::CLI11 homeward_warnings)

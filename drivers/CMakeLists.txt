@@ -4,6 +4,7 @@ add_library(homeward_drivers
   src/mavlink/sha256.cpp
   src/mavlink/frame.cpp
   src/serial/serial_port.cpp
+  src/udp/udp_socket.cpp
   src/autopilot/frame_conversion.cpp
   src/autopilot/autopilot_link.cpp
   src/autopilot/autopilot_driver.cpp

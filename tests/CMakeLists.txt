@@ -84,7 +84,7 @@ endif()
 
 homeward_test(test_control
   SOURCES control/test_path_follower.cpp control/test_state_machine.cpp
-    control/test_safety_monitor.cpp control/test_control_core.cpp
+    control/test_safety_monitor.cpp control/test_control_core.cpp control/test_ground_link.cpp
   LIBS homeward::control)
 target_compile_definitions(test_control PRIVATE HOMEWARD_CONFIG_DIR="${HOMEWARD_CONFIG_DIR}")
 
@@ -124,3 +124,8 @@ homeward_test(test_hil_mission
   LIBS homeward::hil_mission
   PROPERTIES TIMEOUT 600)
 target_compile_definitions(test_hil_mission PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+homeward_test(test_fault_matrix
+  SOURCES hil/test_fault_matrix.cpp
+  LIBS homeward::hil_mission
+  PROPERTIES TIMEOUT 300)
+target_compile_definitions(test_fault_matrix PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -38,6 +38,7 @@ void ControlConfig::read(const ConfigNode& n) {
   safety.read(n.section("safety"));
   autopilot.read(n.section("autopilot"));
   gimbal.read(n.section("gimbal"));
+  ground.read(n.section("ground"));
   const ConfigNode m = n.section("mount");
   std::array<double, 3> a{mount.p_mount_in_body.x(), mount.p_mount_in_body.y(),
                           mount.p_mount_in_body.z()};
@@ -56,6 +57,7 @@ void ControlConfig::validate(const ConfigNode& n) const {
   safety.validate(n.section("safety"));
   autopilot.validate(n.section("autopilot"));
   gimbal.validate(n.section("gimbal"));
+  ground.validate(n.section("ground"));
 }
 
 ControlConfig load_control_config(const std::string& path) {

@@ -143,6 +143,14 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
   snapshot_ = s;
   snapshot_seen_ = true;
   snapshot_ns_ = now_ns;
+  if (s.phase == ipc::Phase::kLearn && vision_state(machine_.state(), machine_.resume_state())) {
+    // The return has begun but perception still maps: it goes on until the autopilot hands
+    // over (perception_core.cpp), so that the route ends where the vehicle is. Not a
+    // localisation failure: the watchdog waits, and the loop hovers meanwhile.
+    localization_good_ = false;
+    localization_good_ns_ = now_ns;
+    return;
+  }
   const double sigma = std::sqrt(std::max({s.covariance[0], s.covariance[7], s.covariance[14]}));
   localization_good_ = s.localized && s.localization_inliers >= config_.safety.min_inliers &&
                        sigma <= config_.safety.max_position_sigma_m;
@@ -236,8 +244,10 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   si.localization_good = localization_good_;
   si.localization_good_ns = localization_good_ns_;
   if (in.autopilot != nullptr && in.autopilot->last_heartbeat_ns != 0) {
+    // The link lives while anything valid arrives: on a lossy radio the 50 Hz attitude still
+    // gets through when two 1 Hz heartbeats in a row do not.
     si.autopilot_seen = true;
-    si.autopilot_ns = in.autopilot->last_heartbeat_ns;
+    si.autopilot_ns = std::max(in.autopilot->last_heartbeat_ns, in.autopilot->attitude_t_ns);
   }
   if (in.gimbal != nullptr && in.gimbal->last_node_status_ns != 0) {
     si.gimbal_seen = true;
@@ -253,7 +263,7 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
 
   // Arrival at the start of the route.
   FollowInput fin;
-  const bool have_path = build_follow_input(now, fin);
+  const bool have_path = snapshot_.phase != ipc::Phase::kLearn && build_follow_input(now, fin);
   if (machine_.state() == State::kReturn && have_path && localization_good_ &&
       fin.window_count <= 1 &&
       std::max(0.0, fin.distance_to_start_m) +

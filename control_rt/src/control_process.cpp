@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <thread>
+#include <vector>
 
 #include "homeward/common/camera_mount.hpp"
 #include "homeward/common/clock.hpp"
@@ -13,6 +14,7 @@
 #include "homeward/control_rt/vehicle_state_builder.hpp"
 #include "homeward/drivers/autopilot/autopilot_driver.hpp"
 #include "homeward/drivers/gimbal/gimbal_driver.hpp"
+#include "homeward/drivers/udp/udp_socket.hpp"
 #include "homeward/ipc/messages.hpp"
 #include "homeward/ipc/publisher.hpp"
 #include "homeward/ipc/subscriber.hpp"
@@ -23,6 +25,9 @@ namespace {
 // What the loop hands the helper thread each cycle (latest value wins).
 struct LoopReport {
   ipc::ControlStatus status;
+  ipc::Phase phase = ipc::Phase::kIdle;  // of the newest snapshot, for the ground link
+  bool localized = false;
+  uint32_t inliers = 0;
   drivers::AutopilotTelemetry autopilot;
   drivers::GimbalState gimbal;
 };
@@ -122,6 +127,9 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
       transitions.try_push(out.transitions[i]);
     }
     report.status = out.status;
+    report.phase = have_snapshot ? snapshot->phase : ipc::Phase::kIdle;
+    report.localized = have_snapshot && snapshot->localized;
+    report.inliers = have_snapshot ? snapshot->localization_inliers : 0;
     report.status.wakeup_p50_us = wake_p50;
     report.status.wakeup_p99_us = wake_p99;
     report.status.wakeup_max_us = wake_max;
@@ -134,9 +142,26 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
   loop_ptr = &loop;
   loop.start();
 
-  // The helper thread's work, here on the calling thread: publish and log.
+  // The helper thread's work, here on the calling thread: publish and log, and serve the
+  // ground link. Ground commands go out on the OperatorCommand topic, so that the loop and
+  // perception see them as they see any operator's; a ground heartbeat is a kNone command (it
+  // feeds the loop's operator-link watchdog).
   ipc::Publisher<ipc::VehicleState> vehicle_pub(ipc::topics::kVehicleState);
   ipc::Publisher<ipc::ControlStatus> status_pub(ipc::topics::kControlStatus);
+  ipc::Publisher<ipc::OperatorCommand> command_pub(ipc::topics::kOperatorCommand);
+  std::unique_ptr<drivers::UdpSocket> ground_socket;
+  std::unique_ptr<GroundLink> ground;
+  if (!config_.ground.key_file.empty()) {
+    ground = std::make_unique<GroundLink>(config_.ground, read_key_file(config_.ground.key_file));
+    ground_socket = std::make_unique<drivers::UdpSocket>(config_.ground.bind);
+    if (!config_.ground.ground.empty()) {
+      ground_socket->set_peer(config_.ground.ground);
+    }
+    spdlog::info("control: ground link on udp {} (signed)", config_.ground.bind);
+  }
+  std::vector<uint8_t> ground_out;
+  uint8_t ground_in[2048];
+  int64_t ground_heard = 0;
   const int64_t status_period = static_cast<int64_t>(1e9 / config_.mission.status_rate_hz);
   int64_t next_status = 0;
   bool warned = false;
@@ -152,6 +177,34 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
     while (transitions.try_pop(t)) {
       spdlog::info("control: {} -> {}: {} (t = {:.3f} s)", to_string(t.from), to_string(t.to),
                    to_string(t.cause), ns_to_seconds(t.t_ns - start));
+      if (ground) {
+        ground->on_transition(t, t.t_ns);
+      }
+    }
+    if (ground) {
+      const int64_t now = monotonic_now_ns();
+      for (std::size_t n; (n = ground_socket->receive(ground_in, sizeof(ground_in))) > 0;) {
+        ground->on_bytes(ground_in, n, now);
+      }
+      ipc::OperatorCommand c;
+      while (ground->take_command(c)) {
+        command_pub.publish_copy(c);
+        spdlog::info("control: ground command {}", static_cast<int>(c.type));
+      }
+      if (ground->stats().last_heard_ns != ground_heard) {
+        ground_heard = ground->stats().last_heard_ns;
+        ipc::OperatorCommand hb;
+        hb.type = ipc::CommandType::kNone;
+        hb.t_ns = now;
+        command_pub.publish_copy(hb);
+      }
+      if (have_report) {
+        ground->set_status(
+            GroundStatus{latest.status, latest.phase, latest.localized, latest.inliers});
+      }
+      ground_out.clear();
+      ground->produce(now, ground_out);
+      ground_socket->send(ground_out.data(), ground_out.size());
     }
     if (reports.read(latest)) {
       have_report = true;

@@ -16,12 +16,13 @@ namespace homeward::hil {
 
 const std::vector<std::string>& fault_kinds() {
   static const std::vector<std::string> kinds = {
-      "perception_kill", "perception_stall",   "snapshot_nan",   "snapshot_jump",
-      "snapshot_no_inliers", "camera_drop",    "camera_freeze",  "camera_black",
-      "serial_cut",      "serial_garbage",     "serial_loss",    "can_silent",
-      "can_garbage",     "gimbal_offline",     "operator_link_loss", "gps_loss_early",
-      "disk_full",       "map_corrupt",        "control_kill",   "cpu_stress",
-      "wind_gust"};
+      "perception_kill", "perception_stall",    "snapshot_nan",
+      "snapshot_jump",   "snapshot_no_inliers", "camera_drop",
+      "camera_freeze",   "camera_black",        "serial_cut",
+      "serial_garbage",  "serial_loss",         "can_silent",
+      "can_garbage",     "gimbal_offline",      "operator_link_loss",
+      "gps_loss_early",  "disk_full",           "map_corrupt",
+      "control_kill",    "cpu_stress",          "wind_gust"};
   return kinds;
 }
 
@@ -160,13 +161,13 @@ void FaultInjector::disturb_serial(int64_t now_ns, std::vector<uint8_t>& bytes) 
   if (active("serial_loss", now_ns) && std::bernoulli_distribution(0.5)(rng_)) {
     bytes.clear();
   }
-  if (active("serial_garbage", now_ns)) {
+  if (active("serial_garbage", now_ns) && rng_() % 4 == 0) {
+    // A burst of line noise between frames (each chunk holds whole frames), with MAVLink 2's
+    // start byte in it now and then, so the parser must resynchronise on the next real frame.
     std::uniform_int_distribution<int> byte(0, 255);
-    const std::size_t n = 8 + rng_() % 24;
+    const std::size_t n = 8 + rng_() % 40;
     for (std::size_t i = 0; i < n; ++i) {
-      // Noise between frames, with MAVLink 2's start byte now and then to test resync.
-      bytes.insert(bytes.begin() + static_cast<long>(rng_() % (bytes.size() + 1)),
-                   static_cast<uint8_t>(i % 7 == 0 ? 0xFD : byte(rng_)));
+      bytes.push_back(static_cast<uint8_t>(i % 7 == 0 ? 0xFD : byte(rng_)));
     }
   }
 }
@@ -294,8 +295,8 @@ void FaultInjector::finish(const std::string& result, bool map_intact) {
     } else {
       r.observed = "continue";
     }
-    const bool home_expected = expects(r.expected, "continue") ||
-                               expects(r.expected, "hold_recover");
+    const bool home_expected =
+        expects(r.expected, "continue") || expects(r.expected, "hold_recover");
     const bool outcome_ok = expects(r.expected, r.observed) &&
                             (!(r.observed == "continue" || r.observed == "hold_recover") ||
                              result == "home" || !home_expected);

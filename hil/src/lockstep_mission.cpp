@@ -1,23 +1,27 @@
 #include "homeward/hil/lockstep_mission.hpp"
 
+#include <sys/resource.h>
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <filesystem>
 #include <fstream>
-#include <csignal>
-#include <cstring>
-#include <sys/resource.h>
 #include <memory>
+#include <random>
 
 #include "homeward/common/clock.hpp"
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/control_rt/control_core.hpp"
+#include "homeward/control_rt/ground_link.hpp"
+#include "homeward/control_rt/ground_station.hpp"
 #include "homeward/control_rt/vehicle_state_builder.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/gimbal/gimbal_link.hpp"
+#include "homeward/drivers/udp/udp_socket.hpp"
 #include "homeward/hil/bench.hpp"
 #include "homeward/hil/fault_injector.hpp"
 #include "homeward/ipc/pose_msg.hpp"
@@ -89,6 +93,32 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   std::array<uint8_t, drivers::AutopilotLink::kOutputCapacity> link_out{};
   std::array<can_frame, drivers::GimbalLink::kMaxFramesOut> gimbal_out{};
   std::vector<uint8_t> to_autopilot;
+  // The ground link: a fresh key per run in a 0600 file (read back through the same check
+  // homeward-control applies), the companion's GroundLink and the operator's GroundStation on
+  // two UDP sockets on loopback.
+  const std::string key_path = options.out_dir + "/ground.key";
+  {
+    std::random_device rd;
+    std::string hex;
+    for (int i = 0; i < 32; ++i) {
+      char b[3];
+      std::snprintf(b, sizeof(b), "%02x", rd() & 0xFF);
+      hex += b;
+    }
+    std::ofstream(key_path) << hex << "\n";
+    fs::permissions(key_path, fs::perms::owner_read | fs::perms::owner_write,
+                    fs::perm_options::replace);
+  }
+  const auto ground_key = control::read_key_file(key_path);
+  control::GroundLink ground(cc.ground, ground_key);
+  control::GroundStation station(ground_key);
+  drivers::UdpSocket vehicle_socket("127.0.0.1:0");
+  drivers::UdpSocket gcs_socket("127.0.0.1:0");
+  vehicle_socket.set_peer("127.0.0.1:" + std::to_string(gcs_socket.local_port()));
+  gcs_socket.set_peer("127.0.0.1:" + std::to_string(vehicle_socket.local_port()));
+  std::vector<uint8_t> gcs_out, ground_out;
+  std::vector<uint8_t> udp_in(4096);
+  bool return_sent = false;
   int64_t next_operator_heartbeat = 0;
 
   MissionOutcome outcome;
@@ -235,6 +265,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     next_control += control_period;
     if (!control_alive) {
       // Nothing runs in a dead control process; the bench still watches how the flight ends.
+      faults.on_tick(t, out.status.safety_flags, core.state());
       const auto& events = bench.autopilot().events();
       for (; events_seen < events.size(); ++events_seen) {
         const auto& e = events[events_seen];
@@ -266,18 +297,29 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
       snapshot_new = true;
       have_snapshot = true;
     }
-    // The scripted operator.
-    std::array<ipc::OperatorCommand, 2> commands{};
-    std::size_t command_count = 0;
+    // The scripted operator, at the ground station: every command goes over the signed
+    // MAVLink ground link, through real UDP sockets on loopback.
     const drivers::AutopilotTelemetry telemetry = link.telemetry(t);
+    auto operator_says = [&](ipc::CommandType c) {
+      gcs_out.clear();
+      station.encode_command(c, gcs_out);
+      gcs_socket.send(gcs_out.data(), gcs_out.size());
+    };
     if (!mission_started && t >= 2 * kNsPerSecond) {
-      commands[command_count++].type = ipc::CommandType::kStartMission;
+      operator_says(ipc::CommandType::kStartMission);
       mission_started = true;
     }
     if (mission_started && !learn_sent && telemetry.mode == drivers::FlightMode::kMission &&
         telemetry.position_enu_m[2] >= sc.altitude_m - 0.5) {
-      commands[command_count++].type = ipc::CommandType::kLearn;
+      operator_says(ipc::CommandType::kLearn);
       learn_sent = true;
+    }
+    if (sc.return_command_at_route_end && !return_sent && bench.autopilot().mission_complete()) {
+      mission_done_ns = mission_done_ns < 0 ? t : mission_done_ns;
+      if (t - mission_done_ns >= kNsPerSecond) {
+        operator_says(ipc::CommandType::kReturn);
+        return_sent = true;
+      }
     }
     if (gps_return) {
       if (!returning_gps && bench.autopilot().mission_complete()) {
@@ -319,17 +361,26 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
         gps_failed = true;
       }
     }
-    // The ground link's heartbeat, once a second, unless the link is down.
-    if (command_count < commands.size() && t >= next_operator_heartbeat &&
-        !faults.operator_link_down(t)) {
-      commands[command_count++].type = ipc::CommandType::kNone;
+    // The ground station's heartbeat, once a second, unless the link is down.
+    if (t >= next_operator_heartbeat && !faults.operator_link_down(t)) {
+      gcs_out.clear();
+      station.heartbeat(gcs_out);
+      gcs_socket.send(gcs_out.data(), gcs_out.size());
       next_operator_heartbeat = t + kNsPerSecond;
     }
-    for (std::size_t i = 0; i < command_count; ++i) {
-      commands[i].t_ns = t;
-      perception->on_command(commands[i].type);
-      operator_heard = t;
+    // The companion's end: what arrived, as homeward-control's helper thread would see it.
+    std::array<ipc::OperatorCommand, 8> commands{};
+    std::size_t command_count = 0;
+    for (std::size_t nb; (nb = vehicle_socket.receive(udp_in.data(), udp_in.size())) > 0;) {
+      if (!faults.operator_link_down(t)) {
+        ground.on_bytes(udp_in.data(), nb, t);
+      }
     }
+    while (command_count < commands.size() && ground.take_command(commands[command_count])) {
+      perception->on_command(commands[command_count].type);
+      ++command_count;
+    }
+    operator_heard = ground.stats().last_heard_ns;
 
     const drivers::GimbalState gstate = glink.state(t);
     drivers::ModeResult result;
@@ -367,6 +418,20 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
       }
     }
     vehicle_state = control::make_vehicle_state(out.status, telemetry, gstate, cc.mount, t);
+    for (std::size_t i = 0; i < out.transition_count; ++i) {
+      ground.on_transition(out.transitions[i], t);
+    }
+    ground.set_status(control::GroundStatus{out.status, snapshot->phase,
+                                            have_snapshot && snapshot->localized,
+                                            have_snapshot ? snapshot->localization_inliers : 0});
+    ground_out.clear();
+    ground.produce(t, ground_out);
+    if (!faults.operator_link_down(t)) {
+      vehicle_socket.send(ground_out.data(), ground_out.size());
+    }
+    for (std::size_t nb; (nb = gcs_socket.receive(udp_in.data(), udp_in.size())) > 0;) {
+      station.on_bytes(udp_in.data(), nb, t);
+    }
     const auto& events = bench.autopilot().events();
     for (; events_seen < events.size(); ++events_seen) {
       const auto& e = events[events_seen];
@@ -492,6 +557,9 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     }
   }
   rec.faults = faults.records();
+  rec.ground_bytes_out = ground.stats().bytes_out;
+  rec.ground_commands = ground.stats().commands_accepted;
+  rec.ground_rejected = ground.stats().rejected;
   rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   outcome.report_json =
       write_report(sc, rec, bench.world().containers(), options.out_dir, outcome.pass);

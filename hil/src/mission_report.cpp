@@ -141,10 +141,11 @@ std::string fault_json(const FaultRecord& f) {
   auto ms = [](double v) { return v < 0.0 ? std::string("null") : num(v); };
   std::ostringstream j;
   j << "{\"type\": " << json_string(f.type) << ", \"at_s\": " << num(f.at_s)
-    << ", \"expected\": " << json_string(f.expected) << ", \"observed\": "
-    << json_string(f.observed) << ", \"detected_after_ms\": " << ms(f.detected_after_ms)
-    << ", \"acted_after_ms\": " << ms(f.acted_after_ms) << ", \"action\": "
-    << json_string(f.action) << ", \"map_intact\": " << (f.map_intact ? "true" : "false")
+    << ", \"expected\": " << json_string(f.expected)
+    << ", \"observed\": " << json_string(f.observed)
+    << ", \"detected_after_ms\": " << ms(f.detected_after_ms)
+    << ", \"acted_after_ms\": " << ms(f.acted_after_ms) << ", \"action\": " << json_string(f.action)
+    << ", \"map_intact\": " << (f.map_intact ? "true" : "false")
     << ", \"result\": " << json_string(f.result) << ", \"pass\": " << (f.pass ? "true" : "false")
     << "}";
   return j.str();
@@ -214,6 +215,10 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
   j << "  \"localization\": {\"keyframes\": " << r.keyframes.size()
     << ", \"localized\": " << localised << ", \"success_rate\": " << num(success)
     << ", \"inliers\": {\"median\": " << num(in.median) << ", \"p10\": " << num(in.p10) << "}},\n";
+  j << "  \"ground_link\": {\"bytes_per_s\": "
+    << num(r.duration_s > 0.0 ? static_cast<double>(r.ground_bytes_out) / r.duration_s : 0.0)
+    << ", \"commands_accepted\": " << r.ground_commands
+    << ", \"frames_rejected\": " << r.ground_rejected << "},\n";
   j << "  \"vo\": {\"frames\": " << r.vo_frames << ", \"failures\": " << r.vo_failures << "},\n";
   j << "  \"timing\": {\"perception_frame_ms\": {\"p50\": " << num(pf.p50)
     << ", \"p99\": " << num(pf.p99) << "}, \"snapshot_age_ms\": {\"p50\": " << num(age.p50)

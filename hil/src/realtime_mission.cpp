@@ -1,13 +1,13 @@
 #include "homeward/hil/realtime_mission.hpp"
 
-#include <Eigen/Geometry>
 #include <sys/resource.h>
+#include <Eigen/Geometry>
 
 #include <chrono>
 #include <csignal>
-#include <fstream>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <thread>
@@ -79,10 +79,17 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
     }
   }
 
+  // iceoryx's runtime is a process-wide singleton that says goodbye to RouDi when the process
+  // exits: RouDi must outlive it, so it is held by a static made before the runtime (statics
+  // are destroyed in reverse order), and one process flies one real-time mission.
+  static std::unique_ptr<ipc::RoudiProcess> roudi;
+  if (roudi) {
+    throw std::runtime_error("one real-time mission per process (iceoryx's runtime is global)");
+  }
   ipc::RoudiOptions roudi_options;
   roudi_options.log_file = logs + "roudi.log";
   roudi_options.monitoring = false;  // fault tests stop processes on purpose
-  ipc::RoudiProcess roudi(roudi_options);
+  roudi = std::make_unique<ipc::RoudiProcess>(roudi_options);
   ipc::init_runtime("homeward-mission");
   ipc::Publisher<ipc::OperatorCommand> commands(ipc::topics::kOperatorCommand);
   ipc::Subscriber<BenchTruth> truths(topics::kBenchTruth,
@@ -104,11 +111,11 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
   }
   ChildProcess perception({bin + "/homeward-perception", "--map", map_dir},
                           logs + "perception.log");
-  ChildProcess control({bin + "/homeward-control", "--config", control_config, "--serial", pty,
-                        "--can", can, "--return-speed", number(sc.return_speed_mps),
-                        "--altitude-offset", number(sc.return_altitude_offset_m), "--profile",
-                        sc.autopilot.profile},
-                       logs + "control.log");
+  ChildProcess control(
+      {bin + "/homeward-control", "--config", control_config, "--serial", pty, "--can", can,
+       "--return-speed", number(sc.return_speed_mps), "--altitude-offset",
+       number(sc.return_altitude_offset_m), "--profile", sc.autopilot.profile},
+      logs + "control.log");
 
   const World world(sc.world, sc.seed, with_home(sc));
   // The runner's copy of the faults: it injects the process-level ones (kill, stall, stress,
@@ -313,7 +320,8 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
         corrupt_segment(map_dir);
       }
       for (const auto& f : sc.faults) {
-        if (f.type == "cpu_stress" && !stress && tb >= seconds_to_ns(f.at_s) && f.after == "start") {
+        if (f.type == "cpu_stress" && !stress && tb >= seconds_to_ns(f.at_s) &&
+            f.after == "start") {
           stress = std::make_unique<ChildProcess>(
               std::vector<std::string>{"/usr/bin/stress-ng", "--cpu", "0", "--timeout",
                                        number(std::max(1.0, f.duration_s)) + "s"},
@@ -365,10 +373,11 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
     }
     if (options.progress && t >= next_progress) {
       next_progress += 10 * kNsPerSecond;
-      std::printf("[%7.2f s] %-10s at (%6.1f, %6.1f, %5.1f) m, %4.0f m to home on the route, "
-                  "wake-up p99 %u us\n",
-                  ns_to_seconds(t), have_status ? control::to_string(status.state) : "-", p.x(),
-                  p.y(), p.z(), status.distance_to_home_m, status.wakeup_p99_us);
+      std::printf(
+          "[%7.2f s] %-10s at (%6.1f, %6.1f, %5.1f) m, %4.0f m to home on the route, "
+          "wake-up p99 %u us\n",
+          ns_to_seconds(t), have_status ? control::to_string(status.state) : "-", p.x(), p.y(),
+          p.z(), status.distance_to_home_m, status.wakeup_p99_us);
       std::fflush(stdout);
     }
     if (end_at >= 0 && t >= end_at) {
@@ -386,7 +395,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
   rec.faults = faults.records();
   rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   outcome.report_json = write_report(sc, rec, world.containers(), options.out_dir, outcome.pass);
-  return outcome;  // the publisher and subscribers go before RouDi (declared first) stops
+  return outcome;
 }
 
 }  // namespace homeward::hil

@@ -46,12 +46,21 @@ void Scenario::read(const ConfigNode& n) {
   if (gps.has("at")) {
     std::string at;
     gps.read("at", at);
-    gps.require(at == "route_end", "at", "must be route_end (or give at_s)");
-    gps_failure_at_route_end = true;
+    gps.require(at == "route_end" || at == "none", "at",
+                "must be route_end or none (or give at_s)");
+    gps_failure_at_route_end = at == "route_end";
+    gps_never_fails = at == "none";
   }
   if (gps.has("at_s")) {
     gps.read("at_s", gps_failure_at_s);
     gps_failure_at_route_end = false;
+  }
+  const ConfigNode op = n.section("operator");
+  if (op.has("return_at")) {
+    std::string at;
+    op.read("return_at", at);
+    op.require(at == "route_end", "return_at", "must be route_end");
+    return_command_at_route_end = true;
   }
   faults.clear();
   for (const ConfigNode& f : n.sections("faults")) {
@@ -62,8 +71,7 @@ void Scenario::read(const ConfigNode& n) {
     f.read("magnitude", spec.magnitude);
     f.read("after", spec.after);
     f.read("expect", spec.expect);
-    f.require(spec.after == "start" || spec.after == "return", "after",
-              "must be start or return");
+    f.require(spec.after == "start" || spec.after == "return", "after", "must be start or return");
     f.require(!spec.type.empty(), "type", "every fault needs a type");
     f.require(spec.at_s >= 0.0 && spec.duration_s >= 0.0, "at_s", "times must be >= 0");
     faults.push_back(spec);

@@ -6,9 +6,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <vector>
 
 #include "homeward/common/config.hpp"
+#include "homeward/hil/child_process.hpp"
+#include "homeward/hil/fault_matrix.hpp"
 #include "homeward/hil/lockstep_mission.hpp"
 #include "homeward/hil/mission_report.hpp"
 #include "homeward/hil/realtime_mission.hpp"
@@ -109,7 +112,13 @@ int main(int argc, char** argv) {
   bool realtime = false;
   bool quiet = false;
   std::string sweep_dir;
-  auto* one = app.add_option("--scenario", scenario_path, "scenario YAML (config/scenarios/)");
+  std::string fault_list;
+  auto* one = app.add_option("--scenario", scenario_path,
+                             "scenario YAML (config/scenarios/); with --faults, the base mission "
+                             "(default config/scenarios/faults-base.yaml)");
+  app.add_option("--faults", fault_list,
+                 "fly the fault matrix: all, or kinds separated by commas; writes faults.json "
+                 "and faults.md");
   app.add_option("--sweep", sweep_dir,
                  "run every scenario in a folder (config/scenarios/speed, .../altitude) and "
                  "draw box plots")
@@ -131,8 +140,40 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (!fault_list.empty()) {
+    try {
+      if (scenario_path.empty()) {
+        scenario_path =
+            homeward::hil::executable_dir() + "/../../config/scenarios/faults-base.yaml";
+      }
+      const auto base = homeward::hil::load_scenario(scenario_path);
+      std::vector<std::string> types;
+      if (fault_list != "all") {
+        std::stringstream ss(fault_list);
+        for (std::string t; std::getline(ss, t, ',');) {
+          types.push_back(t);
+        }
+      }
+      homeward::hil::MissionOptions options;
+      options.out_dir = out;
+      options.control_config = control_config;
+      options.progress = !quiet;
+      options.scenario_path = scenario_path;
+      const auto results = homeward::hil::run_fault_matrix(base, options, realtime, types);
+      int failed = 0;
+      for (const auto& r : results) {
+        failed += r.pass ? 0 : 1;
+      }
+      std::printf("\nfault matrix: %zu faults, %d failed; %s/faults.md, %s/faults.json\n",
+                  results.size(), failed, out.c_str(), out.c_str());
+      return failed == 0 ? 0 : 1;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "homeward-mission: %s\n", e.what());
+      return 2;
+    }
+  }
   if (scenario_path.empty()) {
-    std::fprintf(stderr, "homeward-mission: give --scenario FILE or --sweep FOLDER\n");
+    std::fprintf(stderr, "homeward-mission: give --scenario FILE, --sweep FOLDER or --faults\n");
     return 2;
   }
   homeward::hil::Scenario scenario;

@@ -54,7 +54,12 @@ void PerceptionCore::on_vehicle_state(const ipc::VehicleState& state) {
   have_state_ = true;
   if (state.control_state == ipc::ControlState::kLearn && phase_ == ipc::Phase::kIdle) {
     phase_ = ipc::Phase::kLearn;
-  } else if (return_state(state.control_state)) {
+  } else if (return_state(state.control_state) &&
+             (phase_ != ipc::Phase::kLearn ||
+              state.autopilot_mode == ipc::AutopilotMode::kOffboard)) {
+    // A return that begins mid-route (GPS lost at speed) drifts on until homeward has the
+    // controls: the map goes on until then, so the return starts at a vertex where the vehicle
+    // really is rather than tens of metres behind it.
     enter_return();
   }
 }
@@ -108,16 +113,25 @@ void PerceptionCore::learn(const VoResult& r, const Transform& T_sv, ipc::Locali
     v.t_ns = kf.t_ns;
     v.T_sensor_vehicle = T_sv;
     v.landmark_count = kf.landmarks.size();
-    stored("vertex", [&] { v.location = store_->append_vertex(v, kf.landmarks); });
+    // What could not be written before goes first, once the disk takes writes again, so that
+    // the map on disk ends up whole (the loader joins edges to vertices in any order).
+    flush_backlog(stored);
+    const bool vertex_stored =
+        stored("vertex", [&] { v.location = store_->append_vertex(v, kf.landmarks); });
     v.landmarks = std::make_shared<const StereoLandmarks>(kf.landmarks);
     graph_.add_vertex(std::move(v));
+    if (!vertex_stored) {
+      unstored_vertices_.push_back(kf.id);
+    }
     if (previous_vertex_) {
       Edge e;
       e.from = *previous_vertex_;
       e.to = kf.id;
       e.T_to_from = vo_.last_keyframe_edge();
       e.covariance = vo_.last_keyframe_edge_covariance();
-      stored("edge", [&] { store_->append_edge(e); });
+      if (!stored("edge", [&] { store_->append_edge(e); })) {
+        unstored_edges_.push_back(e);
+      }
       graph_.add_edge(e);
     }
     previous_vertex_ = kf.id;
@@ -127,6 +141,29 @@ void PerceptionCore::learn(const VoResult& r, const Transform& T_sv, ipc::Locali
   s.trunk_vertex_id = kf.id;
   s.T_leaf_trunk = ipc::to_msg(r.new_keyframe ? Transform() : r.T_frame_keyframe);
   s.T_sensor_vehicle_trunk = ipc::to_msg(T_sv);
+}
+
+template <class Stored>
+void PerceptionCore::flush_backlog(Stored& stored) {
+  while (!unstored_vertices_.empty()) {
+    Vertex& v = graph_.vertex(unstored_vertices_.front());
+    if (!v.landmarks ||
+        !stored("vertex", [&] { v.location = store_->append_vertex(v, *v.landmarks); })) {
+      return;
+    }
+    unstored_vertices_.erase(unstored_vertices_.begin());
+  }
+  while (!unstored_edges_.empty()) {
+    const Edge e = unstored_edges_.front();
+    if (!stored("edge", [&] { store_->append_edge(e); })) {
+      return;
+    }
+    unstored_edges_.erase(unstored_edges_.begin());
+  }
+  if (storage_failures_ > 0 && !backlog_cleared_logged_) {
+    std::fprintf(stderr, "homeward-perception: map storage recovered; the backlog is on disk\n");
+    backlog_cleared_logged_ = true;
+  }
 }
 
 void PerceptionCore::fill_return(ipc::LocalizationSnapshot& s) const {
@@ -181,7 +218,8 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
   if (hash == last_image_hash_) {
     report.duplicate = true;
     if (duplicates_++ % 15 == 0) {
-      std::fprintf(stderr, "homeward-perception: frame %llu repeats the last one's pixels "
+      std::fprintf(stderr,
+                   "homeward-perception: frame %llu repeats the last one's pixels "
                    "(frozen camera?); not processed\n",
                    static_cast<unsigned long long>(frame.sequence));
     }

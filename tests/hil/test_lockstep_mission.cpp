@@ -90,5 +90,25 @@ TEST(LockstepMission, FliesTheCiRouteHomeByVisionWithinItsBounds) {
   }
 }
 
+TEST(LockstepMission, ADriveOnlyFromTheGroundStationGetsHome) {
+  // The operator starts the mission, the learn phase and the return over the signed ground
+  // link (real UDP sockets on loopback); GPS never fails.
+  const Scenario sc = load_scenario(scenario_path("gcs-return.yaml"));
+  MissionOptions options;
+  options.out_dir = (fs::temp_directory_path() / "homeward-gcs-mission").string();
+  options.progress = false;
+  const MissionOutcome o = run_lockstep_mission(sc, options);
+  const MissionRecord& r = o.record;
+  EXPECT_EQ(r.result, "home") << o.report_json;
+  ASSERT_GE(r.transitions.size(), 3u);
+  EXPECT_EQ(r.transitions[0].cause, "operator: learn");
+  EXPECT_EQ(r.transitions[1].to, "RETURN");
+  EXPECT_EQ(r.transitions[1].cause, "operator: return");
+  EXPECT_EQ(r.transitions.back().to, "HOME_HOVER");
+  EXPECT_EQ(r.ground_commands, 3u);  // mission, learn, return
+  EXPECT_EQ(r.ground_rejected, 0u);
+  EXPECT_GT(r.ground_bytes_out, 0u);
+}
+
 }  // namespace
 }  // namespace homeward::hil

@@ -6,6 +6,7 @@
 #include "homeward/common/camera_mount.hpp"
 #include "homeward/common/config.hpp"
 #include "homeward/control_rt/gimbal_controller.hpp"
+#include "homeward/control_rt/ground_link.hpp"
 #include "homeward/control_rt/path_follower.hpp"
 #include "homeward/control_rt/safety_monitor.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
@@ -41,6 +42,7 @@ struct ControlConfig {
   SafetyConfig safety;
   drivers::AutopilotConfig autopilot;
   drivers::GimbalConfig gimbal;
+  GroundLinkConfig ground;
   CameraMount mount;
 
   void read(const ConfigNode& node);

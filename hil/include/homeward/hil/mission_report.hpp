@@ -48,7 +48,7 @@ struct TransitionRecord {
 
 struct FaultRecord {
   std::string type;
-  double at_s = 0.0;                // when it began, on the bench's clock
+  double at_s = 0.0;  // when it began, on the bench's clock
   std::string expected;
   std::string observed;             // continue | hold_recover | hold | manual | autopilot_failsafe
   double detected_after_ms = -1.0;  // < 0: not detected
@@ -74,7 +74,7 @@ struct MissionRecord {
   std::vector<FaultRecord> faults;
   std::vector<std::string> autopilot_events;
   std::vector<double> perception_frame_ms;
-  std::vector<double> snapshot_age_ms;    // at control, during the return
+  std::vector<double> snapshot_age_ms;  // at control, during the return
   // Real time only: control loop wake-up latency over the run (p50, p99, max), microseconds.
   std::optional<std::array<double, 3>> control_wakeup_us;
   int vo_frames = 0;
@@ -86,6 +86,10 @@ struct MissionRecord {
   double duration_s = 0.0;
   double wall_s = 0.0;
   std::string mode = "lockstep";
+  // The ground link (lockstep: every operator command went over it).
+  uint64_t ground_bytes_out = 0;
+  uint64_t ground_commands = 0;
+  uint64_t ground_rejected = 0;
 };
 
 struct CrossTrack {

@@ -54,6 +54,8 @@ struct Scenario {
   std::string return_control = "visual";  // visual | gps
   WindConfig wind;
   bool gps_failure_at_route_end = true;
+  bool gps_never_fails = false;              // gps_failure: {at: none}
+  bool return_command_at_route_end = false;  // operator: {return_at: route_end}
   double gps_failure_at_s = -1.0;
   std::vector<FaultSpec> faults;
   PassCriteria pass;

@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "homeward/common/config.hpp"
 #include "homeward/ipc/localization_snapshot.hpp"
@@ -66,6 +67,8 @@ class PerceptionCore {
   void enter_return();
   void learn(const VoResult& r, const Transform& T_sv, ipc::LocalizationSnapshot& s);
   void fill_return(ipc::LocalizationSnapshot& s) const;
+  template <class Stored>
+  void flush_backlog(Stored& stored);
 
   PerceptionConfig config_;
   VisualOdometry vo_;
@@ -78,6 +81,9 @@ class PerceptionCore {
   std::optional<uint64_t> previous_vertex_;
   uint64_t sequence_ = 0;
   uint64_t storage_failures_ = 0;
+  std::vector<uint64_t> unstored_vertices_;  // written when the disk takes writes again
+  std::vector<Edge> unstored_edges_;
+  bool backlog_cleared_logged_ = false;
   uint64_t last_image_hash_ = 0;
   uint64_t duplicates_ = 0;
 };

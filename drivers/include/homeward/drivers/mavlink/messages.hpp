@@ -567,10 +567,30 @@ struct StatusText {
 static_assert(message_definition_ok<StatusText>());
 
 /// Every message above, for the parser's table and the tests.
+/// A named value for the ground station (homeward's VT&R status: see control_rt's
+/// ground_link.hpp for the names).
+struct NamedValueFloat {
+  static constexpr uint32_t kId = 251;
+  static constexpr std::string_view kName = "NAMED_VALUE_FLOAT";
+  static constexpr uint8_t kCrcExtra = 170;
+  static constexpr FieldSpec kFields[] = {
+      {"uint32_t", "time_boot_ms", 0, false},
+      {"char", "name", 10, false},
+      {"float", "value", 0, false},
+  };
+  uint32_t time_boot_ms = 0;
+  char name[10] = {};
+  float value = 0;
+  template <class S>
+  static auto tie(S& s) {
+    return std::tie(s.time_boot_ms, s.name, s.value);
+  }
+};
+
 using AllMessages =
     std::tuple<Heartbeat, SysStatus, GpsRawInt, Attitude, LocalPositionNed, CommandLong, CommandAck,
                SetAttitudeTarget, AttitudeTarget, SetPositionTargetLocalNed,
                GimbalDeviceSetAttitude, GimbalDeviceAttitudeStatus, MissionCurrent, MissionCount,
-               MissionAck, MissionRequestInt, MissionItemInt, StatusText>;
+               MissionAck, MissionRequestInt, MissionItemInt, StatusText, NamedValueFloat>;
 
 }  // namespace homeward::drivers::mavlink

@@ -1,0 +1,48 @@
+#pragma once
+// The ground link's MAVLink vocabulary, shared by homeward-control (the companion) and
+// homeward-gcs (the operator). Standard messages wherever one fits:
+//
+//   companion -> ground
+//     HEARTBEAT          1 Hz; type ONBOARD_CONTROLLER, custom_mode = homeward's state
+//                        (ipc::ControlState), system_status ACTIVE, or CRITICAL in HOLD/MANUAL
+//     NAMED_VALUE_FLOAT  the status at status_rate_hz, one value each (names below)
+//     STATUSTEXT         one line per state change with its cause; warnings about the link
+//     COMMAND_ACK        for every command, ACCEPTED or UNSUPPORTED/DENIED
+//   ground -> companion (COMMAND_LONG to component 191)
+//     MAV_CMD_NAV_RETURN_TO_LAUNCH (20)           return along the learned route
+//     MAV_CMD_DO_PAUSE_CONTINUE (193)  param1 0   hold;   param1 1: resume
+//     MAV_CMD_NAV_GUIDED_ENABLE (92)   param1 1   take authority from the autopilot's modes;
+//                                      param1 0   release to the pilot
+//     MAV_CMD_MISSION_START (300)                 start the GPS waypoint mission
+//     MAV_CMD_USER_1 (31010)           param1 1   learn (no standard command means "learn")
+//     HEARTBEAT (type GCS)                        the operator is there (the link watchdog)
+//
+// Every frame is signed (MAVLink 2 signing, a 32-byte shared secret from a key file); the
+// companion drops unsigned, badly signed and replayed frames and counts them.
+
+#include <cstdint>
+
+namespace homeward::control::ground {
+
+constexpr uint16_t kCmdReturnToLaunch = 20;
+constexpr uint16_t kCmdGuidedEnable = 92;
+constexpr uint16_t kCmdPauseContinue = 193;
+constexpr uint16_t kCmdMissionStart = 300;
+constexpr uint16_t kCmdUser1 = 31010;
+constexpr float kUser1Learn = 1.0f;
+
+constexpr uint8_t kMavStateActive = 4;
+constexpr uint8_t kMavStateCritical = 5;
+
+// NAMED_VALUE_FLOAT names (at most 10 characters).
+constexpr const char* kPhase = "hw_phase";      // 0 idle, 1 learn, 2 return (ipc::Phase)
+constexpr const char* kLocalized = "hw_loc";    // 1 when the last keyframe localised
+constexpr const char* kInliers = "hw_inl";      // localisation inliers of the last keyframe
+constexpr const char* kCrossTrack = "hw_xtrk";  // metres
+constexpr const char* kHomeDist = "hw_home";    // metres along the route to home
+constexpr const char* kFlags = "hw_flags";      // the safety monitor's flags (exact below 2^24)
+constexpr const char* kSnapAge = "hw_snapms";   // the snapshot's age at control, ms
+constexpr const char* kRejected = "hw_rej";     // ground frames rejected (unsigned, bad, replay)
+constexpr const char* kLinkRx = "hw_rx";        // ground frames accepted in the last second
+
+}  // namespace homeward::control::ground

@@ -1,0 +1,226 @@
+#include "homeward/control_rt/ground_link.hpp"
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/control_rt/ground_protocol.hpp"
+#include "homeward/drivers/mavlink/constants.hpp"
+#include "homeward/drivers/mavlink/messages.hpp"
+
+namespace homeward::control {
+
+namespace mav = drivers::mavlink;
+
+void GroundLinkConfig::read(const ConfigNode& n) {
+  n.read("bind", bind);
+  n.read("ground", ground);
+  n.read("key_file", key_file);
+  n.read("status_rate_hz", status_rate_hz);
+  n.read("heartbeat_rate_hz", heartbeat_rate_hz);
+  n.read_byte("system_id", system_id, 1, 255);
+  n.read_byte("component_id", component_id, 1, 255);
+}
+
+void GroundLinkConfig::validate(const ConfigNode& n) const {
+  n.require(status_rate_hz > 0.0 && status_rate_hz <= 10.0, "status_rate_hz",
+            "must be in (0, 10] (a telemetry radio carries about 2 kB/s)");
+  n.require(heartbeat_rate_hz > 0.0 && heartbeat_rate_hz <= 5.0, "heartbeat_rate_hz",
+            "must be in (0, 5]");
+}
+
+mav::SecretKey read_key_file(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    throw std::runtime_error(path + ": the ground link's key file cannot be read");
+  }
+  if ((st.st_mode & (S_IRWXG | S_IRWXO)) != 0) {
+    throw std::runtime_error(path + ": the key file is readable by others (mode " +
+                             std::to_string(st.st_mode & 0777) +
+                             " decimal); chmod 600 it before the link will start");
+  }
+  std::ifstream in(path);
+  std::string hex;
+  in >> hex;
+  mav::SecretKey key{};
+  if (!mav::parse_signing_key(hex, key)) {
+    throw std::runtime_error(path + ": not a signing key (64 hexadecimal digits expected)");
+  }
+  return key;
+}
+
+GroundLink::GroundLink(const GroundLinkConfig& config, const mav::SecretKey& key)
+    : config_(config), encoder_(config.system_id, config.component_id) {
+  parser_.enable_signing(key, true);
+  encoder_.enable_signing(key, 0);
+}
+
+const GroundLinkStats& GroundLink::stats() const {
+  const auto& p = parser_.stats();
+  stats_.unsigned_rejected = p.unsigned_rejected;
+  stats_.bad_signatures = p.bad_signatures;
+  stats_.replays = p.replays;
+  stats_.rejected = p.unsigned_rejected + p.bad_signatures + p.replays;
+  return stats_;
+}
+
+void GroundLink::on_bytes(const uint8_t* data, std::size_t n, int64_t now_ns) {
+  mav::Frame f;
+  for (std::size_t off = 0; off < n;) {
+    off += parser_.push(data + off, n - off);
+    while (parser_.next(f)) {
+      handle(f, now_ns);
+    }
+  }
+}
+
+void GroundLink::queue_ack(uint16_t command, uint8_t result, const mav::Frame& f) {
+  mav::CommandAck ack;
+  ack.command = command;
+  ack.result = result;
+  ack.target_system = f.sysid;
+  ack.target_component = f.compid;
+  uint8_t buf[mav::kMaxFrameLength];
+  const std::size_t len = encoder_.encode(ack, buf);
+  pending_.insert(pending_.end(), buf, buf + len);
+}
+
+void GroundLink::text(uint8_t severity, const std::string& s) {
+  mav::StatusText t;
+  t.severity = severity;
+  std::strncpy(t.text, s.c_str(), sizeof(t.text));  // 50 chars; no terminator needed at 50
+  uint8_t buf[mav::kMaxFrameLength];
+  const std::size_t len = encoder_.encode(t, buf);
+  pending_.insert(pending_.end(), buf, buf + len);
+}
+
+void GroundLink::handle(const mav::Frame& f, int64_t now_ns) {
+  stats_.last_heard_ns = now_ns;
+  ++accepted_window_;
+  mav::Heartbeat hb;
+  mav::CommandLong cmd;
+  if (mav::decode(f, hb)) {
+    return;  // the operator is there: last_heard_ns is the ground watchdog's input
+  }
+  if (!mav::decode(f, cmd) || (cmd.target_system != config_.system_id && cmd.target_system != 0) ||
+      (cmd.target_component != config_.component_id && cmd.target_component != 0)) {
+    return;
+  }
+  ipc::CommandType type = ipc::CommandType::kNone;
+  switch (cmd.command) {
+    case ground::kCmdReturnToLaunch:
+      type = ipc::CommandType::kReturn;
+      break;
+    case ground::kCmdPauseContinue:
+      type = cmd.param1 < 0.5f ? ipc::CommandType::kHold : ipc::CommandType::kResume;
+      break;
+    case ground::kCmdGuidedEnable:
+      type =
+          cmd.param1 > 0.5f ? ipc::CommandType::kTakeAuthority : ipc::CommandType::kReleaseToPilot;
+      break;
+    case ground::kCmdMissionStart:
+      type = ipc::CommandType::kStartMission;
+      break;
+    case ground::kCmdUser1:
+      type = std::abs(cmd.param1 - ground::kUser1Learn) < 0.01f ? ipc::CommandType::kLearn
+                                                                : ipc::CommandType::kNone;
+      break;
+    default:
+      break;
+  }
+  if (type == ipc::CommandType::kNone) {
+    ++stats_.commands_unsupported;
+    queue_ack(cmd.command, mav::kResultUnsupported, f);
+    return;
+  }
+  ipc::OperatorCommand c;
+  c.type = type;
+  c.t_ns = now_ns;
+  commands_.push_back(c);
+  ++stats_.commands_accepted;
+  queue_ack(cmd.command, mav::kResultAccepted, f);
+}
+
+bool GroundLink::take_command(ipc::OperatorCommand& out) {
+  if (commands_.empty()) {
+    return false;
+  }
+  out = commands_.front();
+  commands_.pop_front();
+  return true;
+}
+
+void GroundLink::on_transition(const Transition& t, int64_t) {
+  char line[64];
+  std::snprintf(line, sizeof(line), "%s>%s: %s", to_string(t.from), to_string(t.to),
+                to_string(t.cause));
+  const bool alarm = t.to == State::kHold || t.to == State::kManual;
+  text(alarm ? mav::kSeverityWarning : mav::kSeverityInfo, line);
+}
+
+void GroundLink::produce(int64_t now_ns, std::vector<uint8_t>& out) {
+  if (boot_ns_ < 0) {
+    boot_ns_ = now_ns;
+    window_start_ns_ = now_ns;
+  }
+  if (now_ns - window_start_ns_ >= kNsPerSecond) {
+    accepted_last_second_ = accepted_window_;
+    accepted_window_ = 0;
+    window_start_ns_ = now_ns;
+  }
+  const std::size_t before = out.size();
+  out.insert(out.end(), pending_.begin(), pending_.end());
+  pending_.clear();
+  uint8_t buf[mav::kMaxFrameLength];
+  if (stats().rejected > reported_rejected_) {
+    char line[64];
+    std::snprintf(line, sizeof(line), "ground link: %llu frames rejected (signing)",
+                  static_cast<unsigned long long>(stats_.rejected));
+    text(mav::kSeverityWarning, line);
+    reported_rejected_ = stats_.rejected;
+    out.insert(out.end(), pending_.begin(), pending_.end());
+    pending_.clear();
+  }
+  if (now_ns >= next_heartbeat_ns_) {
+    mav::Heartbeat hb;
+    hb.type = mav::kMavTypeOnboardController;
+    hb.autopilot = mav::kMavAutopilotInvalid;
+    hb.custom_mode = static_cast<uint32_t>(status_.control.state);
+    const bool alarm = status_.control.state == ipc::ControlState::kHold ||
+                       status_.control.state == ipc::ControlState::kManual;
+    hb.system_status = alarm ? ground::kMavStateCritical : ground::kMavStateActive;
+    const std::size_t len = encoder_.encode(hb, buf);
+    out.insert(out.end(), buf, buf + len);
+    next_heartbeat_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.heartbeat_rate_hz);
+  }
+  if (now_ns >= next_status_ns_) {
+    const uint32_t boot_ms = static_cast<uint32_t>((now_ns - boot_ns_) / kNsPerMs);
+    auto value = [&](const char* name, double v) {
+      mav::NamedValueFloat m;
+      m.time_boot_ms = boot_ms;
+      std::strncpy(m.name, name, sizeof(m.name));
+      m.value = static_cast<float>(v);
+      const std::size_t len = encoder_.encode(m, buf);
+      out.insert(out.end(), buf, buf + len);
+    };
+    const auto& c = status_.control;
+    value(ground::kPhase, static_cast<double>(status_.phase));
+    value(ground::kLocalized, status_.localized ? 1.0 : 0.0);
+    value(ground::kInliers, status_.inliers);
+    value(ground::kCrossTrack, c.cross_track_m);
+    value(ground::kHomeDist, c.distance_to_home_m);
+    value(ground::kFlags, c.safety_flags);
+    value(ground::kSnapAge, c.snapshot_age_ms);
+    value(ground::kRejected, static_cast<double>(stats_.rejected));
+    value(ground::kLinkRx, static_cast<double>(accepted_last_second_));
+    next_status_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.status_rate_hz);
+  }
+  stats_.bytes_out += out.size() - before;
+}
+
+}  // namespace homeward::control

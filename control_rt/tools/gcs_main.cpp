@@ -1,0 +1,192 @@
+// homeward-gcs: the operator's ground station for homeward-control's ground link (signed
+// MAVLink 2 over UDP).
+//   homeward-gcs --key FILE                  a live display, refreshed twice a second; type
+//                                            learn, return, hold, resume, release, take,
+//                                            mission or quit
+//   homeward-gcs --key FILE return           one command, acknowledged (exit 0 if accepted)
+//   homeward-gcs --key FILE status --json    one status report for scripts
+
+#include <poll.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <thread>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/control_rt/ground_link.hpp"
+#include "homeward/control_rt/ground_protocol.hpp"
+#include "homeward/control_rt/ground_station.hpp"
+#include "homeward/control_rt/transition.hpp"
+#include "homeward/drivers/udp/udp_socket.hpp"
+
+namespace {
+
+using homeward::control::GroundStation;
+using homeward::control::VehicleView;
+
+void pump(GroundStation& gs, homeward::drivers::UdpSocket& sock, int timeout_ms) {
+  uint8_t buf[4096];
+  for (std::size_t n; (n = sock.receive(buf, sizeof(buf), timeout_ms)) > 0; timeout_ms = 0) {
+    gs.on_bytes(buf, n, homeward::monotonic_now_ns());
+  }
+}
+
+float value(const VehicleView& v, const char* name, float fallback = -1.0f) {
+  const auto it = v.values.find(name);
+  return it == v.values.end() ? fallback : it->second;
+}
+
+std::string status_json(const VehicleView& v) {
+  namespace g = homeward::control::ground;
+  char buf[512];
+  std::snprintf(buf, sizeof(buf),
+                "{\"heard\": %s, \"state\": \"%s\", \"phase\": %.0f, \"localized\": %s, "
+                "\"inliers\": %.0f, \"cross_track_m\": %.2f, \"distance_to_home_m\": %.1f, "
+                "\"safety_flags\": %.0f, \"snapshot_age_ms\": %.0f, \"rejected_by_vehicle\": "
+                "%.0f, \"frames\": %llu, \"rejected_from_vehicle\": %llu}",
+                v.heard ? "true" : "false", homeward::control::to_string(v.state),
+                value(v, g::kPhase), value(v, g::kLocalized) > 0.5f ? "true" : "false",
+                value(v, g::kInliers), value(v, g::kCrossTrack), value(v, g::kHomeDist),
+                value(v, g::kFlags), value(v, g::kSnapAge), value(v, g::kRejected),
+                static_cast<unsigned long long>(v.frames),
+                static_cast<unsigned long long>(v.rejected));
+  return buf;
+}
+
+void draw(const VehicleView& v, const std::string& vehicle, const std::string& note) {
+  namespace g = homeward::control::ground;
+  const double age =
+      v.heard ? homeward::ns_to_seconds(homeward::monotonic_now_ns() - v.last_heard_ns) : -1.0;
+  std::printf("\033[H\033[2J");
+  std::printf("homeward-gcs  vehicle %s  %s\n\n", vehicle.c_str(),
+              !v.heard ? "NOT HEARD" : (age > 3.0 ? "LINK LOST" : "link ok"));
+  std::printf("  state         %s\n", homeward::control::to_string(v.state));
+  std::printf("  localised     %s (%.0f inliers)\n", value(v, g::kLocalized) > 0.5f ? "yes" : "no",
+              value(v, g::kInliers));
+  std::printf("  cross-track   %.2f m\n", value(v, g::kCrossTrack));
+  std::printf("  to home       %.1f m along the route\n", value(v, g::kHomeDist));
+  std::printf("  snapshot age  %.0f ms\n", value(v, g::kSnapAge));
+  std::printf("  safety flags  0x%x\n", static_cast<unsigned>(value(v, g::kFlags, 0.0f)));
+  std::printf("  link          %.0f frames/s accepted by the vehicle, %.0f rejected; %llu B in\n",
+              value(v, g::kLinkRx), value(v, g::kRejected),
+              static_cast<unsigned long long>(v.bytes_in));
+  std::printf("\n  recent:\n");
+  const std::size_t first = v.texts.size() > 6 ? v.texts.size() - 6 : 0;
+  for (std::size_t i = first; i < v.texts.size(); ++i) {
+    std::printf("    %s\n", v.texts[i].c_str());
+  }
+  std::printf("\n%s\n> learn | return | hold | resume | release | take | mission | quit: ",
+              note.c_str());
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"homeward-gcs: the operator's ground station"};
+  std::string key_file;
+  std::string vehicle = "127.0.0.1:14551";
+  std::string bind = "0.0.0.0:14550";
+  std::string word;
+  bool json = false;
+  app.add_option("--key", key_file, "the link's signing key (64 hex digits, chmod 600)")
+      ->required();
+  app.add_option("--vehicle", vehicle, "the companion's ground link, host:port");
+  app.add_option("--bind", bind, "this station's address, host:port");
+  app.add_option("command", word,
+                 "learn, return, hold, resume, release, take, mission, or status; none: the "
+                 "live display");
+  app.add_flag("--json", json, "with status: one JSON object");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    GroundStation gs(homeward::control::read_key_file(key_file));
+    homeward::drivers::UdpSocket sock(bind);
+    sock.set_peer(vehicle);
+    std::vector<uint8_t> out;
+    auto send_heartbeat = [&] {
+      out.clear();
+      gs.heartbeat(out);
+      sock.send(out.data(), out.size());
+    };
+    auto command = [&](homeward::ipc::CommandType c) -> int {
+      for (int attempt = 0; attempt < 4; ++attempt) {
+        out.clear();
+        gs.encode_command(c, out);
+        sock.send(out.data(), out.size());
+        const int64_t until = homeward::monotonic_now_ns() + 750'000'000;
+        while (homeward::monotonic_now_ns() < until) {
+          pump(gs, sock, 50);
+          homeward::control::CommandResult r;
+          while (gs.take_ack(r)) {
+            return r.result;
+          }
+        }
+      }
+      return -1;
+    };
+    if (word == "status") {
+      send_heartbeat();
+      const int64_t until = homeward::monotonic_now_ns() + 2'000'000'000;
+      while (homeward::monotonic_now_ns() < until && gs.vehicle().values.size() < 9) {
+        pump(gs, sock, 100);
+      }
+      if (json) {
+        std::printf("%s\n", status_json(gs.vehicle()).c_str());
+      } else {
+        draw(gs.vehicle(), vehicle, "");
+        std::printf("\n");
+      }
+      return gs.vehicle().heard ? 0 : 1;
+    }
+    if (!word.empty()) {
+      const auto c = GroundStation::parse_command(word);
+      if (!c) {
+        std::fprintf(stderr, "homeward-gcs: unknown command '%s'\n", word.c_str());
+        return 2;
+      }
+      send_heartbeat();
+      const int r = command(*c);
+      if (r < 0) {
+        std::fprintf(stderr, "homeward-gcs: %s: no acknowledgement from %s\n", word.c_str(),
+                     vehicle.c_str());
+        return 1;
+      }
+      std::printf("%s: %s\n", word.c_str(), r == 0 ? "accepted" : "refused");
+      return r == 0 ? 0 : 1;
+    }
+    std::string note;
+    int64_t next_draw = 0, next_heartbeat = 0;
+    for (;;) {
+      pump(gs, sock, 20);
+      const int64_t now = homeward::monotonic_now_ns();
+      if (now >= next_heartbeat) {
+        send_heartbeat();
+        next_heartbeat = now + 1'000'000'000;
+      }
+      if (now >= next_draw) {
+        draw(gs.vehicle(), vehicle, note);
+        next_draw = now + 500'000'000;
+      }
+      pollfd p{STDIN_FILENO, POLLIN, 0};
+      if (poll(&p, 1, 0) > 0) {
+        std::string line;
+        if (!std::getline(std::cin, line) || line == "quit") {
+          return 0;
+        }
+        const auto c = GroundStation::parse_command(line);
+        if (!c) {
+          note = "unknown command: " + line;
+          continue;
+        }
+        const int r = command(*c);
+        note = line + (r == 0 ? ": accepted" : r < 0 ? ": no acknowledgement" : ": refused");
+      }
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "homeward-gcs: %s\n", e.what());
+    return 1;
+  }
+}

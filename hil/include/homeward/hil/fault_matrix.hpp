@@ -1,0 +1,42 @@
+#pragma once
+// The fault matrix: every fault kind, injected one at a time into the same short mission, with
+// what the system must do about it and how soon it must notice (the safety monitor's timeout
+// for that input plus one control period). homeward-mission --faults flies it and writes
+// faults.json and faults.md.
+
+#include <string>
+#include <vector>
+
+#include "homeward/hil/lockstep_mission.hpp"
+#include "homeward/hil/scenario.hpp"
+
+namespace homeward::hil {
+
+struct MatrixEntry {
+  FaultSpec fault;
+  double detect_within_ms = -1.0;  // < 0: no detection required (the fault is tolerated)
+  bool realtime_only = false;
+  bool lockstep_only = false;
+};
+
+/// The matrix for the safety configuration in config/control.yaml.
+std::vector<MatrixEntry> fault_matrix();
+
+struct MatrixResult {
+  MatrixEntry entry;
+  FaultRecord record;
+  bool detected_in_time = true;
+  bool pass = false;
+  std::string skipped;  // why it was not flown here
+};
+
+/// Flies the entries whose type is in `types` (all when empty) on `base`, one run each, into
+/// out_dir/<type>/, and writes out_dir/faults.json and out_dir/faults.md.
+std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOptions& options,
+                                           bool realtime, const std::vector<std::string>& types);
+
+/// One entry on the lockstep bench (what the CI test calls).
+MatrixResult run_fault_entry(const Scenario& base, const MatrixEntry& entry,
+                             const MissionOptions& options, bool realtime);
+
+}  // namespace homeward::hil

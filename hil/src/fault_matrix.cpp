@@ -1,0 +1,201 @@
+#include "homeward/hil/fault_matrix.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "homeward/hil/realtime_mission.hpp"
+
+namespace homeward::hil {
+
+namespace {
+
+MatrixEntry entry(const std::string& type, const std::string& after, double at_s, double duration_s,
+                  const std::string& expect, double detect_within_ms, double magnitude = 0.0) {
+  MatrixEntry e;
+  e.fault.type = type;
+  e.fault.after = after;
+  e.fault.at_s = at_s;
+  e.fault.duration_s = duration_s;
+  e.fault.expect = expect;
+  e.fault.magnitude = magnitude;
+  e.detect_within_ms = detect_within_ms;
+  return e;
+}
+
+}  // namespace
+
+std::vector<MatrixEntry> fault_matrix() {
+  // Timeouts of config/control.yaml's safety section, plus one control period (20 ms) and, for
+  // what travels in snapshots, perception's 40 ms.
+  constexpr double kTick = 20.0, kPerception = 40.0;
+  const double stale = 500.0 + kTick;               // snapshot_hold_s
+  const double weak = 600.0 + kTick + kPerception;  // localization_hold_s
+  const double autopilot = 1500.0 + kTick;          // autopilot_timeout_s
+  const double gimbal = 3000.0 + kTick;             // gimbal_timeout_s (DroneCAN's OFFLINE_TIMEOUT)
+  const double op = 5000.0 + kTick;                 // operator_timeout_s
+  std::vector<MatrixEntry> m = {
+      entry("perception_kill", "return", 3, 1.0, "hold_recover", stale),
+      entry("perception_stall", "return", 3, 1.0, "hold_recover", stale),
+      entry("snapshot_nan", "return", 3, 1.0, "hold_recover", kTick + kPerception),
+      entry("snapshot_jump", "return", 3, 1.0, "hold_recover", kTick + kPerception, 5.0),
+      entry("snapshot_no_inliers", "return", 3, 1.5, "hold_recover", weak),
+      entry("camera_drop", "return", 3, 1.0, "hold_recover", stale),
+      entry("camera_freeze", "return", 3, 1.0, "hold_recover", stale),
+      entry("camera_black", "return", 3, 1.5, "hold_recover", weak),
+      entry("serial_cut", "return", 3, 3.0, "autopilot_failsafe", autopilot),
+      entry("serial_garbage", "return", 3, 5.0, "continue", -1.0),
+      entry("serial_loss", "return", 3, 5.0, "continue", -1.0),
+      entry("can_silent", "return", 3, 4.0, "hold_recover", gimbal),
+      entry("can_garbage", "return", 3, 5.0, "continue", -1.0),
+      entry("gimbal_offline", "return", 3, 4.0, "hold_recover", gimbal),
+      entry("operator_link_loss", "return", 1, 6.0, "continue", op),
+      entry("gps_loss_early", "start", 10, 0.0, "continue", -1.0),
+      entry("disk_full", "start", 8.5, 2.0, "continue", -1.0),
+      entry("map_corrupt", "return", 0.5, 0.0, "continue", -1.0),
+      entry("control_kill", "return", 3, 0.0, "autopilot_failsafe", 1000.0 + kTick),
+      entry("cpu_stress", "return", 1, 20.0, "continue", -1.0),
+      entry("wind_gust", "return", 3, 4.0, "continue|hold_recover", -1.0, 12.0),
+  };
+  for (auto& e : m) {
+    const std::string& t = e.fault.type;
+    e.realtime_only = t == "cpu_stress";
+    e.lockstep_only = t.rfind("snapshot_", 0) == 0;  // the processes' content is not reachable
+  }
+  return m;
+}
+
+MatrixResult run_fault_entry(const Scenario& base, const MatrixEntry& e,
+                             const MissionOptions& options, bool realtime) {
+  MatrixResult r;
+  r.entry = e;
+  if (realtime ? e.lockstep_only : e.realtime_only) {
+    r.skipped = realtime ? "lockstep only" : "real time only";
+    r.record.type = e.fault.type;
+    r.record.expected = e.fault.expect;
+    r.pass = true;
+    return r;
+  }
+  Scenario sc = base;
+  sc.name = base.name + "+" + e.fault.type;
+  sc.faults = {e.fault};
+  MissionOptions o = options;
+  o.out_dir = options.out_dir + "/" + e.fault.type;
+  const MissionOutcome out = realtime ? run_realtime_mission(sc, o) : run_lockstep_mission(sc, o);
+  r.record = out.record.faults.empty() ? FaultRecord{} : out.record.faults.front();
+  r.detected_in_time =
+      e.detect_within_ms < 0.0 ||
+      (r.record.detected_after_ms >= 0.0 && r.record.detected_after_ms <= e.detect_within_ms);
+  r.pass = r.record.pass && r.detected_in_time;
+  return r;
+}
+
+std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOptions& options,
+                                           bool realtime, const std::vector<std::string>& types) {
+  std::filesystem::create_directories(options.out_dir);
+  std::vector<MatrixResult> results;
+  for (const auto& e : fault_matrix()) {
+    bool wanted = types.empty();
+    for (const auto& t : types) {
+      wanted = wanted || t == e.fault.type;
+    }
+    if (!wanted) {
+      continue;
+    }
+    std::printf("--- fault %s (expect %s)\n", e.fault.type.c_str(), e.fault.expect.c_str());
+    std::fflush(stdout);
+    if (realtime && !e.lockstep_only) {
+      // One process per real-time mission (iceoryx's runtime is per process): the child flies
+      // it and leaves its record in a file.
+      const std::string file = options.out_dir + "/" + e.fault.type + ".result";
+      const pid_t pid = fork();
+      if (pid == 0) {
+        const MatrixResult r = run_fault_entry(base, e, options, true);
+        std::ofstream(file) << r.record.observed << "\n"
+                            << r.record.detected_after_ms << "\n"
+                            << r.record.acted_after_ms << "\n"
+                            << r.record.action << "\n"
+                            << r.record.map_intact << "\n"
+                            << r.record.result << "\n"
+                            << r.record.pass << "\n";
+        std::fflush(stdout);
+        std::exit(0);
+      }
+      int status = 0;
+      waitpid(pid, &status, 0);
+      MatrixResult r;
+      r.entry = e;
+      r.record.type = e.fault.type;
+      r.record.expected = e.fault.expect;
+      std::ifstream in(file);
+      std::getline(in, r.record.observed);
+      in >> r.record.detected_after_ms >> r.record.acted_after_ms;
+      in.ignore();
+      std::getline(in, r.record.action);
+      in >> r.record.map_intact;
+      in.ignore();
+      std::getline(in, r.record.result);
+      in >> r.record.pass;
+      if (!in) {
+        r.record.observed = "the mission process failed";
+      }
+      r.detected_in_time =
+          e.detect_within_ms < 0.0 ||
+          (r.record.detected_after_ms >= 0.0 && r.record.detected_after_ms <= e.detect_within_ms);
+      r.pass = r.record.pass && r.detected_in_time;
+      results.push_back(r);
+    } else {
+      results.push_back(run_fault_entry(base, e, options, realtime));
+    }
+    const auto& r = results.back();
+    std::printf(
+        "    %s: observed %s, detected after %.0f ms, acted after %.0f ms (%s), map %s, "
+        "result %s: %s\n",
+        e.fault.type.c_str(), r.skipped.empty() ? r.record.observed.c_str() : "-",
+        r.record.detected_after_ms, r.record.acted_after_ms, r.record.action.c_str(),
+        r.record.map_intact ? "intact" : "DAMAGED", r.record.result.c_str(),
+        !r.skipped.empty() ? r.skipped.c_str() : (r.pass ? "pass" : "FAIL"));
+    std::fflush(stdout);
+  }
+  std::ofstream json(options.out_dir + "/faults.json");
+  json << "[\n";
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const auto& r = results[i];
+    std::string f = fault_json(r.record);
+    f.pop_back();  // the closing brace: add the matrix's own fields
+    json << "  " << f << ", \"detect_within_ms\": "
+         << (r.entry.detect_within_ms < 0.0 ? std::string("null")
+                                            : std::to_string(r.entry.detect_within_ms))
+         << ", \"detected_in_time\": " << (r.detected_in_time ? "true" : "false")
+         << ", \"skipped\": " << (r.skipped.empty() ? "null" : "\"" + r.skipped + "\"")
+         << ", \"matrix_pass\": " << (r.pass ? "true" : "false") << "}"
+         << (i + 1 < results.size() ? ",\n" : "\n");
+  }
+  json << "]\n";
+  std::ofstream md(options.out_dir + "/faults.md");
+  md << "# Fault matrix (" << (realtime ? "real time" : "lockstep") << ", " << base.name << ")\n\n"
+     << "| fault | expected | observed | detected after | limit | acted after | action | map "
+        "intact | result | pass |\n"
+     << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  char line[512];
+  for (const auto& r : results) {
+    auto ms = [](double v) {
+      return v < 0.0 ? std::string("-") : std::to_string(static_cast<int>(v)) + " ms";
+    };
+    std::snprintf(line, sizeof(line), "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
+                  r.entry.fault.type.c_str(), r.entry.fault.expect.c_str(),
+                  r.skipped.empty() ? r.record.observed.c_str() : r.skipped.c_str(),
+                  ms(r.record.detected_after_ms).c_str(), ms(r.entry.detect_within_ms).c_str(),
+                  ms(r.record.acted_after_ms).c_str(), r.record.action.c_str(),
+                  r.record.map_intact ? "yes" : "NO", r.record.result.c_str(),
+                  !r.skipped.empty() ? "skipped" : (r.pass ? "yes" : "NO"));
+    md << line;
+  }
+  return results;
+}
+
+}  // namespace homeward::hil

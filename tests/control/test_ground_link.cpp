@@ -1,0 +1,188 @@
+// The ground link: what the operator would see go wrong is a command that does not arrive or
+// arrives twice, a forged or replayed command that changes the vehicle's state, a status stream
+// too fat for a telemetry radio, or a key file anyone can read.
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/control_rt/ground_link.hpp"
+#include "homeward/control_rt/ground_protocol.hpp"
+#include "homeward/control_rt/ground_station.hpp"
+#include "homeward/drivers/mavlink/constants.hpp"
+#include "homeward/drivers/mavlink/messages.hpp"
+#include "homeward/drivers/udp/udp_socket.hpp"
+
+namespace homeward::control {
+namespace {
+
+namespace mav = drivers::mavlink;
+namespace fs = std::filesystem;
+
+mav::SecretKey key_of(uint8_t seed) {
+  mav::SecretKey k{};
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    k[i] = static_cast<uint8_t>(seed * 31 + i);
+  }
+  return k;
+}
+
+std::vector<ipc::CommandType> drain(GroundLink& link) {
+  std::vector<ipc::CommandType> out;
+  ipc::OperatorCommand c;
+  while (link.take_command(c)) {
+    out.push_back(c.type);
+  }
+  return out;
+}
+
+TEST(GroundLink, CommandsArriveOnceAndAreAcknowledged) {
+  const auto key = key_of(1);
+  GroundLink link(GroundLinkConfig{}, key);
+  GroundStation gs(key);
+  const std::vector<ipc::CommandType> all = {
+      ipc::CommandType::kLearn,          ipc::CommandType::kReturn,
+      ipc::CommandType::kHold,           ipc::CommandType::kResume,
+      ipc::CommandType::kReleaseToPilot, ipc::CommandType::kTakeAuthority,
+      ipc::CommandType::kStartMission};
+  int64_t t = kNsPerSecond;
+  for (const auto c : all) {
+    std::vector<uint8_t> bytes;
+    ASSERT_TRUE(gs.encode_command(c, bytes));
+    link.on_bytes(bytes.data(), bytes.size(), t);
+    EXPECT_EQ(drain(link), std::vector<ipc::CommandType>{c});
+    std::vector<uint8_t> back;
+    link.produce(t, back);
+    gs.on_bytes(back.data(), back.size(), t);
+    CommandResult r;
+    ASSERT_TRUE(gs.take_ack(r));
+    EXPECT_EQ(r.result, mav::kResultAccepted);
+    t += kNsPerSecond / 10;
+  }
+  EXPECT_EQ(link.stats().commands_accepted, all.size());
+  EXPECT_EQ(link.stats().rejected, 0u);
+}
+
+TEST(GroundLink, RejectsUnsignedWronglySignedAndReplayedCommands) {
+  const auto key = key_of(1);
+  GroundLink link(GroundLinkConfig{}, key);
+  int64_t t = kNsPerSecond;
+  // Unsigned: a ground station without the key.
+  {
+    mav::Encoder plain(255, 190);
+    mav::CommandLong c;
+    c.command = ground::kCmdReturnToLaunch;
+    c.target_system = 1;
+    c.target_component = 191;
+    uint8_t buf[mav::kMaxFrameLength];
+    const std::size_t n = plain.encode(c, buf);
+    link.on_bytes(buf, n, t);
+  }
+  EXPECT_TRUE(drain(link).empty());
+  EXPECT_EQ(link.stats().unsigned_rejected, 1u);
+  // Signed with another key.
+  {
+    GroundStation forger(key_of(2));
+    std::vector<uint8_t> bytes;
+    forger.encode_command(ipc::CommandType::kReleaseToPilot, bytes);
+    link.on_bytes(bytes.data(), bytes.size(), t);
+  }
+  EXPECT_TRUE(drain(link).empty());
+  EXPECT_EQ(link.stats().bad_signatures, 1u);
+  // Replayed: a genuine command recorded off the air and sent again.
+  GroundStation gs(key);
+  std::vector<uint8_t> genuine;
+  gs.encode_command(ipc::CommandType::kHold, genuine);
+  link.on_bytes(genuine.data(), genuine.size(), t);
+  EXPECT_EQ(drain(link), std::vector<ipc::CommandType>{ipc::CommandType::kHold});
+  link.on_bytes(genuine.data(), genuine.size(), t + kNsPerSecond);
+  EXPECT_TRUE(drain(link).empty());
+  EXPECT_EQ(link.stats().replays, 1u);
+  EXPECT_EQ(link.stats().rejected, 3u);
+  EXPECT_EQ(link.stats().commands_accepted, 1u);
+  // The rejections are reported to the operator.
+  std::vector<uint8_t> back;
+  link.produce(t + 2 * kNsPerSecond, back);
+  gs.on_bytes(back.data(), back.size(), t);
+  ASSERT_FALSE(gs.vehicle().texts.empty());
+  EXPECT_NE(gs.vehicle().texts.back().find("rejected"), std::string::npos);
+  EXPECT_FLOAT_EQ(gs.vehicle().values.at(ground::kRejected), 3.0f);
+}
+
+TEST(GroundLink, StatusFitsATelemetryRadioAtTheDefaultRate) {
+  const auto key = key_of(3);
+  GroundLinkConfig config;
+  GroundLink link(config, key);
+  GroundStation gs(key);
+  GroundStatus st;
+  st.control.state = ipc::ControlState::kReturn;
+  st.control.cross_track_m = 0.42;
+  st.control.distance_to_home_m = 123.0;
+  st.phase = ipc::Phase::kReturn;
+  st.localized = true;
+  st.inliers = 512;
+  link.set_status(st);
+  std::vector<uint8_t> out;
+  uint64_t bytes = 0;
+  const int64_t duration = 60 * kNsPerSecond;
+  for (int64_t t = 0; t < duration; t += 10 * kNsPerMs) {
+    if (t % (10 * kNsPerSecond) == 0) {  // a state change every 10 s
+      link.on_transition(Transition{t, State::kReturn, State::kHold, Cause::kSnapshotStale}, t);
+    }
+    out.clear();
+    link.produce(t, out);
+    bytes += out.size();
+    gs.on_bytes(out.data(), out.size(), t);
+  }
+  const double per_second = static_cast<double>(bytes) / 60.0;
+  std::printf("ground link at %.0f Hz status: %.0f B/s\n", config.status_rate_hz, per_second);
+  EXPECT_LT(per_second, 2000.0);
+  EXPECT_EQ(gs.vehicle().state, ipc::ControlState::kReturn);
+  EXPECT_FLOAT_EQ(gs.vehicle().values.at(ground::kInliers), 512.0f);
+  EXPECT_NEAR(gs.vehicle().values.at(ground::kCrossTrack), 0.42f, 1e-6);
+  EXPECT_EQ(gs.vehicle().rejected, 0u);
+}
+
+TEST(GroundLink, RefusesAKeyFileOthersCanRead) {
+  const fs::path p = fs::temp_directory_path() / "homeward-test-ground.key";
+  std::ofstream(p) << std::string(64, 'a') << "\n";
+  fs::permissions(p, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read,
+                  fs::perm_options::replace);
+  EXPECT_THROW(read_key_file(p.string()), std::runtime_error);
+  fs::permissions(p, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
+  EXPECT_NO_THROW(read_key_file(p.string()));
+  std::ofstream(p) << "not-a-key\n";
+  EXPECT_THROW(read_key_file(p.string()), std::runtime_error);
+  fs::remove(p);
+}
+
+TEST(GroundLink, WorksOverRealUdpSockets) {
+  const auto key = key_of(4);
+  GroundLink link(GroundLinkConfig{}, key);
+  GroundStation gs(key);
+  drivers::UdpSocket vehicle("127.0.0.1:0");
+  drivers::UdpSocket station("127.0.0.1:0");
+  station.set_peer("127.0.0.1:" + std::to_string(vehicle.local_port()));
+  std::vector<uint8_t> bytes;
+  gs.encode_command(ipc::CommandType::kReturn, bytes);
+  ASSERT_TRUE(station.send(bytes.data(), bytes.size()));
+  uint8_t buf[2048];
+  const std::size_t n = vehicle.receive(buf, sizeof(buf), 1000);
+  ASSERT_GT(n, 0u);
+  link.on_bytes(buf, n, kNsPerSecond);
+  EXPECT_EQ(drain(link), std::vector<ipc::CommandType>{ipc::CommandType::kReturn});
+  std::vector<uint8_t> back;
+  link.produce(kNsPerSecond, back);
+  ASSERT_TRUE(vehicle.send(back.data(), back.size()));  // answers where the command came from
+  const std::size_t m = station.receive(buf, sizeof(buf), 1000);
+  ASSERT_GT(m, 0u);
+  gs.on_bytes(buf, m, kNsPerSecond);
+  CommandResult r;
+  EXPECT_TRUE(gs.take_ack(r));
+}
+
+}  // namespace
+}  // namespace homeward::control
