@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -93,7 +94,8 @@ void GroundLink::queue_ack(uint16_t command, uint8_t result, const mav::Frame& f
 void GroundLink::text(uint8_t severity, const std::string& s) {
   mav::StatusText t;
   t.severity = severity;
-  std::strncpy(t.text, s.c_str(), sizeof(t.text));  // 50 chars; no terminator needed at 50
+  // STATUSTEXT carries up to 50 characters, NUL-terminated only when shorter.
+  std::memcpy(t.text, s.data(), std::min(s.size(), sizeof(t.text)));
   uint8_t buf[mav::kMaxFrameLength];
   const std::size_t len = encoder_.encode(t, buf);
   pending_.insert(pending_.end(), buf, buf + len);
@@ -203,7 +205,7 @@ void GroundLink::produce(int64_t now_ns, std::vector<uint8_t>& out) {
     auto value = [&](const char* name, double v) {
       mav::NamedValueFloat m;
       m.time_boot_ms = boot_ms;
-      std::strncpy(m.name, name, sizeof(m.name));
+      std::memcpy(m.name, name, std::min(std::strlen(name), sizeof(m.name)));
       m.value = static_cast<float>(v);
       const std::size_t len = encoder_.encode(m, buf);
       out.insert(out.end(), buf, buf + len);

@@ -74,10 +74,9 @@ FaultInjector::FaultInjector(std::vector<FaultSpec> faults) : faults_(std::move(
       throw std::invalid_argument("fault " + f.type + ": unknown expectation '" + f.expect +
                                   "' (continue, hold_recover, hold, manual, autopilot_failsafe)");
     }
-    FaultRecord r;
-    r.type = f.type;
-    r.expected = f.expect;
-    records_.push_back(r);
+    records_.emplace_back();
+    records_.back().type = f.type;
+    records_.back().expected = f.expect;
     Live l;
     if (f.after == "start") {
       l.start_ns = seconds_to_ns(f.at_s);
