@@ -134,7 +134,12 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
                               snapshot_.leaf_velocity_in_trunk_mps[1],
                               snapshot_.leaf_velocity_in_trunk_mps[2]);
       const Eigen::Vector3d predicted = leaf_in_trunk(snapshot_) + v * dt;
-      if ((p_new_in_old - predicted).norm() > config_.safety.max_jump_m) {
+      // While VO dead-reckons (a blind camera), the prediction drifts: the gate widens by
+      // 1.5 m/s of the blind time, so that the correction when the view returns is taken, while
+      // a jump out of a seeing estimate still is not.
+      const double blind_s =
+          snapshot_.vo_ok ? 0.0 : std::max(0.0, ns_to_seconds(s.image_t_ns - last_vo_ok_image_ns_));
+      if ((p_new_in_old - predicted).norm() > config_.safety.max_jump_m + 1.5 * blind_s) {
         snapshot_jump_ = true;
         return;
       }
@@ -143,6 +148,9 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
   snapshot_ = s;
   snapshot_seen_ = true;
   snapshot_ns_ = now_ns;
+  if (s.vo_ok) {
+    last_vo_ok_image_ns_ = s.image_t_ns;
+  }
   if (s.phase == ipc::Phase::kLearn && vision_state(machine_.state(), machine_.resume_state())) {
     // The return has begun but perception still maps: it goes on until the autopilot hands
     // over (perception_core.cpp), so that the route ends where the vehicle is. Not a

@@ -55,6 +55,19 @@ void corrupt_a_record(const std::string& map_dir) {
 
 }  // namespace
 
+void blacken(ipc::StereoFrame& frame) {
+  // A covered lens: no light, but the sensor's read noise is still there (clipped at zero),
+  // so no two black frames are the same buffer.
+  uint64_t x = 0x9E3779B97F4A7C15ull ^ frame.sequence;
+  for (uint32_t i = 0; i < frame.pixels(); ++i) {
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    frame.left[i] = static_cast<uint8_t>((x & 0xFF) < 200 ? 0 : (x >> 8) & 3);
+    frame.right[i] = static_cast<uint8_t>(((x >> 16) & 0xFF) < 200 ? 0 : (x >> 24) & 3);
+  }
+}
+
 MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& options) {
   const auto wall0 = std::chrono::steady_clock::now();
   fs::create_directories(options.out_dir);
@@ -232,8 +245,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
           bench.render(t, sequence++, *frame);
         }
         if (faults.camera_black(t)) {
-          std::memset(frame->left, 0, frame->pixels());
-          std::memset(frame->right, 0, frame->pixels());
+          blacken(*frame);
         }
       }
       if (!faults.camera_drop(t) && !faults.perception_down(t)) {

@@ -22,6 +22,7 @@
 #include "homeward/hil/bench.hpp"
 #include "homeward/hil/bench_truth.hpp"
 #include "homeward/hil/fault_injector.hpp"
+#include "homeward/hil/lockstep_mission.hpp"
 #include "homeward/ipc/messages.hpp"
 #include "homeward/ipc/publisher.hpp"
 #include "homeward/ipc/subscriber.hpp"
@@ -104,8 +105,7 @@ int run_realtime_bench(const Scenario& sc, const RealtimeBenchOptions& opt,
           have_last = true;
         }
         if (faults.camera_black(tb)) {
-          std::memset(f.left, 0, f.pixels());
-          std::memset(f.right, 0, f.pixels());
+          blacken(f);
         }
         // The capture time is when the pose was taken; rendering is the sensor's readout.
         f.t_ns = t;

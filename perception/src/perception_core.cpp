@@ -250,6 +250,8 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
       s.localisation_attempt = report.localised ? 1 : 2;
     }
     fill_return(s);
+    // A dead-reckoned frame is not a localised one: control's watchdog starts counting.
+    s.localized = s.localized && r.ok;
   }
   report.frame_ms = static_cast<double>(monotonic_now_ns() - t0) / 1e6;
   return report;

@@ -252,6 +252,21 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
   }
   // The prior: the last estimate against this keyframe, moved on by the last frame's motion.
   const Transform prior = velocity_ * last_T_frame_keyframe_;
+  if (static_cast<int>(current.size()) < config_.min_inliers) {
+    // A blind frame (black, blown out, lens covered): dead-reckon on the prior, and keep the
+    // keyframe, so that tracking resumes against it when the view comes back instead of
+    // against a keyframe with nothing in it.
+    VoResult r;
+    r.ok = false;
+    r.T_frame_keyframe = prior;
+    r.covariance = Matrix6d::Identity();
+    r.covariance.topLeftCorner<3, 3>() *= 0.25;
+    r.covariance.bottomRightCorner<3, 3>() *= 0.01;
+    r.landmarks = static_cast<int>(current.size());
+    r.timing = timing;
+    last_T_frame_keyframe_ = prior;
+    return r;
+  }
   VoResult r = estimate(keyframe_->landmarks, current, mono, frame.calibration, prior);
   r.timing.extraction_ms = timing.extraction_ms;
   r.timing.stereo_ms = timing.stereo_ms;

@@ -74,6 +74,7 @@ class ControlCore {
   int64_t snapshot_ns_ = 0;
   bool snapshot_invalid_ = false;
   bool snapshot_jump_ = false;
+  int64_t last_vo_ok_image_ns_ = 0;
   bool localization_good_ = false;
   int64_t localization_good_ns_ = 0;
 

@@ -11,12 +11,13 @@
 
 #include "homeward/hil/mission_report.hpp"
 #include "homeward/hil/scenario.hpp"
+#include "homeward/ipc/stereo_frame.hpp"
 
 namespace homeward::hil {
 
 struct MissionOptions {
   std::string out_dir = "mission-out";
-  std::string scenario_path;  // real time: the file homeward-hil loads
+  std::string scenario_path;   // real time: the file homeward-hil loads
   std::string control_config;  // empty: defaults (config/control.yaml's values are the same)
   bool progress = true;        // a progress line every 10 simulated seconds
 };
@@ -26,6 +27,9 @@ struct MissionOutcome {
   bool pass = false;
   std::string report_json;
 };
+
+/// camera_black's frame: no light, only clipped read noise.
+void blacken(ipc::StereoFrame& frame);
 
 MissionOutcome run_lockstep_mission(const Scenario& scenario, const MissionOptions& options);
 
