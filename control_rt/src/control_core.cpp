@@ -211,6 +211,7 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
 
   if (in.snapshot != nullptr && in.snapshot_new) {
     accept_snapshot(*in.snapshot, now);
+    capture_to_command_ms_ = ns_to_seconds(now - in.snapshot->image_t_ns) * 1e3;
   }
   if (in.mode_result != nullptr && mode_pending_ && in.mode_result->id == mode_pending_id_) {
     mode_pending_ = false;
@@ -332,6 +333,7 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   st.cmd_gimbal_yaw_rad = out.send_gimbal ? out.gimbal.yaw_rad : 0.0;
   st.snapshot_age_ms = snapshot_seen_ ? ns_to_seconds(now - snapshot_.image_t_ns) * 1e3 : -1.0;
   st.cycles = cycles_;
+  st.capture_to_command_ms = capture_to_command_ms_;
 }
 
 }  // namespace homeward::control

@@ -500,6 +500,9 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     }
     if (state == control::State::kReturn || state == control::State::kHomeHover) {
       rec.snapshot_age_ms.push_back(out.status.snapshot_age_ms);
+      if (snapshot_new) {
+        rec.capture_to_command_ms.push_back(out.status.capture_to_command_ms);
+      }
     }
     rec.ticks.push_back(std::move(s));
 

@@ -167,6 +167,7 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
   const Stats in = stats_of(inliers);
   const Stats pf = stats_of(r.perception_frame_ms);
   const Stats age = stats_of(r.snapshot_age_ms);
+  const Stats e2e = stats_of(r.capture_to_command_ms);
 
   std::vector<std::string> failures;
   if (r.result != "home") {
@@ -222,7 +223,9 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
   j << "  \"vo\": {\"frames\": " << r.vo_frames << ", \"failures\": " << r.vo_failures << "},\n";
   j << "  \"timing\": {\"perception_frame_ms\": {\"p50\": " << num(pf.p50)
     << ", \"p99\": " << num(pf.p99) << "}, \"snapshot_age_ms\": {\"p50\": " << num(age.p50)
-    << ", \"p99\": " << num(age.p99) << "}, \"control_wakeup_us\": ";
+    << ", \"p99\": " << num(age.p99) << "}, \"capture_to_command_ms\": {\"p50\": " << num(e2e.p50)
+    << ", \"p99\": " << num(e2e.p99) << ", \"max\": " << num(e2e.max)
+    << "}, \"control_wakeup_us\": ";
   if (!r.control_wakeup_us) {
     // Lockstep runs on simulated time: there is no wake-up to measure.
     j << "{\"p50\": null, \"p99\": null, \"max\": null}";

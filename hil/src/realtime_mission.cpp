@@ -126,6 +126,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
   std::unique_ptr<ChildProcess> stress;
   bool stalled = false, killed = false, control_killed = false, fsize_limited = false;
   bool return_seen = false;
+  double last_e2e = -1.0;
   MissionOutcome outcome;
   MissionRecord& rec = outcome.record;
   rec.mode = "realtime";
@@ -269,6 +270,10 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
     }
     if (returning || (have_status && status.state == ipc::ControlState::kHomeHover)) {
       rec.snapshot_age_ms.push_back(status.snapshot_age_ms);
+      if (status.capture_to_command_ms != last_e2e) {
+        last_e2e = status.capture_to_command_ms;
+        rec.capture_to_command_ms.push_back(last_e2e);
+      }
     }
     gps_failed = have_truth && !truth.gps_ok;
 

@@ -1,7 +1,7 @@
 // homeward-hil: the bench in real time, beside the real homeward-perception and
 // homeward-control (RouDi must run). homeward-mission --realtime starts it; to fly by hand:
 //   homeward-hil --scenario config/scenarios/ci-short.yaml
-//   homeward-control --config config/control.yaml --serial /tmp/homeward-hil-autopilot \
+//   homeward-control --config config/control.yaml --serial /tmp/homeward-hil-autopilot
 //                    --can ucan:/tmp/homeward-hil-can.sock
 
 #include <CLI/CLI.hpp>
@@ -40,10 +40,11 @@ int main(int argc, char** argv) {
     homeward::ipc::init_runtime("homeward-hil");
     homeward::hil::RealtimeBenchStats stats;
     const int rc = homeward::hil::run_realtime_bench(scenario, options, g_stop, stats);
-    std::printf("homeward-hil: %llu frames rendered, render p50 %.1f ms p99 %.1f ms, %llu late "
-                "physics steps\n",
-                static_cast<unsigned long long>(stats.frames), stats.render_p50_ms,
-                stats.render_p99_ms, static_cast<unsigned long long>(stats.physics_overruns));
+    std::printf(
+        "homeward-hil: %llu frames rendered, render p50 %.1f ms p99 %.1f ms, %llu late "
+        "physics steps\n",
+        static_cast<unsigned long long>(stats.frames), stats.render_p50_ms, stats.render_p99_ms,
+        static_cast<unsigned long long>(stats.physics_overruns));
     return rc;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "homeward-hil: %s\n", e.what());

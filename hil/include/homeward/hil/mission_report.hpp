@@ -74,7 +74,8 @@ struct MissionRecord {
   std::vector<FaultRecord> faults;
   std::vector<std::string> autopilot_events;
   std::vector<double> perception_frame_ms;
-  std::vector<double> snapshot_age_ms;  // at control, during the return
+  std::vector<double> snapshot_age_ms;        // at control, during the return
+  std::vector<double> capture_to_command_ms;  // per snapshot, at its first use
   // Real time only: control loop wake-up latency over the run (p50, p99, max), microseconds.
   std::optional<std::array<double, 3>> control_wakeup_us;
   int vo_frames = 0;

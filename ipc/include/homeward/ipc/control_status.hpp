@@ -8,7 +8,7 @@ namespace homeward::ipc {
 enum class ControlState : uint8_t { kIdle = 0, kLearn, kReturn, kHold, kHomeHover, kManual };
 
 struct ControlStatus {
-  static constexpr uint16_t kVersion = 1;
+  static constexpr uint16_t kVersion = 2;  // 2: capture_to_command_ms
 
   uint16_t version = kVersion;
   ControlState state = ControlState::kIdle;
@@ -33,6 +33,9 @@ struct ControlStatus {
   uint32_t wakeup_p99_us = 0;
   uint32_t wakeup_max_us = 0;
   uint32_t compute_p99_us = 0;
+  // End to end: from the capture of the newest snapshot's image to the first command computed
+  // from it, ms.
+  double capture_to_command_ms = 0.0;
 };
 
 }  // namespace homeward::ipc
