@@ -225,7 +225,20 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
     << ", \"p99\": " << num(pf.p99) << "}, \"snapshot_age_ms\": {\"p50\": " << num(age.p50)
     << ", \"p99\": " << num(age.p99) << "}, \"capture_to_command_ms\": {\"p50\": " << num(e2e.p50)
     << ", \"p99\": " << num(e2e.p99) << ", \"max\": " << num(e2e.max)
-    << "}, \"control_wakeup_us\": ";
+    << "}, \"perception_stage_ms\": {";
+  const std::pair<const char*, const std::vector<double>*> stages[] = {
+      {"extraction", &r.stage_extraction_ms},
+      {"stereo", &r.stage_stereo_ms},
+      {"matching", &r.stage_matching_ms},
+      {"estimation", &r.stage_estimation_ms},
+      {"localisation", &r.stage_localisation_ms}};
+  for (std::size_t i = 0; i < 5; ++i) {
+    const Stats st = stats_of(*stages[i].second);
+    j << (i ? ", " : "") << "\"" << stages[i].first
+      << "\": {\"p50\": " << (st.count ? num(st.p50) : "null")
+      << ", \"p99\": " << (st.count ? num(st.p99) : "null") << "}";
+  }
+  j << "}, \"control_wakeup_us\": ";
   if (!r.control_wakeup_us) {
     // Lockstep runs on simulated time: there is no wake-up to measure.
     j << "{\"p50\": null, \"p99\": null, \"max\": null}";

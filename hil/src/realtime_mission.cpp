@@ -99,9 +99,12 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
   ipc::Subscriber<ipc::LocalizationSnapshot> snapshots(
       ipc::topics::kLocalizationSnapshot, ipc::SubscriberOptions{.queue_capacity = 64});
 
-  ChildProcess hil({bin + "/homeward-hil", "--scenario", options.scenario_path, "--pty-link", pty,
-                    "--can", can, "--control-config", control_config},
-                   logs + "hil.log");
+  // The bench plays hardware: its renderer must not take the CPU from the software under test
+  // (a real camera renders nothing on the companion), so it runs niced.
+  ChildProcess hil(
+      {"/usr/bin/nice", "-n", "10", bin + "/homeward-hil", "--scenario", options.scenario_path,
+       "--pty-link", pty, "--can", can, "--control-config", control_config},
+      logs + "hil.log");
   for (int i = 0; i < 500 && !fs::exists(pty); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }

@@ -253,6 +253,22 @@ void write_mission_plots(const MissionRecord& r, const CrossTrack& xt,
   }
   write_line_plot(dir + "/inliers.png", "Localisation inliers per keyframe",
                   "distance flown on the return [m]", "inliers", {ok, failed});
+  // Latency: the distributions of the snapshot's age at control and of capture to command.
+  auto cdf = [](std::vector<double> v, unsigned char b, unsigned char g, unsigned char rr,
+                const char* label) {
+    std::sort(v.begin(), v.end());
+    Series s{{}, {}, b, g, rr, label, false};
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      s.x.push_back(v[i]);
+      s.y.push_back(100.0 * static_cast<double>(i + 1) / static_cast<double>(v.size()));
+    }
+    return s;
+  };
+  write_line_plot(dir + "/latency.png", "Latency distributions (cumulative)", "milliseconds",
+                  "% of samples",
+                  {cdf(r.capture_to_command_ms, 30, 30, 210, "capture to command"),
+                   cdf(r.snapshot_age_ms, 180, 110, 30, "snapshot age at control ticks"),
+                   cdf(r.perception_frame_ms, 40, 150, 40, "perception per frame")});
   write_line_plot(dir + "/orientation_error.png", "Orientation error against the taught pose",
                   "distance flown on the return [m]", "error [deg]", {veh, cam});
 }

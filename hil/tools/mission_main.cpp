@@ -41,7 +41,7 @@ void print_summary(const homeward::hil::Scenario& sc, const homeward::hil::Missi
   std::printf("flight %.0f s simulated in %.0f s wall\n", r.duration_s, r.wall_s);
   std::printf(
       "report: %s/report.json (plots: map.png, cross_track.png, inliers.png, "
-      "orientation_error.png)\n",
+      "orientation_error.png, latency.png)\n",
       dir.c_str());
 }
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <ostream>
 
 #include "homeward/hil/fault_injector.hpp"
 #include "homeward/hil/fault_matrix.hpp"
@@ -15,6 +16,12 @@
 #endif
 
 namespace homeward::hil {
+
+// How GoogleTest names an entry in its output (instead of dumping its bytes).
+void PrintTo(const MatrixEntry& e, std::ostream* os) {
+  *os << e.fault.type << " (expect " << e.fault.expect << ")";
+}
+
 namespace {
 
 class FaultMatrix : public ::testing::TestWithParam<MatrixEntry> {};

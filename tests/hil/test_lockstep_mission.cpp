@@ -28,7 +28,7 @@ std::string scenario_path(const std::string& name) {
 TEST(Scenarios, EveryShippedScenarioLoadsAndValidates) {
   int count = 0;
   for (const auto& entry :
-       fs::directory_iterator(std::string(HOMEWARD_SOURCE_DIR) + "/config/scenarios")) {
+       fs::recursive_directory_iterator(std::string(HOMEWARD_SOURCE_DIR) + "/config/scenarios")) {
     if (entry.path().extension() == ".yaml") {
       SCOPED_TRACE(entry.path().string());
       EXPECT_NO_THROW(load_scenario(entry.path().string()));
@@ -79,7 +79,7 @@ TEST(LockstepMission, FliesTheCiRouteHomeByVisionWithinItsBounds) {
   EXPECT_EQ(r.transitions.back().to, "HOME_HOVER");
   // What it wrote.
   for (const char* f : {"report.json", "trajectory.csv", "map.png", "cross_track.png",
-                        "inliers.png", "orientation_error.png"}) {
+                        "inliers.png", "orientation_error.png", "latency.png"}) {
     EXPECT_TRUE(fs::exists(fs::path(options.out_dir) / f)) << f;
   }
   for (const char* key :

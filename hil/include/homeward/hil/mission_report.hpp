@@ -76,6 +76,9 @@ struct MissionRecord {
   std::vector<double> perception_frame_ms;
   std::vector<double> snapshot_age_ms;        // at control, during the return
   std::vector<double> capture_to_command_ms;  // per snapshot, at its first use
+  // Perception's stages per frame (lockstep, where the runner sees inside perception).
+  std::vector<double> stage_extraction_ms, stage_stereo_ms, stage_matching_ms, stage_estimation_ms,
+      stage_localisation_ms;
   // Real time only: control loop wake-up latency over the run (p50, p99, max), microseconds.
   std::optional<std::array<double, 3>> control_wakeup_us;
   int vo_frames = 0;

@@ -573,17 +573,18 @@ struct NamedValueFloat {
   static constexpr uint32_t kId = 251;
   static constexpr std::string_view kName = "NAMED_VALUE_FLOAT";
   static constexpr uint8_t kCrcExtra = 170;
+  // Wire order (by type size), as for every message here.
   static constexpr FieldSpec kFields[] = {
       {"uint32_t", "time_boot_ms", 0, false},
-      {"char", "name", 10, false},
       {"float", "value", 0, false},
+      {"char", "name", 10, false},
   };
   uint32_t time_boot_ms = 0;
-  char name[10] = {};
   float value = 0;
+  char name[10] = {};
   template <class S>
   static auto tie(S& s) {
-    return std::tie(s.time_boot_ms, s.name, s.value);
+    return std::tie(s.time_boot_ms, s.value, s.name);
   }
 };
 
