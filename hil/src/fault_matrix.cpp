@@ -87,9 +87,11 @@ MatrixResult run_fault_entry(const Scenario& base, const MatrixEntry& e,
   o.out_dir = options.out_dir + "/" + e.fault.type;
   const MissionOutcome out = realtime ? run_realtime_mission(sc, o) : run_lockstep_mission(sc, o);
   r.record = out.record.faults.empty() ? FaultRecord{} : out.record.faults.front();
-  r.detected_in_time =
-      e.detect_within_ms < 0.0 ||
-      (r.record.detected_after_ms >= 0.0 && r.record.detected_after_ms <= e.detect_within_ms);
+  // In real time the runner injects on its own 50 Hz tick, up to one tick after the nominal
+  // start from which detection is timed.
+  const double limit = e.detect_within_ms + (realtime ? 20.0 : 0.0);
+  r.detected_in_time = e.detect_within_ms < 0.0 ||
+                       (r.record.detected_after_ms >= 0.0 && r.record.detected_after_ms <= limit);
   r.pass = r.record.pass && r.detected_in_time;
   return r;
 }
@@ -144,8 +146,8 @@ std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOp
         r.record.observed = "the mission process failed";
       }
       r.detected_in_time =
-          e.detect_within_ms < 0.0 ||
-          (r.record.detected_after_ms >= 0.0 && r.record.detected_after_ms <= e.detect_within_ms);
+          e.detect_within_ms < 0.0 || (r.record.detected_after_ms >= 0.0 &&
+                                       r.record.detected_after_ms <= e.detect_within_ms + 20.0);
       r.pass = r.record.pass && r.detected_in_time;
       results.push_back(r);
     } else {
@@ -186,8 +188,12 @@ std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOp
     auto ms = [](double v) {
       return v < 0.0 ? std::string("-") : std::to_string(static_cast<int>(v)) + " ms";
     };
+    std::string expect = r.entry.fault.expect;  // '|' would split the table's cell
+    for (std::size_t k; (k = expect.find('|')) != std::string::npos;) {
+      expect.replace(k, 1, " or ");
+    }
     std::snprintf(line, sizeof(line), "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
-                  r.entry.fault.type.c_str(), r.entry.fault.expect.c_str(),
+                  r.entry.fault.type.c_str(), expect.c_str(),
                   r.skipped.empty() ? r.record.observed.c_str() : r.skipped.c_str(),
                   ms(r.record.detected_after_ms).c_str(), ms(r.entry.detect_within_ms).c_str(),
                   ms(r.record.acted_after_ms).c_str(), r.record.action.c_str(),

@@ -101,10 +101,27 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
 
   // The bench plays hardware: its renderer must not take the CPU from the software under test
   // (a real camera renders nothing on the companion), so it runs niced.
-  ChildProcess hil(
-      {"/usr/bin/nice", "-n", "10", bin + "/homeward-hil", "--scenario", options.scenario_path,
-       "--pty-link", pty, "--can", can, "--control-config", control_config},
-      logs + "hil.log");
+  std::vector<std::string> hil_args = {"/usr/bin/nice",
+                                       "-n",
+                                       "10",
+                                       bin + "/homeward-hil",
+                                       "--scenario",
+                                       options.scenario_path,
+                                       "--pty-link",
+                                       pty,
+                                       "--can",
+                                       can,
+                                       "--control-config",
+                                       control_config,
+                                       "--no-file-faults"};
+  // The scenario's faults as the runner has them (the fault matrix adds its entry to the base
+  // file's), so that the bench injects the same ones.
+  for (const auto& f : sc.faults) {
+    hil_args.push_back("--fault");
+    hil_args.push_back(f.type + "," + f.after + "," + number(f.at_s) + "," + number(f.duration_s) +
+                       "," + number(f.magnitude));
+  }
+  ChildProcess hil(hil_args, logs + "hil.log");
   for (int i = 0; i < 500 && !fs::exists(pty); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
@@ -140,6 +157,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
   ipc::LocalizationSnapshot snap;
   bool have_snapshot = false;
   int64_t last_transition_ns = 0;
+  int64_t timed_transition_ns = 0;
   std::vector<std::pair<int64_t, ipc::ControlState>> safety_transitions;  // monotonic ns
   const int64_t start = monotonic_now_ns();
   const int64_t timeout = seconds_to_ns(sc.effective_timeout_s());
@@ -288,7 +306,15 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
           return_seen = true;
           faults.on_return_started(tb);
         }
-        faults.on_tick(tb, status.safety_flags, status.state);
+        // Detection and action on control's own clock: the transition's exact time, and the
+        // status's cycle time for flags (ControlStatus comes at 10 Hz, so a flag is timed to
+        // within 100 ms late; a transition exactly).
+        if (last_transition_ns != timed_transition_ns) {
+          timed_transition_ns = last_transition_ns;
+          faults.on_tick(last_transition_ns - truth.start_ns, status.safety_flags, status.state);
+        }
+        faults.on_tick(std::max(status.t_ns - truth.start_ns, timed_transition_ns - truth.start_ns),
+                       status.safety_flags, status.state);
       }
       ChildProcess& live = restarted_perception ? *restarted_perception : perception;
       if (faults.perception_down(tb)) {

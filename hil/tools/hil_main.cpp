@@ -8,6 +8,9 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
 
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/hil/realtime_bench.hpp"
@@ -29,9 +32,37 @@ int main(int argc, char** argv) {
   app.add_option("--can", options.can_bus, "gimbal bus: ucan:PATH (served here) or socketcan:IF");
   app.add_option("--control-config", control_config,
                  "homeward-control's configuration, for the camera mount (default: built-in)");
+  std::vector<std::string> extra_faults;
+  bool no_file_faults = false;
+  app.add_flag("--no-file-faults", no_file_faults,
+               "ignore the scenario file's faults (use only those given with --fault)");
+  app.add_option("--fault", extra_faults,
+                 "add a fault to the scenario's: TYPE,AFTER(start|return),AT_S,DURATION_S"
+                 "[,MAGNITUDE] (the runner's fault matrix passes its entry this way)");
   CLI11_PARSE(app, argc, argv);
   try {
-    const auto scenario = homeward::hil::load_scenario(scenario_path);
+    auto scenario = homeward::hil::load_scenario(scenario_path);
+    if (no_file_faults) {
+      scenario.faults.clear();
+    }
+    for (const auto& text : extra_faults) {
+      std::stringstream ss(text);
+      std::vector<std::string> f;
+      for (std::string part; std::getline(ss, part, ',');) {
+        f.push_back(part);
+      }
+      if (f.size() < 4 || (f[1] != "start" && f[1] != "return")) {
+        throw std::invalid_argument("--fault " + text +
+                                    ": expected TYPE,start|return,AT_S,DURATION_S[,MAGNITUDE]");
+      }
+      homeward::hil::FaultSpec spec;
+      spec.type = f[0];
+      spec.after = f[1];
+      spec.at_s = std::stod(f[2]);
+      spec.duration_s = std::stod(f[3]);
+      spec.magnitude = f.size() > 4 ? std::stod(f[4]) : 0.0;
+      scenario.faults.push_back(spec);
+    }
     if (!control_config.empty()) {
       options.mount = homeward::control::load_control_config(control_config).mount;
     }
