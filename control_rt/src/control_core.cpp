@@ -116,6 +116,9 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
     return;  // never used, and its arrival does not refresh the watchdog
   }
   snapshot_invalid_ = false;
+  const int64_t previous_received_ns =
+      last_received_image_ns_ > 0 ? last_received_image_ns_ : s.image_t_ns;
+  last_received_image_ns_ = s.image_t_ns;
   // A jump: the leaf moved, in the previous trunk's frame, further than its velocity explains.
   snapshot_jump_ = false;
   if (snapshot_seen_) {
@@ -137,8 +140,13 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
       // While VO dead-reckons (a blind camera), the prediction drifts: the gate widens by
       // 1.5 m/s of the blind time, so that the correction when the view returns is taken, while
       // a jump out of a seeing estimate still is not.
-      const double blind_s =
+      // A gap in the snapshots themselves (frames dropped, perception stalled) is blind time
+      // too; rejected snapshots that keep arriving are not, so a persistent bogus jump stays
+      // rejected.
+      const double vo_blind_s =
           snapshot_.vo_ok ? 0.0 : std::max(0.0, ns_to_seconds(s.image_t_ns - last_vo_ok_image_ns_));
+      const double gap_s = std::max(0.0, ns_to_seconds(s.image_t_ns - previous_received_ns) - 0.1);
+      const double blind_s = std::max(vo_blind_s, gap_s);
       if ((p_new_in_old - predicted).norm() > config_.safety.max_jump_m + 1.5 * blind_s) {
         snapshot_jump_ = true;
         return;

@@ -315,6 +315,8 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
         }
         faults.on_tick(std::max(status.t_ns - truth.start_ns, timed_transition_ns - truth.start_ns),
                        status.safety_flags, status.state);
+        // Also on the runner's clock, which goes on when control's status stops (control_kill).
+        faults.on_tick(tb, status.safety_flags, status.state);
       }
       ChildProcess& live = restarted_perception ? *restarted_perception : perception;
       if (faults.perception_down(tb)) {

@@ -32,6 +32,9 @@ int main(int argc, char** argv) {
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    // A file-size limit (RLIMIT_FSIZE) must fail the map's write with EFBIG, which the store
+    // handles like a full disk, rather than kill the process.
+    std::signal(SIGXFSZ, SIG_IGN);
     homeward::ipc::init_runtime("homeward-perception");
     homeward::perception::PerceptionProcess process(config);
     return process.run(g_stop);

@@ -75,6 +75,7 @@ class ControlCore {
   bool snapshot_invalid_ = false;
   bool snapshot_jump_ = false;
   int64_t last_vo_ok_image_ns_ = 0;
+  int64_t last_received_image_ns_ = 0;  // any finite snapshot, accepted or rejected
   double capture_to_command_ms_ = 0.0;
   bool localization_good_ = false;
   int64_t localization_good_ns_ = 0;
