@@ -4,18 +4,8 @@
 
 namespace homeward::hil {
 
-namespace {
-
-std::vector<Eigen::Vector2d> with_home(const Scenario& s) {
-  std::vector<Eigen::Vector2d> route = s.waypoints;
-  route.insert(route.begin(), Eigen::Vector2d::Zero());  // the launch point
-  return route;
-}
-
-}  // namespace
-
 Bench::Bench(const Scenario& scenario, const CameraMount& mount)
-    : world_(std::make_unique<World>(scenario.world, scenario.seed, with_home(scenario))),
+    : world_(std::make_unique<World>(scenario.world, scenario.seed, scenario.route_with_home())),
       mount_(mount),
       vehicle_(scenario.vehicle, scenario.wind, scenario.seed),
       gimbal_(scenario.gimbal),
@@ -66,8 +56,7 @@ void Bench::render_from(const Transform& T0, const Eigen::Vector3d& v_enu, int64
   // Motion blur over the exposure: the pose then, extrapolated by the velocity for the end.
   const Transform T1(T0.C(), T0.r() + v_enu * c.motion_blur_s);
   renderer_->render_pair(T0, T1, dt, frame.left, frame.right);
-  frame.exposure_us =
-      static_cast<uint16_t>(std::min(65535.0, 2000.0 * renderer_->exposure_gain()));
+  frame.exposure_us = static_cast<uint16_t>(std::min(65535.0, 2000.0 * renderer_->exposure_gain()));
 }
 
 }  // namespace homeward::hil

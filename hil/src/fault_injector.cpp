@@ -3,6 +3,7 @@
 #include <linux/can.h>
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #include "homeward/control_rt/safety_monitor.hpp"
 #include "homeward/hil/bench.hpp"
 #include "homeward/ipc/pose_msg.hpp"
+#include "homeward/perception/map_store.hpp"
 
 namespace homeward::hil {
 
@@ -24,6 +26,20 @@ const std::vector<std::string>& fault_kinds() {
       "gps_loss_early",  "disk_full",           "map_corrupt",
       "control_kill",    "cpu_stress",          "wind_gust"};
   return kinds;
+}
+
+std::string corrupt_map_record(const std::string& map_dir) {
+  const std::string path = perception::MapStore::segment_name(map_dir, 0);
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  if (!f) {
+    return "";
+  }
+  f.seekg(0, std::ios::end);
+  const std::streamoff size = f.tellg();
+  f.seekp(size / 3);
+  const char junk[64] = "homeward-corrupt";
+  f.write(junk, sizeof(junk));
+  return "64 bytes overwritten at byte " + std::to_string(size / 3) + " of " + path;
 }
 
 namespace {

@@ -36,23 +36,6 @@ namespace {
 
 constexpr int64_t kPhysicsStepNs = 2 * kNsPerMs;  // 500 Hz
 
-// map_corrupt: overwrites bytes in the middle of the first segment, inside some vertex's
-// record, as a failing flash cell would. The store's CRCs must catch it.
-void corrupt_a_record(const std::string& map_dir) {
-  const std::string path = perception::MapStore::segment_name(map_dir, 0);
-  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
-  if (!f) {
-    return;
-  }
-  f.seekg(0, std::ios::end);
-  const std::streamoff size = f.tellg();
-  f.seekp(size / 3);
-  const char junk[64] = "homeward-corrupt";
-  f.write(junk, sizeof(junk));
-  std::printf("bench: map_corrupt: 64 bytes overwritten at byte %lld of %s\n",
-              static_cast<long long>(size / 3), path.c_str());
-}
-
 }  // namespace
 
 void blacken(ipc::StereoFrame& frame) {
@@ -176,7 +159,10 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
       setrlimit(RLIMIT_FSIZE, &limit);
     }
     if (faults.map_corruption_due(t)) {
-      corrupt_a_record(map_dir);
+      const std::string damaged = corrupt_map_record(map_dir);
+      if (!damaged.empty()) {
+        std::printf("bench: map_corrupt: %s\n", damaged.c_str());
+      }
     }
     if (!gps_failed && faults.gps_lost_early(t)) {
       bench.autopilot().set_gps_available(false, t);

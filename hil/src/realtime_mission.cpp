@@ -33,24 +33,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::vector<Eigen::Vector2d> with_home(const Scenario& s) {
-  std::vector<Eigen::Vector2d> route = s.waypoints;
-  route.insert(route.begin(), Eigen::Vector2d::Zero());
-  return route;
-}
-
-void corrupt_segment(const std::string& map_dir) {
-  const std::string path = perception::MapStore::segment_name(map_dir, 0);
-  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
-  if (f) {
-    f.seekg(0, std::ios::end);
-    const std::streamoff size = f.tellg();
-    f.seekp(size / 3);
-    const char junk[64] = "homeward-corrupt";
-    f.write(junk, sizeof(junk));
-  }
-}
-
 std::string number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%g", v);
@@ -137,7 +119,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
        number(sc.return_altitude_offset_m), "--profile", sc.autopilot.profile},
       logs + "control.log");
 
-  const World world(sc.world, sc.seed, with_home(sc));
+  const World world(sc.world, sc.seed, sc.route_with_home());
   // The runner's copy of the faults: it injects the process-level ones (kill, stall, stress,
   // the map's disk) and times every fault's detection and action from control's status. The
   // bench injects the rest into the simulated devices.
@@ -353,7 +335,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
         prlimit(live.pid(), RLIMIT_FSIZE, &limit, nullptr);
       }
       if (faults.map_corruption_due(tb)) {
-        corrupt_segment(map_dir);
+        corrupt_map_record(map_dir);
       }
       for (const auto& f : sc.faults) {
         if (f.type == "cpu_stress" && !stress && tb >= seconds_to_ns(f.at_s) &&

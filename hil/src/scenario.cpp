@@ -10,6 +10,12 @@ double Scenario::route_length_m() const {
   return length;
 }
 
+std::vector<Eigen::Vector2d> Scenario::route_with_home() const {
+  std::vector<Eigen::Vector2d> route = waypoints;
+  route.insert(route.begin(), Eigen::Vector2d::Zero());
+  return route;
+}
+
 double Scenario::effective_timeout_s() const {
   if (timeout_s > 0.0) {
     return timeout_s;

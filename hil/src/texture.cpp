@@ -27,6 +27,14 @@ Texture::Texture(int width, int height, std::vector<uint8_t> level0) {
   }
 }
 
+float Texture::blend(const Level& l, int x0, int y0, int x1, int y1, float fx, float fy) {
+  const uint8_t* r0 = &l.pixels[static_cast<std::size_t>(y0) * l.width];
+  const uint8_t* r1 = &l.pixels[static_cast<std::size_t>(y1) * l.width];
+  const float a = static_cast<float>(r0[x0]) + fx * static_cast<float>(r0[x1] - r0[x0]);
+  const float b = static_cast<float>(r1[x0]) + fx * static_cast<float>(r1[x1] - r1[x0]);
+  return a + fy * (b - a);
+}
+
 float Texture::bilinear(const Level& l, float x, float y) const {
   x = std::clamp(x - 0.5f, 0.0f, static_cast<float>(l.width - 1));
   y = std::clamp(y - 0.5f, 0.0f, static_cast<float>(l.height - 1));
@@ -34,13 +42,7 @@ float Texture::bilinear(const Level& l, float x, float y) const {
   const int y0 = static_cast<int>(y);
   const int x1 = std::min(x0 + 1, l.width - 1);
   const int y1 = std::min(y0 + 1, l.height - 1);
-  const float fx = x - static_cast<float>(x0);
-  const float fy = y - static_cast<float>(y0);
-  const uint8_t* r0 = &l.pixels[static_cast<std::size_t>(y0) * l.width];
-  const uint8_t* r1 = &l.pixels[static_cast<std::size_t>(y1) * l.width];
-  const float a = static_cast<float>(r0[x0]) + fx * static_cast<float>(r0[x1] - r0[x0]);
-  const float b = static_cast<float>(r1[x0]) + fx * static_cast<float>(r1[x1] - r1[x0]);
-  return a + fy * (b - a);
+  return blend(l, x0, y0, x1, y1, x - static_cast<float>(x0), y - static_cast<float>(y0));
 }
 
 float Texture::sample_level_wrapped(int level, float x, float y) const {
@@ -55,13 +57,7 @@ float Texture::sample_level_wrapped(int level, float x, float y) const {
   const int y0 = std::min(static_cast<int>(y), l.height - 1);
   const int x1 = x0 + 1 == l.width ? 0 : x0 + 1;
   const int y1 = y0 + 1 == l.height ? 0 : y0 + 1;
-  const float fx = x - static_cast<float>(x0);
-  const float fy = y - static_cast<float>(y0);
-  const uint8_t* r0 = &l.pixels[static_cast<std::size_t>(y0) * l.width];
-  const uint8_t* r1 = &l.pixels[static_cast<std::size_t>(y1) * l.width];
-  const float a = static_cast<float>(r0[x0]) + fx * static_cast<float>(r0[x1] - r0[x0]);
-  const float b = static_cast<float>(r1[x0]) + fx * static_cast<float>(r1[x1] - r1[x0]);
-  return a + fy * (b - a);
+  return blend(l, x0, y0, x1, y1, x - static_cast<float>(x0), y - static_cast<float>(y0));
 }
 
 float Texture::sample(float x, float y, float footprint) const {

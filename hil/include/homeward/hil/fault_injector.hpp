@@ -49,6 +49,11 @@ class Bench;
 /// The kinds above, in the order the fault matrix flies them.
 const std::vector<std::string>& fault_kinds();
 
+/// map_corrupt's damage: overwrites 64 bytes a third of the way into the map's first segment,
+/// inside some vertex's record, as a failing flash cell would (the store's CRCs must catch it).
+/// Returns what it did, or "" when there is no segment to damage.
+std::string corrupt_map_record(const std::string& map_dir);
+
 class FaultInjector {
  public:
   /// Throws std::invalid_argument naming an unknown kind or expectation.
@@ -70,9 +75,7 @@ class FaultInjector {
   bool can_silent(int64_t now_ns) const { return active("can_silent", now_ns); }
   /// Noise frames to put on the bus now (can_garbage).
   int can_garbage(int64_t now_ns, can_frame* out, int capacity);
-  bool operator_link_down(int64_t now_ns) const {
-    return active("operator_link_loss", now_ns);
-  }
+  bool operator_link_down(int64_t now_ns) const { return active("operator_link_loss", now_ns); }
   bool control_down(int64_t now_ns) const;
   bool disk_full(int64_t now_ns) const { return active("disk_full", now_ns); }
   /// True once, when map_corrupt should damage the map.

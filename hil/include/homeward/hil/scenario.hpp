@@ -69,6 +69,8 @@ struct Scenario {
   SimAutopilotConfig autopilot;
 
   double route_length_m() const;
+  /// The waypoints with the launch point (0, 0) in front: where the village is built around.
+  std::vector<Eigen::Vector2d> route_with_home() const;
   double effective_timeout_s() const;
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;

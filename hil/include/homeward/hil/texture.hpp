@@ -35,6 +35,8 @@ class Texture {
     std::vector<uint8_t> pixels;
   };
   float bilinear(const Level& l, float x, float y) const;
+  /// The bilinear blend of the four texels (x0..x1, y0..y1) at fractions fx, fy.
+  static float blend(const Level& l, int x0, int y0, int x1, int y1, float fx, float fy);
   std::vector<Level> levels_;
 };
 
