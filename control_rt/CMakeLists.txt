@@ -11,6 +11,7 @@ add_library(homeward_control
   src/vehicle_state_builder.cpp
   src/ground_link.cpp
   src/ground_station.cpp
+  src/waypoint_file.cpp
   src/rt_loop.cpp
   src/syscall_counter.cpp
 )

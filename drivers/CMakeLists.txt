@@ -16,6 +16,7 @@ add_library(homeward_drivers
   src/dronecan/messages.cpp
   src/gimbal/gimbal_link.cpp
   src/gimbal/gimbal_driver.cpp
+  src/mission/mission_protocol.cpp
 )
 add_library(homeward::drivers ALIAS homeward_drivers)
 target_include_directories(homeward_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

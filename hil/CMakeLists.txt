@@ -18,6 +18,7 @@ target_sources(homeward_hil_sim PRIVATE
   src/vehicle_model.cpp
   src/gimbal_model.cpp
   src/sim_autopilot.cpp
+  src/mission_plan.cpp
   src/sim_gimbal.cpp
   src/scenario.cpp
   src/bench.cpp

@@ -11,6 +11,9 @@ add_library(homeward_perception
   src/localization_chain.cpp
   src/map_localizer.cpp
   src/return_tracker.cpp
+  src/return_memory.cpp
+  src/return_checkpoint.cpp
+  src/localisation_worker.cpp
   src/perception_core.cpp
   src/trajectory_eval.cpp
   src/pose_graph.cpp

@@ -50,6 +50,7 @@ homeward_test(test_drivers
   SOURCES drivers/test_sha256.cpp drivers/test_mavlink.cpp drivers/test_serial.cpp
     drivers/test_frame_conversion.cpp drivers/test_autopilot_link.cpp drivers/test_autopilot_e2e.cpp
     drivers/test_dronecan.cpp drivers/test_can.cpp drivers/test_gimbal.cpp
+    drivers/test_mission_protocol.cpp
   LIBS homeward::drivers)
 
 # Interoperability with node-mavlink, where node is installed (skips cleanly otherwise).
@@ -95,7 +96,7 @@ homeward_test(test_rt_alloc
 homeward_test(test_perception
   SOURCES perception/test_estimation.cpp perception/test_vo_kitti.cpp perception/test_map_store.cpp
     perception/test_windowed_refinement.cpp perception/test_motion_triangulation.cpp
-    perception/test_localization_chain.cpp
+    perception/test_localization_chain.cpp perception/test_return_memory.cpp
   LIBS homeward::perception homeward::camera)
 target_compile_definitions(test_perception PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

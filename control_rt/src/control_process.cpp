@@ -160,6 +160,8 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
     spdlog::info("control: ground link on udp {} (signed)", config_.ground.bind);
   }
   std::vector<uint8_t> ground_out;
+  auto ground_mission = std::make_unique<drivers::mission::Mission>();
+  uint16_t uploading_items = 0;
   uint8_t ground_in[2048];
   int64_t ground_heard = 0;
   const int64_t status_period = static_cast<int64_t>(1e9 / config_.mission.status_rate_hz);
@@ -190,6 +192,24 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
       while (ground->take_command(c)) {
         command_pub.publish_copy(c);
         spdlog::info("control: ground command {}", static_cast<int>(c.type));
+      }
+      // A waypoint mission from the ground goes on to the autopilot through its driver (the
+      // mission protocol again, on the serial link); the outcome goes back to the ground.
+      if (ground->take_mission(*ground_mission)) {
+        if (autopilot.push_mission(*ground_mission)) {
+          uploading_items = ground_mission->count;
+          spdlog::info("control: mission of {} items from the ground, uploading to the autopilot",
+                       uploading_items);
+        } else {
+          spdlog::warn("control: mission from the ground dropped: an upload is still queued");
+          ground->on_mission_result(drivers::mission::kResultDenied, ground_mission->count);
+        }
+      }
+      uint8_t mission_result = 0;
+      if (autopilot.take_mission_result(mission_result)) {
+        spdlog::info("control: autopilot mission upload: {}",
+                     drivers::mission::result_name(mission_result));
+        ground->on_mission_result(mission_result, uploading_items);
       }
       if (ground->stats().last_heard_ns != ground_heard) {
         ground_heard = ground->stats().last_heard_ns;

@@ -56,7 +56,9 @@ mav::SecretKey read_key_file(const std::string& path) {
 }
 
 GroundLink::GroundLink(const GroundLinkConfig& config, const mav::SecretKey& key)
-    : config_(config), encoder_(config.system_id, config.component_id) {
+    : config_(config),
+      encoder_(config.system_id, config.component_id),
+      mission_(config.system_id, config.component_id) {
   parser_.enable_signing(key, true);
   encoder_.enable_signing(key, 0);
 }
@@ -109,6 +111,21 @@ void GroundLink::handle(const mav::Frame& f, int64_t now_ns) {
   if (mav::decode(f, hb)) {
     return;  // the operator is there: last_heard_ns is the ground watchdog's input
   }
+  if (f.msgid == mav::MissionCount::kId || f.msgid == mav::MissionItemInt::kId) {
+    uint8_t buf[2 * mav::kMaxFrameLength];
+    drivers::mission::Outbox box{encoder_, buf, sizeof(buf)};
+    mission_.on_frame(f, now_ns, box);
+    pending_.insert(pending_.end(), buf, buf + box.used);
+    if (const auto result = mission_.take_result()) {
+      if (*result == drivers::mission::kResultAccepted) {
+        ++stats_.missions_received;
+      } else {
+        text(mav::kSeverityWarning,
+             std::string("mission from the ground: ") + drivers::mission::result_name(*result));
+      }
+    }
+    return;
+  }
   if (!mav::decode(f, cmd) || (cmd.target_system != config_.system_id && cmd.target_system != 0) ||
       (cmd.target_component != config_.component_id && cmd.target_component != 0)) {
     return;
@@ -148,6 +165,30 @@ void GroundLink::handle(const mav::Frame& f, int64_t now_ns) {
   queue_ack(cmd.command, mav::kResultAccepted, f);
 }
 
+bool GroundLink::take_mission(drivers::mission::Mission& out) {
+  if (!mission_.take_mission(out)) {
+    return false;
+  }
+  char line[64];
+  std::snprintf(line, sizeof(line), "mission: %u items received, to the autopilot",
+                static_cast<unsigned>(out.count));
+  text(mav::kSeverityInfo, line);
+  return true;
+}
+
+void GroundLink::on_mission_result(uint8_t result, uint16_t items) {
+  char line[64];
+  if (result == drivers::mission::kResultAccepted) {
+    std::snprintf(line, sizeof(line), "mission: autopilot accepted %u items",
+                  static_cast<unsigned>(items));
+  } else {
+    std::snprintf(line, sizeof(line), "mission: autopilot refused it: %s",
+                  drivers::mission::result_name(result));
+  }
+  text(result == drivers::mission::kResultAccepted ? mav::kSeverityInfo : mav::kSeverityWarning,
+       line);
+}
+
 bool GroundLink::take_command(ipc::OperatorCommand& out) {
   if (commands_.empty()) {
     return false;
@@ -176,6 +217,16 @@ void GroundLink::produce(int64_t now_ns, std::vector<uint8_t>& out) {
     window_start_ns_ = now_ns;
   }
   const std::size_t before = out.size();
+  if (mission_.active()) {
+    uint8_t buf[mav::kMaxFrameLength];
+    drivers::mission::Outbox box{encoder_, buf, sizeof(buf)};
+    mission_.poll(now_ns, box);
+    pending_.insert(pending_.end(), buf, buf + box.used);
+    if (const auto result = mission_.take_result()) {
+      text(mav::kSeverityWarning,
+           std::string("mission from the ground: ") + drivers::mission::result_name(*result));
+    }
+  }
   out.insert(out.end(), pending_.begin(), pending_.end());
   pending_.clear();
   uint8_t buf[mav::kMaxFrameLength];

@@ -12,7 +12,10 @@ namespace mav = drivers::mavlink;
 
 GroundStation::GroundStation(const mav::SecretKey& key, uint8_t sysid, uint8_t compid,
                              uint8_t target_system, uint8_t target_component)
-    : encoder_(sysid, compid), target_system_(target_system), target_component_(target_component) {
+    : encoder_(sysid, compid),
+      target_system_(target_system),
+      target_component_(target_component),
+      mission_(target_system, target_component) {
   encoder_.enable_signing(key, 0);
   parser_.enable_signing(key, true);
 }
@@ -94,11 +97,29 @@ void GroundStation::on_bytes(const uint8_t* data, std::size_t n, int64_t now_ns)
         }
       } else if (mav::decode(f, ack)) {
         acks_.push_back(CommandResult{ack.command, ack.result});
+      } else if (f.msgid == mav::MissionRequestInt::kId || f.msgid == mav::MissionAck::kId) {
+        uint8_t buf[mav::kMaxFrameLength];
+        drivers::mission::Outbox box{encoder_, buf, sizeof(buf)};
+        mission_.on_frame(f, now_ns, box);
+        replies_.insert(replies_.end(), buf, buf + box.used);
       }
     }
   }
   const auto& s = parser_.stats();
   view_.rejected = s.unsigned_rejected + s.bad_signatures + s.replays;
+}
+
+void GroundStation::upload_mission(const drivers::mission::Mission& mission, int64_t now_ns) {
+  mission_.start(mission, now_ns);
+}
+
+void GroundStation::poll(int64_t now_ns, std::vector<uint8_t>& out) {
+  out.insert(out.end(), replies_.begin(), replies_.end());
+  replies_.clear();
+  uint8_t buf[mav::kMaxFrameLength];
+  drivers::mission::Outbox box{encoder_, buf, sizeof(buf)};
+  mission_.poll(now_ns, box);
+  out.insert(out.end(), buf, buf + box.used);
 }
 
 bool GroundStation::take_ack(CommandResult& out) {

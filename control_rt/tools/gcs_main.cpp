@@ -5,11 +5,14 @@
 //                                            mission or quit
 //   homeward-gcs --key FILE return           one command, acknowledged (exit 0 if accepted)
 //   homeward-gcs --key FILE status --json    one status report for scripts
+//   homeward-gcs --key FILE upload W.txt     a waypoint mission (QGC WPL 110) to the autopilot,
+//                                            through the companion (exit 0 once it accepted)
 
 #include <poll.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -20,6 +23,7 @@
 #include "homeward/control_rt/ground_protocol.hpp"
 #include "homeward/control_rt/ground_station.hpp"
 #include "homeward/control_rt/transition.hpp"
+#include "homeward/control_rt/waypoint_file.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
 
 namespace {
@@ -96,9 +100,11 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--vehicle", vehicle, "the companion's ground link, host:port");
   app.add_option("--bind", bind, "this station's address, host:port");
+  std::string file;
   app.add_option("command", word,
-                 "learn, return, hold, resume, release, take, mission, or status; none: the "
-                 "live display");
+                 "learn, return, hold, resume, release, take, mission, status, or upload FILE; "
+                 "none: the live display");
+  app.add_option("file", file, "with upload: the waypoint file (QGC WPL 110)");
   app.add_flag("--json", json, "with status: one JSON object");
   CLI11_PARSE(app, argc, argv);
   try {
@@ -140,6 +146,47 @@ int main(int argc, char** argv) {
         std::printf("\n");
       }
       return gs.vehicle().heard ? 0 : 1;
+    }
+    if (word == "upload") {
+      if (file.empty()) {
+        std::fprintf(stderr, "homeward-gcs: upload needs a waypoint file\n");
+        return 2;
+      }
+      const auto mission = homeward::control::read_waypoint_file(file);
+      send_heartbeat();
+      const std::size_t texts_before = gs.vehicle().texts.size();
+      gs.upload_mission(mission, homeward::monotonic_now_ns());
+      const int64_t until = homeward::monotonic_now_ns() + 20'000'000'000;
+      bool companion_has_it = false;
+      while (homeward::monotonic_now_ns() < until) {
+        pump(gs, sock, 20);
+        out.clear();
+        gs.poll(homeward::monotonic_now_ns(), out);
+        if (!out.empty()) {
+          sock.send(out.data(), out.size());
+        }
+        if (const auto r = gs.take_mission_result()) {
+          if (*r != homeward::drivers::mission::kResultAccepted) {
+            std::fprintf(stderr, "homeward-gcs: upload: the companion refused it: %s\n",
+                         homeward::drivers::mission::result_name(*r));
+            return 1;
+          }
+          companion_has_it = true;
+          std::printf("upload: %u items at the companion, relaying to the autopilot\n",
+                      static_cast<unsigned>(mission.count));
+        }
+        const auto& texts = gs.vehicle().texts;
+        for (std::size_t i = std::min(texts_before, texts.size()); i < texts.size(); ++i) {
+          if (texts[i].rfind("mission: autopilot", 0) == 0) {
+            std::printf("%s\n", texts[i].c_str());
+            return texts[i].rfind("mission: autopilot accepted", 0) == 0 ? 0 : 1;
+          }
+        }
+      }
+      std::fprintf(
+          stderr, "homeward-gcs: upload: %s\n",
+          companion_has_it ? "no word from the autopilot in 20 s" : "no answer from the companion");
+      return 1;
     }
     if (!word.empty()) {
       const auto c = GroundStation::parse_command(word);

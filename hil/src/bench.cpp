@@ -4,20 +4,21 @@
 
 namespace homeward::hil {
 
-Bench::Bench(const Scenario& scenario, const CameraMount& mount)
+Bench::Bench(const Scenario& scenario, const CameraMount& mount, bool preload_mission)
     : world_(std::make_unique<World>(scenario.world, scenario.seed, scenario.route_with_home())),
       mount_(mount),
       vehicle_(scenario.vehicle, scenario.wind, scenario.seed),
       gimbal_(scenario.gimbal),
       autopilot_(scenario.autopilot, scenario.vehicle, scenario.seed),
       gimbal_node_(gimbal_),
-      renderer_(std::make_unique<StereoRenderer>(*world_, scenario.camera, scenario.seed)) {
+      renderer_(std::make_unique<StereoRenderer>(*world_, scenario.camera, scenario.seed)),
+      route_mission_(mission_for_route(Site{}, scenario.waypoints, scenario.altitude_m,
+                                       scenario.learn_speed_mps)) {
   vehicle_.reset(Eigen::Vector3d::Zero(), 0.0);
-  std::vector<Eigen::Vector3d> mission;
-  for (const auto& w : scenario.waypoints) {
-    mission.emplace_back(w.x(), w.y(), scenario.altitude_m);
+  if (preload_mission) {
+    const FlightPlan plan = flight_plan(Site{}, route_mission_);
+    autopilot_.set_mission(plan.waypoints, plan.speed_mps);
   }
-  autopilot_.set_mission(mission, scenario.learn_speed_mps);
 }
 
 void Bench::step(int64_t now_ns, double dt) {

@@ -19,6 +19,7 @@
 #include "homeward/control_rt/ground_link.hpp"
 #include "homeward/control_rt/ground_station.hpp"
 #include "homeward/control_rt/vehicle_state_builder.hpp"
+#include "homeward/control_rt/waypoint_file.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/gimbal/gimbal_link.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
@@ -66,8 +67,12 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
                                                        : drivers::AutopilotProfile::kArduPilot;
   perception::PerceptionConfig pc;
   pc.map_dir = map_dir;
+  // Simulated time: localisation on the frame's thread keeps the mission deterministic (the
+  // real-time mode runs the perception process with its localisation thread).
+  pc.localisation_thread = false;
 
-  Bench bench(sc, cc.mount);
+  // The operator uploads the route over the ground link (below): the autopilot starts empty.
+  Bench bench(sc, cc.mount, false);
   bench.set_parallel_rendering(true);
   control::ControlCore core(cc);
   drivers::AutopilotLink link(cc.autopilot);
@@ -116,6 +121,9 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   std::vector<uint8_t> udp_in(4096);
   bool return_sent = false;
   int64_t next_operator_heartbeat = 0;
+  bool upload_started = false, autopilot_accepted = false;
+  std::size_t texts_seen = 0;
+  auto relayed_mission = std::make_unique<drivers::mission::Mission>();
 
   MissionOutcome outcome;
   MissionRecord& rec = outcome.record;
@@ -312,7 +320,27 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
       station.encode_command(c, gcs_out);
       gcs_socket.send(gcs_out.data(), gcs_out.size());
     };
-    if (!mission_started && t >= 2 * kNsPerSecond) {
+    // First the route as a waypoint mission (the mission protocol to the companion, which
+    // relays it to the autopilot), then MISSION_START once the autopilot has accepted it.
+    if (!upload_started && t >= kNsPerSecond / 2) {
+      // Through a waypoint file, as an operator would plan it (route.waypoints beside the
+      // report; homeward-gcs upload takes the same file).
+      const std::string plan = options.out_dir + "/route.waypoints";
+      control::write_waypoint_file(plan, bench.route_mission());
+      station.upload_mission(control::read_waypoint_file(plan), t);
+      upload_started = true;
+    }
+    if (upload_started && !autopilot_accepted) {
+      for (; texts_seen < station.vehicle().texts.size(); ++texts_seen) {
+        const std::string& line = station.vehicle().texts[texts_seen];
+        if (line.rfind("mission:", 0) == 0) {
+          std::printf("[%7.2f s] operator: %s\n", ns_to_seconds(t), line.c_str());
+        }
+        autopilot_accepted =
+            autopilot_accepted || line.rfind("mission: autopilot accepted", 0) == 0;
+      }
+    }
+    if (!mission_started && autopilot_accepted) {
       operator_says(ipc::CommandType::kStartMission);
       mission_started = true;
     }
@@ -368,12 +396,18 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
         gps_failed = true;
       }
     }
-    // The ground station's heartbeat, once a second, unless the link is down.
-    if (t >= next_operator_heartbeat && !faults.operator_link_down(t)) {
+    // The ground station's heartbeat, once a second, and its replies in a mission upload,
+    // unless the link is down.
+    if (!faults.operator_link_down(t)) {
       gcs_out.clear();
-      station.heartbeat(gcs_out);
-      gcs_socket.send(gcs_out.data(), gcs_out.size());
-      next_operator_heartbeat = t + kNsPerSecond;
+      if (t >= next_operator_heartbeat) {
+        station.heartbeat(gcs_out);
+        next_operator_heartbeat = t + kNsPerSecond;
+      }
+      station.poll(t, gcs_out);
+      if (!gcs_out.empty()) {
+        gcs_socket.send(gcs_out.data(), gcs_out.size());
+      }
     }
     // The companion's end: what arrived, as homeward-control's helper thread would see it.
     std::array<ipc::OperatorCommand, 8> commands{};
@@ -386,6 +420,13 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     while (command_count < commands.size() && ground.take_command(commands[command_count])) {
       perception->on_command(commands[command_count].type);
       ++command_count;
+    }
+    // A mission from the ground on to the autopilot, as homeward-control's helper relays it.
+    if (ground.take_mission(*relayed_mission)) {
+      link.upload_mission(*relayed_mission, t);
+    }
+    if (const auto mission_result = link.take_mission_result()) {
+      ground.on_mission_result(*mission_result, relayed_mission->count);
     }
     operator_heard = ground.stats().last_heard_ns;
 

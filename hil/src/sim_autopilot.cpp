@@ -1,5 +1,7 @@
 #include "homeward/hil/sim_autopilot.hpp"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 
@@ -62,7 +64,14 @@ SimAutopilot::SimAutopilot(const SimAutopilotConfig& config, const VehicleConfig
       profile_(config.profile == "px4" ? drivers::AutopilotProfile::kPx4
                                        : drivers::AutopilotProfile::kArduPilot),
       rng_(seed * 134775813u + 1),
-      encoder_(1, mav::kCompAutopilot) {}
+      encoder_(1, mav::kCompAutopilot),
+      mission_rx_(1, mav::kCompAutopilot) {
+  // An autopilot refuses, in its MISSION_ACK, a mission it cannot fly.
+  mission_rx_.set_validator([this](const drivers::mission::Mission& m) {
+    return flight_plan(site_, m).valid ? drivers::mission::kResultAccepted
+                                       : drivers::mission::kResultUnsupported;
+  });
+}
 
 void SimAutopilot::set_mission(const std::vector<Eigen::Vector3d>& waypoints, double speed_mps) {
   mission_ = waypoints;
@@ -70,6 +79,19 @@ void SimAutopilot::set_mission(const std::vector<Eigen::Vector3d>& waypoints, do
   leg_ = 0;
   taking_off_ = true;
   mission_done_ = false;
+}
+
+void SimAutopilot::accept_uploaded_mission(int64_t now_ns) {
+  drivers::mission::Mission m;
+  if (!mission_rx_.take_mission(m)) {
+    return;
+  }
+  const FlightPlan plan = flight_plan(site_, m);
+  set_mission(plan.waypoints, plan.speed_mps);
+  char line[96];
+  std::snprintf(line, sizeof(line), "mission of %zu waypoints at %.1f m/s uploaded",
+                plan.waypoints.size(), plan.speed_mps);
+  events_.push_back(AutopilotEvent{now_ns, line, false});
 }
 
 void SimAutopilot::restart_mission(const std::vector<Eigen::Vector3d>& waypoints, double speed_mps,
@@ -122,6 +144,14 @@ void SimAutopilot::receive(const uint8_t* data, std::size_t n, int64_t now_ns) {
 void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
   mav::SetAttitudeTarget sp;
   mav::CommandLong cmd;
+  if (f.msgid == mav::MissionCount::kId || f.msgid == mav::MissionItemInt::kId) {
+    uint8_t buf[mav::kMaxFrameLength];
+    drivers::mission::Outbox box{encoder_, buf, sizeof(buf)};
+    mission_rx_.on_frame(f, now_ns, box);
+    pending_out_.insert(pending_out_.end(), buf, buf + box.used);
+    accept_uploaded_mission(now_ns);
+    return;
+  }
   if (mav::decode(f, sp)) {
     const Eigen::Quaterniond q(sp.q[0], sp.q[1], sp.q[2], sp.q[3]);
     const drivers::Euler ned = drivers::rotation_to_euler(q.normalized().toRotationMatrix());
@@ -375,6 +405,12 @@ void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vect
   if (boot_ns_ < 0) {
     boot_ns_ = now_ns;
   }
+  {
+    uint8_t buf[mav::kMaxFrameLength];
+    drivers::mission::Outbox box{encoder_, buf, sizeof(buf)};
+    mission_rx_.poll(now_ns, box);  // re-requests a lost item
+    out.insert(out.end(), buf, buf + box.used);
+  }
   out.insert(out.end(), pending_out_.begin(), pending_out_.end());
   pending_out_.clear();
   uint8_t buf[mav::kMaxFrameLength];
@@ -424,13 +460,9 @@ void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vect
   if (now_ns >= next_gps_ns_) {
     mav::GpsRawInt gps;
     gps.time_usec = static_cast<uint64_t>((now_ns - boot_ns_) / 1000);
-    // Around the paper's site (CFB Suffield, Alberta), a flat-earth offset is plenty here.
-    constexpr double kLat0 = 50.2717, kLon0 = -111.1760, kR = 6378137.0;
     const Eigen::Vector3d p = truth.p_enu + gps_error_;
-    gps.lat = static_cast<int32_t>((kLat0 + p.y() / kR * 180.0 / M_PI) * 1e7);
-    gps.lon = static_cast<int32_t>(
-        (kLon0 + p.x() / (kR * std::cos(kLat0 * M_PI / 180.0)) * 180.0 / M_PI) * 1e7);
-    gps.alt = static_cast<int32_t>((750.0 + p.z()) * 1000.0);
+    enu_to_lat_lon(site_, p.x(), p.y(), gps.lat, gps.lon);
+    gps.alt = static_cast<int32_t>((site_.alt0_m + p.z()) * 1000.0);
     gps.fix_type = gps_ok_ ? mav::kGpsFix3d : mav::kGpsFixNone;
     gps.satellites_visible = gps_ok_ ? 14 : 0;
     gps.eph = gps_ok_ ? 80 : 9999;

@@ -2,16 +2,27 @@
 
 namespace homeward::perception {
 
-StereoLandmarks MapLocalizer::migrate(const PoseGraph& graph, uint64_t trunk) const {
+LandmarkLookup graph_landmarks(const PoseGraph& graph) {
+  return [&graph](uint64_t id) { return graph.vertex(id).landmarks; };
+}
+
+StereoLandmarks MapLocalizer::migrate(const PoseGraph& graph, uint64_t trunk, int before, int after,
+                                      const LandmarkLookup& lookup, int* missing) const {
   StereoLandmarks out;
   std::vector<cv::Mat> descriptors;
-  for (uint64_t id : graph.window(trunk, config_.window_before, config_.window_after)) {
-    const Vertex& v = graph.vertex(id);
+  for (uint64_t id : graph.window(trunk, before, after)) {
     const auto T_trunk_v = graph.chain_transform(trunk, id);
-    if (!v.landmarks || !T_trunk_v) {
+    if (!T_trunk_v) {
       continue;
     }
-    const StereoLandmarks& lm = *v.landmarks;
+    const auto landmarks = lookup(id);
+    if (!landmarks) {
+      if (missing) {
+        ++*missing;
+      }
+      continue;
+    }
+    const StereoLandmarks& lm = *landmarks;
     const Eigen::Matrix3d& C = T_trunk_v->C();
     for (std::size_t i = 0; i < lm.size(); ++i) {
       out.points.push_back(*T_trunk_v * lm.points[i]);
@@ -31,8 +42,19 @@ StereoLandmarks MapLocalizer::migrate(const PoseGraph& graph, uint64_t trunk) co
 
 VoResult MapLocalizer::localise(const PoseGraph& graph, uint64_t trunk, const StereoLandmarks& live,
                                 const MonoFeatures& live_mono,
+                                const ipc::StereoCalibration& calibration, const Transform& prior,
+                                const LandmarkLookup& lookup, int* missing) {
+  const StereoLandmarks map =
+      migrate(graph, trunk, config_.window_before, config_.window_after, lookup, missing);
+  return localise(map, live, live_mono, calibration, prior);
+}
+
+VoResult MapLocalizer::localise(const StereoLandmarks& map, const StereoLandmarks& live,
+                                const MonoFeatures& live_mono,
                                 const ipc::StereoCalibration& calibration, const Transform& prior) {
-  const StereoLandmarks map = migrate(graph, trunk);
+  if (map.size() == 0) {
+    return VoResult{};
+  }
   VoResult r = estimator_.estimate(map, live, live_mono, calibration, prior);
   if (r.ok && r.inliers < config_.min_inliers) {
     r.ok = false;

@@ -5,6 +5,7 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/ipc/pose_msg.hpp"
+#include "homeward/perception/return_checkpoint.hpp"
 
 namespace homeward::perception {
 
@@ -13,6 +14,8 @@ void PerceptionConfig::read(const ConfigNode& n) {
   vo.read(n.section("vo"));
   n.read("resident_keyframes", resident_keyframes);
   n.read("snapshot_window", snapshot_window);
+  n.read("localisation_thread", localisation_thread);
+  n.read("checkpoint_period_s", checkpoint_period_s);
 }
 
 void PerceptionConfig::validate(const ConfigNode& n) const {
@@ -22,6 +25,7 @@ void PerceptionConfig::validate(const ConfigNode& n) const {
   n.require(snapshot_window >= 1 &&
                 snapshot_window <= static_cast<int>(ipc::LocalizationSnapshot::kMaxWindow),
             "snapshot_window", "must be in [1, 16]");
+  n.require(checkpoint_period_s > 0.0, "checkpoint_period_s", "must be positive");
 }
 
 namespace {
@@ -69,18 +73,32 @@ void PerceptionCore::enter_return() {
     return;
   }
   store_.reset();  // every record is on disk
+  std::optional<uint64_t> checkpoint;
   if (graph_.vertex_count() == 0) {
-    // A restart in the middle of a return: the map is on disk.
+    // A restart in the middle of a return: the map is on disk, and where the return had got
+    // to beside it.
     const auto report = MapStore::load(config_.map_dir, graph_, false);
     for (const auto& p : report.problems) {
       std::fprintf(stderr, "homeward-perception: map: %s\n", p.c_str());
     }
-    std::fprintf(stderr, "homeward-perception: loaded %zu vertices from %s\n",
-                 graph_.vertex_count(), config_.map_dir.c_str());
+    checkpoint = read_return_checkpoint(config_.map_dir);
+    std::fprintf(stderr, "homeward-perception: loaded %zu vertices from %s; %s\n",
+                 graph_.vertex_count(), config_.map_dir.c_str(),
+                 checkpoint ? ("the return had reached vertex " + std::to_string(*checkpoint) +
+                               ", searching from there")
+                                  .c_str()
+                            : "no return checkpoint, searching the whole route");
   }
-  tracker_ = std::make_unique<ReturnTracker>(graph_, config_.map_dir, config_.vo);
+  ReturnTrackerConfig tc;
+  tc.background = config_.localisation_thread;
+  tracker_ = std::make_unique<ReturnTracker>(graph_, config_.map_dir, config_.vo, tc);
   if (previous_vertex_) {
-    tracker_->set_hint(*previous_vertex_);  // the return starts where the learn phase ended
+    // The return starts where the learn phase ended: the last vertices learned.
+    tracker_->set_hint(*previous_vertex_, 4, 0);
+  } else if (checkpoint) {
+    // Since the checkpoint the vehicle has flown on for up to a period, in either direction
+    // if it was holding.
+    tracker_->set_hint(*checkpoint, 8, 8);
   }
   phase_ = ipc::Phase::kReturn;
 }
@@ -242,14 +260,28 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
   } else if (phase_ == ipc::Phase::kReturn && tracker_) {
     const bool was_initialised = tracker_->chain().initialised();
     tracker_->on_frame(r, vo_, frame.calibration, frame.t_ns);
-    if (r.new_keyframe || (!was_initialised && tracker_->chain().initialised())) {
+    const AppliedLocalisation& a = tracker_->applied();
+    if (a.arrived) {
       report.keyframe_localisation = true;
-      report.localised = tracker_->last_inliers() > 0;
-      report.localisation_inliers = tracker_->last_inliers();
-      report.localisation_ms = tracker_->last_localisation_ms();
-      s.localisation_attempt = report.localised ? 1 : 2;
+      report.localised = a.ok;
+      report.localisation_inliers = a.inliers;
+      report.localisation_ms = a.ms;
+      report.localisation_frames_late = a.frames_late;
+      s.localisation_attempt = a.ok ? 1 : 2;
+    }
+    if (!was_initialised && tracker_->chain().initialised()) {
+      std::fprintf(stderr,
+                   "homeward-perception: placed on the route at vertex %llu (%d inliers, "
+                   "search %.0f ms)\n",
+                   static_cast<unsigned long long>(tracker_->chain().trunk()), a.inliers, a.ms);
     }
     fill_return(s);
+    if (tracker_->chain().localized() &&
+        frame.t_ns - last_checkpoint_t_ns_ >=
+            static_cast<int64_t>(config_.checkpoint_period_s * 1e9)) {
+      write_return_checkpoint(config_.map_dir, tracker_->chain().trunk());
+      last_checkpoint_t_ns_ = frame.t_ns;
+    }
     // A dead-reckoned frame is not a localised one: control's watchdog starts counting.
     s.localized = s.localized && r.ok;
   }

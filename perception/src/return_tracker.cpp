@@ -1,82 +1,202 @@
 #include "homeward/perception/return_tracker.hpp"
 
 #include <algorithm>
-#include <set>
-
-#include "homeward/common/clock.hpp"
+#include <cstdlib>
 
 namespace homeward::perception {
 
-ReturnTracker::ReturnTracker(PoseGraph& graph, std::string map_dir, const VoConfig& vo,
-                             const LocalizerConfig& localizer)
-    : graph_(graph),
-      memory_(graph, std::move(map_dir)),
-      localizer_(vo, localizer),
-      chain_(graph, ChainConfig{}) {}
+namespace {
 
-void ReturnTracker::keep_around(uint64_t vertex, int radius) {
-  std::set<uint64_t> keep;
-  for (uint64_t id : graph_.window(vertex, radius, radius)) {
-    keep.insert(id);
+constexpr std::size_t kKeyframeMemory = 64;  // results older than this are dropped
+constexpr uint64_t kTurnVertices = 3;        // see prefetch()
+
+}  // namespace
+
+ReturnTracker::ReturnTracker(PoseGraph& graph, std::string map_dir, const VoConfig& vo,
+                             const ReturnTrackerConfig& config)
+    : graph_(graph),
+      config_(config),
+      memory_(graph, std::move(map_dir), config.background),
+      worker_(graph, memory_, vo, config.localizer, config.background),
+      chain_(graph, config.chain) {}
+
+ReturnTracker::~ReturnTracker() = default;
+
+void ReturnTracker::set_hint(uint64_t vertex, int before, int after) {
+  hint_ = vertex;
+  hint_before_ = before;
+  hint_after_ = after;
+}
+
+void ReturnTracker::wait_idle() {
+  worker_.wait();
+  memory_.wait_idle();
+}
+
+std::vector<uint64_t> ReturnTracker::placement_candidates(std::size_t& near) const {
+  std::vector<uint64_t> all;
+  for (const auto& [id, v] : graph_.vertices()) {
+    if (v.privileged) {
+      all.push_back(id);
+    }
   }
-  memory_.keep_only(keep);
+  near = 0;
+  std::vector<uint64_t> out;
+  long index = 0;
+  if (hint_ && graph_.has_vertex(*hint_)) {
+    out = graph_.window(*hint_, hint_before_, hint_after_);
+    near = out.size();
+    index = static_cast<long>(std::lower_bound(all.begin(), all.end(), *hint_) - all.begin());
+  }
+  // Then the rest of the route outwards from the hint (from the start without one), coarse to
+  // fine: each candidate is tried against its neighbours too, so every kPlacementStride-th
+  // vertex covers the whole route at a third of the cost, and the rest come after.
+  constexpr long kPlacementStride = 3;
+  std::vector<std::pair<long, uint64_t>> rest;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (std::find(out.begin(), out.end(), all[i]) == out.end()) {
+      const long distance = std::labs(static_cast<long>(i) - index);
+      const bool coarse = distance % kPlacementStride == 0;
+      rest.emplace_back((coarse ? 0 : static_cast<long>(all.size())) + distance, all[i]);
+    }
+  }
+  std::stable_sort(rest.begin(), rest.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [rank, id] : rest) {
+    out.push_back(id);
+  }
+  return out;
+}
+
+void ReturnTracker::submit(const VisualOdometry& vo, const VoResult& r,
+                           const ipc::StereoCalibration& calibration) {
+  const Keyframe& kf = vo.keyframe();
+  LocalisationJob job;
+  job.twig = kf.id;
+  job.landmarks = kf.landmarks;
+  job.landmarks.descriptors = kf.landmarks.descriptors.clone();
+  job.mono = kf.mono;
+  job.mono.descriptors = kf.mono.descriptors.clone();
+  job.calibration = calibration;
+  if (chain_.initialised()) {
+    job.kind = LocalisationJob::Kind::kTrack;
+    job.trunk = chain_.trunk();
+    // The chain's estimate of the keyframe: the leaf is at T_frame_keyframe from it.
+    const Transform T_leaf_kf = r.new_keyframe ? Transform() : r.T_frame_keyframe;
+    job.prior_T_twig_trunk = T_leaf_kf.inverse() * chain_.T_leaf_trunk();
+  } else {
+    job.kind = LocalisationJob::Kind::kPlace;
+    job.candidates = placement_candidates(job.near);
+    placing_ = true;
+  }
+  worker_.submit(std::move(job));
+}
+
+void ReturnTracker::apply(const LocalisationResult& result, const Transform& T_leaf_keyframe,
+                          int64_t t_ns) {
+  applied_.arrived = true;
+  applied_.ok = result.ok;
+  applied_.placement = result.kind == LocalisationJob::Kind::kPlace;
+  applied_.ms = result.ms;
+  if (applied_.placement) {
+    placing_ = false;
+  }
+  // The keyframe the result is for, relative to the current one.
+  const auto it = std::find_if(keyframes_.begin(), keyframes_.end(),
+                               [&](const auto& k) { return k.first == result.twig; });
+  if (it == keyframes_.end()) {
+    applied_.ok = false;  // too old to carry over: the next keyframe tries again
+    return;
+  }
+  applied_.frames_late = static_cast<int>(
+      frames_ - keyframe_frame_[static_cast<std::size_t>(it - keyframes_.begin())]);
+  const Transform& T_current_twig = it->second;
+  if (!result.ok) {
+    last_inliers_ = 0;
+    if (chain_.initialised()) {
+      chain_.localisation_failed();
+    }
+    return;
+  }
+  applied_.inliers = result.inliers;
+  last_inliers_ = result.inliers;
+  const Transform T_current_vertex = T_current_twig * result.T_twig_vertex;
+  if (!chain_.initialised()) {
+    chain_.initialise(result.vertex, T_current_vertex, t_ns);
+  } else {
+    chain_.localised(result.vertex, T_current_vertex, result.covariance);
+  }
+  chain_.update_leaf(T_leaf_keyframe, t_ns);
+}
+
+void ReturnTracker::prefetch() {
+  const uint64_t trunk = chain_.trunk();
+  if (prefetched_trunk_ == trunk) {
+    return;
+  }
+  // The direction of travel, with hysteresis: the trunk jitters by a vertex either way while
+  // the leaf is between two of them, and a prefetch that followed each jitter would evict and
+  // reload the window every time. It turns only when the trunk has gone back kTurnVertices
+  // past the furthest point reached.
+  if (!travel_extreme_) {
+    travel_extreme_ = trunk;
+  }
+  if (towards_start_ ? trunk < *travel_extreme_ : trunk > *travel_extreme_) {
+    travel_extreme_ = trunk;
+  } else if (towards_start_ ? trunk >= *travel_extreme_ + kTurnVertices
+                            : trunk + kTurnVertices <= *travel_extreme_) {
+    towards_start_ = !towards_start_;
+    travel_extreme_ = trunk;
+  }
+  prefetched_trunk_ = trunk;
+  const LocalizerConfig& w = config_.localizer;
+  // The window the next localisation migrates, plus the vertices ahead of it in the direction
+  // of travel and a margin behind.
+  const int ahead = (towards_start_ ? w.window_before : w.window_after) + config_.prefetch_ahead;
+  const int behind = (towards_start_ ? w.window_after : w.window_before) + config_.keep_behind;
+  memory_.want(prefetch_order(graph_, trunk, towards_start_, ahead, behind));
 }
 
 void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
                              const ipc::StereoCalibration& calibration, int64_t t_ns) {
+  applied_ = AppliedLocalisation{};
+  ++frames_;
   const Keyframe& kf = vo.keyframe();
-  last_ms_ = 0.0;
-  if (!chain_.initialised()) {
-    // Where on the route are we? Localise against every vertex and keep the best.
-    VoResult best;
-    uint64_t best_vertex = 0;
-    auto attempt_at = [&](uint64_t id) {
-      keep_around(id, 1);
-      const auto attempt =
-          localizer_.localise(graph_, id, kf.landmarks, kf.mono, calibration, Transform());
-      if (attempt.ok && attempt.inliers > best.inliers) {
-        best = attempt;
-        best_vertex = id;
+  if (r.new_keyframe || keyframes_.empty()) {
+    if (r.new_keyframe) {
+      for (auto& [id, T] : keyframes_) {
+        T = vo.last_keyframe_edge() * T;
       }
-    };
-    if (hint_ && graph_.has_vertex(*hint_)) {
-      for (uint64_t id : graph_.window(*hint_, 4, 0)) {
-        attempt_at(id);
+      if (chain_.initialised()) {
+        chain_.new_twig(vo.last_keyframe_edge());
       }
     }
-    if (!best.ok) {
-      for (const auto& [id, vertex] : graph_.vertices()) {
-        attempt_at(id);
-      }
+    keyframes_.emplace_back(kf.id, Transform());
+    keyframe_frame_.push_back(frames_);
+    while (keyframes_.size() > kKeyframeMemory) {
+      keyframes_.pop_front();
+      keyframe_frame_.pop_front();
     }
-    if (best.ok) {
-      // The keyframe was localised; the frame is r.T_frame_keyframe from it.
-      chain_.initialise(best_vertex, best.T_frame_keyframe, t_ns);
-      chain_.update_leaf(r.new_keyframe ? Transform() : r.T_frame_keyframe, t_ns);
-      last_inliers_ = best.inliers;
+    if (r.new_keyframe && pending_ && !placing_) {
+      ++keyframes_skipped_;  // the worker was still on an earlier keyframe
     }
-    return;
+    pending_ = true;
   }
-  if (!r.new_keyframe) {
-    chain_.update_leaf(r.T_frame_keyframe, t_ns);
-    return;
+  const Transform T_leaf_kf = r.new_keyframe ? Transform() : r.T_frame_keyframe;
+  if (chain_.initialised()) {
+    chain_.update_leaf(T_leaf_kf, t_ns);
   }
-  chain_.new_twig(vo.last_keyframe_edge());
-  chain_.update_leaf(Transform(), t_ns);
-  keep_around(chain_.trunk(),
-              std::max(localizer_.config().window_before, localizer_.config().window_after) + 2);
-  const uint64_t trunk = chain_.trunk();
-  const int64_t t0 = monotonic_now_ns();
-  const auto loc =
-      localizer_.localise(graph_, trunk, kf.landmarks, kf.mono, calibration, chain_.T_leaf_trunk());
-  last_ms_ = static_cast<double>(monotonic_now_ns() - t0) / 1e6;
-  if (loc.ok) {
-    chain_.localised(trunk, loc.T_frame_keyframe, loc.covariance);
-    chain_.update_leaf(Transform(), t_ns);
-    last_inliers_ = loc.inliers;
-  } else {
-    chain_.localisation_failed();
-    last_inliers_ = 0;
+  if (pending_ && worker_.idle()) {
+    submit(vo, r, calibration);
+    pending_ = false;
+  }
+  if (const auto result = worker_.take()) {
+    apply(*result, T_leaf_kf, t_ns);
+  }
+  // Once per frame, where the trunk ends up: a dead-reckoned trunk that a localisation moves
+  // back within the same frame would otherwise evict and reload the window's far end.
+  if (chain_.initialised()) {
+    prefetch();
   }
 }
 

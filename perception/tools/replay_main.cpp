@@ -6,6 +6,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +17,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -307,6 +310,48 @@ int memory(int keyframes, int landmarks_per_keyframe, const std::string& map_dir
       "start, %.1f MiB at the end; %.1f KiB on disk per keyframe\n",
       keyframes, landmarks_per_keyframe, resident, start_rss, rss_mib(),
       static_cast<double>(store.bytes_written()) / 1024.0 / keyframes);
+
+  // The return over the same route: the trunk walks back to the first vertex, one keyframe at
+  // a time; the return's memory manager prefetches ahead in its own thread, and each step
+  // migrates the localisation window as the localiser does, counting the window's vertices
+  // that were not resident when it needed them.
+  {
+    perception::ReturnMemory memory(graph, map_dir, true);
+    perception::VoConfig vo_config;
+    const perception::LocalizerConfig window;
+    perception::MapLocalizer localizer(vo_config, window);
+    const perception::ReturnTrackerConfig tracker_config;
+    const double return_start_rss = rss_mib();
+    double peak_rss = return_start_rss;
+    int missing = 0;
+    std::printf("%10s %12s %14s %10s\n", "returned", "left (km)", "resident MiB", "misses");
+    for (int k = keyframes - 1; k >= 0; --k) {
+      const auto trunk = static_cast<uint64_t>(k);
+      memory.want(perception::prefetch_order(graph, trunk, true,
+                                             window.window_before + tracker_config.prefetch_ahead,
+                                             window.window_after + tracker_config.keep_behind));
+      // About as long as a keyframe's localisation takes on one core, so that the loader runs
+      // at the pace it would in flight (one keyframe per metre at up to 15 m/s is far slower).
+      const auto map = localizer.migrate(
+          graph, trunk, window.window_before, window.window_after,
+          [&](uint64_t id) { return memory.resident(id); }, &missing);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      peak_rss = std::max(peak_rss, rss_mib());
+      const int done = keyframes - k;
+      if (done % std::max(1, keyframes / 10) == 0) {
+        std::printf("%10d %12.2f %14.1f %10d\n", done, k / 1000.0, rss_mib(), missing);
+      }
+      (void)map;
+    }
+    const auto stats = memory.stats();
+    std::printf(
+        "return memory: %d keyframes back to the start: RSS %.1f MiB at the start of the "
+        "return, %.1f MiB peak, %.1f MiB at the end; %llu records loaded, %llu evicted, %zu "
+        "resident; %d window vertices missing when the localiser needed them\n",
+        keyframes, return_start_rss, peak_rss, rss_mib(),
+        static_cast<unsigned long long>(stats.loads),
+        static_cast<unsigned long long>(stats.evictions), stats.resident, missing);
+  }
   std::filesystem::remove_all(map_dir);  // a benchmark's map, not worth keeping
   return 0;
 }
@@ -314,7 +359,7 @@ int memory(int keyframes, int landmarks_per_keyframe, const std::string& map_dir
 // A second pass against a learned map: VO on the live frames, each live keyframe localised
 // against the map around the chain's trunk, one CSV row per frame.
 int return_pass(const std::string& dataset, const std::string& map_dir, const std::string& out_path,
-                const std::string& frames, bool reverse, int window) {
+                const std::string& frames, bool reverse, int window, double threaded_hz) {
   perception::PoseGraph graph;
   const auto report = perception::MapStore::load(map_dir, graph, false);
   for (const auto& problem : report.problems) {
@@ -331,10 +376,15 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   auto source = drivers::open_stereo_source(dataset, options);
   perception::VoConfig vo_config;
   perception::VisualOdometry vo(vo_config);
-  perception::LocalizerConfig localizer_config;
-  localizer_config.window_before = window;
-  localizer_config.window_after = window;
-  perception::ReturnTracker tracker(graph, map_dir, vo_config, localizer_config);
+  perception::ReturnTrackerConfig tracker_config;
+  tracker_config.localizer.window_before = window;
+  tracker_config.localizer.window_after = window;
+  // Inline by default: every keyframe is localised on the frame it arrives with, so the
+  // figures do not depend on how fast this machine replays the frames. Threaded: as in the
+  // perception process, with the frames paced at the camera's rate so that results arrive as
+  // many frames late as they would in flight.
+  tracker_config.background = threaded_hz > 0.0;
+  perception::ReturnTracker tracker(graph, map_dir, vo_config, tracker_config);
   std::vector<double> localisation_ms;
   const perception::LocalizationChain& chain = tracker.chain();
   const uint64_t first_vertex = graph.vertices().begin()->first;
@@ -348,12 +398,24 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   int n = 0;
   int localized_frames = 0;
   int64_t tick = 0;
+  std::vector<double> frames_late;
+  const int64_t period_ns =
+      threaded_hz > 0.0 ? static_cast<int64_t>(1e9 / threaded_hz) : int64_t{0};
+  int64_t next_wall = monotonic_now_ns();
   while (source->next(*frame)) {
+    if (period_ns > 0) {
+      next_wall += period_ns;
+      const int64_t wait = next_wall - monotonic_now_ns();
+      if (wait > 0) {
+        std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+      }
+    }
     tick += kNsPerSecond / 10;  // the chain sees time moving forward, whatever the order
     const auto r = vo.process(*frame);
     tracker.on_frame(r, vo, frame->calibration, tick);
-    if (tracker.last_localisation_ms() > 0.0) {
-      localisation_ms.push_back(tracker.last_localisation_ms());
+    if (tracker.applied().arrived && !tracker.applied().placement) {
+      localisation_ms.push_back(tracker.applied().ms);
+      frames_late.push_back(tracker.applied().frames_late);
     }
     const int last_inliers = tracker.last_inliers();
     if (chain.initialised()) {
@@ -385,6 +447,20 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
       "(%zu keyframes)\n",
       2 * window + 1, percentile(localisation_ms, 0.5), percentile(localisation_ms, 0.99),
       localisation_ms.size());
+  if (tracker_config.background) {
+    std::printf(
+        "threaded at %.0f Hz: results %.0f frames late (median), %.0f at most; %llu keyframes "
+        "skipped while the worker was busy\n",
+        threaded_hz, percentile(frames_late, 0.5), percentile(frames_late, 1.0),
+        static_cast<unsigned long long>(tracker.keyframes_skipped()));
+  }
+  const auto memory = tracker.memory_stats();
+  std::printf(
+      "return memory: %llu records loaded, %llu evicted, %zu resident at the end, %llu window "
+      "vertices missing at localisation\n",
+      static_cast<unsigned long long>(memory.loads),
+      static_cast<unsigned long long>(memory.evictions), memory.resident,
+      static_cast<unsigned long long>(memory.misses));
   return 0;
 }
 
@@ -425,13 +501,18 @@ int main(int argc, char** argv) {
   int r_window = 3;
   return_cmd->add_option("--window", r_window, "privileged vertices either side of the trunk")
       ->check(CLI::Range(0, 20));
+  double r_threaded_hz = 0.0;
+  return_cmd
+      ->add_option("--threaded", r_threaded_hz,
+                   "localise in the worker thread, frames paced at this rate (Hz)")
+      ->check(CLI::Range(1.0, 100.0));
   CLI11_PARSE(app, argc, argv);
   // Perception's frame pipeline is one thread by design (the refinement has its own): keep
   // OpenCV from spreading it over the cores, so that the timings are one core's.
   cv::setNumThreads(1);
   try {
     if (return_cmd->parsed()) {
-      return return_pass(r_dataset, r_map, r_out, r_frames, r_reverse, r_window);
+      return return_pass(r_dataset, r_map, r_out, r_frames, r_reverse, r_window, r_threaded_hz);
     }
     if (memory_cmd->parsed()) {
       std::filesystem::remove_all(mem_map);

@@ -12,6 +12,7 @@
 #include "homeward/control_rt/ground_link.hpp"
 #include "homeward/control_rt/ground_protocol.hpp"
 #include "homeward/control_rt/ground_station.hpp"
+#include "homeward/control_rt/waypoint_file.hpp"
 #include "homeward/drivers/mavlink/constants.hpp"
 #include "homeward/drivers/mavlink/messages.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
@@ -182,6 +183,117 @@ TEST(GroundLink, WorksOverRealUdpSockets) {
   gs.on_bytes(buf, m, kNsPerSecond);
   CommandResult r;
   EXPECT_TRUE(gs.take_ack(r));
+}
+
+drivers::mission::Mission three_waypoints() {
+  drivers::mission::Mission m;
+  for (int i = 0; i < 3; ++i) {
+    auto& it = m.items[m.count++];
+    it.command = drivers::mission::kCmdNavWaypoint;
+    it.x = 502717000 + 900 * i;
+    it.y = -1111760000 + 1400 * i;
+    it.z = 12.0f;
+  }
+  return m;
+}
+
+// The operator's upload reaches the companion whole, and what the autopilot then made of it
+// comes back to the operator as a status line.
+TEST(GroundLink, AWaypointMissionFromTheGroundIsRelayedAndItsOutcomeReported) {
+  const auto key = key_of(4);
+  GroundLink link(GroundLinkConfig{}, key);
+  GroundStation gs(key);
+  const auto mission = three_waypoints();
+  int64_t t = kNsPerSecond;
+  gs.upload_mission(mission, t);
+  drivers::mission::Mission relayed;
+  bool got = false;
+  for (int step = 0; step < 100 && !got; ++step, t += 20 * kNsPerMs) {
+    std::vector<uint8_t> up, down;
+    gs.poll(t, up);
+    link.on_bytes(up.data(), up.size(), t);
+    got = link.take_mission(relayed);
+    link.produce(t, down);
+    gs.on_bytes(down.data(), down.size(), t);
+  }
+  ASSERT_TRUE(got);
+  ASSERT_EQ(relayed.count, 3);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(relayed.items[i].x, mission.items[i].x);
+    EXPECT_EQ(relayed.items[i].y, mission.items[i].y);
+  }
+  EXPECT_EQ(gs.take_mission_result(), std::optional<uint8_t>(drivers::mission::kResultAccepted));
+  EXPECT_EQ(link.stats().missions_received, 1u);
+  link.on_mission_result(drivers::mission::kResultUnsupported, 3);
+  std::vector<uint8_t> down;
+  link.produce(t, down);
+  gs.on_bytes(down.data(), down.size(), t);
+  ASSERT_FALSE(gs.vehicle().texts.empty());
+  EXPECT_EQ(gs.vehicle().texts.back(), "mission: autopilot refused it: unsupported command");
+}
+
+TEST(GroundLink, AnUnsignedMissionUploadIsRejectedAndStartsNothing) {
+  const auto key = key_of(5);
+  GroundLink link(GroundLinkConfig{}, key);
+  mav::Encoder plain(255, 190);
+  mav::MissionCount c;
+  c.count = 3;
+  c.target_system = 1;
+  c.target_component = 191;
+  uint8_t buf[mav::kMaxFrameLength];
+  const std::size_t n = plain.encode(c, buf);
+  link.on_bytes(buf, n, kNsPerSecond);
+  std::vector<uint8_t> down;
+  link.produce(kNsPerSecond, down);
+  GroundStation gs(key);
+  gs.on_bytes(down.data(), down.size(), kNsPerSecond);
+  EXPECT_EQ(link.stats().unsigned_rejected, 1u);
+  drivers::mission::Mission m;
+  EXPECT_FALSE(link.take_mission(m));
+  // No MISSION_REQUEST_INT went back: the companion did not start a transfer.
+  mav::Parser p;
+  p.push(down.data(), down.size());
+  mav::Frame f;
+  while (p.next(f)) {
+    EXPECT_NE(f.msgid, mav::MissionRequestInt::kId);
+  }
+}
+
+TEST(WaypointFile, RoundTripsAMissionThroughTheFileTheToolsRead) {
+  const std::string path = ::testing::TempDir() + "homeward_route.waypoints";
+  auto m = three_waypoints();
+  m.items[1].param1 = 2.5f;
+  write_waypoint_file(path, m);
+  std::ifstream in(path);
+  std::string first;
+  std::getline(in, first);
+  EXPECT_EQ(first, "QGC WPL 110");
+  const auto back = read_waypoint_file(path);
+  ASSERT_EQ(back.count, m.count) << "the home line is not a mission item";
+  for (int i = 0; i < m.count; ++i) {
+    EXPECT_EQ(back.items[i].x, m.items[i].x);
+    EXPECT_EQ(back.items[i].y, m.items[i].y);
+    EXPECT_FLOAT_EQ(back.items[i].z, m.items[i].z);
+    EXPECT_FLOAT_EQ(back.items[i].param1, m.items[i].param1);
+    EXPECT_EQ(back.items[i].frame, mav::kFrameGlobalRelativeAltInt);
+  }
+}
+
+TEST(WaypointFile, AMalformedLineIsReportedWithItsPathAndLine) {
+  const std::string path = ::testing::TempDir() + "homeward_bad.waypoints";
+  std::ofstream(path) << "QGC WPL 110\n"
+                      << "0\t1\t0\t16\t0\t0\t0\t0\t50.27\t-111.17\t0\t1\n"
+                      << "1\t0\t3\t16\t0\t0\t0\t0\t50.27\t-111.17\n";
+  try {
+    read_waypoint_file(path);
+    FAIL() << "accepted a line with 10 fields";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":3:"), std::string::npos) << e.what();
+  }
+  std::ofstream(path) << "not a mission\n";
+  EXPECT_THROW(read_waypoint_file(path), std::runtime_error);
+  std::ofstream(path) << "QGC WPL 110\n1\t0\t1\t16\t0\t0\t0\t0\t5\t5\t10\t1\n";
+  EXPECT_THROW(read_waypoint_file(path), std::runtime_error) << "a local (NED) frame";
 }
 
 }  // namespace

@@ -5,12 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "homeward/common/clock.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/gimbal/gimbal_link.hpp"
 #include "homeward/hil/gimbal_model.hpp"
+#include "homeward/hil/mission_plan.hpp"
 #include "homeward/hil/sim_autopilot.hpp"
 #include "homeward/hil/sim_gimbal.hpp"
 #include "homeward/hil/vehicle_model.hpp"
@@ -112,6 +114,41 @@ TEST(SimAutopilot, FliesTheMissionWhenAskedAndRejectsItWithoutGps) {
   ASSERT_EQ(no_gps.results_.size(), 1u);
   EXPECT_FALSE(no_gps.results_[0].accepted);
   EXPECT_EQ(no_gps.results_[0].mav_result, 2);  // MAV_RESULT_DENIED
+}
+
+// A waypoint mission uploaded over the serial link with the mission protocol is the one the
+// autopilot flies; one with an item it cannot fly is refused in the ack and changes nothing.
+TEST(SimAutopilot, FliesTheMissionTheCompanionUploaded) {
+  AutopilotRig rig;
+  const auto mission =
+      mission_for_route(Site{}, {Eigen::Vector2d(0, 25), Eigen::Vector2d(-15, 25)}, 8.0, 4.0);
+  rig.link_.upload_mission(mission, 0);
+  std::optional<uint8_t> result;
+  for (int i = 0; i < 100 && !result; ++i) {
+    rig.run(0.02);
+    result = rig.link_.take_mission_result();
+  }
+  ASSERT_EQ(result, std::optional<uint8_t>(drivers::mission::kResultAccepted));
+  rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, rig.t_);
+  rig.run(30.0);
+  EXPECT_TRUE(rig.sim_.mission_complete());
+  EXPECT_NEAR(rig.vehicle_.truth().p_enu.x(), -15.0, 2.5) << "the uploaded route, not the old";
+  EXPECT_NEAR(rig.vehicle_.truth().p_enu.y(), 25.0, 2.5);
+  EXPECT_NEAR(rig.vehicle_.truth().p_enu.z(), 8.0, 2.0);
+
+  AutopilotRig refused;
+  auto odd = mission;
+  odd.items[odd.count - 1].command = 189;  // MAV_CMD_DO_LAND_START: not something it flies
+  refused.link_.upload_mission(odd, 0);
+  result.reset();
+  for (int i = 0; i < 100 && !result; ++i) {
+    refused.run(0.02);
+    result = refused.link_.take_mission_result();
+  }
+  EXPECT_EQ(result, std::optional<uint8_t>(drivers::mission::kResultUnsupported));
+  refused.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, refused.t_);
+  refused.run(20.0);
+  EXPECT_NEAR(refused.vehicle_.truth().p_enu.x(), 30.0, 2.5) << "still the mission it had";
 }
 
 TEST(SimAutopilot, GpsLossReportsNoFixAndDropsToAltitudeHold) {

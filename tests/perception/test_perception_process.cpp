@@ -101,7 +101,9 @@ TEST_F(PerceptionProcess, LearnsAMapThenAfterARestartLocalisesTheWayBack) {
   EXPECT_EQ(test::wait_process(perception, 20 * kNsPerSecond), 0);
   EXPECT_GE(returned.snapshots, 12);
   EXPECT_EQ(returned.phase, ipc::Phase::kReturn);
-  EXPECT_GE(returned.localized, returned.snapshots - 2) << "relocalised after the restart";
+  // The first frames' snapshots go out unlocalised while the localisation thread searches the
+  // route (no checkpoint: this map never had a return), then every one is localised.
+  EXPECT_GE(returned.localized, returned.snapshots - 4) << "relocalised after the restart";
   std::filesystem::remove_all(map);
 }
 

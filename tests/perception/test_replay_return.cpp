@@ -2,6 +2,11 @@
 // shared KITTI sequence, then localise the odd frames played in reverse against that map. At
 // least 95% of the frames must be localised, and the leaf's position relative to its trunk must
 // be within 0.3 m of the ground truth's relative position.
+//
+// The same with localisation in its own thread and the frames at the camera's 10 Hz, as in the
+// perception process: results arrive frames after their keyframes and are carried over by VO.
+// The frames before the first placement (a search of the whole route, seconds on a long one)
+// are published unlocalised, so there every frame from the first localised one on must be.
 
 #include <gtest/gtest.h>
 
@@ -19,7 +24,10 @@
 namespace homeward::perception {
 namespace {
 
-TEST(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
+class ReplayReturn : public ::testing::TestWithParam<bool> {};
+
+TEST_P(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
+  const bool threaded = GetParam();
   if (!test::have_kitti_seq1()) {
     GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
   }
@@ -33,8 +41,8 @@ TEST(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
                             .c_str()),
             0);
   ASSERT_EQ(std::system((bin + " return --dataset kitti:" + data + " --map " + tmp +
-                         "/map --frames 1:51:2 --reverse --out " + tmp + "/loc.csv > " + tmp +
-                         "/return.log 2>&1")
+                         "/map --frames 1:51:2 --reverse --out " + tmp + "/loc.csv" +
+                         (threaded ? " --threaded 10" : "") + " > " + tmp + "/return.log 2>&1")
                             .c_str()),
             0);
   const auto truth = read_kitti_poses(data + "/poses.txt");
@@ -43,6 +51,7 @@ TEST(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
   std::getline(csv, line);  // header
   int rows = 0;
   int localised = 0;
+  int first_localised = -1;
   int within = 0;
   double worst = 0.0;
   while (std::getline(csv, line)) {
@@ -56,6 +65,9 @@ TEST(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
     if (v[1] < 0.5) {
       continue;
     }
+    if (first_localised < 0) {
+      first_localised = rows - 1;
+    }
     ++localised;
     const auto leaf = static_cast<std::size_t>(std::lround(v[0] / 1e8));
     const auto trunk = static_cast<std::size_t>(std::lround(v[3] / 1e8));
@@ -65,14 +77,23 @@ TEST(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
     within += e <= 0.3;
   }
   EXPECT_EQ(rows, 25);
-  EXPECT_GE(localised, static_cast<int>(std::ceil(0.95 * rows)));
+  if (threaded) {
+    ASSERT_GE(first_localised, 0);
+    EXPECT_LE(first_localised, 16) << "placed in the first part of the pass";
+    EXPECT_EQ(localised, rows - first_localised) << "localised from then on";
+  } else {
+    EXPECT_GE(localised, static_cast<int>(std::ceil(0.95 * rows)));
+  }
   EXPECT_EQ(within, localised) << "worst leaf-to-trunk error " << worst << " m";
   std::printf(
-      "return on kitti_odometry_seq1 (odd frames, reversed): %d/%d localised, worst "
+      "return on kitti_odometry_seq1 (odd frames, reversed, %s): %d/%d localised, worst "
       "leaf-to-trunk error %.3f m\n",
-      localised, rows, worst);
+      threaded ? "threaded at 10 Hz" : "inline", localised, rows, worst);
   std::filesystem::remove_all(tmp);
 }
+
+INSTANTIATE_TEST_SUITE_P(Localisation, ReplayReturn, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "Threaded" : "Inline"; });
 
 }  // namespace
 }  // namespace homeward::perception

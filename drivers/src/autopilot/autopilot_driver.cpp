@@ -54,6 +54,9 @@ void AutopilotDriver::run() {
     while (mode_requests_.try_pop(request)) {
       link_.request_mode(request, now);
     }
+    if (missions_.try_pop(mission_)) {
+      link_.upload_mission(mission_, now);
+    }
     const std::size_t n = link_.produce(now, out);
     if (n > 0 && port_.is_open()) {
       port_.write(out, n, 5);
@@ -83,6 +86,9 @@ void AutopilotDriver::run() {
     ModeResult result;
     if (link_.take_mode_result(result)) {
       mode_results_.try_push(result);
+    }
+    if (const auto mission_result = link_.take_mission_result()) {
+      mission_results_.try_push(*mission_result);
     }
     if (t >= next_telemetry_ns) {
       AutopilotTelemetry telemetry = link_.telemetry(t);

@@ -1,5 +1,7 @@
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 
+#include <cstring>
+
 #include <algorithm>
 #include <cmath>
 
@@ -189,11 +191,17 @@ void set_mode_params(AutopilotProfile profile, FlightMode mode, float& param2, f
 }
 
 AutopilotLink::AutopilotLink(const AutopilotConfig& config)
-    : config_(config), encoder_(config.system_id, config.component_id) {
+    : config_(config),
+      encoder_(config.system_id, config.component_id),
+      mission_(config.target_system, config.target_component) {
   SecretKey key{};
   if (!config.signing_key_hex.empty() && parse_signing_key(config.signing_key_hex, key)) {
     encoder_.enable_signing(key, 0);
   }
+}
+
+void AutopilotLink::upload_mission(const mission::Mission& m, int64_t now_ns) {
+  mission_.start(m, now_ns);
 }
 
 void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
@@ -201,6 +209,13 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     return;
   }
   ++telemetry_.frames_in;
+  if (mission_.active() && (f.msgid == MissionRequestInt::kId || f.msgid == MissionAck::kId)) {
+    mission::Outbox box{encoder_, mission_out_.data() + mission_out_len_,
+                        mission_out_.size() - mission_out_len_};
+    mission_.on_frame(f, now_ns, box);
+    mission_out_len_ += box.used;  // a request beyond the room is asked again on its timeout
+    return;
+  }
   Heartbeat hb;
   Attitude att;
   LocalPositionNed pos;
@@ -347,6 +362,16 @@ std::size_t AutopilotLink::produce(int64_t now_ns, uint8_t* out) {
     n += encode_setpoint(now_ns, out + n);
     next_setpoint_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.setpoint_rate_hz);
   }
+  if (mission_out_len_ > 0) {
+    std::memcpy(out + n, mission_out_.data(), mission_out_len_);
+    n += mission_out_len_;
+    mission_out_len_ = 0;
+  }
+  if (mission_.active()) {
+    mission::Outbox box{encoder_, out + n, mavlink::kMaxFrameLength};
+    mission_.poll(now_ns, box);
+    n += box.used;
+  }
   if (pending_ && now_ns - pending_->last_sent_ns >= 0) {
     const bool needs_stream = pending_->request.mode == FlightMode::kOffboard;
     const bool stream_ready =
@@ -380,6 +405,11 @@ int64_t AutopilotLink::next_due_ns() const {
   }
   if (pending_) {
     due = std::min(due, pending_->last_sent_ns);
+  }
+  if (mission_out_len_ > 0) {
+    due = 0;
+  } else if (mission_.active()) {
+    due = std::min(due, mission_.next_due_ns());
   }
   return due;
 }

@@ -13,6 +13,7 @@
 #include "homeward/common/config.hpp"
 #include "homeward/control_rt/transition.hpp"
 #include "homeward/drivers/mavlink/frame.hpp"
+#include "homeward/drivers/mission/mission_protocol.hpp"
 #include "homeward/ipc/control_status.hpp"
 #include "homeward/ipc/localization_snapshot.hpp"
 #include "homeward/ipc/operator_command.hpp"
@@ -44,7 +45,8 @@ struct GroundLinkStats {
   uint64_t bad_signatures = 0;
   uint64_t replays = 0;
   uint64_t bytes_out = 0;
-  int64_t last_heard_ns = 0;  // the last accepted frame from the ground
+  uint64_t missions_received = 0;  // complete waypoint missions from the ground
+  int64_t last_heard_ns = 0;       // the last accepted frame from the ground
 };
 
 struct GroundStatus {
@@ -64,6 +66,10 @@ class GroundLink {
   bool take_command(ipc::OperatorCommand& out);
   void set_status(const GroundStatus& status) { status_ = status; }
   void on_transition(const Transition& t, int64_t now_ns);
+  /// A waypoint mission the ground uploaded (the mission protocol), once, for the autopilot.
+  bool take_mission(drivers::mission::Mission& out);
+  /// What the autopilot made of it (MAV_MISSION_RESULT), reported to the ground.
+  void on_mission_result(uint8_t result, uint16_t items);
   /// Frames due at now_ns, appended to out.
   void produce(int64_t now_ns, std::vector<uint8_t>& out);
   const GroundLinkStats& stats() const;
@@ -76,6 +82,7 @@ class GroundLink {
   GroundLinkConfig config_;
   drivers::mavlink::Parser parser_;
   drivers::mavlink::Encoder encoder_;
+  drivers::mission::MissionReceiver mission_;
   GroundStatus status_;
   std::deque<ipc::OperatorCommand> commands_;
   std::vector<uint8_t> pending_;  // acks and texts, sent at the next produce()

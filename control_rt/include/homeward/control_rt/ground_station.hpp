@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "homeward/drivers/mavlink/frame.hpp"
+#include "homeward/drivers/mission/mission_protocol.hpp"
 #include "homeward/ipc/control_status.hpp"
 #include "homeward/ipc/operator_command.hpp"
 
@@ -42,7 +43,17 @@ class GroundStation {
   bool encode_command(ipc::CommandType command, std::vector<uint8_t>& out);
   /// The operator's HEARTBEAT (the link watchdog on the vehicle listens for it).
   void heartbeat(std::vector<uint8_t>& out);
+  /// Replies due to what arrived (mission items the companion asked for) and retries: call
+  /// after on_bytes() and now and then; appends to out.
+  void poll(int64_t now_ns, std::vector<uint8_t>& out);
   void on_bytes(const uint8_t* data, std::size_t n, int64_t now_ns);
+
+  /// Starts uploading a waypoint mission to the companion (the mission protocol), which
+  /// relays it to the autopilot; poll() carries the transfer.
+  void upload_mission(const drivers::mission::Mission& mission, int64_t now_ns);
+  bool mission_uploading() const { return mission_.active(); }
+  /// The companion's MAV_MISSION_RESULT for the upload, once.
+  std::optional<uint8_t> take_mission_result() { return mission_.take_result(); }
   const VehicleView& vehicle() const { return view_; }
   /// Acknowledgements received, oldest first.
   bool take_ack(CommandResult& out);
@@ -57,6 +68,8 @@ class GroundStation {
   uint8_t target_component_;
   VehicleView view_;
   std::vector<CommandResult> acks_;
+  drivers::mission::MissionSender mission_;
+  std::vector<uint8_t> replies_;
 };
 
 }  // namespace homeward::control

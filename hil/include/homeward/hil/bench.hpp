@@ -11,6 +11,7 @@
 #include "homeward/common/camera_mount.hpp"
 #include "homeward/common/se3.hpp"
 #include "homeward/hil/gimbal_model.hpp"
+#include "homeward/hil/mission_plan.hpp"
 #include "homeward/hil/scenario.hpp"
 #include "homeward/hil/sim_autopilot.hpp"
 #include "homeward/hil/sim_gimbal.hpp"
@@ -23,7 +24,12 @@ namespace homeward::hil {
 
 class Bench {
  public:
-  Bench(const Scenario& scenario, const CameraMount& mount);
+  /// preload_mission: the autopilot starts with the scenario's route as its mission, as if a
+  /// ground station had uploaded it before the bench started; otherwise the operator uploads
+  /// route_mission() over the ground link and the mission protocol.
+  Bench(const Scenario& scenario, const CameraMount& mount, bool preload_mission = true);
+  /// The scenario's learn route as the waypoint mission the operator uploads.
+  drivers::mission::Mission route_mission() const { return route_mission_; }
 
   /// Advances the physics by dt_s to now_ns: the autopilot's inner loops, the airframe, the
   /// gimbal.
@@ -58,6 +64,7 @@ class Bench {
   SimGimbal gimbal_node_;
   std::unique_ptr<StereoRenderer> renderer_;
   int64_t last_frame_ns_ = -1;
+  drivers::mission::Mission route_mission_;
 };
 
 }  // namespace homeward::hil

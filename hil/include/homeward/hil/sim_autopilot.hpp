@@ -22,6 +22,8 @@
 #include "homeward/common/config.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/mavlink/frame.hpp"
+#include "homeward/drivers/mission/mission_protocol.hpp"
+#include "homeward/hil/mission_plan.hpp"
 #include "homeward/hil/vehicle_model.hpp"
 
 namespace homeward::hil {
@@ -94,6 +96,7 @@ class SimAutopilot {
   enum class Failsafe { kNone, kHold, kLand };
   void set_mode(drivers::FlightMode mode, int64_t now_ns, const std::string& why, bool failsafe);
   void handle(const drivers::mavlink::Frame& f, int64_t now_ns);
+  void accept_uploaded_mission(int64_t now_ns);
   void estimate(const VehicleTruth& truth, double dt);
   ActuatorCommand position_control(const Eigen::Vector3d& p_target, const Eigen::Vector3d& v_ff,
                                    double yaw_target, bool have_yaw, const VehicleTruth& truth);
@@ -106,6 +109,8 @@ class SimAutopilot {
   std::mt19937 rng_;
   drivers::mavlink::Parser parser_;
   drivers::mavlink::Encoder encoder_;
+  drivers::mission::MissionReceiver mission_rx_;  // uploads from the companion
+  Site site_;
   drivers::FlightMode mode_ = drivers::FlightMode::kHold;
   bool armed_ = true;  // the pilot armed it on the launch pad
   bool gps_ok_ = true;

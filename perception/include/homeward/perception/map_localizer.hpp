@@ -6,6 +6,8 @@
 // and covariance.
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 
 #include "homeward/perception/pose_graph.hpp"
 #include "homeward/perception/visual_odometry.hpp"
@@ -18,17 +20,32 @@ struct LocalizerConfig {
   int min_inliers = 20;
 };
 
+/// Where a vertex's landmarks come from: the return's memory manager, or the graph itself.
+/// Null: not resident, the vertex is left out of the window.
+using LandmarkLookup = std::function<std::shared_ptr<const StereoLandmarks>(uint64_t)>;
+
+/// The lookup that reads the landmarks held in the graph's vertices.
+LandmarkLookup graph_landmarks(const PoseGraph& graph);
+
 class MapLocalizer {
  public:
   MapLocalizer(const VoConfig& vo, const LocalizerConfig& config)
       : config_(config), estimator_(vo) {}
 
-  /// The window's landmarks in the trunk frame (vertices whose landmarks are not resident are
-  /// skipped: the memory manager loads them ahead).
-  StereoLandmarks migrate(const PoseGraph& graph, uint64_t trunk) const;
+  /// The landmarks of the privileged vertices from `before` back to `after` ahead of the trunk,
+  /// in the trunk frame. Vertices the lookup does not have are skipped and counted in missing
+  /// (the memory manager should have loaded them ahead).
+  StereoLandmarks migrate(const PoseGraph& graph, uint64_t trunk, int before, int after,
+                          const LandmarkLookup& lookup, int* missing = nullptr) const;
 
-  /// T_live_trunk for the live keyframe, from a prior (the chain's estimate).
+  /// T_live_trunk for the live keyframe, from a prior (the chain's estimate), against the
+  /// configured window around the trunk.
   VoResult localise(const PoseGraph& graph, uint64_t trunk, const StereoLandmarks& live,
+                    const MonoFeatures& live_mono, const ipc::StereoCalibration& calibration,
+                    const Transform& prior_T_live_trunk, const LandmarkLookup& lookup,
+                    int* missing = nullptr);
+  /// The same against an explicit window (the placement search's narrow one).
+  VoResult localise(const StereoLandmarks& map, const StereoLandmarks& live,
                     const MonoFeatures& live_mono, const ipc::StereoCalibration& calibration,
                     const Transform& prior_T_live_trunk);
 

@@ -27,6 +27,10 @@ struct PerceptionConfig {
   VoConfig vo;
   int resident_keyframes = 12;
   int snapshot_window = 8;  // upcoming privileged vertices in each snapshot (at most 16)
+  // Localisation and map loading in their own threads (the process); off, they run inline on
+  // the frame's thread (the bench's deterministic lockstep mode).
+  bool localisation_thread = true;
+  double checkpoint_period_s = 1.0;  // how often the return's progress is saved beside the map
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
@@ -39,7 +43,8 @@ struct FrameReport {
   bool localised = false;              // ... and succeeded
   int localisation_inliers = 0;
   double localisation_ms = 0.0;
-  double frame_ms = 0.0;  // VO, map or localisation: the whole frame's work
+  int localisation_frames_late = 0;  // frames between the localised keyframe and this one
+  double frame_ms = 0.0;             // VO, map or localisation: the whole frame's work
   // The same pixels as the frame before (a frozen camera or driver): not processed, and the
   // snapshot must not be published, since it would claim a fresh view that is not.
   bool duplicate = false;
@@ -84,6 +89,7 @@ class PerceptionCore {
   std::vector<uint64_t> unstored_vertices_;  // written when the disk takes writes again
   std::vector<Edge> unstored_edges_;
   bool backlog_cleared_logged_ = false;
+  int64_t last_checkpoint_t_ns_ = 0;
   uint64_t last_image_hash_ = 0;
   uint64_t duplicates_ = 0;
 };

@@ -1,54 +1,106 @@
 #pragma once
 // The return phase's per-frame logic, shared by homeward-perception and homeward-replay: keep
 // the localisation chain up to date from each VO result. The first live keyframe is placed by
-// localising it against every vertex of the route (also after a restart); each later live
-// keyframe is localised against the map around the chain's trunk, and the frames between
-// dead-reckon on VO. The memory manager keeps the landmarks around the trunk resident.
+// searching the route (near a hint first: the end of the learn phase, or the checkpoint of a
+// return that a restart interrupted); each later live keyframe is localised against the map
+// around the chain's trunk, and the frames between dead-reckon on VO.
+//
+// Localisation runs in the localisation worker (its own thread in the perception process) and
+// its result arrives a few frames after its keyframe: the tracker carries it over to the
+// current keyframe through the VO edges since. The return's memory manager keeps the window
+// around the trunk resident and loads the vertices ahead in the direction of travel before the
+// trunk reaches them.
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "homeward/perception/localisation_worker.hpp"
 #include "homeward/perception/localization_chain.hpp"
 #include "homeward/perception/map_localizer.hpp"
-#include "homeward/perception/map_store.hpp"
 #include "homeward/perception/pose_graph.hpp"
+#include "homeward/perception/return_memory.hpp"
 #include "homeward/perception/visual_odometry.hpp"
 
 namespace homeward::perception {
 
+struct ReturnTrackerConfig {
+  LocalizerConfig localizer;
+  ChainConfig chain;
+  bool background = false;  // localisation and loading in their own threads
+  int prefetch_ahead = 6;   // vertices beyond the localisation window, in the direction of travel
+  int keep_behind = 2;      // ... and behind it, against a trunk that steps back
+};
+
+/// What the last frame's localisation result was, if one arrived with it.
+struct AppliedLocalisation {
+  bool arrived = false;
+  bool ok = false;
+  bool placement = false;  // the route search of the first keyframe (or after a restart)
+  int inliers = 0;
+  double ms = 0.0;      // the job's time in the worker
+  int frames_late = 0;  // frames between its keyframe and now
+};
+
 class ReturnTracker {
  public:
-  /// graph must outlive the tracker; map_dir is where its landmarks are stored.
+  /// graph must outlive the tracker and stays structurally unchanged while it lives; its
+  /// resident landmarks move into the tracker's memory manager. map_dir holds the records.
   ReturnTracker(PoseGraph& graph, std::string map_dir, const VoConfig& vo,
-                const LocalizerConfig& localizer = {});
+                const ReturnTrackerConfig& config = {});
+  ~ReturnTracker();
 
   /// One frame's VO result (with the keyframe VO tracked it against) at time t_ns.
   void on_frame(const VoResult& r, const VisualOdometry& vo,
                 const ipc::StereoCalibration& calibration, int64_t t_ns);
 
-  /// Where the live view probably is (the last learned vertex, when the return follows the
-  /// learn phase without a restart): the first placement tries its neighbourhood before
-  /// searching the whole route.
-  void set_hint(uint64_t vertex) { hint_ = vertex; }
+  /// Where the live view probably is: the placement search tries the privileged vertices from
+  /// `before` back to `after` ahead of it first, then the rest of the route outwards from it.
+  void set_hint(uint64_t vertex, int before, int after);
 
-  const std::vector<std::string>& memory_problems() const { return memory_.problems(); }
   const LocalizationChain& chain() const { return chain_; }
+  const AppliedLocalisation& applied() const { return applied_; }
+  /// Inliers of the last localisation that arrived (0 after a failure).
   int last_inliers() const { return last_inliers_; }
-  /// Time of the last keyframe localisation (migration, matching, estimation), ms; 0 if none.
-  double last_localisation_ms() const { return last_ms_; }
+  std::vector<std::string> memory_problems() const { return memory_.problems(); }
+  ReturnMemoryStats memory_stats() const { return memory_.stats(); }
+  /// Keyframes that went unlocalised because the worker was still busy with an earlier one.
+  uint64_t keyframes_skipped() const { return keyframes_skipped_; }
+
+  /// Blocks until the worker and the loader are idle (replay and tests in background mode).
+  void wait_idle();
 
  private:
-  void keep_around(uint64_t vertex, int radius);
+  void submit(const VisualOdometry& vo, const VoResult& r,
+              const ipc::StereoCalibration& calibration);
+  void apply(const LocalisationResult& result, const Transform& T_leaf_keyframe, int64_t t_ns);
+  void prefetch();
+  std::vector<uint64_t> placement_candidates(std::size_t& near) const;
+
   PoseGraph& graph_;
-  MemoryManager memory_;
-  MapLocalizer localizer_;
+  ReturnTrackerConfig config_;
+  ReturnMemory memory_;
+  LocalisationWorker worker_;
   LocalizationChain chain_;
   std::optional<uint64_t> hint_;
+  int hint_before_ = 0;
+  int hint_after_ = 0;
+  // Recent live keyframes and each one's pose relative to the current keyframe, T_current_kf:
+  // a result for an earlier keyframe is carried over through them.
+  std::deque<std::pair<uint64_t, Transform>> keyframes_;
+  std::deque<uint64_t> keyframe_frame_;  // frame count at each of those keyframes
+  uint64_t frames_ = 0;
+  bool pending_ = false;  // the current keyframe still wants localising
+  bool placing_ = false;  // a placement search is in flight
+  std::optional<uint64_t> prefetched_trunk_;
+  bool towards_start_ = true;               // the return flies the route back to its first vertex
+  std::optional<uint64_t> travel_extreme_;  // the furthest trunk in the direction of travel
+  AppliedLocalisation applied_;
   int last_inliers_ = 0;
-  double last_ms_ = 0.0;
+  uint64_t keyframes_skipped_ = 0;
 };
 
 }  // namespace homeward::perception

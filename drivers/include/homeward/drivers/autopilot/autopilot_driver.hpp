@@ -4,7 +4,8 @@
 // so the loop never blocks, locks or makes a system call for the autopilot.
 //
 // Threads: exactly one thread (the control loop) calls push_setpoint, push_mode_request,
-// latest_telemetry and take_mode_result; the driver's own thread does all I/O.
+// latest_telemetry and take_mode_result; exactly one other (the ground link's helper) calls
+// push_mission and take_mission_result; the driver's own thread does all I/O.
 
 #include <atomic>
 #include <cstdint>
@@ -40,6 +41,10 @@ class AutopilotDriver {
   bool latest_telemetry(AutopilotTelemetry& out) noexcept { return telemetry_.read(out); }
   bool take_mode_result(ModeResult& out) noexcept { return mode_results_.try_pop(out); }
 
+  // Ground-link side: a waypoint mission to upload, and the upload's MAV_MISSION_RESULT.
+  bool push_mission(const mission::Mission& m) noexcept { return missions_.try_push(m); }
+  bool take_mission_result(uint8_t& out) noexcept { return mission_results_.try_pop(out); }
+
   /// The I/O thread's counters, updated every 5 ms. For one monitoring thread.
   AutopilotDriverStats stats();
 
@@ -54,6 +59,9 @@ class AutopilotDriver {
   SpscRing<ModeRequest, 8> mode_requests_;
   LatestValue<AutopilotTelemetry> telemetry_;
   SpscRing<ModeResult, 8> mode_results_;
+  SpscRing<mission::Mission, 2> missions_;
+  SpscRing<uint8_t, 4> mission_results_;
+  mission::Mission mission_;  // the driver thread's copy of the one being uploaded
   LatestValue<AutopilotDriverStats> stats_;
   AutopilotDriverStats last_stats_;
   std::atomic<bool> running_{false};

@@ -16,8 +16,11 @@
 //   to offboard waits until the stream has run for the configured lead (PX4 requires > 2 Hz for
 //   > 1 s before OFFBOARD is accepted);
 // - telemetry (HEARTBEAT, ATTITUDE, LOCAL_POSITION_NED, GPS_RAW_INT, SYS_STATUS) decoded into
-//   AutopilotTelemetry in FLU/ENU, and link loss when heartbeats stop.
+//   AutopilotTelemetry in FLU/ENU, and link loss when heartbeats stop;
+// - a waypoint mission from the ground station uploaded with the MAVLink mission protocol
+//   (mission_protocol.hpp), its items answered as the autopilot requests them.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -26,6 +29,7 @@
 #include "homeward/common/config.hpp"
 #include "homeward/drivers/autopilot/autopilot_types.hpp"
 #include "homeward/drivers/mavlink/frame.hpp"
+#include "homeward/drivers/mission/mission_protocol.hpp"
 
 namespace homeward::drivers {
 
@@ -70,7 +74,9 @@ void set_mode_params(AutopilotProfile profile, FlightMode mode, float& param2, f
 
 class AutopilotLink {
  public:
-  static constexpr std::size_t kOutputCapacity = 4 * mavlink::kMaxFrameLength;
+  // Heartbeat, setpoint, mode command and up to kMissionFrames mission frames in one produce().
+  static constexpr std::size_t kMissionFrames = 2;
+  static constexpr std::size_t kOutputCapacity = (4 + kMissionFrames) * mavlink::kMaxFrameLength;
 
   explicit AutopilotLink(const AutopilotConfig& config);
 
@@ -81,6 +87,12 @@ class AutopilotLink {
     setpoint_new_ = true;
   }
   void request_mode(const ModeRequest& request, int64_t now_ns);
+
+  /// Uploads a waypoint mission to the autopilot (replacing one in progress); the outcome
+  /// comes from take_mission_result().
+  void upload_mission(const mission::Mission& mission, int64_t now_ns);
+  /// The MAV_MISSION_RESULT of the last upload, once, when it has ended.
+  std::optional<uint8_t> take_mission_result() { return mission_.take_result(); }
 
   /// Writes the frames due at now_ns into out (kOutputCapacity bytes). Returns the byte count.
   std::size_t produce(int64_t now_ns, uint8_t* out);
@@ -119,6 +131,10 @@ class AutopilotLink {
   int64_t boot_ns_ = -1;
   bool setpoint_new_ = false;
   bool heard_heartbeat_ = false;
+  mission::MissionSender mission_;
+  // Mission items answering requests that on_frame() received, sent by the next produce().
+  std::array<uint8_t, kMissionFrames * mavlink::kMaxFrameLength> mission_out_{};
+  std::size_t mission_out_len_ = 0;
 };
 
 }  // namespace homeward::drivers

@@ -67,6 +67,7 @@ constexpr uint8_t kGpsFix3d = 3;
 // MAV_FRAME, MAV_MISSION_RESULT, MAV_MISSION_TYPE, MAV_SEVERITY
 constexpr uint8_t kFrameGlobalRelativeAltInt = 6;
 constexpr uint8_t kFrameLocalNed = 1;
+constexpr uint8_t kFrameMission = 2;  // items without a position (DO_ commands)
 constexpr uint8_t kMissionAccepted = 0;
 constexpr uint8_t kMissionError = 1;
 constexpr uint8_t kMissionInvalidSequence = 13;
