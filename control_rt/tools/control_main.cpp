@@ -42,11 +42,26 @@ int main(int argc, char** argv) {
       "follower.altitude_offset_m)");
   app.add_option("--profile", profile, "autopilot profile: ardupilot | px4")
       ->check(CLI::IsMember({"ardupilot", "px4"}));
+  std::string ground_key, ground_bind, ground_peer;
+  app.add_option("--ground-key", ground_key,
+                 "serve the ground link with this signing key file (overrides ground.key_file)");
+  app.add_option("--ground-bind", ground_bind, "the ground link's address, host:port");
+  app.add_option("--ground-peer", ground_peer,
+                 "where the ground link's status goes, host:port (default: whoever sent last)");
   CLI11_PARSE(app, argc, argv);
   try {
     auto config = homeward::control::load_control_config(config_path);
     if (!serial.empty()) {
       config.autopilot.device = serial;
+    }
+    if (!ground_key.empty()) {
+      config.ground.key_file = ground_key;
+    }
+    if (!ground_bind.empty()) {
+      config.ground.bind = ground_bind;
+    }
+    if (!ground_peer.empty()) {
+      config.ground.ground = ground_peer;
     }
     if (!can.empty()) {
       config.gimbal.bus = can;

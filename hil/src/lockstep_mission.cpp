@@ -17,14 +17,13 @@
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/control_rt/control_core.hpp"
 #include "homeward/control_rt/ground_link.hpp"
-#include "homeward/control_rt/ground_station.hpp"
 #include "homeward/control_rt/vehicle_state_builder.hpp"
-#include "homeward/control_rt/waypoint_file.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/gimbal/gimbal_link.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
 #include "homeward/hil/bench.hpp"
 #include "homeward/hil/fault_injector.hpp"
+#include "homeward/hil/scripted_operator.hpp"
 #include "homeward/ipc/pose_msg.hpp"
 #include "homeward/perception/map_store.hpp"
 #include "homeward/perception/perception_core.hpp"
@@ -97,33 +96,16 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   // The ground link: a fresh key per run in a 0600 file (read back through the same check
   // homeward-control applies), the companion's GroundLink and the operator's GroundStation on
   // two UDP sockets on loopback.
-  const std::string key_path = options.out_dir + "/ground.key";
-  {
-    std::random_device rd;
-    std::string hex;
-    for (int i = 0; i < 32; ++i) {
-      char b[3];
-      std::snprintf(b, sizeof(b), "%02x", rd() & 0xFF);
-      hex += b;
-    }
-    std::ofstream(key_path) << hex << "\n";
-    fs::permissions(key_path, fs::perms::owner_read | fs::perms::owner_write,
-                    fs::perm_options::replace);
-  }
-  const auto ground_key = control::read_key_file(key_path);
-  control::GroundLink ground(cc.ground, ground_key);
-  control::GroundStation station(ground_key);
+  ScriptedOperator op(options.out_dir + "/ground.key");
+  control::GroundLink ground(cc.ground, control::read_key_file(op.key_path()));
   drivers::UdpSocket vehicle_socket("127.0.0.1:0");
-  drivers::UdpSocket gcs_socket("127.0.0.1:0");
-  vehicle_socket.set_peer("127.0.0.1:" + std::to_string(gcs_socket.local_port()));
-  gcs_socket.set_peer("127.0.0.1:" + std::to_string(vehicle_socket.local_port()));
-  std::vector<uint8_t> gcs_out, ground_out;
-  std::vector<uint8_t> udp_in(4096);
+  vehicle_socket.set_peer("127.0.0.1:" + std::to_string(op.port()));
+  op.set_vehicle("127.0.0.1:" + std::to_string(vehicle_socket.local_port()));
+  std::vector<uint8_t> ground_out;
   bool return_sent = false;
-  int64_t next_operator_heartbeat = 0;
-  bool upload_started = false, autopilot_accepted = false;
-  std::size_t texts_seen = 0;
+  bool upload_started = false;
   auto relayed_mission = std::make_unique<drivers::mission::Mission>();
+  std::vector<uint8_t> udp_in(4096);
 
   MissionOutcome outcome;
   MissionRecord& rec = outcome.record;
@@ -315,44 +297,26 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     // The scripted operator, at the ground station: every command goes over the signed
     // MAVLink ground link, through real UDP sockets on loopback.
     const drivers::AutopilotTelemetry telemetry = link.telemetry(t);
-    auto operator_says = [&](ipc::CommandType c) {
-      gcs_out.clear();
-      station.encode_command(c, gcs_out);
-      gcs_socket.send(gcs_out.data(), gcs_out.size());
-    };
     // First the route as a waypoint mission (the mission protocol to the companion, which
     // relays it to the autopilot), then MISSION_START once the autopilot has accepted it.
     if (!upload_started && t >= kNsPerSecond / 2) {
-      // Through a waypoint file, as an operator would plan it (route.waypoints beside the
-      // report; homeward-gcs upload takes the same file).
-      const std::string plan = options.out_dir + "/route.waypoints";
-      control::write_waypoint_file(plan, bench.route_mission());
-      station.upload_mission(control::read_waypoint_file(plan), t);
+      op.upload_route(bench.route_mission(), options.out_dir + "/route.waypoints", t);
       upload_started = true;
     }
-    if (upload_started && !autopilot_accepted) {
-      for (; texts_seen < station.vehicle().texts.size(); ++texts_seen) {
-        const std::string& line = station.vehicle().texts[texts_seen];
-        if (line.rfind("mission:", 0) == 0) {
-          std::printf("[%7.2f s] operator: %s\n", ns_to_seconds(t), line.c_str());
-        }
-        autopilot_accepted =
-            autopilot_accepted || line.rfind("mission: autopilot accepted", 0) == 0;
-      }
-    }
+    const bool autopilot_accepted = upload_started && op.autopilot_accepted(t);
     if (!mission_started && autopilot_accepted) {
-      operator_says(ipc::CommandType::kStartMission);
+      op.say(ipc::CommandType::kStartMission);
       mission_started = true;
     }
     if (mission_started && !learn_sent && telemetry.mode == drivers::FlightMode::kMission &&
         telemetry.position_enu_m[2] >= sc.altitude_m - 0.5) {
-      operator_says(ipc::CommandType::kLearn);
+      op.say(ipc::CommandType::kLearn);
       learn_sent = true;
     }
     if (sc.return_command_at_route_end && !return_sent && bench.autopilot().mission_complete()) {
       mission_done_ns = mission_done_ns < 0 ? t : mission_done_ns;
       if (t - mission_done_ns >= kNsPerSecond) {
-        operator_says(ipc::CommandType::kReturn);
+        op.say(ipc::CommandType::kReturn);
         return_sent = true;
       }
     }
@@ -396,19 +360,8 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
         gps_failed = true;
       }
     }
-    // The ground station's heartbeat, once a second, and its replies in a mission upload,
-    // unless the link is down.
-    if (!faults.operator_link_down(t)) {
-      gcs_out.clear();
-      if (t >= next_operator_heartbeat) {
-        station.heartbeat(gcs_out);
-        next_operator_heartbeat = t + kNsPerSecond;
-      }
-      station.poll(t, gcs_out);
-      if (!gcs_out.empty()) {
-        gcs_socket.send(gcs_out.data(), gcs_out.size());
-      }
-    }
+    // The ground station: what the vehicle sent, its heartbeat and its upload replies.
+    op.tick(t, faults.operator_link_down(t));
     // The companion's end: what arrived, as homeward-control's helper thread would see it.
     std::array<ipc::OperatorCommand, 8> commands{};
     std::size_t command_count = 0;
@@ -476,9 +429,6 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     ground.produce(t, ground_out);
     if (!faults.operator_link_down(t)) {
       vehicle_socket.send(ground_out.data(), ground_out.size());
-    }
-    for (std::size_t nb; (nb = gcs_socket.receive(udp_in.data(), udp_in.size())) > 0;) {
-      station.on_bytes(udp_in.data(), nb, t);
     }
     const auto& events = bench.autopilot().events();
     for (; events_seen < events.size(); ++events_seen) {

@@ -43,7 +43,7 @@ void sleep_until(int64_t t_ns) {
 
 int run_realtime_bench(const Scenario& sc, const RealtimeBenchOptions& opt,
                        const std::atomic<bool>& stop, RealtimeBenchStats& stats) {
-  Bench bench(sc, opt.mount);
+  Bench bench(sc, opt.mount, !opt.mission_from_operator);
   FaultInjector faults(sc.faults);
   drivers::PseudoTerminal pty = drivers::open_pseudo_terminal();
   fcntl(pty.master_fd, F_SETFL, fcntl(pty.master_fd, F_GETFL) | O_NONBLOCK);

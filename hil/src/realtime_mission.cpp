@@ -18,6 +18,8 @@
 #include "homeward/hil/bench_truth.hpp"
 #include "homeward/hil/child_process.hpp"
 #include "homeward/hil/fault_injector.hpp"
+#include "homeward/hil/mission_plan.hpp"
+#include "homeward/hil/scripted_operator.hpp"
 #include "homeward/hil/world.hpp"
 #include "homeward/ipc/messages.hpp"
 #include "homeward/ipc/pose_msg.hpp"
@@ -73,7 +75,9 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
   roudi_options.monitoring = false;  // fault tests stop processes on purpose
   roudi = std::make_unique<ipc::RoudiProcess>(roudi_options);
   ipc::init_runtime("homeward-mission");
-  ipc::Publisher<ipc::OperatorCommand> commands(ipc::topics::kOperatorCommand);
+  // The operator speaks only through the ground link: homeward-control serves it on loopback
+  // and sends its status to the station's port; the station answers whoever sent.
+  ScriptedOperator op(options.out_dir + "/ground.key");
   ipc::Subscriber<BenchTruth> truths(topics::kBenchTruth,
                                      ipc::SubscriberOptions{.queue_capacity = 256});
   ipc::Subscriber<ipc::ControlStatus> statuses(ipc::topics::kControlStatus,
@@ -95,6 +99,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
                                        can,
                                        "--control-config",
                                        control_config,
+                                       "--mission-from-operator",
                                        "--no-file-faults"};
   // The scenario's faults as the runner has them (the fault matrix adds its entry to the base
   // file's), so that the bench injects the same ones.
@@ -113,11 +118,12 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
   }
   ChildProcess perception({bin + "/homeward-perception", "--map", map_dir},
                           logs + "perception.log");
-  ChildProcess control(
-      {bin + "/homeward-control", "--config", control_config, "--serial", pty, "--can", can,
-       "--return-speed", number(sc.return_speed_mps), "--altitude-offset",
-       number(sc.return_altitude_offset_m), "--profile", sc.autopilot.profile},
-      logs + "control.log");
+  ChildProcess control({bin + "/homeward-control", "--config", control_config, "--serial", pty,
+                        "--can", can, "--return-speed", number(sc.return_speed_mps),
+                        "--altitude-offset", number(sc.return_altitude_offset_m), "--profile",
+                        sc.autopilot.profile, "--ground-key", op.key_path(), "--ground-bind",
+                        "127.0.0.1:0", "--ground-peer", "127.0.0.1:" + std::to_string(op.port())},
+                       logs + "control.log");
 
   const World world(sc.world, sc.seed, sc.route_with_home());
   // The runner's copy of the faults: it injects the process-level ones (kill, stall, stress,
@@ -153,13 +159,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
       end_at = t + linger;
     }
   };
-  auto send = [&](ipc::CommandType type, int64_t now) {
-    commands.publish([&](ipc::OperatorCommand& c) {
-      c = ipc::OperatorCommand{};
-      c.type = type;
-      c.t_ns = now;
-    });
-  };
+  bool upload_started = false;
 
   for (int64_t next = start;; next += 20 * kNsPerMs) {
     std::this_thread::sleep_until(std::chrono::steady_clock::time_point(
@@ -349,15 +349,24 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
       }
     }
 
-    // The scripted operator.
-    if (!mission_started && t >= 3 * kNsPerSecond && have_truth) {
-      send(ipc::CommandType::kStartMission, now);
+    // The scripted operator, at the ground station: the route goes up as a waypoint mission
+    // once the companion is heard, MISSION_START once the autopilot has accepted it.
+    // The radio link's loss (operator_link_loss) is the runner's to play: the station's
+    // datagrams neither go nor come while it lasts.
+    op.tick(t, have_truth && faults.operator_link_down(now - truth.start_ns));
+    if (!upload_started && op.station().vehicle().heard && t >= 2 * kNsPerSecond) {
+      op.upload_route(mission_for_route(Site{}, sc.waypoints, sc.altitude_m, sc.learn_speed_mps),
+                      options.out_dir + "/route.waypoints", t);
+      upload_started = true;
+    }
+    if (!mission_started && upload_started && op.autopilot_accepted(t) && have_truth) {
+      op.say(ipc::CommandType::kStartMission);
       mission_started = true;
     }
     if (mission_started && !learn_sent && have_truth &&
         truth.autopilot_mode == static_cast<uint8_t>(drivers::FlightMode::kMission) &&
         truth.p_enu[2] >= sc.altitude_m - 0.5) {
-      send(ipc::CommandType::kLearn, now);
+      op.say(ipc::CommandType::kLearn);
       learn_sent = true;
     }
 
@@ -406,6 +415,11 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
   control.stop();
   perception.stop();
   hil.stop();
+  // The ground link as the station saw it: what came down the radio, what was acknowledged,
+  // and vehicle frames that failed signing (the companion's own counts stay in its process).
+  rec.ground_bytes_out = op.station().vehicle().bytes_in;
+  rec.ground_commands = op.commands_accepted();
+  rec.ground_rejected = op.station().vehicle().rejected;
   set_home_error(rec, hover, sc.return_altitude_offset_m);
   perception::PoseGraph check;
   const auto loaded = perception::MapStore::load(map_dir, check, false);

@@ -32,6 +32,9 @@ int main(int argc, char** argv) {
   app.add_option("--can", options.can_bus, "gimbal bus: ucan:PATH (served here) or socketcan:IF");
   app.add_option("--control-config", control_config,
                  "homeward-control's configuration, for the camera mount (default: built-in)");
+  app.add_flag("--mission-from-operator", options.mission_from_operator,
+               "start the autopilot without a mission (the operator uploads one through the "
+               "companion); default: the scenario's route is already on it");
   std::vector<std::string> extra_faults;
   bool no_file_faults = false;
   app.add_flag("--no-file-faults", no_file_faults,

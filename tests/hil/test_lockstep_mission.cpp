@@ -108,6 +108,25 @@ TEST(LockstepMission, ADriveOnlyFromTheGroundStationGetsHome) {
   EXPECT_EQ(r.ground_commands, 3u);  // mission, learn, return
   EXPECT_EQ(r.ground_rejected, 0u);
   EXPECT_GT(r.ground_bytes_out, 0u);
+  // The route went up as a waypoint mission (the file an operator would upload with
+  // homeward-gcs), through the companion to the autopilot, before the mission started.
+  EXPECT_TRUE(fs::exists(options.out_dir + "/route.waypoints"));
+  ASSERT_FALSE(r.autopilot_events.empty());
+  EXPECT_NE(r.autopilot_events.front().find("mission of 2 waypoints at 7.0 m/s uploaded"),
+            std::string::npos)
+      << r.autopilot_events.front();
+}
+
+TEST(LockstepMission, ReturnsSixMetresAboveTheTaughtPathByVision) {
+  // Learned at 12 m, flown back at 18 m: the higher view still localises against the map.
+  const Scenario sc = load_scenario(scenario_path("ci-high-return.yaml"));
+  ASSERT_DOUBLE_EQ(sc.return_altitude_offset_m, 6.0);
+  MissionOptions options;
+  options.out_dir = (fs::temp_directory_path() / "homeward-high-return").string();
+  options.progress = false;
+  const MissionOutcome o = run_lockstep_mission(sc, options);
+  EXPECT_TRUE(o.pass) << o.report_json;
+  EXPECT_EQ(o.record.result, "home");
 }
 
 }  // namespace

@@ -93,7 +93,9 @@ TEST_P(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Localisation, ReplayReturn, ::testing::Values(false, true),
-                         [](const auto& info) { return info.param ? "Threaded" : "Inline"; });
+                         [](const ::testing::TestParamInfo<bool>& p) {
+                           return p.param ? "Threaded" : "Inline";
+                         });
 
 }  // namespace
 }  // namespace homeward::perception

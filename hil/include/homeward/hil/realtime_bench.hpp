@@ -19,6 +19,9 @@ struct RealtimeBenchOptions {
   std::string can_bus = "ucan:/tmp/homeward-hil-can.sock";
   bool host_can_hub = true;  // serve the userspace bus (else join one, or SocketCAN)
   CameraMount mount;
+  // The autopilot starts without a mission: the operator uploads it through the companion
+  // (else it starts with the scenario's route, as if uploaded before the bench started).
+  bool mission_from_operator = false;
 };
 
 struct RealtimeBenchStats {

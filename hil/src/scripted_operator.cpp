@@ -1,0 +1,93 @@
+#include "homeward/hil/scripted_operator.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/control_rt/ground_link.hpp"
+#include "homeward/control_rt/waypoint_file.hpp"
+
+namespace homeward::hil {
+
+namespace fs = std::filesystem;
+
+drivers::mavlink::SecretKey write_ground_key(const std::string& path) {
+  std::random_device rd;
+  std::string hex;
+  for (int i = 0; i < 32; ++i) {
+    char b[3];
+    std::snprintf(b, sizeof(b), "%02x", rd() & 0xFF);
+    hex += b;
+  }
+  {
+    std::ofstream out(path, std::ios::trunc);
+    out << hex << "\n";
+  }
+  fs::permissions(path, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
+  return control::read_key_file(path);
+}
+
+ScriptedOperator::ScriptedOperator(const std::string& key_path)
+    : key_path_(key_path),
+      key_(write_ground_key(key_path)),
+      station_(key_),
+      socket_("127.0.0.1:0"),
+      in_(4096) {}
+
+void ScriptedOperator::tick(int64_t t, bool link_down) {
+  for (std::size_t n; (n = socket_.receive(in_.data(), in_.size())) > 0;) {
+    if (!link_down) {
+      station_.on_bytes(in_.data(), n, t);
+    }
+  }
+  control::CommandResult ack;
+  while (station_.take_ack(ack)) {
+    if (ack.result == 0) {  // MAV_RESULT_ACCEPTED
+      ++accepted_commands_;
+    } else {
+      ++refused_commands_;
+      std::printf("[%7.2f s] operator: command %u refused (MAV_RESULT %u)\n", ns_to_seconds(t),
+                  static_cast<unsigned>(ack.command), static_cast<unsigned>(ack.result));
+    }
+  }
+  if (link_down) {
+    return;
+  }
+  out_.clear();
+  if (t >= next_heartbeat_) {
+    station_.heartbeat(out_);
+    next_heartbeat_ = t + kNsPerSecond;
+  }
+  station_.poll(t, out_);
+  if (!out_.empty()) {
+    socket_.send(out_.data(), out_.size());
+  }
+}
+
+void ScriptedOperator::say(ipc::CommandType command) {
+  out_.clear();
+  station_.encode_command(command, out_);
+  socket_.send(out_.data(), out_.size());
+}
+
+void ScriptedOperator::upload_route(const drivers::mission::Mission& route,
+                                    const std::string& plan_path, int64_t t) {
+  control::write_waypoint_file(plan_path, route);
+  station_.upload_mission(control::read_waypoint_file(plan_path), t);
+}
+
+bool ScriptedOperator::autopilot_accepted(int64_t t) {
+  const auto& texts = station_.vehicle().texts;
+  for (; texts_seen_ < texts.size(); ++texts_seen_) {
+    const std::string& line = texts[texts_seen_];
+    if (line.rfind("mission:", 0) == 0) {
+      std::printf("[%7.2f s] operator: %s\n", ns_to_seconds(t), line.c_str());
+    }
+    accepted_ = accepted_ || line.rfind("mission: autopilot accepted", 0) == 0;
+  }
+  return accepted_;
+}
+
+}  // namespace homeward::hil
