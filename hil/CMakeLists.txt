@@ -36,6 +36,7 @@ add_library(homeward_hil_mission
   src/realtime_mission.cpp
   src/fault_matrix.cpp
   src/scripted_operator.cpp
+  src/mission_judge.cpp
 )
 add_library(homeward::hil_mission ALIAS homeward_hil_mission)
 target_link_libraries(homeward_hil_mission

@@ -89,6 +89,12 @@ homeward_test(test_control
   LIBS homeward::control)
 target_compile_definitions(test_control PRIVATE HOMEWARD_CONFIG_DIR="${HOMEWARD_CONFIG_DIR}")
 
+homeward_test(test_gcs_tool
+  SOURCES control/test_gcs_tool.cpp
+  LIBS homeward::control homeward::drivers)
+target_compile_definitions(test_gcs_tool PRIVATE HOMEWARD_GCS_BIN="$<TARGET_FILE:homeward-gcs>")
+add_dependencies(test_gcs_tool homeward-gcs)
+
 homeward_test(test_rt_alloc
   SOURCES control/test_rt_alloc.cpp
   LIBS homeward::control homeward_alloc_counter)
@@ -121,7 +127,7 @@ homeward_test(test_hil
   SOURCES hil/test_world_renderer.cpp hil/test_vehicle_gimbal.cpp hil/test_sim_devices.cpp
   LIBS homeward::hil_sim)
 homeward_test(test_hil_mission
-  SOURCES hil/test_lockstep_mission.cpp
+  SOURCES hil/test_lockstep_mission.cpp hil/test_mission_judge.cpp
   LIBS homeward::hil_mission
   PROPERTIES TIMEOUT 600)
 target_compile_definitions(test_hil_mission PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

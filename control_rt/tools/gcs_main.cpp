@@ -166,6 +166,13 @@ int main(int argc, char** argv) {
           sock.send(out.data(), out.size());
         }
         if (const auto r = gs.take_mission_result()) {
+          if (*r == homeward::drivers::mission::kResultCancelled) {
+            std::fprintf(stderr,
+                         "homeward-gcs: upload: no answer from %s (is it running, with this "
+                         "key?)\n",
+                         vehicle.c_str());
+            return 1;
+          }
           if (*r != homeward::drivers::mission::kResultAccepted) {
             std::fprintf(stderr, "homeward-gcs: upload: the companion refused it: %s\n",
                          homeward::drivers::mission::result_name(*r));

@@ -23,6 +23,7 @@
 #include "homeward/drivers/udp/udp_socket.hpp"
 #include "homeward/hil/bench.hpp"
 #include "homeward/hil/fault_injector.hpp"
+#include "homeward/hil/mission_judge.hpp"
 #include "homeward/hil/scripted_operator.hpp"
 #include "homeward/ipc/pose_msg.hpp"
 #include "homeward/perception/map_store.hpp"
@@ -122,16 +123,12 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   const bool gps_return = sc.return_control == "gps";
   bool returning_gps = false;
   bool at_return_altitude = false;
-  int64_t mission_done_ns = -1, home_since = -1, end_at = -1;
+  int64_t mission_done_ns = -1;
   std::size_t events_seen = 0;
-  std::vector<Eigen::Vector3d> hover_positions;
   int64_t next_progress = 10 * kNsPerSecond;
-
+  MissionJudge judge(MissionJudge::Config{sc.hover_s, timeout, 10 * kNsPerSecond});
   auto finish = [&](const std::string& result, int64_t t, int64_t linger_ns) {
-    if (end_at < 0) {
-      rec.result = result;
-      end_at = t + linger_ns;
-    }
+    judge.finish(result, t, linger_ns);
   };
 
   for (int64_t t = kPhysicsStepNs;; t += kPhysicsStepNs) {
@@ -279,7 +276,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
       if (t >= timeout) {
         finish("timeout", t, 0);
       }
-      if (end_at >= 0 && t >= end_at) {
+      if (judge.over(t)) {
         rec.duration_s = ns_to_seconds(t);
         break;
       }
@@ -493,37 +490,18 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     rec.ticks.push_back(std::move(s));
 
     // How does it end?
-    const bool at_home = state == control::State::kHomeHover ||
-                         (returning_gps && bench.autopilot().mission_complete());
-    if (at_home) {
-      if (home_since < 0) {
-        home_since = t;
-      }
-      if (t - home_since >= seconds_to_ns(sc.hover_s - 2.0)) {
-        hover_positions.push_back(truth.p_enu);
-      }
-      if (t - home_since >= seconds_to_ns(sc.hover_s)) {
-        finish("home", t, 0);
-      }
-    } else {
-      home_since = -1;
-      hover_positions.clear();
-    }
-    if (state == control::State::kManual && gps_failed) {
-      finish("manual", t, 3 * kNsPerSecond);
-    }
-    const bool airborne_expected = mission_started && t > 10 * kNsPerSecond;
-    if (bench.world().collides(truth.p_enu + Eigen::Vector3d(0, 0, 0.05)) && airborne_expected &&
-        bench.autopilot().mode() != drivers::FlightMode::kLand) {
-      finish("crash", t, 0);
-    }
-    if (truth.landed && airborne_expected &&
-        bench.autopilot().mode() == drivers::FlightMode::kLand && end_at < 0) {
-      finish(truth.touchdown_speed_mps > 1.5 ? "crash" : "failsafe", t, 0);
-    }
-    if (t >= timeout) {
-      finish("timeout", t, 0);
-    }
+    MissionJudge::Tick tick;
+    tick.t_ns = t;
+    tick.at_home = state == control::State::kHomeHover ||
+                   (returning_gps && bench.autopilot().mission_complete());
+    tick.manual_after_gps_loss = state == control::State::kManual && gps_failed;
+    tick.mission_started = mission_started;
+    tick.collided = bench.world().collides(truth.p_enu + Eigen::Vector3d(0, 0, 0.05));
+    tick.landing = bench.autopilot().mode() == drivers::FlightMode::kLand;
+    tick.landed = truth.landed;
+    tick.touchdown_speed_mps = truth.touchdown_speed_mps;
+    tick.p_enu = truth.p_enu;
+    judge.on_tick(tick);
     if (options.progress && t >= next_progress) {
       next_progress += 10 * kNsPerSecond;
       std::printf(
@@ -534,13 +512,14 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
       std::fflush(stdout);
     }
-    if (end_at >= 0 && t >= end_at) {
+    if (judge.over(t)) {
       rec.duration_s = ns_to_seconds(t);
       break;
     }
   }
 
-  set_home_error(rec, hover_positions, sc.return_altitude_offset_m);
+  rec.result = judge.result();
+  set_home_error(rec, judge.hover_positions(), sc.return_altitude_offset_m);
   if (fsize_limited) {
     rlimit limit{};
     getrlimit(RLIMIT_FSIZE, &limit);

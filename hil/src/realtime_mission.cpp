@@ -18,6 +18,7 @@
 #include "homeward/hil/bench_truth.hpp"
 #include "homeward/hil/child_process.hpp"
 #include "homeward/hil/fault_injector.hpp"
+#include "homeward/hil/mission_judge.hpp"
 #include "homeward/hil/mission_plan.hpp"
 #include "homeward/hil/scripted_operator.hpp"
 #include "homeward/hil/world.hpp"
@@ -150,14 +151,10 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
   const int64_t start = monotonic_now_ns();
   const int64_t timeout = seconds_to_ns(sc.effective_timeout_s());
   bool mission_started = false, learn_sent = false, gps_failed = false;
-  int64_t home_since = -1, end_at = -1;
-  std::vector<Eigen::Vector3d> hover;
   int64_t next_progress = 10 * kNsPerSecond;
+  MissionJudge judge(MissionJudge::Config{sc.hover_s, timeout, 12 * kNsPerSecond});
   auto finish = [&](const std::string& result, int64_t t, int64_t linger) {
-    if (end_at < 0) {
-      rec.result = result;
-      end_at = t + linger;
-    }
+    judge.finish(result, t, linger);
   };
   bool upload_started = false;
 
@@ -169,7 +166,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
     for (ChildProcess* p : {&hil, &perception, &control}) {
       const bool expected = (p == &perception && (killed || restarted_perception)) ||
                             (p == &control && control_killed);
-      if (!expected && !p->running() && end_at < 0) {
+      if (!expected && !p->running() && !judge.decided()) {
         std::printf("[%7.2f s] mission: %s exited (%d); see %s%s.log\n", ns_to_seconds(t),
                     p->name().c_str(), p->exit_code(), logs.c_str(), p->name().c_str());
         finish("failsafe", t, 0);
@@ -372,32 +369,18 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
 
     // How it ends.
     const Eigen::Vector3d p(truth.p_enu[0], truth.p_enu[1], truth.p_enu[2]);
-    if (have_status && status.state == ipc::ControlState::kHomeHover) {
-      home_since = home_since < 0 ? t : home_since;
-      if (t - home_since >= seconds_to_ns(sc.hover_s - 2.0)) {
-        hover.push_back(p);
-      }
-      if (t - home_since >= seconds_to_ns(sc.hover_s)) {
-        finish("home", t, 0);
-      }
-    } else {
-      home_since = -1;
-      hover.clear();
-    }
-    if (have_status && status.state == ipc::ControlState::kManual && gps_failed) {
-      finish("manual", t, 3 * kNsPerSecond);
-    }
-    const bool airborne_expected = mission_started && t > 12 * kNsPerSecond;
-    const bool landing = truth.autopilot_mode == static_cast<uint8_t>(drivers::FlightMode::kLand);
-    if (truth.collided && airborne_expected && !landing) {
-      finish("crash", t, 0);
-    }
-    if (truth.landed && airborne_expected && landing) {
-      finish(truth.touchdown_speed_mps > 1.5 ? "crash" : "failsafe", t, 0);
-    }
-    if (t >= timeout) {
-      finish("timeout", t, 0);
-    }
+    MissionJudge::Tick tick;
+    tick.t_ns = t;
+    tick.at_home = have_status && status.state == ipc::ControlState::kHomeHover;
+    tick.manual_after_gps_loss =
+        have_status && status.state == ipc::ControlState::kManual && gps_failed;
+    tick.mission_started = mission_started;
+    tick.collided = truth.collided;
+    tick.landing = truth.autopilot_mode == static_cast<uint8_t>(drivers::FlightMode::kLand);
+    tick.landed = truth.landed;
+    tick.touchdown_speed_mps = truth.touchdown_speed_mps;
+    tick.p_enu = p;
+    judge.on_tick(tick);
     if (options.progress && t >= next_progress) {
       next_progress += 10 * kNsPerSecond;
       std::printf(
@@ -407,7 +390,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
           p.z(), status.distance_to_home_m, status.wakeup_p99_us);
       std::fflush(stdout);
     }
-    if (end_at >= 0 && t >= end_at) {
+    if (judge.over(t)) {
       rec.duration_s = ns_to_seconds(t);
       break;
     }
@@ -420,7 +403,8 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
   rec.ground_bytes_out = op.station().vehicle().bytes_in;
   rec.ground_commands = op.commands_accepted();
   rec.ground_rejected = op.station().vehicle().rejected;
-  set_home_error(rec, hover, sc.return_altitude_offset_m);
+  rec.result = judge.result();
+  set_home_error(rec, judge.hover_positions(), sc.return_altitude_offset_m);
   perception::PoseGraph check;
   const auto loaded = perception::MapStore::load(map_dir, check, false);
   faults.finish(rec.result, loaded.problems.empty() && check.vertex_count() > 0);
