@@ -99,13 +99,18 @@ LocalisationResult LocalisationWorker::run(const LocalisationJob& job) {
 
 LocalisationResult LocalisationWorker::track(const LocalisationJob& job) {
   LocalisationResult out;
-  const auto lookup = [this](uint64_t id) { return memory_.resident(id); };
-  const VoResult r =
-      localizer_.localise(graph_, job.trunk, job.landmarks, job.mono, job.calibration,
-                          job.prior_T_twig_trunk, lookup, &out.missing_vertices);
-  for (int i = 0; i < out.missing_vertices; ++i) {
+  // A window vertex the loader has not brought in yet (the first window after a placement, or
+  // a loader that fell behind) is read here, on the critical path: counted as a miss.
+  const auto lookup = [&](uint64_t id) {
+    if (auto resident = memory_.resident(id)) {
+      return resident;
+    }
+    ++out.missing_vertices;
     memory_.count_miss();
-  }
+    return memory_.read_now(id);
+  };
+  const VoResult r = localizer_.localise(graph_, job.trunk, job.landmarks, job.mono,
+                                         job.calibration, job.prior_T_twig_trunk, lookup);
   out.ok = r.ok;
   out.vertex = job.trunk;
   out.T_twig_vertex = r.T_frame_keyframe;

@@ -154,6 +154,17 @@ void ReturnMemory::wait_idle() {
   idle_.wait(lock, [&] { return stop_ || done_generation_ == generation_; });
 }
 
+bool ReturnMemory::all_resident(const std::vector<uint64_t>& ids) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (uint64_t id : ids) {
+    if (cache_.count(id) == 0 && unreadable_.count(id) == 0 && graph_.has_vertex(id) &&
+        graph_.vertex(id).location.valid) {
+      return false;
+    }
+  }
+  return true;
+}
+
 void ReturnMemory::count_miss() {
   std::lock_guard<std::mutex> lock(mutex_);
   ++stats_.misses;

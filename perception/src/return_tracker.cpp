@@ -186,12 +186,26 @@ void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
   if (chain_.initialised()) {
     chain_.update_leaf(T_leaf_kf, t_ns);
   }
-  if (pending_ && worker_.idle()) {
-    submit(vo, r, calibration);
-    pending_ = false;
-  }
-  if (const auto result = worker_.take()) {
-    apply(*result, T_leaf_kf, t_ns);
+  // A result that arrived since the last frame first, so that the worker is free for this
+  // frame's keyframe; then (inline) the result of the job submitted now.
+  for (int pass = 0; pass < 2; ++pass) {
+    if (const auto result = worker_.take()) {
+      apply(*result, T_leaf_kf, t_ns);
+      if (chain_.initialised()) {
+        prefetch();  // around the new trunk, before the next job needs it
+      }
+    }
+    // A keyframe is localised once the window around the trunk is resident: the loader is
+    // given the frame it needs (after a placement or a jump of the trunk) rather than the
+    // worker reading the disk itself.
+    const bool window_ready =
+        !chain_.initialised() ||
+        memory_.all_resident(graph_.window(chain_.trunk(), config_.localizer.window_before,
+                                           config_.localizer.window_after));
+    if (pass == 0 && pending_ && worker_.idle() && window_ready) {
+      submit(vo, r, calibration);
+      pending_ = false;
+    }
   }
   // Once per frame, where the trunk ends up: a dead-reckoned trunk that a localisation moves
   // back within the same frame would otherwise evict and reload the window's far end.

@@ -56,6 +56,9 @@ class ReturnMemory {
   std::shared_ptr<const StereoLandmarks> read_now(uint64_t id);
   /// Blocks until the loader has done the last want() (tests and benchmarks).
   void wait_idle();
+  /// Every one of these vertices that can be read is resident (unreadable ones, and ones
+  /// never stored and not in memory, do not count against it).
+  bool all_resident(const std::vector<uint64_t>& ids) const;
 
   void count_miss();
   ReturnMemoryStats stats() const;
