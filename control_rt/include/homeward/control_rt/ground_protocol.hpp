@@ -16,6 +16,11 @@
 //     MAV_CMD_MISSION_START (300)                 start the GPS waypoint mission
 //     MAV_CMD_USER_1 (31010)           param1 1   learn (no standard command means "learn")
 //     HEARTBEAT (type GCS)                        the operator is there (the link watchdog)
+//   waypoint mission, ground -> companion -> autopilot: the MAVLink mission protocol
+//     (MISSION_COUNT, MISSION_REQUEST_INT, MISSION_ITEM_INT, MISSION_ACK; mission_protocol.hpp)
+//     on the ground link, then again on the autopilot's serial link; the companion acks the
+//     ground's upload when it has it whole, and reports the autopilot's verdict as STATUSTEXT
+//     "mission: autopilot accepted N items" or "mission: autopilot refused it: REASON"
 //
 // Every frame is signed (MAVLink 2 signing, a 32-byte shared secret from a key file); the
 // companion drops unsigned, badly signed and replayed frames and counts them.
