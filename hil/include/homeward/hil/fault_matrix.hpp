@@ -17,6 +17,10 @@ struct MatrixEntry {
   double detect_within_ms = -1.0;  // < 0: no detection required (the fault is tolerated)
   bool realtime_only = false;
   bool lockstep_only = false;
+  // The frame captured just before the fault still goes through perception and its snapshot
+  // arrives after the fault, so the staleness watchdog starts that much later: in real time
+  // the limit takes this run's measured frame-to-snapshot p99 in place of the nominal 40 ms.
+  bool in_flight_frame = false;
 };
 
 /// The matrix for the safety configuration in config/control.yaml.
@@ -26,6 +30,7 @@ struct MatrixResult {
   MatrixEntry entry;
   FaultRecord record;
   bool detected_in_time = true;
+  double limit_ms = -1.0;  // the detection limit applied (real time adds its margins)
   bool pass = false;
   std::string skipped;  // why it was not flown here
 };
