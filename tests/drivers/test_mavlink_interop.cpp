@@ -3,6 +3,7 @@
 // package is missing (./homeward test installs it when npm is there).
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -49,8 +50,10 @@ bool peer_available(std::string& why) {
 
 std::vector<std::string> run_peer(const std::string& mode, const std::string& input) {
   const std::string dir = ::testing::TempDir();
-  const std::string in = dir + "homeward_interop_in.txt";
-  const std::string out = dir + "homeward_interop_out.txt";
+  // Per process: CTest runs the two interop tests side by side, each in its own process.
+  const std::string tag = std::to_string(getpid()) + "_" + mode;
+  const std::string in = dir + "homeward_interop_in_" + tag + ".txt";
+  const std::string out = dir + "homeward_interop_out_" + tag + ".txt";
   std::ofstream(in) << input;
   const std::string cmd = node_binary() + " " + kInteropDir + "/mavlink_peer.js " + mode + " " +
                           kKeyHex + " < " + in + " > " + out;
