@@ -112,18 +112,10 @@ void GroundLink::handle(const mav::Frame& f, int64_t now_ns) {
     return;  // the operator is there: last_heard_ns is the ground watchdog's input
   }
   if (f.msgid == mav::MissionCount::kId || f.msgid == mav::MissionItemInt::kId) {
-    uint8_t buf[2 * mav::kMaxFrameLength];
-    drivers::mission::Outbox box{encoder_, buf, sizeof(buf)};
-    mission_.on_frame(f, now_ns, box);
-    pending_.insert(pending_.end(), buf, buf + box.used);
-    if (const auto result = mission_.take_result()) {
-      if (*result == drivers::mission::kResultAccepted) {
-        ++stats_.missions_received;
-      } else {
-        text(mav::kSeverityWarning,
-             std::string("mission from the ground: ") + drivers::mission::result_name(*result));
-      }
-    }
+    drivers::mission::append_frames(encoder_, pending_, [&](drivers::mission::Outbox& box) {
+      mission_.on_frame(f, now_ns, box);
+    });
+    report_ground_mission();
     return;
   }
   if (!mav::decode(f, cmd) || (cmd.target_system != config_.system_id && cmd.target_system != 0) ||
@@ -165,6 +157,17 @@ void GroundLink::handle(const mav::Frame& f, int64_t now_ns) {
   queue_ack(cmd.command, mav::kResultAccepted, f);
 }
 
+void GroundLink::report_ground_mission() {
+  if (const auto result = mission_.take_result()) {
+    if (*result == drivers::mission::kResultAccepted) {
+      ++stats_.missions_received;
+    } else {
+      text(mav::kSeverityWarning,
+           std::string("mission from the ground: ") + drivers::mission::result_name(*result));
+    }
+  }
+}
+
 bool GroundLink::take_mission(drivers::mission::Mission& out) {
   if (!mission_.take_mission(out)) {
     return false;
@@ -179,10 +182,10 @@ bool GroundLink::take_mission(drivers::mission::Mission& out) {
 void GroundLink::on_mission_result(uint8_t result, uint16_t items) {
   char line[64];
   if (result == drivers::mission::kResultAccepted) {
-    std::snprintf(line, sizeof(line), "mission: autopilot accepted %u items",
+    std::snprintf(line, sizeof(line), "%s %u items", ground::kMissionAcceptedText,
                   static_cast<unsigned>(items));
   } else {
-    std::snprintf(line, sizeof(line), "mission: autopilot refused it: %s",
+    std::snprintf(line, sizeof(line), "%s %s", ground::kMissionRefusedText,
                   drivers::mission::result_name(result));
   }
   text(result == drivers::mission::kResultAccepted ? mav::kSeverityInfo : mav::kSeverityWarning,
@@ -218,14 +221,9 @@ void GroundLink::produce(int64_t now_ns, std::vector<uint8_t>& out) {
   }
   const std::size_t before = out.size();
   if (mission_.active()) {
-    uint8_t buf[mav::kMaxFrameLength];
-    drivers::mission::Outbox box{encoder_, buf, sizeof(buf)};
-    mission_.poll(now_ns, box);
-    pending_.insert(pending_.end(), buf, buf + box.used);
-    if (const auto result = mission_.take_result()) {
-      text(mav::kSeverityWarning,
-           std::string("mission from the ground: ") + drivers::mission::result_name(*result));
-    }
+    drivers::mission::append_frames(
+        encoder_, pending_, [&](drivers::mission::Outbox& box) { mission_.poll(now_ns, box); });
+    report_ground_mission();
   }
   out.insert(out.end(), pending_.begin(), pending_.end());
   pending_.clear();

@@ -98,10 +98,9 @@ void GroundStation::on_bytes(const uint8_t* data, std::size_t n, int64_t now_ns)
       } else if (mav::decode(f, ack)) {
         acks_.push_back(CommandResult{ack.command, ack.result});
       } else if (f.msgid == mav::MissionRequestInt::kId || f.msgid == mav::MissionAck::kId) {
-        uint8_t buf[mav::kMaxFrameLength];
-        drivers::mission::Outbox box{encoder_, buf, sizeof(buf)};
-        mission_.on_frame(f, now_ns, box);
-        replies_.insert(replies_.end(), buf, buf + box.used);
+        drivers::mission::append_frames(encoder_, replies_, [&](drivers::mission::Outbox& box) {
+          mission_.on_frame(f, now_ns, box);
+        });
       }
     }
   }
@@ -116,10 +115,8 @@ void GroundStation::upload_mission(const drivers::mission::Mission& mission, int
 void GroundStation::poll(int64_t now_ns, std::vector<uint8_t>& out) {
   out.insert(out.end(), replies_.begin(), replies_.end());
   replies_.clear();
-  uint8_t buf[mav::kMaxFrameLength];
-  drivers::mission::Outbox box{encoder_, buf, sizeof(buf)};
-  mission_.poll(now_ns, box);
-  out.insert(out.end(), buf, buf + box.used);
+  drivers::mission::append_frames(
+      encoder_, out, [&](drivers::mission::Outbox& box) { mission_.poll(now_ns, box); });
 }
 
 bool GroundStation::take_ack(CommandResult& out) {

@@ -184,9 +184,11 @@ int main(int argc, char** argv) {
         }
         const auto& texts = gs.vehicle().texts;
         for (std::size_t i = std::min(texts_before, texts.size()); i < texts.size(); ++i) {
-          if (texts[i].rfind("mission: autopilot", 0) == 0) {
+          namespace ground = homeward::control::ground;
+          const bool accepted = texts[i].rfind(ground::kMissionAcceptedText, 0) == 0;
+          if (accepted || texts[i].rfind(ground::kMissionRefusedText, 0) == 0) {
             std::printf("%s\n", texts[i].c_str());
-            return texts[i].rfind("mission: autopilot accepted", 0) == 0 ? 0 : 1;
+            return accepted ? 0 : 1;
           }
         }
       }

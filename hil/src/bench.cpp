@@ -12,8 +12,7 @@ Bench::Bench(const Scenario& scenario, const CameraMount& mount, bool preload_mi
       autopilot_(scenario.autopilot, scenario.vehicle, scenario.seed),
       gimbal_node_(gimbal_),
       renderer_(std::make_unique<StereoRenderer>(*world_, scenario.camera, scenario.seed)),
-      route_mission_(mission_for_route(Site{}, scenario.waypoints, scenario.altitude_m,
-                                       scenario.learn_speed_mps)) {
+      route_mission_(mission_for_scenario(scenario)) {
   vehicle_.reset(Eigen::Vector3d::Zero(), 0.0);
   if (preload_mission) {
     const FlightPlan plan = flight_plan(Site{}, route_mission_);

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "homeward/drivers/mavlink/constants.hpp"
+#include "homeward/hil/scenario.hpp"
 
 namespace homeward::hil {
 
@@ -55,6 +56,10 @@ drivers::mission::Mission mission_for_route(const Site& site,
     w.z = static_cast<float>(altitude_m);
   }
   return m;
+}
+
+drivers::mission::Mission mission_for_scenario(const Scenario& sc) {
+  return mission_for_route(Site{}, sc.waypoints, sc.altitude_m, sc.learn_speed_mps);
 }
 
 FlightPlan flight_plan(const Site& site, const drivers::mission::Mission& mission) {

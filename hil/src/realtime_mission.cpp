@@ -352,8 +352,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
     // datagrams neither go nor come while it lasts.
     op.tick(t, have_truth && faults.operator_link_down(now - truth.start_ns));
     if (!upload_started && op.station().vehicle().heard && t >= 2 * kNsPerSecond) {
-      op.upload_route(mission_for_route(Site{}, sc.waypoints, sc.altitude_m, sc.learn_speed_mps),
-                      options.out_dir + "/route.waypoints", t);
+      op.upload_route(mission_for_scenario(sc), options.out_dir + "/route.waypoints", t);
       upload_started = true;
     }
     if (!mission_started && upload_started && op.autopilot_accepted(t) && have_truth) {

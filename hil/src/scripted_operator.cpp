@@ -7,6 +7,7 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/control_rt/ground_link.hpp"
+#include "homeward/control_rt/ground_protocol.hpp"
 #include "homeward/control_rt/waypoint_file.hpp"
 
 namespace homeward::hil {
@@ -85,7 +86,7 @@ bool ScriptedOperator::autopilot_accepted(int64_t t) {
     if (line.rfind("mission:", 0) == 0) {
       std::printf("[%7.2f s] operator: %s\n", ns_to_seconds(t), line.c_str());
     }
-    accepted_ = accepted_ || line.rfind("mission: autopilot accepted", 0) == 0;
+    accepted_ = accepted_ || line.rfind(control::ground::kMissionAcceptedText, 0) == 0;
   }
   return accepted_;
 }

@@ -145,10 +145,9 @@ void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
   mav::SetAttitudeTarget sp;
   mav::CommandLong cmd;
   if (f.msgid == mav::MissionCount::kId || f.msgid == mav::MissionItemInt::kId) {
-    uint8_t buf[mav::kMaxFrameLength];
-    drivers::mission::Outbox box{encoder_, buf, sizeof(buf)};
-    mission_rx_.on_frame(f, now_ns, box);
-    pending_out_.insert(pending_out_.end(), buf, buf + box.used);
+    drivers::mission::append_frames(encoder_, pending_out_, [&](drivers::mission::Outbox& box) {
+      mission_rx_.on_frame(f, now_ns, box);
+    });
     accept_uploaded_mission(now_ns);
     return;
   }
@@ -405,12 +404,9 @@ void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vect
   if (boot_ns_ < 0) {
     boot_ns_ = now_ns;
   }
-  {
-    uint8_t buf[mav::kMaxFrameLength];
-    drivers::mission::Outbox box{encoder_, buf, sizeof(buf)};
-    mission_rx_.poll(now_ns, box);  // re-requests a lost item
-    out.insert(out.end(), buf, buf + box.used);
-  }
+  // Re-requests a lost item.
+  drivers::mission::append_frames(
+      encoder_, out, [&](drivers::mission::Outbox& box) { mission_rx_.poll(now_ns, box); });
   out.insert(out.end(), pending_out_.begin(), pending_out_.end());
   pending_out_.clear();
   uint8_t buf[mav::kMaxFrameLength];

@@ -105,7 +105,6 @@ LocalisationResult LocalisationWorker::track(const LocalisationJob& job) {
     if (auto resident = memory_.resident(id)) {
       return resident;
     }
-    ++out.missing_vertices;
     memory_.count_miss();
     return memory_.read_now(id);
   };

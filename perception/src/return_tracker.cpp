@@ -103,14 +103,13 @@ void ReturnTracker::apply(const LocalisationResult& result, const Transform& T_l
   }
   // The keyframe the result is for, relative to the current one.
   const auto it = std::find_if(keyframes_.begin(), keyframes_.end(),
-                               [&](const auto& k) { return k.first == result.twig; });
+                               [&](const RecentKeyframe& k) { return k.id == result.twig; });
   if (it == keyframes_.end()) {
     applied_.ok = false;  // too old to carry over: the next keyframe tries again
     return;
   }
-  applied_.frames_late = static_cast<int>(
-      frames_ - keyframe_frame_[static_cast<std::size_t>(it - keyframes_.begin())]);
-  const Transform& T_current_twig = it->second;
+  applied_.frames_late = static_cast<int>(frames_ - it->frame);
+  const Transform& T_current_twig = it->T_current_kf;
   if (!result.ok) {
     last_inliers_ = 0;
     if (chain_.initialised()) {
@@ -164,18 +163,16 @@ void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
   const Keyframe& kf = vo.keyframe();
   if (r.new_keyframe || keyframes_.empty()) {
     if (r.new_keyframe) {
-      for (auto& [id, T] : keyframes_) {
-        T = vo.last_keyframe_edge() * T;
+      for (RecentKeyframe& k : keyframes_) {
+        k.T_current_kf = vo.last_keyframe_edge() * k.T_current_kf;
       }
       if (chain_.initialised()) {
         chain_.new_twig(vo.last_keyframe_edge());
       }
     }
-    keyframes_.emplace_back(kf.id, Transform());
-    keyframe_frame_.push_back(frames_);
+    keyframes_.push_back(RecentKeyframe{kf.id, Transform(), frames_});
     while (keyframes_.size() > kKeyframeMemory) {
       keyframes_.pop_front();
-      keyframe_frame_.pop_front();
     }
     if (r.new_keyframe && pending_ && !placing_) {
       ++keyframes_skipped_;  // the worker was still on an earlier keyframe

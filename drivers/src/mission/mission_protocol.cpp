@@ -8,6 +8,38 @@ namespace {
 
 int64_t timeout_ns(const Timing& t) { return static_cast<int64_t>(t.timeout_s * 1e9); }
 
+// MISSION_ITEM_INT's fields from an item, and back (seq and targets are the caller's).
+mav::MissionItemInt message_of(const Item& it) {
+  mav::MissionItemInt m;
+  m.param1 = it.param1;
+  m.param2 = it.param2;
+  m.param3 = it.param3;
+  m.param4 = it.param4;
+  m.x = it.x;
+  m.y = it.y;
+  m.z = it.z;
+  m.command = it.command;
+  m.frame = it.frame;
+  m.autocontinue = it.autocontinue;
+  m.mission_type = mav::kMissionTypeMission;
+  return m;
+}
+
+Item item_of(const mav::MissionItemInt& m) {
+  Item it;
+  it.command = m.command;
+  it.frame = m.frame;
+  it.autocontinue = m.autocontinue;
+  it.param1 = m.param1;
+  it.param2 = m.param2;
+  it.param3 = m.param3;
+  it.param4 = m.param4;
+  it.x = m.x;
+  it.y = m.y;
+  it.z = m.z;
+  return it;
+}
+
 }  // namespace
 
 const char* result_name(uint8_t result) {
@@ -45,15 +77,13 @@ void MissionSender::start(const Mission& mission, int64_t now_ns) {
   last_activity_ns_ = now_ns - timeout_ns(timing_);  // the count goes out at the next poll
 }
 
-void MissionSender::send_count(int64_t now_ns, Outbox& out) {
+void MissionSender::send_count(Outbox& out) {
   mav::MissionCount c;
   c.count = mission_.count;
   c.target_system = target_system_;
   c.target_component = target_component_;
   c.mission_type = mav::kMissionTypeMission;
   out.put(c);
-  ++attempts_;
-  last_activity_ns_ = now_ns;
 }
 
 void MissionSender::finish(uint8_t result) {
@@ -70,37 +100,22 @@ void MissionSender::poll(int64_t now_ns, Outbox& out) {
     return;
   }
   if (!requested_) {
-    send_count(now_ns, out);  // the count (or the first request) was lost
+    send_count(out);  // the count (or the first request) was lost
   } else if (items_sent_ == mission_.count) {
     // The last item or its ack was lost: the item again, which the receiver acks again.
     send_item(items_sent_ - 1, out);
-    ++attempts_;
-    last_activity_ns_ = now_ns;
-  } else {
-    // The receiver re-requests what it is missing; waiting longer only counts the attempt.
-    ++attempts_;
-    last_activity_ns_ = now_ns;
   }
+  // Otherwise the receiver re-requests what it is missing: waiting only counts the attempt.
+  ++attempts_;
+  last_activity_ns_ = now_ns;
 }
 
 void MissionSender::send_item(uint16_t seq, Outbox& out) {
-  const Item& it = mission_.items[seq];
-  mav::MissionItemInt m;
-  m.param1 = it.param1;
-  m.param2 = it.param2;
-  m.param3 = it.param3;
-  m.param4 = it.param4;
-  m.x = it.x;
-  m.y = it.y;
-  m.z = it.z;
+  mav::MissionItemInt m = message_of(mission_.items[seq]);
   m.seq = seq;
-  m.command = it.command;
   m.target_system = target_system_;
   m.target_component = target_component_;
-  m.frame = it.frame;
   m.current = seq == 0 ? 1 : 0;
-  m.autocontinue = it.autocontinue;
-  m.mission_type = mav::kMissionTypeMission;
   out.put(m);
 }
 
@@ -150,6 +165,12 @@ void MissionReceiver::ack(uint8_t result, uint8_t system, uint8_t component, Out
   out.put(a);
 }
 
+void MissionReceiver::end(uint8_t result, uint8_t system, uint8_t component, Outbox& out) {
+  active_ = false;
+  result_ = result;
+  ack(result, system, component, out);
+}
+
 void MissionReceiver::request(Outbox& out, int64_t now_ns) {
   mav::MissionRequestInt r;
   r.seq = next_;
@@ -170,9 +191,7 @@ void MissionReceiver::on_frame(const mav::Frame& f, int64_t now_ns, Outbox& out)
       return;
     }
     if (count.count > kMaxItems) {
-      ack(kResultNoSpace, f.sysid, f.compid, out);
-      result_ = kResultNoSpace;
-      active_ = false;
+      end(kResultNoSpace, f.sysid, f.compid, out);
       return;
     }
     // A new count restarts the transfer (the sender's retry, or a new mission).
@@ -185,11 +204,9 @@ void MissionReceiver::on_frame(const mav::Frame& f, int64_t now_ns, Outbox& out)
     attempts_ = 0;
     if (count.count == 0) {
       // An empty upload clears the mission.
-      active_ = false;
       complete_ = incoming_;
       have_complete_ = true;
-      result_ = kResultAccepted;
-      ack(kResultAccepted, f.sysid, f.compid, out);
+      end(kResultAccepted, f.sysid, f.compid, out);
       return;
     }
     active_ = true;
@@ -209,34 +226,20 @@ void MissionReceiver::on_frame(const mav::Frame& f, int64_t now_ns, Outbox& out)
       return;  // a duplicate or a stray: the request for next_ is repeated on the timeout
     }
     if (item.frame != mav::kFrameGlobalRelativeAltInt && item.frame != mav::kFrameMission) {
-      ack(kResultUnsupportedFrame, f.sysid, f.compid, out);
-      result_ = kResultUnsupportedFrame;
-      active_ = false;
+      end(kResultUnsupportedFrame, f.sysid, f.compid, out);
       return;
     }
-    Item& it = incoming_.items[next_];
-    it.command = item.command;
-    it.frame = item.frame;
-    it.autocontinue = item.autocontinue;
-    it.param1 = item.param1;
-    it.param2 = item.param2;
-    it.param3 = item.param3;
-    it.param4 = item.param4;
-    it.x = item.x;
-    it.y = item.y;
-    it.z = item.z;
+    incoming_.items[next_] = item_of(item);
     ++next_;
     attempts_ = 0;
     if (next_ == incoming_.count) {
-      active_ = false;
       const uint8_t verdict = validator_ ? validator_(incoming_) : kResultAccepted;
       if (verdict == kResultAccepted) {
         complete_ = incoming_;
         have_complete_ = true;
       }
-      result_ = verdict;
       last_verdict_ = verdict;
-      ack(verdict, f.sysid, f.compid, out);
+      end(verdict, f.sysid, f.compid, out);
     } else {
       request(out, now_ns);
     }
@@ -248,9 +251,7 @@ void MissionReceiver::poll(int64_t now_ns, Outbox& out) {
     return;
   }
   if (attempts_ > timing_.retries) {
-    active_ = false;
-    result_ = kResultCancelled;
-    ack(kResultCancelled, peer_system_, peer_component_, out);
+    end(kResultCancelled, peer_system_, peer_component_, out);
     return;
   }
   request(out, now_ns);  // the item (or our request) was lost

@@ -78,6 +78,8 @@ class GroundLink {
   void handle(const drivers::mavlink::Frame& f, int64_t now_ns);
   void queue_ack(uint16_t command, uint8_t result, const drivers::mavlink::Frame& f);
   void text(uint8_t severity, const std::string& s);
+  /// The end of an upload from the ground: counted, or its failure reported to the ground.
+  void report_ground_mission();
 
   GroundLinkConfig config_;
   drivers::mavlink::Parser parser_;

@@ -50,4 +50,9 @@ constexpr const char* kSnapAge = "hw_snapms";   // the snapshot's age at control
 constexpr const char* kRejected = "hw_rej";     // ground frames rejected (unsigned, bad, replay)
 constexpr const char* kLinkRx = "hw_rx";        // ground frames accepted in the last second
 
+// The companion's STATUSTEXT after relaying a waypoint mission: "<accepted> N items" or
+// "<refused> REASON"; the ground's tools wait for one of them.
+constexpr const char* kMissionAcceptedText = "mission: autopilot accepted";
+constexpr const char* kMissionRefusedText = "mission: autopilot refused it:";
+
 }  // namespace homeward::control::ground

@@ -33,6 +33,11 @@ drivers::mission::Mission mission_for_route(const Site& site,
                                             const std::vector<Eigen::Vector2d>& route,
                                             double altitude_m, double speed_mps);
 
+struct Scenario;
+/// The scenario's learn route (its waypoints at its altitude and learn speed) around Site{}:
+/// what the bench's operator uploads, or the bench preloads.
+drivers::mission::Mission mission_for_scenario(const Scenario& scenario);
+
 struct FlightPlan {
   std::vector<Eigen::Vector3d> waypoints;  // ENU, z the altitude
   double speed_mps = 5.0;

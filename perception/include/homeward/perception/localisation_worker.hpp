@@ -53,9 +53,8 @@ struct LocalisationResult {
   Transform T_twig_vertex;
   Matrix6d covariance = Matrix6d::Identity();
   int inliers = 0;
-  double ms = 0.0;           // the job's time in the worker
-  int vertices_tried = 0;    // kPlace
-  int missing_vertices = 0;  // window vertices that were not resident (prefetch misses)
+  double ms = 0.0;         // the job's time in the worker
+  int vertices_tried = 0;  // kPlace
 };
 
 class LocalisationWorker {

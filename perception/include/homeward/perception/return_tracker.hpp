@@ -88,10 +88,14 @@ class ReturnTracker {
   std::optional<uint64_t> hint_;
   int hint_before_ = 0;
   int hint_after_ = 0;
-  // Recent live keyframes and each one's pose relative to the current keyframe, T_current_kf:
-  // a result for an earlier keyframe is carried over through them.
-  std::deque<std::pair<uint64_t, Transform>> keyframes_;
-  std::deque<uint64_t> keyframe_frame_;  // frame count at each of those keyframes
+  // Recent live keyframes, each with its pose relative to the current keyframe: a result for
+  // an earlier keyframe is carried over through it.
+  struct RecentKeyframe {
+    uint64_t id = 0;
+    Transform T_current_kf;
+    uint64_t frame = 0;  // the frame count when it was made
+  };
+  std::deque<RecentKeyframe> keyframes_;
   uint64_t frames_ = 0;
   bool pending_ = false;  // the current keyframe still wants localising
   bool placing_ = false;  // a placement search is in flight

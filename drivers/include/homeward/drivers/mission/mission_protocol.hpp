@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <vector>
 
 #include "homeward/drivers/mavlink/constants.hpp"
 #include "homeward/drivers/mavlink/frame.hpp"
@@ -86,6 +87,16 @@ struct Outbox {
   }
 };
 
+/// Runs fn(Outbox&) and appends the frames it put to out: for the users that are not
+/// real-time (the ground link's two ends, the simulated autopilot).
+template <class Fn>
+void append_frames(mavlink::Encoder& encoder, std::vector<uint8_t>& out, Fn&& fn) {
+  uint8_t buf[2 * mavlink::kMaxFrameLength];
+  Outbox box{encoder, buf, sizeof(buf)};
+  fn(box);
+  out.insert(out.end(), buf, buf + box.used);
+}
+
 class MissionSender {
  public:
   MissionSender(uint8_t target_system, uint8_t target_component, Timing timing = {})
@@ -105,10 +116,9 @@ class MissionSender {
   }
   /// The outcome (a MAV_MISSION_RESULT), once, when the upload has ended.
   std::optional<uint8_t> take_result();
-  uint16_t items_sent() const { return items_sent_; }
 
  private:
-  void send_count(int64_t now_ns, Outbox& out);
+  void send_count(Outbox& out);
   void send_item(uint16_t seq, Outbox& out);
   void finish(uint8_t result);
 
@@ -148,6 +158,8 @@ class MissionReceiver {
  private:
   void request(Outbox& out, int64_t now_ns);
   void ack(uint8_t result, uint8_t system, uint8_t component, Outbox& out);
+  /// The transfer is over with this MAV_MISSION_RESULT, acknowledged to the sender.
+  void end(uint8_t result, uint8_t system, uint8_t component, Outbox& out);
   bool for_me(uint8_t system, uint8_t component) const;
 
   uint8_t own_system_;
