@@ -42,6 +42,7 @@ safety:
   autopilot_timeout_s: 1.5
   gimbal_timeout_s: 3.0
   gimbal_offline_action: hold
+  gimbal_status_timeout_s: 0.5
   operator_timeout_s: 5.0
   ack_timeout_s: 3.0
 autopilot:
@@ -56,7 +57,9 @@ autopilot:
 gimbal:
   bus: ucan:/tmp/homeward-can0.sock   # or socketcan:can0
   node_id: 10
-  gimbal_node_id: 0
+  gimbal_node_id: 20          # the gimbal's DroneCAN node id (the bench's is 20)
+  learn_gimbal_node_id: false # true: take the id from the first gimbal Status (0 above)
+  status_timeout_s: 0.5       # the attitude Status's age limit
   command_rate_hz: 50
   offline_timeout_s: 3.0
 mount:

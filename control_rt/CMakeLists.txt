@@ -6,10 +6,12 @@ add_library(homeward_control
   src/gimbal_controller.cpp
   src/safety_monitor.cpp
   src/state_machine.cpp
+  src/mode_authority.cpp
   src/control_config.cpp
   src/control_core.cpp
   src/vehicle_state_builder.cpp
   src/ground_link.cpp
+  src/signing_timestamp_file.cpp
   src/ground_station.cpp
   src/waypoint_file.cpp
   src/rt_loop.cpp

@@ -48,6 +48,29 @@ Eigen::Vector3d leaf_in_trunk(const ipc::LocalizationSnapshot& s) {
   return ipc::from_msg(s.T_leaf_trunk).inverse().r();
 }
 
+// T_newtrunk_oldtrunk from the two snapshots' windows: the same trunk, the new trunk ahead in
+// the old window, or the old trunk ahead in the new one (the vehicle went back along the route).
+bool trunk_to_trunk(const ipc::LocalizationSnapshot& old_s, const ipc::LocalizationSnapshot& new_s,
+                    Transform& T_new_old) {
+  if (new_s.trunk_vertex_id == old_s.trunk_vertex_id) {
+    T_new_old = Transform();
+    return true;
+  }
+  for (uint32_t i = 0; i < old_s.window_count; ++i) {
+    if (old_s.window[i].id == new_s.trunk_vertex_id) {
+      T_new_old = ipc::from_msg(old_s.window[i].T_trunk_vertex).inverse();
+      return true;
+    }
+  }
+  for (uint32_t i = 0; i < new_s.window_count; ++i) {
+    if (new_s.window[i].id == old_s.trunk_vertex_id) {
+      T_new_old = ipc::from_msg(new_s.window[i].T_trunk_vertex);
+      return true;
+    }
+  }
+  return false;
+}
+
 bool vision_state(State s, State resume) {
   return s == State::kReturn || s == State::kHomeHover ||
          (s == State::kHold && resume != State::kLearn);
@@ -69,10 +92,15 @@ void ControlCore::transition(std::optional<Transition> t, ControlOutputs& out) {
     out.transitions[out.transition_count++] = *t;
   }
   last_transition_ = *t;
-  on_state_entered(t->to, t->t_ns, out);
+  on_state_entered(*t, out);
 }
 
 void ControlCore::request(FlightMode mode, int64_t now_ns, ControlOutputs& out) {
+  if (!authority_.may_request()) {
+    return;  // the pilot or the autopilot took over: only the operator hands it back
+  }
+  authority_.on_request(mode, reported_mode_);
+  ++mode_requests_;
   out.request_mode = true;
   out.mode = drivers::ModeRequest{next_mode_id_++, mode};
   mode_pending_ = true;
@@ -81,33 +109,134 @@ void ControlCore::request(FlightMode mode, int64_t now_ns, ControlOutputs& out) 
   mode_rejected_ = false;
 }
 
-void ControlCore::on_state_entered(State s, int64_t now_ns, ControlOutputs& out) {
-  switch (s) {
+void ControlCore::on_state_entered(const Transition& t, ControlOutputs& out) {
+  const int64_t now_ns = t.t_ns;
+  switch (t.to) {
     case State::kReturn:
     case State::kHomeHover:
       // Localisation is judged from here on; the stream starts now, the offboard switch follows
-      // once the driver has streamed long enough.
+      // once the driver has streamed long enough. A recovery from HOLD keeps the offboard mode
+      // it holds: it never asks again for a mode the autopilot has left (that was a takeover).
       if (localization_good_ns_ < now_ns && !localization_good_) {
         localization_good_ns_ = now_ns;
       }
       if (!snapshot_seen_) {
         snapshot_ns_ = now_ns;
       }
-      request(FlightMode::kOffboard, now_ns, out);
+      if (!authority_.holds_or_pending(FlightMode::kOffboard)) {
+        request(FlightMode::kOffboard, now_ns, out);
+      }
       break;
     case State::kHold:
       if (machine_.resume_state() == State::kLearn) {
         request(FlightMode::kHold, now_ns, out);  // GPS is there: the autopilot's own loiter
+        break;
+      }
+      // Hover in place on vision; take-authority from MANUAL asks for the offboard mode too.
+      set_hold_target(now_ns);
+      if (!authority_.holds_or_pending(FlightMode::kOffboard)) {
+        request(FlightMode::kOffboard, now_ns, out);
       }
       break;
     case State::kLearn:
+      if (t.from == State::kHold) {
+        request(FlightMode::kMission, now_ns, out);  // the mission goes on from its waypoint
+      }
       break;  // the autopilot flies the mission; perception builds the map
     case State::kManual:
-      request(FlightMode::kManual, now_ns, out);
+      request(FlightMode::kManual, now_ns, out);  // refused after a takeover: the pilot has it
       break;
     case State::kIdle:
       break;
   }
+}
+
+ipc::CommandVerdict ControlCore::on_command(CommandType c, int64_t now_ns, ControlOutputs& out) {
+  using ipc::CommandVerdict;
+  const State before = machine_.state();
+  if (c == CommandType::kStartMission) {
+    if (!machine_.accepts_start_mission()) {
+      return CommandVerdict::kDenied;
+    }
+    if (mode_pending_) {
+      return CommandVerdict::kTemporarilyRejected;  // a mode switch is still in flight
+    }
+    authority_.hand_back();
+    request(FlightMode::kMission, now_ns, out);
+    return CommandVerdict::kAccepted;
+  }
+  // The operator taking the vehicle out of MANUAL hands authority back to homeward.
+  if (before == State::kManual &&
+      (c == CommandType::kTakeAuthority || c == CommandType::kReturn || c == CommandType::kLearn)) {
+    authority_.hand_back();
+  }
+  const auto t = machine_.on_command(c, now_ns);
+  if (t) {
+    transition(t, out);
+    return CommandVerdict::kAccepted;
+  }
+  // Asking for what already is, is granted; anything else this state does not allow.
+  const bool already = (c == CommandType::kLearn && before == State::kLearn) ||
+                       (c == CommandType::kReturn && before == State::kReturn) ||
+                       (c == CommandType::kHold && before == State::kHold) ||
+                       (c == CommandType::kReleaseToPilot && before == State::kManual) ||
+                       (c == CommandType::kTakeAuthority && before != State::kIdle &&
+                        before != State::kManual && before != State::kLearn);
+  return already ? CommandVerdict::kAccepted : CommandVerdict::kDenied;
+}
+
+void ControlCore::watch_authority(const drivers::AutopilotTelemetry& ap, int64_t now_ns,
+                                  ControlOutputs& out) {
+  reported_mode_ = ap.mode;
+  const Takeover takeover = authority_.update(ap.mode, ap.link_ok, ap.gps_ok, machine_.learning());
+  if (takeover == Takeover::kNone) {
+    return;
+  }
+  mode_pending_ = false;  // whatever was asked for is moot now
+  mode_rejected_ = false;
+  transition(
+      machine_.on_takeover(
+          takeover == Takeover::kPilot ? Cause::kPilotTakeover : Cause::kAutopilotFailsafe, now_ns),
+      out);
+}
+
+void ControlCore::set_hold_target(int64_t now_ns) {
+  hold_target_valid_ = false;
+  FollowInput fin;
+  const bool fresh =
+      snapshot_seen_ && now_ns - snapshot_ns_ <= seconds_to_ns(config_.safety.snapshot_hold_s);
+  if (!fresh || snapshot_.phase == ipc::Phase::kLearn || !build_follow_input(now_ns, fin)) {
+    return;
+  }
+  hold_target_valid_ = true;
+  hold_trunk_id_ = snapshot_.trunk_vertex_id;
+  p_hold_in_strunk_ = ipc::from_msg(snapshot_.T_sensor_vehicle_trunk) * fin.p_leaf;
+}
+
+void ControlCore::hold(int64_t now_ns, bool have_path, FollowInput& fin, ControlOutputs& out) {
+  // HOLD brakes and holds the point where it began, on the best estimate left: the leaf in the
+  // trunk frame while snapshots come (localised, or VO dead-reckoning through the chain);
+  // level attitude and zero climb only when they have stopped too (the monitor then releases
+  // to the pilot after snapshot_manual_s).
+  const bool fresh =
+      have_path && now_ns - snapshot_ns_ <= seconds_to_ns(config_.safety.snapshot_hold_s);
+  if (fresh && !hold_target_valid_) {
+    set_hold_target(now_ns);  // the estimate came back: hold where it finds the vehicle
+  }
+  out.send_setpoint = true;
+  if (fresh && hold_target_valid_ && hold_trunk_id_ == snapshot_.trunk_vertex_id) {
+    const Eigen::Vector3d target =
+        ipc::from_msg(snapshot_.T_sensor_vehicle_trunk).inverse() * p_hold_in_strunk_;
+    out.follow = follower_.hold_position(fin, target);
+    out.setpoint = drivers::AttitudeSetpoint{now_ns, out.follow.roll_rad, out.follow.pitch_rad,
+                                             out.follow.yaw_rate_rad_s, out.follow.climb_rate_mps};
+  } else {
+    out.setpoint = drivers::AttitudeSetpoint{now_ns, 0.0, 0.0, 0.0, 0.0};
+  }
+  // The gimbal stays where it was last commanded.
+  const GimbalJoints& j = gimbal_controller_.last_command();
+  out.send_gimbal = true;
+  out.gimbal = drivers::GimbalCommand{now_ns, j.roll, j.pitch, j.yaw};
 }
 
 void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t now_ns) {
@@ -121,16 +250,13 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
   last_received_image_ns_ = s.image_t_ns;
   // A jump: the leaf moved, in the previous trunk's frame, further than its velocity explains.
   snapshot_jump_ = false;
-  if (snapshot_seen_) {
+  // Only the return's snapshots are in the map's frames and gated: the learn phase's trunk is
+  // the newest vertex, a frame the next snapshot need not share.
+  if (snapshot_seen_ && s.phase == ipc::Phase::kReturn && snapshot_.phase == ipc::Phase::kReturn) {
     const Eigen::Vector3d p_new = leaf_in_trunk(s);
-    Eigen::Vector3d p_new_in_old = p_new;
-    bool comparable = s.trunk_vertex_id == snapshot_.trunk_vertex_id;
-    for (uint32_t i = 0; !comparable && i < snapshot_.window_count; ++i) {
-      if (snapshot_.window[i].id == s.trunk_vertex_id) {
-        p_new_in_old = ipc::from_msg(snapshot_.window[i].T_trunk_vertex) * p_new;
-        comparable = true;
-      }
-    }
+    Transform T_new_old;
+    const bool comparable = trunk_to_trunk(snapshot_, s, T_new_old);
+    const Eigen::Vector3d p_new_in_old = T_new_old.inverse() * p_new;
     if (comparable) {
       const double dt = std::max(0.0, ns_to_seconds(s.image_t_ns - snapshot_.image_t_ns));
       const Eigen::Vector3d v(snapshot_.leaf_velocity_in_trunk_mps[0],
@@ -151,6 +277,15 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
         snapshot_jump_ = true;
         return;
       }
+    } else {
+      // A trunk neither in the old window nor holding the old trunk in its own: the leaf went
+      // further along (or back along) the route than a frame allows.
+      snapshot_jump_ = true;
+      return;
+    }
+    if (hold_target_valid_ && hold_trunk_id_ == snapshot_.trunk_vertex_id) {
+      p_hold_in_strunk_ = T_new_old * p_hold_in_strunk_;  // HOLD's point, in the new trunk
+      hold_trunk_id_ = s.trunk_vertex_id;
     }
   }
   snapshot_ = s;
@@ -224,20 +359,29 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   if (in.mode_result != nullptr && mode_pending_ && in.mode_result->id == mode_pending_id_) {
     mode_pending_ = false;
     mode_rejected_ = !in.mode_result->accepted;
+    if (mode_rejected_) {
+      authority_.on_rejected();
+    }
   }
 
   // Operator commands first: they are what a person asked for.
   for (std::size_t i = 0; i < in.command_count; ++i) {
-    const CommandType c = in.commands[i].type;
-    if (c == CommandType::kStartMission) {
-      request(FlightMode::kMission, now, out);
-      continue;
+    const ipc::OperatorCommand& c = in.commands[i];
+    if (c.type == CommandType::kNone) {
+      continue;  // a ground heartbeat: the operator is there, nothing to judge
     }
-    transition(machine_.on_command(c, now), out);
+    const ipc::CommandVerdict v = on_command(c.type, now, out);
+    verdicts_[verdict_count_ % ipc::ControlStatus::kVerdicts] =
+        ipc::ControlStatus::Verdict{c.sequence, c.source, static_cast<uint8_t>(v), 0};
+    ++verdict_count_;
+  }
+  // Then the pilot and the autopilot, who always win over homeward.
+  if (in.autopilot != nullptr) {
+    watch_authority(*in.autopilot, now, out);
   }
 
   // GPS loss in the learn phase starts the return by itself.
-  if (in.autopilot != nullptr && machine_.state() == State::kLearn) {
+  if (in.autopilot != nullptr && machine_.learning()) {
     if (!in.autopilot->gps_ok && in.autopilot->link_ok) {
       if (gps_bad_since_ns_ < 0) {
         gps_bad_since_ns_ = now;
@@ -269,6 +413,10 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   if (in.gimbal != nullptr && in.gimbal->last_node_status_ns != 0) {
     si.gimbal_seen = true;
     si.gimbal_ns = in.gimbal->last_node_status_ns;
+  }
+  if (in.gimbal != nullptr && in.gimbal->last_status_ns != 0) {
+    si.gimbal_status_seen = true;
+    si.gimbal_status_ns = in.gimbal->last_status_ns;
   }
   si.operator_seen = in.operator_heard_ns != 0;
   si.operator_ns = in.operator_heard_ns;
@@ -312,12 +460,7 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
     out.send_gimbal = true;
     out.gimbal = drivers::GimbalCommand{now, g.joints.roll, g.joints.pitch, g.joints.yaw};
   } else if (state == State::kHold && machine_.resume_state() != State::kLearn) {
-    // Hover in place: level, no climb, no turn. Gimbal stays where it was last commanded.
-    out.send_setpoint = true;
-    out.setpoint = drivers::AttitudeSetpoint{now, 0.0, 0.0, 0.0, 0.0};
-    const GimbalJoints& j = gimbal_controller_.last_command();
-    out.send_gimbal = true;
-    out.gimbal = drivers::GimbalCommand{now, j.roll, j.pitch, j.yaw};
+    hold(now, have_path, fin, out);
   } else if ((state == State::kReturn || state == State::kHomeHover) && !have_path) {
     out.send_setpoint = true;  // no snapshot yet: hover while the first one comes
     out.setpoint = drivers::AttitudeSetpoint{now, 0.0, 0.0, 0.0, 0.0};
@@ -342,6 +485,10 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   st.snapshot_age_ms = snapshot_seen_ ? ns_to_seconds(now - snapshot_.image_t_ns) * 1e3 : -1.0;
   st.cycles = cycles_;
   st.capture_to_command_ms = capture_to_command_ms_;
+  for (uint32_t i = 0; i < ipc::ControlStatus::kVerdicts; ++i) {
+    st.verdicts[i] = verdicts_[i];
+  }
+  st.verdict_count = verdict_count_;
 }
 
 }  // namespace homeward::control

@@ -11,6 +11,8 @@
 #include "homeward/common/latest_value.hpp"
 #include "homeward/common/spsc_ring.hpp"
 #include "homeward/control_rt/control_core.hpp"
+#include "homeward/control_rt/ground_link.hpp"
+#include "homeward/control_rt/signing_timestamp_file.hpp"
 #include "homeward/control_rt/vehicle_state_builder.hpp"
 #include "homeward/drivers/autopilot/autopilot_driver.hpp"
 #include "homeward/drivers/gimbal/gimbal_driver.hpp"
@@ -33,6 +35,26 @@ struct LoopReport {
 };
 
 }  // namespace
+
+void ControlProcess::restore_ground_timestamp(GroundLink& ground) const {
+  const std::string path = config_.ground.key_file + ".timestamp";
+  try {
+    if (const auto t = read_signing_timestamp(path)) {
+      ground.restore_signing_timestamp(*t + kSigningRestoreMargin);
+      spdlog::info("control: ground link signing timestamp restored from {}", path);
+    }
+  } catch (const std::exception& e) {
+    spdlog::warn("control: {} (signing from the clock)", e.what());
+  }
+}
+
+void ControlProcess::store_ground_timestamp(const GroundLink& ground) const {
+  try {
+    write_signing_timestamp(config_.ground.key_file + ".timestamp", ground.signing_timestamp());
+  } catch (const std::exception& e) {
+    spdlog::warn("control: {}", e.what());
+  }
+}
 
 int ControlProcess::run(const std::atomic<bool>& stop) {
   drivers::AutopilotDriver autopilot(config_.autopilot);
@@ -158,12 +180,14 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
       ground_socket->set_peer(config_.ground.ground);
     }
     spdlog::info("control: ground link on udp {} (signed)", config_.ground.bind);
+    restore_ground_timestamp(*ground);
   }
   std::vector<uint8_t> ground_out;
   auto ground_mission = std::make_unique<drivers::mission::Mission>();
   uint16_t uploading_items = 0;
   uint8_t ground_in[2048];
   int64_t ground_heard = 0;
+  int64_t next_timestamp_store = 0;
   const int64_t status_period = static_cast<int64_t>(1e9 / config_.mission.status_rate_hz);
   int64_t next_status = 0;
   bool warned = false;
@@ -225,6 +249,10 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
       ground_out.clear();
       ground->produce(now, ground_out);
       ground_socket->send(ground_out.data(), ground_out.size());
+      if (now >= next_timestamp_store) {
+        store_ground_timestamp(*ground);
+        next_timestamp_store = now + 5 * kNsPerSecond;
+      }
     }
     if (reports.read(latest)) {
       have_report = true;
@@ -240,6 +268,9 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
     nanosleep(&ts, nullptr);
   }
   loop.stop();
+  if (ground) {
+    store_ground_timestamp(*ground);
+  }
   stats_ = loop.stats();
   if (gimbal) {
     gimbal->stop();

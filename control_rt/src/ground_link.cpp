@@ -24,11 +24,13 @@ void GroundLinkConfig::read(const ConfigNode& n) {
   n.read("key_file", key_file);
   n.read("status_rate_hz", status_rate_hz);
   n.read("heartbeat_rate_hz", heartbeat_rate_hz);
+  n.read("ack_timeout_s", ack_timeout_s);
   n.read_byte("system_id", system_id, 1, 255);
   n.read_byte("component_id", component_id, 1, 255);
 }
 
 void GroundLinkConfig::validate(const ConfigNode& n) const {
+  n.require(ack_timeout_s > 0.0 && ack_timeout_s <= 10.0, "ack_timeout_s", "must be in (0, 10] s");
   n.require(status_rate_hz > 0.0 && status_rate_hz <= 10.0, "status_rate_hz",
             "must be in (0, 10] (a telemetry radio carries about 2 kB/s)");
   n.require(heartbeat_rate_hz > 0.0 && heartbeat_rate_hz <= 5.0, "heartbeat_rate_hz",
@@ -60,7 +62,7 @@ GroundLink::GroundLink(const GroundLinkConfig& config, const mav::SecretKey& key
       encoder_(config.system_id, config.component_id),
       mission_(config.system_id, config.component_id) {
   parser_.enable_signing(key, true);
-  encoder_.enable_signing(key, 0);
+  encoder_.enable_signing(key, ground::kCompanionLinkId);
 }
 
 const GroundLinkStats& GroundLink::stats() const {
@@ -82,12 +84,12 @@ void GroundLink::on_bytes(const uint8_t* data, std::size_t n, int64_t now_ns) {
   }
 }
 
-void GroundLink::queue_ack(uint16_t command, uint8_t result, const mav::Frame& f) {
+void GroundLink::queue_ack(uint16_t command, uint8_t result, uint8_t sysid, uint8_t compid) {
   mav::CommandAck ack;
   ack.command = command;
   ack.result = result;
-  ack.target_system = f.sysid;
-  ack.target_component = f.compid;
+  ack.target_system = sysid;
+  ack.target_component = compid;
   uint8_t buf[mav::kMaxFrameLength];
   const std::size_t len = encoder_.encode(ack, buf);
   pending_.insert(pending_.end(), buf, buf + len);
@@ -104,6 +106,12 @@ void GroundLink::text(uint8_t severity, const std::string& s) {
 }
 
 void GroundLink::handle(const mav::Frame& f, int64_t now_ns) {
+  if (f.sysid == config_.system_id) {
+    // The companion's own frames played back (a looped radio, a reflecting router): validly
+    // signed, but not the operator, and never proof that the operator is there.
+    ++stats_.own_frames_ignored;
+    return;
+  }
   stats_.last_heard_ns = now_ns;
   ++accepted_window_;
   mav::Heartbeat hb;
@@ -146,15 +154,36 @@ void GroundLink::handle(const mav::Frame& f, int64_t now_ns) {
   }
   if (type == ipc::CommandType::kNone) {
     ++stats_.commands_unsupported;
-    queue_ack(cmd.command, mav::kResultUnsupported, f);
+    queue_ack(cmd.command, mav::kResultUnsupported, f.sysid, f.compid);
     return;
   }
   ipc::OperatorCommand c;
   c.type = type;
   c.t_ns = now_ns;
+  c.source = 0;  // the ground station
+  c.sequence = next_sequence_++;
   commands_.push_back(c);
+  awaiting_.push_back(AwaitingVerdict{c.sequence, cmd.command, f.sysid, f.compid, now_ns});
   ++stats_.commands_accepted;
-  queue_ack(cmd.command, mav::kResultAccepted, f);
+}
+
+void GroundLink::set_status(const GroundStatus& status) {
+  status_ = status;
+  const auto& st = status.control;
+  const uint32_t held = std::min(st.verdict_count, ipc::ControlStatus::kVerdicts);
+  for (uint32_t k = st.verdict_count - held; k < st.verdict_count; ++k) {
+    const auto& v = st.verdicts[k % ipc::ControlStatus::kVerdicts];
+    if (v.source != 0) {
+      continue;
+    }
+    for (auto it = awaiting_.begin(); it != awaiting_.end(); ++it) {
+      if (it->sequence == v.sequence) {
+        queue_ack(it->command, v.result, it->sysid, it->compid);
+        awaiting_.erase(it);
+        break;
+      }
+    }
+  }
 }
 
 void GroundLink::report_ground_mission() {
@@ -220,6 +249,14 @@ void GroundLink::produce(int64_t now_ns, std::vector<uint8_t>& out) {
     window_start_ns_ = now_ns;
   }
   const std::size_t before = out.size();
+  // A command control never judged (the loop is not running, or the status did not come back).
+  while (!awaiting_.empty() &&
+         now_ns - awaiting_.front().t_ns > seconds_to_ns(config_.ack_timeout_s)) {
+    const AwaitingVerdict& a = awaiting_.front();
+    queue_ack(a.command, mav::kResultFailed, a.sysid, a.compid);
+    ++stats_.commands_unanswered;
+    awaiting_.pop_front();
+  }
   if (mission_.active()) {
     drivers::mission::append_frames(
         encoder_, pending_, [&](drivers::mission::Outbox& box) { mission_.poll(now_ns, box); });

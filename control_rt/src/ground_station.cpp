@@ -16,7 +16,7 @@ GroundStation::GroundStation(const mav::SecretKey& key, uint8_t sysid, uint8_t c
       target_system_(target_system),
       target_component_(target_component),
       mission_(target_system, target_component) {
-  encoder_.enable_signing(key, 0);
+  encoder_.enable_signing(key, ground::kGroundLinkId);
   parser_.enable_signing(key, true);
 }
 

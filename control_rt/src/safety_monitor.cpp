@@ -15,6 +15,7 @@ void SafetyConfig::read(const ConfigNode& n) {
   n.read("autopilot_timeout_s", autopilot_timeout_s);
   n.read("gimbal_timeout_s", gimbal_timeout_s);
   n.read("gimbal_offline_action", gimbal_offline_action);
+  n.read("gimbal_status_timeout_s", gimbal_status_timeout_s);
   n.read("operator_timeout_s", operator_timeout_s);
   n.read("ack_timeout_s", ack_timeout_s);
 }
@@ -30,6 +31,7 @@ void SafetyConfig::validate(const ConfigNode& n) const {
   n.require(max_jump_m > 0.0, "max_jump_m", "must be > 0");
   n.require(autopilot_timeout_s > 0.0, "autopilot_timeout_s", "must be > 0");
   n.require(gimbal_timeout_s > 0.0, "gimbal_timeout_s", "must be > 0");
+  n.require(gimbal_status_timeout_s > 0.0, "gimbal_status_timeout_s", "must be > 0");
   n.require(gimbal_offline_action == "hold" || gimbal_offline_action == "continue",
             "gimbal_offline_action", "must be hold or continue");
   n.require(operator_timeout_s > 0.0, "operator_timeout_s", "must be > 0");
@@ -57,6 +59,9 @@ SafetyVerdict SafetyMonitor::evaluate(const SafetyInputs& in) const {
   }
   if (older(in.gimbal_seen, in.gimbal_ns, config_.gimbal_timeout_s)) {
     v.flags |= kFlagGimbalOffline;
+  }
+  if (older(in.gimbal_status_seen, in.gimbal_status_ns, config_.gimbal_status_timeout_s)) {
+    v.flags |= kFlagGimbalStatusStale;
   }
   if (in.snapshot_invalid) {
     v.flags |= kFlagSnapshotInvalid;
@@ -100,6 +105,8 @@ SafetyVerdict SafetyMonitor::evaluate(const SafetyInputs& in) const {
   }
   if ((v.flags & kFlagGimbalOffline) != 0 && config_.gimbal_offline_action == "hold") {
     raise(Action::kHold, Cause::kGimbalOffline);
+  } else if ((v.flags & kFlagGimbalStatusStale) != 0 && config_.gimbal_offline_action == "hold") {
+    raise(Action::kHold, Cause::kGimbalStatusStale);
   }
   return v;
 }

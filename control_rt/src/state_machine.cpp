@@ -63,8 +63,9 @@ std::optional<Transition> StateMachine::on_command(CommandType command, int64_t 
 }
 
 std::optional<Transition> StateMachine::on_gps_lost(int64_t now_ns) {
-  // The emergency: the autopilot reports GPS lost while the route is being learned.
-  if (state_ == State::kLearn) {
+  // The emergency: the autopilot reports GPS lost while the route is being learned, whether
+  // the mission flies or the operator holds it (the autopilot's loiter needs GPS too).
+  if (learning()) {
     return go(State::kReturn, Cause::kGpsLost, now_ns);
   }
   return std::nullopt;
@@ -75,6 +76,13 @@ std::optional<Transition> StateMachine::on_arrived_home(int64_t now_ns) {
     return go(State::kHomeHover, Cause::kArrivedHome, now_ns);
   }
   return std::nullopt;
+}
+
+std::optional<Transition> StateMachine::on_takeover(Cause cause, int64_t now_ns) {
+  if (state_ == State::kManual) {
+    return std::nullopt;
+  }
+  return go(State::kManual, cause, now_ns);
 }
 
 std::optional<Transition> StateMachine::on_safety(const SafetyVerdict& v, int64_t now_ns) {

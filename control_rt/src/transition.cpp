@@ -62,6 +62,12 @@ const char* to_string(Cause cause) {
       return "autopilot did not accept the mode switch";
     case Cause::kOperatorLinkLost:
       return "operator link lost";
+    case Cause::kPilotTakeover:
+      return "pilot takeover (the autopilot left the mode homeward requested)";
+    case Cause::kGimbalStatusStale:
+      return "gimbal attitude status stale";
+    case Cause::kAutopilotFailsafe:
+      return "autopilot failsafe (the autopilot switched to LAND or RTL itself)";
   }
   return "?";
 }

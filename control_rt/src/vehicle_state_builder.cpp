@@ -38,7 +38,8 @@ ipc::VehicleState make_vehicle_state(const ipc::ControlStatus& status,
   v.gps_ok = a.gps_ok;
   v.gps_fix_type = a.gps_fix_type;
   v.gps_satellites = a.gps_satellites;
-  v.gimbal_ok = gimbal.online;
+  // Joints from a current Status of the gimbal itself; before the first one they are zeros.
+  v.gimbal_ok = gimbal.online && gimbal.status_fresh;
   v.position_valid = a.gps_ok;
   v.control_state = status.state;
   const GimbalJoints joints{gimbal.roll_rad, gimbal.pitch_rad, gimbal.yaw_rad};

@@ -87,6 +87,24 @@ void draw(const VehicleView& v, const std::string& vehicle, const std::string& n
   std::fflush(stdout);
 }
 
+// What the companion's COMMAND_ACK said (MAV_RESULT), as the operator reads it.
+const char* verdict_text(int r) {
+  switch (r) {
+    case 0:
+      return "accepted";
+    case 1:
+      return "temporarily rejected (a mode switch is in flight; try again)";
+    case 2:
+      return "denied (not in this state)";
+    case 3:
+      return "unsupported";
+    case 4:
+      return "failed (control gave no verdict)";
+    default:
+      return r < 0 ? "no acknowledgement" : "refused";
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -210,7 +228,7 @@ int main(int argc, char** argv) {
                      vehicle.c_str());
         return 1;
       }
-      std::printf("%s: %s\n", word.c_str(), r == 0 ? "accepted" : "refused");
+      std::printf("%s: %s\n", word.c_str(), verdict_text(r));
       return r == 0 ? 0 : 1;
     }
     std::string note;
@@ -238,7 +256,7 @@ int main(int argc, char** argv) {
           continue;
         }
         const int r = command(*c);
-        note = line + (r == 0 ? ": accepted" : r < 0 ? ": no acknowledgement" : ": refused");
+        note = line + ": " + verdict_text(r);
       }
     }
   } catch (const std::exception& e) {

@@ -11,20 +11,40 @@
 #include "homeward/common/clock.hpp"
 #include "homeward/control_rt/safety_monitor.hpp"
 #include "homeward/hil/bench.hpp"
+#include "homeward/hil/sim_autopilot.hpp"
 #include "homeward/ipc/pose_msg.hpp"
 #include "homeward/perception/map_store.hpp"
 
 namespace homeward::hil {
 
 const std::vector<std::string>& fault_kinds() {
-  static const std::vector<std::string> kinds = {
-      "perception_kill", "perception_stall",    "snapshot_nan",
-      "snapshot_jump",   "snapshot_no_inliers", "camera_drop",
-      "camera_freeze",   "camera_black",        "serial_cut",
-      "serial_garbage",  "serial_loss",         "can_silent",
-      "can_garbage",     "gimbal_offline",      "operator_link_loss",
-      "gps_loss_early",  "disk_full",           "map_corrupt",
-      "control_kill",    "cpu_stress",          "wind_gust"};
+  static const std::vector<std::string> kinds = {"perception_kill",
+                                                 "perception_stall",
+                                                 "snapshot_nan",
+                                                 "snapshot_jump",
+                                                 "snapshot_no_inliers",
+                                                 "camera_drop",
+                                                 "camera_freeze",
+                                                 "camera_black",
+                                                 "serial_cut",
+                                                 "serial_garbage",
+                                                 "serial_loss",
+                                                 "can_silent",
+                                                 "can_garbage",
+                                                 "gimbal_offline",
+                                                 "operator_link_loss",
+                                                 "gps_loss_early",
+                                                 "disk_full",
+                                                 "map_corrupt",
+                                                 "control_kill",
+                                                 "cpu_stress",
+                                                 "wind_gust",
+                                                 "pilot_takeover",
+                                                 "autopilot_failsafe_land",
+                                                 "gps_return_mid_return",
+                                                 "snapshot_jump_behind",
+                                                 "gimbal_status_stale",
+                                                 "operator_hold"};
   return kinds;
 }
 
@@ -160,6 +180,21 @@ bool FaultInjector::gps_lost_early(int64_t now_ns) const {
   return false;
 }
 
+ipc::CommandType FaultInjector::operator_command_due(int64_t now_ns) {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    Live& l = live_[i];
+    if (fire_once("operator_hold", i, now_ns)) {
+      return ipc::CommandType::kHold;
+    }
+    if (faults_[i].type == "operator_hold" && l.fired && !l.resumed &&
+        now_ns >= l.start_ns + seconds_to_ns(faults_[i].duration_s)) {
+      l.resumed = true;
+      return ipc::CommandType::kResume;
+    }
+  }
+  return ipc::CommandType::kNone;
+}
+
 bool FaultInjector::map_corruption_due(int64_t now_ns) {
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     Live& l = live_[i];
@@ -201,20 +236,39 @@ int FaultInjector::can_garbage(int64_t now_ns, can_frame* out, int capacity) {
   return 1;
 }
 
+bool FaultInjector::fire_once(const std::string& type, std::size_t i, int64_t now_ns) {
+  Live& l = live_[i];
+  if (faults_[i].type != type || l.fired || l.start_ns < 0 || now_ns < l.start_ns) {
+    return false;
+  }
+  l.fired = true;
+  return true;
+}
+
 void FaultInjector::apply(int64_t now_ns, Bench& bench) {
-  bool silent = false;
+  bool silent = false, status_silent = false;
   Eigen::Vector3d wind = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     const auto& f = faults_[i];
+    if (fire_once("pilot_takeover", i, now_ns)) {
+      bench.autopilot().pilot_mode_switch(SimAutopilot::kPilotMode, now_ns);
+    } else if (fire_once("autopilot_failsafe_land", i, now_ns)) {
+      bench.autopilot().failsafe_land(now_ns,
+                                      "battery failsafe: LAND (BATT_FS_LOW_ACT, COM_LOW_BAT_ACT)");
+    } else if (fire_once("gps_return_mid_return", i, now_ns)) {
+      bench.autopilot().set_gps_available(true, now_ns);
+    }
     if (!within(i, now_ns)) {
       continue;
     }
     silent = silent || f.type == "gimbal_offline";
+    status_silent = status_silent || f.type == "gimbal_status_stale";
     if (f.type == "wind_gust") {
       wind += Eigen::Vector3d(0.0, -(f.magnitude > 0.0 ? f.magnitude : 12.0), 0.0);
     }
   }
   bench.gimbal_node().set_silent(silent);
+  bench.gimbal_node().set_status_silent(status_silent);
   bench.vehicle().set_extra_wind(wind);
 }
 
@@ -231,6 +285,8 @@ void FaultInjector::corrupt(int64_t now_ns, ipc::LocalizationSnapshot& s) const 
       const Transform T = ipc::from_msg(s.T_leaf_trunk) *
                           Transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(m, 0.0, 0.0));
       s.T_leaf_trunk = ipc::to_msg(T);
+    } else if (f.type == "snapshot_jump_behind") {
+      s.trunk_vertex_id = s.trunk_vertex_id >= 2 ? s.trunk_vertex_id - 2 : s.trunk_vertex_id + 40;
     } else if (f.type == "snapshot_no_inliers") {
       s.localization_inliers = 0;
     }
@@ -263,6 +319,9 @@ void FaultInjector::on_tick(int64_t now_ns, uint32_t flags, control::State state
       }
       l.held = l.held || state == control::State::kHold;
       l.manual = l.manual || state == control::State::kManual;
+      if (state == control::State::kManual && r.manual_after_ms < 0.0) {
+        r.manual_after_ms = after_ms;
+      }
     }
     if (l.held && !l.manual && last_state_ == control::State::kHold &&
         (state == control::State::kReturn || state == control::State::kHomeHover)) {
@@ -288,6 +347,43 @@ void FaultInjector::on_autopilot_failsafe(int64_t now_ns) {
     if (r.acted_after_ms < 0.0) {
       r.acted_after_ms = after_ms;
       r.action = "autopilot failsafe";
+    }
+  }
+}
+
+void FaultInjector::on_vehicle(int64_t now_ns, const Eigen::Vector3d& p, const Eigen::Vector3d& v,
+                               uint64_t mode_commands) {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    Live& l = live_[i];
+    FaultRecord& r = records_[i];
+    if (!l.began || now_ns < l.start_ns) {
+      continue;
+    }
+    if (l.mode_commands_at_start < 0) {
+      l.mode_commands_at_start = static_cast<int64_t>(mode_commands);
+    }
+    const std::string& t = faults_[i].type;
+    if (t == "pilot_takeover" || t == "autopilot_failsafe_land") {
+      r.mode_requests_after_takeover =
+          static_cast<int>(static_cast<int64_t>(mode_commands) - l.mode_commands_at_start);
+    }
+    // HOLD's drift: from where it began to where the vehicle stopped (0.3 m/s), or left HOLD.
+    const bool holding = last_state_ == control::State::kHold;
+    const double moved = (p - l.p_hold).head<2>().norm();
+    if (holding && !l.hold_started) {
+      l.hold_started = true;
+      l.p_hold = p;
+      r.hold_speed_mps = v.head<2>().norm();
+    } else if (l.hold_started && !l.hold_done) {
+      r.hold_drift_m = moved;
+      l.hold_done = !holding || v.head<2>().norm() < 0.3;
+    }
+    if (l.failsafe && !l.failsafe_anchored) {
+      l.failsafe_anchored = true;
+      l.p_failsafe = p;
+    }
+    if (l.failsafe_anchored) {
+      r.failsafe_drift_m = (p - l.p_failsafe).head<2>().norm();
     }
   }
 }

@@ -31,15 +31,24 @@ MatrixEntry entry(const std::string& type, const std::string& after, double at_s
 
 }  // namespace
 
-std::vector<MatrixEntry> fault_matrix() {
+std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& firmware) {
   // Timeouts of config/control.yaml's safety section, plus one control period (20 ms) and, for
   // what travels in snapshots, perception's 40 ms.
   constexpr double kTick = 20.0, kPerception = 40.0;
+  const bool px4 = firmware.profile == "px4";
+  // A dead control process: the firmware's own offboard-loss timeout (GUID_TIMEOUT, or
+  // COM_OF_LOSS_T) after the last setpoint.
+  const double offboard_loss =
+      1000.0 * (px4 ? firmware.params.of_loss_timeout_s : firmware.params.guid_timeout_s) + kTick;
+  // A mode change reaches homeward in the next HEARTBEAT (1 Hz, both firmwares), and homeward
+  // acts on it within one control period.
+  constexpr double kHeartbeat = 1000.0;
   const double stale = 500.0 + kTick;               // snapshot_hold_s
   const double weak = 600.0 + kTick + kPerception;  // localization_hold_s
   const double autopilot = 1500.0 + kTick;          // autopilot_timeout_s
   const double gimbal = 3000.0 + kTick;             // gimbal_timeout_s (DroneCAN's OFFLINE_TIMEOUT)
   const double op = 5000.0 + kTick;                 // operator_timeout_s
+  const double gimbal_status = 500.0 + 100.0 + kTick;  // gimbal_status_timeout_s + a 10 Hz Status
   std::vector<MatrixEntry> m = {
       entry("perception_kill", "return", 3, 1.0, "hold_recover", stale),
       entry("perception_stall", "return", 3, 1.0, "hold_recover", stale),
@@ -59,14 +68,22 @@ std::vector<MatrixEntry> fault_matrix() {
       entry("gps_loss_early", "start", 10, 0.0, "continue", -1.0),
       entry("disk_full", "start", 8.5, 2.0, "continue", -1.0),
       entry("map_corrupt", "return", 0.5, 0.0, "continue", -1.0),
-      entry("control_kill", "return", 3, 0.0, "autopilot_failsafe", 1000.0 + kTick),
+      entry("control_kill", "return", 3, 0.0, "autopilot_failsafe", offboard_loss),
       entry("cpu_stress", "return", 1, 20.0, "continue", -1.0),
       entry("wind_gust", "return", 3, 4.0, "continue|hold_recover", -1.0, 12.0),
+      entry("pilot_takeover", "return", 3, 0.0, "manual", kHeartbeat + kTick),
+      entry("autopilot_failsafe_land", "return", 3, 0.0, "autopilot_failsafe", kTick),
+      entry("gps_return_mid_return", "return", 3, 0.0, "continue", -1.0),
+      entry("snapshot_jump_behind", "return", 3, 1.0, "hold_recover", kTick + kPerception),
+      entry("gimbal_status_stale", "return", 3, 2.0, "hold_recover", gimbal_status),
+      entry("operator_hold", "return", 3, 6.0, "hold_recover", -1.0),
   };
   for (auto& e : m) {
     const std::string& t = e.fault.type;
     e.realtime_only = t == "cpu_stress";
     e.lockstep_only = t.rfind("snapshot_", 0) == 0;  // the processes' content is not reachable
+    e.takeover = t == "pilot_takeover" || t == "autopilot_failsafe_land";
+    e.manual_within_ms = e.takeover ? kHeartbeat + kTick : -1.0;
     e.in_flight_frame = t == "camera_drop" || t == "camera_freeze";
   }
   return m;
@@ -102,7 +119,12 @@ MatrixResult run_fault_entry(const Scenario& base, const MatrixEntry& e,
   r.limit_ms = e.detect_within_ms < 0.0 ? -1.0 : limit;
   r.detected_in_time = e.detect_within_ms < 0.0 ||
                        (r.record.detected_after_ms >= 0.0 && r.record.detected_after_ms <= limit);
-  r.pass = r.record.pass && r.detected_in_time;
+  // A takeover: MANUAL once the mode change is reported, and never a mode request after it.
+  const bool takeover_ok =
+      !e.takeover || (r.record.manual_after_ms >= 0.0 &&
+                      r.record.manual_after_ms <= e.manual_within_ms + (realtime ? 20.0 : 0.0) &&
+                      r.record.mode_requests_after_takeover == 0);
+  r.pass = r.record.pass && r.detected_in_time && takeover_ok;
   return r;
 }
 
@@ -110,7 +132,7 @@ std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOp
                                            bool realtime, const std::vector<std::string>& types) {
   std::filesystem::create_directories(options.out_dir);
   std::vector<MatrixResult> results;
-  for (const auto& e : fault_matrix()) {
+  for (const auto& e : fault_matrix(base.autopilot)) {
     bool wanted = types.empty();
     for (const auto& t : types) {
       wanted = wanted || t == e.fault.type;
@@ -188,11 +210,13 @@ std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOp
   }
   json << "]\n";
   std::ofstream md(options.out_dir + "/faults.md");
-  md << "# Fault matrix (" << (realtime ? "real time" : "lockstep") << ", " << base.name << ")\n\n"
-     << "| fault | expected | observed | detected after | limit | acted after | action | map "
-        "intact | result | pass |\n"
-     << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
-  char line[512];
+  md << "# Fault matrix (" << (realtime ? "real time" : "lockstep") << ", " << base.name << ", "
+     << base.autopilot.profile << ")\n\n"
+     << "| fault | expected | observed | detected after | limit | acted after | action | "
+        "MANUAL after | mode requests after | HOLD drift | failsafe drift | map intact | result "
+        "| pass |\n"
+     << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  char line[768];
   for (const auto& r : results) {
     auto ms = [](double v) {
       return v < 0.0 ? std::string("-") : std::to_string(static_cast<int>(v)) + " ms";
@@ -201,11 +225,22 @@ std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOp
     for (std::size_t k; (k = expect.find('|')) != std::string::npos;) {
       expect.replace(k, 1, " or ");
     }
-    std::snprintf(line, sizeof(line), "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
+    auto metres = [](double v) {
+      char b[32];
+      std::snprintf(b, sizeof(b), "%.1f m", v);
+      return v < 0.0 ? std::string("-") : std::string(b);
+    };
+    const std::string requests = r.record.mode_requests_after_takeover < 0
+                                     ? "-"
+                                     : std::to_string(r.record.mode_requests_after_takeover);
+    std::snprintf(line, sizeof(line),
+                  "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
                   r.entry.fault.type.c_str(), expect.c_str(),
                   r.skipped.empty() ? r.record.observed.c_str() : r.skipped.c_str(),
                   ms(r.record.detected_after_ms).c_str(), ms(r.limit_ms).c_str(),
                   ms(r.record.acted_after_ms).c_str(), r.record.action.c_str(),
+                  ms(r.record.manual_after_ms).c_str(), requests.c_str(),
+                  metres(r.record.hold_drift_m).c_str(), metres(r.record.failsafe_drift_m).c_str(),
                   r.record.map_intact ? "yes" : "NO", r.record.result.c_str(),
                   !r.skipped.empty() ? "skipped" : (r.pass ? "yes" : "NO"));
     md << line;

@@ -260,6 +260,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     if (!control_alive) {
       // Nothing runs in a dead control process; the bench still watches how the flight ends.
       faults.on_tick(t, out.status.safety_flags, core.state());
+      faults.on_vehicle(t, truth.p_enu, truth.v_enu, bench.autopilot().mode_commands());
       const auto& events = bench.autopilot().events();
       for (; events_seen < events.size(); ++events_seen) {
         const auto& e = events[events_seen];
@@ -358,6 +359,9 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
       }
     }
     // The ground station: what the vehicle sent, its heartbeat and its upload replies.
+    if (const ipc::CommandType c = faults.operator_command_due(t); c != ipc::CommandType::kNone) {
+      op.say(c);
+    }
     op.tick(t, faults.operator_link_down(t));
     // The companion's end: what arrived, as homeward-control's helper thread would see it.
     std::array<ipc::OperatorCommand, 8> commands{};
@@ -470,6 +474,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     s.snapshot_age_ms = out.status.snapshot_age_ms;
     const control::State state = core.state();
     faults.on_tick(t, out.status.safety_flags, state);
+    faults.on_vehicle(t, truth.p_enu, truth.v_enu, bench.autopilot().mode_commands());
     // The climb (or descent) to the return's altitude offset is not path following: the
     // cross-track error counts from when the vehicle first reaches that altitude.
     if (!at_return_altitude && (state == control::State::kReturn || returning_gps) &&

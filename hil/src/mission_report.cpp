@@ -146,6 +146,12 @@ std::string fault_json(const FaultRecord& f) {
     << ", \"detected_after_ms\": " << ms(f.detected_after_ms)
     << ", \"acted_after_ms\": " << ms(f.acted_after_ms) << ", \"action\": " << json_string(f.action)
     << ", \"map_intact\": " << (f.map_intact ? "true" : "false")
+    << ", \"manual_after_ms\": " << ms(f.manual_after_ms) << ", \"mode_requests_after_takeover\": "
+    << (f.mode_requests_after_takeover < 0 ? std::string("null")
+                                           : std::to_string(f.mode_requests_after_takeover))
+    << ", \"hold_drift_m\": " << ms(f.hold_drift_m)
+    << ", \"hold_speed_mps\": " << ms(f.hold_speed_mps)
+    << ", \"failsafe_drift_m\": " << ms(f.failsafe_drift_m)
     << ", \"result\": " << json_string(f.result) << ", \"pass\": " << (f.pass ? "true" : "false")
     << "}";
   return j.str();

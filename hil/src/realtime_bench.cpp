@@ -208,6 +208,7 @@ int run_realtime_bench(const Scenario& sc, const RealtimeBenchOptions& opt,
         b.landed = truth.landed;
         b.mission_complete = bench.autopilot().mission_complete();
         b.in_failsafe = bench.autopilot().in_failsafe();
+        b.mode_commands = static_cast<uint32_t>(bench.autopilot().mode_commands());
         b.collided = bench.world().collides(truth.p_enu + Eigen::Vector3d(0, 0, 0.05));
         for (int i = 0; i < 3; ++i) {
           b.p_enu[i] = truth.p_enu[i];

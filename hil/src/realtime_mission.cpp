@@ -296,6 +296,11 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
                        status.safety_flags, status.state);
         // Also on the runner's clock, which goes on when control's status stops (control_kill).
         faults.on_tick(tb, status.safety_flags, status.state);
+        if (have_truth) {
+          faults.on_vehicle(tb, Eigen::Vector3d(truth.p_enu[0], truth.p_enu[1], truth.p_enu[2]),
+                            Eigen::Vector3d(truth.v_enu[0], truth.v_enu[1], truth.v_enu[2]),
+                            truth.mode_commands);
+        }
       }
       ChildProcess& live = restarted_perception ? *restarted_perception : perception;
       if (faults.perception_down(tb)) {
@@ -350,6 +355,12 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
     // once the companion is heard, MISSION_START once the autopilot has accepted it.
     // The radio link's loss (operator_link_loss) is the runner's to play: the station's
     // datagrams neither go nor come while it lasts.
+    if (have_truth) {
+      if (const ipc::CommandType c = faults.operator_command_due(now - truth.start_ns);
+          c != ipc::CommandType::kNone) {
+        op.say(c);
+      }
+    }
     op.tick(t, have_truth && faults.operator_link_down(now - truth.start_ns));
     if (!upload_started && op.station().vehicle().heard && t >= 2 * kNsPerSecond) {
       op.upload_route(mission_for_scenario(sc), options.out_dir + "/route.waypoints", t);

@@ -16,8 +16,34 @@ namespace homeward::hil {
 using drivers::FlightMode;
 namespace mav = drivers::mavlink;
 
+void FirmwareParams::read(const ConfigNode& n) {
+  n.read("GUID_TIMEOUT", guid_timeout_s);
+  n.read("FS_EKF_ACTION", fs_ekf_action);
+  n.read("COM_OF_LOSS_T", of_loss_timeout_s);
+  n.read("COM_OBL_RC_ACT", obl_rc_action);
+  n.read("COM_POS_FS_DELAY", pos_fs_delay_s);
+  n.read("COM_POSCTL_NAVL", posctl_navl);
+}
+
+void FirmwareParams::validate(const ConfigNode& n) const {
+  n.require(guid_timeout_s > 0.1 && guid_timeout_s <= 5.0, "GUID_TIMEOUT",
+            "must be in (0.1, 5] s (ArduPilot's range)");
+  n.require(fs_ekf_action >= 1 && fs_ekf_action <= 3, "FS_EKF_ACTION",
+            "must be 1 (LAND), 2 (ALT_HOLD) or 3 (LAND even in STABILIZE)");
+  n.require(of_loss_timeout_s > 0.0 && of_loss_timeout_s <= 60.0, "COM_OF_LOSS_T",
+            "must be in (0, 60] s");
+  n.require(obl_rc_action >= 0 && obl_rc_action <= 5, "COM_OBL_RC_ACT",
+            "must be 0..5 (Position, Altitude, Manual, Return, Land, Hold; terminate and disarm "
+            "are not modelled)");
+  n.require(pos_fs_delay_s >= 0.0 && pos_fs_delay_s <= 100.0, "COM_POS_FS_DELAY",
+            "must be in [0, 100] s");
+  n.require(posctl_navl == 0 || posctl_navl == 1, "COM_POSCTL_NAVL",
+            "must be 0 (Altitude) or 1 (Land)");
+}
+
 void SimAutopilotConfig::read(const ConfigNode& n) {
   n.read("profile", profile);
+  params.read(n.section("params"));
   n.read("gps_sigma_m", gps_sigma_m);
   n.read("gps_vertical_sigma_m", gps_vertical_sigma_m);
   n.read("gps_tau_s", gps_tau_s);
@@ -25,8 +51,6 @@ void SimAutopilotConfig::read(const ConfigNode& n) {
   n.read("gps_rate_hz", gps_rate_hz);
   n.read("attitude_rate_hz", attitude_rate_hz);
   n.read("position_rate_hz", position_rate_hz);
-  n.read("offboard_timeout_s", offboard_timeout_s);
-  n.read("failsafe_hold_s", failsafe_hold_s);
   n.read("land_speed_mps", land_speed_mps);
   n.read("position_gain", position_gain);
   n.read("velocity_gain", velocity_gain);
@@ -50,8 +74,7 @@ void SimAutopilotConfig::validate(const ConfigNode& n) const {
   n.require(gps_tau_s > 0.0, "gps_tau_s", "must be > 0");
   n.require(gps_rate_hz > 0.0 && attitude_rate_hz > 0.0 && position_rate_hz > 0.0, "gps_rate_hz",
             "rates must be > 0");
-  n.require(offboard_timeout_s > 0.0 && failsafe_hold_s >= 0.0, "offboard_timeout_s",
-            "must be > 0");
+  params.validate(n.section("params"));
   n.require(max_tilt_rad > 0.05 && max_tilt_rad < 1.0, "max_tilt_rad", "must be in (0.05, 1)");
   n.require(hover_thrust > 0.05 && hover_thrust < 0.95, "hover_thrust", "must be in (0.05, 0.95)");
   n.require(waypoint_radius_m > 0.0 && lookahead_m > 0.0, "waypoint_radius_m", "must be > 0");
@@ -123,11 +146,55 @@ void SimAutopilot::set_gps_available(bool available, int64_t now_ns) {
     return;
   }
   gps_ok_ = available;
+  gps_lost_ns_ = available ? -1 : now_ns;
   events_.push_back(AutopilotEvent{now_ns, available ? "GPS: 3D fix" : "GPS: no fix", false});
-  if (!available && (mode_ == FlightMode::kHold || mode_ == FlightMode::kMission)) {
-    set_mode(FlightMode::kManual, now_ns, "EKF failsafe, no position (FS_EKF_ACTION AltHold)",
-             true);
+}
+
+namespace {
+
+bool needs_position(FlightMode m) {
+  return m == FlightMode::kHold || m == FlightMode::kMission || m == FlightMode::kReturnToLaunch;
+}
+
+}  // namespace
+
+double SimAutopilot::offboard_loss_timeout_s() const {
+  return profile_ == drivers::AutopilotProfile::kPx4 ? config_.params.of_loss_timeout_s
+                                                     : config_.params.guid_timeout_s;
+}
+
+void SimAutopilot::check_position_failsafe(int64_t now_ns) {
+  if (gps_ok_ || gps_lost_ns_ < 0 || !needs_position(mode_)) {
+    return;
   }
+  const bool px4 = profile_ == drivers::AutopilotProfile::kPx4;
+  const double delay = px4 ? config_.params.pos_fs_delay_s : 1.0;
+  if (now_ns - gps_lost_ns_ < seconds_to_ns(delay)) {
+    return;
+  }
+  if (px4) {
+    set_mode(config_.params.posctl_navl == 0 ? FlightMode::kManual : FlightMode::kLand, now_ns,
+             "EKF: no position estimate (COM_POSCTL_NAVL)", true);
+  } else {
+    set_mode(config_.params.fs_ekf_action == 2 ? FlightMode::kManual : FlightMode::kLand, now_ns,
+             "EKF failsafe, no position (FS_EKF_ACTION)", true);
+  }
+}
+
+bool SimAutopilot::pilot_mode_switch(FlightMode mode, int64_t now_ns) {
+  if (needs_position(mode) && !gps_ok_) {
+    events_.push_back(AutopilotEvent{now_ns,
+                                     std::string("RC mode switch to ") + drivers::to_string(mode) +
+                                         " refused: no position estimate",
+                                     false});
+    return false;
+  }
+  set_mode(mode, now_ns, "the pilot's RC mode switch", false);
+  return true;
+}
+
+void SimAutopilot::failsafe_land(int64_t now_ns, const std::string& why) {
+  set_mode(FlightMode::kLand, now_ns, why, true);
 }
 
 void SimAutopilot::receive(const uint8_t* data, std::size_t n, int64_t now_ns) {
@@ -161,13 +228,14 @@ void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
     setpoint_.yaw_rate_rad_s = -sp.body_yaw_rate;  // FRD z down -> FLU z up
     setpoint_thrust_ = sp.thrust;
     setpoint_ns_ = now_ns;
-    if (mode_ == FlightMode::kOffboard && failsafe_ == Failsafe::kHold) {
-      failsafe_ = Failsafe::kNone;
-      events_.push_back(AutopilotEvent{now_ns, "offboard setpoints resumed", false});
+    if (mode_ == FlightMode::kOffboard && failsafe_ == Failsafe::kLevel) {
+      failsafe_ = Failsafe::kNone;  // GUID_TIMEOUT: a new target is flown at once
+      events_.push_back(AutopilotEvent{now_ns, "attitude targets resumed", false});
     }
   } else if (mav::decode(f, cmd)) {
     uint8_t result = mav::kResultAccepted;
     if (cmd.command == mav::kCmdDoSetMode) {
+      ++mode_commands_;
       uint32_t custom = 0;
       if (profile_ == drivers::AutopilotProfile::kPx4) {
         custom =
@@ -176,10 +244,10 @@ void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
         custom = static_cast<uint32_t>(cmd.param2);
       }
       const FlightMode wanted = drivers::decode_custom_mode(profile_, custom);
-      const bool needs_gps = wanted == FlightMode::kHold || wanted == FlightMode::kMission;
+      const bool needs_gps = needs_position(wanted);
       const bool offboard_ready =
           wanted != FlightMode::kOffboard ||
-          (setpoint_ns_ >= 0 && now_ns - setpoint_ns_ <= seconds_to_ns(config_.offboard_timeout_s));
+          (setpoint_ns_ >= 0 && now_ns - setpoint_ns_ <= seconds_to_ns(offboard_loss_timeout_s()));
       if (wanted == FlightMode::kUnknown) {
         result = mav::kResultUnsupported;
       } else if ((needs_gps && !gps_ok_) || !armed_ || !offboard_ready) {
@@ -275,6 +343,11 @@ ActuatorCommand SimAutopilot::position_control(const Eigen::Vector3d& p_target,
 
 ActuatorCommand SimAutopilot::control(int64_t now_ns, const VehicleTruth& truth, double dt) {
   estimate(truth, dt);
+  check_position_failsafe(now_ns);
+  return fly(now_ns, truth);
+}
+
+ActuatorCommand SimAutopilot::fly(int64_t now_ns, const VehicleTruth& truth) {
   if (!armed_) {
     return ActuatorCommand{};
   }
@@ -341,41 +414,8 @@ ActuatorCommand SimAutopilot::control(int64_t now_ns, const VehicleTruth& truth,
       hold_target_ = p_est_;
       return c;
     }
-    case FlightMode::kOffboard: {
-      const bool stale =
-          setpoint_ns_ < 0 || now_ns - setpoint_ns_ > seconds_to_ns(config_.offboard_timeout_s);
-      if (stale && failsafe_ == Failsafe::kNone) {
-        failsafe_ = Failsafe::kHold;
-        failsafe_since_ns_ = now_ns;
-        hold_target_ = p_est_;
-        events_.push_back(AutopilotEvent{now_ns, "offboard setpoints lost: failsafe hold", true});
-      }
-      if (failsafe_ == Failsafe::kHold) {
-        if (now_ns - failsafe_since_ns_ > seconds_to_ns(config_.failsafe_hold_s)) {
-          set_mode(FlightMode::kLand, now_ns, "offboard loss failsafe: land", true);
-          return vertical(0.0, 0.0, 0.0, -config_.land_speed_mps, truth);
-        }
-        if (gps_ok_) {
-          return position_control(hold_target_, Eigen::Vector3d::Zero(), hold_yaw_, false, truth);
-        }
-        return vertical(0.0, 0.0, 0.0, config_.altitude_gain * (hold_target_.z() - p_est_.z()),
-                        truth);
-      }
-      double climb = 0.0;
-      if (profile_ == drivers::AutopilotProfile::kArduPilot) {
-        const double t = setpoint_thrust_ - 0.5;
-        climb = t >= 0.0 ? 2.0 * t * config_.climb_rate_max_up_mps
-                         : 2.0 * t * config_.climb_rate_max_down_mps;
-        return vertical(setpoint_.roll_rad, setpoint_.pitch_rad, setpoint_.yaw_rate_rad_s, climb,
-                        truth);
-      }
-      ActuatorCommand c;
-      c.roll_rad = setpoint_.roll_rad;
-      c.pitch_rad = setpoint_.pitch_rad;
-      c.yaw_rate_rad_s = setpoint_.yaw_rate_rad_s;
-      c.thrust_n = setpoint_thrust_ / config_.hover_thrust * vehicle_.mass_kg * g;
-      return c;
-    }
+    case FlightMode::kOffboard:
+      return offboard(now_ns, truth);
     case FlightMode::kManual:
       return vertical(0.0, 0.0, 0.0,
                       std::clamp(config_.altitude_gain * (hold_target_.z() - p_est_.z()),
@@ -398,6 +438,61 @@ ActuatorCommand SimAutopilot::control(int64_t now_ns, const VehicleTruth& truth,
     default:
       return vertical(0.0, 0.0, 0.0, 0.0, truth);
   }
+}
+
+void SimAutopilot::offboard_lost(int64_t now_ns) {
+  if (profile_ == drivers::AutopilotProfile::kArduPilot) {
+    // GUID_TIMEOUT: level, zero climb, and GUIDED_NOGPS stays the mode.
+    failsafe_ = Failsafe::kLevel;
+    events_.push_back(AutopilotEvent{
+        now_ns, "no attitude target for GUID_TIMEOUT: level, zero climb, mode unchanged", true});
+    return;
+  }
+  // COM_OBL_RC_ACT, with PX4's fallback for the modes that need a position it does not have.
+  FlightMode to = FlightMode::kManual;  // Position (0) and Altitude (1) fly as ALTCTL; Manual (2)
+  switch (config_.params.obl_rc_action) {
+    case 3:
+      to = gps_ok_ ? FlightMode::kReturnToLaunch : FlightMode::kLand;
+      break;
+    case 4:
+      to = FlightMode::kLand;
+      break;
+    case 5:
+      to = gps_ok_ ? FlightMode::kHold : FlightMode::kManual;
+      break;
+    default:
+      to = gps_ok_ && config_.params.obl_rc_action == 0 ? FlightMode::kHold : FlightMode::kManual;
+      break;
+  }
+  set_mode(to, now_ns, "offboard setpoints lost for COM_OF_LOSS_T (COM_OBL_RC_ACT)", true);
+}
+
+ActuatorCommand SimAutopilot::offboard(int64_t now_ns, const VehicleTruth& truth) {
+  const bool stale =
+      setpoint_ns_ < 0 || now_ns - setpoint_ns_ > seconds_to_ns(offboard_loss_timeout_s());
+  if (stale && failsafe_ == Failsafe::kNone) {
+    offboard_lost(now_ns);
+    if (mode_ != FlightMode::kOffboard) {
+      return fly(now_ns, truth);  // the failsafe's mode flies from now
+    }
+  }
+  if (failsafe_ == Failsafe::kLevel) {
+    return vertical(0.0, 0.0, 0.0, 0.0, truth);
+  }
+  if (profile_ == drivers::AutopilotProfile::kArduPilot) {
+    // GUID_OPTIONS bit 3 clear: thrust is a climb rate, 0.5 holding altitude.
+    const double t = setpoint_thrust_ - 0.5;
+    const double climb = t >= 0.0 ? 2.0 * t * config_.climb_rate_max_up_mps
+                                  : 2.0 * t * config_.climb_rate_max_down_mps;
+    return vertical(setpoint_.roll_rad, setpoint_.pitch_rad, setpoint_.yaw_rate_rad_s, climb,
+                    truth);
+  }
+  ActuatorCommand c;
+  c.roll_rad = setpoint_.roll_rad;
+  c.pitch_rad = setpoint_.pitch_rad;
+  c.yaw_rate_rad_s = setpoint_.yaw_rate_rad_s;
+  c.thrust_n = setpoint_thrust_ / config_.hover_thrust * vehicle_.mass_kg * VehicleModel::kGravity;
+  return c;
 }
 
 void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vector<uint8_t>& out) {
@@ -452,6 +547,18 @@ void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vect
     pos.vz = static_cast<float>(v.z());
     put(encoder_.encode(pos, buf));
     next_position_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.position_rate_hz);
+  }
+  if (now_ns >= next_hud_ns_) {
+    // VFR_HUD at 4 Hz (PX4's and ArduPilot's default rate): altitude and vertical speed from
+    // the baro-aided estimate, which GPS loss leaves valid.
+    mav::VfrHud hud;
+    hud.groundspeed = static_cast<float>(v_est_.head<2>().norm());
+    hud.alt = static_cast<float>(site_.alt0_m + p_est_.z());
+    hud.climb = static_cast<float>(v_est_.z());
+    hud.heading = static_cast<int16_t>(std::lround(
+        std::fmod(90.0 - truth.yaw * 180.0 / M_PI + 720.0, 360.0)));  // compass: 0 north, cw
+    put(encoder_.encode(hud, buf));
+    next_hud_ns_ = now_ns + kNsPerSecond / 4;
   }
   if (now_ns >= next_gps_ns_) {
     mav::GpsRawInt gps;

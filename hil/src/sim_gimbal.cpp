@@ -50,7 +50,7 @@ void SimGimbal::transmit(int64_t now_ns, std::vector<can_frame>& out) {
     send(dc::NodeStatus::kId, dc::NodeStatus::kSignature, node_status_tid_, ns.serialize(payload));
     next_node_status_ns_ = now_ns + kNsPerSecond;
   }
-  if (now_ns >= next_status_ns_) {
+  if (now_ns >= next_status_ns_ && !status_silent_) {
     dc::GimbalStatus s;
     s.gimbal_id = gimbal_id_;
     s.mode = dc::AngularCommand::kModeOrientationBodyFrame;

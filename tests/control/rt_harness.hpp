@@ -64,6 +64,7 @@ class SimulatedInputs {
       g.t_ns = now;
       g.online = true;
       g.last_node_status_ns = now;
+      g.last_status_ns = now;
       gimbal.write(g);
       drivers::ModeRequest r;
       while (mode_requests.try_pop(r)) {

@@ -36,6 +36,7 @@ ipc::LocalizationSnapshot snapshot_at(const Eigen::Vector3d& p_leaf_v, double di
   s.T_sensor_vehicle_trunk = ipc::to_msg(T_sv);
   s.image_t_ns = t_ns;
   s.publish_t_ns = t_ns;
+  s.phase = ipc::Phase::kReturn;
   s.localized = true;
   s.vo_ok = true;
   s.localization_inliers = 80;
@@ -74,6 +75,7 @@ struct Harness {
     now += 20 * kNsPerMs;
     autopilot.last_heartbeat_ns = now;
     gimbal.last_node_status_ns = now;
+    gimbal.last_status_ns = now;
     ControlInputs in;
     in.now_ns = now;
     if (s != nullptr) {
@@ -142,7 +144,7 @@ TEST(ControlCore, LearnGpsLossReturnHoldRecoverAndHomeHover) {
   EXPECT_EQ(h.transitions.back().cause, Cause::kLocalizationRecovered);
 
   // Arriving: the trunk is the start of the route and the leaf is on it.
-  s = snapshot_at(Eigen::Vector3d(0.3, 0.2, 0.0), 0.0, h.now, 1);
+  s = snapshot_at(Eigen::Vector3d(0.3, -0.2, 0.0), 0.0, h.now, 100);
   h.step(&s);
   EXPECT_EQ(h.core.state(), State::kHomeHover);
   EXPECT_EQ(h.transitions.back().cause, Cause::kArrivedHome);
@@ -195,6 +197,155 @@ TEST(ControlCore, UnacknowledgedOffboardSwitchReleasesToThePilot) {
   }
   EXPECT_EQ(h.core.state(), State::kManual);
   EXPECT_EQ(h.transitions.back().cause, Cause::kModeRejected);
+}
+
+// The return, flying by vision in the offboard mode the autopilot confirmed.
+void start_return(Harness& h) {
+  h.autopilot.gps_ok = false;
+  h.autopilot.mode = drivers::FlightMode::kManual;
+  h.step(nullptr, {command(ipc::CommandType::kReturn)});
+  ASSERT_TRUE(h.out.request_mode);
+  drivers::ModeResult ok{h.out.mode.id, drivers::FlightMode::kOffboard, true, 0};
+  h.autopilot.mode = drivers::FlightMode::kOffboard;
+  auto s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
+  h.step(&s, {}, &ok);
+  ASSERT_TRUE(h.core.authority().held());
+}
+
+TEST(ControlCore, APilotTakeoverIsHonouredWithinOnePeriodAndNeverUndone) {
+  Harness h{ControlConfig{}};
+  start_return(h);
+  const uint32_t requests = h.core.mode_requests();
+  h.autopilot.mode = drivers::FlightMode::kManual;  // the RC switch to ALT_HOLD
+  auto s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
+  h.step(&s);
+  ASSERT_EQ(h.core.state(), State::kManual) << "in the first cycle that sees the new mode";
+  EXPECT_EQ(h.transitions.back().cause, Cause::kPilotTakeover);
+  EXPECT_FALSE(h.out.send_setpoint) << "the stream stops";
+  EXPECT_FALSE(h.out.request_mode);
+  // Good snapshots, a localisation that would lift a HOLD: homeward asks for nothing.
+  for (int i = 0; i < 200; ++i) {
+    s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
+    h.step(&s, i == 50 ? std::vector<ipc::OperatorCommand>{command(ipc::CommandType::kResume)}
+                       : std::vector<ipc::OperatorCommand>{});
+    EXPECT_FALSE(h.out.request_mode) << "cycle " << i;
+    EXPECT_FALSE(h.out.send_setpoint);
+  }
+  EXPECT_EQ(h.core.mode_requests(), requests);
+  // The operator hands authority back: HOLD, hovering, asking for the offboard mode again.
+  h.step(&s, {command(ipc::CommandType::kTakeAuthority)});
+  EXPECT_EQ(h.core.state(), State::kHold);
+  EXPECT_TRUE(h.out.send_setpoint);
+  ASSERT_TRUE(h.out.request_mode);
+  EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kOffboard);
+}
+
+TEST(ControlCore, TheAutopilotsOwnLandIsAnAutopilotFailsafe) {
+  Harness h{ControlConfig{}};
+  start_return(h);
+  h.autopilot.mode = drivers::FlightMode::kLand;
+  h.step(nullptr);
+  EXPECT_EQ(h.core.state(), State::kManual);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kAutopilotFailsafe);
+  EXPECT_FALSE(h.out.request_mode) << "no ALT_HOLD request over the autopilot's LAND";
+}
+
+TEST(ControlCore, TheEkfFailsafeOnGpsLossStartsTheReturnInsteadOfATakeover) {
+  Harness h{ControlConfig{}};
+  h.autopilot.mode = drivers::FlightMode::kHold;
+  h.step(nullptr, {command(ipc::CommandType::kStartMission)});
+  ASSERT_TRUE(h.out.request_mode);
+  EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kMission);
+  h.autopilot.mode = drivers::FlightMode::kMission;
+  h.step(nullptr, {command(ipc::CommandType::kLearn)});
+  ASSERT_EQ(h.core.state(), State::kLearn);
+  h.autopilot.gps_ok = false;
+  h.step(nullptr);
+  h.autopilot.mode = drivers::FlightMode::kLand;  // FS_EKF_ACTION = 1
+  bool offboard_requested = false;
+  for (int i = 0; i < 40; ++i) {
+    h.step(nullptr);
+    offboard_requested = offboard_requested ||
+                         (h.out.request_mode && h.out.mode.mode == drivers::FlightMode::kOffboard);
+  }
+  EXPECT_EQ(h.core.state(), State::kReturn);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kGpsLost);
+  EXPECT_TRUE(offboard_requested);
+}
+
+TEST(ControlCore, StartMissionIsRefusedOutsideIdleAndManual) {
+  Harness h{ControlConfig{}};
+  start_return(h);
+  h.step(nullptr, {command(ipc::CommandType::kStartMission)});
+  EXPECT_FALSE(h.out.request_mode) << "a GPS mission in the middle of a vision return";
+  EXPECT_EQ(h.core.state(), State::kReturn);
+}
+
+TEST(ControlCore, GpsLossInAnOperatorHoldOfTheLearnPhaseStartsTheReturn) {
+  Harness h{ControlConfig{}};
+  h.step(nullptr, {command(ipc::CommandType::kLearn)});
+  h.step(nullptr, {command(ipc::CommandType::kHold)});
+  ASSERT_EQ(h.core.state(), State::kHold);
+  EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kHold) << "the autopilot's own loiter";
+  h.autopilot.gps_ok = false;
+  for (int i = 0; i < 40 && h.core.state() == State::kHold; ++i) {
+    h.step(nullptr);
+  }
+  EXPECT_EQ(h.core.state(), State::kReturn);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kGpsLost);
+}
+
+TEST(ControlCore, RecoveryFromHoldKeepsTheModeItHoldsWithoutAskingAgain) {
+  Harness h{ControlConfig{}};
+  start_return(h);
+  for (int i = 0; i < 40 && h.core.state() == State::kReturn; ++i) {
+    h.step(nullptr);  // perception stalls
+  }
+  ASSERT_EQ(h.core.state(), State::kHold);
+  auto s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
+  h.step(&s);
+  EXPECT_EQ(h.core.state(), State::kReturn);
+  EXPECT_FALSE(h.out.request_mode);
+}
+
+TEST(ControlCore, HoldBrakesBackToWhereItBeganAndLevelsOnlyWithoutAnEstimate) {
+  Harness h{ControlConfig{}};
+  start_return(h);
+  // The operator holds at x = 0; the vehicle coasts on towards home (-x) at 3 m/s.
+  auto s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
+  h.step(&s, {command(ipc::CommandType::kHold)});
+  ASSERT_EQ(h.core.state(), State::kHold);
+  s = snapshot_at(Eigen::Vector3d(-1.5, 0.5, 0.0), 50.0, h.now, 10);
+  h.step(&s);
+  ASSERT_TRUE(h.out.send_setpoint);
+  EXPECT_GT(h.out.setpoint.pitch_rad, 0.05) << "nose down towards +x: back to the hold point";
+  EXPECT_GT(h.out.setpoint.roll_rad, 0.0) << "bank right (FLU roll > 0) back towards y = 0";
+  // The trunk moves on to the next vertex (5 m towards home): the same point, re-expressed.
+  s = snapshot_at(Eigen::Vector3d(3.5, 0.5, 0.0), 45.0, h.now, 9);
+  h.step(&s);
+  EXPECT_EQ(h.core.state(), State::kHold);
+  EXPECT_GT(h.out.setpoint.pitch_rad, 0.05) << "still 1.5 m past the hold point";
+  // Snapshots stop: no estimate left, level and no climb.
+  for (int i = 0; i < 30; ++i) {
+    h.step(nullptr);
+  }
+  EXPECT_DOUBLE_EQ(h.out.setpoint.roll_rad, 0.0);
+  EXPECT_DOUBLE_EQ(h.out.setpoint.pitch_rad, 0.0);
+  EXPECT_DOUBLE_EQ(h.out.setpoint.climb_rate_mps, 0.0);
+}
+
+TEST(ControlCore, AJumpToAVertexBehindOrFarAheadIsRejected) {
+  for (uint64_t trunk : {12u, 3u}) {  // two vertices back; seven ahead, beyond the window
+    SCOPED_TRACE(trunk);
+    Harness h{ControlConfig{}};
+    start_return(h);
+    for (int i = 0; i < 30 && h.core.state() == State::kReturn; ++i) {
+      auto s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, trunk);
+      h.step(&s);
+    }
+    EXPECT_EQ(h.core.state(), State::kHold);
+    EXPECT_EQ(h.transitions.back().cause, Cause::kSnapshotJump);
+  }
 }
 
 TEST(GimbalController, CommandsTheOrientationTheTrunkHad) {

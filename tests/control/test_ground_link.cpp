@@ -9,9 +9,11 @@
 #include <fstream>
 
 #include "homeward/common/clock.hpp"
+#include "homeward/control_rt/control_core.hpp"
 #include "homeward/control_rt/ground_link.hpp"
 #include "homeward/control_rt/ground_protocol.hpp"
 #include "homeward/control_rt/ground_station.hpp"
+#include "homeward/control_rt/signing_timestamp_file.hpp"
 #include "homeward/control_rt/waypoint_file.hpp"
 #include "homeward/drivers/mavlink/constants.hpp"
 #include "homeward/drivers/mavlink/messages.hpp"
@@ -40,31 +42,142 @@ std::vector<ipc::CommandType> drain(GroundLink& link) {
   return out;
 }
 
-TEST(GroundLink, CommandsArriveOnceAndAreAcknowledged) {
-  const auto key = key_of(1);
-  GroundLink link(GroundLinkConfig{}, key);
-  GroundStation gs(key);
-  const std::vector<ipc::CommandType> all = {
-      ipc::CommandType::kLearn,          ipc::CommandType::kReturn,
-      ipc::CommandType::kHold,           ipc::CommandType::kResume,
-      ipc::CommandType::kReleaseToPilot, ipc::CommandType::kTakeAuthority,
-      ipc::CommandType::kStartMission};
-  int64_t t = kNsPerSecond;
-  for (const auto c : all) {
+// The operator's command through the link into the real ControlCore, and control's verdict
+// back as the command's COMMAND_ACK.
+struct CompanionRig {
+  explicit CompanionRig(const mav::SecretKey& key) : link(GroundLinkConfig{}, key), gs(key) {
+    autopilot.link_ok = true;
+    autopilot.gps_ok = true;
+    autopilot.mode = drivers::FlightMode::kHold;
+  }
+  uint8_t say(ipc::CommandType c) {
     std::vector<uint8_t> bytes;
-    ASSERT_TRUE(gs.encode_command(c, bytes));
+    EXPECT_TRUE(gs.encode_command(c, bytes));
     link.on_bytes(bytes.data(), bytes.size(), t);
-    EXPECT_EQ(drain(link), std::vector<ipc::CommandType>{c});
+    std::vector<ipc::OperatorCommand> cmds;
+    for (ipc::OperatorCommand oc; link.take_command(oc);) {
+      cmds.push_back(oc);
+    }
+    EXPECT_EQ(cmds.size(), 1u);
+    ControlInputs in;
+    in.now_ns = t;
+    in.autopilot = &autopilot;
+    in.commands = cmds.data();
+    in.command_count = cmds.size();
+    in.operator_heard_ns = t;
+    core.step(in, out);
+    link.set_status(GroundStatus{out.status, ipc::Phase::kIdle, false, 0});
     std::vector<uint8_t> back;
     link.produce(t, back);
     gs.on_bytes(back.data(), back.size(), t);
-    CommandResult r;
-    ASSERT_TRUE(gs.take_ack(r));
-    EXPECT_EQ(r.result, mav::kResultAccepted);
     t += kNsPerSecond / 10;
+    CommandResult r;
+    EXPECT_TRUE(gs.take_ack(r));
+    return r.result;
   }
-  EXPECT_EQ(link.stats().commands_accepted, all.size());
-  EXPECT_EQ(link.stats().rejected, 0u);
+  GroundLink link;
+  GroundStation gs;
+  ControlCore core{ControlConfig{}};
+  ControlOutputs out;
+  drivers::AutopilotTelemetry autopilot;
+  int64_t t = kNsPerSecond;
+};
+
+TEST(GroundLink, EachCommandIsAcknowledgedWithControlsVerdict) {
+  CompanionRig rig(key_of(1));
+  using C = ipc::CommandType;
+  EXPECT_EQ(rig.say(C::kHold), mav::kResultDenied) << "nothing to hold on the ground";
+  EXPECT_EQ(rig.say(C::kResume), mav::kResultDenied);
+  EXPECT_EQ(rig.say(C::kStartMission), mav::kResultAccepted);
+  EXPECT_EQ(rig.say(C::kStartMission), mav::kResultTemporarilyRejected)
+      << "the first mode switch is still unanswered";
+  EXPECT_EQ(rig.say(C::kLearn), mav::kResultAccepted);
+  EXPECT_EQ(rig.say(C::kLearn), mav::kResultAccepted) << "already learning: granted";
+  EXPECT_EQ(rig.say(C::kTakeAuthority), mav::kResultDenied) << "the mission flies, not homeward";
+  EXPECT_EQ(rig.say(C::kHold), mav::kResultAccepted);
+  EXPECT_EQ(rig.say(C::kResume), mav::kResultAccepted);
+  EXPECT_EQ(rig.say(C::kReleaseToPilot), mav::kResultAccepted);
+  EXPECT_EQ(rig.say(C::kReturn), mav::kResultAccepted);
+  EXPECT_EQ(rig.link.stats().commands_accepted, 11u);
+  EXPECT_EQ(rig.link.stats().rejected, 0u);
+}
+
+TEST(GroundLink, ACommandControlNeverJudgesIsAcknowledgedFailed) {
+  const auto key = key_of(1);
+  GroundLink link(GroundLinkConfig{}, key);
+  GroundStation gs(key);
+  std::vector<uint8_t> bytes;
+  ASSERT_TRUE(gs.encode_command(ipc::CommandType::kReturn, bytes));
+  link.on_bytes(bytes.data(), bytes.size(), kNsPerSecond);
+  EXPECT_EQ(drain(link), std::vector<ipc::CommandType>{ipc::CommandType::kReturn});
+  std::vector<uint8_t> back;
+  link.produce(kNsPerSecond + kNsPerSecond / 2, back);
+  gs.on_bytes(back.data(), back.size(), kNsPerSecond);
+  CommandResult r;
+  EXPECT_FALSE(gs.take_ack(r)) << "not judged yet: no answer rather than a guess";
+  back.clear();
+  link.produce(2 * kNsPerSecond + 1, back);
+  gs.on_bytes(back.data(), back.size(), 2 * kNsPerSecond);
+  ASSERT_TRUE(gs.take_ack(r));
+  EXPECT_EQ(r.result, mav::kResultFailed);
+  EXPECT_EQ(link.stats().commands_unanswered, 1u);
+}
+
+TEST(GroundLink, TheCompanionsOwnFramesPlayedBackAreNotTheOperator) {
+  const auto key = key_of(2);
+  GroundLink link(GroundLinkConfig{}, key);
+  std::vector<uint8_t> out;
+  link.produce(kNsPerSecond, out);  // heartbeat and status, signed
+  ASSERT_FALSE(out.empty());
+  // The companion signs with its own link id, not the ground's.
+  mav::Parser p;
+  p.push(out.data(), out.size());
+  mav::Frame f;
+  ASSERT_TRUE(p.next(f));
+  EXPECT_TRUE(f.is_signed);
+  EXPECT_EQ(f.link_id, ground::kCompanionLinkId);
+  EXPECT_NE(ground::kCompanionLinkId, ground::kGroundLinkId);
+  // A looped radio: every frame comes straight back.
+  link.on_bytes(out.data(), out.size(), 2 * kNsPerSecond);
+  EXPECT_EQ(link.stats().last_heard_ns, 0) << "the operator watchdog must not be fed";
+  EXPECT_GT(link.stats().own_frames_ignored, 0u);
+  EXPECT_EQ(link.stats().rejected, 0u) << "validly signed: ignored, not counted as forged";
+}
+
+TEST(GroundLink, TheSigningTimestampNeverGoesBackAcrossARestart) {
+  const auto key = key_of(3);
+  const fs::path file = fs::temp_directory_path() / "homeward-signing.timestamp";
+  fs::remove(file);
+  EXPECT_FALSE(read_signing_timestamp(file.string()).has_value()) << "first start: none";
+  // A companion whose clock is far ahead of the next one's (no RTC: it restarts near 1970).
+  uint64_t sent = 0;
+  {
+    GroundLink link(GroundLinkConfig{}, key);
+    link.restore_signing_timestamp(50'000'000'000ull);
+    std::vector<uint8_t> out;
+    link.produce(kNsPerSecond, out);
+    sent = link.signing_timestamp();
+    write_signing_timestamp(file.string(), sent);
+  }
+  ASSERT_EQ(read_signing_timestamp(file.string()), std::optional<uint64_t>(sent));
+  GroundLink restarted(GroundLinkConfig{}, key);
+  restarted.restore_signing_timestamp(*read_signing_timestamp(file.string()) +
+                                      kSigningRestoreMargin);
+  std::vector<uint8_t> out;
+  restarted.produce(kNsPerSecond, out);
+  EXPECT_GT(restarted.signing_timestamp(), sent + kSigningRestoreMargin - 1);
+  // A corrupt file is reported with its path and left as it is.
+  std::ofstream(file) << "not a number\n";
+  try {
+    read_signing_timestamp(file.string());
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos);
+  }
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "not a number");
 }
 
 TEST(GroundLink, RejectsUnsignedWronglySignedAndReplayedCommands) {
@@ -174,7 +287,13 @@ TEST(GroundLink, WorksOverRealUdpSockets) {
   const std::size_t n = vehicle.receive(buf, sizeof(buf), 1000);
   ASSERT_GT(n, 0u);
   link.on_bytes(buf, n, kNsPerSecond);
-  EXPECT_EQ(drain(link), std::vector<ipc::CommandType>{ipc::CommandType::kReturn});
+  ipc::OperatorCommand c;
+  ASSERT_TRUE(link.take_command(c));
+  EXPECT_EQ(c.type, ipc::CommandType::kReturn);
+  GroundStatus st;  // control's verdict on it
+  st.control.verdicts[0] = ipc::ControlStatus::Verdict{c.sequence, c.source, 0, 0};
+  st.control.verdict_count = 1;
+  link.set_status(st);
   std::vector<uint8_t> back;
   link.produce(kNsPerSecond, back);
   ASSERT_TRUE(vehicle.send(back.data(), back.size()));  // answers where the command came from

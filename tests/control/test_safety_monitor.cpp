@@ -24,6 +24,8 @@ SafetyInputs healthy() {
   in.autopilot_ns = kT0;
   in.gimbal_seen = true;
   in.gimbal_ns = kT0;
+  in.gimbal_status_seen = true;
+  in.gimbal_status_ns = kT0;
   in.operator_seen = true;
   in.operator_ns = kT0;
   return in;
@@ -135,6 +137,12 @@ INSTANTIATE_TEST_SUITE_P(
                       Row{"gimbal NodeStatus 3 s + 1 ns old",
                           [](SafetyInputs& in) { in.gimbal_ns = kT0 - 3 * kNsPerSecond - 1; },
                           Action::kHold, Cause::kGimbalOffline, kFlagGimbalOffline},
+                      Row{"gimbal attitude Status exactly 0.5 s old",
+                          [](SafetyInputs& in) { in.gimbal_status_ns = kT0 - 500 * kNsPerMs; },
+                          Action::kContinue, Cause::kNone, 0},
+                      Row{"gimbal attitude Status 0.5 s + 1 ns old, NodeStatus alive",
+                          [](SafetyInputs& in) { in.gimbal_status_ns = kT0 - 500 * kNsPerMs - 1; },
+                          Action::kHold, Cause::kGimbalStatusStale, kFlagGimbalStatusStale},
                       Row{"operator link 5 s + 1 ns old: flagged, the return goes on",
                           [](SafetyInputs& in) { in.operator_ns = kT0 - 5 * kNsPerSecond - 1; },
                           Action::kContinue, Cause::kNone, kFlagOperatorLost},

@@ -40,6 +40,12 @@ const Event kArrived{"arrived", [](StateMachine& m, int64_t t) { return m.on_arr
 const Event kSafetyHold = safety(Action::kHold, Cause::kSnapshotStale, "safety hold");
 const Event kSafetyManual = safety(Action::kManual, Cause::kLocalizationLost, "safety manual");
 const Event kSafetyClear = safety(Action::kContinue, Cause::kNone, "safety clear");
+const Event kPilot{"pilot takeover", [](StateMachine& m, int64_t t) {
+                     return m.on_takeover(Cause::kPilotTakeover, t);
+                   }};
+const Event kAutopilotLand{"autopilot failsafe", [](StateMachine& m, int64_t t) {
+                             return m.on_takeover(Cause::kAutopilotFailsafe, t);
+                           }};
 
 struct Row {
   std::vector<Event> setup;  // brings the machine into the start state
@@ -123,10 +129,38 @@ INSTANTIATE_TEST_SUITE_P(
         Row{{kRelease}, kLearn, State::kLearn, Cause::kOperatorLearn},
         Row{{kRelease}, kReturn, State::kReturn, Cause::kOperatorReturn},
         Row{{kRelease}, kSafetyHold, State::kManual, Cause::kNone},
-        Row{{kRelease}, kRelease, State::kManual, Cause::kNone}),
+        Row{{kRelease}, kRelease, State::kManual, Cause::kNone},
+        // The pilot and the autopilot always win: MANUAL from any state, with their own cause.
+        Row{{kLearn}, kPilot, State::kManual, Cause::kPilotTakeover},
+        Row{{kLearn, kGpsLost}, kPilot, State::kManual, Cause::kPilotTakeover},
+        Row{{kLearn, kGpsLost}, kAutopilotLand, State::kManual, Cause::kAutopilotFailsafe},
+        Row{{kLearn, kGpsLost, kSafetyHold}, kPilot, State::kManual, Cause::kPilotTakeover},
+        Row{{kLearn, kGpsLost, kArrived},
+            kAutopilotLand,
+            State::kManual,
+            Cause::kAutopilotFailsafe},
+        Row{{}, kPilot, State::kManual, Cause::kPilotTakeover},
+        Row{{kRelease}, kPilot, State::kManual, Cause::kNone},
+        // GPS lost while the operator holds the learn phase: the return starts.
+        Row{{kLearn, kHoldCmd}, kGpsLost, State::kReturn, Cause::kGpsLost},
+        // GPS lost in a HOLD of the return is nothing new.
+        Row{{kLearn, kGpsLost, kHoldCmd}, kGpsLost, State::kHold, Cause::kNone}),
     [](const ::testing::TestParamInfo<Row>& row_info) {
       return "Row" + std::to_string(row_info.index);
     });
+
+TEST(StateMachine, StartMissionIsSafeOnlyFromIdleOrManual) {
+  StateMachine m;
+  EXPECT_TRUE(m.accepts_start_mission());
+  m.on_command(CommandType::kLearn, 10);
+  EXPECT_FALSE(m.accepts_start_mission()) << "LEARN: the mission already flies";
+  m.on_gps_lost(20);
+  EXPECT_FALSE(m.accepts_start_mission()) << "RETURN: a GPS mission without GPS";
+  m.on_command(CommandType::kHold, 30);
+  EXPECT_FALSE(m.accepts_start_mission());
+  m.on_command(CommandType::kReleaseToPilot, 40);
+  EXPECT_TRUE(m.accepts_start_mission()) << "MANUAL: the operator hands the vehicle back";
+}
 
 }  // namespace
 }  // namespace homeward::control

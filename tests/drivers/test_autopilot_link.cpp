@@ -119,25 +119,76 @@ TEST(AutopilotLink, Px4ClosesTheVerticalSpeedLoop) {
   config.hover_thrust = 0.5;
   config.climb_kp = 0.1;
   config.climb_ki = 0.0;
+  config.climb_max_age_s = 0.5;
   AutopilotLink link(config);
   FakeAutopilot ap;
-  // Level and still: thrust = hover + kp * (climb_cmd - 0).
   AttitudeSetpoint sp;
   sp.climb_rate_mps = 1.0;
-  link.set_setpoint(sp);
-  run(link, ap, 0, 1, 1);
-  // Climbing at 1 m/s already: back to hover thrust.
+  auto send_at = [&](int64_t t) {
+    sp.t_ns = t;
+    link.set_setpoint(sp);
+    run(link, ap, t, t + 1, 1);
+  };
+  // No vertical speed heard yet: hover thrust, no loop on an error it cannot measure.
+  send_at(0);
+  EXPECT_FALSE(link.climb_loop_fresh());
+  // Level and still: thrust = hover + kp * (climb_cmd - 0).
   LocalPositionNed pos;
-  pos.vz = -1.0f;  // NED: up is negative
   link.on_frame(ap.frame_of(pos), ms(10));
-  sp.t_ns = ms(20);
-  link.set_setpoint(sp);
-  run(link, ap, ms(20), ms(20) + 1, 1);
+  send_at(ms(20));
+  EXPECT_TRUE(link.climb_loop_fresh());
+  // Climbing at 1 m/s already: back to hover thrust.
+  pos.vz = -1.0f;  // NED: up is negative
+  link.on_frame(ap.frame_of(pos), ms(30));
+  send_at(ms(40));
+  // GPS gone, PX4 no longer sends LOCAL_POSITION_NED: VFR_HUD's climb (still) takes over.
+  VfrHud hud;
+  hud.climb = 0.0f;
+  link.on_frame(ap.frame_of(hud), ms(600));
+  send_at(ms(620));
+  // Neither fresh: hover thrust again, however large the commanded climb.
+  send_at(ms(1200));
+  EXPECT_FALSE(link.climb_loop_fresh());
   const auto sps = ap.all<SetAttitudeTarget>();
-  ASSERT_EQ(sps.size(), 2u);
-  EXPECT_NEAR(sps[0].thrust, 0.6f, 1e-6);
-  EXPECT_NEAR(sps[1].thrust, 0.5f, 1e-6);
+  ASSERT_EQ(sps.size(), 5u);
+  EXPECT_NEAR(sps[0].thrust, 0.5f, 1e-6);
+  EXPECT_NEAR(sps[1].thrust, 0.6f, 1e-6);
+  EXPECT_NEAR(sps[2].thrust, 0.5f, 1e-6);
+  EXPECT_NEAR(sps[3].thrust, 0.6f, 1e-6) << "VFR_HUD's climb, not the 0.6 s old -1 m/s";
+  EXPECT_NEAR(sps[4].thrust, 0.5f, 1e-6);
   EXPECT_EQ(sps[0].type_mask, kAttBodyRollRateIgnore | kAttBodyPitchRateIgnore);
+}
+
+TEST(AutopilotLink, Px4ClimbIntegratorFreezesWhileItsInputIsStale) {
+  AutopilotConfig config;
+  config.profile = AutopilotProfile::kPx4;
+  config.hover_thrust = 0.5;
+  config.climb_kp = 0.0;
+  config.climb_ki = 0.1;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  AttitudeSetpoint sp;
+  sp.climb_rate_mps = 1.0;
+  LocalPositionNed pos;
+  // One second of a 1 m/s error, measured: the integrator holds 1 m/s * 1 s.
+  for (int64_t t = 0; t <= ms(1000); t += ms(20)) {
+    link.on_frame(ap.frame_of(pos), t);
+    sp.t_ns = t;
+    link.set_setpoint(sp);
+    run(link, ap, t, t + 1, 1);
+  }
+  // Then ten seconds with no vertical speed at all: the thrust stays where it was.
+  for (int64_t t = ms(1020); t <= ms(11000); t += ms(20)) {
+    sp.t_ns = t;
+    link.set_setpoint(sp);
+    run(link, ap, t, t + 1, 1);
+  }
+  const auto sps = ap.all<SetAttitudeTarget>();
+  ASSERT_GT(sps.size(), 500u);
+  // The last measurement stays usable for climb_max_age_s (0.5 s): 1.5 s of error in all.
+  const float held = sps[100].thrust;  // t = 2 s
+  EXPECT_NEAR(held, 0.5f + 0.1f * 1.5f, 0.01f);
+  EXPECT_NEAR(sps.back().thrust, held, 1e-6) << "no wind-up on a frozen error";
 }
 
 TEST(AutopilotLink, SetpointCarriesAttitudeInNedAndYawRateInFrd) {

@@ -51,6 +51,7 @@ TEST(GimbalJoints, QuaternionRoundTripAndFrdConvention) {
 
 TEST(GimbalLink, OfflineExactlyAfterTheTimeoutWithoutNodeStatus) {
   GimbalConfig config;
+  config.gimbal_node_id = 20;
   config.offline_timeout_s = 3.0;
   GimbalLink link(config);
   EXPECT_FALSE(link.state(0).online);
@@ -74,6 +75,59 @@ TEST(GimbalLink, StatusGivesJointAnglesAndOthersNodesAreIgnored) {
   ASSERT_TRUE(st.status_received);
   EXPECT_NEAR(st.pitch_rad, 0.3, 2e-3) << "float16 carries about 3 decimal digits";
   EXPECT_NEAR(st.yaw_rad, 0.2, 2e-3);
+}
+
+TEST(GimbalLink, OnlyTheGimbalsOwnNodeStatusKeepsItOnline) {
+  // Learning the id: the flight controller's (node 1) and an ESC's (node 60) NodeStatus arrive
+  // first, and must not make a gimbal that never spoke look alive.
+  GimbalConfig config;
+  config.learn_gimbal_node_id = true;
+  GimbalLink link(config);
+  NodeStatus ns;
+  feed(link, frames_of(ns, 1, 0), 0);
+  feed(link, frames_of(ns, 60, 0), 0);
+  EXPECT_FALSE(link.state(0).online);
+  GimbalStatus s;
+  feed(link, frames_of(s, 20, 0), kNsPerMs);
+  EXPECT_EQ(link.state(kNsPerMs).gimbal_node_id, 20);
+  feed(link, frames_of(ns, 1, 1), 2 * kNsPerMs);
+  EXPECT_FALSE(link.state(2 * kNsPerMs).online) << "still not the gimbal's own";
+  feed(link, frames_of(ns, 20, 1), 3 * kNsPerMs);
+  EXPECT_TRUE(link.state(3 * kNsPerMs).online);
+  // The gimbal dies; the flight controller's heartbeat goes on.
+  for (int i = 0; i < 5; ++i) {
+    feed(link, frames_of(ns, 1, static_cast<uint8_t>(2 + i)), (1 + i) * kNsPerSecond);
+  }
+  EXPECT_FALSE(link.state(5 * kNsPerSecond).online);
+}
+
+TEST(GimbalLink, TheAttitudeStatusHasItsOwnStalenessLimit) {
+  GimbalConfig config;
+  config.gimbal_node_id = 20;
+  config.status_timeout_s = 0.5;
+  GimbalLink link(config);
+  EXPECT_FALSE(link.state(0).status_fresh) << "no joints before the first Status";
+  GimbalStatus s;
+  feed(link, frames_of(s, 20, 0), 0);
+  EXPECT_TRUE(link.state(kNsPerSecond / 2).status_fresh);
+  NodeStatus ns;
+  feed(link, frames_of(ns, 20, 0), kNsPerSecond);
+  const GimbalState st = link.state(kNsPerSecond);
+  EXPECT_TRUE(st.online) << "NodeStatus alive";
+  EXPECT_FALSE(st.status_fresh) << "but the attitude it reported is a second old";
+}
+
+TEST(GimbalConfig, NodeIdZeroIsRefusedUnlessLearningIsAskedFor) {
+  const ConfigNode zero =
+      ConfigNode::parse("gimbal_node_id: 0\nlearn_gimbal_node_id: false\n", "g.yaml");
+  GimbalConfig c;
+  c.read(zero);
+  EXPECT_THROW(c.validate(zero), ConfigError);
+  const ConfigNode learn =
+      ConfigNode::parse("gimbal_node_id: 0\nlearn_gimbal_node_id: true\n", "g.yaml");
+  GimbalConfig l;
+  l.read(learn);
+  EXPECT_NO_THROW(l.validate(learn));
 }
 
 TEST(GimbalLink, CommandsAtTheRateWhileFreshNothingOtherwise) {

@@ -24,17 +24,38 @@ void PrintTo(const MatrixEntry& e, std::ostream* os) {
 
 namespace {
 
-class FaultMatrix : public ::testing::TestWithParam<MatrixEntry> {};
+Scenario base_for(const std::string& profile) {
+  return load_scenario(std::string(HOMEWARD_SOURCE_DIR) + "/config/scenarios/" +
+                       (profile == "px4" ? "faults-base-px4.yaml" : "faults-base.yaml"));
+}
 
-TEST_P(FaultMatrix, IsDetectedInTimeAndHandledAsExpected) {
-  const MatrixEntry& e = GetParam();
+// The rows where PX4's firmware behaves otherwise than ArduPilot's: the offboard-loss failsafe
+// (COM_OF_LOSS_T, COM_OBL_RC_ACT), the mode a pilot or the autopilot switches to, and the EKF
+// failsafe of an early GPS loss. The whole matrix on PX4 is homeward-mission --faults all
+// --scenario config/scenarios/faults-base-px4.yaml.
+std::vector<MatrixEntry> px4_rows() {
+  std::vector<MatrixEntry> rows;
+  for (const auto& e : fault_matrix(base_for("px4").autopilot)) {
+    const std::string& t = e.fault.type;
+    if (t == "control_kill" || t == "pilot_takeover" || t == "autopilot_failsafe_land" ||
+        t == "gps_loss_early") {
+      rows.push_back(e);
+    }
+  }
+  return rows;
+}
+
+class FaultMatrix : public ::testing::TestWithParam<MatrixEntry> {};
+class FaultMatrixPx4 : public ::testing::TestWithParam<MatrixEntry> {};
+
+void fly(const MatrixEntry& e, const std::string& profile) {
   if (e.realtime_only) {
     GTEST_SKIP() << e.fault.type << " needs the real-time bench (homeward-mission --realtime)";
   }
-  const Scenario base =
-      load_scenario(std::string(HOMEWARD_SOURCE_DIR) + "/config/scenarios/faults-base.yaml");
+  const Scenario base = base_for(profile);
   MissionOptions options;
-  options.out_dir = (std::filesystem::temp_directory_path() / "homeward-fault-matrix").string();
+  options.out_dir =
+      (std::filesystem::temp_directory_path() / ("homeward-fault-matrix-" + profile)).string();
   options.progress = false;
   const MatrixResult r = run_fault_entry(base, e, options, false);
   const FaultRecord& f = r.record;
@@ -43,13 +64,25 @@ TEST_P(FaultMatrix, IsDetectedInTimeAndHandledAsExpected) {
                                   << e.detect_within_ms << " ms";
   EXPECT_TRUE(f.pass) << "expected " << f.expected << ", observed " << f.observed << " ("
                       << f.action << " after " << f.acted_after_ms << " ms), result " << f.result;
+  if (e.takeover) {
+    EXPECT_GE(f.manual_after_ms, 0.0) << "control never went MANUAL";
+    EXPECT_LE(f.manual_after_ms, e.manual_within_ms);
+    EXPECT_EQ(f.mode_requests_after_takeover, 0) << "homeward asked the autopilot for a mode "
+                                                    "after the pilot or the autopilot took over";
+  }
+  EXPECT_TRUE(r.pass);
 }
+
+TEST_P(FaultMatrix, IsDetectedInTimeAndHandledAsExpected) { fly(GetParam(), "ardupilot"); }
+TEST_P(FaultMatrixPx4, IsDetectedInTimeAndHandledAsExpected) { fly(GetParam(), "px4"); }
 
 std::string name(const ::testing::TestParamInfo<MatrixEntry>& info) {
   return info.param.fault.type;
 }
 
-INSTANTIATE_TEST_SUITE_P(Lockstep, FaultMatrix, ::testing::ValuesIn(fault_matrix()), name);
+INSTANTIATE_TEST_SUITE_P(Lockstep, FaultMatrix,
+                         ::testing::ValuesIn(fault_matrix(base_for("ardupilot").autopilot)), name);
+INSTANTIATE_TEST_SUITE_P(LockstepPx4, FaultMatrixPx4, ::testing::ValuesIn(px4_rows()), name);
 
 TEST(FaultInjector, RejectsUnknownKindsAndExpectations) {
   FaultSpec f;

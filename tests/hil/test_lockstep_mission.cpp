@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -48,6 +50,50 @@ TEST(Scenarios, AMisspeltKeyIsAnErrorNamingItsPath) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.key(), "return.sped_mps");
   }
+}
+
+TEST(LockstepMission, ThePx4ProfileFliesHomeHoldingAltitudeWithoutGps) {
+  // PX4 OFFBOARD takes normalised thrust: homeward's own vertical-speed loop holds the
+  // altitude, on VFR_HUD's climb once GPS loss has stopped PX4's LOCAL_POSITION_NED.
+  const Scenario sc = load_scenario(scenario_path("px4-loop.yaml"));
+  ASSERT_EQ(sc.autopilot.profile, "px4");
+  MissionOptions options;
+  options.out_dir = (fs::temp_directory_path() / "homeward-px4-mission").string();
+  options.progress = false;
+  const MissionOutcome o = run_lockstep_mission(sc, options);
+  const MissionRecord& r = o.record;
+  EXPECT_EQ(r.result, "home");
+  EXPECT_TRUE(o.pass) << o.report_json;
+  double worst = 0.0;
+  std::size_t returning = 0;
+  for (const auto& k : r.ticks) {
+    if (k.state == "RETURN" || k.state == "HOME_HOVER") {
+      worst = std::max(worst, std::abs(k.p.z() - (sc.altitude_m + sc.return_altitude_offset_m)));
+      ++returning;
+    }
+  }
+  EXPECT_GT(returning, 1000u);
+  EXPECT_LE(worst, 1.0) << "the altitude error after GPS loss";
+}
+
+TEST(LockstepMission, HoldBrakesAndHoldsWhereItBeganFromSevenMetresPerSecond) {
+  // The operator holds mid-return: the vehicle must brake and stay, not coast on (a level
+  // hover with no position loop drifts tens of metres at these speeds).
+  const Scenario sc = load_scenario(scenario_path("hold/hold-7mps.yaml"));
+  MissionOptions options;
+  options.out_dir = (fs::temp_directory_path() / "homeward-hold-mission").string();
+  options.progress = false;
+  const MissionOutcome o = run_lockstep_mission(sc, options);
+  EXPECT_EQ(o.record.result, "home");
+  ASSERT_EQ(o.record.faults.size(), 1u);
+  const FaultRecord& f = o.record.faults[0];
+  EXPECT_EQ(f.observed, "hold_recover");
+  ASSERT_GT(f.hold_speed_mps, 4.0) << "HOLD began at speed";
+  // v^2 / (2 * 1.5 m/s^2) + 2 m, at the speed HOLD began with, and the 18 m at 7 m/s.
+  const double bound = f.hold_speed_mps * f.hold_speed_mps / 3.0 + 2.0;
+  EXPECT_GE(f.hold_drift_m, 0.0);
+  EXPECT_LE(f.hold_drift_m, bound);
+  EXPECT_LE(f.hold_drift_m, 18.0);
 }
 
 TEST(LockstepMission, FliesTheCiRouteHomeByVisionWithinItsBounds) {

@@ -24,10 +24,10 @@ using drivers::FlightMode;
 
 class AutopilotRig {
  public:
-  explicit AutopilotRig(const std::string& profile = "ardupilot")
+  explicit AutopilotRig(const std::string& profile = "ardupilot", FirmwareParams params = {})
       : config_(make_config(profile)),
         vehicle_(VehicleConfig{}, WindConfig{}, 1),
-        sim_(sim_config(profile), VehicleConfig{}, 1),
+        sim_(sim_config(profile, params), VehicleConfig{}, 1),
         link_(config_) {
     vehicle_.reset(Eigen::Vector3d(0, 0, 0), 0.0);
     sim_.set_mission({{0, 0, 10}, {30, 0, 10}}, 5.0);
@@ -39,9 +39,10 @@ class AutopilotRig {
         profile == "px4" ? drivers::AutopilotProfile::kPx4 : drivers::AutopilotProfile::kArduPilot;
     return c;
   }
-  static SimAutopilotConfig sim_config(const std::string& profile) {
+  static SimAutopilotConfig sim_config(const std::string& profile, const FirmwareParams& params) {
     SimAutopilotConfig c;
     c.profile = profile;
+    c.params = params;
     return c;
   }
 
@@ -151,42 +152,88 @@ TEST(SimAutopilot, FliesTheMissionTheCompanionUploaded) {
   EXPECT_NEAR(refused.vehicle_.truth().p_enu.x(), 30.0, 2.5) << "still the mission it had";
 }
 
-TEST(SimAutopilot, GpsLossReportsNoFixAndDropsToAltitudeHold) {
-  AutopilotRig rig;
-  rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
-  rig.run(8.0);
-  rig.sim_.set_gps_available(false, rig.t_);
-  rig.run(1.5);
-  const auto tel = rig.link_.telemetry(rig.t_);
-  EXPECT_FALSE(tel.gps_ok);
-  EXPECT_EQ(tel.gps_fix_type, 1);
-  EXPECT_EQ(tel.mode, FlightMode::kManual);  // ALT_HOLD: no position without GPS
+TEST(SimAutopilot, GpsLossInAutoIsTheEkfFailsafeOfFsEkfAction) {
+  // FS_EKF_ACTION: 1 (the default) lands, 2 holds altitude; a second after the GPS goes.
+  for (const auto& [action, expected] :
+       {std::pair{1, FlightMode::kLand}, std::pair{2, FlightMode::kManual}}) {
+    SCOPED_TRACE(action);
+    FirmwareParams params;
+    params.fs_ekf_action = action;
+    AutopilotRig rig("ardupilot", params);
+    rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
+    rig.run(8.0);
+    rig.sim_.set_gps_available(false, rig.t_);
+    rig.run(0.8);
+    EXPECT_EQ(rig.sim_.mode(), FlightMode::kMission) << "the EKF's variance needs a second";
+    rig.run(1.5);
+    const auto tel = rig.link_.telemetry(rig.t_);
+    EXPECT_FALSE(tel.gps_ok);
+    EXPECT_EQ(tel.gps_fix_type, 1);
+    EXPECT_EQ(tel.mode, expected);
+  }
 }
 
-TEST(SimAutopilot, OffboardFollowsSetpointsAndFailsSafeWhenTheyStop) {
-  for (const std::string profile : {"ardupilot", "px4"}) {
-    SCOPED_TRACE(profile);
-    AutopilotRig rig(profile);
+TEST(SimAutopilot, ArduPilotGuidTimeoutLevelsAndStaysInGuidedNoGps) {
+  AutopilotRig rig("ardupilot");
+  rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
+  rig.run(6.0);  // airborne
+  const double z0 = rig.vehicle_.truth().p_enu.z();
+  rig.link_.request_mode(drivers::ModeRequest{2, FlightMode::kOffboard}, rig.t_);
+  drivers::AttitudeSetpoint sp;
+  sp.pitch_rad = 0.1;
+  sp.climb_rate_mps = 0.5;
+  rig.run(3.0, true, sp);
+  ASSERT_EQ(rig.results_.size(), 2u);
+  EXPECT_TRUE(rig.results_[1].accepted);
+  EXPECT_EQ(rig.sim_.mode(), FlightMode::kOffboard);
+  EXPECT_GT(rig.vehicle_.truth().p_enu.z(), z0 + 0.3);  // it climbs as asked
+  EXPECT_NEAR(rig.vehicle_.truth().pitch, 0.1, 0.02);
+  // The stream stops: the old target is flown until GUID_TIMEOUT (3 s), then level attitude
+  // and zero climb, and GUIDED_NOGPS stays the mode (it never lands by itself).
+  rig.run(2.5);
+  EXPECT_FALSE(rig.sim_.in_failsafe());
+  rig.run(1.0);
+  EXPECT_TRUE(rig.sim_.in_failsafe());
+  rig.run(10.0);
+  EXPECT_EQ(rig.sim_.mode(), FlightMode::kOffboard);
+  EXPECT_NEAR(rig.vehicle_.truth().pitch, 0.0, 0.02);
+  EXPECT_NEAR(rig.vehicle_.truth().v_enu.z(), 0.0, 0.1);
+  EXPECT_GT(rig.vehicle_.truth().p_enu.z(), 5.0) << "still flying";
+}
+
+TEST(SimAutopilot, Px4OffboardLossSwitchesToComOblRcActAfterComOfLossT) {
+  // COM_OBL_RC_ACT 0 (Position) without a position estimate falls back to Altitude; 4 lands.
+  for (const auto& [action, expected] :
+       {std::pair{0, FlightMode::kManual}, std::pair{4, FlightMode::kLand}}) {
+    SCOPED_TRACE(action);
+    FirmwareParams params;
+    params.obl_rc_action = action;
+    AutopilotRig rig("px4", params);
     rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
-    rig.run(6.0);  // airborne
-    const double z0 = rig.vehicle_.truth().p_enu.z();
-    rig.link_.request_mode(drivers::ModeRequest{2, FlightMode::kOffboard}, rig.t_);
+    rig.run(6.0);
+    rig.sim_.set_gps_available(false, rig.t_);
     drivers::AttitudeSetpoint sp;
-    sp.pitch_rad = 0.1;
-    sp.climb_rate_mps = 0.5;
-    rig.run(3.0, true, sp);
-    ASSERT_EQ(rig.results_.size(), 2u);
-    EXPECT_TRUE(rig.results_[1].accepted);
-    EXPECT_EQ(rig.sim_.mode(), FlightMode::kOffboard);
-    EXPECT_GT(rig.vehicle_.truth().p_enu.z(), z0 + 0.3);  // it climbs as asked
-    EXPECT_NEAR(rig.vehicle_.truth().pitch, 0.1, 0.02);
-    // The stream stops: hold, then land.
-    rig.run(3.0);
-    EXPECT_TRUE(rig.sim_.in_failsafe());
-    EXPECT_EQ(rig.sim_.mode(), FlightMode::kOffboard);
-    rig.run(5.0);
-    EXPECT_EQ(rig.sim_.mode(), FlightMode::kLand);
+    rig.run(1.5, true, sp);  // the stream runs before OFFBOARD is asked for, as PX4 requires
+    rig.link_.request_mode(drivers::ModeRequest{2, FlightMode::kOffboard}, rig.t_);
+    rig.run(2.0, true, sp);
+    ASSERT_EQ(rig.sim_.mode(), FlightMode::kOffboard);
+    rig.run(0.9);
+    EXPECT_EQ(rig.sim_.mode(), FlightMode::kOffboard) << "COM_OF_LOSS_T is 1 s";
+    rig.run(0.3);
+    EXPECT_EQ(rig.sim_.mode(), expected);
   }
+}
+
+TEST(SimAutopilot, ThePilotsModeSwitchNeedsThePositionItsModeNeeds) {
+  AutopilotRig rig("ardupilot");
+  rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
+  rig.run(6.0);
+  rig.sim_.set_gps_available(false, rig.t_);
+  EXPECT_FALSE(rig.sim_.pilot_mode_switch(FlightMode::kHold, rig.t_)) << "LOITER without GPS";
+  EXPECT_TRUE(rig.sim_.pilot_mode_switch(FlightMode::kManual, rig.t_)) << "ALT_HOLD flies";
+  rig.run(1.2);
+  EXPECT_EQ(rig.link_.telemetry(rig.t_).mode, FlightMode::kManual);
+  EXPECT_GE(rig.sim_.mode_commands(), 1u);
 }
 
 TEST(SimGimbal, ReportsItsJointsOverDroneCanAndFollowsAngularCommands) {

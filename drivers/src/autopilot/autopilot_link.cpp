@@ -68,6 +68,7 @@ void AutopilotConfig::read(const ConfigNode& n) {
   n.read("hover_thrust", hover_thrust);
   n.read("climb_kp", climb_kp);
   n.read("climb_ki", climb_ki);
+  n.read("climb_max_age_s", climb_max_age_s);
   n.read("thrust_min", thrust_min);
   n.read("thrust_max", thrust_max);
   n.read("signing_key_hex", signing_key_hex);
@@ -83,6 +84,8 @@ void AutopilotConfig::validate(const ConfigNode& n) const {
   n.require(climb_rate_max_up_mps > 0.0 && climb_rate_max_down_mps > 0.0, "climb_rate_max_up_mps",
             "climb rate limits must be > 0");
   n.require(hover_thrust > 0.0 && hover_thrust < 1.0, "hover_thrust", "must be in (0, 1)");
+  n.require(climb_max_age_s > 0.0 && climb_max_age_s <= 2.0, "climb_max_age_s",
+            "must be in (0, 2] s");
   n.require(thrust_min >= 0.0 && thrust_max <= 1.0 && thrust_min < thrust_max, "thrust_min",
             "need 0 <= thrust_min < thrust_max <= 1");
   SecretKey k{};
@@ -222,6 +225,7 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
   GpsRawInt gps;
   SysStatus sys;
   CommandAck ack;
+  VfrHud hud;
   if (decode(f, hb)) {
     if (hb.type == kMavTypeGcs || hb.autopilot == kMavAutopilotInvalid) {
       return;  // another companion or a ground station, not the autopilot
@@ -256,6 +260,9 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
       telemetry_.velocity_enu_mps[i] = v[i];
     }
     telemetry_.position_t_ns = now_ns;
+  } else if (decode(f, hud)) {
+    telemetry_.climb_rate_mps = hud.climb;
+    telemetry_.climb_t_ns = now_ns;
   } else if (decode(f, gps)) {
     telemetry_.gps_fix_type = gps.fix_type;
     telemetry_.gps_satellites = gps.satellites_visible;
@@ -286,7 +293,7 @@ void AutopilotLink::request_mode(const ModeRequest& request, int64_t now_ns) {
   pending_ = Pending{request, 0, now_ns, 0};
 }
 
-float AutopilotLink::thrust_for(double climb_rate_mps, double dt_s) {
+float AutopilotLink::thrust_for(double climb_rate_mps, double dt_s, int64_t now_ns) {
   if (config_.profile == AutopilotProfile::kArduPilot) {
     // 0.5 holds altitude; 1 and 0 stand for the maximum climb and descent rates.
     const double t = climb_rate_mps >= 0.0
@@ -295,10 +302,26 @@ float AutopilotLink::thrust_for(double climb_rate_mps, double dt_s) {
     return static_cast<float>(std::clamp(t, 0.0, 1.0));
   }
   // PX4: normalised thrust. PI on the vertical-speed error around the hover thrust, with the
-  // tilt's cosine compensated so that tilting to accelerate does not sink the vehicle.
-  const double vz = telemetry_.velocity_enu_mps[2];
-  const double error = climb_rate_mps - vz;
-  climb_integral_ = std::clamp(climb_integral_ + error * dt_s, -2.0, 2.0);
+  // tilt's cosine compensated so that tilting to accelerate does not sink the vehicle. The
+  // vertical speed is LOCAL_POSITION_NED's while it comes; PX4 stops sending it when the
+  // horizontal estimate goes (after GPS loss), and then VFR_HUD's climb, the baro-aided EKF's
+  // vertical speed, which stays valid. With neither fresh, the loop does not run on an old
+  // error: the integrator is frozen and the thrust is the hover thrust it had learned.
+  double vz = 0.0;
+  bool fresh = false;
+  const int64_t max_age = seconds_to_ns(config_.climb_max_age_s);
+  if (telemetry_.position_t_ns > 0 && now_ns - telemetry_.position_t_ns <= max_age) {
+    vz = telemetry_.velocity_enu_mps[2];
+    fresh = true;
+  } else if (telemetry_.climb_t_ns > 0 && now_ns - telemetry_.climb_t_ns <= max_age) {
+    vz = telemetry_.climb_rate_mps;
+    fresh = true;
+  }
+  const double error = fresh ? climb_rate_mps - vz : 0.0;
+  if (fresh) {
+    climb_integral_ = std::clamp(climb_integral_ + error * dt_s, -2.0, 2.0);
+  }
+  climb_loop_fresh_ = fresh;
   const double tilt = std::cos(telemetry_.roll_rad) * std::cos(telemetry_.pitch_rad);
   const double raw =
       (config_.hover_thrust + config_.climb_kp * error + config_.climb_ki * climb_integral_) /
@@ -321,7 +344,7 @@ std::size_t AutopilotLink::encode_setpoint(int64_t now_ns, uint8_t* out) {
   m.body_yaw_rate = static_cast<float>(-sp.yaw_rate_rad_s);  // FLU z up -> FRD z down
   const double dt = last_setpoint_sent_ns_ < 0 ? 1.0 / config_.setpoint_rate_hz
                                                : ns_to_seconds(now_ns - last_setpoint_sent_ns_);
-  m.thrust = thrust_for(sp.climb_rate_mps, std::min(dt, 0.1));
+  m.thrust = thrust_for(sp.climb_rate_mps, std::min(dt, 0.1), now_ns);
   last_thrust_ = m.thrust;
   m.target_system = config_.target_system;
   m.target_component = config_.target_component;

@@ -17,7 +17,9 @@ const Eigen::Matrix3d kFluFromFrd = Eigen::Vector3d(1, -1, -1).asDiagonal();
 void GimbalConfig::read(const ConfigNode& n) {
   n.read("bus", bus);
   n.read_byte("node_id", node_id, 1, 127);
-  n.read_byte("gimbal_node_id", gimbal_node_id, 0, 127);  // 0: any
+  n.read_byte("gimbal_node_id", gimbal_node_id, 0, 127);
+  n.read("learn_gimbal_node_id", learn_gimbal_node_id);
+  n.read("status_timeout_s", status_timeout_s);
   n.read_byte("gimbal_id", gimbal_id, 0, 255);
   n.read_byte("priority", priority, 0, 31);
   n.read("command_rate_hz", command_rate_hz);
@@ -26,6 +28,11 @@ void GimbalConfig::read(const ConfigNode& n) {
 }
 
 void GimbalConfig::validate(const ConfigNode& n) const {
+  n.require(gimbal_node_id != 0 || learn_gimbal_node_id, "gimbal_node_id",
+            "must be the gimbal's DroneCAN node id (1-127); 0 only with learn_gimbal_node_id: "
+            "true, which takes it from the gimbal's first Status");
+  n.require(status_timeout_s > 0.0 && status_timeout_s <= offline_timeout_s, "status_timeout_s",
+            "must be in (0, offline_timeout_s]");
   n.require(command_rate_hz > 0.0 && command_rate_hz <= 1000.0, "command_rate_hz",
             "must be in (0, 1000] Hz");
   n.require(offline_timeout_s > 0.0, "offline_timeout_s", "must be > 0");
@@ -69,7 +76,7 @@ void GimbalLink::on_frame(const can_frame& frame, int64_t now_ns) {
     if (!s.deserialize(t.payload.data(), t.length) || s.gimbal_id != config_.gimbal_id) {
       return;
     }
-    if (state_.gimbal_node_id == 0) {
+    if (state_.gimbal_node_id == 0 && config_.learn_gimbal_node_id) {
       state_.gimbal_node_id = t.source_node;
     }
     if (t.source_node != state_.gimbal_node_id) {
@@ -80,8 +87,8 @@ void GimbalLink::on_frame(const can_frame& frame, int64_t now_ns) {
     state_.status_received = true;
     state_.last_status_ns = now_ns;
   } else if (t.data_type_id == NodeStatus::kId) {
-    if (state_.gimbal_node_id != 0 && t.source_node != state_.gimbal_node_id) {
-      return;
+    if (state_.gimbal_node_id == 0 || t.source_node != state_.gimbal_node_id) {
+      return;  // not (yet known to be) the gimbal
     }
     NodeStatus ns;
     if (!ns.deserialize(t.payload.data(), t.length)) {
@@ -142,6 +149,8 @@ GimbalState GimbalLink::state(int64_t now_ns) const {
   s.t_ns = now_ns;
   s.online = heard_node_ &&
              now_ns - state_.last_node_status_ns <= seconds_to_ns(config_.offline_timeout_s);
+  s.status_fresh = state_.status_received &&
+                   now_ns - state_.last_status_ns <= seconds_to_ns(config_.status_timeout_s);
   s.receiver = receiver_.stats();
   return s;
 }

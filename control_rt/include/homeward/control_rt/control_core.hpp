@@ -10,6 +10,7 @@
 
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/control_rt/gimbal_controller.hpp"
+#include "homeward/control_rt/mode_authority.hpp"
 #include "homeward/control_rt/path_follower.hpp"
 #include "homeward/control_rt/safety_monitor.hpp"
 #include "homeward/control_rt/state_machine.hpp"
@@ -55,15 +56,31 @@ class ControlCore {
   explicit ControlCore(const ControlConfig& config);
   void step(const ControlInputs& in, ControlOutputs& out);
   State state() const { return machine_.state(); }
+  const ModeAuthority& authority() const { return authority_; }
+  /// Mode requests the core made (refused ones, after a takeover, are not made).
+  uint32_t mode_requests() const { return mode_requests_; }
 
  private:
   void transition(std::optional<Transition> t, ControlOutputs& out);
   void accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t now_ns);
   bool build_follow_input(int64_t now_ns, FollowInput& in) const;
   void request(drivers::FlightMode mode, int64_t now_ns, ControlOutputs& out);
-  void on_state_entered(State s, int64_t now_ns, ControlOutputs& out);
+  ipc::CommandVerdict on_command(ipc::CommandType command, int64_t now_ns, ControlOutputs& out);
+  void watch_authority(const drivers::AutopilotTelemetry& autopilot, int64_t now_ns,
+                       ControlOutputs& out);
+  void on_state_entered(const Transition& t, ControlOutputs& out);
+  void set_hold_target(int64_t now_ns);
+  void hold(int64_t now_ns, bool have_path, FollowInput& fin, ControlOutputs& out);
 
   ControlConfig config_;
+  ModeAuthority authority_;
+  drivers::FlightMode reported_mode_ = drivers::FlightMode::kUnknown;
+  uint32_t mode_requests_ = 0;
+  // HOLD's target: the point where the vehicle was when HOLD began, in the sensor frame of
+  // the trunk it was then (re-expressed whenever the trunk moves on, accept_snapshot()).
+  bool hold_target_valid_ = false;
+  uint64_t hold_trunk_id_ = 0;
+  Eigen::Vector3d p_hold_in_strunk_{0.0, 0.0, 0.0};
   PathFollower follower_;
   GimbalController gimbal_controller_;
   SafetyMonitor monitor_;
@@ -89,6 +106,8 @@ class ControlCore {
   int64_t last_step_ns_ = -1;
   Transition last_transition_{};
   uint64_t cycles_ = 0;
+  ipc::ControlStatus::Verdict verdicts_[ipc::ControlStatus::kVerdicts] = {};
+  uint32_t verdict_count_ = 0;
 };
 
 }  // namespace homeward::control

@@ -12,6 +12,8 @@
 
 namespace homeward::control {
 
+class GroundLink;
+
 class ControlProcess {
  public:
   explicit ControlProcess(const ControlConfig& config) : config_(config) {}
@@ -21,6 +23,10 @@ class ControlProcess {
   const RtLoopStats& loop_stats() const { return stats_; }
 
  private:
+  // The ground link's signing timestamp, kept beside its key file (signing_timestamp_file.hpp).
+  void restore_ground_timestamp(GroundLink& ground) const;
+  void store_ground_timestamp(const GroundLink& ground) const;
+
   ControlConfig config_;
   RtLoopStats stats_;
 };

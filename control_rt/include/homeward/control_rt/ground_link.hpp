@@ -1,8 +1,9 @@
 #pragma once
 // The companion's end of the ground link (ground_protocol.hpp), as pure logic: signed MAVLink
 // in, operator commands and acknowledgements out; the status and the state changes out at a
-// rate that fits a 900 MHz telemetry radio. No I/O and no clock: homeward-control's helper
-// thread (never the RT loop) and the bench's lockstep runner feed it bytes and the time.
+// rate that fits a 900 MHz telemetry radio. Each command is acknowledged with control's own
+// verdict on it (ControlStatus's verdicts), not on arrival. No I/O and no clock: homeward-control's
+// helper thread (never the RT loop) and the bench's lockstep runner feed it bytes and the time.
 
 #include <cstddef>
 #include <cstdint>
@@ -28,6 +29,8 @@ struct GroundLinkConfig {
   double heartbeat_rate_hz = 1.0;
   uint8_t system_id = 1;
   uint8_t component_id = 191;
+  // How long a command waits for control's verdict before it is acknowledged FAILED.
+  double ack_timeout_s = 1.0;
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
@@ -38,8 +41,10 @@ struct GroundLinkConfig {
 drivers::mavlink::SecretKey read_key_file(const std::string& path);
 
 struct GroundLinkStats {
-  uint64_t commands_accepted = 0;
+  uint64_t commands_accepted = 0;  // recognised and passed to control (whatever its verdict)
   uint64_t commands_unsupported = 0;
+  uint64_t commands_unanswered = 0;  // control gave no verdict within ack_timeout_s: FAILED
+  uint64_t own_frames_ignored = 0;   // frames carrying the companion's own system id
   uint64_t rejected = 0;  // unsigned, badly signed or replayed frames (the parser's counts)
   uint64_t unsigned_rejected = 0;
   uint64_t bad_signatures = 0;
@@ -64,7 +69,8 @@ class GroundLink {
   void on_bytes(const uint8_t* data, std::size_t n, int64_t now_ns);
   /// The next operator command that arrived, oldest first.
   bool take_command(ipc::OperatorCommand& out);
-  void set_status(const GroundStatus& status) { status_ = status; }
+  /// The latest status; its verdicts acknowledge the commands waiting for them.
+  void set_status(const GroundStatus& status);
   void on_transition(const Transition& t, int64_t now_ns);
   /// A waypoint mission the ground uploaded (the mission protocol), once, for the autopilot.
   bool take_mission(drivers::mission::Mission& out);
@@ -73,10 +79,20 @@ class GroundLink {
   /// Frames due at now_ns, appended to out.
   void produce(int64_t now_ns, std::vector<uint8_t>& out);
   const GroundLinkStats& stats() const;
+  /// The signing timestamp of the last frame sent, to persist (signing_timestamp_file.hpp);
+  /// and the restore at start, after which every frame's timestamp is above it.
+  uint64_t signing_timestamp() const { return encoder_.last_signing_timestamp(); }
+  void restore_signing_timestamp(uint64_t t) { encoder_.set_signing_timestamp_floor(t); }
 
  private:
   void handle(const drivers::mavlink::Frame& f, int64_t now_ns);
-  void queue_ack(uint16_t command, uint8_t result, const drivers::mavlink::Frame& f);
+  struct AwaitingVerdict {
+    uint32_t sequence = 0;
+    uint16_t command = 0;
+    uint8_t sysid = 0, compid = 0;
+    int64_t t_ns = 0;
+  };
+  void queue_ack(uint16_t command, uint8_t result, uint8_t sysid, uint8_t compid);
   void text(uint8_t severity, const std::string& s);
   /// The end of an upload from the ground: counted, or its failure reported to the ground.
   void report_ground_mission();
@@ -87,6 +103,8 @@ class GroundLink {
   drivers::mission::MissionReceiver mission_;
   GroundStatus status_;
   std::deque<ipc::OperatorCommand> commands_;
+  std::deque<AwaitingVerdict> awaiting_;  // commands passed on, acknowledged on their verdict
+  uint32_t next_sequence_ = 1;
   std::vector<uint8_t> pending_;  // acks and texts, sent at the next produce()
   int64_t next_heartbeat_ns_ = 0;
   int64_t next_status_ns_ = 0;

@@ -7,7 +7,9 @@
 //                        (ipc::ControlState), system_status ACTIVE, or CRITICAL in HOLD/MANUAL
 //     NAMED_VALUE_FLOAT  the status at status_rate_hz, one value each (names below)
 //     STATUSTEXT         one line per state change with its cause; warnings about the link
-//     COMMAND_ACK        for every command, ACCEPTED or UNSUPPORTED/DENIED
+//     COMMAND_ACK        for every command, with control's verdict: ACCEPTED, DENIED (not in
+//                        this state), TEMPORARILY_REJECTED (a mode switch in flight),
+//                        UNSUPPORTED, or FAILED (control gave no verdict within a second)
 //   ground -> companion (COMMAND_LONG to component 191)
 //     MAV_CMD_NAV_RETURN_TO_LAUNCH (20)           return along the learned route
 //     MAV_CMD_DO_PAUSE_CONTINUE (193)  param1 0   hold;   param1 1: resume
@@ -23,11 +25,16 @@
 //     "mission: autopilot accepted N items" or "mission: autopilot refused it: REASON"
 //
 // Every frame is signed (MAVLink 2 signing, a 32-byte shared secret from a key file); the
-// companion drops unsigned, badly signed and replayed frames and counts them.
+// companion drops unsigned, badly signed and replayed frames and counts them. The two
+// directions sign with distinct link ids, and the companion ignores frames that carry its own
+// system id (its own frames played back must never look like the operator).
 
 #include <cstdint>
 
 namespace homeward::control::ground {
+
+constexpr uint8_t kGroundLinkId = 0;     // ground -> companion signatures
+constexpr uint8_t kCompanionLinkId = 1;  // companion -> ground signatures
 
 constexpr uint16_t kCmdReturnToLaunch = 20;
 constexpr uint16_t kCmdGuidedEnable = 92;

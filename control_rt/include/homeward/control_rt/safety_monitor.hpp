@@ -24,6 +24,7 @@ enum SafetyFlag : uint32_t {
   kFlagGimbalOffline = 1u << 7,
   kFlagOperatorLost = 1u << 8,
   kFlagModeRejected = 1u << 9,
+  kFlagGimbalStatusStale = 1u << 10,  // NodeStatus alive, attitude Status stopped
 };
 
 struct SafetyConfig {
@@ -37,6 +38,9 @@ struct SafetyConfig {
   double autopilot_timeout_s = 1.5;
   double gimbal_timeout_s = 3.0;               // DroneCAN's OFFLINE_TIMEOUT_MS
   std::string gimbal_offline_action = "hold";  // hold | continue
+  // The gimbal's attitude Status (T_sensor_vehicle's joints) older than this is stale, and
+  // treated as the gimbal offline (gimbal_offline_action).
+  double gimbal_status_timeout_s = 0.5;
   double operator_timeout_s = 5.0;  // flagged only: the return must work without the link
   double ack_timeout_s = 3.0;
 
@@ -67,6 +71,8 @@ struct SafetyInputs {
   int64_t autopilot_ns = 0;  // last heartbeat
   bool gimbal_seen = false;
   int64_t gimbal_ns = 0;  // last NodeStatus
+  bool gimbal_status_seen = false;
+  int64_t gimbal_status_ns = 0;  // last attitude Status
   bool operator_seen = false;
   int64_t operator_ns = 0;
   bool mode_pending = false;

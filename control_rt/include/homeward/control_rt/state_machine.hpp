@@ -24,6 +24,16 @@ class StateMachine {
   std::optional<Transition> on_command(ipc::CommandType command, int64_t now_ns);
   std::optional<Transition> on_gps_lost(int64_t now_ns);
   std::optional<Transition> on_arrived_home(int64_t now_ns);
+  /// The autopilot left the mode homeward held (ModeAuthority): MANUAL from any state, with
+  /// the takeover's own cause (kPilotTakeover or kAutopilotFailsafe).
+  std::optional<Transition> on_takeover(Cause cause, int64_t now_ns);
+  /// Where starting the GPS mission is safe: on the ground or hovering before the learn phase
+  /// (IDLE), or when the operator hands a pilot-flown vehicle back to the mission (MANUAL).
+  bool accepts_start_mission() const { return state_ == State::kIdle || state_ == State::kManual; }
+  /// True in the learn phase: LEARN, or a HOLD that resumes it (the autopilot's own loiter).
+  bool learning() const {
+    return state_ == State::kLearn || (state_ == State::kHold && resume_ == State::kLearn);
+  }
   /// Applies a safety verdict: HOLD or MANUAL, or, in a HOLD the monitor caused, the way back
   /// once the verdict is clear again.
   std::optional<Transition> on_safety(const SafetyVerdict& verdict, int64_t now_ns);

@@ -31,6 +31,9 @@ enum class Cause : uint16_t {
   kGimbalOffline,
   kModeRejected,  // the autopilot refused or never acknowledged a mode switch
   kOperatorLinkLost,
+  kPilotTakeover,      // a flight mode homeward did not request: the pilot's RC switch
+  kAutopilotFailsafe,  // the autopilot switched to LAND or RTL itself
+  kGimbalStatusStale,  // the gimbal's attitude Status stopped while its NodeStatus goes on
 };
 
 const char* to_string(State state);

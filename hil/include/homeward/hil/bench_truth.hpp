@@ -22,7 +22,7 @@ struct BenchTruth {
   bool collided = false;
   uint8_t event_count = 0;  // autopilot events since the last sample (at most 2 carried)
   uint8_t event_failsafe[2] = {};
-  uint32_t reserved = 0;
+  uint32_t mode_commands = 0;  // DO_SET_MODE commands the simulated autopilot received
   int64_t t_ns = 0;
   int64_t start_ns = 0;  // the scenario's time 0 (faults and GPS cues count from it)
   double p_enu[3] = {};

@@ -12,6 +12,8 @@
 //   perception_stall     perception stops for duration_s, then goes on
 //   snapshot_nan         snapshots carry NaN
 //   snapshot_jump        T_leaf_trunk jumps sideways by magnitude metres (default 5)
+//   snapshot_jump_behind the snapshot names a trunk two vertices behind (T_leaf_trunk and the
+//                        window unchanged): the leaf placed a keyframe spacing or two back
 //   snapshot_no_inliers  snapshots report zero localisation inliers
 //   camera_drop          no frames
 //   camera_freeze        the last frame again and again (new timestamps, same pixels)
@@ -22,6 +24,7 @@
 //   can_silent           the gimbal bus carries nothing either way
 //   can_garbage          noise frames on the gimbal bus
 //   gimbal_offline       the gimbal node stops publishing (NodeStatus and Status)
+//   gimbal_status_stale  the gimbal's attitude Status stops, its NodeStatus goes on
 //   operator_link_loss   the ground link goes silent
 //   gps_loss_early       GPS fails at at_s, before the end of the route (the return starts there)
 //   disk_full            map writes fail for duration_s during the learn phase
@@ -29,7 +32,14 @@
 //   control_kill         control stops for good: the autopilot's own failsafe must take over
 //   cpu_stress           stress-ng on every core (real time only)
 //   wind_gust            an extra wind of magnitude m/s from the north (default 12)
+//   pilot_takeover       the pilot flips the RC mode switch to the altitude mode (ALT_HOLD,
+//                        ALTCTL) at at_s: homeward must go MANUAL and request no mode after
+//   autopilot_failsafe_land  the autopilot lands by itself (its battery failsafe) at at_s
+//   gps_return_mid_return    GPS comes back at at_s: homeward keeps flying by vision
+//   operator_hold        the operator holds at at_s and resumes after duration_s (HOLD's
+//                        braking: hold_drift_m)
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -39,6 +49,7 @@
 #include "homeward/hil/mission_report.hpp"
 #include "homeward/hil/scenario.hpp"
 #include "homeward/ipc/localization_snapshot.hpp"
+#include "homeward/ipc/operator_command.hpp"
 
 struct can_frame;
 
@@ -81,11 +92,17 @@ class FaultInjector {
   /// True once, when map_corrupt should damage the map.
   bool map_corruption_due(int64_t now_ns);
   bool gps_lost_early(int64_t now_ns) const;
+  /// The operator's command due now, once each (operator_hold: hold, then resume); kNone if none.
+  ipc::CommandType operator_command_due(int64_t now_ns);
   void corrupt(int64_t now_ns, ipc::LocalizationSnapshot& s) const;
 
   /// Every control tick: control's safety flags and state, to time detection and action.
   void on_tick(int64_t now_ns, uint32_t safety_flags, control::State state);
   void on_autopilot_failsafe(int64_t now_ns);
+  /// Every control tick, after on_tick: the vehicle's true position and velocity (ENU) and the
+  /// count of mode switches the autopilot has received, for the drift and takeover figures.
+  void on_vehicle(int64_t now_ns, const Eigen::Vector3d& p_enu, const Eigen::Vector3d& v_enu,
+                  uint64_t mode_commands);
   /// Settles each fault's observed outcome and pass against the run's result.
   void finish(const std::string& result, bool map_intact);
 
@@ -99,7 +116,13 @@ class FaultInjector {
     bool corrupted = false;
     uint32_t flags_before = 0;
     bool held = false, manual = false, failsafe = false, recovered = false;
+    bool fired = false;  // a one-shot fault (pilot_takeover...) has been injected
+    bool resumed = false;
+    int64_t mode_commands_at_start = -1;
+    bool hold_started = false, hold_done = false, failsafe_anchored = false;
+    Eigen::Vector3d p_hold{0.0, 0.0, 0.0}, p_failsafe{0.0, 0.0, 0.0};
   };
+  bool fire_once(const std::string& type, std::size_t i, int64_t now_ns);
   bool active(const std::string& type, int64_t now_ns) const;
   bool within(std::size_t i, int64_t now_ns) const;
 

@@ -9,6 +9,7 @@
 
 #include "homeward/hil/lockstep_mission.hpp"
 #include "homeward/hil/scenario.hpp"
+#include "homeward/hil/sim_autopilot.hpp"
 
 namespace homeward::hil {
 
@@ -21,10 +22,15 @@ struct MatrixEntry {
   // arrives after the fault, so the staleness watchdog starts that much later: in real time
   // the limit takes this run's measured frame-to-snapshot p99 in place of the nominal 40 ms.
   bool in_flight_frame = false;
+  // A pilot takeover or the autopilot's own failsafe: control must be MANUAL within this long
+  // of the fault, and send no mode request after it.
+  bool takeover = false;
+  double manual_within_ms = -1.0;
 };
 
-/// The matrix for the safety configuration in config/control.yaml.
-std::vector<MatrixEntry> fault_matrix();
+/// The matrix for the safety configuration in config/control.yaml, on the autopilot (and its
+/// firmware parameters) that the base mission's bench plays.
+std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& autopilot = SimAutopilotConfig{});
 
 struct MatrixResult {
   MatrixEntry entry;

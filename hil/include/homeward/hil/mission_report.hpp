@@ -57,6 +57,15 @@ struct FaultRecord {
   bool map_intact = true;
   std::string result;  // the run's
   bool pass = false;
+  // After a pilot takeover or the autopilot's own failsafe: how soon control went MANUAL, and
+  // how many mode switches the companion still sent the autopilot after the fault (must be 0).
+  double manual_after_ms = -1.0;
+  int mode_requests_after_takeover = -1;  // < 0: not a takeover fault
+  // HOLD rows: from where HOLD began to where the vehicle stopped (or HOLD ended).
+  double hold_drift_m = -1.0;
+  double hold_speed_mps = -1.0;  // the vehicle's speed when HOLD began
+  // Autopilot failsafe rows: from the failsafe to the end of the run (a levelled vehicle drifts).
+  double failsafe_drift_m = -1.0;
 };
 
 struct Stats {

@@ -6,12 +6,25 @@
 //   - MISSION (AUTO): take-off over the launch point, then the waypoints at the mission speed,
 //     slowing for corners, holding at the last one; needs GPS;
 //   - OFFBOARD (GUIDED_NOGPS / OFFBOARD): attitude, yaw rate and thrust from
-//     SET_ATTITUDE_TARGET; when the stream stops for offboard_timeout_s it holds (level, no
-//     climb) for failsafe_hold_s, then lands: the loss-of-setpoint failsafe;
+//     SET_ATTITUDE_TARGET;
 //   - MANUAL (ALT_HOLD / ALTCTL): the pilot's sticks centred: level, holding altitude;
 //   - LAND.
-// Losing GPS in a mode that needs it drops to MANUAL (ArduPilot's EKF failsafe with
-// FS_EKF_ACTION = 2, AltHold), as the vehicle then drifts with the wind until homeward acts.
+// Its failsafes are the firmware's, each driven by the parameter it models (FirmwareParams,
+// with the firmware's defaults; a scenario sets them under bench.autopilot.params):
+//   - ArduPilot GUIDED_NOGPS, GUID_TIMEOUT [3 s]: an attitude target older than this is
+//     replaced by level attitude and zero climb, and the mode does not change (mode_guided.cpp);
+//   - ArduPilot EKF failsafe, FS_EKF_ACTION [1 = LAND; 2 = ALT_HOLD; 3 = LAND even in
+//     STABILIZE]: a mode that needs a position (AUTO, LOITER, RTL) without GPS, once the
+//     estimate has been bad for 1 s (ekf_check.cpp: 10 checks at 10 Hz);
+//   - PX4 OFFBOARD, COM_OF_LOSS_T [1 s] then COM_OBL_RC_ACT [0 = Position; 1 Altitude,
+//     2 Manual, 3 Return, 4 Land, 5 Hold]: Position and Hold fall back to Altitude, Return
+//     to Land, when there is no position estimate (PX4's mode fallback);
+//   - PX4 position loss in AUTO after COM_POS_FS_DELAY [1 s], COM_POSCTL_NAVL [0 = Altitude
+//     with RC; 1 = Land];
+//   - the pilot's RC mode switch (pilot_mode_switch), refused for a mode that needs a position
+//     the vehicle does not have, as both firmwares refuse it;
+//   - the autopilot's own LAND (failsafe_land: a battery or RC failsafe, BATT_FS_LOW_ACT /
+//     COM_LOW_BAT_ACT).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -28,6 +41,20 @@
 
 namespace homeward::hil {
 
+/// The firmware parameters the simulated autopilot models, with the firmware's defaults
+/// (ArduCopter 4.5.7, PX4 v1.14). YAML keys are the firmware's own names.
+struct FirmwareParams {
+  double guid_timeout_s = 3.0;     // ArduPilot GUID_TIMEOUT
+  int fs_ekf_action = 1;           // ArduPilot FS_EKF_ACTION: 1 LAND, 2 ALT_HOLD, 3 LAND always
+  double of_loss_timeout_s = 1.0;  // PX4 COM_OF_LOSS_T
+  int obl_rc_action = 0;           // PX4 COM_OBL_RC_ACT: 0 Position .. 5 Hold
+  double pos_fs_delay_s = 1.0;     // PX4 COM_POS_FS_DELAY
+  int posctl_navl = 0;             // PX4 COM_POSCTL_NAVL: 0 Altitude, 1 Land
+
+  void read(const ConfigNode& node);
+  void validate(const ConfigNode& node) const;
+};
+
 struct SimAutopilotConfig {
   std::string profile = "ardupilot";  // ardupilot | px4
   double gps_sigma_m = 0.5;           // horizontal GPS error, standard deviation
@@ -37,8 +64,7 @@ struct SimAutopilotConfig {
   double gps_rate_hz = 5.0;
   double attitude_rate_hz = 50.0;
   double position_rate_hz = 30.0;
-  double offboard_timeout_s = 1.0;  // PX4 COM_OF_LOSS_T; ArduPilot GUID_TIMEOUT is 3 s
-  double failsafe_hold_s = 5.0;     // then LAND
+  FirmwareParams params;
   double land_speed_mps = 0.7;
   double position_gain = 0.9;  // 1/s: position error to velocity
   double velocity_gain = 1.8;  // 1/s: velocity error to acceleration
@@ -76,6 +102,17 @@ class SimAutopilot {
   void restart_mission(const std::vector<Eigen::Vector3d>& waypoints, double speed_mps,
                        const std::vector<double>& leg_yaw, int64_t now_ns);
   void set_gps_available(bool available, int64_t now_ns);
+  /// The pilot flips the RC mode switch. Returns false when the firmware refuses the mode
+  /// (one that needs a position, without GPS).
+  bool pilot_mode_switch(drivers::FlightMode mode, int64_t now_ns);
+  /// The autopilot's own failsafe lands the vehicle (battery, RC loss).
+  void failsafe_land(int64_t now_ns, const std::string& why);
+  /// The pilot's altitude mode that flies without GPS: ArduPilot ALT_HOLD, PX4 ALTCTL.
+  static constexpr drivers::FlightMode kPilotMode = drivers::FlightMode::kManual;
+  /// How many DO_SET_MODE commands the companion sent.
+  uint64_t mode_commands() const { return mode_commands_; }
+  /// The offboard-loss timeout of the profile: GUID_TIMEOUT or COM_OF_LOSS_T.
+  double offboard_loss_timeout_s() const;
   bool gps_available() const { return gps_ok_; }
 
   /// Bytes from the companion computer (homeward-control's serial port).
@@ -93,11 +130,15 @@ class SimAutopilot {
   const drivers::mavlink::ParserStats& parser_stats() const { return parser_.stats(); }
 
  private:
-  enum class Failsafe { kNone, kHold, kLand };
+  enum class Failsafe { kNone, kLevel, kLand };
   void set_mode(drivers::FlightMode mode, int64_t now_ns, const std::string& why, bool failsafe);
   void handle(const drivers::mavlink::Frame& f, int64_t now_ns);
   void accept_uploaded_mission(int64_t now_ns);
   void estimate(const VehicleTruth& truth, double dt);
+  void check_position_failsafe(int64_t now_ns);
+  ActuatorCommand fly(int64_t now_ns, const VehicleTruth& truth);
+  ActuatorCommand offboard(int64_t now_ns, const VehicleTruth& truth);
+  void offboard_lost(int64_t now_ns);
   ActuatorCommand position_control(const Eigen::Vector3d& p_target, const Eigen::Vector3d& v_ff,
                                    double yaw_target, bool have_yaw, const VehicleTruth& truth);
   ActuatorCommand vertical(double roll, double pitch, double yaw_rate, double climb,
@@ -115,7 +156,8 @@ class SimAutopilot {
   bool armed_ = true;  // the pilot armed it on the launch pad
   bool gps_ok_ = true;
   Failsafe failsafe_ = Failsafe::kNone;
-  int64_t failsafe_since_ns_ = 0;
+  int64_t gps_lost_ns_ = -1;
+  uint64_t mode_commands_ = 0;
   // Estimator.
   Eigen::Vector3d gps_error_{0.0, 0.0, 0.0};
   Eigen::Vector3d p_est_{0.0, 0.0, 0.0};
@@ -138,7 +180,7 @@ class SimAutopilot {
   int64_t setpoint_ns_ = -1;
   // Telemetry schedule.
   int64_t next_heartbeat_ns_ = 0, next_attitude_ns_ = 0, next_position_ns_ = 0, next_gps_ns_ = 0,
-          next_sys_ns_ = 0;
+          next_sys_ns_ = 0, next_hud_ns_ = 0;
   int64_t boot_ns_ = -1;
   std::vector<uint8_t> pending_out_;  // acknowledgements, sent with the next telemetry
   std::vector<AutopilotEvent> events_;

@@ -22,6 +22,8 @@ class SimGimbal {
   void transmit(int64_t now_ns, std::vector<can_frame>& out);
   /// Fault injection: a node that stops talking (power loss, a broken cable).
   void set_silent(bool silent) { silent_ = silent; }
+  /// Fault injection: the attitude Status stops while NodeStatus goes on (a hung IMU task).
+  void set_status_silent(bool silent) { status_silent_ = silent; }
   uint64_t commands_received() const { return commands_; }
   const drivers::dronecan::ReceiverStats& receiver_stats() const { return receiver_.stats(); }
 
@@ -37,6 +39,7 @@ class SimGimbal {
   int64_t start_ns_ = -1;
   uint64_t commands_ = 0;
   bool silent_ = false;
+  bool status_silent_ = false;
 };
 
 }  // namespace homeward::hil

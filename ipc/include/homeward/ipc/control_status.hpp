@@ -8,7 +8,17 @@ namespace homeward::ipc {
 enum class ControlState : uint8_t { kIdle = 0, kLearn, kReturn, kHold, kHomeHover, kManual };
 
 struct ControlStatus {
-  static constexpr uint16_t kVersion = 2;  // 2: capture_to_command_ms
+  static constexpr uint16_t kVersion = 3;  // 2: capture_to_command_ms; 3: verdicts
+  static constexpr uint32_t kVerdicts = 4;
+
+  /// Control's verdict on one operator command (ipc::CommandVerdict), by the command's source
+  /// and sequence, so that the ground link acknowledges each with what the state machine did.
+  struct Verdict {
+    uint32_t sequence = 0;
+    uint8_t source = 0;
+    uint8_t result = 0;
+    uint16_t reserved = 0;
+  };
 
   uint16_t version = kVersion;
   ControlState state = ControlState::kIdle;
@@ -36,6 +46,10 @@ struct ControlStatus {
   // End to end: from the capture of the newest snapshot's image to the first command computed
   // from it, ms.
   double capture_to_command_ms = 0.0;
+  // The last kVerdicts verdicts: verdict i of all is at verdicts[i % kVerdicts].
+  Verdict verdicts[kVerdicts] = {};
+  uint32_t verdict_count = 0;
+  uint32_t reserved2 = 0;
 };
 
 }  // namespace homeward::ipc

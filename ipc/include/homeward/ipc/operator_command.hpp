@@ -16,6 +16,10 @@ enum class CommandType : uint8_t {
   kStartMission,    // start the GPS waypoint mission uploaded to the autopilot
 };
 
+/// What control made of a command, numerically MAV_RESULT (common.xml): ACCEPTED, or
+/// TEMPORARILY_REJECTED (valid, not now: a mode switch in flight), or DENIED (not in this state).
+enum class CommandVerdict : uint8_t { kAccepted = 0, kTemporarilyRejected = 1, kDenied = 2 };
+
 struct OperatorCommand {
   static constexpr uint16_t kVersion = 1;
 

@@ -15,7 +15,7 @@
 // - mode switches with COMMAND_LONG (MAV_CMD_DO_SET_MODE), retried until COMMAND_ACK; a switch
 //   to offboard waits until the stream has run for the configured lead (PX4 requires > 2 Hz for
 //   > 1 s before OFFBOARD is accepted);
-// - telemetry (HEARTBEAT, ATTITUDE, LOCAL_POSITION_NED, GPS_RAW_INT, SYS_STATUS) decoded into
+// - telemetry (HEARTBEAT, ATTITUDE, LOCAL_POSITION_NED, VFR_HUD, GPS_RAW_INT, SYS_STATUS) into
 //   AutopilotTelemetry in FLU/ENU, and link loss when heartbeats stop;
 // - a waypoint mission from the ground station uploaded with the MAVLink mission protocol
 //   (mission_protocol.hpp), its items answered as the autopilot requests them.
@@ -57,6 +57,9 @@ struct AutopilotConfig {
   double hover_thrust = 0.5;
   double climb_kp = 0.08;
   double climb_ki = 0.03;
+  // The vertical speed the loop runs on (LOCAL_POSITION_NED, else VFR_HUD's climb) is used
+  // only while younger than this; older, the integrator freezes at hover thrust.
+  double climb_max_age_s = 0.5;
   double thrust_min = 0.1;
   double thrust_max = 0.9;
   // Optional MAVLink signing of the autopilot link (a 64-hex-digit key).
@@ -104,6 +107,8 @@ class AutopilotLink {
   bool take_mode_result(ModeResult& out);
   /// The thrust the last setpoint frame carried, for tests and logs.
   float last_thrust() const { return last_thrust_; }
+  /// PX4: whether the last setpoint's vertical loop ran on a fresh vertical speed.
+  bool climb_loop_fresh() const { return climb_loop_fresh_; }
 
  private:
   struct Pending {
@@ -114,7 +119,7 @@ class AutopilotLink {
   };
 
   std::size_t encode_setpoint(int64_t now_ns, uint8_t* out);
-  float thrust_for(double climb_rate_mps, double dt_s);
+  float thrust_for(double climb_rate_mps, double dt_s, int64_t now_ns);
 
   AutopilotConfig config_;
   mavlink::Encoder encoder_;
@@ -128,6 +133,7 @@ class AutopilotLink {
   int64_t last_setpoint_sent_ns_ = -1;
   double climb_integral_ = 0.0;
   float last_thrust_ = 0.0f;
+  bool climb_loop_fresh_ = false;
   int64_t boot_ns_ = -1;
   bool setpoint_new_ = false;
   bool heard_heartbeat_ = false;

@@ -61,6 +61,9 @@ struct AutopilotTelemetry {
   double position_enu_m[3] = {0.0, 0.0, 0.0};
   double velocity_enu_mps[3] = {0.0, 0.0, 0.0};
   int64_t position_t_ns = 0;
+  // VFR_HUD's climb: the autopilot's vertical speed (baro-aided), up, valid without GPS.
+  double climb_rate_mps = 0.0;
+  int64_t climb_t_ns = 0;
   // GPS.
   uint8_t gps_fix_type = 0;
   uint8_t gps_satellites = 0;

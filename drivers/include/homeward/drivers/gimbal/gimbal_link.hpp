@@ -22,13 +22,19 @@ namespace homeward::drivers {
 
 struct GimbalConfig {
   std::string bus = "ucan:/tmp/homeward-can0.sock";
-  uint8_t node_id = 10;        // this companion computer's node id
-  uint8_t gimbal_node_id = 0;  // 0: the first node other than ours that reports a Status
+  uint8_t node_id = 10;  // this companion computer's node id
+  // The gimbal's own node id: only its NodeStatus and Status count. 0 is refused unless
+  // learn_gimbal_node_id is set, which takes the id from the first Status for our gimbal_id
+  // (NodeStatus is ignored until then: the flight controller's and the ESCs' NodeStatus must
+  // never keep a dead gimbal online).
+  uint8_t gimbal_node_id = 0;
+  bool learn_gimbal_node_id = true;
   uint8_t gimbal_id = 0;
   uint8_t priority = 16;
   double command_rate_hz = 50.0;
   double command_max_age_s = 0.2;
   double offline_timeout_s = 3.0;  // DroneCAN NodeStatus OFFLINE_TIMEOUT_MS
+  double status_timeout_s = 0.5;  // the attitude Status itself (10 Hz here): T_sensor_vehicle's age
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
@@ -45,6 +51,7 @@ struct GimbalState {
   int64_t t_ns = 0;
   bool online = false;           // NodeStatus seen within the offline timeout
   bool status_received = false;  // at least one Status since start
+  bool status_fresh = false;     // a Status within status_timeout_s: the joints are current
   double roll_rad = 0.0;
   double pitch_rad = 0.0;
   double yaw_rad = 0.0;

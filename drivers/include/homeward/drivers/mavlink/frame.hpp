@@ -85,6 +85,12 @@ class Encoder {
   void enable_signing(const SecretKey& secret, uint8_t link_id);
   /// For tests and golden vectors: the next signature uses exactly this timestamp.
   void set_next_signing_timestamp(uint64_t timestamp) { next_timestamp_ = timestamp; }
+  /// Signatures from now on carry timestamps above `floor`: a timestamp restored from storage,
+  /// so that a system without a real-time clock never goes back across restarts.
+  void set_signing_timestamp_floor(uint64_t floor) {
+    last_timestamp_ = floor > last_timestamp_ ? floor : last_timestamp_;
+  }
+  uint64_t last_signing_timestamp() const { return last_timestamp_; }
 
   /// Frames message m into out (kMaxFrameLength bytes). Returns the frame's length.
   template <class M>

@@ -179,6 +179,31 @@ struct LocalPositionNed {
 };
 static_assert(message_definition_ok<LocalPositionNed>());
 
+/// VFR_HUD (74): the HUD's metrics. homeward reads `climb`, the autopilot's estimate of the
+/// vertical speed (m/s, up), which a baro-aided EKF keeps valid after GPS is lost, when PX4 no
+/// longer sends LOCAL_POSITION_NED (it needs a valid horizontal estimate).
+struct VfrHud {
+  static constexpr uint32_t kId = 74;
+  static constexpr std::string_view kName = "VFR_HUD";
+  static constexpr uint8_t kCrcExtra = 20;
+  static constexpr FieldSpec kFields[] = {
+      {"float", "airspeed", 0, false},  {"float", "groundspeed", 0, false},
+      {"float", "alt", 0, false},       {"float", "climb", 0, false},
+      {"int16_t", "heading", 0, false}, {"uint16_t", "throttle", 0, false},
+  };
+  float airspeed = 0;
+  float groundspeed = 0;
+  float alt = 0;
+  float climb = 0;
+  int16_t heading = 0;
+  uint16_t throttle = 0;
+  template <class S>
+  static auto tie(S& s) {
+    return std::tie(s.airspeed, s.groundspeed, s.alt, s.climb, s.heading, s.throttle);
+  }
+};
+static_assert(message_definition_ok<VfrHud>());
+
 /// COMMAND_LONG (76): A command (MAV_CMD) with seven float parameters.
 struct CommandLong {
   static constexpr uint32_t kId = 76;
@@ -589,8 +614,8 @@ struct NamedValueFloat {
 };
 
 using AllMessages =
-    std::tuple<Heartbeat, SysStatus, GpsRawInt, Attitude, LocalPositionNed, CommandLong, CommandAck,
-               SetAttitudeTarget, AttitudeTarget, SetPositionTargetLocalNed,
+    std::tuple<Heartbeat, SysStatus, GpsRawInt, Attitude, LocalPositionNed, VfrHud, CommandLong,
+               CommandAck, SetAttitudeTarget, AttitudeTarget, SetPositionTargetLocalNed,
                GimbalDeviceSetAttitude, GimbalDeviceAttitudeStatus, MissionCurrent, MissionCount,
                MissionAck, MissionRequestInt, MissionItemInt, StatusText, NamedValueFloat>;
 
