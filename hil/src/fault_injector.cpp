@@ -44,7 +44,8 @@ const std::vector<std::string>& fault_kinds() {
                                                  "gps_return_mid_return",
                                                  "snapshot_jump_behind",
                                                  "gimbal_status_stale",
-                                                 "operator_hold"};
+                                                 "operator_hold",
+                                                 "ground_reflect"};
   return kinds;
 }
 

@@ -77,11 +77,13 @@ std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& firmware) {
       entry("snapshot_jump_behind", "return", 3, 1.0, "hold_recover", kTick + kPerception),
       entry("gimbal_status_stale", "return", 3, 2.0, "hold_recover", gimbal_status),
       entry("operator_hold", "return", 3, 6.0, "hold_recover", -1.0),
+      entry("ground_reflect", "return", 1, 6.0, "continue", op),
   };
   for (auto& e : m) {
     const std::string& t = e.fault.type;
     e.realtime_only = t == "cpu_stress";
-    e.lockstep_only = t.rfind("snapshot_", 0) == 0;  // the processes' content is not reachable
+    // The processes' content (snapshots, the companion's own ground frames) is not reachable.
+    e.lockstep_only = t.rfind("snapshot_", 0) == 0 || t == "ground_reflect";
     e.takeover = t == "pilot_takeover" || t == "autopilot_failsafe_land";
     e.manual_within_ms = e.takeover ? kHeartbeat + kTick : -1.0;
     e.in_flight_frame = t == "camera_drop" || t == "camera_freeze";

@@ -431,6 +431,9 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     if (!faults.operator_link_down(t)) {
       vehicle_socket.send(ground_out.data(), ground_out.size());
     }
+    if (faults.ground_reflect(t)) {
+      ground.on_bytes(ground_out.data(), ground_out.size(), t);  // a looped radio
+    }
     const auto& events = bench.autopilot().events();
     for (; events_seen < events.size(); ++events_seen) {
       const auto& e = events[events_seen];

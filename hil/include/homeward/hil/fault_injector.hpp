@@ -36,6 +36,8 @@
 //                        ALTCTL) at at_s: homeward must go MANUAL and request no mode after
 //   autopilot_failsafe_land  the autopilot lands by itself (its battery failsafe) at at_s
 //   gps_return_mid_return    GPS comes back at at_s: homeward keeps flying by vision
+//   ground_reflect       the operator goes silent and the companion's own ground frames come
+//                        back to it (a looped radio): the operator watchdog must still fire
 //   operator_hold        the operator holds at at_s and resumes after duration_s (HOLD's
 //                        braking: hold_drift_m)
 
@@ -86,7 +88,11 @@ class FaultInjector {
   bool can_silent(int64_t now_ns) const { return active("can_silent", now_ns); }
   /// Noise frames to put on the bus now (can_garbage).
   int can_garbage(int64_t now_ns, can_frame* out, int capacity);
-  bool operator_link_down(int64_t now_ns) const { return active("operator_link_loss", now_ns); }
+  bool operator_link_down(int64_t now_ns) const {
+    return active("operator_link_loss", now_ns) || active("ground_reflect", now_ns);
+  }
+  /// ground_reflect: the companion's own ground frames come back to it (a looped radio).
+  bool ground_reflect(int64_t now_ns) const { return active("ground_reflect", now_ns); }
   bool control_down(int64_t now_ns) const;
   bool disk_full(int64_t now_ns) const { return active("disk_full", now_ns); }
   /// True once, when map_corrupt should damage the map.
