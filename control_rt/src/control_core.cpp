@@ -192,7 +192,13 @@ void ControlCore::watch_authority(const drivers::AutopilotTelemetry& ap, int64_t
   if (takeover == Takeover::kNone) {
     return;
   }
-  mode_pending_ = false;  // whatever was asked for is moot now
+  if (mode_pending_) {
+    // Whatever was asked for is moot now: withdraw it, so that the driver's retries do not go
+    // on asking the autopilot after the pilot took over.
+    out.request_mode = true;
+    out.mode = drivers::ModeRequest{next_mode_id_++, FlightMode::kUnknown};
+  }
+  mode_pending_ = false;
   mode_rejected_ = false;
   transition(
       machine_.on_takeover(
@@ -365,6 +371,9 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   }
 
   // Operator commands first: they are what a person asked for.
+  if (in.autopilot != nullptr) {
+    reported_mode_ = in.autopilot->mode;  // what a request made this cycle switches from
+  }
   for (std::size_t i = 0; i < in.command_count; ++i) {
     const ipc::OperatorCommand& c = in.commands[i];
     if (c.type == CommandType::kNone) {

@@ -30,7 +30,8 @@ Takeover ModeAuthority::update(FlightMode reported, bool link_ok, bool gps_ok, b
   }
   // While the request is in flight the autopilot still reports the mode it was in; any other
   // mode is someone else's choice.
-  if (state_ == State::kPending && reported == before_) {
+  if (state_ == State::kPending && (reported == before_ || before_ == FlightMode::kUnknown)) {
+    before_ = reported;  // the first mode heard since the request, if it was not known then
     return Takeover::kNone;
   }
   const bool ekf_failsafe = !gps_ok && (learning || state_ == State::kPending) &&

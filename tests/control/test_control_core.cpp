@@ -240,6 +240,18 @@ TEST(ControlCore, APilotTakeoverIsHonouredWithinOnePeriodAndNeverUndone) {
   EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kOffboard);
 }
 
+TEST(ControlCore, ATakeoverWithdrawsTheModeSwitchStillInFlight) {
+  Harness h{ControlConfig{}};
+  h.autopilot.mode = drivers::FlightMode::kManual;
+  h.step(nullptr, {command(ipc::CommandType::kReturn)});  // asks for OFFBOARD, not yet acked
+  ASSERT_TRUE(h.out.request_mode);
+  h.autopilot.mode = drivers::FlightMode::kHold;  // the pilot flips to LOITER meanwhile
+  h.step(nullptr);
+  EXPECT_EQ(h.core.state(), State::kManual);
+  ASSERT_TRUE(h.out.request_mode);
+  EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kUnknown) << "the retries are withdrawn";
+}
+
 TEST(ControlCore, TheAutopilotsOwnLandIsAnAutopilotFailsafe) {
   Harness h{ControlConfig{}};
   start_return(h);

@@ -44,6 +44,14 @@ TEST(ModeAuthority, LandOrRtlIsTheAutopilotsOwnFailsafe) {
   }
 }
 
+TEST(ModeAuthority, ARequestMadeBeforeTheFirstHeartbeatLearnsTheModeItSwitchesFrom) {
+  ModeAuthority a;
+  a.on_request(FlightMode::kMission, FlightMode::kUnknown);
+  EXPECT_EQ(a.update(FlightMode::kHold, true, true, false), Takeover::kNone);
+  EXPECT_EQ(a.update(FlightMode::kMission, true, true, false), Takeover::kNone);
+  EXPECT_TRUE(a.held());
+}
+
 TEST(ModeAuthority, AModeChangeWhileTheRequestIsInFlightIsATakeover) {
   ModeAuthority a;
   a.on_request(FlightMode::kOffboard, FlightMode::kManual);

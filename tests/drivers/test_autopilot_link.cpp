@@ -261,6 +261,24 @@ TEST(AutopilotLink, UnansweredModeRequestFailsAfterItsAttempts) {
   EXPECT_EQ(r.mav_result, 255);
 }
 
+TEST(AutopilotLink, AWithdrawnModeRequestIsNotRetried) {
+  AutopilotConfig config;
+  config.command_attempts = 4;
+  config.command_retry_s = 0.5;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  link.request_mode(ModeRequest{1, FlightMode::kLand}, 0);
+  run(link, ap, 0, ms(100), ms(10));
+  ASSERT_EQ(ap.all<CommandLong>().size(), 1u);
+  link.request_mode(ModeRequest{2, FlightMode::kUnknown}, ms(100));  // the pilot took over
+  run(link, ap, ms(100), ms(3000), ms(10));
+  EXPECT_EQ(ap.all<CommandLong>().size(), 1u) << "no retry after the withdrawal";
+  ModeResult r;
+  ASSERT_TRUE(link.take_mode_result(r));
+  EXPECT_EQ(r.id, 1u);
+  EXPECT_FALSE(r.accepted);
+}
+
 TEST(AutopilotLink, TelemetryIsDecodedIntoEnuAndTheLinkTimesOut) {
   AutopilotConfig config;
   config.link_timeout_s = 1.5;

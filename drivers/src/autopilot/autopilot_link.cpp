@@ -290,6 +290,10 @@ void AutopilotLink::request_mode(const ModeRequest& request, int64_t now_ns) {
   if (pending_) {
     result_ = ModeResult{pending_->request.id, pending_->request.mode, false, 255};
   }
+  if (request.mode == FlightMode::kUnknown) {
+    pending_.reset();  // withdrawn: no retry goes out after a takeover
+    return;
+  }
   pending_ = Pending{request, 0, now_ns, 0};
 }
 

@@ -89,6 +89,8 @@ class AutopilotLink {
     setpoint_ = setpoint;
     setpoint_new_ = true;
   }
+  /// A mode switch, retried until acknowledged. A request for kUnknown withdraws the one in
+  /// flight (its retries stop; its outcome reports it refused).
   void request_mode(const ModeRequest& request, int64_t now_ns);
 
   /// Uploads a waypoint mission to the autopilot (replacing one in progress); the outcome
