@@ -257,8 +257,10 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
   // A jump: the leaf moved, in the previous trunk's frame, further than its velocity explains.
   snapshot_jump_ = false;
   // Only the return's snapshots are in the map's frames and gated: the learn phase's trunk is
-  // the newest vertex, a frame the next snapshot need not share.
-  if (snapshot_seen_ && s.phase == ipc::Phase::kReturn && snapshot_.phase == ipc::Phase::kReturn) {
+  // the newest vertex, a frame the next snapshot need not share; and before the first placement
+  // on the route (perception still searching) there is no leaf on the map to compare with.
+  if (snapshot_seen_ && s.phase == ipc::Phase::kReturn && snapshot_.phase == ipc::Phase::kReturn &&
+      return_anchored_) {
     const Eigen::Vector3d p_new = leaf_in_trunk(s);
     Transform T_new_old;
     const bool comparable = trunk_to_trunk(snapshot_, s, T_new_old);
@@ -296,6 +298,8 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
   }
   snapshot_ = s;
   snapshot_seen_ = true;
+  // Anchored once a localised return snapshot is taken; VO dead-reckoning keeps the anchor.
+  return_anchored_ = s.phase == ipc::Phase::kReturn && (return_anchored_ || s.localized);
   snapshot_ns_ = now_ns;
   if (s.vo_ok) {
     last_vo_ok_image_ns_ = s.image_t_ns;

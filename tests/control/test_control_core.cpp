@@ -360,6 +360,26 @@ TEST(ControlCore, AJumpToAVertexBehindOrFarAheadIsRejected) {
   }
 }
 
+TEST(ControlCore, TheFirstPlacementOnTheRouteIsNotAJump) {
+  // Perception searches the route after the return starts: its first return snapshots are not
+  // placed (trunk 0, not localised); the placement that follows is anywhere on the route.
+  Harness fresh{ControlConfig{}};
+  fresh.autopilot.gps_ok = false;
+  fresh.autopilot.mode = drivers::FlightMode::kManual;
+  fresh.step(nullptr, {command(ipc::CommandType::kReturn)});
+  auto searching = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 0.0, fresh.now, 0);
+  searching.localized = false;
+  searching.window_count = 0;
+  fresh.step(&searching);
+  auto placed = snapshot_at(Eigen::Vector3d(1.0, 0.3, 0.0), 50.0, fresh.now, 130);
+  for (int i = 0; i < 30; ++i) {
+    placed.image_t_ns = fresh.now;
+    fresh.step(&placed);
+  }
+  EXPECT_EQ(fresh.core.state(), State::kReturn);
+  EXPECT_LT(fresh.out.status.snapshot_age_ms, 100.0) << "the placed snapshots are taken";
+}
+
 TEST(GimbalController, CommandsTheOrientationTheTrunkHad) {
   GimbalControllerConfig c;
   c.max_rate_rad_s = 100.0;
