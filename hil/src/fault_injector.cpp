@@ -352,6 +352,20 @@ void FaultInjector::on_autopilot_failsafe(int64_t now_ns) {
   }
 }
 
+void FaultInjector::on_autopilot_event(const std::string& text, int64_t t_ns) {
+  const char* type = text.find("the pilot's RC mode switch") != std::string::npos ? "pilot_takeover"
+                     : text.find("battery failsafe") != std::string::npos
+                         ? "autopilot_failsafe_land"
+                         : nullptr;
+  for (std::size_t i = 0; type != nullptr && i < faults_.size(); ++i) {
+    if (faults_[i].type == type && !live_[i].fired) {
+      live_[i].fired = true;  // the bench's own injection: time everything from it
+      live_[i].start_ns = t_ns;
+      records_[i].at_s = ns_to_seconds(t_ns);
+    }
+  }
+}
+
 void FaultInjector::on_vehicle(int64_t now_ns, const Eigen::Vector3d& p, const Eigen::Vector3d& v,
                                uint64_t mode_commands) {
   for (std::size_t i = 0; i < faults_.size(); ++i) {

@@ -159,7 +159,11 @@ std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOp
                             << r.record.result << "\n"
                             << r.record.pass << "\n"
                             << r.limit_ms << "\n"
-                            << r.detected_in_time << "\n";
+                            << r.detected_in_time << "\n"
+                            << r.record.manual_after_ms << " "
+                            << r.record.mode_requests_after_takeover << " " << r.record.hold_drift_m
+                            << " " << r.record.hold_speed_mps << " " << r.record.failsafe_drift_m
+                            << "\n";
         std::fflush(stdout);
         std::exit(0);
       }
@@ -178,6 +182,8 @@ std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOp
       in.ignore();
       std::getline(in, r.record.result);
       in >> r.record.pass >> r.limit_ms >> r.detected_in_time;  // judged by the child
+      in >> r.record.manual_after_ms >> r.record.mode_requests_after_takeover >>
+          r.record.hold_drift_m >> r.record.hold_speed_mps >> r.record.failsafe_drift_m;
       if (!in) {
         r.record.observed = "the mission process failed";
         r.record.pass = false;

@@ -221,6 +221,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
       have_truth = true;
       for (int i = 0; i < b.event_count; ++i) {
         rec.autopilot_events.push_back(std::string(b.events[i]));
+        faults.on_autopilot_event(b.events[i], b.t_ns - b.start_ns);
         if (b.event_failsafe[i] && std::string(b.events[i]).find("EKF") == std::string::npos) {
           faults.on_autopilot_failsafe(b.t_ns - b.start_ns);
           if (gps_failed && status.state != ipc::ControlState::kManual) {

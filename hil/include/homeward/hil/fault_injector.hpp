@@ -105,6 +105,9 @@ class FaultInjector {
   /// Every control tick: control's safety flags and state, to time detection and action.
   void on_tick(int64_t now_ns, uint32_t safety_flags, control::State state);
   void on_autopilot_failsafe(int64_t now_ns);
+  /// In real time the bench (another process) injects the one-shot faults on its own view of
+  /// the return's start: the autopilot event that names the injection gives its true time.
+  void on_autopilot_event(const std::string& text, int64_t t_ns);
   /// Every control tick, after on_tick: the vehicle's true position and velocity (ENU) and the
   /// count of mode switches the autopilot has received, for the drift and takeover figures.
   void on_vehicle(int64_t now_ns, const Eigen::Vector3d& p_enu, const Eigen::Vector3d& v_enu,
