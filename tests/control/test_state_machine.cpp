@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,11 @@ struct Row {
   State expected;
   Cause cause;  // kNone: no transition expected
 };
+
+// How GoogleTest names a row in its output (instead of dumping its bytes).
+void PrintTo(const Row& row, std::ostream* os) {
+  *os << row.event.name << " -> " << to_string(row.expected);
+}
 
 class StateMachineTable : public ::testing::TestWithParam<Row> {};
 
