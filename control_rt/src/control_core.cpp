@@ -71,6 +71,11 @@ bool trunk_to_trunk(const ipc::LocalizationSnapshot& old_s, const ipc::Localizat
   return false;
 }
 
+drivers::AttitudeSetpoint setpoint_of(int64_t now_ns, const FollowOutput& f) {
+  return drivers::AttitudeSetpoint{now_ns, f.roll_rad, f.pitch_rad, f.yaw_rate_rad_s,
+                                   f.climb_rate_mps};
+}
+
 bool vision_state(State s, State resume) {
   return s == State::kReturn || s == State::kHomeHover ||
          (s == State::kHold && resume != State::kLearn);
@@ -187,7 +192,6 @@ ipc::CommandVerdict ControlCore::on_command(CommandType c, int64_t now_ns, Contr
 
 void ControlCore::watch_authority(const drivers::AutopilotTelemetry& ap, int64_t now_ns,
                                   ControlOutputs& out) {
-  reported_mode_ = ap.mode;
   const Takeover takeover = authority_.update(ap.mode, ap.link_ok, ap.gps_ok, machine_.learning());
   if (takeover == Takeover::kNone) {
     return;
@@ -206,12 +210,15 @@ void ControlCore::watch_authority(const drivers::AutopilotTelemetry& ap, int64_t
       out);
 }
 
+bool ControlCore::snapshot_fresh(int64_t now_ns) const {
+  return snapshot_seen_ && now_ns - snapshot_ns_ <= seconds_to_ns(config_.safety.snapshot_hold_s);
+}
+
 void ControlCore::set_hold_target(int64_t now_ns) {
   hold_target_valid_ = false;
   FollowInput fin;
-  const bool fresh =
-      snapshot_seen_ && now_ns - snapshot_ns_ <= seconds_to_ns(config_.safety.snapshot_hold_s);
-  if (!fresh || snapshot_.phase == ipc::Phase::kLearn || !build_follow_input(now_ns, fin)) {
+  if (!snapshot_fresh(now_ns) || snapshot_.phase == ipc::Phase::kLearn ||
+      !build_follow_input(now_ns, fin)) {
     return;
   }
   hold_target_valid_ = true;
@@ -224,8 +231,7 @@ void ControlCore::hold(int64_t now_ns, bool have_path, FollowInput& fin, Control
   // trunk frame while snapshots come (localised, or VO dead-reckoning through the chain);
   // level attitude and zero climb only when they have stopped too (the monitor then releases
   // to the pilot after snapshot_manual_s).
-  const bool fresh =
-      have_path && now_ns - snapshot_ns_ <= seconds_to_ns(config_.safety.snapshot_hold_s);
+  const bool fresh = have_path && snapshot_fresh(now_ns);
   if (fresh && !hold_target_valid_) {
     set_hold_target(now_ns);  // the estimate came back: hold where it finds the vehicle
   }
@@ -234,8 +240,7 @@ void ControlCore::hold(int64_t now_ns, bool have_path, FollowInput& fin, Control
     const Eigen::Vector3d target =
         ipc::from_msg(snapshot_.T_sensor_vehicle_trunk).inverse() * p_hold_in_strunk_;
     out.follow = follower_.hold_position(fin, target);
-    out.setpoint = drivers::AttitudeSetpoint{now_ns, out.follow.roll_rad, out.follow.pitch_rad,
-                                             out.follow.yaw_rate_rad_s, out.follow.climb_rate_mps};
+    out.setpoint = setpoint_of(now_ns, out.follow);
   } else {
     out.setpoint = drivers::AttitudeSetpoint{now_ns, 0.0, 0.0, 0.0, 0.0};
   }
@@ -465,8 +470,7 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
       out.follow = follower_.hold_position(fin, target);
     }
     out.send_setpoint = true;
-    out.setpoint = drivers::AttitudeSetpoint{now, out.follow.roll_rad, out.follow.pitch_rad,
-                                             out.follow.yaw_rate_rad_s, out.follow.climb_rate_mps};
+    out.setpoint = setpoint_of(now, out.follow);
     const GimbalOutput g = gimbal_controller_.step(ipc::from_msg(snapshot_.T_leaf_trunk),
                                                    ipc::from_msg(snapshot_.T_sensor_vehicle_leaf),
                                                    body_roll, body_pitch, dt);

@@ -63,7 +63,16 @@ std::string corrupt_map_record(const std::string& map_dir) {
   return "64 bytes overwritten at byte " + std::to_string(size / 3) + " of " + path;
 }
 
+bool is_takeover_fault(const std::string& type) {
+  return type == "pilot_takeover" || type == "autopilot_failsafe_land";
+}
+
 namespace {
+
+// The battery failsafe's reason, as the autopilot_failsafe_land fault gives it and its event
+// carries it.
+constexpr const char* kBatteryFailsafe =
+    "battery failsafe: LAND (BATT_FS_LOW_ACT, COM_LOW_BAT_ACT)";
 
 const char* const kOutcomes[] = {"continue", "hold_recover", "hold", "manual",
                                  "autopilot_failsafe"};
@@ -254,8 +263,7 @@ void FaultInjector::apply(int64_t now_ns, Bench& bench) {
     if (fire_once("pilot_takeover", i, now_ns)) {
       bench.autopilot().pilot_mode_switch(SimAutopilot::kPilotMode, now_ns);
     } else if (fire_once("autopilot_failsafe_land", i, now_ns)) {
-      bench.autopilot().failsafe_land(now_ns,
-                                      "battery failsafe: LAND (BATT_FS_LOW_ACT, COM_LOW_BAT_ACT)");
+      bench.autopilot().failsafe_land(now_ns, kBatteryFailsafe);
     } else if (fire_once("gps_return_mid_return", i, now_ns)) {
       bench.autopilot().set_gps_available(true, now_ns);
     }
@@ -353,10 +361,10 @@ void FaultInjector::on_autopilot_failsafe(int64_t now_ns) {
 }
 
 void FaultInjector::on_autopilot_event(const std::string& text, int64_t t_ns) {
-  const char* type = text.find("the pilot's RC mode switch") != std::string::npos ? "pilot_takeover"
-                     : text.find("battery failsafe") != std::string::npos
-                         ? "autopilot_failsafe_land"
-                         : nullptr;
+  const char* type = text.find(SimAutopilot::kPilotSwitchReason) != std::string::npos
+                         ? "pilot_takeover"
+                     : text.find(kBatteryFailsafe) != std::string::npos ? "autopilot_failsafe_land"
+                                                                        : nullptr;
   for (std::size_t i = 0; type != nullptr && i < faults_.size(); ++i) {
     if (faults_[i].type == type && !live_[i].fired) {
       live_[i].fired = true;  // the bench's own injection: time everything from it
@@ -377,8 +385,7 @@ void FaultInjector::on_vehicle(int64_t now_ns, const Eigen::Vector3d& p, const E
     if (l.mode_commands_at_start < 0) {
       l.mode_commands_at_start = static_cast<int64_t>(mode_commands);
     }
-    const std::string& t = faults_[i].type;
-    if (t == "pilot_takeover" || t == "autopilot_failsafe_land") {
+    if (is_takeover_fault(faults_[i].type)) {
       r.mode_requests_after_takeover =
           static_cast<int>(static_cast<int64_t>(mode_commands) - l.mode_commands_at_start);
     }

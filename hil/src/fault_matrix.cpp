@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "homeward/hil/fault_injector.hpp"
 #include "homeward/hil/realtime_mission.hpp"
 
 namespace homeward::hil {
@@ -84,7 +85,7 @@ std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& firmware) {
     e.realtime_only = t == "cpu_stress";
     // The processes' content (snapshots, the companion's own ground frames) is not reachable.
     e.lockstep_only = t.rfind("snapshot_", 0) == 0 || t == "ground_reflect";
-    e.takeover = t == "pilot_takeover" || t == "autopilot_failsafe_land";
+    e.takeover = is_takeover_fault(t);
     e.manual_within_ms = e.takeover ? kHeartbeat + kTick : -1.0;
     e.in_flight_frame = t == "camera_drop" || t == "camera_freeze";
   }

@@ -189,7 +189,7 @@ bool SimAutopilot::pilot_mode_switch(FlightMode mode, int64_t now_ns) {
                                      false});
     return false;
   }
-  set_mode(mode, now_ns, "the pilot's RC mode switch", false);
+  set_mode(mode, now_ns, kPilotSwitchReason, false);
   return true;
 }
 

@@ -69,6 +69,8 @@ class ControlCore {
   void watch_authority(const drivers::AutopilotTelemetry& autopilot, int64_t now_ns,
                        ControlOutputs& out);
   void on_state_entered(const Transition& t, ControlOutputs& out);
+  /// An accepted snapshot within snapshot_hold_s: an estimate HOLD can hold on.
+  bool snapshot_fresh(int64_t now_ns) const;
   void set_hold_target(int64_t now_ns);
   void hold(int64_t now_ns, bool have_path, FollowInput& fin, ControlOutputs& out);
 

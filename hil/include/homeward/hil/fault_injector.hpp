@@ -61,6 +61,8 @@ class Bench;
 
 /// The kinds above, in the order the fault matrix flies them.
 const std::vector<std::string>& fault_kinds();
+/// The kinds where the pilot or the autopilot takes the vehicle from homeward.
+bool is_takeover_fault(const std::string& type);
 
 /// map_corrupt's damage: overwrites 64 bytes a third of the way into the map's first segment,
 /// inside some vertex's record, as a failing flash cell would (the store's CRCs must catch it).

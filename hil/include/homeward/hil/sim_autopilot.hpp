@@ -109,6 +109,9 @@ class SimAutopilot {
   void failsafe_land(int64_t now_ns, const std::string& why);
   /// The pilot's altitude mode that flies without GPS: ArduPilot ALT_HOLD, PX4 ALTCTL.
   static constexpr drivers::FlightMode kPilotMode = drivers::FlightMode::kManual;
+  /// The reason its event gives for an RC mode switch (the real-time runner times the
+  /// pilot_takeover fault from it).
+  static constexpr const char* kPilotSwitchReason = "the pilot's RC mode switch";
   /// How many DO_SET_MODE commands the companion sent.
   uint64_t mode_commands() const { return mode_commands_; }
   /// The offboard-loss timeout of the profile: GUID_TIMEOUT or COM_OF_LOSS_T.
