@@ -4,9 +4,11 @@ add_library(homeward_drivers
   src/mavlink/sha256.cpp
   src/mavlink/frame.cpp
   src/serial/serial_port.cpp
+  src/serial/tcp_stream.cpp
   src/udp/udp_socket.cpp
   src/autopilot/frame_conversion.cpp
   src/autopilot/autopilot_link.cpp
+  src/autopilot/telemetry_streams.cpp
   src/autopilot/autopilot_driver.cpp
   src/can/can_transport.cpp
   src/can/socketcan_transport.cpp

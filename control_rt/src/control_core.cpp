@@ -166,6 +166,11 @@ ipc::CommandVerdict ControlCore::on_command(CommandType c, int64_t now_ns, Contr
     if (mode_pending_) {
       return CommandVerdict::kTemporarilyRejected;  // a mode switch is still in flight
     }
+    if (telemetry_missing_ != 0) {
+      // Without the autopilot's attitude, position or GPS status homeward could neither map
+      // the route nor see GPS fail: not until the telemetry it asked for arrives.
+      return CommandVerdict::kTemporarilyRejected;
+    }
     authority_.hand_back();
     request(FlightMode::kMission, now_ns, out);
     return CommandVerdict::kAccepted;
@@ -382,6 +387,7 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   // Operator commands first: they are what a person asked for.
   if (in.autopilot != nullptr) {
     reported_mode_ = in.autopilot->mode;  // what a request made this cycle switches from
+    telemetry_missing_ = in.autopilot->telemetry_missing;
   }
   for (std::size_t i = 0; i < in.command_count; ++i) {
     const ipc::OperatorCommand& c = in.commands[i];
@@ -441,6 +447,7 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   si.mode_pending = mode_pending_;
   si.mode_sent_ns = mode_sent_ns_;
   si.mode_rejected = mode_rejected_;
+  si.telemetry_missing = in.autopilot != nullptr ? in.autopilot->telemetry_missing : 0;
   const SafetyVerdict verdict = monitor_.evaluate(si);
   transition(machine_.on_safety(verdict, now), out);
 
@@ -490,6 +497,7 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   st.last_transition_cause = static_cast<uint16_t>(last_transition_.cause);
   st.last_transition_t_ns = last_transition_.t_ns;
   st.safety_flags = verdict.flags;
+  st.telemetry_missing = si.telemetry_missing;
   st.t_ns = now;
   st.cross_track_m = out.follow.cross_track_m;
   st.distance_to_home_m = snapshot_seen_ ? snapshot_.distance_to_start_m : 0.0;

@@ -1,5 +1,7 @@
 #include "homeward/control_rt/ground_link.hpp"
 
+#include "homeward/drivers/autopilot/telemetry_streams.hpp"
+
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -11,6 +13,7 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/control_rt/ground_protocol.hpp"
+#include "homeward/drivers/autopilot/telemetry_streams.hpp"
 #include "homeward/drivers/mavlink/constants.hpp"
 #include "homeward/drivers/mavlink/messages.hpp"
 
@@ -170,6 +173,19 @@ void GroundLink::handle(const mav::Frame& f, int64_t now_ns) {
 void GroundLink::set_status(const GroundStatus& status) {
   status_ = status;
   const auto& st = status.control;
+  if (st.telemetry_missing != reported_missing_) {
+    // One line when the set of missing autopilot messages changes, naming them.
+    char names[64];
+    char line[80];
+    if (st.telemetry_missing != 0) {
+      std::snprintf(line, sizeof(line), "telemetry missing: %s",
+                    drivers::describe_missing(st.telemetry_missing, names, sizeof(names)));
+    } else {
+      std::snprintf(line, sizeof(line), "telemetry restored");
+    }
+    text(st.telemetry_missing != 0 ? mav::kSeverityWarning : mav::kSeverityInfo, line);
+    reported_missing_ = st.telemetry_missing;
+  }
   const uint32_t held = std::min(st.verdict_count, ipc::ControlStatus::kVerdicts);
   for (uint32_t k = st.verdict_count - held; k < st.verdict_count; ++k) {
     const auto& v = st.verdicts[k % ipc::ControlStatus::kVerdicts];

@@ -1,6 +1,7 @@
 #include "homeward/control_rt/safety_monitor.hpp"
 
 #include "homeward/common/clock.hpp"
+#include "homeward/drivers/autopilot/telemetry_streams.hpp"
 
 namespace homeward::control {
 
@@ -74,6 +75,10 @@ SafetyVerdict SafetyMonitor::evaluate(const SafetyInputs& in) const {
     v.flags |= kFlagModeRejected;
   }
 
+  if (in.telemetry_missing != 0) {
+    v.flags |= kFlagTelemetryMissing;
+  }
+
   if (!in.vision_required) {
     return v;  // IDLE, LEARN, MANUAL: the autopilot or the pilot flies; flags only
   }
@@ -102,6 +107,11 @@ SafetyVerdict SafetyMonitor::evaluate(const SafetyInputs& in) const {
       v.flags |= kFlagLocalizationWeak;
       raise(Action::kHold, Cause::kLocalizationWeak);
     }
+  }
+  // Without ATTITUDE the setpoint's heading and the gimbal's stabilisation run on an old
+  // attitude: hover on vision until it comes back (the driver asks for it again).
+  if ((in.telemetry_missing & (1u << static_cast<int>(drivers::TelemetryStream::kAttitude))) != 0) {
+    raise(Action::kHold, Cause::kTelemetryMissing);
   }
   if ((v.flags & kFlagGimbalOffline) != 0 && config_.gimbal_offline_action == "hold") {
     raise(Action::kHold, Cause::kGimbalOffline);

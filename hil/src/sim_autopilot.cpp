@@ -89,11 +89,71 @@ SimAutopilot::SimAutopilot(const SimAutopilotConfig& config, const VehicleConfig
       rng_(seed * 134775813u + 1),
       encoder_(1, mav::kCompAutopilot),
       mission_rx_(1, mav::kCompAutopilot) {
+  if (profile_ == drivers::AutopilotProfile::kPx4) {
+    using drivers::TelemetryStream;
+    auto every = [](double hz) { return static_cast<int64_t>(1e9 / hz); };
+    stream_interval_ns_[static_cast<std::size_t>(TelemetryStream::kAttitude)] =
+        every(config_.attitude_rate_hz);
+    stream_interval_ns_[static_cast<std::size_t>(TelemetryStream::kLocalPosition)] =
+        every(config_.position_rate_hz);
+    stream_interval_ns_[static_cast<std::size_t>(TelemetryStream::kGpsRaw)] =
+        every(config_.gps_rate_hz);
+    stream_interval_ns_[static_cast<std::size_t>(TelemetryStream::kSysStatus)] = kNsPerSecond;
+    stream_interval_ns_[static_cast<std::size_t>(TelemetryStream::kVfrHud)] = kNsPerSecond / 4;
+  }
   // An autopilot refuses, in its MISSION_ACK, a mission it cannot fly.
   mission_rx_.set_validator([this](const drivers::mission::Mission& m) {
     return flight_plan(site_, m).valid ? drivers::mission::kResultAccepted
                                        : drivers::mission::kResultUnsupported;
   });
+}
+
+uint8_t SimAutopilot::set_message_interval(uint32_t msgid, float interval_us) {
+  for (std::size_t i = 0; i < drivers::kTelemetryStreamCount; ++i) {
+    if (drivers::message_id(static_cast<drivers::TelemetryStream>(i)) != msgid) {
+      continue;
+    }
+    // common.xml: -1 stops the message, 0 asks for its default rate, else the interval in us.
+    stream_interval_ns_[i] = interval_us < 0.0f    ? 0
+                             : interval_us == 0.0f ? kNsPerSecond
+                                                   : static_cast<int64_t>(interval_us) * 1000;
+    return mav::kResultAccepted;
+  }
+  return mav::kResultFailed;  // a message this autopilot does not stream
+}
+
+void SimAutopilot::request_data_stream(uint8_t stream_id, uint16_t rate_hz, bool start) {
+  using drivers::TelemetryStream;
+  // ArduPilot's stream groups (GCS_Mavlink.cpp's STREAM_* lists); 0 is every group.
+  auto in_group = [stream_id](TelemetryStream s) {
+    switch (s) {
+      case TelemetryStream::kAttitude:
+        return stream_id == 10;
+      case TelemetryStream::kLocalPosition:
+        return stream_id == 6;
+      case TelemetryStream::kGpsRaw:
+      case TelemetryStream::kSysStatus:
+        return stream_id == 2;
+      case TelemetryStream::kVfrHud:
+        return stream_id == 11;
+    }
+    return false;
+  };
+  for (std::size_t i = 0; i < drivers::kTelemetryStreamCount; ++i) {
+    if (stream_id == 0 || in_group(static_cast<TelemetryStream>(i))) {
+      stream_interval_ns_[i] = start && rate_hz > 0 ? kNsPerSecond / rate_hz : 0;
+    }
+  }
+}
+
+bool SimAutopilot::stream_due(drivers::TelemetryStream stream, int64_t now_ns,
+                              int64_t& next_ns) const {
+  const int64_t interval = stream_interval_ns_[static_cast<std::size_t>(stream)];
+  if (interval <= 0 || now_ns < next_ns) {
+    return false;
+  }
+  next_ns = now_ns + interval;
+  return true;
 }
 
 void SimAutopilot::set_mission(const std::vector<Eigen::Vector3d>& waypoints, double speed_mps) {
@@ -218,6 +278,11 @@ void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
     accept_uploaded_mission(now_ns);
     return;
   }
+  mav::RequestDataStream rds;
+  if (mav::decode(f, rds)) {
+    request_data_stream(rds.req_stream_id, rds.req_message_rate, rds.start_stop != 0);
+    return;
+  }
   if (mav::decode(f, sp)) {
     const Eigen::Quaterniond q(sp.q[0], sp.q[1], sp.q[2], sp.q[3]);
     const drivers::Euler ned = drivers::rotation_to_euler(q.normalized().toRotationMatrix());
@@ -256,11 +321,15 @@ void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
         set_mode(wanted, now_ns, "commanded by the companion", false);
         failsafe_ = Failsafe::kNone;
       }
+    } else if (cmd.command == mav::kCmdSetMessageInterval) {
+      result = set_message_interval(static_cast<uint32_t>(cmd.param1), cmd.param2);
     } else if (cmd.command == mav::kCmdComponentArmDisarm) {
       armed_ = cmd.param1 > 0.5f;
     } else if (cmd.command == mav::kCmdMissionStart) {
+      ++mode_commands_;  // a mode switch too: to AUTO
       if (gps_ok_ && armed_ && !mission_.empty()) {
-        set_mode(FlightMode::kMission, now_ns, "MISSION_START", false);
+        set_mode(FlightMode::kMission, now_ns, "MISSION_START from the companion", false);
+        failsafe_ = Failsafe::kNone;
       } else {
         result = mav::kResultDenied;
       }
@@ -519,7 +588,8 @@ void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vect
     put(encoder_.encode(hb, buf));
     next_heartbeat_ns_ = now_ns + kNsPerSecond;
   }
-  if (now_ns >= next_attitude_ns_) {
+  using drivers::TelemetryStream;
+  if (stream_due(TelemetryStream::kAttitude, now_ns, next_attitude_ns_)) {
     mav::Attitude att;
     att.time_boot_ms = boot_ms;
     const drivers::Euler ned = drivers::attitude_enu_flu_to_ned_frd(
@@ -532,9 +602,8 @@ void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vect
     att.pitchspeed = static_cast<float>(w.y());
     att.yawspeed = static_cast<float>(w.z());
     put(encoder_.encode(att, buf));
-    next_attitude_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.attitude_rate_hz);
   }
-  if (gps_ok_ && now_ns >= next_position_ns_) {
+  if (gps_ok_ && stream_due(TelemetryStream::kLocalPosition, now_ns, next_position_ns_)) {
     mav::LocalPositionNed pos;
     pos.time_boot_ms = boot_ms;
     const Eigen::Vector3d p = drivers::enu_to_ned(p_est_);
@@ -546,11 +615,10 @@ void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vect
     pos.vy = static_cast<float>(v.y());
     pos.vz = static_cast<float>(v.z());
     put(encoder_.encode(pos, buf));
-    next_position_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.position_rate_hz);
   }
-  if (now_ns >= next_hud_ns_) {
-    // VFR_HUD at 4 Hz (PX4's and ArduPilot's default rate): altitude and vertical speed from
-    // the baro-aided estimate, which GPS loss leaves valid.
+  if (stream_due(TelemetryStream::kVfrHud, now_ns, next_hud_ns_)) {
+    // VFR_HUD: altitude and vertical speed from the baro-aided estimate, which GPS loss
+    // leaves valid.
     mav::VfrHud hud;
     hud.groundspeed = static_cast<float>(v_est_.head<2>().norm());
     hud.alt = static_cast<float>(site_.alt0_m + p_est_.z());
@@ -558,9 +626,8 @@ void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vect
     hud.heading = static_cast<int16_t>(std::lround(
         std::fmod(90.0 - truth.yaw * 180.0 / M_PI + 720.0, 360.0)));  // compass: 0 north, cw
     put(encoder_.encode(hud, buf));
-    next_hud_ns_ = now_ns + kNsPerSecond / 4;
   }
-  if (now_ns >= next_gps_ns_) {
+  if (stream_due(TelemetryStream::kGpsRaw, now_ns, next_gps_ns_)) {
     mav::GpsRawInt gps;
     gps.time_usec = static_cast<uint64_t>((now_ns - boot_ns_) / 1000);
     const Eigen::Vector3d p = truth.p_enu + gps_error_;
@@ -571,16 +638,14 @@ void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vect
     gps.eph = gps_ok_ ? 80 : 9999;
     gps.epv = gps_ok_ ? 120 : 9999;
     put(encoder_.encode(gps, buf));
-    next_gps_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.gps_rate_hz);
   }
-  if (now_ns >= next_sys_ns_) {
+  if (stream_due(TelemetryStream::kSysStatus, now_ns, next_sys_ns_)) {
     mav::SysStatus sys;
     const double hours = ns_to_seconds(now_ns - boot_ns_) / 3600.0;
     sys.voltage_battery = static_cast<uint16_t>(std::max(21.0, 25.2 - 6.0 * hours) * 1000.0);
     sys.battery_remaining = static_cast<int8_t>(std::max(0.0, 100.0 - 150.0 * hours));
     sys.current_battery = 3500;
     put(encoder_.encode(sys, buf));
-    next_sys_ns_ = now_ns + kNsPerSecond;
   }
 }
 

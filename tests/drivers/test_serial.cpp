@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <cstring>
@@ -81,6 +83,63 @@ TEST(SerialPort, DetectsTheDeviceGoingAwayAndReopensWhenItIsBack) {
   EXPECT_FALSE(port.ensure_open(0, 500 * kNsPerMs));
   EXPECT_FALSE(port.ensure_open(100 * kNsPerMs, 500 * kNsPerMs));
   EXPECT_EQ(port.stats().opens, 1u);
+}
+
+// A listening TCP socket on loopback: the SITL side of `tcp:127.0.0.1:PORT`.
+struct TcpListener {
+  int fd = -1;
+  int port = 0;
+  TcpListener() {
+    fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    EXPECT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0);
+    EXPECT_EQ(::listen(fd, 2), 0);
+    socklen_t len = sizeof(a);
+    getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+    port = ntohs(a.sin_port);
+  }
+  ~TcpListener() { ::close(fd); }
+  std::string device() const { return "tcp:127.0.0.1:" + std::to_string(port); }
+};
+
+TEST(SerialPort, CarriesBytesOverATcpStreamAndReconnectsAfterTheServerDrops) {
+  TcpListener server;
+  drivers::SerialPort port(server.device(), 921600);
+  ASSERT_TRUE(port.open()) << port.last_error();
+  const int peer = ::accept(server.fd, nullptr, nullptr);
+  ASSERT_GE(peer, 0);
+  const uint8_t hello[] = {0xFD, 1, 2, 3};
+  ASSERT_TRUE(port.write(hello, sizeof(hello), 50));
+  uint8_t got[16] = {};
+  ASSERT_EQ(::read(peer, got, sizeof(got)), 4);
+  EXPECT_EQ(std::memcmp(got, hello, 4), 0);
+  ASSERT_EQ(::write(peer, "abc", 3), 3);
+  EXPECT_EQ(port.read(got, sizeof(got), 200), 3);
+
+  ::close(peer);  // SITL restarted: the stream ends
+  EXPECT_EQ(port.read(got, sizeof(got), 200), -1);
+  EXPECT_FALSE(port.is_open());
+  EXPECT_EQ(port.stats().disconnects, 1u);
+  EXPECT_TRUE(port.ensure_open(10 * kNsPerSecond)) << port.last_error();
+  const int again = ::accept(server.fd, nullptr, nullptr);
+  EXPECT_GE(again, 0);
+  ::close(again);
+}
+
+TEST(SerialPort, ATcpDeviceWithNothingListeningOrNoPortIsAClearError) {
+  int port_number = 0;
+  {
+    TcpListener gone;
+    port_number = gone.port;
+  }
+  drivers::SerialPort refused("tcp:127.0.0.1:" + std::to_string(port_number), 921600);
+  EXPECT_FALSE(refused.open());
+  EXPECT_NE(refused.last_error().find("connect"), std::string::npos) << refused.last_error();
+  drivers::SerialPort malformed("tcp:127.0.0.1", 921600);
+  EXPECT_FALSE(malformed.open());
+  EXPECT_NE(malformed.last_error().find("tcp:HOST:PORT"), std::string::npos);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <optional>
 #include <vector>
@@ -96,6 +97,41 @@ TEST(SimAutopilot, TelemetryDecodesAsARealAutopilotWould) {
   EXPECT_EQ(tel.gps_satellites, 14);
   EXPECT_NEAR(tel.position_enu_m[2], 0.0, 2.0);
   EXPECT_EQ(rig.parser_.stats().dropped_total(), 0u);
+}
+
+// What each firmware streams on a companion's port before anyone asks (ArduPilot: HEARTBEAT
+// only, as seen from ArduCopter 4.5.7 SITL on SERIAL1; PX4's onboard instance: its default set).
+std::vector<uint32_t> unasked_message_ids(const std::string& profile) {
+  SimAutopilotConfig c;
+  c.profile = profile;
+  SimAutopilot sim(c, VehicleConfig{}, 1);
+  VehicleModel vehicle(VehicleConfig{}, WindConfig{}, 1);
+  std::vector<uint8_t> bytes;
+  for (int64_t t = 0; t < 3 * kNsPerSecond; t += 2 * kNsPerMs) {
+    sim.transmit(t, vehicle.truth(), bytes);
+  }
+  drivers::mavlink::Parser parser;
+  parser.push(bytes.data(), bytes.size());
+  std::vector<uint32_t> ids;
+  for (drivers::mavlink::Frame f; parser.next(f);) {
+    if (std::find(ids.begin(), ids.end(), f.msgid) == ids.end()) {
+      ids.push_back(f.msgid);
+    }
+  }
+  return ids;
+}
+
+TEST(SimAutopilot, ArduPilotStreamsOnlyWhatTheCompanionAskedFor) {
+  EXPECT_EQ(unasked_message_ids("ardupilot"),
+            std::vector<uint32_t>{drivers::mavlink::Heartbeat::kId});
+  EXPECT_GE(unasked_message_ids("px4").size(), 5u);
+
+  AutopilotRig rig;  // AutopilotLink asks for each message at link-up
+  rig.run(4.0);
+  const auto tel = rig.link_.telemetry(rig.t_);
+  EXPECT_EQ(tel.telemetry_missing, 0);
+  EXPECT_TRUE(tel.gps_ok);
+  EXPECT_GT(tel.attitude_t_ns, rig.t_ - 50 * kNsPerMs);
 }
 
 TEST(SimAutopilot, FliesTheMissionWhenAskedAndRejectsItWithoutGps) {

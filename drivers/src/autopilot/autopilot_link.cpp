@@ -72,6 +72,7 @@ void AutopilotConfig::read(const ConfigNode& n) {
   n.read("thrust_min", thrust_min);
   n.read("thrust_max", thrust_max);
   n.read("signing_key_hex", signing_key_hex);
+  telemetry.read(n.section("telemetry"));
 }
 
 void AutopilotConfig::validate(const ConfigNode& n) const {
@@ -91,6 +92,7 @@ void AutopilotConfig::validate(const ConfigNode& n) const {
   SecretKey k{};
   n.require(signing_key_hex.empty() || parse_signing_key(signing_key_hex, k), "signing_key_hex",
             "must be 64 hexadecimal digits");
+  telemetry.validate(n.section("telemetry"));
 }
 
 uint32_t encode_custom_mode(AutopilotProfile profile, FlightMode mode) {
@@ -193,10 +195,19 @@ void set_mode_params(AutopilotProfile profile, FlightMode mode, float& param2, f
   }
 }
 
+uint16_t mode_command(AutopilotProfile profile, FlightMode mode) {
+  // ArduCopter's AUTO, entered on the ground by DO_SET_MODE, waits for the pilot's throttle
+  // before it takes off (ap.auto_armed); MAV_CMD_MISSION_START switches to AUTO and starts the
+  // mission in one command (GCS_MAVLINK_Copter::handle_command_long_packet).
+  return profile == AutopilotProfile::kArduPilot && mode == FlightMode::kMission ? kCmdMissionStart
+                                                                                 : kCmdDoSetMode;
+}
+
 AutopilotLink::AutopilotLink(const AutopilotConfig& config)
     : config_(config),
       encoder_(config.system_id, config.component_id),
-      mission_(config.target_system, config.target_component) {
+      mission_(config.target_system, config.target_component),
+      streams_(config.telemetry, config.target_system, config.target_component) {
   SecretKey key{};
   if (!config.signing_key_hex.empty() && parse_signing_key(config.signing_key_hex, key)) {
     encoder_.enable_signing(key, 0);
@@ -219,6 +230,7 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     mission_out_len_ += box.used;  // a request beyond the room is asked again on its timeout
     return;
   }
+  streams_.on_frame(f, now_ns);
   Heartbeat hb;
   Attitude att;
   LocalPositionNed pos;
@@ -230,6 +242,7 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     if (hb.type == kMavTypeGcs || hb.autopilot == kMavAutopilotInvalid) {
       return;  // another companion or a ground station, not the autopilot
     }
+    streams_.on_heartbeat(now_ns, seconds_to_ns(config_.link_timeout_s));
     telemetry_.last_heartbeat_ns = now_ns;
     heard_heartbeat_ = true;
     telemetry_.armed = (hb.base_mode & kModeFlagSafetyArmed) != 0;
@@ -267,6 +280,7 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     telemetry_.gps_fix_type = gps.fix_type;
     telemetry_.gps_satellites = gps.satellites_visible;
     telemetry_.gps_ok = gps.fix_type >= kGpsFix3d;
+    streams_.set_gps_ok(telemetry_.gps_ok);
     telemetry_.gps_lat_e7 = gps.lat;
     telemetry_.gps_lon_e7 = gps.lon;
     telemetry_.gps_alt_mm = gps.alt;
@@ -275,7 +289,10 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     telemetry_.battery_voltage_v = sys.voltage_battery / 1000.0;
     telemetry_.battery_remaining_pct = sys.battery_remaining;
   } else if (decode(f, ack)) {
-    if (pending_ && ack.command == kCmdDoSetMode) {
+    if (ack.command == kCmdSetMessageInterval) {
+      streams_.on_ack(ack.result, now_ns);
+    }
+    if (pending_ && ack.command == mode_command(config_.profile, pending_->request.mode)) {
       const bool ok = ack.result == kResultAccepted;
       // IN_PROGRESS (5) is not final: wait for the real answer.
       if (ack.result != 5) {
@@ -389,6 +406,7 @@ std::size_t AutopilotLink::produce(int64_t now_ns, uint8_t* out) {
     n += encode_setpoint(now_ns, out + n);
     next_setpoint_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.setpoint_rate_hz);
   }
+  n += streams_.produce(now_ns, encoder_, out + n);
   if (mission_out_len_ > 0) {
     std::memcpy(out + n, mission_out_.data(), mission_out_len_);
     n += mission_out_len_;
@@ -410,12 +428,14 @@ std::size_t AutopilotLink::produce(int64_t now_ns, uint8_t* out) {
         pending_.reset();
       } else {
         CommandLong cmd;
-        cmd.command = kCmdDoSetMode;
+        cmd.command = mode_command(config_.profile, pending_->request.mode);
         cmd.target_system = config_.target_system;
         cmd.target_component = config_.target_component;
         cmd.confirmation = pending_->confirmation++;
-        cmd.param1 = kModeFlagCustomModeEnabled;
-        set_mode_params(config_.profile, pending_->request.mode, cmd.param2, cmd.param3);
+        if (cmd.command == kCmdDoSetMode) {
+          cmd.param1 = kModeFlagCustomModeEnabled;
+          set_mode_params(config_.profile, pending_->request.mode, cmd.param2, cmd.param3);
+        }  // MISSION_START: param1 and param2 0, the whole mission
         n += encoder_.encode(cmd, out + n);
         ++pending_->attempts;
         pending_->last_sent_ns = now_ns + seconds_to_ns(config_.command_retry_s);
@@ -446,6 +466,7 @@ AutopilotTelemetry AutopilotLink::telemetry(int64_t now_ns) const {
   t.t_ns = now_ns;
   t.link_ok =
       heard_heartbeat_ && now_ns - t.last_heartbeat_ns <= seconds_to_ns(config_.link_timeout_s);
+  t.telemetry_missing = t.link_ok ? streams_.missing_mask() : 0;
   return t;
 }
 

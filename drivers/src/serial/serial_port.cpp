@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "homeward/common/clock.hpp"
+#include "homeward/drivers/serial/tcp_stream.hpp"
 
 namespace homeward::drivers {
 namespace {
@@ -92,6 +93,16 @@ SerialPort::~SerialPort() { close(); }
 
 bool SerialPort::open() {
   close();
+  if (is_tcp_device(device_)) {
+    const int fd = open_tcp_stream(device_, 200, last_error_);
+    if (fd < 0) {
+      return false;
+    }
+    fd_ = fd;
+    ++stats_.opens;
+    last_error_.clear();
+    return true;
+  }
   speed_t speed{};
   if (!baud_constant(baud_, speed)) {
     last_error_ = device_ + ": unsupported baud rate " + std::to_string(baud_);

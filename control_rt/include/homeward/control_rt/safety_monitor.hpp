@@ -25,6 +25,7 @@ enum SafetyFlag : uint32_t {
   kFlagOperatorLost = 1u << 8,
   kFlagModeRejected = 1u << 9,
   kFlagGimbalStatusStale = 1u << 10,  // NodeStatus alive, attitude Status stopped
+  kFlagTelemetryMissing = 1u << 11,   // a requested autopilot message below its rate
 };
 
 struct SafetyConfig {
@@ -78,6 +79,8 @@ struct SafetyInputs {
   bool mode_pending = false;
   int64_t mode_sent_ns = 0;
   bool mode_rejected = false;
+  // drivers::TelemetryStream bits below their requested rate (AutopilotTelemetry).
+  uint8_t telemetry_missing = 0;
 };
 
 class SafetyMonitor {

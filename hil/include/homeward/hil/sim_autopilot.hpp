@@ -25,8 +25,13 @@
 //     the vehicle does not have, as both firmwares refuse it;
 //   - the autopilot's own LAND (failsafe_land: a battery or RC failsafe, BATT_FS_LOW_ACT /
 //     COM_LOW_BAT_ACT).
+// Telemetry streams as the firmware streams it on a companion's port: ArduPilot sends only
+// HEARTBEAT until asked (SRn_* are 0 on SERIAL1 with the defaults; GCS_MAVLINK serves
+// MAV_CMD_SET_MESSAGE_INTERVAL and REQUEST_DATA_STREAM), PX4's onboard MAVLink instance streams
+// its default set unasked (mavlink_main.cpp, MAVLINK_MODE_ONBOARD) and takes the same requests.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -34,6 +39,7 @@
 
 #include "homeward/common/config.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
+#include "homeward/drivers/autopilot/telemetry_streams.hpp"
 #include "homeward/drivers/mavlink/frame.hpp"
 #include "homeward/drivers/mission/mission_protocol.hpp"
 #include "homeward/hil/mission_plan.hpp"
@@ -186,6 +192,11 @@ class SimAutopilot {
           next_sys_ns_ = 0, next_hud_ns_ = 0;
   int64_t boot_ns_ = -1;
   std::vector<uint8_t> pending_out_;  // acknowledgements, sent with the next telemetry
+  // Per drivers::TelemetryStream: the interval it is streamed at, 0: not streamed.
+  std::array<int64_t, drivers::kTelemetryStreamCount> stream_interval_ns_{};
+  uint8_t set_message_interval(uint32_t msgid, float interval_us);
+  void request_data_stream(uint8_t stream_id, uint16_t rate_hz, bool start);
+  bool stream_due(drivers::TelemetryStream stream, int64_t now_ns, int64_t& next_ns) const;
   std::vector<AutopilotEvent> events_;
 };
 

@@ -8,7 +8,8 @@ namespace homeward::ipc {
 enum class ControlState : uint8_t { kIdle = 0, kLearn, kReturn, kHold, kHomeHover, kManual };
 
 struct ControlStatus {
-  static constexpr uint16_t kVersion = 3;  // 2: capture_to_command_ms; 3: verdicts
+  // 2: capture_to_command_ms; 3: verdicts; 4: telemetry_missing
+  static constexpr uint16_t kVersion = 4;
   static constexpr uint32_t kVerdicts = 4;
 
   /// Control's verdict on one operator command (ipc::CommandVerdict), by the command's source
@@ -49,7 +50,9 @@ struct ControlStatus {
   // The last kVerdicts verdicts: verdict i of all is at verdicts[i % kVerdicts].
   Verdict verdicts[kVerdicts] = {};
   uint32_t verdict_count = 0;
-  uint32_t reserved2 = 0;
+  // The autopilot's messages below their requested rate (drivers::TelemetryStream bits).
+  uint8_t telemetry_missing = 0;
+  uint8_t reserved2[3] = {};
 };
 
 }  // namespace homeward::ipc

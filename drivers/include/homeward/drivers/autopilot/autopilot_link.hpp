@@ -16,7 +16,9 @@
 //   to offboard waits until the stream has run for the configured lead (PX4 requires > 2 Hz for
 //   > 1 s before OFFBOARD is accepted);
 // - telemetry (HEARTBEAT, ATTITUDE, LOCAL_POSITION_NED, VFR_HUD, GPS_RAW_INT, SYS_STATUS) into
-//   AutopilotTelemetry in FLU/ENU, and link loss when heartbeats stop;
+//   AutopilotTelemetry in FLU/ENU, and link loss when heartbeats stop; each message requested
+//   at its rate at link-up and after a reboot, and named when it does not come
+//   (telemetry_streams.hpp);
 // - a waypoint mission from the ground station uploaded with the MAVLink mission protocol
 //   (mission_protocol.hpp), its items answered as the autopilot requests them.
 
@@ -28,6 +30,7 @@
 
 #include "homeward/common/config.hpp"
 #include "homeward/drivers/autopilot/autopilot_types.hpp"
+#include "homeward/drivers/autopilot/telemetry_streams.hpp"
 #include "homeward/drivers/mavlink/frame.hpp"
 #include "homeward/drivers/mission/mission_protocol.hpp"
 
@@ -64,6 +67,8 @@ struct AutopilotConfig {
   double thrust_max = 0.9;
   // Optional MAVLink signing of the autopilot link (a 64-hex-digit key).
   std::string signing_key_hex;
+  // The telemetry requested at link-up and after reboots (telemetry_streams.hpp).
+  TelemetryStreamsConfig telemetry;
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
@@ -72,14 +77,18 @@ struct AutopilotConfig {
 /// The autopilot's custom_mode for a FlightMode, and back.
 uint32_t encode_custom_mode(AutopilotProfile profile, FlightMode mode);
 FlightMode decode_custom_mode(AutopilotProfile profile, uint32_t custom_mode);
+/// The command that switches to a mode: MAV_CMD_DO_SET_MODE, or for ArduPilot's AUTO
+/// MAV_CMD_MISSION_START (which also starts the mission from the ground).
+uint16_t mode_command(AutopilotProfile profile, FlightMode mode);
 /// COMMAND_LONG param2/param3 of MAV_CMD_DO_SET_MODE for a mode.
 void set_mode_params(AutopilotProfile profile, FlightMode mode, float& param2, float& param3);
 
 class AutopilotLink {
  public:
-  // Heartbeat, setpoint, mode command and up to kMissionFrames mission frames in one produce().
+  // Heartbeat, setpoint, mode command, a telemetry request and up to kMissionFrames mission
+  // frames in one produce().
   static constexpr std::size_t kMissionFrames = 2;
-  static constexpr std::size_t kOutputCapacity = (4 + kMissionFrames) * mavlink::kMaxFrameLength;
+  static constexpr std::size_t kOutputCapacity = (5 + kMissionFrames) * mavlink::kMaxFrameLength;
 
   explicit AutopilotLink(const AutopilotConfig& config);
 
@@ -140,6 +149,7 @@ class AutopilotLink {
   bool setpoint_new_ = false;
   bool heard_heartbeat_ = false;
   mission::MissionSender mission_;
+  TelemetryStreams streams_;
   // Mission items answering requests that on_frame() received, sent by the next produce().
   std::array<uint8_t, kMissionFrames * mavlink::kMaxFrameLength> mission_out_{};
   std::size_t mission_out_len_ = 0;

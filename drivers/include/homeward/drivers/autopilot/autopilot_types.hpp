@@ -75,6 +75,8 @@ struct AutopilotTelemetry {
   // Battery.
   double battery_voltage_v = 0.0;
   int8_t battery_remaining_pct = -1;
+  // Bit i: TelemetryStream i is below its requested rate (telemetry_streams.hpp).
+  uint8_t telemetry_missing = 0;
   // Link health (this driver's counters).
   uint64_t frames_in = 0;
   uint64_t frames_dropped = 0;

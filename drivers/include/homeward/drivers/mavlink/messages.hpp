@@ -204,6 +204,31 @@ struct VfrHud {
 };
 static_assert(message_definition_ok<VfrHud>());
 
+/// REQUEST_DATA_STREAM (66): the older way to ask for telemetry, by stream group
+/// (MAV_DATA_STREAM), for an autopilot that refuses MAV_CMD_SET_MESSAGE_INTERVAL. Deprecated in
+/// common.xml but still served by ArduPilot (GCS_MAVLINK::handle_request_data_stream).
+struct RequestDataStream {
+  static constexpr uint32_t kId = 66;
+  static constexpr std::string_view kName = "REQUEST_DATA_STREAM";
+  static constexpr uint8_t kCrcExtra = 148;
+  static constexpr FieldSpec kFields[] = {
+      {"uint16_t", "req_message_rate", 0, false}, {"uint8_t", "target_system", 0, false},
+      {"uint8_t", "target_component", 0, false},  {"uint8_t", "req_stream_id", 0, false},
+      {"uint8_t", "start_stop", 0, false},
+  };
+  uint16_t req_message_rate = 0;
+  uint8_t target_system = 0;
+  uint8_t target_component = 0;
+  uint8_t req_stream_id = 0;
+  uint8_t start_stop = 0;
+  template <class S>
+  static auto tie(S& s) {
+    return std::tie(s.req_message_rate, s.target_system, s.target_component, s.req_stream_id,
+                    s.start_stop);
+  }
+};
+static_assert(message_definition_ok<RequestDataStream>());
+
 /// COMMAND_LONG (76): A command (MAV_CMD) with seven float parameters.
 struct CommandLong {
   static constexpr uint32_t kId = 76;
@@ -613,10 +638,10 @@ struct NamedValueFloat {
   }
 };
 
-using AllMessages =
-    std::tuple<Heartbeat, SysStatus, GpsRawInt, Attitude, LocalPositionNed, VfrHud, CommandLong,
-               CommandAck, SetAttitudeTarget, AttitudeTarget, SetPositionTargetLocalNed,
-               GimbalDeviceSetAttitude, GimbalDeviceAttitudeStatus, MissionCurrent, MissionCount,
-               MissionAck, MissionRequestInt, MissionItemInt, StatusText, NamedValueFloat>;
+using AllMessages = std::tuple<Heartbeat, SysStatus, GpsRawInt, Attitude, LocalPositionNed, VfrHud,
+                               RequestDataStream, CommandLong, CommandAck, SetAttitudeTarget,
+                               AttitudeTarget, SetPositionTargetLocalNed, GimbalDeviceSetAttitude,
+                               GimbalDeviceAttitudeStatus, MissionCurrent, MissionCount, MissionAck,
+                               MissionRequestInt, MissionItemInt, StatusText, NamedValueFloat>;
 
 }  // namespace homeward::drivers::mavlink
