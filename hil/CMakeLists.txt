@@ -16,14 +16,21 @@ target_link_libraries(homeward-render-bench PRIVATE homeward::hil_sim opencv_img
 
 target_sources(homeward_hil_sim PRIVATE
   src/vehicle_model.cpp
+  src/quad_frame.cpp
   src/gimbal_model.cpp
   src/sim_autopilot.cpp
+  src/sitl_config.cpp
+  src/sitl_json.cpp
+  src/ardupilot_sitl.cpp
+  src/child_process.cpp
   src/mission_plan.cpp
   src/sim_gimbal.cpp
   src/scenario.cpp
   src/bench.cpp
 )
 target_link_libraries(homeward_hil_sim PUBLIC homeward::drivers homeward::ipc)
+# ArduPilot SITL and config/ardupilot/homeward.parm are found beside the source tree.
+target_compile_definitions(homeward_hil_sim PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The mission runner: bench, perception and control together, and the report.
 add_library(homeward_hil_mission
@@ -31,7 +38,6 @@ add_library(homeward_hil_mission
   src/mission_report.cpp
   src/report_plots.cpp
   src/lockstep_mission.cpp
-  src/child_process.cpp
   src/realtime_bench.cpp
   src/realtime_mission.cpp
   src/fault_matrix.cpp

@@ -1,28 +1,51 @@
 #include "homeward/hil/bench.hpp"
 
+#include <unistd.h>
+
+#include <stdexcept>
+
 #include "homeward/common/clock.hpp"
+#include "homeward/hil/ardupilot_sitl.hpp"
 
 namespace homeward::hil {
 
-Bench::Bench(const Scenario& scenario, const CameraMount& mount, bool preload_mission)
+namespace {
+
+std::unique_ptr<AutopilotBackend> make_autopilot(const Scenario& sc, const std::string& work_dir) {
+  if (sc.autopilot.backend == "sitl") {
+    const std::string dir =
+        work_dir.empty() ? "/tmp/homeward-sitl-" + std::to_string(getpid()) : work_dir;
+    return std::make_unique<ArduPilotSitl>(sc.autopilot, sc.vehicle, Site{}, dir);
+  }
+  return std::make_unique<SimAutopilot>(sc.autopilot, sc.vehicle, sc.seed);
+}
+
+}  // namespace
+
+Bench::Bench(const Scenario& scenario, const CameraMount& mount, bool preload_mission,
+             const std::string& work_dir)
     : world_(std::make_unique<World>(scenario.world, scenario.seed, scenario.route_with_home())),
       mount_(mount),
       vehicle_(scenario.vehicle, scenario.wind, scenario.seed),
       gimbal_(scenario.gimbal),
-      autopilot_(scenario.autopilot, scenario.vehicle, scenario.seed),
+      autopilot_(make_autopilot(scenario, work_dir)),
       gimbal_node_(gimbal_),
       renderer_(std::make_unique<StereoRenderer>(*world_, scenario.camera, scenario.seed)),
       route_mission_(mission_for_scenario(scenario)) {
   vehicle_.reset(Eigen::Vector3d::Zero(), 0.0);
   if (preload_mission) {
-    const FlightPlan plan = flight_plan(Site{}, route_mission_);
-    autopilot_.set_mission(plan.waypoints, plan.speed_mps);
+    auto* sim = dynamic_cast<SimAutopilot*>(autopilot_.get());
+    if (sim == nullptr) {
+      throw std::runtime_error("a SITL autopilot takes its mission over MAVLink only");
+    }
+    const FlightPlan plan =
+        flight_plan(Site{}, route_mission_, scenario.autopilot.profile == "ardupilot");
+    sim->set_mission(plan.waypoints, plan.speed_mps);
   }
 }
 
 void Bench::step(int64_t now_ns, double dt) {
-  const ActuatorCommand cmd = autopilot_.control(now_ns, vehicle_.truth(), dt);
-  vehicle_.step(cmd, dt);
+  autopilot_->step(now_ns, dt, vehicle_);
   const auto& t = vehicle_.truth();
   gimbal_.step(ns_to_seconds(now_ns), dt, t.roll, t.pitch, t.yaw);
 }

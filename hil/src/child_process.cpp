@@ -14,7 +14,8 @@
 
 namespace homeward::hil {
 
-ChildProcess::ChildProcess(const std::vector<std::string>& args, const std::string& log_file)
+ChildProcess::ChildProcess(const std::vector<std::string>& args, const std::string& log_file,
+                           const std::string& working_dir)
     : name_(std::filesystem::path(args.at(0)).filename().string()) {
   std::vector<std::string> copy = args;
   std::vector<char*> argv;
@@ -37,6 +38,9 @@ ChildProcess::ChildProcess(const std::vector<std::string>& args, const std::stri
       dup2(fd, STDOUT_FILENO);
       dup2(fd, STDERR_FILENO);
       close(fd);
+    }
+    if (!working_dir.empty() && chdir(working_dir.c_str()) != 0) {
+      _exit(126);
     }
     execv(argv[0], argv.data());
     _exit(127);

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <memory>
 #include <random>
+#include <stdexcept>
 
 #include "homeward/common/clock.hpp"
 #include "homeward/control_rt/control_config.hpp"
@@ -72,7 +73,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   pc.localisation_thread = false;
 
   // The operator uploads the route over the ground link (below): the autopilot starts empty.
-  Bench bench(sc, cc.mount, false);
+  Bench bench(sc, cc.mount, false, options.out_dir + "/sitl");
   bench.set_parallel_rendering(true);
   control::ControlCore core(cc);
   drivers::AutopilotLink link(cc.autopilot);
@@ -297,12 +298,15 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     const drivers::AutopilotTelemetry telemetry = link.telemetry(t);
     // First the route as a waypoint mission (the mission protocol to the companion, which
     // relays it to the autopilot), then MISSION_START once the autopilot has accepted it.
-    if (!upload_started && t >= kNsPerSecond / 2) {
+    // (The firmware stores a mission only once it has booted: the operator waits for the
+    // vehicle armed on the pad, as a pilot's checklist has it.)
+    if (!upload_started && t >= kNsPerSecond / 2 && telemetry.armed) {
       op.upload_route(bench.route_mission(), options.out_dir + "/route.waypoints", t);
       upload_started = true;
     }
     const bool autopilot_accepted = upload_started && op.autopilot_accepted(t);
-    if (!mission_started && autopilot_accepted) {
+    // The pilot has armed it on the pad (ArduPilot SITL: once its pre-arm checks pass).
+    if (!mission_started && autopilot_accepted && telemetry.armed) {
       op.say(ipc::CommandType::kStartMission);
       mission_started = true;
     }
@@ -335,7 +339,13 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
             const Eigen::Vector3d d = back[i] - back[i + 1];  // the taught direction of the leg
             yaw.push_back(std::atan2(d.y(), d.x()));
           }
-          bench.autopilot().restart_mission(back, sc.return_speed_mps, yaw, t);
+          auto* sim = dynamic_cast<SimAutopilot*>(&bench.autopilot());
+          if (sim == nullptr) {
+            throw std::runtime_error(
+                "return.control: gps flies the route back as a new GPS mission, which the bench "
+                "uploads only to its simulated autopilot (backend: sim)");
+          }
+          sim->restart_mission(back, sc.return_speed_mps, yaw, t);
           perception->on_command(ipc::CommandType::kReturn);
           faults.on_return_started(t);
           returning_gps = true;

@@ -31,14 +31,20 @@ Eigen::Vector2d lat_lon_to_enu(const Site& site, int32_t lat, int32_t lon) {
 
 drivers::mission::Mission mission_for_route(const Site& site,
                                             const std::vector<Eigen::Vector2d>& route,
-                                            double altitude_m, double speed_mps) {
+                                            double altitude_m, double speed_mps, bool home_item) {
   namespace dm = drivers::mission;
-  if (route.size() + 2 > dm::kMaxItems) {
+  if (route.size() + 2 + (home_item ? 1 : 0) > dm::kMaxItems) {
     throw std::invalid_argument("a route of " + std::to_string(route.size()) +
                                 " points does not fit a mission of " +
                                 std::to_string(dm::kMaxItems) + " items");
   }
   dm::Mission m;
+  if (home_item) {
+    dm::Item& home = m.items[m.count++];
+    home.command = dm::kCmdNavWaypoint;
+    enu_to_lat_lon(site, 0.0, 0.0, home.x, home.y);
+    home.z = 0.0f;
+  }
   dm::Item& speed = m.items[m.count++];
   speed.command = kCmdDoChangeSpeed;
   speed.frame = drivers::mavlink::kFrameMission;
@@ -59,13 +65,15 @@ drivers::mission::Mission mission_for_route(const Site& site,
 }
 
 drivers::mission::Mission mission_for_scenario(const Scenario& sc) {
-  return mission_for_route(Site{}, sc.waypoints, sc.altitude_m, sc.learn_speed_mps);
+  return mission_for_route(Site{}, sc.waypoints, sc.altitude_m, sc.learn_speed_mps,
+                           sc.autopilot.profile == "ardupilot");
 }
 
-FlightPlan flight_plan(const Site& site, const drivers::mission::Mission& mission) {
+FlightPlan flight_plan(const Site& site, const drivers::mission::Mission& mission,
+                       bool item0_is_home) {
   namespace dm = drivers::mission;
   FlightPlan plan;
-  for (uint16_t i = 0; i < mission.count; ++i) {
+  for (uint16_t i = item0_is_home ? 1 : 0; i < mission.count; ++i) {
     const dm::Item& it = mission.items[i];
     if (it.command == kCmdDoChangeSpeed) {
       if (it.param2 > 0.0f) {

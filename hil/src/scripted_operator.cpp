@@ -51,7 +51,14 @@ void ScriptedOperator::tick(int64_t t, bool link_down) {
       ++refused_commands_;
       std::printf("[%7.2f s] operator: command %u refused (MAV_RESULT %u)\n", ns_to_seconds(t),
                   static_cast<unsigned>(ack.command), static_cast<unsigned>(ack.result));
+      if (ack.command == control::ground::kCmdMissionStart && ack.result == 1) {
+        start_retry_ns_ = t + 2 * kNsPerSecond;  // TEMPORARILY_REJECTED: ask again shortly
+      }
     }
+  }
+  if (start_retry_ns_ >= 0 && t >= start_retry_ns_ && !link_down) {
+    start_retry_ns_ = -1;
+    say(ipc::CommandType::kStartMission);
   }
   if (link_down) {
     return;
@@ -83,7 +90,7 @@ bool ScriptedOperator::autopilot_accepted(int64_t t) {
   const auto& texts = station_.vehicle().texts;
   for (; texts_seen_ < texts.size(); ++texts_seen_) {
     const std::string& line = texts[texts_seen_];
-    if (line.rfind("mission:", 0) == 0) {
+    if (line.rfind("mission:", 0) == 0 || line.rfind("telemetry", 0) == 0) {
       std::printf("[%7.2f s] operator: %s\n", ns_to_seconds(t), line.c_str());
     }
     accepted_ = accepted_ || line.rfind(control::ground::kMissionAcceptedText, 0) == 0;

@@ -17,6 +17,11 @@ using drivers::FlightMode;
 namespace mav = drivers::mavlink;
 
 void FirmwareParams::read(const ConfigNode& n) {
+  for (const char* k : {"GUID_TIMEOUT", "FS_EKF_ACTION"}) {
+    if (n.has(k)) {
+      ardupilot_given.emplace_back(k);
+    }
+  }
   n.read("GUID_TIMEOUT", guid_timeout_s);
   n.read("FS_EKF_ACTION", fs_ekf_action);
   n.read("COM_OF_LOSS_T", of_loss_timeout_s);
@@ -43,6 +48,8 @@ void FirmwareParams::validate(const ConfigNode& n) const {
 
 void SimAutopilotConfig::read(const ConfigNode& n) {
   n.read("profile", profile);
+  n.read("backend", backend);
+  sitl.read(n.section("sitl"));
   params.read(n.section("params"));
   n.read("gps_sigma_m", gps_sigma_m);
   n.read("gps_vertical_sigma_m", gps_vertical_sigma_m);
@@ -69,6 +76,10 @@ void SimAutopilotConfig::read(const ConfigNode& n) {
 
 void SimAutopilotConfig::validate(const ConfigNode& n) const {
   n.require(profile == "ardupilot" || profile == "px4", "profile", "must be ardupilot or px4");
+  n.require(backend == "sim" || backend == "sitl", "backend", "must be sim or sitl");
+  n.require(backend == "sim" || profile == "ardupilot", "backend",
+            "sitl is ArduPilot's firmware: it needs profile ardupilot");
+  sitl.validate(n.section("sitl"));
   n.require(gps_sigma_m >= 0.0 && gps_vertical_sigma_m >= 0.0 && baro_sigma_m >= 0.0, "gps_sigma_m",
             "noise must be >= 0");
   n.require(gps_tau_s > 0.0, "gps_tau_s", "must be > 0");
@@ -103,8 +114,8 @@ SimAutopilot::SimAutopilot(const SimAutopilotConfig& config, const VehicleConfig
   }
   // An autopilot refuses, in its MISSION_ACK, a mission it cannot fly.
   mission_rx_.set_validator([this](const drivers::mission::Mission& m) {
-    return flight_plan(site_, m).valid ? drivers::mission::kResultAccepted
-                                       : drivers::mission::kResultUnsupported;
+    return flight_plan(site_, m, item0_is_home()).valid ? drivers::mission::kResultAccepted
+                                                        : drivers::mission::kResultUnsupported;
   });
 }
 
@@ -169,7 +180,7 @@ void SimAutopilot::accept_uploaded_mission(int64_t now_ns) {
   if (!mission_rx_.take_mission(m)) {
     return;
   }
-  const FlightPlan plan = flight_plan(site_, m);
+  const FlightPlan plan = flight_plan(site_, m, item0_is_home());
   set_mission(plan.waypoints, plan.speed_mps);
   char line[96];
   std::snprintf(line, sizeof(line), "mission of %zu waypoints at %.1f m/s uploaded",

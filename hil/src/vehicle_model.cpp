@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "homeward/common/camera_mount.hpp"
 
 namespace homeward::hil {
@@ -47,9 +49,10 @@ void VehicleModel::reset(const Eigen::Vector3d& p_enu, double yaw) {
   truth_.p_enu = p_enu;
   truth_.yaw = yaw;
   truth_.landed = p_enu.z() <= 0.0;
+  C_enu_flu_ = rotation_from_euler(0.0, 0.0, yaw);
 }
 
-void VehicleModel::step(const ActuatorCommand& cmd, double dt) {
+void VehicleModel::update_wind(double dt) {
   auto& s = truth_;
   // Gusts: an Ornstein-Uhlenbeck process per axis (horizontal sigma gust/2.5, so the gust
   // speed is reached about 1% of the time; vertical a quarter of that), clamped to gust_mps.
@@ -63,7 +66,11 @@ void VehicleModel::step(const ActuatorCommand& cmd, double dt) {
   }
   s.wind_enu = Eigen::Vector3d(wind_.mean_mps[0], wind_.mean_mps[1], wind_.mean_mps[2]) + gust_ +
                extra_wind_;
+}
 
+void VehicleModel::step(const ActuatorCommand& cmd, double dt) {
+  auto& s = truth_;
+  update_wind(dt);
   // Attitude: first-order lags, tilt limited.
   const double max_tilt = config_.max_tilt_rad;
   const double roll_sp = std::clamp(cmd.roll_rad, -max_tilt, max_tilt);
@@ -81,10 +88,47 @@ void VehicleModel::step(const ActuatorCommand& cmd, double dt) {
   // Body rates (small-angle: Euler rates are close to body rates in hover and cruise).
   s.rates_flu = Eigen::Vector3d(droll / dt, dpitch / dt, yaw_rate);
 
-  // Forces: thrust along body z, gravity, drag against the air.
   const double thrust =
       std::clamp(cmd.thrust_n, 0.0, config_.max_thrust_to_weight * config_.mass_kg * kGravity);
-  const Eigen::Matrix3d C_enu_flu = rotation_from_euler(s.roll, s.pitch, s.yaw);
+  translate(thrust, rotation_from_euler(s.roll, s.pitch, s.yaw), dt);
+}
+
+void VehicleModel::step_rigid(const QuadWrench& wrench, const Eigen::Vector3d& inertia,
+                              double damping, double dt) {
+  auto& s = truth_;
+  update_wind(dt);
+  if (s.landed && wrench.thrust_n < config_.mass_kg * kGravity) {
+    // On its feet: the ground holds it level, whatever the motors' differential torque.
+    C_enu_flu_ = rotation_from_euler(0.0, 0.0, s.yaw);
+    s.roll = s.pitch = 0.0;
+    s.rates_flu.setZero();
+  } else {
+    const Eigen::Vector3d& w = s.rates_flu;
+    const Eigen::Vector3d Iw = inertia.cwiseProduct(w);
+    const Eigen::Vector3d w_dot =
+        (wrench.torque_flu - w.cross(Iw) - damping * w).cwiseQuotient(inertia);
+    s.rates_flu += w_dot * dt;
+    // C <- C exp([w dt]x), kept on SO(3) through the quaternion.
+    const Eigen::Vector3d phi = s.rates_flu * dt;
+    const double angle = phi.norm();
+    Eigen::Quaterniond q(C_enu_flu_);
+    if (angle > 1e-12) {
+      q = q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, phi / angle));
+    }
+    C_enu_flu_ = q.normalized().toRotationMatrix();
+    euler_from_rotation(C_enu_flu_, s.roll, s.pitch, s.yaw);
+  }
+  translate(std::max(0.0, wrench.thrust_n), C_enu_flu_, dt);
+}
+
+Eigen::Vector3d VehicleModel::specific_force_flu() const {
+  const Eigen::Matrix3d C = rotation_from_euler(truth_.roll, truth_.pitch, truth_.yaw);
+  return C.transpose() * (truth_.a_enu - Eigen::Vector3d(0.0, 0.0, -kGravity));
+}
+
+void VehicleModel::translate(double thrust, const Eigen::Matrix3d& C_enu_flu, double dt) {
+  auto& s = truth_;
+  // Forces: thrust along body z, gravity, drag against the air.
   const Eigen::Vector3d v_air = s.v_enu - s.wind_enu;
   const Eigen::Vector3d drag =
       -(config_.drag_linear_per_s + config_.drag_quadratic_per_m * v_air.norm()) * v_air;

@@ -158,7 +158,7 @@ TEST(SimAutopilot, FliesTheMissionWhenAskedAndRejectsItWithoutGps) {
 TEST(SimAutopilot, FliesTheMissionTheCompanionUploaded) {
   AutopilotRig rig;
   const auto mission =
-      mission_for_route(Site{}, {Eigen::Vector2d(0, 25), Eigen::Vector2d(-15, 25)}, 8.0, 4.0);
+      mission_for_route(Site{}, {Eigen::Vector2d(0, 25), Eigen::Vector2d(-15, 25)}, 8.0, 4.0, true);
   rig.link_.upload_mission(mission, 0);
   std::optional<uint8_t> result;
   for (int i = 0; i < 100 && !result; ++i) {

@@ -223,7 +223,8 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     return;
   }
   ++telemetry_.frames_in;
-  if (mission_.active() && (f.msgid == MissionRequestInt::kId || f.msgid == MissionAck::kId)) {
+  if (mission_.active() && (f.msgid == MissionRequestInt::kId || f.msgid == MissionRequest::kId ||
+                            f.msgid == MissionAck::kId)) {
     mission::Outbox box{encoder_, mission_out_.data() + mission_out_len_,
                         mission_out_.size() - mission_out_len_};
     mission_.on_frame(f, now_ns, box);

@@ -124,8 +124,16 @@ void MissionSender::on_frame(const mav::Frame& f, int64_t now_ns, Outbox& out) {
     return;
   }
   mav::MissionRequestInt req;
+  mav::MissionRequest old_req;
   mav::MissionAck ack;
-  if (mav::decode(f, req)) {
+  const bool asked = mav::decode(f, req);
+  const bool asked_old = !asked && mav::decode(f, old_req);
+  if (asked_old) {
+    // The same request in its older form (ArduPilot): it gets MISSION_ITEM_INT too.
+    req.seq = old_req.seq;
+    req.mission_type = old_req.mission_type;
+  }
+  if (asked || asked_old) {
     if (req.mission_type != mav::kMissionTypeMission || req.seq >= mission_.count) {
       return;
     }

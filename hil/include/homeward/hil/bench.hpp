@@ -6,10 +6,12 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "homeward/common/camera_mount.hpp"
 #include "homeward/common/se3.hpp"
+#include "homeward/hil/autopilot_backend.hpp"
 #include "homeward/hil/gimbal_model.hpp"
 #include "homeward/hil/mission_plan.hpp"
 #include "homeward/hil/scenario.hpp"
@@ -27,7 +29,9 @@ class Bench {
   /// preload_mission: the autopilot starts with the scenario's route as its mission, as if a
   /// ground station had uploaded it before the bench started; otherwise the operator uploads
   /// route_mission() over the ground link and the mission protocol.
-  Bench(const Scenario& scenario, const CameraMount& mount, bool preload_mission = true);
+  /// work_dir: where a SITL autopilot (bench.autopilot.backend: sitl) keeps its files.
+  Bench(const Scenario& scenario, const CameraMount& mount, bool preload_mission = true,
+        const std::string& work_dir = "");
   /// The scenario's learn route as the waypoint mission the operator uploads.
   drivers::mission::Mission route_mission() const { return route_mission_; }
 
@@ -50,7 +54,7 @@ class Bench {
   const VehicleModel& vehicle() const { return vehicle_; }
   GimbalModel& gimbal() { return gimbal_; }
   const GimbalModel& gimbal() const { return gimbal_; }
-  SimAutopilot& autopilot() { return autopilot_; }
+  AutopilotBackend& autopilot() { return *autopilot_; }
   SimGimbal& gimbal_node() { return gimbal_node_; }
   const CameraConfig& camera() const { return renderer_->config(); }
   void set_parallel_rendering(bool parallel) { renderer_->set_parallel(parallel); }
@@ -60,7 +64,7 @@ class Bench {
   CameraMount mount_;
   VehicleModel vehicle_;
   GimbalModel gimbal_;
-  SimAutopilot autopilot_;
+  std::unique_ptr<AutopilotBackend> autopilot_;
   SimGimbal gimbal_node_;
   std::unique_ptr<StereoRenderer> renderer_;
   int64_t last_frame_ns_ = -1;

@@ -13,8 +13,10 @@ namespace homeward::hil {
 
 class ChildProcess {
  public:
-  /// Starts args[0] (a path) with its arguments. Throws std::runtime_error if fork fails.
-  ChildProcess(const std::vector<std::string>& args, const std::string& log_file);
+  /// Starts args[0] (a path) with its arguments, in working_dir if one is given. Throws
+  /// std::runtime_error if fork fails.
+  ChildProcess(const std::vector<std::string>& args, const std::string& log_file,
+               const std::string& working_dir = "");
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;

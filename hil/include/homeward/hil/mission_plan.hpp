@@ -28,10 +28,13 @@ Eigen::Vector2d lat_lon_to_enu(const Site& site, int32_t lat, int32_t lon);
 constexpr uint16_t kCmdDoChangeSpeed = 178;
 
 /// The mission for a route (ENU, metres) flown at altitude_m and speed_mps. Throws
-/// std::invalid_argument if it has more points than a mission holds.
+/// std::invalid_argument if it has more points than a mission holds. home_item: item 0 is the
+/// launch point, as ArduPilot's AP_Mission takes it (it overwrites item 0 with its home and
+/// never flies it; QGroundControl and Mission Planner write it so).
 drivers::mission::Mission mission_for_route(const Site& site,
                                             const std::vector<Eigen::Vector2d>& route,
-                                            double altitude_m, double speed_mps);
+                                            double altitude_m, double speed_mps,
+                                            bool home_item = false);
 
 struct Scenario;
 /// The scenario's learn route (its waypoints at its altitude and learn speed) around Site{}:
@@ -47,6 +50,8 @@ struct FlightPlan {
 
 /// What an autopilot flies from an uploaded mission: the waypoints in order, at the last
 /// DO_CHANGE_SPEED before them. Items it does not fly are a refusal (MAV_MISSION_UNSUPPORTED).
-FlightPlan flight_plan(const Site& site, const drivers::mission::Mission& mission);
+/// item0_is_home: ArduPilot's reading, where item 0 is home and not flown.
+FlightPlan flight_plan(const Site& site, const drivers::mission::Mission& mission,
+                       bool item0_is_home = false);
 
 }  // namespace homeward::hil

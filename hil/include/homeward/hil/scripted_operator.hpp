@@ -56,6 +56,7 @@ class ScriptedOperator {
   int64_t next_heartbeat_ = 0;
   std::size_t texts_seen_ = 0;
   bool accepted_ = false;
+  int64_t start_retry_ns_ = -1;  // a start-mission the vehicle asked to hear again
   uint64_t accepted_commands_ = 0;
   uint64_t refused_commands_ = 0;
 };

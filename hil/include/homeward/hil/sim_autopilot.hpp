@@ -42,7 +42,9 @@
 #include "homeward/drivers/autopilot/telemetry_streams.hpp"
 #include "homeward/drivers/mavlink/frame.hpp"
 #include "homeward/drivers/mission/mission_protocol.hpp"
+#include "homeward/hil/autopilot_backend.hpp"
 #include "homeward/hil/mission_plan.hpp"
+#include "homeward/hil/sitl_config.hpp"
 #include "homeward/hil/vehicle_model.hpp"
 
 namespace homeward::hil {
@@ -56,6 +58,9 @@ struct FirmwareParams {
   int obl_rc_action = 0;           // PX4 COM_OBL_RC_ACT: 0 Position .. 5 Hold
   double pos_fs_delay_s = 1.0;     // PX4 COM_POS_FS_DELAY
   int posctl_navl = 0;             // PX4 COM_POSCTL_NAVL: 0 Altitude, 1 Land
+  // The ArduPilot parameters the scenario set (a SITL run sets only these over
+  // config/ardupilot/homeward.parm).
+  std::vector<std::string> ardupilot_given;
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
@@ -63,7 +68,11 @@ struct FirmwareParams {
 
 struct SimAutopilotConfig {
   std::string profile = "ardupilot";  // ardupilot | px4
-  double gps_sigma_m = 0.5;           // horizontal GPS error, standard deviation
+  // sim: the simulated autopilot below; sitl: ArduPilot's firmware (ardupilot_sitl.hpp), which
+  // then flies and estimates on its own, and only `params` and `sitl` apply.
+  std::string backend = "sim";
+  SitlConfig sitl;
+  double gps_sigma_m = 0.5;  // horizontal GPS error, standard deviation
   double gps_vertical_sigma_m = 0.8;
   double gps_tau_s = 30.0;  // how slowly the error wanders
   double baro_sigma_m = 0.05;
@@ -90,13 +99,7 @@ struct SimAutopilotConfig {
   void validate(const ConfigNode& node) const;
 };
 
-struct AutopilotEvent {
-  int64_t t_ns = 0;
-  std::string text;
-  bool failsafe = false;
-};
-
-class SimAutopilot {
+class SimAutopilot : public AutopilotBackend {
  public:
   SimAutopilot(const SimAutopilotConfig& config, const VehicleConfig& vehicle, uint32_t seed);
 
@@ -107,39 +110,40 @@ class SimAutopilot {
   /// (condition-yaw items; empty: face the direction of travel). Restarts MISSION mode.
   void restart_mission(const std::vector<Eigen::Vector3d>& waypoints, double speed_mps,
                        const std::vector<double>& leg_yaw, int64_t now_ns);
-  void set_gps_available(bool available, int64_t now_ns);
-  /// The pilot flips the RC mode switch. Returns false when the firmware refuses the mode
-  /// (one that needs a position, without GPS).
-  bool pilot_mode_switch(drivers::FlightMode mode, int64_t now_ns);
-  /// The autopilot's own failsafe lands the vehicle (battery, RC loss).
-  void failsafe_land(int64_t now_ns, const std::string& why);
+  void set_gps_available(bool available, int64_t now_ns) override;
+  /// Refuses a mode that needs a position, without GPS.
+  bool pilot_mode_switch(drivers::FlightMode mode, int64_t now_ns) override;
+  void failsafe_land(int64_t now_ns, const std::string& why) override;
   /// The pilot's altitude mode that flies without GPS: ArduPilot ALT_HOLD, PX4 ALTCTL.
   static constexpr drivers::FlightMode kPilotMode = drivers::FlightMode::kManual;
   /// The reason its event gives for an RC mode switch (the real-time runner times the
   /// pilot_takeover fault from it).
   static constexpr const char* kPilotSwitchReason = "the pilot's RC mode switch";
-  /// How many DO_SET_MODE commands the companion sent.
-  uint64_t mode_commands() const { return mode_commands_; }
-  /// The offboard-loss timeout of the profile: GUID_TIMEOUT or COM_OF_LOSS_T.
-  double offboard_loss_timeout_s() const;
-  bool gps_available() const { return gps_ok_; }
+  /// DO_SET_MODE and MISSION_START commands.
+  uint64_t mode_commands() const override { return mode_commands_; }
+  double offboard_loss_timeout_s() const override;
+  bool gps_available() const override { return gps_ok_; }
 
-  /// Bytes from the companion computer (homeward-control's serial port).
-  void receive(const uint8_t* data, std::size_t n, int64_t now_ns);
-  /// Telemetry due at now_ns, appended to out.
-  void transmit(int64_t now_ns, const VehicleTruth& truth, std::vector<uint8_t>& out);
+  void step(int64_t now_ns, double dt_s, VehicleModel& vehicle) override {
+    vehicle.step(control(now_ns, vehicle.truth(), dt_s), dt_s);
+  }
+  void receive(const uint8_t* data, std::size_t n, int64_t now_ns) override;
+  void transmit(int64_t now_ns, const VehicleTruth& truth, std::vector<uint8_t>& out) override;
   /// The inner loops, once per physics step.
   ActuatorCommand control(int64_t now_ns, const VehicleTruth& truth, double dt_s);
 
-  drivers::FlightMode mode() const { return mode_; }
-  bool armed() const { return armed_; }
-  bool mission_complete() const { return mission_done_; }
-  bool in_failsafe() const { return failsafe_ != Failsafe::kNone; }
-  const std::vector<AutopilotEvent>& events() const { return events_; }
+  drivers::FlightMode mode() const override { return mode_; }
+  bool armed() const override { return armed_; }
+  bool mission_complete() const override { return mission_done_; }
+  bool in_failsafe() const override { return failsafe_ != Failsafe::kNone; }
+  const std::vector<AutopilotEvent>& events() const override { return events_; }
+  const char* backend() const override { return "sim"; }
   const drivers::mavlink::ParserStats& parser_stats() const { return parser_.stats(); }
 
  private:
   enum class Failsafe { kNone, kLevel, kLand };
+  // ArduPilot's AP_Mission: item 0 of an upload is home, not flown.
+  bool item0_is_home() const { return profile_ == drivers::AutopilotProfile::kArduPilot; }
   void set_mode(drivers::FlightMode mode, int64_t now_ns, const std::string& why, bool failsafe);
   void handle(const drivers::mavlink::Frame& f, int64_t now_ns);
   void accept_uploaded_mission(int64_t now_ns);

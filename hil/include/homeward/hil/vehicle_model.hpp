@@ -1,15 +1,18 @@
 #pragma once
-// Multirotor dynamics for the bench, in the world's ENU frame with the body FLU: the airframe
-// follows roll and pitch setpoints with a first-order lag (the autopilot's attitude loop and the
-// motors together), yaw follows a rate setpoint, and collective thrust along the body's z pushes
-// against gravity and drag relative to the air, which moves with the wind. Pure: the caller
-// steps it with a fixed dt.
+// Multirotor dynamics for the bench, in the world's ENU frame with the body FLU. Two ways to
+// turn it: step() follows roll and pitch setpoints with a first-order lag (the simulated
+// autopilot's attitude loop and the motors together) and yaw a rate setpoint; step_rigid()
+// integrates a rigid body under the motors' torques (a real autopilot's attitude loop closes
+// on it, quad_frame.hpp). Either way collective thrust along the body's z pushes against
+// gravity and drag relative to the air, which moves with the wind. Pure: the caller steps it
+// with a fixed dt.
 
 #include <Eigen/Core>
 #include <array>
 #include <random>
 
 #include "homeward/common/config.hpp"
+#include "homeward/hil/quad_frame.hpp"
 
 namespace homeward::hil {
 
@@ -63,6 +66,12 @@ class VehicleModel {
 
   VehicleModel(const VehicleConfig& config, const WindConfig& wind, uint32_t seed);
   void step(const ActuatorCommand& command, double dt_s);
+  /// A rigid body under the wrench of its motors: Euler's equations in the body frame,
+  /// I w' = tau - w x I w - damping w, and the attitude integrated on SO(3).
+  void step_rigid(const QuadWrench& wrench, const Eigen::Vector3d& inertia, double damping,
+                  double dt_s);
+  /// The specific force an accelerometer on the body measures, FLU (at rest: +g up).
+  Eigen::Vector3d specific_force_flu() const;
   const VehicleTruth& truth() const { return truth_; }
   const VehicleConfig& config() const { return config_; }
   /// Places the vehicle (for tests and scenario starts).
@@ -77,6 +86,10 @@ class VehicleModel {
   Eigen::Vector3d gust_{0.0, 0.0, 0.0};
   Eigen::Vector3d extra_wind_{0.0, 0.0, 0.0};
   VehicleTruth truth_;
+  Eigen::Matrix3d C_enu_flu_ = Eigen::Matrix3d::Identity();  // step_rigid's attitude
+
+  void update_wind(double dt_s);
+  void translate(double thrust_n, const Eigen::Matrix3d& C_enu_flu, double dt_s);
 };
 
 }  // namespace homeward::hil

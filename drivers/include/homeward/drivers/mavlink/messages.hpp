@@ -204,6 +204,44 @@ struct VfrHud {
 };
 static_assert(message_definition_ok<VfrHud>());
 
+/// PARAM_SET (23): sets an onboard parameter (the bench sets SITL's SIM_* parameters with it).
+struct ParamSet {
+  static constexpr uint32_t kId = 23;
+  static constexpr std::string_view kName = "PARAM_SET";
+  static constexpr uint8_t kCrcExtra = 168;
+  static constexpr FieldSpec kFields[] = {
+      {"float", "param_value", 0, false},        {"uint8_t", "target_system", 0, false},
+      {"uint8_t", "target_component", 0, false}, {"char", "param_id", 16, false},
+      {"uint8_t", "param_type", 0, false},
+  };
+  float param_value = 0;
+  uint8_t target_system = 0;
+  uint8_t target_component = 0;
+  char param_id[16] = {};
+  uint8_t param_type = 0;  // MAV_PARAM_TYPE; 9 REAL32
+  template <class S>
+  static auto tie(S& s) {
+    return std::tie(s.param_value, s.target_system, s.target_component, s.param_id, s.param_type);
+  }
+};
+static_assert(message_definition_ok<ParamSet>());
+
+/// MISSION_ITEM_REACHED (46): the vehicle reached mission item seq.
+struct MissionItemReached {
+  static constexpr uint32_t kId = 46;
+  static constexpr std::string_view kName = "MISSION_ITEM_REACHED";
+  static constexpr uint8_t kCrcExtra = 11;
+  static constexpr FieldSpec kFields[] = {
+      {"uint16_t", "seq", 0, false},
+  };
+  uint16_t seq = 0;
+  template <class S>
+  static auto tie(S& s) {
+    return std::tie(s.seq);
+  }
+};
+static_assert(message_definition_ok<MissionItemReached>());
+
 /// REQUEST_DATA_STREAM (66): the older way to ask for telemetry, by stream group
 /// (MAV_DATA_STREAM), for an autopilot that refuses MAV_CMD_SET_MESSAGE_INTERVAL. Deprecated in
 /// common.xml but still served by ArduPilot (GCS_MAVLINK::handle_request_data_stream).
@@ -526,6 +564,30 @@ struct MissionAck {
 };
 static_assert(message_definition_ok<MissionAck>());
 
+/// MISSION_REQUEST (40): the older request for a mission item, which ArduPilot still sends
+/// during an upload (MissionItemProtocol) and answers with MISSION_ITEM_INT all the same.
+/// Deprecated in common.xml in favour of MISSION_REQUEST_INT; same fields.
+struct MissionRequest {
+  static constexpr uint32_t kId = 40;
+  static constexpr std::string_view kName = "MISSION_REQUEST";
+  static constexpr uint8_t kCrcExtra = 230;
+  static constexpr FieldSpec kFields[] = {
+      {"uint16_t", "seq", 0, false},
+      {"uint8_t", "target_system", 0, false},
+      {"uint8_t", "target_component", 0, false},
+      {"uint8_t", "mission_type", 0, true},
+  };
+  uint16_t seq = 0;
+  uint8_t target_system = 0;
+  uint8_t target_component = 0;
+  uint8_t mission_type = 0;
+  template <class S>
+  static auto tie(S& s) {
+    return std::tie(s.seq, s.target_system, s.target_component, s.mission_type);
+  }
+};
+static_assert(message_definition_ok<MissionRequest>());
+
 /// MISSION_REQUEST_INT (51): Asks for mission item seq (answered with MISSION_ITEM_INT).
 struct MissionRequestInt {
   static constexpr uint32_t kId = 51;
@@ -638,10 +700,11 @@ struct NamedValueFloat {
   }
 };
 
-using AllMessages = std::tuple<Heartbeat, SysStatus, GpsRawInt, Attitude, LocalPositionNed, VfrHud,
-                               RequestDataStream, CommandLong, CommandAck, SetAttitudeTarget,
-                               AttitudeTarget, SetPositionTargetLocalNed, GimbalDeviceSetAttitude,
-                               GimbalDeviceAttitudeStatus, MissionCurrent, MissionCount, MissionAck,
-                               MissionRequestInt, MissionItemInt, StatusText, NamedValueFloat>;
+using AllMessages =
+    std::tuple<Heartbeat, SysStatus, GpsRawInt, Attitude, LocalPositionNed, VfrHud,
+               RequestDataStream, CommandLong, CommandAck, SetAttitudeTarget, AttitudeTarget,
+               SetPositionTargetLocalNed, GimbalDeviceSetAttitude, GimbalDeviceAttitudeStatus,
+               MissionCurrent, MissionCount, MissionAck, MissionRequest, MissionRequestInt,
+               MissionItemInt, StatusText, NamedValueFloat>;
 
 }  // namespace homeward::drivers::mavlink

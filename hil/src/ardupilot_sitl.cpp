@@ -1,0 +1,365 @@
+#include "homeward/hil/ardupilot_sitl.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <thread>
+
+#include "homeward/common/clock.hpp"
+#include "homeward/drivers/autopilot/autopilot_link.hpp"
+#include "homeward/drivers/mavlink/constants.hpp"
+#include "homeward/drivers/mavlink/messages.hpp"
+
+namespace homeward::hil {
+
+namespace fs = std::filesystem;
+namespace mav = drivers::mavlink;
+using drivers::FlightMode;
+
+namespace {
+
+// ArduCopter's mode numbers (mode.h), for the report in the firmware's own words.
+const char* copter_mode_name(uint32_t m) {
+  switch (m) {
+    case 0:
+      return "STABILIZE";
+    case 2:
+      return "ALT_HOLD";
+    case 3:
+      return "AUTO";
+    case 4:
+      return "GUIDED";
+    case 5:
+      return "LOITER";
+    case 6:
+      return "RTL";
+    case 9:
+      return "LAND";
+    case 16:
+      return "POSHOLD";
+    case 20:
+      return "GUIDED_NOGPS";
+    default:
+      return "MODE?";
+  }
+}
+
+// Opens a TCP port of SITL's, retrying while it starts (it listens within a second or two).
+std::unique_ptr<drivers::SerialPort> connect_port(int port, ChildProcess& process,
+                                                  const std::string& log) {
+  auto p = std::make_unique<drivers::SerialPort>("tcp:127.0.0.1:" + std::to_string(port), 921600);
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+  while (!p->open()) {
+    if (!process.running()) {
+      throw std::runtime_error("ArduPilot SITL exited with status " +
+                               std::to_string(process.exit_code()) + " before it listened on " +
+                               std::to_string(port) + " (see " + log + ")");
+    }
+    if (std::chrono::steady_clock::now() > give_up) {
+      throw std::runtime_error("ArduPilot SITL never listened on TCP " + std::to_string(port) +
+                               ": " + p->last_error() + " (see " + log + ")");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return p;
+}
+
+}  // namespace
+
+std::string homeward_parm_path() {
+  return std::string(HOMEWARD_SOURCE_DIR) + "/config/ardupilot/homeward.parm";
+}
+
+ArduPilotSitl::ArduPilotSitl(const SimAutopilotConfig& config, const VehicleConfig& vehicle,
+                             const Site& site, const std::string& work_dir)
+    : config_(config), work_dir_(work_dir), frame_(config.sitl.frame, vehicle.mass_kg) {
+  const std::string binary = find_ardupilot_sitl(config.sitl);
+  if (binary.empty()) {
+    throw std::runtime_error(
+        "ArduPilot SITL not found: set HOMEWARD_ARDUPILOT_SITL to the arducopter binary (or "
+        "place it at ../shared/tools/ardupilot-sitl/arducopter beside the source tree)");
+  }
+  fs::create_directories(work_dir);
+  write_bench_parm(work_dir + "/bench.parm");
+  const fs::path dir = fs::path(binary).parent_path();
+  const std::string defaults = (dir / "copter.parm").string() + "," +
+                               (dir / "airsim-quadX.parm").string() + "," + homeward_parm_path() +
+                               "," + work_dir + "/bench.parm";
+  // An instance whose physics port is free: parallel runs (ctest -j) take different ones.
+  instance_ = config.sitl.instance >= 0 ? config.sitl.instance : 1 + getpid() % 150;
+  for (int tries = 0;; ++tries) {
+    try {
+      physics_ = std::make_unique<drivers::UdpSocket>("127.0.0.1:" +
+                                                      std::to_string(9002 + 10 * instance_));
+      break;
+    } catch (const std::exception&) {
+      if (config.sitl.instance >= 0 || tries > 20) {
+        throw;
+      }
+      instance_ = 1 + (instance_ + 7) % 150;
+    }
+  }
+  char home[96];
+  // The bench's vehicle starts at the site's origin facing east (yaw 0 in ENU: heading 90).
+  std::snprintf(home, sizeof(home), "%.7f,%.7f,%.2f,90", site.lat0_deg, site.lon0_deg, site.alt0_m);
+  const std::string log = work_dir + "/arducopter.log";
+  // --speedup: SITL sleeps to keep at most this many times real time; lockstep sets the pace.
+  process_ = std::make_unique<ChildProcess>(
+      std::vector<std::string>{binary, "--model", "JSON:127.0.0.1", "--speedup", "100",
+                               "--defaults", defaults, "-I", std::to_string(instance_), "--wipe",
+                               "--home", home},
+      log, work_dir);
+  // SERIAL0 first: the firmware does not start until a client is there. SERIAL1 opens once
+  // the firmware has booted, which takes physics steps: step() connects it.
+  pilot_ = connect_port(5760 + 10 * instance_, *process_, log);
+  companion_ = std::make_unique<drivers::SerialPort>(
+      "tcp:127.0.0.1:" + std::to_string(5762 + 10 * instance_), 921600);
+}
+
+ArduPilotSitl::~ArduPilotSitl() {
+  if (process_) {
+    process_->stop(2 * kNsPerSecond);  // SIGTERM, then SIGKILL: SITL does not always stop
+  }
+}
+
+void ArduPilotSitl::write_bench_parm(const std::string& path) const {
+  std::ofstream f(path);
+  f << "# Written by the bench for this run: its physics rate and the scenario's firmware\n"
+       "# parameters (bench.autopilot.params).\n";
+  f << "SIM_RATE_HZ " << config_.sitl.rate_hz << "\n";
+  for (const auto& k : config_.params.ardupilot_given) {
+    if (k == "GUID_TIMEOUT") {
+      f << "GUID_TIMEOUT " << config_.params.guid_timeout_s << "\n";
+    } else if (k == "FS_EKF_ACTION") {
+      f << "FS_EKF_ACTION " << config_.params.fs_ekf_action << "\n";
+    }
+  }
+  if (!f) {
+    throw std::runtime_error("cannot write " + path);
+  }
+}
+
+void ArduPilotSitl::step(int64_t now_ns, double dt_s, VehicleModel& vehicle) {
+  pilot_io(now_ns);
+  // The companion's cable: plugged in as soon as the firmware listens (retried every 0.2 s).
+  if (!companion_->is_open() && companion_->ensure_open(now_ns, kNsPerSecond / 5)) {
+    event(now_ns, "companion connected to SERIAL1", false);
+  }
+  step_debt_s_ += dt_s;
+  const double h = 1.0 / config_.sitl.rate_hz;
+  while (step_debt_s_ >= h * (1.0 - 1e-6)) {
+    exchange_one(vehicle, h);
+    step_debt_s_ -= h;
+  }
+}
+
+void ArduPilotSitl::exchange_one(VehicleModel& vehicle, double h) {
+  uint8_t buf[256];
+  SitlServoPacket packet;
+  const auto give_up =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(config_.sitl.step_timeout_s);
+  for (;;) {
+    const std::size_t n = physics_->receive(buf, sizeof(buf), 100);
+    if (n == 0) {
+      if (!process_->running()) {
+        throw std::runtime_error("ArduPilot SITL exited with status " +
+                                 std::to_string(process_->exit_code()) + " (see " + work_dir_ +
+                                 "/arducopter.log)");
+      }
+      if (std::chrono::steady_clock::now() > give_up) {
+        throw std::runtime_error("ArduPilot SITL sent no physics step for " +
+                                 std::to_string(config_.sitl.step_timeout_s) + " s");
+      }
+      continue;
+    }
+    if (!parse_servo_packet(buf, n, packet)) {
+      continue;  // not a servo packet
+    }
+    if (have_frame_ && packet.frame_count == last_frame_count_) {
+      // SITL sent the same step again (it did not see the answer): answer it again.
+      const std::string line = format_state(last_state_);
+      physics_->send(reinterpret_cast<const uint8_t*>(line.data()), line.size());
+      continue;
+    }
+    break;
+  }
+  last_frame_count_ = packet.frame_count;
+  have_frame_ = true;
+  const QuadWrench w = frame_.step(QuadFrame::commands_from_pwm(packet.pwm, config_.sitl.frame), h);
+  vehicle.step_rigid(w, frame_.inertia(), frame_.angular_damping(), h);
+  sim_time_s_ += h;
+  last_state_ = sitl_state_of(vehicle.truth(), vehicle.specific_force_flu(), sim_time_s_);
+  const std::string line = format_state(last_state_);
+  physics_->send(reinterpret_cast<const uint8_t*>(line.data()), line.size());
+  ++steps_;
+}
+
+template <class M>
+void ArduPilotSitl::pilot_send(const M& m) {
+  uint8_t buf[mav::kMaxFrameLength];
+  const std::size_t n = pilot_encoder_.encode(m, buf);
+  pilot_->write(buf, n, 5);
+}
+
+void ArduPilotSitl::pilot_command(uint16_t command, float p1, float p2) {
+  mav::CommandLong c;
+  c.command = command;
+  c.target_system = 1;
+  c.target_component = 1;
+  c.param1 = p1;
+  c.param2 = p2;
+  pilot_send(c);
+}
+
+void ArduPilotSitl::pilot_io(int64_t now_ns) {
+  uint8_t in[4096];
+  for (ssize_t got; (got = pilot_->read(in, sizeof(in), 0)) > 0;) {
+    for (std::size_t off = 0; off < static_cast<std::size_t>(got);) {
+      off += pilot_parser_.push(in + off, static_cast<std::size_t>(got) - off);
+      mav::Frame f;
+      while (pilot_parser_.next(f)) {
+        on_pilot_frame(f, now_ns);
+      }
+    }
+  }
+  if (now_ns >= next_heartbeat_ns_) {
+    mav::Heartbeat hb;  // the ground station is there
+    hb.type = mav::kMavTypeGcs;
+    hb.autopilot = mav::kMavAutopilotInvalid;
+    pilot_send(hb);
+    next_heartbeat_ns_ = now_ns + kNsPerSecond;
+  }
+  // The pilot arms on the pad as soon as the pre-arm checks let them (the EKF must settle with
+  // GPS first; the firmware says what it waits for in STATUSTEXT).
+  if (!armed_ && gps_ok_ && now_ns >= next_arm_ns_ && now_ns >= 5 * kNsPerSecond) {
+    pilot_command(mav::kCmdComponentArmDisarm, 1.0f, 0.0f);
+    next_arm_ns_ = now_ns + 2 * kNsPerSecond;
+  }
+}
+
+void ArduPilotSitl::event(int64_t now_ns, const std::string& text, bool failsafe) {
+  events_.push_back(AutopilotEvent{now_ns, text, failsafe});
+}
+
+void ArduPilotSitl::on_pilot_frame(const mav::Frame& f, int64_t now_ns) {
+  if (f.sysid != 1) {
+    return;
+  }
+  mav::Heartbeat hb;
+  mav::StatusText st;
+  mav::MissionItemReached reached;
+  if (mav::decode(f, hb)) {
+    if (hb.type == mav::kMavTypeGcs || hb.autopilot == mav::kMavAutopilotInvalid) {
+      return;
+    }
+    const bool armed = (hb.base_mode & mav::kModeFlagSafetyArmed) != 0;
+    if (armed != armed_) {
+      event(now_ns, armed ? "armed" : "disarmed", false);
+      armed_ = armed;
+    }
+    if (hb.custom_mode != custom_mode_) {
+      if (custom_mode_ != 0xFFFFFFFF) {
+        event(
+            now_ns,
+            std::string(copter_mode_name(custom_mode_)) + " -> " + copter_mode_name(hb.custom_mode),
+            false);
+      }
+      custom_mode_ = hb.custom_mode;
+      mode_ = drivers::decode_custom_mode(drivers::AutopilotProfile::kArduPilot, hb.custom_mode);
+    }
+  } else if (mav::decode(f, st)) {
+    const std::string text(st.text, strnlen(st.text, sizeof(st.text)));
+    if (text.rfind("PreArm", 0) == 0 || text.rfind("Arm:", 0) == 0) {
+      if (text != last_prearm_) {
+        event(now_ns, "firmware: " + text, false);  // once per reason, not every retry
+        last_prearm_ = text;
+      }
+      return;
+    }
+    const bool failsafe = text.find("ailsafe") != std::string::npos;
+    event(now_ns, "firmware: " + text, failsafe);
+    // ArduCopter's mode_auto.cpp says "Reached command #N" for each item it completes.
+    int seq = -1;
+    if (std::sscanf(text.c_str(), "Reached command #%d", &seq) == 1) {
+      on_item_reached(seq, now_ns);
+    }
+  } else if (mav::decode(f, reached)) {
+    on_item_reached(reached.seq, now_ns);
+  }
+}
+
+void ArduPilotSitl::on_item_reached(int seq, int64_t now_ns) {
+  if (mission_count_ > 0 && seq + 1 == mission_count_ && !mission_done_) {
+    mission_done_ = true;
+    event(now_ns, "mission: last waypoint reached", false);
+  }
+}
+
+void ArduPilotSitl::watch_companion(const uint8_t* data, std::size_t n) {
+  for (std::size_t off = 0; off < n;) {
+    off += companion_parser_.push(data + off, n - off);
+    mav::Frame f;
+    while (companion_parser_.next(f)) {
+      mav::MissionCount count;
+      mav::CommandLong cmd;
+      if (mav::decode(f, count)) {
+        mission_count_ = count.count;
+        mission_done_ = false;
+      } else if (mav::decode(f, cmd) &&
+                 (cmd.command == mav::kCmdDoSetMode || cmd.command == mav::kCmdMissionStart)) {
+        ++mode_commands_;
+      }
+    }
+  }
+}
+
+void ArduPilotSitl::receive(const uint8_t* data, std::size_t n, int64_t) {
+  if (n == 0 || !companion_->is_open()) {
+    return;
+  }
+  watch_companion(data, n);
+  companion_->write(data, n, 5);
+}
+
+void ArduPilotSitl::transmit(int64_t, const VehicleTruth&, std::vector<uint8_t>& out) {
+  uint8_t in[4096];
+  for (ssize_t got; companion_->is_open() && (got = companion_->read(in, sizeof(in), 0)) > 0;) {
+    out.insert(out.end(), in, in + got);
+  }
+}
+
+void ArduPilotSitl::set_gps_available(bool available, int64_t now_ns) {
+  mav::ParamSet p;
+  p.target_system = 1;
+  p.target_component = 1;
+  std::strncpy(p.param_id, "SIM_GPS_DISABLE", sizeof(p.param_id));
+  p.param_value = available ? 0.0f : 1.0f;
+  p.param_type = 9;  // MAV_PARAM_TYPE_REAL32, as ArduPilot accepts for every parameter
+  pilot_send(p);
+  gps_ok_ = available;
+  event(now_ns, available ? "GPS: back (SIM_GPS_DISABLE 0)" : "GPS: no fix (SIM_GPS_DISABLE 1)",
+        false);
+}
+
+bool ArduPilotSitl::pilot_mode_switch(FlightMode mode, int64_t now_ns) {
+  const uint32_t custom = drivers::encode_custom_mode(drivers::AutopilotProfile::kArduPilot, mode);
+  pilot_command(mav::kCmdDoSetMode, mav::kModeFlagCustomModeEnabled, static_cast<float>(custom));
+  event(now_ns, std::string(copter_mode_name(custom)) + ": " + SimAutopilot::kPilotSwitchReason,
+        false);
+  return true;  // the firmware's HEARTBEAT says whether it took it
+}
+
+void ArduPilotSitl::failsafe_land(int64_t now_ns, const std::string& why) {
+  pilot_command(mav::kCmdDoSetMode, mav::kModeFlagCustomModeEnabled,
+                static_cast<float>(drivers::encode_custom_mode(
+                    drivers::AutopilotProfile::kArduPilot, FlightMode::kLand)));
+  event(now_ns, "LAND: " + why, true);
+}
+
+}  // namespace homeward::hil
