@@ -131,6 +131,15 @@ FaultInjector::FaultInjector(std::vector<FaultSpec> faults) : faults_(std::move(
   }
 }
 
+void FaultInjector::on_mission_started(int64_t now_ns) {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    if (faults_[i].after == "start" && !mission_anchored_) {
+      live_[i].start_ns = now_ns + seconds_to_ns(faults_[i].at_s);
+    }
+  }
+  mission_anchored_ = true;
+}
+
 void FaultInjector::on_return_started(int64_t now_ns) {
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     if (faults_[i].after == "return" && live_[i].start_ns < 0) {

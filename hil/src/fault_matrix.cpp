@@ -214,13 +214,13 @@ std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOp
          << (r.limit_ms < 0.0 ? std::string("null") : std::to_string(r.limit_ms))
          << ", \"detected_in_time\": " << (r.detected_in_time ? "true" : "false")
          << ", \"skipped\": " << (r.skipped.empty() ? "null" : "\"" + r.skipped + "\"")
-         << ", \"matrix_pass\": " << (r.pass ? "true" : "false") << "}"
-         << (i + 1 < results.size() ? ",\n" : "\n");
+         << ", \"matrix_pass\": " << (r.pass ? "true" : "false") << ", \"backend\": \""
+         << base.autopilot.backend << "\"}" << (i + 1 < results.size() ? ",\n" : "\n");
   }
   json << "]\n";
   std::ofstream md(options.out_dir + "/faults.md");
   md << "# Fault matrix (" << (realtime ? "real time" : "lockstep") << ", " << base.name << ", "
-     << base.autopilot.profile << ")\n\n"
+     << base.autopilot.profile << ", autopilot " << base.autopilot.backend << ")\n\n"
      << "| fault | expected | observed | detected after | limit | acted after | action | "
         "MANUAL after | mode requests after | HOLD drift | failsafe drift | map intact | result "
         "| pass |\n"

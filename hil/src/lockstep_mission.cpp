@@ -119,6 +119,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   int64_t operator_heard = 0;
   uint64_t sequence = 0;
   bool mission_started = false, learn_sent = false, gps_failed = false;
+  bool mission_flying = false;  // the autopilot reported the mission mode
   // return.control: gps, the paper's first experiment: the autopilot flies the route back under
   // GPS with the taught headings, while perception localises against the map all the way.
   const bool gps_return = sc.return_control == "gps";
@@ -309,6 +310,10 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     if (!mission_started && autopilot_accepted && telemetry.armed) {
       op.say(ipc::CommandType::kStartMission);
       mission_started = true;
+    }
+    if (mission_started && !mission_flying && telemetry.mode == drivers::FlightMode::kMission) {
+      faults.on_mission_started(t);
+      mission_flying = true;
     }
     if (mission_started && !learn_sent && telemetry.mode == drivers::FlightMode::kMission &&
         telemetry.position_enu_m[2] >= sc.altitude_m - 0.5) {

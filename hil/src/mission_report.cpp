@@ -262,6 +262,8 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
       << ", \"cause\": " << json_string(t.cause) << "}";
   }
   j << "]},\n";
+  j << "  \"autopilot\": {\"profile\": " << json_string(sc.autopilot.profile)
+    << ", \"backend\": " << json_string(sc.autopilot.backend) << "},\n";
   j << "  \"autopilot_events\": [";
   for (std::size_t i = 0; i < r.autopilot_events.size(); ++i) {
     j << (i ? ", " : "") << json_string(r.autopilot_events[i]);

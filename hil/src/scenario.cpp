@@ -23,7 +23,10 @@ double Scenario::effective_timeout_s() const {
   // Take-off, the learn phase, the return at its speed with margin for corners and holds, and
   // the hover at home.
   const double length = route_length_m() + waypoints.front().norm();
-  return 30.0 + length / learn_speed_mps * 1.5 + length / return_speed_mps * 2.0 + hover_s;
+  // ArduPilot SITL spends its first 40-50 s on the pad: barometer calibration, the EKF's
+  // alignment and its GPS checks, before the pre-arm checks let the pilot arm.
+  const double boot = autopilot.backend == "sitl" ? 60.0 : 0.0;
+  return boot + 30.0 + length / learn_speed_mps * 1.5 + length / return_speed_mps * 2.0 + hover_s;
 }
 
 void Scenario::read(const ConfigNode& n) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 #include "homeward/common/config.hpp"
@@ -130,7 +131,31 @@ int main(int argc, char** argv) {
                           "(the default)");
   app.add_flag("--realtime", realtime, "separate processes on the wall clock")->excludes(ls);
   app.add_flag("--quiet", quiet, "no progress lines");
+  std::string autopilot_backend;
+  app.add_option("--autopilot", autopilot_backend,
+                 "the bench's autopilot: sim (written here) or sitl (ArduPilot's firmware, "
+                 "found by HOMEWARD_ARDUPILOT_SITL); default: the scenario's")
+      ->check(CLI::IsMember({"sim", "sitl"}));
   CLI11_PARSE(app, argc, argv);
+  // --autopilot overrides the scenario's bench.autopilot.backend, checked as the scenario is.
+  auto with_backend = [&](homeward::hil::Scenario sc) {
+    if (autopilot_backend.empty()) {
+      return sc;
+    }
+    sc.autopilot.backend = autopilot_backend;
+    if (autopilot_backend == "sitl") {
+      if (sc.autopilot.profile != "ardupilot") {
+        throw std::runtime_error("--autopilot sitl is ArduPilot's firmware: scenario " + sc.name +
+                                 " has profile " + sc.autopilot.profile);
+      }
+      if (realtime) {
+        throw std::runtime_error(
+            "--autopilot sitl runs in lockstep only (SITL's clock follows "
+            "the bench's)");
+      }
+    }
+    return sc;
+  };
 
   if (!sweep_dir.empty()) {
     try {
@@ -146,7 +171,7 @@ int main(int argc, char** argv) {
         scenario_path =
             homeward::hil::executable_dir() + "/../../config/scenarios/faults-base.yaml";
       }
-      const auto base = homeward::hil::load_scenario(scenario_path);
+      const auto base = with_backend(homeward::hil::load_scenario(scenario_path));
       std::vector<std::string> types;
       if (fault_list != "all") {
         std::stringstream ss(fault_list);
@@ -178,8 +203,8 @@ int main(int argc, char** argv) {
   }
   homeward::hil::Scenario scenario;
   try {
-    scenario = homeward::hil::load_scenario(scenario_path);
-  } catch (const homeward::ConfigError& e) {
+    scenario = with_backend(homeward::hil::load_scenario(scenario_path));
+  } catch (const std::exception& e) {
     std::fprintf(stderr, "homeward-mission: %s\n", e.what());
     return 2;
   }

@@ -13,6 +13,7 @@
 #include "homeward/common/config.hpp"
 #include "homeward/hil/lockstep_mission.hpp"
 #include "homeward/hil/scenario.hpp"
+#include "homeward/hil/sitl_config.hpp"
 
 #ifndef HOMEWARD_SOURCE_DIR
 #error "HOMEWARD_SOURCE_DIR must be defined"
@@ -134,6 +135,40 @@ TEST(LockstepMission, FliesTheCiRouteHomeByVisionWithinItsBounds) {
         "\"snapshot_age_ms\"", "\"control_wakeup_us\"", "\"transitions\"", "\"faults\""}) {
     EXPECT_NE(o.report_json.find(key), std::string::npos) << key;
   }
+}
+
+// ArduPilot's own firmware (ArduCopter 4.5.7 SITL) in the loop: it arms once its pre-arm
+// checks pass, takes the mission homeward relays, flies it in AUTO, loses GPS by
+// SIM_GPS_DISABLE, and flies homeward's attitude targets home in GUIDED_NOGPS.
+TEST(LockstepMission, ArduPilotsOwnFirmwareFliesTheCiRouteHomeByVision) {
+  if (find_ardupilot_sitl(SitlConfig{}).empty()) {
+    GTEST_SKIP() << "ArduPilot SITL not found: set HOMEWARD_ARDUPILOT_SITL to the arducopter "
+                    "binary (or place it at ../shared/tools/ardupilot-sitl/)";
+  }
+  const Scenario sc = load_scenario(scenario_path("sitl-short.yaml"));
+  ASSERT_EQ(sc.autopilot.backend, "sitl");
+  MissionOptions options;
+  options.out_dir = (fs::temp_directory_path() / "homeward-sitl-mission").string();
+  options.progress = false;
+  const MissionOutcome o = run_lockstep_mission(sc, options);
+  const MissionRecord& r = o.record;
+  EXPECT_EQ(r.result, "home");
+  EXPECT_TRUE(o.pass) << o.report_json;
+  EXPECT_LE(r.home_error_m, sc.pass.home_error_max_m);
+  // The firmware's own mode changes, in its own words: AUTO for the learn, GUIDED_NOGPS home.
+  auto has = [&r](const std::string& text) {
+    for (const auto& e : r.autopilot_events) {
+      if (e.find(text) != std::string::npos) {
+        return true;
+      }
+    }
+    return false;
+  };
+  EXPECT_TRUE(has("-> AUTO")) << o.report_json;
+  EXPECT_TRUE(has("-> GUIDED_NOGPS")) << o.report_json;
+  EXPECT_TRUE(has("SIM_GPS_DISABLE 1"));
+  EXPECT_FALSE(has("-> LAND")) << "homeward took over before the EKF failsafe";
+  EXPECT_NE(o.report_json.find("\"backend\": \"sitl\""), std::string::npos);
 }
 
 TEST(LockstepMission, ADriveOnlyFromTheGroundStationGetsHome) {

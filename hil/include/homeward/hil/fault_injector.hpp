@@ -73,6 +73,10 @@ class FaultInjector {
  public:
   /// Throws std::invalid_argument naming an unknown kind or expectation.
   explicit FaultInjector(std::vector<FaultSpec> faults);
+  /// The autopilot began the mission: "start" faults count from here (the firmware may spend
+  /// its first tens of seconds on the pad settling its EKF). Without this call they count
+  /// from the bench's start.
+  void on_mission_started(int64_t now_ns);
 
   /// The return began (faults with `after: return` count from here).
   void on_return_started(int64_t now_ns);
@@ -140,6 +144,7 @@ class FaultInjector {
   std::vector<FaultSpec> faults_;
   std::vector<FaultRecord> records_;
   std::vector<Live> live_;
+  bool mission_anchored_ = false;
   uint32_t last_flags_ = 0;
   control::State last_state_ = control::State::kIdle;
   std::mt19937 rng_{12345};
