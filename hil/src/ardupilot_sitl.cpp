@@ -147,6 +147,7 @@ void ArduPilotSitl::write_bench_parm(const std::string& path) const {
 
 void ArduPilotSitl::step(int64_t now_ns, double dt_s, VehicleModel& vehicle) {
   pilot_io(now_ns);
+  watch_guided_timeout(now_ns);
   // The companion's cable: plugged in as soon as the firmware listens (retried every 0.2 s).
   if (!companion_->is_open() && companion_->ensure_open(now_ns, kNsPerSecond / 5)) {
     event(now_ns, "companion connected to SERIAL1", false);
@@ -301,7 +302,23 @@ void ArduPilotSitl::on_item_reached(int seq, int64_t now_ns) {
   }
 }
 
-void ArduPilotSitl::watch_companion(const uint8_t* data, std::size_t n) {
+void ArduPilotSitl::watch_guided_timeout(int64_t now_ns) {
+  // GUID_TIMEOUT: in GUIDED_NOGPS an attitude target older than this is replaced by level
+  // attitude and zero climb, and the mode stays (mode_guided.cpp). The firmware says nothing
+  // of it on any link, so the bench, which sees every byte the companion sends, reports it
+  // from the rule itself.
+  const bool stale = mode_ == FlightMode::kOffboard && last_target_ns_ >= 0 &&
+                     now_ns - last_target_ns_ > seconds_to_ns(config_.params.guid_timeout_s);
+  if (stale && !levelled_) {
+    char line[96];
+    std::snprintf(line, sizeof(line), "GUID_TIMEOUT: no attitude target for %.1f s, levelled",
+                  config_.params.guid_timeout_s);
+    event(now_ns, line, true);
+  }
+  levelled_ = stale;
+}
+
+void ArduPilotSitl::watch_companion(const uint8_t* data, std::size_t n, int64_t now_ns) {
   for (std::size_t off = 0; off < n;) {
     off += companion_parser_.push(data + off, n - off);
     mav::Frame f;
@@ -314,16 +331,22 @@ void ArduPilotSitl::watch_companion(const uint8_t* data, std::size_t n) {
       } else if (mav::decode(f, cmd) &&
                  (cmd.command == mav::kCmdDoSetMode || cmd.command == mav::kCmdMissionStart)) {
         ++mode_commands_;
+      } else if (f.msgid == mav::SetAttitudeTarget::kId) {
+        if (levelled_) {
+          event(now_ns, "attitude targets resumed", false);
+          levelled_ = false;
+        }
+        last_target_ns_ = now_ns;
       }
     }
   }
 }
 
-void ArduPilotSitl::receive(const uint8_t* data, std::size_t n, int64_t) {
+void ArduPilotSitl::receive(const uint8_t* data, std::size_t n, int64_t now_ns) {
   if (n == 0 || !companion_->is_open()) {
     return;
   }
-  watch_companion(data, n);
+  watch_companion(data, n, now_ns);
   companion_->write(data, n, 5);
 }
 

@@ -131,13 +131,25 @@ FaultInjector::FaultInjector(std::vector<FaultSpec> faults) : faults_(std::move(
   }
 }
 
-void FaultInjector::on_mission_started(int64_t now_ns) {
+void FaultInjector::count_start_from_mission() {
   for (std::size_t i = 0; i < faults_.size(); ++i) {
-    if (faults_[i].after == "start" && !mission_anchored_) {
+    if (faults_[i].after == "start") {
+      live_[i].start_ns = -1;  // not yet: on_mission_started sets it
+    }
+  }
+  start_from_mission_ = true;
+}
+
+void FaultInjector::on_mission_started(int64_t now_ns) {
+  if (!start_from_mission_) {
+    return;
+  }
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    if (faults_[i].after == "start" && live_[i].start_ns < 0) {
       live_[i].start_ns = now_ns + seconds_to_ns(faults_[i].at_s);
     }
   }
-  mission_anchored_ = true;
+  start_from_mission_ = false;
 }
 
 void FaultInjector::on_return_started(int64_t now_ns) {

@@ -51,8 +51,9 @@ std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& firmware) {
   const double op = 5000.0 + kTick;                 // operator_timeout_s
   const double gimbal_status = 500.0 + 100.0 + kTick;  // gimbal_status_timeout_s + a 10 Hz Status
   std::vector<MatrixEntry> m = {
-      entry("perception_kill", "return", 3, 1.0, "hold_recover", stale),
-      entry("perception_stall", "return", 3, 1.0, "hold_recover", stale),
+      // Snapshots already on their way (perception's latency) still arrive after the kill.
+      entry("perception_kill", "return", 3, 1.0, "hold_recover", stale + kPerception),
+      entry("perception_stall", "return", 3, 1.0, "hold_recover", stale + kPerception),
       entry("snapshot_nan", "return", 3, 1.0, "hold_recover", kTick + kPerception),
       entry("snapshot_jump", "return", 3, 1.0, "hold_recover", kTick + kPerception, 5.0),
       entry("snapshot_no_inliers", "return", 3, 1.5, "hold_recover", weak),

@@ -81,6 +81,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   drivers::GimbalLink glink(cc.gimbal);
   auto perception = std::make_unique<perception::PerceptionCore>(pc);
   FaultInjector faults(sc.faults);
+  faults.count_start_from_mission();
   std::signal(SIGXFSZ, SIG_IGN);  // disk_full: writes past the limit fail with EFBIG instead
   bool fsize_limited = false;
 
@@ -205,7 +206,13 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     }
 
     // Camera and perception.
-    if (t >= next_frame) {
+    // SITL's firmware spends 40-50 s on the pad settling its EKF before the mission: the
+    // camera is switched on when the mission starts (the simulated autopilot starts it at
+    // once, and its runs keep their frames from the first).
+    const bool camera_on = sc.autopilot.backend == "sim" || mission_flying;
+    if (t >= next_frame && !camera_on) {
+      next_frame += frame_period;
+    } else if (t >= next_frame) {
       next_frame += frame_period;
       if (faults.perception_restart_due(t)) {
         // A new process: VO from scratch, the map from disk.

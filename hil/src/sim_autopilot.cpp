@@ -207,6 +207,11 @@ void SimAutopilot::set_mode(FlightMode mode, int64_t now_ns, const std::string& 
       failsafe});
   mode_ = mode;
   hold_init_ = false;
+  if (profile_ == drivers::AutopilotProfile::kArduPilot) {
+    // ArduCopter sends a HEARTBEAT at once when its mode changes, not only at 1 Hz: seen in
+    // SITL, where a pilot's mode switch reached the companion within one control period.
+    next_heartbeat_ns_ = now_ns;
+  }
   if (mode != FlightMode::kOffboard) {
     failsafe_ = mode == FlightMode::kLand && failsafe ? Failsafe::kLand : Failsafe::kNone;
   }

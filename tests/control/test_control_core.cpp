@@ -293,6 +293,24 @@ TEST(ControlCore, StartMissionIsRefusedOutsideIdleAndManual) {
   EXPECT_EQ(h.core.state(), State::kReturn);
 }
 
+TEST(ControlCore, StartMissionWaitsForTheTelemetryItAskedFor) {
+  // Without GPS_RAW_INT homeward would never see GPS fail; without LOCAL_POSITION_NED it could
+  // not map: the operator is told to try again, and the mission starts once the rates arrive.
+  Harness h{ControlConfig{}};
+  h.autopilot.telemetry_missing = 1u << 2;  // GPS_RAW_INT
+  h.step(nullptr, {command(ipc::CommandType::kStartMission)});
+  EXPECT_FALSE(h.out.request_mode);
+  ASSERT_GE(h.out.status.verdict_count, 1u);
+  EXPECT_EQ(h.out.status.verdicts[0].result,
+            static_cast<uint8_t>(ipc::CommandVerdict::kTemporarilyRejected));
+  EXPECT_EQ(h.out.status.telemetry_missing, 1u << 2);
+  EXPECT_NE(h.out.status.safety_flags & kFlagTelemetryMissing, 0u);
+  h.autopilot.telemetry_missing = 0;
+  h.step(nullptr, {command(ipc::CommandType::kStartMission)});
+  EXPECT_TRUE(h.out.request_mode);
+  EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kMission);
+}
+
 TEST(ControlCore, GpsLossInAnOperatorHoldOfTheLearnPhaseStartsTheReturn) {
   Harness h{ControlConfig{}};
   h.step(nullptr, {command(ipc::CommandType::kLearn)});

@@ -102,6 +102,20 @@ TEST(GroundLink, EachCommandIsAcknowledgedWithControlsVerdict) {
   EXPECT_EQ(rig.link.stats().rejected, 0u);
 }
 
+TEST(GroundLink, TheGroundIsToldWhichAutopilotTelemetryIsMissingAndWhenItIsBack) {
+  CompanionRig rig(key_of(4));
+  rig.autopilot.telemetry_missing = 1u << 0 | 1u << 2;  // ATTITUDE, GPS_RAW_INT
+  EXPECT_EQ(rig.say(ipc::CommandType::kStartMission), mav::kResultTemporarilyRejected);
+  ASSERT_FALSE(rig.gs.vehicle().texts.empty());
+  EXPECT_EQ(rig.gs.vehicle().texts.back(), "telemetry missing: ATTITUDE, GPS_RAW_INT");
+  const std::size_t lines = rig.gs.vehicle().texts.size();
+  EXPECT_EQ(rig.say(ipc::CommandType::kStartMission), mav::kResultTemporarilyRejected);
+  EXPECT_EQ(rig.gs.vehicle().texts.size(), lines) << "said once, not every status";
+  rig.autopilot.telemetry_missing = 0;
+  EXPECT_EQ(rig.say(ipc::CommandType::kStartMission), mav::kResultAccepted);
+  EXPECT_EQ(rig.gs.vehicle().texts.back(), "telemetry restored");
+}
+
 TEST(GroundLink, ACommandControlNeverJudgesIsAcknowledgedFailed) {
   const auto key = key_of(1);
   GroundLink link(GroundLinkConfig{}, key);

@@ -167,6 +167,18 @@ INSTANTIATE_TEST_SUITE_P(
                           },
                           Action::kManual, Cause::kAutopilotLinkLost,
                           kFlagAutopilotLost | kFlagGimbalOffline},
+                      Row{"ATTITUDE below its requested rate: hover on vision",
+                          [](SafetyInputs& in) { in.telemetry_missing = 1u << 0; }, Action::kHold,
+                          Cause::kTelemetryMissing, kFlagTelemetryMissing},
+                      Row{"VFR_HUD below its rate: flagged, the return goes on",
+                          [](SafetyInputs& in) { in.telemetry_missing = 1u << 4; },
+                          Action::kContinue, Cause::kNone, kFlagTelemetryMissing},
+                      Row{"ATTITUDE missing in the learn phase: flagged only",
+                          [](SafetyInputs& in) {
+                            in.vision_required = false;
+                            in.telemetry_missing = 1u << 0;
+                          },
+                          Action::kContinue, Cause::kNone, kFlagTelemetryMissing},
                       Row{"learn phase: flags only, no action",
                           [](SafetyInputs& in) {
                             in.vision_required = false;

@@ -10,6 +10,7 @@
 
 #include "homeward/hil/fault_injector.hpp"
 #include "homeward/hil/fault_matrix.hpp"
+#include "homeward/hil/sitl_config.hpp"
 
 #ifndef HOMEWARD_SOURCE_DIR
 #error "HOMEWARD_SOURCE_DIR must be defined"
@@ -45,17 +46,37 @@ std::vector<MatrixEntry> px4_rows() {
   return rows;
 }
 
+// Two rows against ArduPilot's own firmware (SITL): the companion dying (GUID_TIMEOUT levels
+// the vehicle in GUIDED_NOGPS) and the pilot's mode switch (the firmware's HEARTBEAT tells
+// homeward). The rest: homeward-mission --faults KINDS --autopilot sitl.
+std::vector<MatrixEntry> sitl_rows() {
+  std::vector<MatrixEntry> rows;
+  for (const auto& e : fault_matrix(base_for("ardupilot").autopilot)) {
+    if (e.fault.type == "control_kill" || e.fault.type == "pilot_takeover") {
+      rows.push_back(e);
+    }
+  }
+  return rows;
+}
+
 class FaultMatrix : public ::testing::TestWithParam<MatrixEntry> {};
 class FaultMatrixPx4 : public ::testing::TestWithParam<MatrixEntry> {};
+class FaultMatrixSitl : public ::testing::TestWithParam<MatrixEntry> {};
 
-void fly(const MatrixEntry& e, const std::string& profile) {
+void fly(const MatrixEntry& e, const std::string& profile, const std::string& backend = "sim") {
   if (e.realtime_only) {
     GTEST_SKIP() << e.fault.type << " needs the real-time bench (homeward-mission --realtime)";
   }
-  const Scenario base = base_for(profile);
+  Scenario base = base_for(profile);
+  base.autopilot.backend = backend;
+  if (backend == "sitl" && find_ardupilot_sitl(base.autopilot.sitl).empty()) {
+    GTEST_SKIP() << "ArduPilot SITL not found: set HOMEWARD_ARDUPILOT_SITL to the arducopter "
+                    "binary (or place it at ../shared/tools/ardupilot-sitl/)";
+  }
   MissionOptions options;
-  options.out_dir =
-      (std::filesystem::temp_directory_path() / ("homeward-fault-matrix-" + profile)).string();
+  options.out_dir = (std::filesystem::temp_directory_path() /
+                     ("homeward-fault-matrix-" + profile + "-" + backend))
+                        .string();
   options.progress = false;
   const MatrixResult r = run_fault_entry(base, e, options, false);
   const FaultRecord& f = r.record;
@@ -75,6 +96,9 @@ void fly(const MatrixEntry& e, const std::string& profile) {
 
 TEST_P(FaultMatrix, IsDetectedInTimeAndHandledAsExpected) { fly(GetParam(), "ardupilot"); }
 TEST_P(FaultMatrixPx4, IsDetectedInTimeAndHandledAsExpected) { fly(GetParam(), "px4"); }
+TEST_P(FaultMatrixSitl, IsDetectedInTimeAndHandledAsExpected) {
+  fly(GetParam(), "ardupilot", "sitl");
+}
 
 std::string name(const ::testing::TestParamInfo<MatrixEntry>& info) {
   return info.param.fault.type;
@@ -83,6 +107,7 @@ std::string name(const ::testing::TestParamInfo<MatrixEntry>& info) {
 INSTANTIATE_TEST_SUITE_P(Lockstep, FaultMatrix,
                          ::testing::ValuesIn(fault_matrix(base_for("ardupilot").autopilot)), name);
 INSTANTIATE_TEST_SUITE_P(LockstepPx4, FaultMatrixPx4, ::testing::ValuesIn(px4_rows()), name);
+INSTANTIATE_TEST_SUITE_P(LockstepSitl, FaultMatrixSitl, ::testing::ValuesIn(sitl_rows()), name);
 
 TEST(FaultInjector, RejectsUnknownKindsAndExpectations) {
   FaultSpec f;

@@ -73,7 +73,8 @@ class ArduPilotSitl : public AutopilotBackend {
   void exchange_one(VehicleModel& vehicle, double dt_s);
   void pilot_io(int64_t now_ns);
   void on_pilot_frame(const drivers::mavlink::Frame& f, int64_t now_ns);
-  void watch_companion(const uint8_t* data, std::size_t n);
+  void watch_companion(const uint8_t* data, std::size_t n, int64_t now_ns);
+  void watch_guided_timeout(int64_t now_ns);
   void on_item_reached(int seq, int64_t now_ns);
   template <class M>
   void pilot_send(const M& m);
@@ -107,6 +108,8 @@ class ArduPilotSitl : public AutopilotBackend {
   int64_t next_arm_ns_ = 0;
   int64_t next_heartbeat_ns_ = 0;
   uint64_t mode_commands_ = 0;
+  int64_t last_target_ns_ = -1;  // the companion's last SET_ATTITUDE_TARGET
+  bool levelled_ = false;        // GUID_TIMEOUT has replaced the target
   std::string last_prearm_;
   std::vector<AutopilotEvent> events_;
 };

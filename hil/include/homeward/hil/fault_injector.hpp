@@ -73,9 +73,11 @@ class FaultInjector {
  public:
   /// Throws std::invalid_argument naming an unknown kind or expectation.
   explicit FaultInjector(std::vector<FaultSpec> faults);
-  /// The autopilot began the mission: "start" faults count from here (the firmware may spend
-  /// its first tens of seconds on the pad settling its EKF). Without this call they count
-  /// from the bench's start.
+  /// "start" faults count from the autopilot's mission start (on_mission_started), not from
+  /// the bench's: a real firmware spends its first tens of seconds on the pad settling its EKF.
+  /// Without this call they count from the bench's start (the real-time bench, whose simulated
+  /// autopilot starts its mission within a second).
+  void count_start_from_mission();
   void on_mission_started(int64_t now_ns);
 
   /// The return began (faults with `after: return` count from here).
@@ -144,7 +146,7 @@ class FaultInjector {
   std::vector<FaultSpec> faults_;
   std::vector<FaultRecord> records_;
   std::vector<Live> live_;
-  bool mission_anchored_ = false;
+  bool start_from_mission_ = false;
   uint32_t last_flags_ = 0;
   control::State last_state_ = control::State::kIdle;
   std::mt19937 rng_{12345};
