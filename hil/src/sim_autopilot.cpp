@@ -54,6 +54,7 @@ void SimAutopilotConfig::read(const ConfigNode& n) {
   n.read("gps_sigma_m", gps_sigma_m);
   n.read("gps_vertical_sigma_m", gps_vertical_sigma_m);
   n.read("gps_tau_s", gps_tau_s);
+  n.read("ekf_failsafe_after_s", ekf_failsafe_after_s);
   n.read("baro_sigma_m", baro_sigma_m);
   n.read("gps_rate_hz", gps_rate_hz);
   n.read("attitude_rate_hz", attitude_rate_hz);
@@ -83,6 +84,7 @@ void SimAutopilotConfig::validate(const ConfigNode& n) const {
   n.require(gps_sigma_m >= 0.0 && gps_vertical_sigma_m >= 0.0 && baro_sigma_m >= 0.0, "gps_sigma_m",
             "noise must be >= 0");
   n.require(gps_tau_s > 0.0, "gps_tau_s", "must be > 0");
+  n.require(ekf_failsafe_after_s > 0.0, "ekf_failsafe_after_s", "must be > 0");
   n.require(gps_rate_hz > 0.0 && attitude_rate_hz > 0.0 && position_rate_hz > 0.0, "gps_rate_hz",
             "rates must be > 0");
   params.validate(n.section("params"));
@@ -101,6 +103,7 @@ SimAutopilot::SimAutopilot(const SimAutopilotConfig& config, const VehicleConfig
       encoder_(1, mav::kCompAutopilot),
       mission_rx_(1, mav::kCompAutopilot) {
   if (profile_ == drivers::AutopilotProfile::kPx4) {
+    auto_armed_ = true;  // PX4 takes off on the switch to AUTO.MISSION
     using drivers::TelemetryStream;
     auto every = [](double hz) { return static_cast<int64_t>(1e9 / hz); };
     stream_interval_ns_[static_cast<std::size_t>(TelemetryStream::kAttitude)] =
@@ -112,6 +115,7 @@ SimAutopilot::SimAutopilot(const SimAutopilotConfig& config, const VehicleConfig
     stream_interval_ns_[static_cast<std::size_t>(TelemetryStream::kSysStatus)] = kNsPerSecond;
     stream_interval_ns_[static_cast<std::size_t>(TelemetryStream::kVfrHud)] = kNsPerSecond / 4;
   }
+  mission_rx_.set_legacy_requests(profile_ == drivers::AutopilotProfile::kArduPilot);
   // An autopilot refuses, in its MISSION_ACK, a mission it cannot fly.
   mission_rx_.set_validator([this](const drivers::mission::Mission& m) {
     return flight_plan(site_, m, item0_is_home()).valid ? drivers::mission::kResultAccepted
@@ -244,7 +248,7 @@ void SimAutopilot::check_position_failsafe(int64_t now_ns) {
     return;
   }
   const bool px4 = profile_ == drivers::AutopilotProfile::kPx4;
-  const double delay = px4 ? config_.params.pos_fs_delay_s : 1.0;
+  const double delay = px4 ? config_.params.pos_fs_delay_s : config_.ekf_failsafe_after_s;
   if (now_ns - gps_lost_ns_ < seconds_to_ns(delay)) {
     return;
   }
@@ -344,6 +348,7 @@ void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
     } else if (cmd.command == mav::kCmdMissionStart) {
       ++mode_commands_;  // a mode switch too: to AUTO
       if (gps_ok_ && armed_ && !mission_.empty()) {
+        auto_armed_ = true;
         set_mode(FlightMode::kMission, now_ns, "MISSION_START from the companion", false);
         failsafe_ = Failsafe::kNone;
       } else {
@@ -451,6 +456,11 @@ ActuatorCommand SimAutopilot::fly(int64_t now_ns, const VehicleTruth& truth) {
     case FlightMode::kMission: {
       if (mission_.empty()) {
         return position_control(hold_target_, Eigen::Vector3d::Zero(), hold_yaw_, true, truth);
+      }
+      if (taking_off_ && truth.landed && !auto_armed_) {
+        // ArduCopter's AUTO entered on the pad by DO_SET_MODE waits for the pilot's throttle
+        // (ap.auto_armed); MISSION_START starts it.
+        return ActuatorCommand{0.0, 0.0, 0.0, 0.5 * vehicle_.mass_kg * g};
       }
       if (taking_off_) {
         const Eigen::Vector3d target(hold_target_.x(), hold_target_.y(), mission_.front().z());

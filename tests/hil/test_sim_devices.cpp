@@ -134,6 +134,28 @@ TEST(SimAutopilot, ArduPilotStreamsOnlyWhatTheCompanionAskedFor) {
   EXPECT_GT(tel.attitude_t_ns, rig.t_ - 50 * kNsPerMs);
 }
 
+// ArduCopter's AUTO entered on the pad by DO_SET_MODE waits for the pilot's throttle; the
+// companion's MISSION_START (what AutopilotLink sends for ArduPilot's AUTO) takes off.
+TEST(SimAutopilot, ArduPilotsAutoOnThePadWaitsForMissionStart) {
+  AutopilotRig rig;
+  drivers::mavlink::Encoder companion(1, 191);
+  drivers::mavlink::CommandLong set_mode;
+  set_mode.command = drivers::mavlink::kCmdDoSetMode;
+  set_mode.target_system = 1;
+  set_mode.target_component = 1;
+  set_mode.param1 = 1;
+  set_mode.param2 = 3;  // AUTO
+  uint8_t buf[drivers::mavlink::kMaxFrameLength];
+  rig.sim_.receive(buf, companion.encode(set_mode, buf), rig.t_);
+  rig.run(5.0);
+  EXPECT_EQ(rig.sim_.mode(), FlightMode::kMission);
+  EXPECT_TRUE(rig.vehicle_.truth().landed) << "no throttle, no MISSION_START: still on the pad";
+  rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, rig.t_);
+  rig.run(5.0);
+  EXPECT_FALSE(rig.vehicle_.truth().landed);
+  EXPECT_GT(rig.vehicle_.truth().p_enu.z(), 3.0);
+}
+
 TEST(SimAutopilot, FliesTheMissionWhenAskedAndRejectsItWithoutGps) {
   AutopilotRig rig;
   rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
@@ -189,7 +211,8 @@ TEST(SimAutopilot, FliesTheMissionTheCompanionUploaded) {
 }
 
 TEST(SimAutopilot, GpsLossInAutoIsTheEkfFailsafeOfFsEkfAction) {
-  // FS_EKF_ACTION: 1 (the default) lands, 2 holds altitude; a second after the GPS goes.
+  // FS_EKF_ACTION: 1 (the default) lands, 2 holds altitude, once the EKF's variance has grown
+  // past FS_EKF_THRESH: 8 s after the GPS goes, as ArduCopter 4.5.7 SITL does it.
   for (const auto& [action, expected] :
        {std::pair{1, FlightMode::kLand}, std::pair{2, FlightMode::kManual}}) {
     SCOPED_TRACE(action);
@@ -199,9 +222,9 @@ TEST(SimAutopilot, GpsLossInAutoIsTheEkfFailsafeOfFsEkfAction) {
     rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
     rig.run(8.0);
     rig.sim_.set_gps_available(false, rig.t_);
-    rig.run(0.8);
-    EXPECT_EQ(rig.sim_.mode(), FlightMode::kMission) << "the EKF's variance needs a second";
-    rig.run(1.5);
+    rig.run(7.8);
+    EXPECT_EQ(rig.sim_.mode(), FlightMode::kMission) << "the EKF dead-reckons for a while";
+    rig.run(0.5);
     const auto tel = rig.link_.telemetry(rig.t_);
     EXPECT_FALSE(tel.gps_ok);
     EXPECT_EQ(tel.gps_fix_type, 1);

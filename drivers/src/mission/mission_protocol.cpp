@@ -185,7 +185,16 @@ void MissionReceiver::request(Outbox& out, int64_t now_ns) {
   r.target_system = peer_system_;
   r.target_component = peer_component_;
   r.mission_type = mav::kMissionTypeMission;
-  out.put(r);
+  if (legacy_requests_) {
+    mav::MissionRequest old;
+    old.seq = r.seq;
+    old.target_system = r.target_system;
+    old.target_component = r.target_component;
+    old.mission_type = r.mission_type;
+    out.put(old);
+  } else {
+    out.put(r);
+  }
   ++attempts_;
   last_activity_ns_ = now_ns;
 }

@@ -15,7 +15,9 @@
 //     replaced by level attitude and zero climb, and the mode does not change (mode_guided.cpp);
 //   - ArduPilot EKF failsafe, FS_EKF_ACTION [1 = LAND; 2 = ALT_HOLD; 3 = LAND even in
 //     STABILIZE]: a mode that needs a position (AUTO, LOITER, RTL) without GPS, once the
-//     estimate has been bad for 1 s (ekf_check.cpp: 10 checks at 10 Hz);
+//     EKF's position variance has grown past FS_EKF_THRESH and stayed there for 1 s
+//     (ekf_check.cpp: 10 checks at 10 Hz): ekf_failsafe_after_s after the loss, measured in
+//     ArduCopter 4.5.7 SITL (its "EKF variance" 8.0-8.1 s after SIM_GPS_DISABLE, three runs);
 //   - PX4 OFFBOARD, COM_OF_LOSS_T [1 s] then COM_OBL_RC_ACT [0 = Position; 1 Altitude,
 //     2 Manual, 3 Return, 4 Land, 5 Hold]: Position and Hold fall back to Altitude, Return
 //     to Land, when there is no position estimate (PX4's mode fallback);
@@ -74,7 +76,8 @@ struct SimAutopilotConfig {
   SitlConfig sitl;
   double gps_sigma_m = 0.5;  // horizontal GPS error, standard deviation
   double gps_vertical_sigma_m = 0.8;
-  double gps_tau_s = 30.0;  // how slowly the error wanders
+  double gps_tau_s = 30.0;            // how slowly the error wanders
+  double ekf_failsafe_after_s = 8.0;  // ArduPilot: GPS loss to the EKF failsafe (see above)
   double baro_sigma_m = 0.05;
   double gps_rate_hz = 5.0;
   double attitude_rate_hz = 50.0;
@@ -167,6 +170,9 @@ class SimAutopilot : public AutopilotBackend {
   Site site_;
   drivers::FlightMode mode_ = drivers::FlightMode::kHold;
   bool armed_ = true;  // the pilot armed it on the launch pad
+  // ArduPilot's ap.auto_armed: AUTO takes off from the pad only after MISSION_START (or the
+  // pilot's throttle); PX4's mission starts on the mode switch.
+  bool auto_armed_ = false;
   bool gps_ok_ = true;
   Failsafe failsafe_ = Failsafe::kNone;
   int64_t gps_lost_ns_ = -1;

@@ -146,6 +146,10 @@ class MissionReceiver {
     validator_ = std::move(validator);
   }
 
+  /// Asks for items with MISSION_REQUEST (40), the older message, as ArduPilot does (seen in
+  /// ArduCopter 4.5.7 SITL), instead of MISSION_REQUEST_INT.
+  void set_legacy_requests(bool legacy) { legacy_requests_ = legacy; }
+
   void on_frame(const mavlink::Frame& f, int64_t now_ns, Outbox& out);
   void poll(int64_t now_ns, Outbox& out);
 
@@ -169,6 +173,7 @@ class MissionReceiver {
   Mission complete_;
   bool have_complete_ = false;
   bool active_ = false;
+  bool legacy_requests_ = false;
   uint16_t next_ = 0;
   uint8_t peer_system_ = 0;
   uint8_t peer_component_ = 0;
