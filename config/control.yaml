@@ -15,7 +15,7 @@ follower:
   zeta_theta: 0.9
   tau_theta: 1.6
   zeta_z: 0.8
-  tau_z: 1.0
+  tau_z: 2.0           # 1.0 oscillates on ArduPilot (SITL): its climb rate is slew-limited
   tau_psi: 1.5
   max_tilt_rad: 0.30
   max_climb_rate_mps: 1.5

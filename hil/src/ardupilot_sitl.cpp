@@ -138,6 +138,8 @@ void ArduPilotSitl::write_bench_parm(const std::string& path) const {
       f << "GUID_TIMEOUT " << config_.params.guid_timeout_s << "\n";
     } else if (k == "FS_EKF_ACTION") {
       f << "FS_EKF_ACTION " << config_.params.fs_ekf_action << "\n";
+    } else if (k == "PILOT_ACCEL_Z") {
+      f << "PILOT_ACCEL_Z " << config_.params.pilot_accel_z_cmss << "\n";
     }
   }
   if (!f) {

@@ -17,13 +17,14 @@ using drivers::FlightMode;
 namespace mav = drivers::mavlink;
 
 void FirmwareParams::read(const ConfigNode& n) {
-  for (const char* k : {"GUID_TIMEOUT", "FS_EKF_ACTION"}) {
+  for (const char* k : {"GUID_TIMEOUT", "FS_EKF_ACTION", "PILOT_ACCEL_Z"}) {
     if (n.has(k)) {
       ardupilot_given.emplace_back(k);
     }
   }
   n.read("GUID_TIMEOUT", guid_timeout_s);
   n.read("FS_EKF_ACTION", fs_ekf_action);
+  n.read("PILOT_ACCEL_Z", pilot_accel_z_cmss);
   n.read("COM_OF_LOSS_T", of_loss_timeout_s);
   n.read("COM_OBL_RC_ACT", obl_rc_action);
   n.read("COM_POS_FS_DELAY", pos_fs_delay_s);
@@ -35,6 +36,8 @@ void FirmwareParams::validate(const ConfigNode& n) const {
             "must be in (0.1, 5] s (ArduPilot's range)");
   n.require(fs_ekf_action >= 1 && fs_ekf_action <= 3, "FS_EKF_ACTION",
             "must be 1 (LAND), 2 (ALT_HOLD) or 3 (LAND even in STABILIZE)");
+  n.require(pilot_accel_z_cmss >= 50.0 && pilot_accel_z_cmss <= 500.0, "PILOT_ACCEL_Z",
+            "must be in [50, 500] cm/s/s (ArduPilot's range)");
   n.require(of_loss_timeout_s > 0.0 && of_loss_timeout_s <= 60.0, "COM_OF_LOSS_T",
             "must be in (0, 60] s");
   n.require(obl_rc_action >= 0 && obl_rc_action <= 5, "COM_OBL_RC_ACT",
@@ -211,6 +214,8 @@ void SimAutopilot::set_mode(FlightMode mode, int64_t now_ns, const std::string& 
       failsafe});
   mode_ = mode;
   hold_init_ = false;
+  climb_target_ = v_est_.z();  // the shaping starts from the climb rate the vehicle has
+  last_offboard_ns_ = -1;
   if (profile_ == drivers::AutopilotProfile::kArduPilot) {
     // ArduCopter sends a HEARTBEAT at once when its mode changes, not only at 1 Hz: seen in
     // SITL, where a pilot's mode switch reached the companion within one control period.
@@ -579,8 +584,15 @@ ActuatorCommand SimAutopilot::offboard(int64_t now_ns, const VehicleTruth& truth
     const double t = setpoint_thrust_ - 0.5;
     const double climb = t >= 0.0 ? 2.0 * t * config_.climb_rate_max_up_mps
                                   : 2.0 * t * config_.climb_rate_max_down_mps;
-    return vertical(setpoint_.roll_rad, setpoint_.pitch_rad, setpoint_.yaw_rate_rad_s, climb,
-                    truth);
+    // The firmware's position controller shapes the climb rate it is given: at most
+    // PILOT_ACCEL_Z of change per second (input_vel_accel_z). In SITL a reversal from +1.5 to
+    // -1.5 m/s took over a second, which the simulation must show too.
+    const double dt = last_offboard_ns_ < 0 ? 0.0 : ns_to_seconds(now_ns - last_offboard_ns_);
+    last_offboard_ns_ = now_ns;
+    const double step = config_.params.pilot_accel_z_cmss / 100.0 * dt;
+    climb_target_ += std::clamp(climb - climb_target_, -step, step);
+    return vertical(setpoint_.roll_rad, setpoint_.pitch_rad, setpoint_.yaw_rate_rad_s,
+                    climb_target_, truth);
   }
   ActuatorCommand c;
   c.roll_rad = setpoint_.roll_rad;

@@ -139,11 +139,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   // --autopilot overrides the scenario's bench.autopilot.backend, checked as the scenario is.
   auto with_backend = [&](homeward::hil::Scenario sc) {
-    if (autopilot_backend.empty()) {
-      return sc;
+    if (!autopilot_backend.empty()) {
+      sc.autopilot.backend = autopilot_backend;
     }
-    sc.autopilot.backend = autopilot_backend;
-    if (autopilot_backend == "sitl") {
+    if (sc.autopilot.backend == "sitl") {
       if (sc.autopilot.profile != "ardupilot") {
         throw std::runtime_error("--autopilot sitl is ArduPilot's firmware: scenario " + sc.name +
                                  " has profile " + sc.autopilot.profile);

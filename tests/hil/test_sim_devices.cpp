@@ -232,6 +232,27 @@ TEST(SimAutopilot, GpsLossInAutoIsTheEkfFailsafeOfFsEkfAction) {
   }
 }
 
+// GUIDED_NOGPS's climb rate goes through the firmware's position controller, which slews it by
+// PILOT_ACCEL_Z (2.5 m/s^2): a reversal from +1.5 to -1.5 m/s takes over a second, as in SITL,
+// where homeward's vertical loop tuned on an instant response oscillated.
+TEST(SimAutopilot, ArduPilotSlewsTheClimbRateItIsGivenByPilotAccelZ) {
+  AutopilotRig rig("ardupilot");
+  rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
+  rig.run(6.0);
+  rig.link_.request_mode(drivers::ModeRequest{2, FlightMode::kOffboard}, rig.t_);
+  drivers::AttitudeSetpoint up;
+  up.climb_rate_mps = 1.5;
+  rig.run(4.0, true, up);
+  ASSERT_EQ(rig.sim_.mode(), FlightMode::kOffboard);
+  EXPECT_NEAR(rig.vehicle_.truth().v_enu.z(), 1.5, 0.15);
+  drivers::AttitudeSetpoint down;
+  down.climb_rate_mps = -1.5;
+  rig.run(0.3, true, down);
+  EXPECT_GT(rig.vehicle_.truth().v_enu.z(), 0.3) << "still climbing 0.3 s after the reversal";
+  rig.run(1.2, true, down);
+  EXPECT_LT(rig.vehicle_.truth().v_enu.z(), -1.0);
+}
+
 TEST(SimAutopilot, ArduPilotGuidTimeoutLevelsAndStaysInGuidedNoGps) {
   AutopilotRig rig("ardupilot");
   rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);

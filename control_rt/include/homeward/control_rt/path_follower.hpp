@@ -38,7 +38,7 @@ struct PathFollowerConfig {
   double zeta_theta = 0.9;
   double tau_theta = 1.6;
   double zeta_z = 0.8;
-  double tau_z = 1.0;
+  double tau_z = 2.0;  // 1.0 oscillated on ArduPilot SITL: its climb rate is slew-limited
   double tau_psi = 1.5;
   double max_tilt_rad = 0.30;
   double max_climb_rate_mps = 1.5;

@@ -54,12 +54,13 @@ namespace homeward::hil {
 /// The firmware parameters the simulated autopilot models, with the firmware's defaults
 /// (ArduCopter 4.5.7, PX4 v1.14). YAML keys are the firmware's own names.
 struct FirmwareParams {
-  double guid_timeout_s = 3.0;     // ArduPilot GUID_TIMEOUT
-  int fs_ekf_action = 1;           // ArduPilot FS_EKF_ACTION: 1 LAND, 2 ALT_HOLD, 3 LAND always
-  double of_loss_timeout_s = 1.0;  // PX4 COM_OF_LOSS_T
-  int obl_rc_action = 0;           // PX4 COM_OBL_RC_ACT: 0 Position .. 5 Hold
-  double pos_fs_delay_s = 1.0;     // PX4 COM_POS_FS_DELAY
-  int posctl_navl = 0;             // PX4 COM_POSCTL_NAVL: 0 Altitude, 1 Land
+  double guid_timeout_s = 3.0;        // ArduPilot GUID_TIMEOUT
+  int fs_ekf_action = 1;              // ArduPilot FS_EKF_ACTION: 1 LAND, 2 ALT_HOLD, 3 LAND always
+  double pilot_accel_z_cmss = 250.0;  // ArduPilot PILOT_ACCEL_Z: the climb rate's slew
+  double of_loss_timeout_s = 1.0;     // PX4 COM_OF_LOSS_T
+  int obl_rc_action = 0;              // PX4 COM_OBL_RC_ACT: 0 Position .. 5 Hold
+  double pos_fs_delay_s = 1.0;        // PX4 COM_POS_FS_DELAY
+  int posctl_navl = 0;                // PX4 COM_POSCTL_NAVL: 0 Altitude, 1 Land
   // The ArduPilot parameters the scenario set (a SITL run sets only these over
   // config/ardupilot/homeward.parm).
   std::vector<std::string> ardupilot_given;
@@ -196,6 +197,8 @@ class SimAutopilot : public AutopilotBackend {
   // Offboard.
   drivers::AttitudeSetpoint setpoint_;
   double setpoint_thrust_ = 0.5;
+  double climb_target_ = 0.0;  // ArduPilot: the shaped climb rate (PILOT_ACCEL_Z)
+  int64_t last_offboard_ns_ = -1;
   int64_t setpoint_ns_ = -1;
   // Telemetry schedule.
   int64_t next_heartbeat_ns_ = 0, next_attitude_ns_ = 0, next_position_ns_ = 0, next_gps_ns_ = 0,
