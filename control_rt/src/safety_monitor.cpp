@@ -1,7 +1,6 @@
 #include "homeward/control_rt/safety_monitor.hpp"
 
 #include "homeward/common/clock.hpp"
-#include "homeward/drivers/autopilot/telemetry_streams.hpp"
 
 namespace homeward::control {
 
@@ -75,6 +74,10 @@ SafetyVerdict SafetyMonitor::evaluate(const SafetyInputs& in) const {
     v.flags |= kFlagModeRejected;
   }
 
+  // A message below its requested rate is flagged (and told to the ground), not acted on: on
+  // a lossy radio ATTITUDE falls below half its rate long before the link is lost, and the
+  // link-loss rule (any valid frame keeps it alive) is the one that must decide (the
+  // serial_loss row flew into HOLD against SITL when this raised one).
   if (in.telemetry_missing != 0) {
     v.flags |= kFlagTelemetryMissing;
   }
@@ -107,11 +110,6 @@ SafetyVerdict SafetyMonitor::evaluate(const SafetyInputs& in) const {
       v.flags |= kFlagLocalizationWeak;
       raise(Action::kHold, Cause::kLocalizationWeak);
     }
-  }
-  // Without ATTITUDE the setpoint's heading and the gimbal's stabilisation run on an old
-  // attitude: hover on vision until it comes back (the driver asks for it again).
-  if ((in.telemetry_missing & (1u << static_cast<int>(drivers::TelemetryStream::kAttitude))) != 0) {
-    raise(Action::kHold, Cause::kTelemetryMissing);
   }
   if ((v.flags & kFlagGimbalOffline) != 0 && config_.gimbal_offline_action == "hold") {
     raise(Action::kHold, Cause::kGimbalOffline);

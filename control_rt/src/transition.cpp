@@ -66,8 +66,6 @@ const char* to_string(Cause cause) {
       return "pilot takeover (the autopilot left the mode homeward requested)";
     case Cause::kGimbalStatusStale:
       return "gimbal attitude status stale";
-    case Cause::kTelemetryMissing:
-      return "telemetry missing: ATTITUDE";
     case Cause::kAutopilotFailsafe:
       return "autopilot failsafe (the autopilot switched to LAND or RTL itself)";
   }

@@ -34,7 +34,6 @@ enum class Cause : uint16_t {
   kPilotTakeover,      // a flight mode homeward did not request: the pilot's RC switch
   kAutopilotFailsafe,  // the autopilot switched to LAND or RTL itself
   kGimbalStatusStale,  // the gimbal's attitude Status stopped while its NodeStatus goes on
-  kTelemetryMissing,   // ATTITUDE below its requested rate in a vision state
 };
 
 const char* to_string(State state);
