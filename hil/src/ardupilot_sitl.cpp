@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -81,9 +82,14 @@ ArduPilotSitl::ArduPilotSitl(const SimAutopilotConfig& config, const VehicleConf
     : config_(config), work_dir_(work_dir), frame_(config.sitl.frame, vehicle.mass_kg) {
   const std::string binary = find_ardupilot_sitl(config.sitl);
   if (binary.empty()) {
+    const char* env = std::getenv("HOMEWARD_ARDUPILOT_SITL");
     throw std::runtime_error(
-        "ArduPilot SITL not found: set HOMEWARD_ARDUPILOT_SITL to the arducopter binary (or "
-        "place it at ../shared/tools/ardupilot-sitl/arducopter beside the source tree)");
+        env != nullptr && *env
+            ? "ArduPilot SITL not found: HOMEWARD_ARDUPILOT_SITL=" + std::string(env) +
+                  " is not an executable file"
+            : std::string("ArduPilot SITL not found: set HOMEWARD_ARDUPILOT_SITL to the "
+                          "arducopter binary (or place it at ../shared/tools/ardupilot-sitl/"
+                          "arducopter beside the source tree)"));
   }
   fs::create_directories(work_dir);
   write_bench_parm(work_dir + "/bench.parm");

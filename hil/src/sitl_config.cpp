@@ -32,10 +32,11 @@ std::string find_ardupilot_sitl(const SitlConfig& config) {
     candidates.push_back(config.binary);
   } else {
     if (const char* env = std::getenv("HOMEWARD_ARDUPILOT_SITL"); env != nullptr && *env) {
-      candidates.emplace_back(env);
+      candidates.emplace_back(env);  // set, it is the only place: a typo must not fall back
+    } else {
+      candidates.push_back(std::string(HOMEWARD_SOURCE_DIR) +
+                           "/../shared/tools/ardupilot-sitl/arducopter");
     }
-    candidates.push_back(std::string(HOMEWARD_SOURCE_DIR) +
-                         "/../shared/tools/ardupilot-sitl/arducopter");
   }
   for (const auto& c : candidates) {
     std::error_code ec;

@@ -138,6 +138,8 @@ TEST(SitlConfig, TheBinaryIsFoundFromTheVariableOrNotAtAll) {
   const std::string saved = before != nullptr ? before : "";
   setenv("HOMEWARD_ARDUPILOT_SITL", "/bin/sh", 1);  // any executable stands in
   EXPECT_EQ(find_ardupilot_sitl(c), std::filesystem::weakly_canonical("/bin/sh").string());
+  setenv("HOMEWARD_ARDUPILOT_SITL", "/nonexistent/arducopter", 1);
+  EXPECT_EQ(find_ardupilot_sitl(c), "") << "a variable that names nothing does not fall back";
   if (before != nullptr) {
     setenv("HOMEWARD_ARDUPILOT_SITL", saved.c_str(), 1);
   } else {

@@ -21,7 +21,8 @@ struct SitlConfig {
   void validate(const ConfigNode& node) const;
 };
 
-/// The arducopter binary config.binary names or the default places hold; empty if none.
+/// The arducopter binary config.binary names, else $HOMEWARD_ARDUPILOT_SITL (when set, the only
+/// place looked at), else ../shared/tools/ardupilot-sitl/arducopter; empty if it is not there.
 std::string find_ardupilot_sitl(const SitlConfig& config);
 
 }  // namespace homeward::hil
