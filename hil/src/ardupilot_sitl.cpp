@@ -25,32 +25,6 @@ using drivers::FlightMode;
 
 namespace {
 
-// ArduCopter's mode numbers (mode.h), for the report in the firmware's own words.
-const char* copter_mode_name(uint32_t m) {
-  switch (m) {
-    case 0:
-      return "STABILIZE";
-    case 2:
-      return "ALT_HOLD";
-    case 3:
-      return "AUTO";
-    case 4:
-      return "GUIDED";
-    case 5:
-      return "LOITER";
-    case 6:
-      return "RTL";
-    case 9:
-      return "LAND";
-    case 16:
-      return "POSHOLD";
-    case 20:
-      return "GUIDED_NOGPS";
-    default:
-      return "MODE?";
-  }
-}
-
 // Opens a TCP port of SITL's, retrying while it starts (it listens within a second or two).
 std::unique_ptr<drivers::SerialPort> connect_port(int port, ChildProcess& process,
                                                   const std::string& log) {
@@ -274,10 +248,10 @@ void ArduPilotSitl::on_pilot_frame(const mav::Frame& f, int64_t now_ns) {
     }
     if (hb.custom_mode != custom_mode_) {
       if (custom_mode_ != 0xFFFFFFFF) {
-        event(
-            now_ns,
-            std::string(copter_mode_name(custom_mode_)) + " -> " + copter_mode_name(hb.custom_mode),
-            false);
+        event(now_ns,
+              std::string(drivers::ardupilot_mode_name(custom_mode_)) + " -> " +
+                  drivers::ardupilot_mode_name(hb.custom_mode),
+              false);
       }
       custom_mode_ = hb.custom_mode;
       mode_ = drivers::decode_custom_mode(drivers::AutopilotProfile::kArduPilot, hb.custom_mode);
@@ -381,7 +355,8 @@ void ArduPilotSitl::set_gps_available(bool available, int64_t now_ns) {
 bool ArduPilotSitl::pilot_mode_switch(FlightMode mode, int64_t now_ns) {
   const uint32_t custom = drivers::encode_custom_mode(drivers::AutopilotProfile::kArduPilot, mode);
   pilot_command(mav::kCmdDoSetMode, mav::kModeFlagCustomModeEnabled, static_cast<float>(custom));
-  event(now_ns, std::string(copter_mode_name(custom)) + ": " + SimAutopilot::kPilotSwitchReason,
+  event(now_ns,
+        std::string(drivers::ardupilot_mode_name(custom)) + ": " + SimAutopilot::kPilotSwitchReason,
         false);
   return true;  // the firmware's HEARTBEAT says whether it took it
 }

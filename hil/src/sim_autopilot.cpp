@@ -141,24 +141,10 @@ uint8_t SimAutopilot::set_message_interval(uint32_t msgid, float interval_us) {
 }
 
 void SimAutopilot::request_data_stream(uint8_t stream_id, uint16_t rate_hz, bool start) {
-  using drivers::TelemetryStream;
   // ArduPilot's stream groups (GCS_Mavlink.cpp's STREAM_* lists); 0 is every group.
-  auto in_group = [stream_id](TelemetryStream s) {
-    switch (s) {
-      case TelemetryStream::kAttitude:
-        return stream_id == 10;
-      case TelemetryStream::kLocalPosition:
-        return stream_id == 6;
-      case TelemetryStream::kGpsRaw:
-      case TelemetryStream::kSysStatus:
-        return stream_id == 2;
-      case TelemetryStream::kVfrHud:
-        return stream_id == 11;
-    }
-    return false;
-  };
   for (std::size_t i = 0; i < drivers::kTelemetryStreamCount; ++i) {
-    if (stream_id == 0 || in_group(static_cast<TelemetryStream>(i))) {
+    if (stream_id == 0 ||
+        drivers::data_stream(static_cast<drivers::TelemetryStream>(i)) == stream_id) {
       stream_interval_ns_[i] = start && rate_hz > 0 ? kNsPerSecond / rate_hz : 0;
     }
   }

@@ -316,6 +316,15 @@ TEST(AutopilotLink, TelemetryIsDecodedIntoEnuAndTheLinkTimesOut) {
   EXPECT_FALSE(link.telemetry(ms(300)).gps_ok);
 }
 
+TEST(AutopilotLink, ArduPilotModesAreNamedAsTheFirmwareNamesThem) {
+  EXPECT_STREQ(ardupilot_mode_name(3), "AUTO");
+  EXPECT_STREQ(ardupilot_mode_name(20), "GUIDED_NOGPS");
+  EXPECT_STREQ(ardupilot_mode_name(
+                   encode_custom_mode(AutopilotProfile::kArduPilot, FlightMode::kManual)),
+               "ALT_HOLD");
+  EXPECT_STREQ(ardupilot_mode_name(99), "MODE?");
+}
+
 TEST(AutopilotLink, CustomModesRoundTripForBothProfiles) {
   for (auto profile : {AutopilotProfile::kPx4, AutopilotProfile::kArduPilot}) {
     for (auto mode : {FlightMode::kManual, FlightMode::kMission, FlightMode::kOffboard,

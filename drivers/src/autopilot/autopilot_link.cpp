@@ -184,6 +184,31 @@ FlightMode decode_custom_mode(AutopilotProfile profile, uint32_t cm) {
   }
 }
 
+const char* ardupilot_mode_name(uint32_t cm) {
+  switch (cm) {
+    case kApStabilize:
+      return "STABILIZE";
+    case kApAltHold:
+      return "ALT_HOLD";
+    case kApAuto:
+      return "AUTO";
+    case kApGuided:
+      return "GUIDED";
+    case kApLoiter:
+      return "LOITER";
+    case kApRtl:
+      return "RTL";
+    case kApLand:
+      return "LAND";
+    case kApPosHold:
+      return "POSHOLD";
+    case kApGuidedNoGps:
+      return "GUIDED_NOGPS";
+    default:
+      return "MODE?";
+  }
+}
+
 void set_mode_params(AutopilotProfile profile, FlightMode mode, float& param2, float& param3) {
   const uint32_t cm = encode_custom_mode(profile, mode);
   if (profile == AutopilotProfile::kPx4) {

@@ -31,6 +31,8 @@ const char* to_string(TelemetryStream s) { return kSpecs[static_cast<std::size_t
 
 uint32_t message_id(TelemetryStream s) { return kSpecs[static_cast<std::size_t>(s)].msgid; }
 
+uint8_t data_stream(TelemetryStream s) { return kSpecs[static_cast<std::size_t>(s)].data_stream; }
+
 const char* describe_missing(uint8_t mask, char* buf, std::size_t size) {
   if (size == 0) {
     return buf;

@@ -77,6 +77,8 @@ struct AutopilotConfig {
 /// The autopilot's custom_mode for a FlightMode, and back.
 uint32_t encode_custom_mode(AutopilotProfile profile, FlightMode mode);
 FlightMode decode_custom_mode(AutopilotProfile profile, uint32_t custom_mode);
+/// ArduCopter's own name of its custom_mode ("GUIDED_NOGPS"), for logs and reports.
+const char* ardupilot_mode_name(uint32_t custom_mode);
 /// The command that switches to a mode: MAV_CMD_DO_SET_MODE, or for ArduPilot's AUTO
 /// MAV_CMD_MISSION_START (which also starts the mission from the ground).
 uint16_t mode_command(AutopilotProfile profile, FlightMode mode);

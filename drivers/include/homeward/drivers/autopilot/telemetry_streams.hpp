@@ -42,6 +42,8 @@ constexpr std::size_t kTelemetryStreamCount = 5;
 const char* to_string(TelemetryStream stream);
 /// The message id of a stream.
 uint32_t message_id(TelemetryStream stream);
+/// The MAV_DATA_STREAM group that carries it in ArduPilot (REQUEST_DATA_STREAM's req_stream_id).
+uint8_t data_stream(TelemetryStream stream);
 /// The streams named by a missing_mask(), as "ATTITUDE, VFR_HUD", into buf; returns buf.
 const char* describe_missing(uint8_t mask, char* buf, std::size_t size);
 
