@@ -33,12 +33,14 @@ add_library(homeward_camera
   src/camera/kitti_source.cpp
   src/camera/euroc_source.cpp
   src/camera/v4l2_source.cpp
+  src/camera/stereo_rig.cpp
+  src/camera/calibration_file.cpp
 )
 add_library(homeward::camera ALIAS homeward_camera)
 target_include_directories(homeward_camera PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(homeward_camera
   PUBLIC homeward::common homeward::ipc opencv_core
-  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d homeward_warnings)
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp homeward_warnings)
 
 add_executable(homeward-camera tools/camera_main.cpp)
 target_link_libraries(homeward-camera PRIVATE homeward::camera homeward::ipc CLI11::CLI11

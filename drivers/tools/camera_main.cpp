@@ -1,6 +1,7 @@
 // homeward-camera: publishes a stereo source's frames to iceoryx as StereoFrame, at the
 // source's rate, written straight into the loaned shared-memory chunk.
-//   homeward-camera --source kitti:DIR|euroc:DIR|v4l2:/dev/video0 [--frames A:B[:S]]
+//   homeward-camera --source kitti:DIR|euroc:DIR|v4l2:/dev/video0 [--calibration FILE] [--frames
+//   A:B[:S]]
 //                   [--resize 672x376] [--speed 1.0] [--loop]
 // RouDi must be running. Dataset frames are stamped with CLOCK_MONOTONIC at the moment they are
 // "captured" (start time plus their offset in the dataset), as a live camera's would be.
@@ -35,6 +36,10 @@ int main(int argc, char** argv) {
   bool reverse = false;
   app.add_option("--source", source_spec, "kitti:DIR, euroc:DIR or v4l2:/dev/videoN")->required();
   app.add_option("--frames", frames, "dataset frames A:B[:STRIDE]");
+  std::string calibration;
+  app.add_option("--calibration", calibration,
+                 "live camera's calibration: the ZED's SN<serial>.conf or an OpenCV stereo YAML")
+      ->check(CLI::ExistingFile);
   app.add_option("--resize", resize, "WIDTHxHEIGHT for every image");
   app.add_option("--speed", speed, "playback speed for datasets")->check(CLI::PositiveNumber);
   app.add_flag("--loop", loop, "start a dataset again at its end");
@@ -55,6 +60,7 @@ int main(int argc, char** argv) {
       options.height = static_cast<uint16_t>(std::stoi(resize.substr(x + 1)));
     }
     options.reverse = reverse;
+    options.calibration_file = calibration;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     ipc::init_runtime("homeward-camera");

@@ -1,15 +1,21 @@
 #include "homeward/drivers/camera/euroc_source.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
-#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <yaml-cpp/yaml.h>
+
+#include "homeward/drivers/camera/stereo_rig.hpp"
 #include "image_store.hpp"
 
 namespace homeward::drivers {
@@ -20,82 +26,131 @@ namespace {
 struct Camera {
   std::vector<int64_t> t_ns;
   std::vector<std::string> files;
-  cv::Matx33d K;
-  cv::Vec4d distortion;
-  cv::Size size;
+  PinholeCamera intrinsics;
   cv::Matx44d T_body_sensor;
   double rate_hz = 20.0;
 };
 
-std::vector<double> numbers(const cv::FileNode& node, const std::string& what,
+std::string where(const YAML::Mark& mark) {
+  return mark.line >= 0 ? " (line " + std::to_string(mark.line + 1) + ")" : "";
+}
+
+std::vector<double> numbers(const YAML::Node& root, const std::string& key, std::size_t count,
                             const std::string& path) {
-  std::vector<double> v;
-  if (!node.isSeq()) {
-    throw std::runtime_error(path + ": " + what + " is missing or not a list");
+  // reset(), not operator=: assigning a YAML::Node writes through to the node it refers to.
+  YAML::Node node;
+  node.reset(root);
+  for (std::size_t a = 0, b = 0; a != std::string::npos; a = b == std::string::npos ? b : b + 1) {
+    b = key.find('.', a);
+    node.reset(node[key.substr(a, b == std::string::npos ? std::string::npos : b - a)]);
+    if (!node) {
+      throw std::runtime_error(path + ": no " + key);
+    }
   }
+  if (!node.IsSequence() || node.size() != count) {
+    throw std::runtime_error(path + where(node.Mark()) + ": " + key + " must be a list of " +
+                             std::to_string(count) + " numbers");
+  }
+  std::vector<double> v;
   for (const auto& e : node) {
-    v.push_back(static_cast<double>(e));
+    try {
+      v.push_back(e.as<double>());
+    } catch (const YAML::Exception&) {
+      throw std::runtime_error(path + where(e.Mark()) + ": " + key + " holds '" +
+                               e.as<std::string>("") + "', not a number");
+    }
+    if (!std::isfinite(v.back())) {
+      throw std::runtime_error(path + where(e.Mark()) + ": " + key + " holds a non-finite number");
+    }
   }
   return v;
 }
 
-Camera read_camera(const fs::path& dir) {
-  Camera cam;
-  const std::string yaml = (dir / "sensor.yaml").string();
-  // EuRoC's files start with OpenCV's "%YAML:1.0" directive, which cv::FileStorage reads.
-  cv::FileStorage fs_in;
+// sensor.yaml as ETH distributes it: plain YAML (no OpenCV directive), comments, T_BS as
+// {cols, rows, data}. An OpenCV-written copy with "%YAML:1.0" is read too.
+void read_sensor_yaml(const fs::path& file, Camera& cam) {
+  const std::string path = file.string();
+  std::ifstream in(file, std::ios::binary);
+  if (!in) {
+    throw std::runtime_error(path + ": cannot be read");
+  }
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.rfind("%YAML:", 0) == 0) {
+    text.replace(0, text.find('\n'), "");  // OpenCV's directive is not YAML 1.2's
+  }
+  YAML::Node root;
   try {
-    fs_in.open(yaml, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    throw std::runtime_error(yaml + ": " + e.what());
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(path + where(e.mark) + ": not valid YAML: " + e.msg);
   }
-  if (!fs_in.isOpened()) {
-    throw std::runtime_error(yaml + ": cannot be read");
+  const auto intrinsics = numbers(root, "intrinsics", 4, path);
+  const auto distortion = numbers(root, "distortion_coefficients", 4, path);
+  const auto resolution = numbers(root, "resolution", 2, path);
+  const auto T = numbers(root, "T_BS.data", 16, path);
+  const std::string model = root["distortion_model"].as<std::string>("radial-tangential");
+  if (model != "radial-tangential") {
+    throw std::runtime_error(path + ": distortion_model '" + model +
+                             "' is not supported (expected radial-tangential)");
   }
-  const auto intrinsics = numbers(fs_in["intrinsics"], "intrinsics", yaml);
-  const auto distortion =
-      numbers(fs_in["distortion_coefficients"], "distortion_coefficients", yaml);
-  const auto resolution = numbers(fs_in["resolution"], "resolution", yaml);
-  const auto T = numbers(fs_in["T_BS"]["data"], "T_BS.data", yaml);
-  if (intrinsics.size() != 4 || distortion.size() != 4 || resolution.size() != 2 ||
-      T.size() != 16) {
-    throw std::runtime_error(yaml +
-                             ": expected 4 intrinsics, 4 distortion coefficients, a "
-                             "2-element resolution and a 4x4 T_BS");
+  cam.rate_hz = root["rate_hz"].as<double>(20.0);
+  if (!(cam.rate_hz > 0.0)) {
+    throw std::runtime_error(path + ": rate_hz must be positive");
   }
-  const std::string model = static_cast<std::string>(fs_in["distortion_model"]);
-  if (!model.empty() && model != "radial-tangential") {
-    throw std::runtime_error(yaml + ": distortion model '" + model + "' is not supported");
-  }
-  if (!fs_in["rate_hz"].empty()) {
-    cam.rate_hz = static_cast<double>(fs_in["rate_hz"]);
-  }
-  cam.K = cv::Matx33d(intrinsics[0], 0, intrinsics[2], 0, intrinsics[1], intrinsics[3], 0, 0, 1);
-  cam.distortion = cv::Vec4d(distortion[0], distortion[1], distortion[2], distortion[3]);
-  cam.size = cv::Size(static_cast<int>(resolution[0]), static_cast<int>(resolution[1]));
+  cam.intrinsics.K =
+      cv::Matx33d(intrinsics[0], 0, intrinsics[2], 0, intrinsics[1], intrinsics[3], 0, 0, 1);
+  cam.intrinsics.distortion = distortion;
+  cam.intrinsics.size = cv::Size(static_cast<int>(resolution[0]), static_cast<int>(resolution[1]));
   for (int i = 0; i < 16; ++i) {
     cam.T_body_sensor.val[i] = T[static_cast<std::size_t>(i)];
   }
+}
+
+// data.csv: "#timestamp [ns],filename" and one "t_ns,name.png" per image, CRLF or LF.
+void read_data_csv(const fs::path& dir, Camera& cam) {
   const std::string csv = (dir / "data.csv").string();
-  std::ifstream in(csv);
+  std::ifstream in(csv, std::ios::binary);
   if (!in) {
     throw std::runtime_error(csv + ": cannot be read");
   }
+  int number = 0;
   for (std::string line; std::getline(in, line);) {
+    ++number;
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) {
+      line.pop_back();
+    }
     if (line.empty() || line[0] == '#') {
       continue;
     }
     const auto comma = line.find(',');
-    if (comma == std::string::npos) {
-      throw std::runtime_error(csv + ": malformed line '" + line + "'");
+    std::size_t used = 0;
+    long long t = 0;
+    try {
+      t = std::stoll(line.substr(0, comma), &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (comma == std::string::npos || used != comma || comma + 1 >= line.size()) {
+      throw std::runtime_error(csv + " line " + std::to_string(number) + ": '" + line +
+                               "': expected timestamp_ns,filename");
+    }
+    if (!cam.t_ns.empty() && t <= cam.t_ns.back()) {
+      throw std::runtime_error(csv + " line " + std::to_string(number) +
+                               ": timestamps must increase");
     }
     std::string file = line.substr(comma + 1);
-    while (!file.empty() && (file.back() == '\r' || file.back() == ' ')) {
-      file.pop_back();
+    while (!file.empty() && file.front() == ' ') {
+      file.erase(file.begin());
     }
-    cam.t_ns.push_back(std::stoll(line.substr(0, comma)));
+    cam.t_ns.push_back(t);
     cam.files.push_back((dir / "data" / file).string());
   }
+}
+
+Camera read_camera(const fs::path& dir) {
+  Camera cam;
+  read_sensor_yaml(dir / "sensor.yaml", cam);
+  read_data_csv(dir, cam);
   return cam;
 }
 
@@ -103,12 +158,20 @@ Camera read_camera(const fs::path& dir) {
 
 struct EurocSource::Impl {
   std::string dir;
-  Camera left;
-  Camera right;
-  cv::Mat map_lx, map_ly, map_rx, map_ry;
-  ipc::StereoCalibration calibration;
+  // Pairs by timestamp: cam0 and cam1 are triggered together, and a pair is two images of the
+  // same instant, never two neighbours in a listing.
+  struct Pair {
+    int64_t t_ns;
+    std::string left;
+    std::string right;
+  };
+  std::vector<Pair> pairs;
+  std::vector<std::size_t> order;
+  std::size_t position = 0;
+  std::size_t unpaired = 0;
+  std::unique_ptr<StereoRectifier> rectifier;
+  cv::Matx44d T_body_camera;
   SourceOptions options;
-  std::size_t index = 0;
   uint64_t sequence = 0;
 };
 
@@ -117,78 +180,104 @@ EurocSource::EurocSource(const std::string& dir, const SourceOptions& options)
   impl_->dir = dir;
   impl_->options = options;
   const fs::path root = fs::path(dir) / "mav0";
-  impl_->left = read_camera(root / "cam0");
-  impl_->right = read_camera(root / "cam1");
-  auto& L = impl_->left;
-  auto& R = impl_->right;
-  if (L.size != R.size) {
-    throw std::runtime_error(dir + ": cam0 and cam1 differ in resolution");
+  if (!fs::is_directory(root / "cam0") || !fs::is_directory(root / "cam1")) {
+    throw std::runtime_error(dir + ": not a EuRoC MAV sequence (no mav0/cam0 and mav0/cam1)");
   }
-  if (L.t_ns.size() != R.t_ns.size()) {
-    throw std::runtime_error(dir + ": cam0 has " + std::to_string(L.t_ns.size()) +
-                             " images, cam1 " + std::to_string(R.t_ns.size()));
+  const Camera L = read_camera(root / "cam0");
+  const Camera R = read_camera(root / "cam1");
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < L.t_ns.size(); ++i) {
+    while (j < R.t_ns.size() && R.t_ns[j] < L.t_ns[i]) {
+      ++j;
+    }
+    if (j < R.t_ns.size() && R.t_ns[j] == L.t_ns[i]) {
+      impl_->pairs.push_back({L.t_ns[i], L.files[i], R.files[j]});
+    }
+  }
+  impl_->unpaired = L.t_ns.size() + R.t_ns.size() - 2 * impl_->pairs.size();
+  if (impl_->pairs.empty()) {
+    throw std::runtime_error(dir + ": no cam0 image has a cam1 image of the same timestamp");
   }
   // T_right_left = T_BS(right)^-1 T_BS(left): maps points of the left camera into the right.
   const cv::Matx44d T_rl = R.T_body_sensor.inv() * L.T_body_sensor;
-  const cv::Matx33d R_rl(T_rl(0, 0), T_rl(0, 1), T_rl(0, 2), T_rl(1, 0), T_rl(1, 1), T_rl(1, 2),
-                         T_rl(2, 0), T_rl(2, 1), T_rl(2, 2));
-  const cv::Vec3d t_rl(T_rl(0, 3), T_rl(1, 3), T_rl(2, 3));
-  cv::Mat R1, R2, P1, P2, Q;
-  cv::stereoRectify(L.K, L.distortion, R.K, R.distortion, L.size, R_rl, t_rl, R1, R2, P1, P2, Q,
-                    cv::CALIB_ZERO_DISPARITY, 0.0);
-  cv::initUndistortRectifyMap(L.K, L.distortion, R1, P1, L.size, CV_16SC2, impl_->map_lx,
-                              impl_->map_ly);
-  cv::initUndistortRectifyMap(R.K, R.distortion, R2, P2, R.size, CV_16SC2, impl_->map_rx,
-                              impl_->map_ry);
-  impl_->calibration =
-      ipc::StereoCalibration{P1.at<double>(0, 0), P1.at<double>(1, 1), P1.at<double>(0, 2),
-                             P1.at<double>(1, 2), -P2.at<double>(0, 3) / P2.at<double>(0, 0)};
+  StereoRig rig;
+  rig.source = (root / "cam0" / "sensor.yaml").string() + " and cam1";
+  rig.left = L.intrinsics;
+  rig.right = R.intrinsics;
+  rig.C_right_left = T_rl.get_minor<3, 3>(0, 0);
+  rig.r_right_left_in_right = cv::Vec3d(T_rl(0, 3), T_rl(1, 3), T_rl(2, 3));
+  impl_->rectifier = std::make_unique<StereoRectifier>(rig);
+  // The rectified left camera in the body frame: T_BS of cam0 turned by the rectification
+  // (p_rectified = C_rectified_left p_left).
+  cv::Matx44d T_left_rectified = cv::Matx44d::eye();
+  const cv::Matx33d C_left_rectified = impl_->rectifier->C_rectified_left().t();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      T_left_rectified(r, c) = C_left_rectified(r, c);
+    }
+  }
+  impl_->T_body_camera = L.T_body_sensor * T_left_rectified;
+  for (std::size_t i = options.frames.first; i < std::min(options.frames.last, impl_->pairs.size());
+       i += options.frames.stride) {
+    impl_->order.push_back(i);
+  }
+  if (options.reverse) {
+    std::reverse(impl_->order.begin(), impl_->order.end());
+  }
   rate_hz_ = L.rate_hz / static_cast<double>(options.frames.stride);
-  impl_->index = options.frames.first;
 }
 
 EurocSource::~EurocSource() = default;
 
-ipc::StereoCalibration EurocSource::calibration() const { return impl_->calibration; }
+ipc::StereoCalibration EurocSource::calibration() const { return impl_->rectifier->calibration(); }
+
+cv::Matx44d EurocSource::T_body_camera() const { return impl_->T_body_camera; }
+
+std::size_t EurocSource::unpaired() const { return impl_->unpaired; }
 
 long EurocSource::remaining() const {
-  const std::size_t end = std::min(impl_->options.frames.last, impl_->left.files.size());
-  if (impl_->index >= end) {
-    return 0;
-  }
-  const std::size_t stride = impl_->options.frames.stride;
-  return static_cast<long>((end - impl_->index + stride - 1) / stride);
+  return static_cast<long>(impl_->order.size() - impl_->position);
 }
 
 std::string EurocSource::describe() const {
-  return "EuRoC " + impl_->dir + " (" + std::to_string(impl_->left.files.size()) + " frames)";
+  std::string d = "EuRoC " + impl_->dir + " (" + std::to_string(impl_->pairs.size()) + " pairs";
+  if (impl_->unpaired > 0) {
+    d += ", " + std::to_string(impl_->unpaired) + " images without a partner skipped";
+  }
+  return d + ")";
 }
 
 bool EurocSource::next(ipc::StereoFrame& frame) {
   auto& s = *impl_;
-  const std::size_t end = std::min(s.options.frames.last, s.left.files.size());
-  if (s.index >= end) {
+  if (s.position >= s.order.size()) {
     return false;
   }
-  const cv::Mat left = cv::imread(s.left.files[s.index], cv::IMREAD_GRAYSCALE);
-  const cv::Mat right = cv::imread(s.right.files[s.index], cv::IMREAD_GRAYSCALE);
-  if (left.empty() || right.empty() || left.size() != s.left.size || right.size() != s.right.size) {
-    error_ = s.left.files[s.index] + ": cannot be decoded, or not at the calibrated resolution";
+  const Impl::Pair& pair = s.pairs[s.order[s.position]];
+  const cv::Mat left = cv::imread(pair.left, cv::IMREAD_GRAYSCALE);
+  const cv::Mat right = cv::imread(pair.right, cv::IMREAD_GRAYSCALE);
+  const cv::Size size = s.rectifier->size();
+  if (left.empty() || right.empty() || left.size() != size || right.size() != size) {
+    error_ = (left.empty() || left.size() != size ? pair.left : pair.right) +
+             ": cannot be decoded, or not at the calibrated resolution";
     return false;
   }
   cv::Mat rect_l, rect_r;
-  cv::remap(left, rect_l, s.map_lx, s.map_ly, cv::INTER_LINEAR);
-  cv::remap(right, rect_r, s.map_rx, s.map_ry, cv::INTER_LINEAR);
+  s.rectifier->rectify(left, right, rect_l, rect_r);
   const int w = s.options.width > 0 ? s.options.width : rect_l.cols;
   const int h = s.options.height > 0 ? s.options.height : rect_l.rows;
+  if (w > static_cast<int>(ipc::StereoFrame::kMaxWidth) ||
+      h > static_cast<int>(ipc::StereoFrame::kMaxHeight)) {
+    error_ = pair.left + ": larger than a StereoFrame holds";
+    return false;
+  }
   frame.width = static_cast<uint16_t>(w);
   frame.height = static_cast<uint16_t>(h);
   detail::store_gray(rect_l, w, h, frame.left);
   detail::store_gray(rect_r, w, h, frame.right);
-  frame.calibration = detail::scale_calibration(s.calibration, rect_l.cols, rect_l.rows, w, h);
+  frame.calibration = detail::scale_calibration(calibration(), rect_l.cols, rect_l.rows, w, h);
   frame.sequence = s.sequence++;
-  frame.t_ns = s.left.t_ns[s.index];
-  s.index += s.options.frames.stride;
+  frame.t_ns = pair.t_ns;
+  ++s.position;
   return true;
 }
 

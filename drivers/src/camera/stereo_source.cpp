@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "homeward/drivers/camera/calibration_file.hpp"
 #include "homeward/drivers/camera/euroc_source.hpp"
 #include "homeward/drivers/camera/kitti_source.hpp"
 #include "homeward/drivers/camera/v4l2_source.hpp"
@@ -71,10 +72,14 @@ std::unique_ptr<StereoSource> open_stereo_source(const std::string& spec,
       w = static_cast<uint16_t>(std::stoi(size.substr(0, x)));
       h = static_cast<uint16_t>(std::stoi(size.substr(x + 1)));
     }
-    // ZED-like defaults; a calibrated rig passes its own through the camera config.
-    ipc::StereoCalibration c{350.0 * w / 672.0, 350.0 * w / 672.0, (w - 1) / 2.0, (h - 1) / 2.0,
-                             0.12};
-    return std::make_unique<V4l2Source>(device, w, h, 15.0, c);
+    // A raw stream is useless without its rig's calibration: never a made-up one.
+    if (options.calibration_file.empty()) {
+      throw std::runtime_error("camera " + device +
+                               ": a live camera needs its calibration (--calibration "
+                               "SN<serial>.conf from the ZED, or an OpenCV stereo YAML)");
+    }
+    return std::make_unique<V4l2Source>(
+        device, w, h, 15.0, read_stereo_calibration(options.calibration_file, cv::Size(w, h)));
   }
   throw std::runtime_error("camera source '" + spec +
                            "': expected kitti:DIR, euroc:DIR or v4l2:/dev/videoN");

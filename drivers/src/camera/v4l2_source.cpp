@@ -27,12 +27,20 @@ int xioctl(int fd, unsigned long request, void* arg) {
 }  // namespace
 
 V4l2Source::V4l2Source(const std::string& device, uint16_t eye_width, uint16_t height,
-                       double rate_hz, const ipc::StereoCalibration& calibration)
+                       double rate_hz, const StereoRig& rig)
     : device_(device),
       eye_width_(eye_width),
       height_(height),
       rate_hz_(rate_hz),
-      calibration_(calibration) {
+      rectifier_(rig),
+      raw_left_(height, eye_width, CV_8UC1),
+      raw_right_(height, eye_width, CV_8UC1) {
+  if (rectifier_.size() != cv::Size(eye_width, height)) {
+    throw std::runtime_error(device_ + ": " + rig.source + " is for " +
+                             std::to_string(rectifier_.size().width) + "x" +
+                             std::to_string(rectifier_.size().height) + " eyes, not " +
+                             std::to_string(eye_width) + "x" + std::to_string(height));
+  }
   auto fail = [this](const std::string& what) {
     const std::string message = device_ + ": " + what + " (" + std::strerror(errno) + ")";
     if (fd_ >= 0) {
@@ -145,25 +153,28 @@ bool V4l2Source::next(ipc::StereoFrame& frame) {
   // YUYV: Y0 U Y1 V per two pixels; the luma bytes are every other byte. The left eye is the
   // left half of each row.
   const auto* src = static_cast<const uint8_t*>(buffers_[buf.index].start);
-  frame.width = eye_width_;
-  frame.height = height_;
   for (uint32_t y = 0; y < height_; ++y) {
     const uint8_t* row = src + static_cast<std::size_t>(y) * bytes_per_line_;
-    uint8_t* l = frame.left + static_cast<std::size_t>(y) * eye_width_;
-    uint8_t* r = frame.right + static_cast<std::size_t>(y) * eye_width_;
+    uint8_t* l = raw_left_.ptr<uint8_t>(static_cast<int>(y));
+    uint8_t* r = raw_right_.ptr<uint8_t>(static_cast<int>(y));
     for (uint32_t x = 0; x < eye_width_; ++x) {
       l[x] = row[2 * x];
       r[x] = row[2 * (x + eye_width_)];
     }
   }
-  frame.calibration = calibration_;
+  xioctl(fd_, VIDIOC_QBUF, &buf);  // the raw pair is copied out: the driver may refill it
+  frame.width = eye_width_;
+  frame.height = height_;
+  cv::Mat out_left(height_, eye_width_, CV_8UC1, frame.left);
+  cv::Mat out_right(height_, eye_width_, CV_8UC1, frame.right);
+  rectifier_.rectify(raw_left_, raw_right_, out_left, out_right);
+  frame.calibration = rectifier_.calibration();
   frame.sequence = sequence_++;
   // The driver's timestamp is CLOCK_MONOTONIC for UVC (V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC).
   frame.t_ns = (buf.flags & V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC) != 0
                    ? static_cast<int64_t>(buf.timestamp.tv_sec) * kNsPerSecond +
                          static_cast<int64_t>(buf.timestamp.tv_usec) * kNsPerUs
                    : monotonic_now_ns();
-  xioctl(fd_, VIDIOC_QBUF, &buf);
   return true;
 }
 

@@ -1,12 +1,16 @@
 #pragma once
 // The EuRoC ASL layout: mav0/cam0 and mav0/cam1, each with data.csv (timestamp in ns, file
-// name), data/ and sensor.yaml (T_BS, intrinsics [fu, fv, cu, cv], radial-tangential
-// distortion [k1, k2, p1, p2], resolution). The pair is undistorted and rectified with OpenCV's
-// stereoRectify from the two T_BS, so rows correspond as the stereo matcher requires.
+// name; CRLF line ends and the "#timestamp [ns],filename" header as distributed), data/ and
+// sensor.yaml (plain YAML with comments: T_BS, intrinsics [fu, fv, cu, cv], radial-tangential
+// distortion [k1, k2, p1, p2], resolution, rate_hz). Images are paired by timestamp. The pair
+// is undistorted and rectified with OpenCV's stereoRectify from the two T_BS, so rows
+// correspond as the stereo matcher requires.
 
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "homeward/drivers/camera/stereo_source.hpp"
 
@@ -22,6 +26,10 @@ class EurocSource final : public StereoSource {
   std::string describe() const override;
   const std::string& error() const override { return error_; }
   ipc::StereoCalibration calibration() const;
+  /// T_body_camera: the rectified left camera in the body (IMU) frame, from cam0's T_BS.
+  cv::Matx44d T_body_camera() const;
+  /// Images in cam0 or cam1 with no partner of the same timestamp (skipped).
+  std::size_t unpaired() const;
 
  private:
   struct Impl;

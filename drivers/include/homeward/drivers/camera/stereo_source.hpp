@@ -30,6 +30,8 @@ struct SourceOptions {
   /// Play the selected frames last first (a second pass flown the other way), keeping each
   /// frame's own timestamp. Datasets only.
   bool reverse = false;
+  /// A live camera's calibration: the ZED's SN<serial>.conf or an OpenCV stereo YAML/XML.
+  std::string calibration_file;
 };
 
 class StereoSource {
@@ -47,8 +49,8 @@ class StereoSource {
   virtual const std::string& error() const = 0;
 };
 
-/// "kitti:DIR", "euroc:DIR" or "v4l2:/dev/videoN[:WIDTHxHEIGHT]". Throws std::runtime_error
-/// naming the path and the problem.
+/// "kitti:DIR", "euroc:DIR" or "v4l2:/dev/videoN[:WIDTHxHEIGHT]" (v4l2 needs
+/// options.calibration_file). Throws std::runtime_error naming the path and the problem.
 std::unique_ptr<StereoSource> open_stereo_source(const std::string& spec,
                                                  const SourceOptions& options = {});
 
