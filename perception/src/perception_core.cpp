@@ -16,6 +16,8 @@ void PerceptionConfig::read(const ConfigNode& n) {
   n.read("snapshot_window", snapshot_window);
   n.read("localisation_thread", localisation_thread);
   n.read("checkpoint_period_s", checkpoint_period_s);
+  n.read("refine", refine);
+  refinement.read(n.section("refinement"));
 }
 
 void PerceptionConfig::validate(const ConfigNode& n) const {
@@ -26,6 +28,7 @@ void PerceptionConfig::validate(const ConfigNode& n) const {
                 snapshot_window <= static_cast<int>(ipc::LocalizationSnapshot::kMaxWindow),
             "snapshot_window", "must be in [1, 16]");
   n.require(checkpoint_period_s > 0.0, "checkpoint_period_s", "must be positive");
+  refinement.validate(n.section("refinement"));
 }
 
 namespace {
@@ -72,6 +75,8 @@ void PerceptionCore::enter_return() {
   if (phase_ == ipc::Phase::kReturn) {
     return;
   }
+  finish_refinement();
+  flush_backlog();
   store_.reset();  // every record is on disk
   std::optional<uint64_t> checkpoint;
   if (graph_.vertex_count() == 0) {
@@ -103,29 +108,33 @@ void PerceptionCore::enter_return() {
   phase_ = ipc::Phase::kReturn;
 }
 
-void PerceptionCore::learn(const VoResult& r, const Transform& T_sv, ipc::LocalizationSnapshot& s) {
+// A failed write (disk full, I/O error) loses nothing: the store cuts its segment back to the
+// last whole record, and the vertex stays in memory with its landmarks resident (the memory
+// manager evicts only what is safely on disk), so the return can still use it.
+template <class Write>
+bool PerceptionCore::stored(const char* what, Write&& write) {
+  try {
+    if (!store_) {
+      store_ = std::make_unique<MapStore>(config_.map_dir);
+    }
+    write();
+    return true;
+  } catch (const std::exception& e) {
+    if (storage_failures_++ == 0) {
+      std::fprintf(stderr,
+                   "homeward-perception: map storage failed (%s): %s; the map goes on in "
+                   "memory\n",
+                   what, e.what());
+    }
+    return false;
+  }
+}
+
+void PerceptionCore::learn(const VoResult& r, const Transform& T_sv,
+                           const ipc::StereoCalibration& calibration,
+                           ipc::LocalizationSnapshot& s) {
   const Keyframe& kf = vo_.keyframe();
   if (r.new_keyframe) {
-    // A failed write (disk full, I/O error) loses nothing: the store cuts its segment back to
-    // the last whole record, and the vertex stays in memory with its landmarks resident (the
-    // memory manager evicts only what is safely on disk), so the return can still use it.
-    auto stored = [&](const char* what, auto&& write) {
-      try {
-        if (!store_) {
-          store_ = std::make_unique<MapStore>(config_.map_dir);
-        }
-        write();
-        return true;
-      } catch (const std::exception& e) {
-        if (storage_failures_++ == 0) {
-          std::fprintf(stderr,
-                       "homeward-perception: map storage failed (%s): %s; the map goes on in "
-                       "memory\n",
-                       what, e.what());
-        }
-        return false;
-      }
-    };
     Vertex v;
     v.id = kf.id;
     v.t_ns = kf.t_ns;
@@ -133,10 +142,11 @@ void PerceptionCore::learn(const VoResult& r, const Transform& T_sv, ipc::Locali
     v.landmark_count = kf.landmarks.size();
     // What could not be written before goes first, once the disk takes writes again, so that
     // the map on disk ends up whole (the loader joins edges to vertices in any order).
-    flush_backlog(stored);
+    flush_backlog();
     const bool vertex_stored =
         stored("vertex", [&] { v.location = store_->append_vertex(v, kf.landmarks); });
-    v.landmarks = std::make_shared<const StereoLandmarks>(kf.landmarks);
+    auto landmarks = std::make_shared<const StereoLandmarks>(kf.landmarks);
+    v.landmarks = landmarks;
     graph_.add_vertex(std::move(v));
     if (!vertex_stored) {
       unstored_vertices_.push_back(kf.id);
@@ -152,17 +162,67 @@ void PerceptionCore::learn(const VoResult& r, const Transform& T_sv, ipc::Locali
       }
       graph_.add_edge(e);
     }
+    if (config_.refine) {
+      refine(landmarks, calibration);
+    }
     previous_vertex_ = kf.id;
     const auto ids = graph_.window(kf.id, config_.resident_keyframes - 1, 0);
     MemoryManager(graph_, config_.map_dir).keep_only(std::set<uint64_t>(ids.begin(), ids.end()));
   }
+  apply_refinements();
   s.trunk_vertex_id = kf.id;
   s.T_leaf_trunk = ipc::to_msg(r.new_keyframe ? Transform() : r.T_frame_keyframe);
   s.T_sensor_vehicle_trunk = ipc::to_msg(T_sv);
 }
 
-template <class Stored>
-void PerceptionCore::flush_backlog(Stored& stored) {
+void PerceptionCore::refine(const std::shared_ptr<const StereoLandmarks>& landmarks,
+                            const ipc::StereoCalibration& calibration) {
+  if (!refiner_) {
+    refiner_ = std::make_unique<WindowedRefiner>(config_.refinement, calibration);
+  }
+  if (!config_.localisation_thread) {
+    // Deterministic: the window before this keyframe is finished and applied first (it ran
+    // while the frames between the two keyframes were processed).
+    refiner_->drain();
+    apply_refinements();
+  }
+  const Keyframe& kf = vo_.keyframe();
+  refiner_->add_keyframe(WindowKeyframe{kf.id, landmarks, kf.matches_to_previous,
+                                        vo_.last_keyframe_edge(),
+                                        vo_.last_keyframe_edge_covariance()});
+}
+
+void PerceptionCore::apply_refinements() {
+  while (refiner_) {
+    auto result = refiner_->take_result();
+    if (!result) {
+      return;
+    }
+    refinement_ms_.push_back(result->time_ms);
+    for (const auto& re : result->edges) {
+      const Edge* old = graph_.edge(re.from, re.to);
+      if (old == nullptr) {
+        continue;
+      }
+      // A later record of the same edge replaces the earlier when the map is loaded.
+      Edge e = *old;
+      e.T_to_from = re.T_to_from;
+      graph_.add_edge(e);
+      if (!stored("refined edge", [&] { store_->append_edge(e); })) {
+        unstored_edges_.push_back(e);
+      }
+    }
+  }
+}
+
+void PerceptionCore::finish_refinement() {
+  if (refiner_) {
+    refiner_->drain();
+    apply_refinements();
+  }
+}
+
+void PerceptionCore::flush_backlog() {
   while (!unstored_vertices_.empty()) {
     Vertex& v = graph_.vertex(unstored_vertices_.front());
     if (!v.landmarks ||
@@ -256,7 +316,7 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
   s.vo_inliers = static_cast<uint32_t>(r.inliers);
   s.T_sensor_vehicle_leaf = ipc::to_msg(T_sv);
   if (phase_ == ipc::Phase::kLearn) {
-    learn(r, T_sv, s);
+    learn(r, T_sv, frame.calibration, s);
   } else if (phase_ == ipc::Phase::kReturn && tracker_) {
     const bool was_initialised = tracker_->chain().initialised();
     tracker_->on_frame(r, vo_, frame.calibration, frame.t_ns);

@@ -1,9 +1,11 @@
 // homeward-replay: perception offline over a recorded dataset.
 //   homeward-replay learn --dataset kitti:DIR|euroc:DIR --trajectory OUT.tum [--map MAPDIR]
 //                         [--frames A:B[:STRIDE]] [--resize WxH] [--config FILE]
-// Runs VO over the frames, writes the per-frame trajectory of the left camera in the first
+// Runs homeward-perception's learn pipeline (PerceptionCore: VO, windowed refinement, the map
+// store) over the frames, writes the per-frame trajectory of the left camera in the first
 // frame's coordinates (TUM: t tx ty tz qx qy qz qw, t in seconds), and ends with a summary.
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,10 +27,10 @@
 #include "homeward/common/clock.hpp"
 #include "homeward/drivers/camera/stereo_source.hpp"
 #include "homeward/perception/map_store.hpp"
+#include "homeward/perception/perception_core.hpp"
 #include "homeward/perception/return_tracker.hpp"
 #include "homeward/perception/trajectory_eval.hpp"
 #include "homeward/perception/visual_odometry.hpp"
-#include "homeward/perception/windowed_refinement.hpp"
 
 using namespace homeward;
 
@@ -42,9 +44,8 @@ double percentile(std::vector<double> v, double q) {
   return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
 }
 
-int learn(const std::string& dataset, const std::string& trajectory_path, const std::string& frames,
-          const std::string& resize, const std::string& config_path,
-          const std::string& ground_truth, const std::string& map_dir, bool refine) {
+drivers::SourceOptions source_options(const std::string& frames, const std::string& resize,
+                                      const std::string& calibration) {
   drivers::SourceOptions options;
   if (!frames.empty()) {
     options.frames = drivers::parse_frame_range(frames);
@@ -54,116 +55,100 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
     options.width = static_cast<uint16_t>(std::stoi(resize.substr(0, x)));
     options.height = static_cast<uint16_t>(std::stoi(resize.substr(x + 1)));
   }
-  perception::VoConfig vo_config;
-  if (!config_path.empty()) {
-    vo_config = load_config<perception::VoConfig>(config_path, "vo");
+  options.calibration_file = calibration;
+  return options;
+}
+
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// The trajectory on the map as stored: keyframe poses from the graph's (refined) edges, each
+// frame placed by its VO estimate against its keyframe.
+std::vector<Transform> map_trajectory(
+    const perception::PoseGraph& graph,
+    const std::vector<std::pair<uint64_t, Transform>>& frame_in_keyframe,
+    const std::vector<Transform>& fallback) {
+  std::map<uint64_t, Transform> T_first_kf;
+  std::vector<Transform> out;
+  if (graph.vertices().empty()) {
+    return fallback;
   }
-  auto source = drivers::open_stereo_source(dataset, options);
-  perception::VisualOdometry vo(vo_config);
-  std::ofstream trajectory(trajectory_path);
+  uint64_t id = graph.vertices().begin()->first;
+  T_first_kf[id] = Transform();
+  while (auto next = graph.next_privileged(id)) {
+    T_first_kf[*next] = T_first_kf[id] * graph.transform(*next, id)->inverse();
+    id = *next;
+  }
+  for (std::size_t i = 0; i < frame_in_keyframe.size(); ++i) {
+    const auto& [kf, T_frame_kf] = frame_in_keyframe[i];
+    const auto it = T_first_kf.find(kf);
+    out.push_back(it != T_first_kf.end() ? it->second * T_frame_kf.inverse() : fallback[i]);
+  }
+  return out;
+}
+
+struct LearnOptions {
+  std::string dataset, trajectory, frames, resize, config, ground_truth, map, calibration;
+  bool refine = true;
+};
+
+// The learn phase of homeward-perception's own PerceptionCore over a dataset: the same VO,
+// windowed refinement, map store and memory manager as in flight.
+int learn(const LearnOptions& o) {
+  const drivers::SourceOptions options = source_options(o.frames, o.resize, o.calibration);
+  perception::PerceptionConfig config;
+  if (!o.config.empty()) {
+    config = load_config<perception::PerceptionConfig>(o.config);
+  }
+  config.refine = o.refine;
+  config.localisation_thread = true;  // the refinement in its own thread, as in flight
+  // Without --map the map goes to a directory of this run's own, removed at the end.
+  std::string scratch;
+  if (o.map.empty()) {
+    char name[] = "/tmp/homeward-replay-map-XXXXXX";
+    if (mkdtemp(name) == nullptr) {
+      throw std::runtime_error("cannot create a scratch map directory in /tmp");
+    }
+    scratch = name;
+  }
+  config.map_dir = o.map.empty() ? scratch + "/map" : o.map;
+  auto source = drivers::open_stereo_source(o.dataset, options);
+  std::ofstream trajectory(o.trajectory);
   if (!trajectory) {
-    throw std::runtime_error(trajectory_path + ": cannot be written");
+    throw std::runtime_error(o.trajectory + ": cannot be written");
   }
+  auto core = std::make_unique<perception::PerceptionCore>(config);
+  core->on_command(ipc::CommandType::kLearn);
   auto frame = std::make_unique<ipc::StereoFrame>();
+  ipc::LocalizationSnapshot snapshot;
   Transform T_first_keyframe;
   std::vector<Transform> estimate;
-  // The map: every keyframe a privileged vertex, every keyframe step a privileged edge. Only
-  // the newest few vertices keep their landmarks in RAM; the rest live in the store.
-  std::unique_ptr<perception::MapStore> store;
-  if (!map_dir.empty()) {
-    store = std::make_unique<perception::MapStore>(map_dir);
-  }
-  perception::PoseGraph graph;
-  constexpr std::size_t kResident = 12;
-  std::optional<uint64_t> previous_vertex;
-  std::unique_ptr<perception::WindowedRefiner> refiner;
-  std::vector<std::pair<uint64_t, Transform>> frame_in_keyframe;  // for the refined trajectory
-  std::vector<double> frame_times;
-  int refinements = 0;
-  long motion_landmarks = 0;
-  long mono_inliers = 0;
-  std::vector<double> refine_ms;
-  auto apply_refinements = [&] {
-    while (refiner) {
-      auto result = refiner->take_result();
-      if (!result) {
-        break;
-      }
-      ++refinements;
-      refine_ms.push_back(result->time_ms);
-      for (const auto& re : result->edges) {
-        const perception::Edge* old = graph.edge(re.from, re.to);
-        if (old == nullptr) {
-          continue;
-        }
-        perception::Edge e = *old;
-        e.T_to_from = re.T_to_from;
-        graph.add_edge(e);
-        if (store) {
-          store->append_edge(e);
-        }
-      }
-    }
-  };
-  std::vector<double> frame_ms;
-  int n = 0;
-  int keyframes = 0;
-  int failures = 0;
+  std::vector<std::pair<uint64_t, Transform>> frame_in_keyframe;
+  std::vector<double> frame_times, vo_ms, frame_ms;
+  int n = 0, keyframes = 0, failures = 0;
+  long motion_landmarks = 0, mono_inliers = 0;
   const long total = source->remaining();
+  const double cpu0 = cpu_seconds();
+  const int64_t wall0 = monotonic_now_ns();
   while (source->next(*frame)) {
     const int64_t t0 = monotonic_now_ns();
-    const auto r = vo.process(*frame);
-    if (refine && !refiner) {
-      refiner = std::make_unique<perception::WindowedRefiner>(perception::WindowConfig{},
-                                                              frame->calibration);
-    }
+    const perception::FrameReport report = core->process(*frame, snapshot);
     frame_ms.push_back(static_cast<double>(monotonic_now_ns() - t0) / 1e6);
+    const perception::VoResult& r = report.vo;
+    vo_ms.push_back(r.timing.total_ms());
     const Transform T_first_frame = T_first_keyframe * r.T_frame_keyframe.inverse();
     if (r.new_keyframe) {
       T_first_keyframe = T_first_frame;
       ++keyframes;
-      const auto& kf = vo.keyframe();
-      auto shared_landmarks = std::make_shared<const perception::StereoLandmarks>(kf.landmarks);
-      {
-        perception::Vertex v;
-        v.id = kf.id;
-        v.t_ns = kf.t_ns;
-        v.privileged = true;
-        v.landmark_count = kf.landmarks.size();
-        if (store) {
-          v.location = store->append_vertex(v, kf.landmarks);
-        }
-        v.landmarks = shared_landmarks;
-        graph.add_vertex(std::move(v));
-        if (previous_vertex) {
-          perception::Edge e;
-          e.from = *previous_vertex;
-          e.to = kf.id;
-          e.T_to_from = vo.last_keyframe_edge();
-          e.covariance = vo.last_keyframe_edge_covariance();
-          if (store) {
-            store->append_edge(e);
-          }
-          graph.add_edge(e);
-        }
-        if (refiner) {
-          refiner->add_keyframe(perception::WindowKeyframe{
-              kf.id, shared_landmarks, kf.matches_to_previous, vo.last_keyframe_edge(),
-              vo.last_keyframe_edge_covariance()});
-        }
-        previous_vertex = kf.id;
-        if (store) {
-          const auto window = graph.window(kf.id, static_cast<int>(kResident) - 1, 0);
-          perception::MemoryManager(graph, map_dir)
-              .keep_only(std::set<uint64_t>(window.begin(), window.end()));
-        }
-      }
     }
-    apply_refinements();
     failures += r.ok ? 0 : 1;
     motion_landmarks += r.motion_landmarks;
     mono_inliers += r.mono_inliers;
-    frame_in_keyframe.emplace_back(vo.keyframe().id,
+    frame_in_keyframe.emplace_back(snapshot.trunk_vertex_id,
                                    r.new_keyframe ? Transform() : r.T_frame_keyframe);
     frame_times.push_back(ns_to_seconds(frame->t_ns));
     estimate.push_back(T_first_frame);
@@ -176,57 +161,38 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
   if (!source->error().empty()) {
     throw std::runtime_error(source->error());
   }
-  if (refiner) {
-    refiner->drain();
-    apply_refinements();
-  }
-  // The trajectory on the refined map: keyframe poses from the graph's (refined) edges, each
-  // frame placed by its VO estimate against its keyframe.
-  std::map<uint64_t, Transform> T_first_kf;
-  std::vector<Transform> refined_estimate;
-  if (!graph.vertices().empty()) {
-    uint64_t id = graph.vertices().begin()->first;
-    T_first_kf[id] = Transform();
-    while (auto next = graph.next_privileged(id)) {
-      T_first_kf[*next] = T_first_kf[id] * graph.transform(*next, id)->inverse();
-      id = *next;
-    }
-    for (std::size_t i = 0; i < frame_in_keyframe.size(); ++i) {
-      const auto& [kf, T_frame_kf] = frame_in_keyframe[i];
-      refined_estimate.push_back(T_first_kf.count(kf) ? T_first_kf[kf] * T_frame_kf.inverse()
-                                                      : estimate[i]);
-    }
-  }
+  core->finish_refinement();
+  const double cpu_per_frame_ms = 1e3 * (cpu_seconds() - cpu0) / std::max(1, n);
+  const double wall_per_frame_ms =
+      static_cast<double>(monotonic_now_ns() - wall0) / 1e6 / std::max(1, n);
+  const perception::PoseGraph& graph = core->graph();
+  const auto refined_estimate = map_trajectory(graph, frame_in_keyframe, estimate);
   // The trajectory written is what the stored map says: refined when refining, else VO's.
-  perception::write_tum(trajectory, frame_times, refiner ? refined_estimate : estimate);
+  perception::write_tum(trajectory, frame_times, o.refine ? refined_estimate : estimate);
   std::fprintf(stderr, "\n");
-  double mean = 0.0;
-  for (double v : frame_ms) {
-    mean += v;
-  }
-  mean /= std::max<std::size_t>(1, frame_ms.size());
   std::printf(
-      "frames %d, keyframes %d, VO failures %d, frame time mean %.1f ms, median %.1f ms, "
-      "p99 %.1f ms\n",
-      n, keyframes, failures, mean, percentile(frame_ms, 0.5), percentile(frame_ms, 0.99));
+      "frames %d, keyframes %d, VO failures %d; VO median %.1f ms, p99 %.1f ms; whole frame "
+      "(VO, map, store) median %.1f ms, p99 %.1f ms; process CPU %.1f ms per frame, wall %.1f "
+      "ms per frame\n",
+      n, keyframes, failures, percentile(vo_ms, 0.5), percentile(vo_ms, 0.99),
+      percentile(frame_ms, 0.5), percentile(frame_ms, 0.99), cpu_per_frame_ms, wall_per_frame_ms);
   std::printf(
       "landmarks triangulated from motion: %.1f per keyframe; left-image-only inliers: "
       "%.1f per frame\n",
       keyframes > 0 ? static_cast<double>(motion_landmarks) / keyframes : 0.0,
       n > 0 ? static_cast<double>(mono_inliers) / n : 0.0);
-  if (refiner) {
-    std::printf("windowed refinement: %d runs, median %.1f ms, p99 %.1f ms\n", refinements,
-                percentile(refine_ms, 0.5), percentile(refine_ms, 0.99));
+  if (o.refine) {
+    const auto& ms = core->refinement_ms();
+    std::printf("windowed refinement: %zu runs, median %.1f ms, p99 %.1f ms\n", ms.size(),
+                percentile(ms, 0.5), percentile(ms, 0.99));
   }
-  if (store) {
-    std::printf(
-        "map %s: %zu vertices, %zu edges, %.1f KiB on disk, %zu vertices' landmarks in RAM\n",
-        map_dir.c_str(), graph.vertex_count(), graph.edge_count(),
-        static_cast<double>(store->bytes_written()) / 1024.0, graph.resident_landmark_vertices());
+  if (!o.map.empty()) {
+    std::printf("map %s: %zu vertices, %zu edges, %zu vertices' landmarks in RAM\n", o.map.c_str(),
+                graph.vertex_count(), graph.edge_count(), graph.resident_landmark_vertices());
   }
-  if (!ground_truth.empty()) {
+  if (!o.ground_truth.empty()) {
     // Ground truth of the frames taken, in the first taken frame's coordinates.
-    const auto all = perception::read_kitti_poses(ground_truth);
+    const auto all = perception::read_kitti_poses(o.ground_truth);
     std::vector<Transform> truth;
     for (std::size_t i = 0; i < all.size(); ++i) {
       if (options.frames.contains(i)) {
@@ -241,11 +207,15 @@ int learn(const std::string& dataset, const std::string& trajectory_path, const 
     std::printf(
         "drift (VO, online): path %.1f m, end-point error %.3f m (%.2f%%), ATE RMSE %.3f m\n",
         d.path_length_m, d.end_error_m, d.end_drift_percent, d.ate_rmse_m);
-    if (refiner) {
+    if (o.refine) {
       const auto dr = perception::drift(refined_estimate, truth);
       std::printf("drift (refined map): end-point error %.3f m (%.2f%%), ATE RMSE %.3f m\n",
                   dr.end_error_m, dr.end_drift_percent, dr.ate_rmse_m);
     }
+  }
+  core.reset();
+  if (!scratch.empty()) {
+    std::filesystem::remove_all(scratch);  // this run's own scratch directory
   }
   return 0;
 }
@@ -368,10 +338,7 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   if (graph.vertex_count() == 0) {
     throw std::runtime_error(map_dir + ": no usable vertices in the map");
   }
-  drivers::SourceOptions options;
-  if (!frames.empty()) {
-    options.frames = drivers::parse_frame_range(frames);
-  }
+  drivers::SourceOptions options = source_options(frames, "", "");
   options.reverse = reverse;
   auto source = drivers::open_stereo_source(dataset, options);
   perception::VoConfig vo_config;
@@ -470,17 +437,20 @@ int main(int argc, char** argv) {
   CLI::App app{"homeward-replay: perception over recorded datasets"};
   app.require_subcommand(1);
   auto* learn_cmd = app.add_subcommand("learn", "VO over a dataset, writing the trajectory");
-  std::string dataset, trajectory, frames, resize, config, map;
-  learn_cmd->add_option("--dataset", dataset, "kitti:DIR or euroc:DIR")->required();
-  learn_cmd->add_option("--trajectory", trajectory, "TUM trajectory to write")->required();
-  learn_cmd->add_option("--map", map, "map directory to write");
-  learn_cmd->add_option("--frames", frames, "frames A:B[:STRIDE]");
-  learn_cmd->add_option("--resize", resize, "WIDTHxHEIGHT");
-  learn_cmd->add_option("--config", config, "perception configuration (YAML, section vo)");
-  std::string ground_truth;
+  LearnOptions lo;
+  learn_cmd->add_option("--dataset", lo.dataset, "kitti:DIR, euroc:DIR or v4l2:/dev/videoN")
+      ->required();
+  learn_cmd->add_option("--trajectory", lo.trajectory, "TUM trajectory to write")->required();
+  learn_cmd->add_option("--map", lo.map, "map directory to write");
+  learn_cmd->add_option("--frames", lo.frames, "frames A:B[:STRIDE]");
+  learn_cmd->add_option("--resize", lo.resize, "WIDTHxHEIGHT");
+  learn_cmd->add_option("--config", lo.config, "perception configuration (config/perception.yaml)");
+  learn_cmd->add_option("--calibration", lo.calibration,
+                        "a live camera's calibration (the ZED's SN<serial>.conf or OpenCV YAML)");
   bool no_refine = false;
   learn_cmd->add_flag("--no-refine", no_refine, "VO only, without the windowed refinement");
-  learn_cmd->add_option("--ground-truth", ground_truth, "KITTI poses.txt to report drift against");
+  learn_cmd->add_option("--ground-truth", lo.ground_truth,
+                        "KITTI poses.txt to report drift against");
   auto* memory_cmd = app.add_subcommand("memory", "resident memory over a long synthetic route");
   int mem_keyframes = 5000;
   int mem_landmarks = 400;
@@ -519,7 +489,8 @@ int main(int argc, char** argv) {
       return memory(mem_keyframes, mem_landmarks, mem_map, mem_resident);
     }
     if (learn_cmd->parsed()) {
-      return learn(dataset, trajectory, frames, resize, config, ground_truth, map, !no_refine);
+      lo.refine = !no_refine;
+      return learn(lo);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "homeward-replay: %s\n", e.what());

@@ -19,6 +19,7 @@
 #include "homeward/perception/pose_graph.hpp"
 #include "homeward/perception/return_tracker.hpp"
 #include "homeward/perception/visual_odometry.hpp"
+#include "homeward/perception/windowed_refinement.hpp"
 
 namespace homeward::perception {
 
@@ -31,6 +32,11 @@ struct PerceptionConfig {
   // the frame's thread (the bench's deterministic lockstep mode).
   bool localisation_thread = true;
   double checkpoint_period_s = 1.0;  // how often the return's progress is saved beside the map
+  // The windowed bundle adjustment of the learn phase (its own thread; with
+  // localisation_thread off, each window is finished before the next keyframe is added, so
+  // that the lockstep bench stays deterministic). Its edges replace VO's in the map.
+  bool refine = true;
+  WindowConfig refinement;
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
@@ -67,19 +73,30 @@ class PerceptionCore {
   /// Stored records that could not be read back during the return (corrupt, truncated).
   std::size_t unreadable_records() const;
   const PoseGraph& graph() const { return graph_; }
+  /// Waits for the refinement in flight and applies it (the end of a learn phase).
+  void finish_refinement();
+  /// Windowed refinements applied to the map, and their times in the refinement thread.
+  const std::vector<double>& refinement_ms() const { return refinement_ms_; }
 
  private:
   void enter_return();
-  void learn(const VoResult& r, const Transform& T_sv, ipc::LocalizationSnapshot& s);
+  void learn(const VoResult& r, const Transform& T_sv, const ipc::StereoCalibration& calibration,
+             ipc::LocalizationSnapshot& s);
+  void refine(const std::shared_ptr<const StereoLandmarks>& landmarks,
+              const ipc::StereoCalibration& calibration);
+  void apply_refinements();
+  template <class Write>
+  bool stored(const char* what, Write&& write);
   void fill_return(ipc::LocalizationSnapshot& s) const;
-  template <class Stored>
-  void flush_backlog(Stored& stored);
+  void flush_backlog();
 
   PerceptionConfig config_;
   VisualOdometry vo_;
   PoseGraph graph_;
   std::unique_ptr<MapStore> store_;
   std::unique_ptr<ReturnTracker> tracker_;
+  std::unique_ptr<WindowedRefiner> refiner_;
+  std::vector<double> refinement_ms_;
   ipc::VehicleState state_;
   bool have_state_ = false;
   ipc::Phase phase_ = ipc::Phase::kIdle;

@@ -57,6 +57,7 @@ struct VoTiming {
   double stereo_ms = 0.0;
   double matching_ms = 0.0;
   double estimation_ms = 0.0;  // MLESAC and refinement
+  double total_ms() const { return extraction_ms + stereo_ms + matching_ms + estimation_ms; }
 };
 
 struct VoResult {
@@ -84,6 +85,9 @@ class VisualOdometry {
 
   /// The keyframe the last frame was tracked against (or that it became).
   const Keyframe& keyframe() const { return *keyframe_; }
+  /// The id the next keyframe gets: a map that continues after a restart goes on from the
+  /// stored map's last id + 1, so that ids never repeat within a map.
+  void set_next_keyframe_id(uint64_t id) { next_id_ = id; }
   /// When process() made a new keyframe: the edge from the previous keyframe, as
   /// T_new_previous, and its covariance.
   const Transform& last_keyframe_edge() const { return edge_T_new_prev_; }
