@@ -19,6 +19,7 @@ namespace homeward::hil {
 
 const std::vector<std::string>& fault_kinds() {
   static const std::vector<std::string> kinds = {"perception_kill",
+                                                 "perception_kill_learn",
                                                  "perception_stall",
                                                  "snapshot_nan",
                                                  "snapshot_jump",
@@ -176,13 +177,16 @@ bool FaultInjector::active(const std::string& type, int64_t now_ns) const {
 }
 
 bool FaultInjector::perception_down(int64_t now_ns) const {
-  return active("perception_kill", now_ns) || active("perception_stall", now_ns);
+  return active("perception_kill", now_ns) || active("perception_kill_learn", now_ns) ||
+         active("perception_stall", now_ns);
 }
 
 bool FaultInjector::perception_restart_due(int64_t now_ns) {
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     Live& l = live_[i];
-    if (faults_[i].type == "perception_kill" && l.start_ns >= 0 && !l.restarted &&
+    const bool kill =
+        faults_[i].type == "perception_kill" || faults_[i].type == "perception_kill_learn";
+    if (kill && l.start_ns >= 0 && !l.restarted &&
         now_ns >= l.start_ns + seconds_to_ns(faults_[i].duration_s)) {
       l.restarted = true;
       return true;

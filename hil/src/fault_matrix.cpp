@@ -69,6 +69,8 @@ std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& firmware) {
       entry("operator_link_loss", "return", 1, 6.0, "continue", op),
       entry("gps_loss_early", "start", 10, 0.0, "continue", -1.0),
       entry("disk_full", "start", 8.5, 2.0, "continue", -1.0),
+      // Killed mid-route under GPS: the new process joins its map to the one on disk.
+      entry("perception_kill_learn", "start", 8.0, 2.0, "continue", -1.0),
       entry("map_corrupt", "return", 0.5, 0.0, "continue", -1.0),
       entry("control_kill", "return", 3, 0.0, "autopilot_failsafe", offboard_loss),
       entry("cpu_stress", "return", 1, 20.0, "continue", -1.0),

@@ -309,7 +309,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
         if (kill_now) {
           bool is_kill = false;
           for (const auto& f : sc.faults) {
-            is_kill = is_kill || f.type == "perception_kill";
+            is_kill = is_kill || f.type == "perception_kill" || f.type == "perception_kill_learn";
           }
           live.signal(is_kill ? SIGKILL : SIGSTOP);
           (is_kill ? killed : stalled) = true;

@@ -213,6 +213,10 @@ RecordLocation MapStore::append_vertex(const Vertex& v, const StereoLandmarks& l
   pv->set_t_ns(v.t_ns);
   to_proto(v.T_sensor_vehicle, pv->mutable_t_sensor_vehicle());
   pv->set_privileged(v.privileged);
+  if (v.T_local_vehicle) {
+    to_proto(*v.T_local_vehicle, pv->mutable_t_local_vehicle());
+    pv->set_has_navigation(true);
+  }
   pv->set_descriptor_type(lm.descriptors.type());
   pv->set_descriptor_cols(lm.descriptors.cols);
   const std::size_t row_bytes = lm.descriptors.cols * lm.descriptors.elemSize();
@@ -281,6 +285,10 @@ MapLoadReport MapStore::load(const std::string& dir, PoseGraph& graph, bool keep
         v.landmark_count = static_cast<std::size_t>(pv.landmarks_size());
         v.location = RecordLocation{segment, offset, true};
         std::string bad;
+        Transform T_local_vehicle;
+        if (pv.has_navigation() && from_proto(pv.t_local_vehicle(), T_local_vehicle)) {
+          v.T_local_vehicle = T_local_vehicle;
+        }
         if (!from_proto(pv.t_sensor_vehicle(), v.T_sensor_vehicle)) {
           report.problems.push_back(path + " at byte " + std::to_string(offset) + ": vertex " +
                                     std::to_string(v.id) + " has an invalid T_sensor_vehicle");

@@ -1,10 +1,16 @@
 #include "homeward/perception/perception_core.hpp"
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
 #include <set>
 
 #include "homeward/common/clock.hpp"
 #include "homeward/ipc/pose_msg.hpp"
+#include "homeward/perception/map_localizer.hpp"
 #include "homeward/perception/return_checkpoint.hpp"
 
 namespace homeward::perception {
@@ -50,7 +56,7 @@ std::size_t PerceptionCore::unreadable_records() const {
 
 void PerceptionCore::on_command(ipc::CommandType c) {
   if (c == ipc::CommandType::kLearn && phase_ == ipc::Phase::kIdle) {
-    phase_ = ipc::Phase::kLearn;
+    begin_learn(false);
   } else if (c == ipc::CommandType::kReturn) {
     enter_return();
   }
@@ -60,7 +66,9 @@ void PerceptionCore::on_vehicle_state(const ipc::VehicleState& state) {
   state_ = state;
   have_state_ = true;
   if (state.control_state == ipc::ControlState::kLearn && phase_ == ipc::Phase::kIdle) {
-    phase_ = ipc::Phase::kLearn;
+    // Learning already when this process first hears of the vehicle: it was restarted in the
+    // middle of the route, and the map on disk is this route's.
+    begin_learn(!saw_other_state_);
   } else if (return_state(state.control_state) &&
              (phase_ != ipc::Phase::kLearn ||
               state.autopilot_mode == ipc::AutopilotMode::kOffboard)) {
@@ -69,6 +77,109 @@ void PerceptionCore::on_vehicle_state(const ipc::VehicleState& state) {
     // really is rather than tens of metres behind it.
     enter_return();
   }
+  saw_other_state_ = saw_other_state_ || state.control_state != ipc::ControlState::kLearn;
+}
+
+std::string default_map_dir() {
+  if (const char* xdg = std::getenv("XDG_STATE_HOME"); xdg != nullptr && *xdg == '/') {
+    return std::string(xdg) + "/homeward/map";
+  }
+  const char* home = std::getenv("HOME");
+  if (geteuid() != 0 && home != nullptr && *home == '/') {
+    return std::string(home) + "/.local/state/homeward/map";
+  }
+  return "/var/lib/homeward/map";
+}
+
+void PerceptionCore::begin_learn(bool resume) {
+  phase_ = ipc::Phase::kLearn;
+  const std::string& dir = config_.map_dir;
+  if (!std::filesystem::exists(MapStore::segment_name(dir, 0))) {
+    return;
+  }
+  if (!resume) {
+    // Another route's map: kept beside the new one under its own name.
+    char stamp[32];
+    const std::time_t now = std::time(nullptr);
+    std::strftime(stamp, sizeof(stamp), "%Y%m%dT%H%M%S", std::gmtime(&now));
+    std::string aside = dir + "." + stamp;
+    for (int i = 1; std::filesystem::exists(aside); ++i) {
+      aside = dir + "." + stamp + "-" + std::to_string(i);
+    }
+    std::error_code ec;
+    std::filesystem::rename(dir, aside, ec);
+    if (ec) {
+      throw std::runtime_error(dir + " holds an earlier map that cannot be moved aside to " +
+                               aside + ": " + ec.message());
+    }
+    std::fprintf(stderr, "homeward-perception: a new route; the map already in %s is kept as %s\n",
+                 dir.c_str(), aside.c_str());
+    return;
+  }
+  const auto report = MapStore::load(dir, graph_, false);
+  for (const auto& p : report.problems) {
+    std::fprintf(stderr, "homeward-perception: map: %s\n", p.c_str());
+  }
+  if (graph_.vertex_count() == 0) {
+    return;
+  }
+  // The route's end: the last vertex of the privileged chain from the first.
+  uint64_t last = graph_.vertices().begin()->first;
+  while (auto next = graph_.next_privileged(last)) {
+    last = *next;
+  }
+  resume_vertex_ = last;
+  vo_.set_next_keyframe_id(graph_.vertices().rbegin()->first + 1);
+  std::fprintf(stderr,
+               "homeward-perception: restarted during learn: %zu vertices loaded from %s; the "
+               "route goes on from vertex %llu\n",
+               graph_.vertex_count(), dir.c_str(), static_cast<unsigned long long>(last));
+}
+
+Edge PerceptionCore::resume_edge(uint64_t to, const ipc::StereoCalibration& calibration) {
+  const uint64_t from = *resume_vertex_;
+  const Vertex& a = graph_.vertex(from);
+  const Vertex& b = graph_.vertex(to);
+  Edge e;
+  e.from = from;
+  e.to = to;
+  // The autopilot's GPS-aided navigation says how far the vehicle flew while perception was
+  // down: T_to_from = T_sv(to) T_local_vehicle(to)^-1 T_local_vehicle(from) T_sv(from)^-1.
+  std::optional<Transform> navigation;
+  if (a.T_local_vehicle && b.T_local_vehicle) {
+    navigation = b.T_sensor_vehicle * b.T_local_vehicle->inverse() * *a.T_local_vehicle *
+                 a.T_sensor_vehicle.inverse();
+  }
+  // Then the live keyframe is localised against the route's last vertices from there.
+  const auto window = graph_.window(from, 3, 0);
+  MemoryManager(graph_, config_.map_dir)
+      .keep_only(std::set<uint64_t>(window.begin(), window.end()));
+  MapLocalizer localizer(config_.vo, LocalizerConfig{3, 0, 20});
+  const Keyframe& kf = vo_.keyframe();
+  const VoResult r = localizer.localise(graph_, from, kf.landmarks, kf.mono, calibration,
+                                        navigation.value_or(Transform()), graph_landmarks(graph_));
+  const char* how = nullptr;
+  if (r.ok) {
+    e.T_to_from = r.T_frame_keyframe;
+    e.covariance = r.covariance;
+    how = "localised against the map";
+  } else if (navigation) {
+    // GPS: about a metre in position, a few degrees in attitude ([rho; phi] order).
+    e.T_to_from = *navigation;
+    e.covariance = Matrix6d::Identity();
+    e.covariance.bottomRightCorner<3, 3>() *= 0.003;
+    how = "from the autopilot's navigation (not localised)";
+  } else {
+    // Nothing joins the sessions: an edge the return cannot trust (its sigma gate holds there).
+    e.covariance = Matrix6d::Identity() * 1e4;
+    how = "unknown: a break in the route";
+  }
+  std::fprintf(stderr,
+               "homeward-perception: vertex %llu joined to vertex %llu, %.1f m apart, %s (%d "
+               "inliers)\n",
+               static_cast<unsigned long long>(to), static_cast<unsigned long long>(from),
+               e.T_to_from.translation_norm(), how, r.inliers);
+  return e;
 }
 
 void PerceptionCore::enter_return() {
@@ -139,6 +250,9 @@ void PerceptionCore::learn(const VoResult& r, const Transform& T_sv,
     v.id = kf.id;
     v.t_ns = kf.t_ns;
     v.T_sensor_vehicle = T_sv;
+    if (have_state_ && state_.position_valid) {
+      v.T_local_vehicle = ipc::from_msg(state_.T_local_vehicle);
+    }
     v.landmark_count = kf.landmarks.size();
     // What could not be written before goes first, once the disk takes writes again, so that
     // the map on disk ends up whole (the loader joins edges to vertices in any order).
@@ -151,12 +265,16 @@ void PerceptionCore::learn(const VoResult& r, const Transform& T_sv,
     if (!vertex_stored) {
       unstored_vertices_.push_back(kf.id);
     }
-    if (previous_vertex_) {
+    if (previous_vertex_ || resume_vertex_) {
       Edge e;
-      e.from = *previous_vertex_;
-      e.to = kf.id;
-      e.T_to_from = vo_.last_keyframe_edge();
-      e.covariance = vo_.last_keyframe_edge_covariance();
+      if (previous_vertex_) {
+        e.from = *previous_vertex_;
+        e.to = kf.id;
+        e.T_to_from = vo_.last_keyframe_edge();
+        e.covariance = vo_.last_keyframe_edge_covariance();
+      } else {
+        e = resume_edge(kf.id, calibration);
+      }
       if (!stored("edge", [&] { store_->append_edge(e); })) {
         unstored_edges_.push_back(e);
       }

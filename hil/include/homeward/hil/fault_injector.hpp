@@ -9,6 +9,8 @@
 //
 // Kinds (the lockstep bench injects them into the same code the processes run):
 //   perception_kill      perception dies; a new one (map from disk) starts after duration_s
+//   perception_kill_learn  the same mid-route during learn (kill -9): the new process must
+//                        go on with the map on disk, joined to it, and the return fly home
 //   perception_stall     perception stops for duration_s, then goes on
 //   snapshot_nan         snapshots carry NaN
 //   snapshot_jump        T_leaf_trunk jumps sideways by magnitude metres (default 5)

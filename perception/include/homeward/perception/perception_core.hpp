@@ -23,8 +23,13 @@
 
 namespace homeward::perception {
 
+/// Where the map lives unless configured: a state directory, which the product never wipes
+/// ($XDG_STATE_HOME/homeward/map, else ~/.local/state/homeward/map, and /var/lib/homeward/map
+/// for a service running as root).
+std::string default_map_dir();
+
 struct PerceptionConfig {
-  std::string map_dir = "/tmp/homeward-map";
+  std::string map_dir = default_map_dir();
   VoConfig vo;
   int resident_keyframes = 12;
   int snapshot_window = 8;  // upcoming privileged vertices in each snapshot (at most 16)
@@ -80,6 +85,11 @@ class PerceptionCore {
 
  private:
   void enter_return();
+  // A learn phase begins: a new route (the map already in map_dir is moved aside, never
+  // deleted), or, when perception (re)started in the middle of one, the map on disk goes on.
+  void begin_learn(bool resume);
+  // The first keyframe after a restart mid-learn, joined to the last stored vertex.
+  Edge resume_edge(uint64_t to, const ipc::StereoCalibration& calibration);
   void learn(const VoResult& r, const Transform& T_sv, const ipc::StereoCalibration& calibration,
              ipc::LocalizationSnapshot& s);
   void refine(const std::shared_ptr<const StereoLandmarks>& landmarks,
@@ -101,6 +111,8 @@ class PerceptionCore {
   bool have_state_ = false;
   ipc::Phase phase_ = ipc::Phase::kIdle;
   std::optional<uint64_t> previous_vertex_;
+  std::optional<uint64_t> resume_vertex_;  // the stored map's last vertex after a restart
+  bool saw_other_state_ = false;           // a control state other than LEARN was seen
   uint64_t sequence_ = 0;
   uint64_t storage_failures_ = 0;
   std::vector<uint64_t> unstored_vertices_;  // written when the disk takes writes again

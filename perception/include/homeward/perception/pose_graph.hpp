@@ -29,6 +29,8 @@ struct Vertex {
   uint64_t id = 0;
   int64_t t_ns = 0;
   Transform T_sensor_vehicle;
+  /// The vehicle in the autopilot's local frame (GPS-aided navigation), when it had one.
+  std::optional<Transform> T_local_vehicle;
   bool privileged = true;
   std::size_t landmark_count = 0;
   std::shared_ptr<const StereoLandmarks> landmarks;  // null while evicted
