@@ -4,7 +4,20 @@
 
 namespace homeward::perception {
 
-void LocalizationChain::initialise(uint64_t vertex, const Transform& T_leaf_vertex, int64_t t_ns) {
+namespace {
+
+// Sigma(T_ab T_bc) for independent T_ab and T_bc, left perturbations.
+Matrix6d compose(const Transform& T_ab, const Matrix6d& cov_ab, const Matrix6d& cov_bc) {
+  const Matrix6d Ad = T_ab.adjoint();
+  return cov_ab + Ad * cov_bc * Ad.transpose();
+}
+
+}  // namespace
+
+void LocalizationChain::initialise(uint64_t vertex, const Transform& T_leaf_vertex,
+                                   const Matrix6d& covariance, int64_t t_ns) {
+  cov_leaf_twig_ = Matrix6d::Zero();
+  cov_twig_branch_ = covariance;
   initialised_ = true;
   localized_ = true;
   consecutive_failures_ = 0;
@@ -20,8 +33,14 @@ Transform LocalizationChain::T_leaf_trunk() const {
   return T_leaf_twig_ * T_twig_branch_ * T_branch_trunk_;
 }
 
-void LocalizationChain::update_leaf(const Transform& T_leaf_twig, int64_t t_ns) {
+Matrix6d LocalizationChain::covariance() const {
+  return compose(T_leaf_twig_, cov_leaf_twig_, cov_twig_branch_);
+}
+
+void LocalizationChain::update_leaf(const Transform& T_leaf_twig, const Matrix6d& covariance,
+                                    int64_t t_ns) {
   T_leaf_twig_ = T_leaf_twig;
+  cov_leaf_twig_ = covariance;
   const Transform T_branch_leaf = (T_leaf_twig_ * T_twig_branch_).inverse();
   history_.emplace_back(t_ns, T_branch_leaf.r());
   while (static_cast<int>(history_.size()) > config_.velocity_window) {
@@ -30,10 +49,12 @@ void LocalizationChain::update_leaf(const Transform& T_leaf_twig, int64_t t_ns) 
   search_trunk();
 }
 
-void LocalizationChain::new_twig(const Transform& T_new_old) {
+void LocalizationChain::new_twig(const Transform& T_new_old, const Matrix6d& covariance) {
   // The leaf was at T_leaf_twig relative to the old twig; the new twig is the current frame.
+  cov_twig_branch_ = compose(T_new_old, covariance, cov_twig_branch_);
   T_twig_branch_ = T_new_old * T_twig_branch_;
   T_leaf_twig_ = Transform();
+  cov_leaf_twig_ = Matrix6d::Zero();
 }
 
 void LocalizationChain::localised(uint64_t branch, const Transform& T_twig_branch,
@@ -47,7 +68,7 @@ void LocalizationChain::localised(uint64_t branch, const Transform& T_twig_branc
   }
   branch_ = branch;
   T_twig_branch_ = T_twig_branch;
-  covariance_ = covariance;
+  cov_twig_branch_ = covariance;
   localized_ = true;
   consecutive_failures_ = 0;
   const auto T = graph_.chain_transform(branch_, trunk_);

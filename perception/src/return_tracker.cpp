@@ -121,11 +121,11 @@ void ReturnTracker::apply(const LocalisationResult& result, const Transform& T_l
   last_inliers_ = result.inliers;
   const Transform T_current_vertex = T_current_twig * result.T_twig_vertex;
   if (!chain_.initialised()) {
-    chain_.initialise(result.vertex, T_current_vertex, t_ns);
+    chain_.initialise(result.vertex, T_current_vertex, result.covariance, t_ns);
   } else {
     chain_.localised(result.vertex, T_current_vertex, result.covariance);
   }
-  chain_.update_leaf(T_leaf_keyframe, t_ns);
+  chain_.update_leaf(T_leaf_keyframe, leaf_covariance_, t_ns);
 }
 
 void ReturnTracker::prefetch() {
@@ -167,7 +167,7 @@ void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
         k.T_current_kf = vo.last_keyframe_edge() * k.T_current_kf;
       }
       if (chain_.initialised()) {
-        chain_.new_twig(vo.last_keyframe_edge());
+        chain_.new_twig(vo.last_keyframe_edge(), vo.last_keyframe_edge_covariance());
       }
     }
     keyframes_.push_back(RecentKeyframe{kf.id, Transform(), frames_});
@@ -180,8 +180,9 @@ void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
     pending_ = true;
   }
   const Transform T_leaf_kf = r.new_keyframe ? Transform() : r.T_frame_keyframe;
+  leaf_covariance_ = r.new_keyframe ? Matrix6d::Zero() : r.covariance;
   if (chain_.initialised()) {
-    chain_.update_leaf(T_leaf_kf, t_ns);
+    chain_.update_leaf(T_leaf_kf, leaf_covariance_, t_ns);
   }
   // A result that arrived since the last frame first, so that the worker is free for this
   // frame's keyframe; then (inline) the result of the job submitted now.

@@ -14,6 +14,14 @@
 // their VO edges), T_twig_branch from localisation, T_branch_trunk from the privileged chain of
 // the pose graph. When localisation fails the chain dead-reckons on VO, says it is not
 // localised, and counts the consecutive failures. Pure logic: no threads, no clock.
+//
+// Uncertainty travels with the transforms as in VT&R3's TransformWithCovariance (left
+// perturbations xi = [rho; phi], Barfoot's eq. 7.280 for a composition of independent poses):
+//   Sigma(T_ab T_bc) = Sigma_ab + Ad(T_ab) Sigma_bc Ad(T_ab)^T.
+// Sigma_twig_branch is the localisation's; a new twig composes VO's keyframe edge onto it, so it
+// grows while dead-reckoning until a localisation replaces it; Sigma_leaf_twig is VO's of the
+// frame against its keyframe. The privileged chain (branch to trunk) is the route's own frame,
+// the reference the return is measured against, and adds none.
 
 #include <cstdint>
 #include <deque>
@@ -37,13 +45,14 @@ class LocalizationChain {
 
   /// Starts the chain: the leaf is at T_leaf_vertex from a privileged vertex (a first
   /// localisation, or the end of the learned route at the start of the return).
-  void initialise(uint64_t vertex, const Transform& T_leaf_vertex, int64_t t_ns);
+  void initialise(uint64_t vertex, const Transform& T_leaf_vertex, const Matrix6d& covariance,
+                  int64_t t_ns);
 
-  /// Every frame: the leaf relative to the current twig, from VO.
-  void update_leaf(const Transform& T_leaf_twig, int64_t t_ns);
-  /// A new live keyframe: the old twig's estimate moves on to it by the VO edge T_new_old,
-  /// until a localisation of the new keyframe replaces it.
-  void new_twig(const Transform& T_new_twig_old_twig);
+  /// Every frame: the leaf relative to the current twig, from VO, with VO's covariance.
+  void update_leaf(const Transform& T_leaf_twig, const Matrix6d& covariance, int64_t t_ns);
+  /// A new live keyframe: the old twig's estimate moves on to it by the VO edge T_new_old
+  /// (covariance: VO's of the edge), until a localisation of the new keyframe replaces it.
+  void new_twig(const Transform& T_new_twig_old_twig, const Matrix6d& covariance);
   /// A localisation of the current twig against privileged vertex `branch`.
   void localised(uint64_t branch, const Transform& T_twig_branch, const Matrix6d& covariance);
   /// A failed localisation of the current twig.
@@ -59,7 +68,8 @@ class LocalizationChain {
   uint64_t branch() const { return branch_; }
   Transform T_leaf_trunk() const;
   Transform T_twig_branch() const { return T_twig_branch_; }
-  const Matrix6d& covariance() const { return covariance_; }
+  /// Covariance of T_leaf_trunk.
+  Matrix6d covariance() const;
   /// Leaf velocity in the trunk frame from a least-squares constant-velocity fit over the
   /// recent leaf positions.
   Eigen::Vector3d leaf_velocity_in_trunk() const;
@@ -77,7 +87,8 @@ class LocalizationChain {
   Transform T_leaf_twig_;
   Transform T_twig_branch_;
   Transform T_branch_trunk_;
-  Matrix6d covariance_ = Matrix6d::Identity();
+  Matrix6d cov_leaf_twig_ = Matrix6d::Zero();
+  Matrix6d cov_twig_branch_ = Matrix6d::Zero();
   // Leaf positions in the branch frame (fixed between localisations), for the velocity fit.
   std::deque<std::pair<int64_t, Eigen::Vector3d>> history_;
 };

@@ -103,6 +103,7 @@ class ReturnTracker {
   bool towards_start_ = true;               // the return flies the route back to its first vertex
   std::optional<uint64_t> travel_extreme_;  // the furthest trunk in the direction of travel
   AppliedLocalisation applied_;
+  Matrix6d leaf_covariance_ = Matrix6d::Zero();  // VO's, of this frame against its keyframe
   int last_inliers_ = 0;
   uint64_t keyframes_skipped_ = 0;
 };
