@@ -4,8 +4,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -132,6 +134,26 @@ bool read_record(std::ifstream& in, uint64_t offset, uint64_t file_size, map::Re
   return true;
 }
 
+// The offset of the first whole, checksummed record at or after from; size if there is none.
+uint64_t scan_for_record(std::ifstream& in, uint64_t from, uint64_t size) {
+  std::string data(size - std::min(from, size), '\0');
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(from));
+  in.read(data.data(), static_cast<std::streamsize>(data.size()));
+  for (std::size_t i = data.find(kMagic, 0, 4); i != std::string::npos;
+       i = data.find(kMagic, i + 1, 4)) {
+    map::Record record;
+    uint64_t next = 0;
+    std::string problem;
+    bool torn = false;
+    in.clear();
+    if (read_record(in, from + i, size, record, next, problem, torn)) {
+      return from + i;
+    }
+  }
+  return size;
+}
+
 }  // namespace
 
 uint32_t crc32c(const uint8_t* data, std::size_t n, uint32_t crc) {
@@ -141,6 +163,32 @@ uint32_t crc32c(const uint8_t* data, std::size_t n, uint32_t crc) {
     crc = table[(crc ^ data[i]) & 0xFF] ^ (crc >> 8);
   }
   return ~crc;
+}
+
+bool fsync_directory(const std::string& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) {
+    return false;
+  }
+  const bool ok = ::fsync(fd) == 0;
+  ::close(fd);
+  return ok;
+}
+
+std::vector<uint32_t> segment_numbers(const std::string& dir) {
+  std::vector<uint32_t> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    unsigned n = 0;
+    char tail = 0;
+    if (name.size() == 14 && std::sscanf(name.c_str(), "graph-%4u.lo%c", &n, &tail) == 2 &&
+        tail == 'g') {
+      out.push_back(n);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 std::string MapStore::segment_name(const std::string& dir, uint32_t segment) {
@@ -155,13 +203,16 @@ MapStore::MapStore(const std::string& dir) : dir_(dir) {
   if (ec) {
     throw std::runtime_error(dir + ": cannot create the map directory: " + ec.message());
   }
-  while (fs::exists(segment_name(dir, segment_))) {
-    ++segment_;
-  }
+  // After the last segment, even when an earlier one is missing: a number is never reused.
+  const auto existing = segment_numbers(dir);
+  segment_ = existing.empty() ? 0 : existing.back() + 1;
   path_ = segment_name(dir, segment_);
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd_ < 0) {
     throw std::runtime_error(path_ + ": cannot create: " + std::strerror(errno));
+  }
+  if (!fsync_directory(dir)) {
+    throw std::runtime_error(dir + ": cannot fsync the map directory: " + std::strerror(errno));
   }
 }
 
@@ -256,7 +307,13 @@ void MapStore::append_edge(const Edge& e) {
 MapLoadReport MapStore::load(const std::string& dir, PoseGraph& graph, bool keep_landmarks) {
   MapLoadReport report;
   std::vector<map::Edge> edges;
-  for (uint32_t segment = 0; fs::exists(segment_name(dir, segment)); ++segment) {
+  uint32_t expected = 0;
+  for (const uint32_t segment : segment_numbers(dir)) {
+    for (; expected < segment; ++expected) {
+      report.problems.push_back(segment_name(dir, expected) +
+                                " is missing; the later segments are loaded");
+    }
+    expected = segment + 1;
     const std::string path = segment_name(dir, segment);
     ++report.segments;
     std::ifstream in(path, std::ios::binary);
@@ -270,8 +327,15 @@ MapLoadReport MapStore::load(const std::string& dir, PoseGraph& graph, bool keep
       if (!read_record(in, offset, size, record, next, problem, torn)) {
         report.problems.push_back(path + " at byte " + std::to_string(offset) + ": " + problem);
         if (torn || next == offset) {
-          report.torn_tail = report.torn_tail || torn;
-          break;  // the framing is lost from here on in this segment
+          // The framing is lost here: find the next marker whose record checks out.
+          const uint64_t resume = scan_for_record(in, offset + 1, size);
+          if (resume >= size) {
+            report.torn_tail = report.torn_tail || torn;
+            break;
+          }
+          report.problems.back() += "; loading resumes at byte " + std::to_string(resume);
+          offset = resume;
+          continue;
         }
         offset = next;  // a whole record with bad content: skip just it
         continue;
@@ -350,10 +414,23 @@ std::shared_ptr<const StereoLandmarks> MapStore::load_landmarks(const std::strin
 
 std::size_t MemoryManager::keep_only(const std::set<uint64_t>& wanted) {
   std::size_t loaded = 0;
-  for (const auto& [id, v] : graph_.vertices()) {
+  for (auto it = resident_.begin(); it != resident_.end();) {
+    if (wanted.count(*it) == 0 && graph_.has_vertex(*it)) {
+      Vertex& vertex = graph_.vertex(*it);
+      if (vertex.location.valid) {
+        vertex.landmarks.reset();  // safely on disk
+        it = resident_.erase(it);
+        continue;
+      }
+    }
+    ++it;
+  }
+  for (uint64_t id : wanted) {
+    if (!graph_.has_vertex(id)) {
+      continue;
+    }
     Vertex& vertex = graph_.vertex(id);
-    const bool want = wanted.count(id) != 0;
-    if (want && !vertex.landmarks && vertex.location.valid) {
+    if (!vertex.landmarks && vertex.location.valid) {
       try {
         vertex.landmarks = MapStore::load_landmarks(dir_, vertex.location);
         ++loaded;
@@ -361,8 +438,9 @@ std::size_t MemoryManager::keep_only(const std::set<uint64_t>& wanted) {
         problems_.push_back("vertex " + std::to_string(id) + ": " + e.what());
         vertex.location.valid = false;  // never retried, never rewritten
       }
-    } else if (!want && vertex.landmarks && vertex.location.valid) {
-      vertex.landmarks.reset();
+    }
+    if (vertex.landmarks) {
+      resident_.insert(id);
     }
   }
   return loaded;

@@ -46,7 +46,8 @@ bool return_state(ipc::ControlState s) {
 
 }  // namespace
 
-PerceptionCore::PerceptionCore(const PerceptionConfig& config) : config_(config), vo_(config.vo) {}
+PerceptionCore::PerceptionCore(const PerceptionConfig& config)
+    : config_(config), vo_(config.vo), learn_memory_(graph_, config.map_dir) {}
 
 PerceptionCore::~PerceptionCore() = default;
 
@@ -205,6 +206,21 @@ void PerceptionCore::enter_return() {
                                   .c_str()
                             : "no return checkpoint, searching the whole route");
   }
+  // Distance along the route from its first vertex, once: the snapshot's distance home.
+  distance_from_start_.clear();
+  if (graph_.vertex_count() > 0) {
+    uint64_t id = graph_.vertices().begin()->first;
+    while (auto prev = graph_.previous_privileged(id)) {
+      id = *prev;  // the first vertex of the chain
+    }
+    double along = 0.0;
+    distance_from_start_[id] = along;
+    while (auto next = graph_.next_privileged(id)) {
+      along += graph_.transform(*next, id).value_or(Transform()).translation_norm();
+      distance_from_start_[*next] = along;
+      id = *next;
+    }
+  }
   ReturnTrackerConfig tc;
   tc.background = config_.localisation_thread;
   tracker_ = std::make_unique<ReturnTracker>(graph_, config_.map_dir, config_.vo, tc);
@@ -285,7 +301,7 @@ void PerceptionCore::learn(const VoResult& r, const Transform& T_sv,
     }
     previous_vertex_ = kf.id;
     const auto ids = graph_.window(kf.id, config_.resident_keyframes - 1, 0);
-    MemoryManager(graph_, config_.map_dir).keep_only(std::set<uint64_t>(ids.begin(), ids.end()));
+    learn_memory_.keep_only(std::set<uint64_t>(ids.begin(), ids.end()));
   }
   apply_refinements();
   s.trunk_vertex_id = kf.id;
@@ -382,22 +398,26 @@ void PerceptionCore::fill_return(ipc::LocalizationSnapshot& s) const {
   for (int i = 0; i < 3; ++i) {
     s.leaf_velocity_in_trunk_mps[i] = v[i];
   }
-  // The route ahead on the way home: towards the first vertex.
+  // The route ahead on the way home: towards the first vertex, a window's worth of steps
+  // (O(window) per frame, however long the route); the distance left from the table made once.
+  Transform T_trunk_cur;
   uint64_t id = trunk;
-  double distance = 0.0;
   uint32_t count = 0;
-  while (auto prev = graph_.previous_privileged(id)) {
-    const auto T_trunk_prev = graph_.chain_transform(trunk, *prev);
-    distance += graph_.transform(*prev, id).value_or(Transform()).translation_norm();
-    if (count < static_cast<uint32_t>(config_.snapshot_window) && T_trunk_prev) {
-      s.window[count].id = *prev;
-      s.window[count].T_trunk_vertex = ipc::to_msg(*T_trunk_prev);
-      ++count;
+  while (count < static_cast<uint32_t>(config_.snapshot_window)) {
+    const auto prev = graph_.previous_privileged(id);
+    const auto T_cur_prev = prev ? graph_.transform(id, *prev) : std::nullopt;
+    if (!T_cur_prev) {
+      break;
     }
+    T_trunk_cur = T_trunk_cur * *T_cur_prev;
+    s.window[count].id = *prev;
+    s.window[count].T_trunk_vertex = ipc::to_msg(T_trunk_cur);
+    ++count;
     id = *prev;
   }
   s.window_count = count;
-  s.distance_to_start_m = distance;
+  const auto d = distance_from_start_.find(trunk);
+  s.distance_to_start_m = d != distance_from_start_.end() ? d->second : 0.0;
 }
 
 FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::LocalizationSnapshot& s) {

@@ -23,6 +23,8 @@ void PoseGraph::add_edge(const Edge& e) {
   if (e.privileged && e.type == EdgeType::kTemporal) {
     next_edge_[e.from] = edges_.size() - 1;
     prev_edge_[e.to] = edges_.size() - 1;
+  } else {
+    other_edges_[{e.from, e.to}] = edges_.size() - 1;
   }
 }
 
@@ -39,16 +41,13 @@ Vertex& PoseGraph::vertex(uint64_t id) {
 }
 
 const Edge* PoseGraph::edge(uint64_t from, uint64_t to) const {
+  // O(log n) whichever kind: the privileged chain by either end, the rest by (from, to).
   const auto it = next_edge_.find(from);
   if (it != next_edge_.end() && edges_[it->second].to == to) {
     return &edges_[it->second];
   }
-  for (const auto& e : edges_) {
-    if (!(e.privileged && e.type == EdgeType::kTemporal) && e.from == from && e.to == to) {
-      return &e;
-    }
-  }
-  return nullptr;
+  const auto other = other_edges_.find({from, to});
+  return other != other_edges_.end() ? &edges_[other->second] : nullptr;
 }
 
 std::optional<Transform> PoseGraph::transform(uint64_t to, uint64_t from) const {

@@ -1,8 +1,13 @@
 #include "homeward/perception/return_checkpoint.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+
+#include "homeward/perception/map_store.hpp"
 
 namespace homeward::perception {
 
@@ -17,17 +22,22 @@ std::string checkpoint_path(const std::string& map_dir) { return map_dir + "/ret
 bool write_return_checkpoint(const std::string& map_dir, uint64_t trunk) {
   const std::string path = checkpoint_path(map_dir);
   const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << "trunk " << trunk << "\n";
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      return false;
-    }
+  // Written, flushed to disk, renamed over the old one, and the rename made durable: a crash
+  // leaves the old checkpoint or the new one, never an empty file.
+  const std::string text = "trunk " + std::to_string(trunk) + "\n";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    return false;
   }
-  return std::rename(tmp.c_str(), path.c_str()) == 0;
+  const bool written = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()) &&
+                       ::fdatasync(fd) == 0;
+  ::close(fd);
+  if (!written || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    return false;
+  }
+  return fsync_directory(map_dir);
 }
 
 std::optional<uint64_t> read_return_checkpoint(const std::string& map_dir) {

@@ -77,6 +77,36 @@ TEST(MapStore, ACorruptRecordIsReportedWithItsPathAndLeftUntouched) {
   EXPECT_EQ(bytes_after, bytes_before) << "loading never writes";
 }
 
+TEST(MapStore, ADamagedHeaderIsScannedPastToTheNextWholeRecord) {
+  const std::string dir = fresh_dir("header");
+  write_chain(dir, 4);
+  const std::string seg = MapStore::segment_name(dir, 0);
+  // Overwrite the first record's marker: its framing is lost, not the records after it.
+  std::fstream(seg, std::ios::in | std::ios::out | std::ios::binary).write("XXXX", 4);
+  PoseGraph g;
+  const auto report = MapStore::load(dir, g, true);
+  ASSERT_FALSE(report.problems.empty());
+  EXPECT_NE(report.problems[0].find("no record marker"), std::string::npos) << report.problems[0];
+  EXPECT_NE(report.problems[0].find("loading resumes at byte"), std::string::npos);
+  EXPECT_EQ(report.vertices, 3u) << "every record after the damaged header";
+}
+
+TEST(MapStore, AMissingSegmentIsReportedAndTheNextLoaded) {
+  const std::string dir = fresh_dir("missing");
+  write_chain(dir, 2);  // segment 0
+  write_chain(dir, 2);  // segment 1 (the same ids again: a second writer)
+  { MapStore third(dir); }
+  fs::remove(MapStore::segment_name(dir, 1));
+  PoseGraph g;
+  const auto report = MapStore::load(dir, g, false);
+  ASSERT_EQ(report.problems.size(), 1u);
+  EXPECT_NE(report.problems[0].find("graph-0001.log is missing"), std::string::npos);
+  EXPECT_EQ(report.segments, 2u);
+  // A new writer never takes the missing segment's number.
+  MapStore next(dir);
+  EXPECT_EQ(next.segment_path(), MapStore::segment_name(dir, 3));
+}
+
 TEST(MapStore, ATornLastRecordLeavesTheRestLoadable) {
   const std::string dir = fresh_dir("torn");
   write_chain(dir, 3);

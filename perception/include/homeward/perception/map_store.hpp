@@ -4,6 +4,9 @@
 //   "HWM1" | u32 payload length | u32 CRC-32C of the payload | payload
 // and is appended and fdatasync'ed before it counts, so a crash leaves every earlier record
 // whole and at most a torn last one, which loading detects by its length or CRC and reports.
+// A new segment's directory entry is fsync'ed too. Loading scans forward past a damaged header
+// to the next record marker whose record checks out, and a missing segment is reported and
+// the next one loaded.
 // Existing segments are never written again: a corrupt record is reported with its path and
 // offset and left as it is. A write that fails (a full disk) is cut back, so the segment stays
 // a sequence of whole records.
@@ -22,6 +25,12 @@
 namespace homeward::perception {
 
 uint32_t crc32c(const uint8_t* data, std::size_t n, uint32_t crc = 0);
+
+/// fsync(2) on a directory, so that a file created or renamed in it survives a power cut
+/// (the entry is in the directory, not only the file's data on disk). False on an error.
+bool fsync_directory(const std::string& dir);
+/// The segment numbers present in MAPDIR (graph-NNNN.log), in order.
+std::vector<uint32_t> segment_numbers(const std::string& dir);
 
 struct MapLoadReport {
   std::size_t vertices = 0;
@@ -75,12 +84,16 @@ class MemoryManager {
   /// (corrupt, truncated, its file gone) is reported in problems() with its path and offset,
   /// and its vertex is left without landmarks: localisation skips it rather than the process
   /// failing, and the file is never rewritten.
+  /// O(wanted + resident) per call, not O(route): only the vertices it has made or kept
+  /// resident are considered for eviction (a vertex added with its landmarks is taken over
+  /// the first time it is wanted).
   std::size_t keep_only(const std::set<uint64_t>& wanted);
   const std::vector<std::string>& problems() const { return problems_; }
 
  private:
   PoseGraph& graph_;
   std::string dir_;
+  std::set<uint64_t> resident_;
   std::vector<std::string> problems_;
 };
 

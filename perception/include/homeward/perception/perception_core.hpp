@@ -5,6 +5,7 @@
 // (perception_process.cpp) feeds it from iceoryx; the bench's lockstep mode calls it directly on
 // simulated time, so both fly the same code.
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -103,6 +104,8 @@ class PerceptionCore {
   PerceptionConfig config_;
   VisualOdometry vo_;
   PoseGraph graph_;
+  MemoryManager learn_memory_;  // the newest vertices' landmarks in RAM while learning
+  std::map<uint64_t, double> distance_from_start_;  // along the route, made when the return starts
   std::unique_ptr<MapStore> store_;
   std::unique_ptr<ReturnTracker> tracker_;
   std::unique_ptr<WindowedRefiner> refiner_;

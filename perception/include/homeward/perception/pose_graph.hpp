@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "homeward/common/se3.hpp"
@@ -78,6 +79,7 @@ class PoseGraph {
   std::vector<Edge> edges_;
   std::map<uint64_t, std::size_t> next_edge_;  // from -> index of the privileged edge to next
   std::map<uint64_t, std::size_t> prev_edge_;  // to -> index of the privileged edge from prev
+  std::map<std::pair<uint64_t, uint64_t>, std::size_t> other_edges_;  // (from, to) -> index
 };
 
 }  // namespace homeward::perception
