@@ -110,7 +110,7 @@ homeward_test(test_perception
 target_compile_definitions(test_perception PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 homeward_test(test_replay_return
-  SOURCES perception/test_replay_return.cpp
+  SOURCES perception/test_replay_return.cpp perception/test_map_crash.cpp
   LIBS homeward::perception)
 target_compile_definitions(test_replay_return PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HOMEWARD_REPLAY_BIN="$<TARGET_FILE:homeward-replay>")

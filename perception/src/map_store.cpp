@@ -197,7 +197,8 @@ std::string MapStore::segment_name(const std::string& dir, uint32_t segment) {
   return (fs::path(dir) / name).string();
 }
 
-MapStore::MapStore(const std::string& dir) : dir_(dir) {
+MapStore::MapStore(const std::string& dir, std::function<void(const MapDurability&)> on_durable)
+    : dir_(dir), on_durable_(std::move(on_durable)) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) {
@@ -212,18 +213,80 @@ MapStore::MapStore(const std::string& dir) : dir_(dir) {
     throw std::runtime_error(path_ + ": cannot create: " + std::strerror(errno));
   }
   if (!fsync_directory(dir)) {
-    throw std::runtime_error(dir + ": cannot fsync the map directory: " + std::strerror(errno));
+    const int err = errno;
+    ::close(fd_);
+    throw std::runtime_error(dir + ": cannot fsync the map directory: " + std::strerror(err));
   }
+  durable_.segment = segment_;
+  writer_ = std::thread([this] { flush_loop(); });
 }
 
 MapStore::~MapStore() {
-  if (fd_ >= 0) {
-    ::fsync(fd_);
-    ::close(fd_);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  written_cv_.notify_one();
+  writer_.join();  // flushes what is left first
+  ::close(fd_);
+}
+
+// The writer thread: one fdatasync for everything written since the last, so a burst of
+// records (a keyframe's vertex, its edge, a window's refined edges) costs one flush, off the
+// frame thread.
+void MapStore::flush_loop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    written_cv_.wait(lock, [&] {
+      return stop_ || (flush_error_.empty() && written_records_ > durable_.records);
+    });
+    if (written_records_ == durable_.records || !flush_error_.empty()) {
+      return;  // stopping, with nothing (more) that can be flushed
+    }
+    MapDurability target{segment_, written_records_, written_bytes_};
+    lock.unlock();
+    const bool ok = ::fdatasync(fd_) == 0;
+    const int err = errno;
+    lock.lock();
+    if (!ok) {
+      // The kernel may have dropped the dirty pages (a failed fsync is not retried, see
+      // PostgreSQL's "fsyncgate"): nothing after the last durable record is trusted, and the
+      // caller hears it at its next append.
+      flush_error_ = path_ + ": flushing map records failed: " + std::strerror(err);
+      durable_cv_.notify_all();
+      continue;
+    }
+    durable_ = target;
+    durable_cv_.notify_all();
+    if (on_durable_) {
+      lock.unlock();
+      on_durable_(target);
+      lock.lock();
+    }
+  }
+}
+
+MapDurability MapStore::durability() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return durable_;
+}
+
+void MapStore::sync() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  durable_cv_.wait(lock,
+                   [&] { return durable_.records == written_records_ || !flush_error_.empty(); });
+  if (!flush_error_.empty()) {
+    throw std::runtime_error(flush_error_);
   }
 }
 
 void MapStore::append(const std::string& payload, uint64_t& record_offset) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!flush_error_.empty()) {
+      throw std::runtime_error(flush_error_);
+    }
+  }
   std::string buffer(kHeader + payload.size(), '\0');
   auto* p = reinterpret_cast<uint8_t*>(buffer.data());
   std::memcpy(p, kMagic, 4);
@@ -246,15 +309,14 @@ void MapStore::append(const std::string& payload, uint64_t& record_offset) {
     }
     done += static_cast<std::size_t>(w);
   }
-  if (::fdatasync(fd_) != 0) {
-    const int err = errno;
-    if (::ftruncate(fd_, static_cast<off_t>(offset_)) == 0) {
-      ::lseek(fd_, static_cast<off_t>(offset_), SEEK_SET);
-    }
-    throw std::runtime_error(path_ + ": flushing a map record failed: " + std::strerror(err));
-  }
   record_offset = offset_;
   offset_ += buffer.size();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    written_bytes_ = offset_;
+    ++written_records_;
+  }
+  written_cv_.notify_one();
 }
 
 RecordLocation MapStore::append_vertex(const Vertex& v, const StereoLandmarks& lm) {
@@ -316,6 +378,7 @@ MapLoadReport MapStore::load(const std::string& dir, PoseGraph& graph, bool keep
     expected = segment + 1;
     const std::string path = segment_name(dir, segment);
     ++report.segments;
+    report.records_by_segment.resize(segment + 1, 0);
     std::ifstream in(path, std::ios::binary);
     const uint64_t size = fs::file_size(path);
     uint64_t offset = 0;
@@ -340,6 +403,7 @@ MapLoadReport MapStore::load(const std::string& dir, PoseGraph& graph, bool keep
         offset = next;  // a whole record with bad content: skip just it
         continue;
       }
+      ++report.records_by_segment[segment];
       if (record.has_vertex()) {
         const auto& pv = record.vertex();
         Vertex v;

@@ -242,7 +242,7 @@ template <class Write>
 bool PerceptionCore::stored(const char* what, Write&& write) {
   try {
     if (!store_) {
-      store_ = std::make_unique<MapStore>(config_.map_dir);
+      store_ = std::make_unique<MapStore>(config_.map_dir, durable_listener_);
     }
     write();
     return true;

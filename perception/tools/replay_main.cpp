@@ -5,12 +5,15 @@
 // store) over the frames, writes the per-frame trajectory of the left camera in the first
 // frame's coordinates (TUM: t tx ty tz qx qy qz qw, t in seconds), and ends with a summary.
 
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -93,7 +96,35 @@ std::vector<Transform> map_trajectory(
 
 struct LearnOptions {
   std::string dataset, trajectory, frames, resize, config, ground_truth, map, calibration;
+  std::string durable_log;
   bool refine = true;
+};
+
+// One line per flush of the map store, "segment records bytes", written with write(2) the
+// moment fdatasync returns: a crash test's witness of what was durable when the process died.
+class DurableLog {
+ public:
+  explicit DurableLog(const std::string& path) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+    if (fd_ < 0) {
+      throw std::runtime_error(path + ": cannot be written: " + std::strerror(errno));
+    }
+  }
+  ~DurableLog() { ::close(fd_); }
+  DurableLog(const DurableLog&) = delete;
+  DurableLog& operator=(const DurableLog&) = delete;
+  void operator()(const perception::MapDurability& d) const {
+    char line[96];
+    const int n = std::snprintf(line, sizeof(line), "%u %llu %llu\n", d.segment,
+                                static_cast<unsigned long long>(d.records),
+                                static_cast<unsigned long long>(d.bytes));
+    if (::write(fd_, line, static_cast<std::size_t>(n)) != n) {
+      std::fprintf(stderr, "homeward-replay: the durable log could not be written\n");
+    }
+  }
+
+ private:
+  int fd_ = -1;
 };
 
 // The learn phase of homeward-perception's own PerceptionCore over a dataset: the same VO,
@@ -121,7 +152,12 @@ int learn(const LearnOptions& o) {
   if (!trajectory) {
     throw std::runtime_error(o.trajectory + ": cannot be written");
   }
+  std::unique_ptr<DurableLog> durable_log;
   auto core = std::make_unique<perception::PerceptionCore>(config);
+  if (!o.durable_log.empty()) {
+    durable_log = std::make_unique<DurableLog>(o.durable_log);
+    core->set_durable_listener([&log = *durable_log](const auto& d) { log(d); });
+  }
   core->on_command(ipc::CommandType::kLearn);
   auto frame = std::make_unique<ipc::StereoFrame>();
   ipc::LocalizationSnapshot snapshot;
@@ -451,6 +487,9 @@ int main(int argc, char** argv) {
   learn_cmd->add_flag("--no-refine", no_refine, "VO only, without the windowed refinement");
   learn_cmd->add_option("--ground-truth", lo.ground_truth,
                         "KITTI poses.txt to report drift against");
+  learn_cmd->add_option("--durable-log", lo.durable_log,
+                        "append 'segment records bytes' each time the map store's fdatasync "
+                        "returns (crash tests)");
   auto* memory_cmd = app.add_subcommand("memory", "resident memory over a long synthetic route");
   int mem_keyframes = 5000;
   int mem_landmarks = 400;

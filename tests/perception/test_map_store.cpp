@@ -12,7 +12,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <random>
+#include <vector>
 
 #include "homeward/perception/map_store.hpp"
 #include "map_fixtures.hpp"
@@ -45,6 +47,42 @@ TEST(MapStore, RoundTripsVerticesLandmarksAndEdges) {
   EXPECT_EQ(g.window(2, 1, 2), (std::vector<uint64_t>{1, 2, 3, 4}));
   EXPECT_NEAR(g.chain_transform(4, 0)->r().x(), -4.0, 1e-12);
   EXPECT_NEAR(g.chain_transform(0, 4)->r().x(), 4.0, 1e-12);
+}
+
+// The frame thread only writes; the store's writer thread flushes and says how far the disk
+// has it, in order, up to every record once sync() returns.
+TEST(MapStore, TheWriterThreadReportsEveryRecordDurableInOrder) {
+  const std::string dir = fresh_dir("durable");
+  std::vector<MapDurability> reports;
+  std::mutex m;
+  uint64_t written = 0;
+  {
+    MapStore store(dir, [&](const MapDurability& d) {
+      std::lock_guard<std::mutex> lock(m);
+      reports.push_back(d);
+    });
+    for (int i = 0; i < 20; ++i) {
+      Vertex v;
+      v.id = static_cast<uint64_t>(i);
+      store.append_vertex(v, landmarks(30, i));
+    }
+    store.sync();
+    written = store.bytes_written();
+    EXPECT_EQ(store.durability().records, 20u);
+    EXPECT_EQ(store.durability().bytes, written);
+  }
+  ASSERT_FALSE(reports.empty());
+  for (std::size_t i = 1; i < reports.size(); ++i) {
+    EXPECT_GT(reports[i].records, reports[i - 1].records);
+    EXPECT_GT(reports[i].bytes, reports[i - 1].bytes);
+  }
+  EXPECT_EQ(reports.back().records, 20u);
+  EXPECT_EQ(reports.back().bytes, written);
+  EXPECT_EQ(reports.back().segment, 0u);
+  PoseGraph g;
+  const auto report = MapStore::load(dir, g, true);
+  ASSERT_EQ(report.records_by_segment.size(), 1u);
+  EXPECT_EQ(report.records_by_segment[0], 20u);
 }
 
 TEST(MapStore, ACorruptRecordIsReportedWithItsPathAndLeftUntouched) {

@@ -2,22 +2,27 @@
 // The map on disk: an append-only log of protobuf records (proto/map.proto), one segment file
 // per writing session (MAPDIR/graph-0000.log, graph-0001.log, ...). A record is
 //   "HWM1" | u32 payload length | u32 CRC-32C of the payload | payload
-// and is appended and fdatasync'ed before it counts, so a crash leaves every earlier record
-// whole and at most a torn last one, which loading detects by its length or CRC and reports.
-// A new segment's directory entry is fsync'ed too. Loading scans forward past a damaged header
-// to the next record marker whose record checks out, and a missing segment is reported and
-// the next one loaded.
-// Existing segments are never written again: a corrupt record is reported with its path and
-// offset and left as it is. A write that fails (a full disk) is cut back, so the segment stays
-// a sequence of whole records.
+// and is written on the caller's thread (into the page cache, which a killed process does not
+// lose) and fdatasync'ed by the store's writer thread, so the frame thread never waits for the
+// disk. A record counts as durable (survives a power cut) once the writer thread has reported
+// it: a crash leaves every durable record whole and at most a torn last one, which loading
+// detects by its length or CRC and reports. A new segment's directory entry is fsync'ed too.
+// Loading scans forward past a damaged header to the next record marker whose record checks out,
+// and a missing segment is reported and the next one loaded. Existing segments are never written
+// again: a corrupt record is reported with its path and offset and left as it is. A write that
+// fails (a full disk) is cut back, so the segment stays a sequence of whole records.
 //
 // The memory manager keeps only the landmarks that are wanted in RAM (learn: the newest
 // vertices; return: a window around the trunk) and reloads the rest from their records.
 
+#include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "homeward/perception/pose_graph.hpp"
@@ -38,24 +43,42 @@ struct MapLoadReport {
   std::size_t segments = 0;
   bool torn_tail = false;             // a record cut short at the end of a segment (a crash)
   std::vector<std::string> problems;  // one line per bad record: path, offset, what is wrong
+  std::vector<std::size_t> records_by_segment;  // whole, checksummed records read, per segment
+};
+
+/// How much of a segment is on the disk (fdatasync returned): its first `records` records,
+/// `bytes` bytes.
+struct MapDurability {
+  uint32_t segment = 0;
+  uint64_t records = 0;
+  uint64_t bytes = 0;
 };
 
 class MapStore {
  public:
   /// Opens MAPDIR for writing (creating it), in a new segment. Throws std::runtime_error.
-  explicit MapStore(const std::string& dir);
+  /// on_durable, if given, is called on the writer thread after each fdatasync that made more
+  /// records durable (a crash test's witness; an operator's progress line).
+  explicit MapStore(const std::string& dir,
+                    std::function<void(const MapDurability&)> on_durable = {});
+  /// Makes every record durable (waits for the writer thread), then closes the segment.
   ~MapStore();
   MapStore(const MapStore&) = delete;
   MapStore& operator=(const MapStore&) = delete;
 
   /// Appends the vertex with its landmarks; returns where its record is. Throws on I/O errors
-  /// (the segment is cut back to its last whole record first).
+  /// (the segment is cut back to its last whole record first), and once a flush has failed
+  /// (no record after it could be made durable).
   RecordLocation append_vertex(const Vertex& vertex, const StereoLandmarks& landmarks);
   void append_edge(const Edge& edge);
 
   const std::string& dir() const { return dir_; }
   const std::string& segment_path() const { return path_; }
   uint64_t bytes_written() const { return offset_; }
+  /// What the writer thread has made durable so far.
+  MapDurability durability() const;
+  /// Blocks until every record written so far is durable. Throws if a flush failed.
+  void sync();
 
   /// Reads every segment of MAPDIR into graph (vertex landmarks only if keep_landmarks).
   /// Never throws for bad records: they are skipped and reported.
@@ -68,11 +91,23 @@ class MapStore {
 
  private:
   void append(const std::string& payload, uint64_t& record_offset);
+  void flush_loop();
   std::string dir_;
   std::string path_;
   uint32_t segment_ = 0;
   int fd_ = -1;
-  uint64_t offset_ = 0;
+  uint64_t offset_ = 0;  // the caller's thread's end of the segment
+  // Shared with the writer thread.
+  std::function<void(const MapDurability&)> on_durable_;
+  mutable std::mutex mutex_;
+  std::condition_variable written_cv_;  // more to flush, or stop
+  std::condition_variable durable_cv_;  // more is durable, or a flush failed
+  uint64_t written_bytes_ = 0;
+  uint64_t written_records_ = 0;
+  MapDurability durable_;
+  std::string flush_error_;
+  bool stop_ = false;
+  std::thread writer_;
 };
 
 /// Keeps the landmarks of the wanted vertices in RAM, and only those (of the ones stored).

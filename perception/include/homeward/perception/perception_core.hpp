@@ -5,6 +5,7 @@
 // (perception_process.cpp) feeds it from iceoryx; the bench's lockstep mode calls it directly on
 // simulated time, so both fly the same code.
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -79,6 +80,10 @@ class PerceptionCore {
   /// Stored records that could not be read back during the return (corrupt, truncated).
   std::size_t unreadable_records() const;
   const PoseGraph& graph() const { return graph_; }
+  /// Called on the map store's writer thread each time more of the map is durable.
+  void set_durable_listener(std::function<void(const MapDurability&)> listener) {
+    durable_listener_ = std::move(listener);
+  }
   /// Waits for the refinement in flight and applies it (the end of a learn phase).
   void finish_refinement();
   /// Windowed refinements applied to the map, and their times in the refinement thread.
@@ -107,6 +112,7 @@ class PerceptionCore {
   MemoryManager learn_memory_;  // the newest vertices' landmarks in RAM while learning
   std::map<uint64_t, double> distance_from_start_;  // along the route, made when the return starts
   std::unique_ptr<MapStore> store_;
+  std::function<void(const MapDurability&)> durable_listener_;
   std::unique_ptr<ReturnTracker> tracker_;
   std::unique_ptr<WindowedRefiner> refiner_;
   std::vector<double> refinement_ms_;

@@ -1,0 +1,131 @@
+// The map survives kill -9 at any moment of a learn: homeward-replay learn (PerceptionCore, the
+// learn pipeline homeward-perception runs, with its map store) is killed at random moments
+// over the shared KITTI sequence. The store's writer thread reports each flush in the durable
+// log the instant fdatasync returns; after each kill every record it reported durable must be
+// loaded, the map must reload with its landmarks, and nothing but a torn last record may be
+// reported.
+//
+// HOMEWARD_KILLS sets the number of kills (10 in the suite; the figure is 50:
+// HOMEWARD_KILLS=50 build/bin/test_replay_return --gtest_filter='MapCrash*').
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <string>
+#include <thread>
+
+#include "../drivers/shared_data.hpp"
+#include "homeward/perception/map_store.hpp"
+
+namespace homeward::perception {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Starts homeward-replay learn into dir; returns its pid.
+pid_t start_learn(const std::string& dir) {
+  const std::string bin = HOMEWARD_REPLAY_BIN;
+  const std::string dataset = "kitti:" + test::kitti_seq1_dir();
+  const std::string trajectory = dir + "/t.tum";
+  const std::string map = dir + "/map";
+  const std::string log = dir + "/durable.log";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::execl(bin.c_str(), bin.c_str(), "learn", "--dataset", dataset.c_str(), "--trajectory",
+            trajectory.c_str(), "--map", map.c_str(), "--durable-log", log.c_str(), nullptr);
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// The last durable report of each segment.
+std::map<uint32_t, MapDurability> read_durable_log(const std::string& path) {
+  std::map<uint32_t, MapDurability> out;
+  std::ifstream in(path);
+  MapDurability d;
+  while (in >> d.segment >> d.records >> d.bytes) {
+    out[d.segment] = d;
+  }
+  return out;
+}
+
+TEST(MapCrash, EveryDurableRecordSurvivesKillNineAtRandomMoments) {
+  if (!test::have_kitti_seq1()) {
+    GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
+  }
+  const char* env = std::getenv("HOMEWARD_KILLS");
+  const int kills = env != nullptr ? std::atoi(env) : 10;
+  const std::string root = ::testing::TempDir() + "homeward_crash_" + std::to_string(getpid());
+  fs::remove_all(root);
+  // A whole run first: how long a learn takes here, so that the kills spread over all of it.
+  fs::create_directories(root + "/full");
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t full = start_learn(root + "/full");
+  int status = 0;
+  ASSERT_EQ(waitpid(full, &status, 0), full);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the uninterrupted learn failed";
+  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto full_durable = read_durable_log(root + "/full/durable.log");
+  ASSERT_EQ(full_durable.size(), 1u);
+  const uint64_t full_records = full_durable.begin()->second.records;
+
+  std::mt19937 rng(20261215);
+  std::uniform_real_distribution<double> moment(0.0, run_s);
+  int reloads = 0;
+  uint64_t durable_total = 0;
+  uint64_t lost = 0;
+  for (int k = 0; k < kills; ++k) {
+    const std::string dir = root + "/kill" + std::to_string(k);
+    fs::create_directories(dir);
+    const double at_s = moment(rng);
+    const pid_t pid = start_learn(dir);
+    std::this_thread::sleep_for(std::chrono::duration<double>(at_s));
+    ::kill(pid, SIGKILL);
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    const auto durable = read_durable_log(dir + "/durable.log");
+    PoseGraph graph;
+    const MapLoadReport report = MapStore::load(dir + "/map", graph, true);
+    for (const auto& [segment, d] : durable) {
+      const std::size_t loaded =
+          segment < report.records_by_segment.size() ? report.records_by_segment[segment] : 0;
+      durable_total += d.records;
+      lost += loaded < d.records ? d.records - loaded : 0;
+      EXPECT_GE(loaded, d.records) << "kill " << k << " at " << at_s << " s: segment " << segment
+                                   << " reported " << d.records << " records durable";
+    }
+    // Whatever was on disk reloads: at most a torn last record, every vertex with its landmarks.
+    EXPECT_TRUE(report.problems.empty() || (report.torn_tail && report.problems.size() == 1))
+        << "kill " << k << ": " << report.problems.front();
+    bool whole = report.vertices == graph.vertex_count();
+    for (const auto& [id, v] : graph.vertices()) {
+      whole = whole && v.landmarks && v.landmarks->size() == v.landmark_count;
+    }
+    EXPECT_TRUE(whole) << "kill " << k;
+    reloads += whole ? 1 : 0;
+    fs::remove_all(dir);
+  }
+  std::printf(
+      "%d kills over a %.1f s learn (%llu records when whole): %llu records reported "
+      "durable, %llu of them lost; %d of %d maps reloaded\n",
+      kills, run_s, static_cast<unsigned long long>(full_records),
+      static_cast<unsigned long long>(durable_total), static_cast<unsigned long long>(lost),
+      reloads, kills);
+  EXPECT_EQ(lost, 0u);
+  EXPECT_EQ(reloads, kills);
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace homeward::perception
