@@ -15,6 +15,7 @@ add_library(homeward_perception
   src/return_checkpoint.cpp
   src/localisation_worker.cpp
   src/perception_core.cpp
+  src/vehicle_state_history.cpp
   src/trajectory_eval.cpp
   src/pose_graph.cpp
   src/map_store.cpp

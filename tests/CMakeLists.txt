@@ -105,7 +105,7 @@ homeward_test(test_perception
   SOURCES perception/test_estimation.cpp perception/test_vo_kitti.cpp perception/test_map_store.cpp
     perception/test_windowed_refinement.cpp perception/test_motion_triangulation.cpp
     perception/test_localization_chain.cpp perception/test_return_memory.cpp
-    perception/test_map_sessions.cpp
+    perception/test_map_sessions.cpp perception/test_vehicle_state_history.cpp
   LIBS homeward::perception homeward::camera)
 target_compile_definitions(test_perception PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

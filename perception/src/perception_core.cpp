@@ -64,8 +64,7 @@ void PerceptionCore::on_command(ipc::CommandType c) {
 }
 
 void PerceptionCore::on_vehicle_state(const ipc::VehicleState& state) {
-  state_ = state;
-  have_state_ = true;
+  history_.push(state);
   if (state.control_state == ipc::ControlState::kLearn && phase_ == ipc::Phase::kIdle) {
     // Learning already when this process first hears of the vehicle: it was restarted in the
     // middle of the route, and the map on disk is this route's.
@@ -257,7 +256,7 @@ bool PerceptionCore::stored(const char* what, Write&& write) {
   }
 }
 
-void PerceptionCore::learn(const VoResult& r, const Transform& T_sv,
+void PerceptionCore::learn(const VoResult& r, const StateAtImage& vehicle,
                            const ipc::StereoCalibration& calibration,
                            ipc::LocalizationSnapshot& s) {
   const Keyframe& kf = vo_.keyframe();
@@ -265,9 +264,9 @@ void PerceptionCore::learn(const VoResult& r, const Transform& T_sv,
     Vertex v;
     v.id = kf.id;
     v.t_ns = kf.t_ns;
-    v.T_sensor_vehicle = T_sv;
-    if (have_state_ && state_.position_valid) {
-      v.T_local_vehicle = ipc::from_msg(state_.T_local_vehicle);
+    v.T_sensor_vehicle = vehicle.T_sensor_vehicle;
+    if (vehicle.T_local_vehicle) {
+      v.T_local_vehicle = *vehicle.T_local_vehicle;
     }
     v.landmark_count = kf.landmarks.size();
     // What could not be written before goes first, once the disk takes writes again, so that
@@ -306,7 +305,7 @@ void PerceptionCore::learn(const VoResult& r, const Transform& T_sv,
   apply_refinements();
   s.trunk_vertex_id = kf.id;
   s.T_leaf_trunk = ipc::to_msg(r.new_keyframe ? Transform() : r.T_frame_keyframe);
-  s.T_sensor_vehicle_trunk = ipc::to_msg(T_sv);
+  s.T_sensor_vehicle_trunk = ipc::to_msg(vehicle.T_sensor_vehicle);
 }
 
 void PerceptionCore::refine(const std::shared_ptr<const StereoLandmarks>& landmarks,
@@ -445,7 +444,17 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
   last_image_hash_ = hash;
   report.vo = vo_.process(frame);
   const VoResult& r = report.vo;
-  const Transform T_sv = have_state_ ? ipc::from_msg(state_.T_sensor_vehicle) : Transform();
+  // The camera mount and navigation at the image's exposure, not the newest message's.
+  const StateAtImage vehicle = history_.at(frame.t_ns);
+  if (vehicle.valid && vehicle.gap_ns > kStateGapWarning_ns && !state_gap_logged_) {
+    std::fprintf(stderr,
+                 "homeward-perception: frame %llu is %.0f ms from the nearest vehicle state; "
+                 "its camera mount is the nearest one's\n",
+                 static_cast<unsigned long long>(frame.sequence),
+                 static_cast<double>(vehicle.gap_ns) / 1e6);
+    state_gap_logged_ = true;
+  }
+  const Transform& T_sv = vehicle.T_sensor_vehicle;
   s = ipc::LocalizationSnapshot{};
   s.sequence = sequence_++;
   s.image_t_ns = frame.t_ns;
@@ -454,7 +463,7 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
   s.vo_inliers = static_cast<uint32_t>(r.inliers);
   s.T_sensor_vehicle_leaf = ipc::to_msg(T_sv);
   if (phase_ == ipc::Phase::kLearn) {
-    learn(r, T_sv, frame.calibration, s);
+    learn(r, vehicle, frame.calibration, s);
   } else if (phase_ == ipc::Phase::kReturn && tracker_) {
     const bool was_initialised = tracker_->chain().initialised();
     tracker_->on_frame(r, vo_, frame.calibration, frame.t_ns);

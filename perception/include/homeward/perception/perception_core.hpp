@@ -20,6 +20,7 @@
 #include "homeward/perception/map_store.hpp"
 #include "homeward/perception/pose_graph.hpp"
 #include "homeward/perception/return_tracker.hpp"
+#include "homeward/perception/vehicle_state_history.hpp"
 #include "homeward/perception/visual_odometry.hpp"
 #include "homeward/perception/windowed_refinement.hpp"
 
@@ -96,8 +97,8 @@ class PerceptionCore {
   void begin_learn(bool resume);
   // The first keyframe after a restart mid-learn, joined to the last stored vertex.
   Edge resume_edge(uint64_t to, const ipc::StereoCalibration& calibration);
-  void learn(const VoResult& r, const Transform& T_sv, const ipc::StereoCalibration& calibration,
-             ipc::LocalizationSnapshot& s);
+  void learn(const VoResult& r, const StateAtImage& vehicle,
+             const ipc::StereoCalibration& calibration, ipc::LocalizationSnapshot& s);
   void refine(const std::shared_ptr<const StereoLandmarks>& landmarks,
               const ipc::StereoCalibration& calibration);
   void apply_refinements();
@@ -116,8 +117,9 @@ class PerceptionCore {
   std::unique_ptr<ReturnTracker> tracker_;
   std::unique_ptr<WindowedRefiner> refiner_;
   std::vector<double> refinement_ms_;
-  ipc::VehicleState state_;
-  bool have_state_ = false;
+  VehicleStateHistory history_;
+  static constexpr int64_t kStateGapWarning_ns = 100'000'000;  // five control periods
+  bool state_gap_logged_ = false;
   ipc::Phase phase_ = ipc::Phase::kIdle;
   std::optional<uint64_t> previous_vertex_;
   std::optional<uint64_t> resume_vertex_;  // the stored map's last vertex after a restart
