@@ -1,6 +1,8 @@
 #include "homeward/common/config.hpp"
 
+#include <cstdio>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -51,6 +53,27 @@ constexpr const char* type_name() {
   }
 }
 
+std::string text(bool v) { return v ? "true" : "false"; }
+std::string text(const std::string& v) { return v; }
+std::string text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+std::string text(float v) { return text(static_cast<double>(v)); }
+template <class T, std::enable_if_t<std::is_integral_v<T>, int> = 0>
+std::string text(T v) {
+  return std::to_string(v);
+}
+template <class T>
+std::string text(const std::vector<T>& v) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    out += (i > 0 ? ", " : "") + text(v[i]);
+  }
+  return out + "]";
+}
+
 }  // namespace
 
 ConfigError::ConfigError(std::string source, std::string key, std::string problem)
@@ -64,6 +87,8 @@ struct ConfigNode::Impl {
   std::string source;
   std::string prefix;  // dotted path of this node, "" for the root
   std::shared_ptr<std::set<std::string>> touched;
+  std::shared_ptr<std::map<std::string, std::string>> effective;
+  std::shared_ptr<std::set<std::string>> absent;
 };
 
 ConfigNode::ConfigNode(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -72,6 +97,8 @@ ConfigNode ConfigNode::parse(const std::string& text, const std::string& source)
   auto impl = std::make_shared<Impl>();
   impl->source = source;
   impl->touched = std::make_shared<std::set<std::string>>();
+  impl->effective = std::make_shared<std::map<std::string, std::string>>();
+  impl->absent = std::make_shared<std::set<std::string>>();
   try {
     impl->node = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
@@ -110,6 +137,8 @@ ConfigNode ConfigNode::section(const std::string& key) const {
   impl->source = impl_->source;
   impl->prefix = path_of(key);
   impl->touched = impl_->touched;
+  impl->effective = impl_->effective;
+  impl->absent = impl_->absent;
   impl_->touched->insert(impl->prefix);
   if (has(key)) {
     impl->node = impl_->node[key];
@@ -138,6 +167,8 @@ std::vector<ConfigNode> ConfigNode::sections(const std::string& key) const {
     impl->source = impl_->source;
     impl->prefix = path + "[" + std::to_string(i) + "]";
     impl->touched = impl_->touched;
+    impl->effective = impl_->effective;
+    impl->absent = impl_->absent;
     impl->node = list[i];
     if (!impl->node.IsMap()) {
       throw ConfigError(impl_->source, impl->prefix,
@@ -153,18 +184,24 @@ template <class T>
 void ConfigNode::read(const std::string& key, T& value) const {
   const std::string path = path_of(key);
   impl_->touched->insert(path);
-  if (!has(key)) {
-    return;
+  if (has(key)) {
+    const YAML::Node child = impl_->node[key];
+    try {
+      value = child.as<T>();
+    } catch (const YAML::Exception&) {
+      throw ConfigError(
+          impl_->source, path,
+          std::string("expected ") + type_name<T>() + ", got " + text_of(child) + line_of(child));
+    }
+  } else {
+    impl_->absent->insert(path);
   }
-  const YAML::Node child = impl_->node[key];
-  try {
-    value = child.as<T>();
-  } catch (const YAML::Exception&) {
-    throw ConfigError(
-        impl_->source, path,
-        std::string("expected ") + type_name<T>() + ", got " + text_of(child) + line_of(child));
-  }
+  (*impl_->effective)[path] = text(value);
 }
+
+std::map<std::string, std::string> ConfigNode::effective() const { return *impl_->effective; }
+
+std::set<std::string> ConfigNode::absent_keys() const { return *impl_->absent; }
 
 namespace {
 template <std::size_t N>

@@ -19,6 +19,9 @@ void VoConfig::read(const ConfigNode& n) {
   m.read("min_parallax_rad", motion.min_parallax_rad);
   m.read("max_reprojection_px", motion.max_reprojection_px);
   m.read("max_depth_m", motion.max_depth_m);
+  m.read("ratio", motion.ratio);
+  m.read("max_descriptor_distance", motion.max_descriptor_distance);
+  m.read("pixel_sigma_px", motion.pixel_sigma_px);
   n.read("triangulate_from_motion", triangulate_from_motion);
   n.read("match_ratio", match_ratio);
   n.read("max_match_distance", max_match_distance);
@@ -39,6 +42,13 @@ void VoConfig::validate(const ConfigNode& n) const {
             "must be at least min_inliers");
   n.require(keyframe_translation_m > 0.0, "keyframe_translation_m", "must be > 0");
   n.require(keyframe_rotation_rad > 0.0, "keyframe_rotation_rad", "must be > 0");
+  const ConfigNode m = n.section("motion");
+  m.require(motion.min_parallax_rad > 0.0, "min_parallax_rad", "must be > 0");
+  m.require(motion.max_reprojection_px > 0.0, "max_reprojection_px", "must be > 0");
+  m.require(motion.ratio > 0.0 && motion.ratio <= 1.0, "ratio", "must be in (0, 1]");
+  m.require(motion.max_descriptor_distance > 0, "max_descriptor_distance", "must be > 0");
+  m.require(motion.pixel_sigma_px > 0.0, "pixel_sigma_px", "must be > 0");
+  m.require(motion.max_depth_m > 0.0, "max_depth_m", "must be > 0");
 }
 
 namespace {

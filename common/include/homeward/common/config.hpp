@@ -16,7 +16,9 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -66,6 +68,13 @@ class ConfigNode {
 
   /// Throws ConfigError for the first key below this node that no read() or section() touched.
   void reject_unknown_keys() const;
+
+  /// Every key read so far below this file's root, by dotted path, with the value it took
+  /// (the file's, or the default's where the file has none): what a process logs at start,
+  /// and what a test compares a shipped file's values against the code's defaults with.
+  std::map<std::string, std::string> effective() const;
+  /// The keys read so far that the file did not hold (they kept their defaults).
+  std::set<std::string> absent_keys() const;
 
   const std::string& source() const;
   /// The dotted path of key under this node, as errors print it: "controller.tau_z".
