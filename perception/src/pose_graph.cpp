@@ -102,26 +102,37 @@ std::vector<uint64_t> PoseGraph::window(uint64_t id, int before, int after) cons
 }
 
 std::optional<Transform> PoseGraph::chain_transform(uint64_t a, uint64_t b) const {
-  // Walk from b towards a in whichever direction reaches it.
-  for (bool forward : {true, false}) {
+  // Walk from b both ways at once, one step each in turn: O(steps from b to a) whichever side a
+  // is on. (Trying one direction to its end first made every call for a vertex behind b cost
+  // the rest of the route: 4 ms a frame on a 2 km map, at the near end.)
+  struct Walk {
+    bool forward;
+    uint64_t cur;
     Transform T_cur_b;  // T_current_b
-    uint64_t cur = b;
-    bool found = cur == a;
-    for (std::size_t steps = 0; !found && steps < vertices_.size(); ++steps) {
-      const auto next = forward ? next_privileged(cur) : previous_privileged(cur);
-      if (!next) {
-        break;
+    bool open = true;
+  };
+  if (a == b) {
+    return Transform();
+  }
+  Walk walks[2] = {{true, b, Transform()}, {false, b, Transform()}};
+  // At most one step per vertex each way, so that a malformed chain (a cycle) still ends.
+  for (std::size_t steps = 0; steps < vertices_.size() && (walks[0].open || walks[1].open);
+       ++steps) {
+    for (Walk& w : walks) {
+      if (!w.open) {
+        continue;
       }
-      const auto T_next_cur = transform(*next, cur);
+      const auto next = w.forward ? next_privileged(w.cur) : previous_privileged(w.cur);
+      const auto T_next_cur = next ? transform(*next, w.cur) : std::nullopt;
       if (!T_next_cur) {
-        break;
+        w.open = false;
+        continue;
       }
-      T_cur_b = *T_next_cur * T_cur_b;
-      cur = *next;
-      found = cur == a;
-    }
-    if (found) {
-      return T_cur_b;
+      w.T_cur_b = *T_next_cur * w.T_cur_b;
+      w.cur = *next;
+      if (w.cur == a) {
+        return w.T_cur_b;
+      }
     }
   }
   return std::nullopt;

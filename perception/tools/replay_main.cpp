@@ -31,6 +31,7 @@
 #include "homeward/drivers/camera/stereo_source.hpp"
 #include "homeward/perception/map_store.hpp"
 #include "homeward/perception/perception_core.hpp"
+#include "homeward/perception/return_checkpoint.hpp"
 #include "homeward/perception/return_tracker.hpp"
 #include "homeward/perception/trajectory_eval.hpp"
 #include "homeward/perception/visual_odometry.hpp"
@@ -362,6 +363,172 @@ int memory(int keyframes, int landmarks_per_keyframe, const std::string& map_dir
   return 0;
 }
 
+// CPU per return frame of PerceptionCore (the code homeward-perception flies) on a long route:
+// the even frames of a KITTI sequence are learned; a long map is made of that route at both
+// ends of `keyframes` synthetic vertices 1 m apart; the odd frames, reversed, are then flown
+// back from a checkpoint at the far end (20 km from home on a 20 km route) and from one at the
+// near end (the last metres home), and against the short learned map alone as the baseline.
+// Localisation runs inline, so each frame's CPU time is all of its work.
+struct ReturnCpu {
+  std::vector<double> cpu_ms;
+  int localised = 0;
+  double load_s = 0.0;
+};
+
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+ReturnCpu fly_return(const std::string& dataset, const std::string& map_dir, uint64_t from) {
+  perception::PerceptionConfig config;
+  config.map_dir = map_dir;
+  config.localisation_thread = false;
+  if (!perception::write_return_checkpoint(map_dir, from)) {
+    throw std::runtime_error(map_dir + ": cannot write the return checkpoint");
+  }
+  drivers::SourceOptions options = source_options("1:51:2", "", "");
+  options.reverse = true;
+  auto source = drivers::open_stereo_source(dataset, options);
+  perception::PerceptionCore core(config);
+  ReturnCpu out;
+  const int64_t t0 = monotonic_now_ns();
+  core.on_command(ipc::CommandType::kReturn);  // loads the map: once, before the first frame
+  out.load_s = static_cast<double>(monotonic_now_ns() - t0) / 1e9;
+  auto frame = std::make_unique<ipc::StereoFrame>();
+  ipc::LocalizationSnapshot snapshot;
+  while (source->next(*frame)) {
+    const double c0 = thread_cpu_ms();
+    core.process(*frame, snapshot);
+    out.cpu_ms.push_back(thread_cpu_ms() - c0);
+    out.localised += snapshot.localized ? 1 : 0;
+  }
+  return out;
+}
+
+// The learned route twice, each copy followed by synthetic vertices 1 m apart (n after the
+// near copy, the route's length; as many after the far copy as the localiser's window sees, so
+// that both copies have the same surroundings); returns the far copy's last vertex.
+uint64_t write_long_route(const perception::PoseGraph& learned, const std::string& dir, int n,
+                          int landmarks_per_keyframe) {
+  perception::MapStore store(dir);
+  const uint64_t k = learned.vertex_count();
+  auto copy = [&](uint64_t offset) {
+    for (const auto& [id, v] : learned.vertices()) {
+      perception::Vertex c = v;
+      c.id = id + offset;
+      store.append_vertex(c, *v.landmarks);
+    }
+    for (perception::Edge e : learned.edges()) {
+      e.from += offset;
+      e.to += offset;
+      store.append_edge(e);
+    }
+  };
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-10.0, 10.0);
+  // Vertices [first, first + count) with random landmarks, chained on from vertex first - 1.
+  auto synthetic = [&](uint64_t first, uint64_t count) {
+    for (uint64_t id = first; id < first + count; ++id) {
+      perception::StereoLandmarks lm;
+      lm.descriptors = cv::Mat(landmarks_per_keyframe, 32, CV_8U);
+      cv::randu(lm.descriptors, 0, 255);
+      for (int i = 0; i < landmarks_per_keyframe; ++i) {
+        lm.points.emplace_back(u(rng), u(rng), 15.0 + u(rng));
+        lm.covariances.push_back(Eigen::Matrix3d::Identity() * 0.01);
+        lm.left_px.emplace_back(336.0 + u(rng), 188.0 + u(rng));
+        lm.right_u.push_back(330.0 + u(rng));
+        lm.octave.push_back(0);
+      }
+      perception::Vertex v;
+      v.id = id;
+      store.append_vertex(v, lm);
+    }
+  };
+  auto join = [&](uint64_t from, uint64_t to) {
+    for (uint64_t id = from; id < to; ++id) {
+      perception::Edge e;
+      e.from = id;
+      e.to = id + 1;
+      e.T_to_from = Transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -1.0));
+      e.covariance = Matrix6d::Identity() * 1e-4;
+      store.append_edge(e);
+    }
+  };
+  const uint64_t far = k + static_cast<uint64_t>(n);  // the far copy's first vertex
+  const uint64_t tail = 20;
+  copy(0);
+  synthetic(k, far - k);
+  join(k - 1, far);
+  copy(far);
+  synthetic(far + k, tail);
+  join(far + k - 1, far + k + tail - 1);
+  return far + k - 1;
+}
+
+void print_return_cpu(const char* what, const ReturnCpu& r) {
+  std::printf("%-44s %8.1f %8.1f %8.1f %6d/%zu %8.1f\n", what, percentile(r.cpu_ms, 0.5),
+              percentile(r.cpu_ms, 0.9), percentile(r.cpu_ms, 1.0), r.localised, r.cpu_ms.size(),
+              r.load_s);
+}
+
+int return_cpu(const std::string& dataset, int keyframes, int landmarks_per_keyframe,
+               const std::string& work, int repeats) {
+  LearnOptions lo;
+  lo.dataset = dataset;
+  lo.frames = "0:51:2";
+  lo.trajectory = work + "/learn.tum";
+  lo.map = work + "/learned";
+  std::printf("learning the even frames of %s into %s\n", dataset.c_str(), lo.map.c_str());
+  learn(lo);
+  perception::PoseGraph learned;
+  perception::MapStore::load(lo.map, learned, true);
+  std::printf("writing a %d km route: the learned route at both ends of %d synthetic vertices\n",
+              keyframes / 1000, keyframes);
+  const uint64_t far_end =
+      write_long_route(learned, work + "/long", keyframes, landmarks_per_keyframe);
+  const uint64_t near_end = learned.vertex_count() - 1;
+  // Interleaved and rotated, so that the machine's drift (other tenants, frequency, caches) falls
+  // on all three alike.
+  ReturnCpu base, start, end;
+  auto pool = [](ReturnCpu& into, const ReturnCpu& more) {
+    into.cpu_ms.insert(into.cpu_ms.end(), more.cpu_ms.begin(), more.cpu_ms.end());
+    into.localised += more.localised;
+    into.load_s = std::max(into.load_s, more.load_s);
+  };
+  for (int rep = 0; rep < repeats; ++rep) {
+    for (int i = 0; i < 3; ++i) {  // each case first, second and third in turn
+      switch ((rep + i) % 3) {
+        case 0:
+          pool(base, fly_return(dataset, lo.map, near_end));
+          break;
+        case 1:
+          pool(start, fly_return(dataset, work + "/long", far_end));
+          break;
+        default:
+          pool(end, fly_return(dataset, work + "/long", near_end));
+      }
+    }
+  }
+  std::printf(
+      "\nCPU per return frame (ms, the frame thread; localisation inline; %d interleaved "
+      "runs of each)\n",
+      repeats);
+  std::printf("%-44s %8s %8s %8s %8s %8s\n", "", "median", "p90", "max", "localised", "load s");
+  print_return_cpu("learned route alone (baseline)", base);
+  char far_label[64];
+  std::snprintf(far_label, sizeof(far_label), "start of the return, %.1f km from home",
+                static_cast<double>(far_end) / 1000.0);
+  print_return_cpu(far_label, start);
+  print_return_cpu("end of the return, the last metres home", end);
+  const double growth = percentile(end.cpu_ms, 0.5) / percentile(start.cpu_ms, 0.5) - 1.0;
+  std::printf("end against start: %+.1f%% (median); start against the baseline: %+.1f%%\n",
+              100.0 * growth,
+              100.0 * (percentile(start.cpu_ms, 0.5) / percentile(base.cpu_ms, 0.5) - 1.0));
+  return 0;
+}
+
 // A second pass against a learned map: VO on the live frames, each live keyframe localised
 // against the map around the chain's trunk, one CSV row per frame.
 int return_pass(const std::string& dataset, const std::string& map_dir, const std::string& out_path,
@@ -499,6 +666,13 @@ int main(int argc, char** argv) {
   memory_cmd->add_option("--landmarks", mem_landmarks, "landmarks per keyframe");
   memory_cmd->add_option("--resident", mem_resident, "keyframes kept in RAM");
   memory_cmd->add_option("--map", mem_map, "map directory (replaced)");
+  std::string mem_dataset;
+  int mem_repeats = 3;
+  memory_cmd->add_option("--repeats", mem_repeats, "with --dataset: interleaved runs of each case")
+      ->check(CLI::Range(1, 20));
+  memory_cmd->add_option("--dataset", mem_dataset,
+                         "kitti:DIR: also CPU per return frame at the start and the end of the "
+                         "route (PerceptionCore on the dataset's frames, at both ends of it)");
   auto* return_cmd = app.add_subcommand("return", "localise a second pass against a learned map");
   std::string r_dataset, r_map, r_out, r_frames;
   bool r_reverse = false;
@@ -525,6 +699,12 @@ int main(int argc, char** argv) {
     }
     if (memory_cmd->parsed()) {
       std::filesystem::remove_all(mem_map);
+      if (!mem_dataset.empty()) {
+        std::filesystem::create_directories(mem_map);
+        const int rc = return_cpu(mem_dataset, mem_keyframes, mem_landmarks, mem_map, mem_repeats);
+        std::filesystem::remove_all(mem_map);
+        return rc;
+      }
       return memory(mem_keyframes, mem_landmarks, mem_map, mem_resident);
     }
     if (learn_cmd->parsed()) {
