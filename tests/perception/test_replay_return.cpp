@@ -92,6 +92,40 @@ TEST_P(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
   std::filesystem::remove_all(tmp);
 }
 
+// The learn pipeline that flies (PerceptionCore with its windowed refinement, through the real
+// executable) on the whole shared sequence: the map it stores drifts at most 0.9%.
+TEST(ReplayLearn, TheRefinedMapOfTheSharedSequenceDriftsAtMostNineTenthsOfAPercent) {
+  if (!test::have_kitti_seq1()) {
+    GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
+  }
+  const std::string tmp = ::testing::TempDir() + "homeward_learn_" + std::to_string(getpid());
+  std::filesystem::remove_all(tmp);
+  std::filesystem::create_directories(tmp);
+  const std::string data = test::kitti_seq1_dir();
+  ASSERT_EQ(std::system((std::string(HOMEWARD_REPLAY_BIN) + " learn --dataset kitti:" + data +
+                         " --trajectory " + tmp + "/t.tum --ground-truth " + data +
+                         "/poses.txt > " + tmp + "/out.txt 2>/dev/null")
+                            .c_str()),
+            0);
+  std::ifstream out(tmp + "/out.txt");
+  double online = -1.0;
+  double refined = -1.0;
+  for (std::string line; std::getline(out, line);) {
+    const auto open = line.find(" m (");
+    if (open == std::string::npos) {
+      continue;
+    }
+    const double percent = std::stod(line.substr(open + 4));
+    (line.rfind("drift (refined map)", 0) == 0 ? refined : online) = percent;
+    std::printf("%s\n", line.c_str());
+  }
+  ASSERT_GE(online, 0.0) << "no online drift line";
+  ASSERT_GE(refined, 0.0) << "no refined drift line";
+  EXPECT_LE(online, 0.9);
+  EXPECT_LE(refined, 0.9);
+  std::filesystem::remove_all(tmp);
+}
+
 INSTANTIATE_TEST_SUITE_P(Localisation, ReplayReturn, ::testing::Values(false, true),
                          [](const ::testing::TestParamInfo<bool>& p) {
                            return p.param ? "Threaded" : "Inline";
