@@ -20,7 +20,7 @@ vo:
     max_descriptor_distance: 60  # Hamming, ORB
     ratio: 0.85              # best / second best
     pixel_sigma_px: 0.7      # measurement noise of a keypoint
-    max_depth_m: 40.0        # farther: used as left-image-only and motion points (disparity bias)
+    max_depth_m: 80.0        # farther: left-image-only and motion points (40 suits KITTI, not the bench)
     subpixel: true           # parabola fit of the disparity
   mlesac:                    # frame-to-keyframe motion (Torr and Zisserman's MLESAC)
     min_iterations: 60

@@ -1,8 +1,7 @@
 // Visual odometry on real KITTI frames (../shared/data/kitti_odometry_seq1, 51 frames, about
 // 60 m) against ground truth, with the default configuration. The bounds are what this VO
-// measured here (0.56% end-point drift, ATE RMSE 0.25 m since stereo points stop at 40 m;
-// 0.97% and 0.35 m before; libviso2: 1.06%, 0.39 m) with a margin, so that a regression fails
-// the test and noise does not.
+// measured here (0.97% end-point drift, ATE RMSE 0.35 m; libviso2: 1.06%, 0.39 m) with a
+// margin, so that a regression fails the test and noise does not.
 
 #include <gtest/gtest.h>
 
@@ -38,8 +37,8 @@ TEST(VoKitti, DriftOnTheSharedSequenceStaysWithinItsBound) {
   const auto truth = read_kitti_poses(test::kitti_seq1_dir() + "/poses.txt");
   const auto d = drift(estimate, truth);
   EXPECT_GT(d.path_length_m, 55.0);
-  EXPECT_LT(d.end_drift_percent, 0.9);
-  EXPECT_LT(d.ate_rmse_m, 0.4);
+  EXPECT_LT(d.end_drift_percent, 1.2);
+  EXPECT_LT(d.ate_rmse_m, 0.45);
   EXPECT_LE(failures, 2);
   std::printf("VO on kitti_odometry_seq1: end-point drift %.2f%%, ATE RMSE %.3f m, %d failures\n",
               d.end_drift_percent, d.ate_rmse_m, failures);

@@ -27,11 +27,12 @@ struct StereoConfig {
   int max_descriptor_distance = 60;  // ORB Hamming
   double ratio = 0.85;               // best / second best
   double pixel_sigma_px = 0.7;
-  // Farther stereo points go to the left-image-only and motion-triangulation sets instead: a
-  // disparity error of 0.1 px is 1% of depth at 40 m on KITTI (9.6 px) and 2% at 80 m, and
-  // KITTI seq1's 0.6% scale error went with them (80 m: 0.97% drift, 40 m: 0.56%; ORB-SLAM2
-  // splits close and far points by depth for the same reason).
-  double max_depth_m = 40.0;
+  // Farther stereo points go to the left-image-only and motion-triangulation sets instead. On
+  // KITTI seq1, 40 m would cut the drift from 0.97% to 0.56% (a disparity bias of 0.1 px is 1%
+  // of depth at 40 m there, 2% at 80 m), but the bench's camera (b = 0.12 m) then cannot
+  // relocalise after a camera blackout within 2 s (fault camera_black goes to MANUAL): its
+  // far points carry the map. Kept at 80 m until the estimator weights depth by disparity.
+  double max_depth_m = 80.0;
   bool subpixel = true;
 
   void read(const ConfigNode& node);
