@@ -62,7 +62,7 @@ target_compile_definitions(test_mavlink_interop PRIVATE
   HOMEWARD_INTEROP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/interop")
 
 homeward_test(test_camera
-  SOURCES drivers/test_camera.cpp
+  SOURCES drivers/test_camera.cpp drivers/test_camera_bad_input.cpp
   LIBS homeward::camera opencv_imgcodecs)
 target_compile_definitions(test_camera PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -112,7 +112,8 @@ target_compile_definitions(test_perception PRIVATE HOMEWARD_SOURCE_DIR="${PROJEC
 
 homeward_test(test_replay_return
   SOURCES perception/test_replay_return.cpp perception/test_map_crash.cpp
-  LIBS homeward::perception)
+    perception/test_replay_bad_input.cpp
+  LIBS homeward::perception opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(test_replay_return PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HOMEWARD_REPLAY_BIN="$<TARGET_FILE:homeward-replay>")
 add_dependencies(test_replay_return homeward-replay)
@@ -132,10 +133,12 @@ homeward_test(test_hil
     hil/test_sitl_bridge.cpp
   LIBS homeward::hil_sim)
 homeward_test(test_hil_mission
-  SOURCES hil/test_lockstep_mission.cpp hil/test_mission_judge.cpp
+  SOURCES hil/test_lockstep_mission.cpp hil/test_mission_judge.cpp hil/test_mission_cli.cpp
   LIBS homeward::hil_mission
   PROPERTIES TIMEOUT 600)
-target_compile_definitions(test_hil_mission PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(test_hil_mission PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HOMEWARD_MISSION_BIN="$<TARGET_FILE:homeward-mission>")
+add_dependencies(test_hil_mission homeward-mission)
 homeward_test(test_fault_matrix
   SOURCES hil/test_fault_matrix.cpp
   LIBS homeward::hil_mission

@@ -2,15 +2,21 @@
 //                  [--altitude-offset M] [--profile ardupilot|px4]
 // The hard-real-time control process. RouDi must be running.
 
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
 #include <atomic>
+
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 
 #include <CLI/CLI.hpp>
 
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/control_rt/control_process.hpp"
+#include "homeward/drivers/serial/tcp_stream.hpp"
 #include "homeward/ipc/runtime.hpp"
 
 namespace {
@@ -49,6 +55,8 @@ int main(int argc, char** argv) {
   app.add_option("--ground-peer", ground_peer,
                  "where the ground link's status goes, host:port (default: whoever sent last)");
   CLI11_PARSE(app, argc, argv);
+  // The log is for the operator and the service manager: stderr, as every homeward process.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("homeward-control"));
   try {
     auto config = homeward::control::load_control_config(config_path);
     if (!serial.empty()) {
@@ -75,6 +83,17 @@ int main(int argc, char** argv) {
     if (!profile.empty()) {
       config.autopilot.profile = profile == "px4" ? homeward::drivers::AutopilotProfile::kPx4
                                                   : homeward::drivers::AutopilotProfile::kArduPilot;
+    }
+    // A device that is not there, or that this user may not open, is an error now rather than
+    // a link that silently never comes up. (Checked with access(2), not by opening it: closing
+    // a pty's last slave descriptor would hang up the other end.)
+    const std::string& device = config.autopilot.device;
+    if (!homeward::drivers::is_tcp_device(device) && ::access(device.c_str(), R_OK | W_OK) != 0) {
+      throw std::runtime_error("autopilot device " + device +
+                               " cannot be used: " + std::strerror(errno) +
+                               (errno == ENOENT ? " (is the autopilot connected? --serial names "
+                                                  "another port)"
+                                                : ""));
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);

@@ -43,15 +43,31 @@ float value(const VehicleView& v, const char* name, float fallback = -1.0f) {
   return it == v.values.end() ? fallback : it->second;
 }
 
+// The link as the operator should read it: frames that arrive but fail the signature are a
+// wrong key, not silence.
+std::string link_word(const VehicleView& v) {
+  if (!v.heard) {
+    return v.rejected > 0 ? "WRONG KEY? " + std::to_string(v.rejected) +
+                                " frames from the vehicle failed the signature check"
+                          : "NOT HEARD (no vehicle state received)";
+  }
+  const double age = homeward::ns_to_seconds(homeward::monotonic_now_ns() - v.last_heard_ns);
+  return age > 3.0 ? "LINK LOST" : "link ok";
+}
+
 std::string status_json(const VehicleView& v) {
   namespace g = homeward::control::ground;
-  char buf[512];
+  char buf[640];
+  // Nothing heard: no state, rather than the IDLE a default view would claim.
+  const std::string state =
+      v.heard ? std::string("\"") + homeward::control::to_string(v.state) + "\"" : "null";
   std::snprintf(buf, sizeof(buf),
-                "{\"heard\": %s, \"state\": \"%s\", \"phase\": %.0f, \"localized\": %s, "
-                "\"inliers\": %.0f, \"cross_track_m\": %.2f, \"distance_to_home_m\": %.1f, "
-                "\"safety_flags\": %.0f, \"snapshot_age_ms\": %.0f, \"rejected_by_vehicle\": "
-                "%.0f, \"frames\": %llu, \"rejected_from_vehicle\": %llu}",
-                v.heard ? "true" : "false", homeward::control::to_string(v.state),
+                "{\"heard\": %s, \"link\": \"%s\", \"state\": %s, \"phase\": %.0f, "
+                "\"localized\": %s, \"inliers\": %.0f, \"cross_track_m\": %.2f, "
+                "\"distance_to_home_m\": %.1f, \"safety_flags\": %.0f, \"snapshot_age_ms\": "
+                "%.0f, \"rejected_by_vehicle\": %.0f, \"frames\": %llu, "
+                "\"rejected_from_vehicle\": %llu}",
+                v.heard ? "true" : "false", link_word(v).c_str(), state.c_str(),
                 value(v, g::kPhase), value(v, g::kLocalized) > 0.5f ? "true" : "false",
                 value(v, g::kInliers), value(v, g::kCrossTrack), value(v, g::kHomeDist),
                 value(v, g::kFlags), value(v, g::kSnapAge), value(v, g::kRejected),
@@ -60,30 +76,46 @@ std::string status_json(const VehicleView& v) {
   return buf;
 }
 
-void draw(const VehicleView& v, const std::string& vehicle, const std::string& note) {
+constexpr int kRecentLines = 6;
+
+// The status block: always the same number of lines, each cleared to its end ("\033[K"), so
+// that redrawing it in place leaves the prompt line below, and what the operator is typing on
+// it, as it is.
+void draw_status(const VehicleView& v, const std::string& vehicle, const std::string& note) {
   namespace g = homeward::control::ground;
-  const double age =
-      v.heard ? homeward::ns_to_seconds(homeward::monotonic_now_ns() - v.last_heard_ns) : -1.0;
-  std::printf("\033[H\033[2J");
-  std::printf("homeward-gcs  vehicle %s  %s\n\n", vehicle.c_str(),
-              !v.heard ? "NOT HEARD" : (age > 3.0 ? "LINK LOST" : "link ok"));
-  std::printf("  state         %s\n", homeward::control::to_string(v.state));
-  std::printf("  localised     %s (%.0f inliers)\n", value(v, g::kLocalized) > 0.5f ? "yes" : "no",
-              value(v, g::kInliers));
-  std::printf("  cross-track   %.2f m\n", value(v, g::kCrossTrack));
-  std::printf("  to home       %.1f m along the route\n", value(v, g::kHomeDist));
-  std::printf("  snapshot age  %.0f ms\n", value(v, g::kSnapAge));
-  std::printf("  safety flags  0x%x\n", static_cast<unsigned>(value(v, g::kFlags, 0.0f)));
-  std::printf("  link          %.0f frames/s accepted by the vehicle, %.0f rejected; %llu B in\n",
-              value(v, g::kLinkRx), value(v, g::kRejected),
-              static_cast<unsigned long long>(v.bytes_in));
-  std::printf("\n  recent:\n");
-  const std::size_t first = v.texts.size() > 6 ? v.texts.size() - 6 : 0;
-  for (std::size_t i = first; i < v.texts.size(); ++i) {
-    std::printf("    %s\n", v.texts[i].c_str());
+  std::printf("homeward-gcs  vehicle %s  %s\033[K\n\033[K\n", vehicle.c_str(),
+              link_word(v).c_str());
+  std::printf("  state         %s\033[K\n", v.heard ? homeward::control::to_string(v.state) : "-");
+  std::printf("  localised     %s (%.0f inliers)\033[K\n",
+              value(v, g::kLocalized) > 0.5f ? "yes" : "no", value(v, g::kInliers));
+  std::printf("  cross-track   %.2f m\033[K\n", value(v, g::kCrossTrack));
+  std::printf("  to home       %.1f m along the route\033[K\n", value(v, g::kHomeDist));
+  std::printf("  snapshot age  %.0f ms\033[K\n", value(v, g::kSnapAge));
+  std::printf("  safety flags  0x%x\033[K\n", static_cast<unsigned>(value(v, g::kFlags, 0.0f)));
+  std::printf(
+      "  link          %.0f frames/s accepted by the vehicle, %.0f rejected; %llu B in\033[K\n",
+      value(v, g::kLinkRx), value(v, g::kRejected), static_cast<unsigned long long>(v.bytes_in));
+  std::printf("\033[K\n  recent:\033[K\n");
+  const std::size_t first = v.texts.size() > kRecentLines ? v.texts.size() - kRecentLines : 0;
+  for (std::size_t i = 0; i < kRecentLines; ++i) {
+    std::printf("    %s\033[K\n", first + i < v.texts.size() ? v.texts[first + i].c_str() : "");
   }
-  std::printf("\n%s\n> learn | return | hold | resume | release | take | mission | quit: ",
-              note.c_str());
+  std::printf("\033[K\n%s\033[K\n", note.c_str());
+}
+
+// The whole screen, once (and after a command): the status block and the prompt.
+void draw(const VehicleView& v, const std::string& vehicle, const std::string& note) {
+  std::printf("\033[H\033[2J");
+  draw_status(v, vehicle, note);
+  std::printf("> learn | return | hold | resume | release | take | mission | quit: ");
+  std::fflush(stdout);
+}
+
+// The status block only, with the cursor saved and restored around it (DEC's ESC 7 / ESC 8).
+void redraw_status(const VehicleView& v, const std::string& vehicle, const std::string& note) {
+  std::printf("\0337\033[H");
+  draw_status(v, vehicle, note);
+  std::printf("\0338");
   std::fflush(stdout);
 }
 
@@ -241,7 +273,11 @@ int main(int argc, char** argv) {
         next_heartbeat = now + 1'000'000'000;
       }
       if (now >= next_draw) {
-        draw(gs.vehicle(), vehicle, note);
+        if (next_draw == 0) {
+          draw(gs.vehicle(), vehicle, note);
+        } else {
+          redraw_status(gs.vehicle(), vehicle, note);
+        }
         next_draw = now + 500'000'000;
       }
       pollfd p{STDIN_FILENO, POLLIN, 0};
@@ -251,12 +287,8 @@ int main(int argc, char** argv) {
           return 0;
         }
         const auto c = GroundStation::parse_command(line);
-        if (!c) {
-          note = "unknown command: " + line;
-          continue;
-        }
-        const int r = command(*c);
-        note = line + ": " + verdict_text(r);
+        note = c ? line + ": " + verdict_text(command(*c)) : "unknown command: " + line;
+        draw(gs.vehicle(), vehicle, note);  // a fresh prompt after the line the operator entered
       }
     }
   } catch (const std::exception& e) {

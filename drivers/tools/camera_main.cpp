@@ -52,12 +52,7 @@ int main(int argc, char** argv) {
       options.frames = drivers::parse_frame_range(frames);
     }
     if (!resize.empty()) {
-      const auto x = resize.find('x');
-      if (x == std::string::npos) {
-        throw std::runtime_error("--resize must be WIDTHxHEIGHT");
-      }
-      options.width = static_cast<uint16_t>(std::stoi(resize.substr(0, x)));
-      options.height = static_cast<uint16_t>(std::stoi(resize.substr(x + 1)));
+      drivers::parse_image_size(resize, options.width, options.height);
     }
     options.reverse = reverse;
     options.calibration_file = calibration;

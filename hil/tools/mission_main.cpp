@@ -12,6 +12,7 @@
 
 #include "homeward/common/config.hpp"
 #include "homeward/hil/child_process.hpp"
+#include "homeward/hil/fault_injector.hpp"
 #include "homeward/hil/fault_matrix.hpp"
 #include "homeward/hil/lockstep_mission.hpp"
 #include "homeward/hil/mission_report.hpp"
@@ -104,6 +105,45 @@ int sweep(const std::string& folder, const std::string& out, const std::string& 
 
 }  // namespace
 
+// --out must be new or empty: a mission's files (report, plots, map, logs) would replace a
+// previous run's or mix with someone else's. --force replaces the mission's own files there.
+void check_out_dir(const std::string& out, bool force) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) {
+    throw std::runtime_error("--out " + out + ": is a file, not a directory");
+  }
+  if (!force && fs::is_directory(out, ec) && !fs::is_empty(out, ec)) {
+    throw std::runtime_error("--out " + out +
+                             ": the directory holds files (an earlier run's?); give --force to "
+                             "replace the mission's own files in it, or another directory");
+  }
+}
+
+// Each kind named in --faults must be one the injector knows.
+std::vector<std::string> parse_fault_kinds(const std::string& list) {
+  std::vector<std::string> types;
+  if (list == "all") {
+    return types;
+  }
+  const auto& known = homeward::hil::fault_kinds();
+  std::stringstream ss(list);
+  for (std::string t; std::getline(ss, t, ',');) {
+    if (std::find(known.begin(), known.end(), t) == known.end()) {
+      std::string names;
+      for (const auto& k : known) {
+        names += (names.empty() ? "" : ", ") + k;
+      }
+      throw std::runtime_error("--faults: no fault kind '" + t + "'; the kinds are all, " + names);
+    }
+    types.push_back(t);
+  }
+  if (types.empty()) {
+    throw std::runtime_error("--faults: name at least one kind, or all");
+  }
+  return types;
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"Fly a homeward mission on the hardware-in-the-loop bench"};
   std::string scenario_path;
@@ -124,7 +164,11 @@ int main(int argc, char** argv) {
                  "run every scenario in a folder (config/scenarios/speed, .../altitude) and "
                  "draw box plots")
       ->excludes(one);
-  app.add_option("--out", out, "directory for report.json, trajectory.csv and plots");
+  app.add_option("--out", out,
+                 "directory for report.json, trajectory.csv and plots (new or empty)");
+  bool force = false;
+  app.add_flag("--force", force,
+               "write into a --out that holds files, replacing the mission's own");
   app.add_option("--control-config", control_config, "homeward-control configuration (YAML)");
   auto* ls = app.add_flag("--lockstep", lockstep,
                           "one process on simulated time: deterministic, as fast as the CPU allows "
@@ -137,6 +181,12 @@ int main(int argc, char** argv) {
                  "found by HOMEWARD_ARDUPILOT_SITL); default: the scenario's")
       ->check(CLI::IsMember({"sim", "sitl"}));
   CLI11_PARSE(app, argc, argv);
+  try {
+    check_out_dir(out, force);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "homeward-mission: %s\n", e.what());
+    return 2;
+  }
   // --autopilot overrides the scenario's bench.autopilot.backend, checked as the scenario is.
   auto with_backend = [&](homeward::hil::Scenario sc) {
     if (!autopilot_backend.empty()) {
@@ -170,14 +220,8 @@ int main(int argc, char** argv) {
         scenario_path =
             homeward::hil::executable_dir() + "/../../config/scenarios/faults-base.yaml";
       }
+      const std::vector<std::string> types = parse_fault_kinds(fault_list);
       const auto base = with_backend(homeward::hil::load_scenario(scenario_path));
-      std::vector<std::string> types;
-      if (fault_list != "all") {
-        std::stringstream ss(fault_list);
-        for (std::string t; std::getline(ss, t, ',');) {
-          types.push_back(t);
-        }
-      }
       homeward::hil::MissionOptions options;
       options.out_dir = out;
       options.control_config = control_config;

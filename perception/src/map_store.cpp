@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -58,14 +59,55 @@ void to_proto(const Transform& T, map::Pose* p) {
 
 bool from_proto(const map::Pose& p, Transform& T) {
   const Eigen::Quaterniond q(p.qw(), p.qx(), p.qy(), p.qz());
-  if (std::abs(q.norm() - 1.0) > 1e-6) {
+  // Written as "not within" so that a NaN, which compares false with everything, fails too.
+  if (!(std::abs(q.norm() - 1.0) <= 1e-6) || !std::isfinite(p.x()) || !std::isfinite(p.y()) ||
+      !std::isfinite(p.z())) {
     return false;
   }
   T = Transform(q, Eigen::Vector3d(p.x(), p.y(), p.z()));
   return true;
 }
 
+// What is impossible in a vertex record that passed its CRC (a writer's bug, memory corruption
+// before the checksum was taken): empty if nothing.
+std::string invalid_content(const map::Vertex& v) {
+  const int type = v.descriptor_type();
+  if (type != CV_8U && type != CV_32F) {
+    return "descriptor type " + std::to_string(type) + " is neither binary (CV_8U) nor float";
+  }
+  if (v.descriptor_cols() < 0 || v.descriptor_cols() > 512 ||
+      (v.landmarks_size() > 0 && v.descriptor_cols() == 0)) {
+    return "descriptor width " + std::to_string(v.descriptor_cols()) + " is outside 1..512";
+  }
+  const auto finite = [](double x) { return std::isfinite(x); };
+  for (int i = 0; i < v.landmarks_size(); ++i) {
+    const auto& l = v.landmarks(i);
+    bool ok = finite(l.x()) && finite(l.y()) && finite(l.z()) && finite(l.u()) && finite(l.v()) &&
+              (l.from_motion() || finite(l.u_right())) && l.octave() >= 0 && l.octave() < 32;
+    for (int k = 0; ok && k < l.covariance_size(); ++k) {
+      ok = finite(l.covariance(k));
+    }
+    if (!ok) {
+      return "landmark " + std::to_string(i) + " has a non-finite number or an impossible octave";
+    }
+  }
+  return "";
+}
+
+std::string invalid_content(const map::Edge& e) {
+  for (int k = 0; k < e.covariance_size(); ++k) {
+    if (!std::isfinite(e.covariance(k))) {
+      return "a non-finite covariance";
+    }
+  }
+  return "";
+}
+
 std::shared_ptr<StereoLandmarks> landmarks_from(const map::Vertex& v, std::string& problem) {
+  problem = invalid_content(v);
+  if (!problem.empty()) {
+    return nullptr;
+  }
   auto lm = std::make_shared<StereoLandmarks>();
   const int n = v.landmarks_size();
   lm->descriptors = cv::Mat(n, v.descriptor_cols(), v.descriptor_type());
@@ -417,7 +459,15 @@ MapLoadReport MapStore::load(const std::string& dir, PoseGraph& graph, bool keep
         if (pv.has_navigation() && from_proto(pv.t_local_vehicle(), T_local_vehicle)) {
           v.T_local_vehicle = T_local_vehicle;
         }
-        if (!from_proto(pv.t_sensor_vehicle(), v.T_sensor_vehicle)) {
+        const std::string impossible = invalid_content(pv);
+        if (!impossible.empty()) {
+          report.problems.push_back(path + " at byte " + std::to_string(offset) + ": vertex " +
+                                    std::to_string(v.id) + ": " + impossible + "; skipped");
+        } else if (pv.has_navigation() && !v.T_local_vehicle) {
+          report.problems.push_back(path + " at byte " + std::to_string(offset) + ": vertex " +
+                                    std::to_string(v.id) +
+                                    " has an invalid navigation pose; skipped");
+        } else if (!from_proto(pv.t_sensor_vehicle(), v.T_sensor_vehicle)) {
           report.problems.push_back(path + " at byte " + std::to_string(offset) + ": vertex " +
                                     std::to_string(v.id) + " has an invalid T_sensor_vehicle");
         } else if (keep_landmarks && !(v.landmarks = landmarks_from(pv, bad))) {
@@ -440,7 +490,7 @@ MapLoadReport MapStore::load(const std::string& dir, PoseGraph& graph, bool keep
     e.privileged = pe.privileged();
     e.type = pe.type() == map::Edge::TEMPORAL ? EdgeType::kTemporal : EdgeType::kSpatial;
     if (!from_proto(pe.t_to_from(), e.T_to_from) || pe.covariance_size() != 36 ||
-        !graph.has_vertex(e.from) || !graph.has_vertex(e.to)) {
+        !invalid_content(pe).empty() || !graph.has_vertex(e.from) || !graph.has_vertex(e.to)) {
       report.problems.push_back(dir + ": edge " + std::to_string(e.from) + " -> " +
                                 std::to_string(e.to) + " is invalid or joins a missing vertex");
       continue;

@@ -28,6 +28,7 @@
 #include <CLI/CLI.hpp>
 
 #include "homeward/common/clock.hpp"
+#include "homeward/drivers/camera/kitti_source.hpp"
 #include "homeward/drivers/camera/stereo_source.hpp"
 #include "homeward/perception/map_store.hpp"
 #include "homeward/perception/perception_core.hpp"
@@ -55,9 +56,7 @@ drivers::SourceOptions source_options(const std::string& frames, const std::stri
     options.frames = drivers::parse_frame_range(frames);
   }
   if (!resize.empty()) {
-    const auto x = resize.find('x');
-    options.width = static_cast<uint16_t>(std::stoi(resize.substr(0, x)));
-    options.height = static_cast<uint16_t>(std::stoi(resize.substr(x + 1)));
+    drivers::parse_image_size(resize, options.width, options.height);
   }
   options.calibration_file = calibration;
   return options;
@@ -99,6 +98,8 @@ struct LearnOptions {
   std::string dataset, trajectory, frames, resize, config, ground_truth, map, calibration;
   std::string durable_log;
   bool refine = true;
+  bool append = false;
+  bool skip_bad_frames = false;
 };
 
 // One line per flush of the map store, "segment records bytes", written with write(2) the
@@ -128,30 +129,175 @@ class DurableLog {
   int fd_ = -1;
 };
 
+namespace fs = std::filesystem;
+
+// An output written under a temporary name beside its final one and renamed into place only
+// when the run succeeds (commit()); otherwise the temporary is removed. A run that fails leaves
+// whatever was at the final name as it was.
+class PartialOutput {
+ public:
+  explicit PartialOutput(std::string final_path)
+      : final_(std::move(final_path)),
+        temp_(final_ + ".partial-" + std::to_string(static_cast<long>(getpid()))) {}
+  ~PartialOutput() {
+    if (!committed_) {
+      std::error_code ec;
+      fs::remove_all(temp_, ec);
+    }
+  }
+  PartialOutput(const PartialOutput&) = delete;
+  PartialOutput& operator=(const PartialOutput&) = delete;
+  const std::string& path() const { return temp_; }
+  void commit() {
+    std::error_code ec;
+    fs::rename(temp_, final_, ec);
+    if (ec) {
+      throw std::runtime_error(final_ + ": cannot be put in place (from " + temp_ +
+                               "): " + ec.message());
+    }
+    committed_ = true;
+  }
+
+ private:
+  std::string final_;
+  std::string temp_;
+  bool committed_ = false;
+};
+
+// The benchmark's scratch: its maps go in a directory of their own inside `dir` (which must be
+// new or empty, unless force), and only that is removed at the end, with `dir` if this run
+// made it. Nothing that was there before is touched.
+class BenchmarkDir {
+ public:
+  BenchmarkDir(const std::string& dir, bool force) : dir_(dir) {
+    std::error_code ec;
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+      throw std::runtime_error(dir + ": --map must name a directory, and this is a file");
+    }
+    if (fs::exists(dir, ec) && !fs::is_empty(dir, ec) && !force) {
+      throw std::runtime_error(dir +
+                               ": the directory holds files; the benchmark needs a new or empty "
+                               "one (--force uses it anyway, touching only its own files)");
+    }
+    created_ = fs::create_directories(dir, ec);
+    if (ec) {
+      throw std::runtime_error(dir + ": cannot be created: " + ec.message());
+    }
+    work_ = (fs::path(dir) / ("homeward-benchmark-" + std::to_string(getpid()))).string();
+    if (!fs::create_directory(work_, ec)) {
+      throw std::runtime_error(work_ + ": cannot be created" + (ec ? ": " + ec.message() : ""));
+    }
+  }
+  ~BenchmarkDir() {
+    std::error_code ec;
+    fs::remove_all(work_, ec);
+    if (created_) {
+      fs::remove(dir_, ec);  // only if still empty
+    }
+  }
+  BenchmarkDir(const BenchmarkDir&) = delete;
+  BenchmarkDir& operator=(const BenchmarkDir&) = delete;
+  const std::string& path() const { return work_; }
+
+ private:
+  std::string dir_;
+  std::string work_;
+  bool created_ = false;
+};
+
+bool non_empty_directory(const std::string& path) {
+  std::error_code ec;
+  return fs::is_directory(path, ec) && !fs::is_empty(path, ec);
+}
+
+// --map for learn: a new map (refused where a map or anything else already is, unless append,
+// which goes on with the map there as a new session joined to its last vertex).
+void check_learn_map(const std::string& map, bool append) {
+  std::error_code ec;
+  if (fs::exists(map, ec) && !fs::is_directory(map, ec)) {
+    throw std::runtime_error(map + ": --map must name a directory, and this is a file");
+  }
+  if (append) {
+    if (!fs::exists(perception::MapStore::segment_name(map, 0), ec) &&
+        perception::segment_numbers(map).empty()) {
+      throw std::runtime_error(map + ": --append needs a map there, and it holds none");
+    }
+    return;
+  }
+  if (non_empty_directory(map)) {
+    const auto segments = perception::segment_numbers(map);
+    throw std::runtime_error(
+        map +
+        (segments.empty() ? ": the directory is not empty"
+                          : ": holds a map (" + std::to_string(segments.size()) + " segments)") +
+        "; give --append to go on with it as a new session joined to its last vertex, or "
+        "another directory");
+  }
+}
+
 // The learn phase of homeward-perception's own PerceptionCore over a dataset: the same VO,
 // windowed refinement, map store and memory manager as in flight.
 int learn(const LearnOptions& o) {
-  const drivers::SourceOptions options = source_options(o.frames, o.resize, o.calibration);
+  drivers::SourceOptions options = source_options(o.frames, o.resize, o.calibration);
   perception::PerceptionConfig config;
   if (!o.config.empty()) {
     config = load_config<perception::PerceptionConfig>(o.config);
   }
   config.refine = o.refine;
   config.localisation_thread = true;  // the refinement in its own thread, as in flight
-  // Without --map the map goes to a directory of this run's own, removed at the end.
-  std::string scratch;
+  // Every input is checked before anything is written: the dataset, the ground truth, the
+  // map directory and the trajectory's folder.
+  options.skip_bad_frames = o.skip_bad_frames;
+  auto source = drivers::open_stereo_source(o.dataset, options);
+  const auto* kitti = dynamic_cast<const drivers::KittiSource*>(source.get());
+  std::vector<std::size_t> frame_index;  // the dataset's index of each frame taken
+  std::vector<Transform> all_truth;
+  if (!o.ground_truth.empty()) {
+    if (kitti == nullptr) {
+      throw std::runtime_error("--ground-truth " + o.ground_truth +
+                               ": KITTI poses go with a kitti: dataset, not " + o.dataset);
+    }
+    all_truth = perception::read_kitti_poses(o.ground_truth);
+    const std::size_t needed = std::min(options.frames.last, kitti->sequence().left.size());
+    if (all_truth.size() < needed) {
+      throw std::runtime_error(o.ground_truth + ": " + std::to_string(all_truth.size()) +
+                               " poses, fewer than the frames taken need (" +
+                               std::to_string(needed) + ")");
+    }
+  }
+  if (!o.map.empty()) {
+    check_learn_map(o.map, o.append);
+  }
+  // Without --map the map goes to a directory of this run's own, removed at the end; a new
+  // --map is written under a temporary name and put in place when the run succeeds.
+  struct Scratch {
+    std::string dir;
+    ~Scratch() {
+      if (!dir.empty()) {
+        std::error_code ec;
+        fs::remove_all(dir, ec);  // this run's own scratch directory
+      }
+    }
+  } scratch;
   if (o.map.empty()) {
     char name[] = "/tmp/homeward-replay-map-XXXXXX";
     if (mkdtemp(name) == nullptr) {
       throw std::runtime_error("cannot create a scratch map directory in /tmp");
     }
-    scratch = name;
+    scratch.dir = name;
   }
-  config.map_dir = o.map.empty() ? scratch + "/map" : o.map;
-  auto source = drivers::open_stereo_source(o.dataset, options);
-  std::ofstream trajectory(o.trajectory);
+  std::optional<PartialOutput> new_map;
+  if (!o.map.empty() && !o.append) {
+    std::error_code ec;
+    fs::remove(o.map, ec);  // an empty directory, if any: checked above
+    new_map.emplace(o.map);
+  }
+  config.map_dir = o.map.empty() ? scratch.dir + "/map" : new_map ? new_map->path() : o.map;
+  PartialOutput trajectory_file(o.trajectory);
+  std::ofstream trajectory(trajectory_file.path());
   if (!trajectory) {
-    throw std::runtime_error(o.trajectory + ": cannot be written");
+    throw std::runtime_error(o.trajectory + ": cannot be written (" + trajectory_file.path() +
+                             ": " + std::strerror(errno) + ")");
   }
   std::unique_ptr<DurableLog> durable_log;
   auto core = std::make_unique<perception::PerceptionCore>(config);
@@ -159,7 +305,11 @@ int learn(const LearnOptions& o) {
     durable_log = std::make_unique<DurableLog>(o.durable_log);
     core->set_durable_listener([&log = *durable_log](const auto& d) { log(d); });
   }
-  core->on_command(ipc::CommandType::kLearn);
+  if (o.append) {
+    core->resume_learn();
+  } else {
+    core->on_command(ipc::CommandType::kLearn);
+  }
   auto frame = std::make_unique<ipc::StereoFrame>();
   ipc::LocalizationSnapshot snapshot;
   Transform T_first_keyframe;
@@ -188,6 +338,9 @@ int learn(const LearnOptions& o) {
     frame_in_keyframe.emplace_back(snapshot.trunk_vertex_id,
                                    r.new_keyframe ? Transform() : r.T_frame_keyframe);
     frame_times.push_back(ns_to_seconds(frame->t_ns));
+    if (kitti != nullptr) {
+      frame_index.push_back(kitti->last_index());
+    }
     estimate.push_back(T_first_frame);
     ++n;
     if (n % 50 == 0 || n == total) {
@@ -206,7 +359,14 @@ int learn(const LearnOptions& o) {
   const auto refined_estimate = map_trajectory(graph, frame_in_keyframe, estimate);
   // The trajectory written is what the stored map says: refined when refining, else VO's.
   perception::write_tum(trajectory, frame_times, o.refine ? refined_estimate : estimate);
+  trajectory.close();
+  if (!trajectory) {
+    throw std::runtime_error(o.trajectory + ": writing failed (" + trajectory_file.path() + ")");
+  }
   std::fprintf(stderr, "\n");
+  if (source->skipped_frames() > 0) {
+    std::printf("%zu undecodable frames skipped\n", source->skipped_frames());
+  }
   std::printf(
       "frames %d, keyframes %d, VO failures %d; VO median %.1f ms, p99 %.1f ms; whole frame "
       "(VO, map, store) median %.1f ms, p99 %.1f ms; process CPU %.1f ms per frame, wall %.1f "
@@ -227,14 +387,11 @@ int learn(const LearnOptions& o) {
     std::printf("map %s: %zu vertices, %zu edges, %zu vertices' landmarks in RAM\n", o.map.c_str(),
                 graph.vertex_count(), graph.edge_count(), graph.resident_landmark_vertices());
   }
-  if (!o.ground_truth.empty()) {
-    // Ground truth of the frames taken, in the first taken frame's coordinates.
-    const auto all = perception::read_kitti_poses(o.ground_truth);
+  if (!o.ground_truth.empty() && n > 0) {
+    // Ground truth of the frames taken (skipped ones left out), in the first one's coordinates.
     std::vector<Transform> truth;
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      if (options.frames.contains(i)) {
-        truth.push_back(all[i]);
-      }
+    for (const std::size_t i : frame_index) {
+      truth.push_back(all_truth.at(i));
     }
     const Transform T_first = truth.front().inverse();
     for (auto& T : truth) {
@@ -250,9 +407,10 @@ int learn(const LearnOptions& o) {
                   dr.end_error_m, dr.end_drift_percent, dr.ate_rmse_m);
     }
   }
-  core.reset();
-  if (!scratch.empty()) {
-    std::filesystem::remove_all(scratch);  // this run's own scratch directory
+  core.reset();  // every record durable, the segment closed
+  trajectory_file.commit();
+  if (new_map) {
+    new_map->commit();
   }
   return 0;
 }
@@ -359,7 +517,6 @@ int memory(int keyframes, int landmarks_per_keyframe, const std::string& map_dir
         static_cast<unsigned long long>(stats.loads),
         static_cast<unsigned long long>(stats.evictions), stats.resident, missing);
   }
-  std::filesystem::remove_all(map_dir);  // a benchmark's map, not worth keeping
   return 0;
 }
 
@@ -533,13 +690,22 @@ int return_cpu(const std::string& dataset, int keyframes, int landmarks_per_keyf
 // against the map around the chain's trunk, one CSV row per frame.
 int return_pass(const std::string& dataset, const std::string& map_dir, const std::string& out_path,
                 const std::string& frames, bool reverse, int window, double threaded_hz) {
+  if (!fs::is_directory(map_dir)) {
+    throw std::runtime_error(
+        map_dir + (fs::exists(map_dir) ? ": is not a directory" : ": no such map directory"));
+  }
+  if (perception::segment_numbers(map_dir).empty()) {
+    throw std::runtime_error(map_dir + ": holds no map segments (graph-NNNN.log)");
+  }
   perception::PoseGraph graph;
   const auto report = perception::MapStore::load(map_dir, graph, false);
   for (const auto& problem : report.problems) {
     std::fprintf(stderr, "homeward-replay: map: %s\n", problem.c_str());
   }
   if (graph.vertex_count() == 0) {
-    throw std::runtime_error(map_dir + ": no usable vertices in the map");
+    throw std::runtime_error(map_dir + ": no usable vertices in the map's " +
+                             std::to_string(report.segments) + " segments (" +
+                             std::to_string(report.problems.size()) + " problems above)");
   }
   drivers::SourceOptions options = source_options(frames, "", "");
   options.reverse = reverse;
@@ -558,9 +724,11 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   std::vector<double> localisation_ms;
   const perception::LocalizationChain& chain = tracker.chain();
   const uint64_t first_vertex = graph.vertices().begin()->first;
-  std::ofstream out(out_path);
+  PartialOutput out_file(out_path);  // in place only when the whole pass ran
+  std::ofstream out(out_file.path());
   if (!out) {
-    throw std::runtime_error(out_path + ": cannot be written");
+    throw std::runtime_error(out_path + ": cannot be written (" + out_file.path() + ": " +
+                             std::strerror(errno) + ")");
   }
   out << "t_ns,localized,trunk_id,trunk_t_ns,x,y,z,qx,qy,qz,qw,inliers,map_x,map_y,map_z,map_qx,"
          "map_qy,map_qz,map_qw\n";
@@ -610,6 +778,14 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
     }
     ++n;
   }
+  if (!source->error().empty()) {
+    throw std::runtime_error(source->error());
+  }
+  out.close();
+  if (!out) {
+    throw std::runtime_error(out_path + ": writing failed");
+  }
+  out_file.commit();
   std::printf("frames %d, localised %d (%.1f%%), map of %zu vertices\n", n, localized_frames,
               n > 0 ? 100.0 * localized_frames / n : 0.0, graph.vertex_count());
   std::printf(
@@ -654,6 +830,11 @@ int main(int argc, char** argv) {
   learn_cmd->add_flag("--no-refine", no_refine, "VO only, without the windowed refinement");
   learn_cmd->add_option("--ground-truth", lo.ground_truth,
                         "KITTI poses.txt to report drift against");
+  learn_cmd->add_flag("--append", lo.append,
+                      "go on with the map already in --map, as a new session joined to its "
+                      "last vertex (without it, a --map that holds anything is refused)");
+  learn_cmd->add_flag("--skip-bad-frames", lo.skip_bad_frames,
+                      "skip and count images that cannot be decoded instead of stopping");
   learn_cmd->add_option("--durable-log", lo.durable_log,
                         "append 'segment records bytes' each time the map store's fdatasync "
                         "returns (crash tests)");
@@ -661,11 +842,17 @@ int main(int argc, char** argv) {
   int mem_keyframes = 5000;
   int mem_landmarks = 400;
   int mem_resident = 12;
-  std::string mem_map = "/tmp/homeward-memory-map";
+  std::string mem_map = "/tmp/homeward-memory-" + std::to_string(static_cast<long>(getpid()));
   memory_cmd->add_option("--keyframes", mem_keyframes, "keyframes, 1 m apart");
   memory_cmd->add_option("--landmarks", mem_landmarks, "landmarks per keyframe");
   memory_cmd->add_option("--resident", mem_resident, "keyframes kept in RAM");
-  memory_cmd->add_option("--map", mem_map, "map directory (replaced)");
+  memory_cmd->add_option("--map", mem_map,
+                         "scratch directory for the benchmark's maps (must be new or empty; "
+                         "removed at the end)");
+  bool mem_force = false;
+  memory_cmd->add_flag("--force", mem_force,
+                       "use a --map directory that holds files: the benchmark's own go at the "
+                       "end, nothing else is touched");
   std::string mem_dataset;
   int mem_repeats = 3;
   memory_cmd->add_option("--repeats", mem_repeats, "with --dataset: interleaved runs of each case")
@@ -698,14 +885,11 @@ int main(int argc, char** argv) {
       return return_pass(r_dataset, r_map, r_out, r_frames, r_reverse, r_window, r_threaded_hz);
     }
     if (memory_cmd->parsed()) {
-      std::filesystem::remove_all(mem_map);
+      const BenchmarkDir work(mem_map, mem_force);
       if (!mem_dataset.empty()) {
-        std::filesystem::create_directories(mem_map);
-        const int rc = return_cpu(mem_dataset, mem_keyframes, mem_landmarks, mem_map, mem_repeats);
-        std::filesystem::remove_all(mem_map);
-        return rc;
+        return return_cpu(mem_dataset, mem_keyframes, mem_landmarks, work.path(), mem_repeats);
       }
-      return memory(mem_keyframes, mem_landmarks, mem_map, mem_resident);
+      return memory(mem_keyframes, mem_landmarks, work.path(), mem_resident);
     }
     if (learn_cmd->parsed()) {
       lo.refine = !no_refine;

@@ -3,12 +3,14 @@
 // once the autopilot accepted the mission, 1 when it refused it or nobody answered; the mission
 // that arrives is the file's.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -115,6 +117,51 @@ TEST(GcsTool, AStationWithAnotherKeyGetsNoAnswerAndUploadsNothing) {
   const Upload r = upload(other, companion, drivers::mission::kResultAccepted);
   EXPECT_FALSE(r.got_mission);
   EXPECT_EQ(r.exit_code, 1);
+}
+
+// `status --json` against a companion that signs with companion_key; returns what it printed.
+std::string status_json(const std::string& station_key, const std::string& companion_key) {
+  GroundLink link(GroundLinkConfig{}, read_key_file(companion_key));
+  drivers::UdpSocket vehicle("127.0.0.1:0");
+  const std::string address = "127.0.0.1:" + std::to_string(vehicle.local_port());
+  const std::string out_path = ::testing::TempDir() + "homeward_gcs_status.json";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, STDOUT_FILENO);
+    execl(HOMEWARD_GCS_BIN, HOMEWARD_GCS_BIN, "--key", station_key.c_str(), "--vehicle",
+          address.c_str(), "--bind", "127.0.0.1:0", "status", "--json",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  uint8_t buf[4096];
+  std::vector<uint8_t> out;
+  int status = 0;
+  const int64_t until = monotonic_now_ns() + 10 * kNsPerSecond;
+  while (monotonic_now_ns() < until && waitpid(pid, &status, WNOHANG) != pid) {
+    for (std::size_t n; (n = vehicle.receive(buf, sizeof(buf), 10)) > 0;) {
+      link.on_bytes(buf, n, monotonic_now_ns());
+    }
+    out.clear();
+    link.produce(monotonic_now_ns(), out);
+    vehicle.send(out.data(), out.size());
+  }
+  std::ifstream in(out_path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// A station with the wrong key hears frames it cannot trust: it must say so, not "not heard",
+// and never claim a state it was not told.
+TEST(GcsTool, AWrongKeyIsNamedAndNoStateIsClaimed) {
+  const std::string companion = write_key("homeward_gcs_key5", kHex);
+  const std::string other = write_key("homeward_gcs_key6", std::string(64, 'c'));
+  const std::string json = status_json(other, companion);
+  EXPECT_NE(json.find("\"heard\": false"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"state\": null"), std::string::npos) << json;
+  EXPECT_NE(json.find("WRONG KEY?"), std::string::npos) << json;
+  const std::string right = status_json(companion, companion);
+  EXPECT_NE(right.find("\"heard\": true"), std::string::npos) << right;
+  EXPECT_NE(right.find("\"state\": \"IDLE\""), std::string::npos) << right;
 }
 
 }  // namespace

@@ -95,8 +95,12 @@ TEST(MapCrash, EveryDurableRecordSurvivesKillNineAtRandomMoments) {
     ::kill(pid, SIGKILL);
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
     const auto durable = read_durable_log(dir + "/durable.log");
+    // A run that did not finish leaves its map under the temporary name it writes a new map
+    // under (it is put in place as --map only on success), with every durable record in it.
+    const std::string partial = dir + "/map.partial-" + std::to_string(pid);
+    const std::string map = fs::exists(partial) ? partial : dir + "/map";
     PoseGraph graph;
-    const MapLoadReport report = MapStore::load(dir + "/map", graph, true);
+    const MapLoadReport report = MapStore::load(map, graph, true);
     for (const auto& [segment, d] : durable) {
       const std::size_t loaded =
           segment < report.records_by_segment.size() ? report.records_by_segment[segment] : 0;

@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <random>
 #include <vector>
@@ -83,6 +84,41 @@ TEST(MapStore, TheWriterThreadReportsEveryRecordDurableInOrder) {
   const auto report = MapStore::load(dir, g, true);
   ASSERT_EQ(report.records_by_segment.size(), 1u);
   EXPECT_EQ(report.records_by_segment[0], 20u);
+}
+
+// A record can pass its CRC and still be impossible (a writer's bug, memory corrupted before
+// the checksum was taken): it is reported with its path and offset and skipped, never loaded.
+TEST(MapStore, ARecordWithImpossibleContentIsReportedAndSkipped) {
+  const std::string dir = fresh_dir("impossible");
+  {
+    MapStore store(dir);
+    for (int i = 0; i < 3; ++i) {
+      Vertex v;
+      v.id = static_cast<uint64_t>(i);
+      StereoLandmarks lm = landmarks(10, i);
+      if (i == 1) {
+        lm.points[4].y() = std::numeric_limits<double>::quiet_NaN();
+      }
+      store.append_vertex(v, lm);
+    }
+    Edge e;
+    e.from = 0;
+    e.to = 2;
+    e.covariance(3, 3) = std::numeric_limits<double>::infinity();
+    store.append_edge(e);
+  }
+  PoseGraph g;
+  const auto report = MapStore::load(dir, g, false);
+  EXPECT_EQ(report.vertices, 2u);
+  EXPECT_FALSE(g.has_vertex(1));
+  EXPECT_EQ(g.edge_count(), 0u);
+  ASSERT_EQ(report.problems.size(), 2u);
+  EXPECT_NE(report.problems[0].find("graph-0000.log at byte "), std::string::npos);
+  EXPECT_NE(report.problems[0].find("vertex 1: landmark 4 has a non-finite number"),
+            std::string::npos)
+      << report.problems[0];
+  EXPECT_NE(report.problems[1].find("edge 0 -> 2 is invalid"), std::string::npos)
+      << report.problems[1];
 }
 
 TEST(MapStore, ACorruptRecordIsReportedWithItsPathAndLeftUntouched) {

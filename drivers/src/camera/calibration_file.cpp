@@ -10,6 +10,8 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include "yaml_text.hpp"
+
 namespace homeward::drivers {
 
 namespace {
@@ -166,17 +168,8 @@ StereoRig read_zed_calibration(const std::string& path, cv::Size eye_size) {
 }
 
 StereoRig read_opencv_stereo_calibration(const std::string& path, cv::Size eye_size) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw std::runtime_error(path + ": cannot be read");
-  }
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  // cv::FileStorage wants OpenCV's "%YAML:1.0" directive on YAML; a file written by hand or by
-  // another tool often has none.
   const std::string ext = std::filesystem::path(path).extension().string();
-  if (ext != ".xml" && text.rfind("%YAML", 0) != 0) {
-    text = "%YAML:1.0\n" + text;
-  }
+  const std::string text = yaml_text::for_opencv(path, ext == ".xml");
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);

@@ -17,6 +17,7 @@
 
 #include "homeward/drivers/camera/stereo_rig.hpp"
 #include "image_store.hpp"
+#include "yaml_text.hpp"
 
 namespace homeward::drivers {
 namespace fs = std::filesystem;
@@ -70,14 +71,7 @@ std::vector<double> numbers(const YAML::Node& root, const std::string& key, std:
 // {cols, rows, data}. An OpenCV-written copy with "%YAML:1.0" is read too.
 void read_sensor_yaml(const fs::path& file, Camera& cam) {
   const std::string path = file.string();
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
-    throw std::runtime_error(path + ": cannot be read");
-  }
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (text.rfind("%YAML:", 0) == 0) {
-    text.replace(0, text.find('\n'), "");  // OpenCV's directive is not YAML 1.2's
-  }
+  const std::string text = yaml_text::for_yaml_cpp(path);
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -217,6 +211,7 @@ EurocSource::EurocSource(const std::string& dir, const SourceOptions& options)
     }
   }
   impl_->T_body_camera = L.T_body_sensor * T_left_rectified;
+  check_frame_range(options.frames, impl_->pairs.size(), dir);
   for (std::size_t i = options.frames.first; i < std::min(options.frames.last, impl_->pairs.size());
        i += options.frames.stride) {
     impl_->order.push_back(i);
@@ -249,16 +244,24 @@ std::string EurocSource::describe() const {
 
 bool EurocSource::next(ipc::StereoFrame& frame) {
   auto& s = *impl_;
+  cv::Mat left, right;
+  for (; s.position < s.order.size(); ++s.position, ++skipped_) {
+    const Impl::Pair& pair = s.pairs[s.order[s.position]];
+    left = cv::imread(pair.left, cv::IMREAD_GRAYSCALE);
+    right = cv::imread(pair.right, cv::IMREAD_GRAYSCALE);
+    if (!s.options.skip_bad_frames || (!left.empty() && !right.empty())) {
+      break;
+    }
+  }
   if (s.position >= s.order.size()) {
     return false;
   }
   const Impl::Pair& pair = s.pairs[s.order[s.position]];
-  const cv::Mat left = cv::imread(pair.left, cv::IMREAD_GRAYSCALE);
-  const cv::Mat right = cv::imread(pair.right, cv::IMREAD_GRAYSCALE);
   const cv::Size size = s.rectifier->size();
   if (left.empty() || right.empty() || left.size() != size || right.size() != size) {
     error_ = (left.empty() || left.size() != size ? pair.left : pair.right) +
-             ": cannot be decoded, or not at the calibrated resolution";
+             ": cannot be decoded, or not at the calibrated resolution (--skip-bad-frames skips "
+             "undecodable frames)";
     return false;
   }
   cv::Mat rect_l, rect_r;

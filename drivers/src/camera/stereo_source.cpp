@@ -25,12 +25,11 @@ FrameRange parse_frame_range(const std::string& text) {
                                                          : second_colon - first_colon - 1);
   const std::string s = second_colon == std::string::npos ? "" : text.substr(second_colon + 1);
   auto number = [&bad](const std::string& t) {
-    std::size_t used = 0;
-    const unsigned long long v = std::stoull(t, &used);
-    if (used != t.size()) {
+    // Digits only: stoull would take "-1" as 2^64 - 1.
+    if (t.find_first_not_of("0123456789") != std::string::npos) {
       throw bad();
     }
-    return static_cast<std::size_t>(v);
+    return static_cast<std::size_t>(std::stoull(t));
   };
   try {
     if (!a.empty()) r.first = number(a);
@@ -39,10 +38,47 @@ FrameRange parse_frame_range(const std::string& text) {
   } catch (const std::logic_error&) {
     throw bad();
   }
-  if (r.stride == 0 || r.last < r.first) {
-    throw bad();
+  if (r.stride == 0) {
+    throw std::invalid_argument("frame range '" + text + "': the stride must be at least 1");
+  }
+  if (r.last <= r.first) {
+    throw std::invalid_argument("frame range '" + text +
+                                "': A:B takes frames A to B - 1, so B must be greater than A");
   }
   return r;
+}
+
+void check_frame_range(const FrameRange& r, std::size_t frames, const std::string& source) {
+  const std::string range =
+      std::to_string(r.first) + ":" + (r.last == SIZE_MAX ? std::string() : std::to_string(r.last));
+  if (r.first >= frames || (r.last != SIZE_MAX && r.last > frames)) {
+    throw std::invalid_argument(source + ": frames " + range +
+                                " are outside the dataset, which has " + std::to_string(frames) +
+                                " frames (0:" + std::to_string(frames) + ")");
+  }
+}
+
+void parse_image_size(const std::string& text, uint16_t& width, uint16_t& height) {
+  const auto x = text.find('x');
+  const std::string w = text.substr(0, x);
+  const std::string h = x == std::string::npos ? "" : text.substr(x + 1);
+  const auto digits = [](const std::string& t) {
+    return !t.empty() && t.size() <= 5 && t.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (!digits(w) || !digits(h)) {
+    throw std::invalid_argument("image size '" + text +
+                                "': expected WIDTHxHEIGHT, such as 672x376");
+  }
+  const unsigned long wv = std::stoul(w);
+  const unsigned long hv = std::stoul(h);
+  if (wv == 0 || hv == 0 || wv > ipc::StereoFrame::kMaxWidth || hv > ipc::StereoFrame::kMaxHeight) {
+    throw std::invalid_argument("image size '" + text + "': each side must be from 1 to " +
+                                std::to_string(ipc::StereoFrame::kMaxWidth) + "x" +
+                                std::to_string(ipc::StereoFrame::kMaxHeight) +
+                                " (what a StereoFrame holds)");
+  }
+  width = static_cast<uint16_t>(wv);
+  height = static_cast<uint16_t>(hv);
 }
 
 std::unique_ptr<StereoSource> open_stereo_source(const std::string& spec,

@@ -70,6 +70,13 @@ class PerceptionCore {
   ~PerceptionCore();
 
   void on_command(ipc::CommandType command);
+  /// Goes on learning the route already in map_dir (a new session joined to its last vertex),
+  /// as after a restart mid-learn; for tools that append to a map on purpose.
+  void resume_learn() {
+    if (phase_ == ipc::Phase::kIdle) {
+      begin_learn(true);
+    }
+  }
   void on_vehicle_state(const ipc::VehicleState& state);
 
   /// One frame. Fills every field of the snapshot but publish_t_ns.

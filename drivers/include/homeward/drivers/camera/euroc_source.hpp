@@ -25,6 +25,7 @@ class EurocSource final : public StereoSource {
   long remaining() const override;
   std::string describe() const override;
   const std::string& error() const override { return error_; }
+  std::size_t skipped_frames() const override { return skipped_; }
   ipc::StereoCalibration calibration() const;
   /// T_body_camera: the rectified left camera in the body (IMU) frame, from cam0's T_BS.
   cv::Matx44d T_body_camera() const;
@@ -36,6 +37,7 @@ class EurocSource final : public StereoSource {
   std::unique_ptr<Impl> impl_;
   double rate_hz_ = 20.0;
   std::string error_;
+  std::size_t skipped_ = 0;
 };
 
 }  // namespace homeward::drivers

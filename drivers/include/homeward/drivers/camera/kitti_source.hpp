@@ -32,6 +32,7 @@ class KittiSource final : public StereoSource {
   long remaining() const override;
   std::string describe() const override;
   const std::string& error() const override { return error_; }
+  std::size_t skipped_frames() const override { return skipped_; }
   const KittiSequence& sequence() const { return sequence_; }
   /// The dataset index of the frame the last next() returned.
   std::size_t last_index() const { return last_index_; }
@@ -45,6 +46,7 @@ class KittiSource final : public StereoSource {
   uint64_t sequence_number_ = 0;
   double rate_hz_ = 10.0;
   std::string error_;
+  std::size_t skipped_ = 0;
 };
 
 }  // namespace homeward::drivers

@@ -19,8 +19,15 @@ struct FrameRange {
   bool contains(std::size_t i) const { return i >= first && i < last && (i - first) % stride == 0; }
 };
 
-/// Parses "A:B[:STRIDE]" (either bound may be empty). Throws std::invalid_argument.
+/// Parses "A:B[:STRIDE]" (either bound may be empty; B > A, STRIDE >= 1). Throws
+/// std::invalid_argument saying what was expected.
 FrameRange parse_frame_range(const std::string& text);
+/// Throws std::invalid_argument, naming source and its size, unless the range lies inside a
+/// dataset of `frames` frames.
+void check_frame_range(const FrameRange& range, std::size_t frames, const std::string& source);
+/// Parses "WIDTHxHEIGHT", each side from 1 to what a StereoFrame holds. Throws
+/// std::invalid_argument.
+void parse_image_size(const std::string& text, uint16_t& width, uint16_t& height);
 
 struct SourceOptions {
   FrameRange frames;
@@ -32,6 +39,9 @@ struct SourceOptions {
   bool reverse = false;
   /// A live camera's calibration: the ZED's SN<serial>.conf or an OpenCV stereo YAML/XML.
   std::string calibration_file;
+  /// Datasets: an image that cannot be decoded is skipped and counted (skipped_frames())
+  /// instead of ending the run with an error naming it.
+  bool skip_bad_frames = false;
 };
 
 class StereoSource {
@@ -47,6 +57,8 @@ class StereoSource {
   virtual std::string describe() const = 0;
   /// Why next() returned false, when it was an error rather than the end.
   virtual const std::string& error() const = 0;
+  /// Frames skipped as undecodable (with SourceOptions::skip_bad_frames).
+  virtual std::size_t skipped_frames() const { return 0; }
 };
 
 /// "kitti:DIR", "euroc:DIR" or "v4l2:/dev/videoN[:WIDTHxHEIGHT]" (v4l2 needs

@@ -1,0 +1,72 @@
+// homeward-mission refuses what it cannot do before it flies or writes anything: an --out that
+// holds files (an earlier run's report and map would be replaced without a word) unless
+// --force, and a fault kind it does not know (it used to fly nothing and exit 0).
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace homeward::hil {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ToolRun {
+  int status = -1;
+  std::string output;
+};
+
+ToolRun mission(const std::string& args) {
+  const std::string out = ::testing::TempDir() + "homeward_mission_cli.txt";
+  const int rc =
+      std::system((std::string(HOMEWARD_MISSION_BIN) + " " + args + " > " + out + " 2>&1").c_str());
+  std::ifstream in(out);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text.str()};
+}
+
+std::string contents(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+TEST(MissionCli, AnOutDirectoryThatHoldsFilesIsRefusedAndLeftAsItWas) {
+  const fs::path out =
+      fs::path(::testing::TempDir()) / ("homeward_cli_out_" + std::to_string(getpid()));
+  fs::remove_all(out);
+  fs::create_directories(out / "map");
+  std::ofstream(out / "map" / "graph-0000.log") << "an earlier run's map";
+  std::ofstream(out / "report.json") << "{}";
+  const ToolRun r = mission(
+      "--scenario " HOMEWARD_SOURCE_DIR "/config/scenarios/ci-short.yaml --out " + out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("holds files"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--force"), std::string::npos) << r.output;
+  EXPECT_EQ(contents(out / "map" / "graph-0000.log"), "an earlier run's map");
+  EXPECT_EQ(contents(out / "report.json"), "{}");
+  fs::remove_all(out);
+}
+
+TEST(MissionCli, AnUnknownFaultKindIsRefusedWithTheKnownOnes) {
+  const fs::path out =
+      fs::path(::testing::TempDir()) / ("homeward_cli_faults_" + std::to_string(getpid()));
+  fs::remove_all(out);
+  const ToolRun r = mission("--faults nosuchfault --scenario " HOMEWARD_SOURCE_DIR
+                            "/config/scenarios/faults-base.yaml --out " +
+                            out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("no fault kind 'nosuchfault'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("perception_kill_learn"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out)) << "nothing written";
+}
+
+}  // namespace
+}  // namespace homeward::hil

@@ -1,0 +1,175 @@
+// homeward-replay never deletes or overwrites what it did not make in the run: a benchmark's
+// --map that holds files is refused (and with --force only its own files come and go), a learn
+// into a map refuses unless --append, a failed run leaves the previous trajectory and no partial
+// map. The dataset is written here (a random texture; how well VO does on it does not matter to
+// what is checked), so these run without the shared data.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace homeward {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ToolRun {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+ToolRun replay(const std::string& args) {
+  const std::string out = ::testing::TempDir() + "homeward_replay_out.txt";
+  const std::string cmd = std::string(HOMEWARD_REPLAY_BIN) + " " + args + " > " + out + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::ifstream in(out);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text.str()};
+}
+
+std::string contents(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+class ReplayBadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::path(::testing::TempDir()) / ("homeward_replay_bad_" + std::to_string(getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_ / "data" / "image_0");
+    fs::create_directories(root_ / "data" / "image_1");
+    // One random texture, seen 4 px apart by the two eyes (a plane 3 m away) and moving 2 px
+    // a frame: enough for stereo landmarks and a map.
+    cv::Mat texture(96, 160, CV_8UC1);
+    cv::RNG rng(1);
+    rng.fill(texture, cv::RNG::UNIFORM, 0, 255);
+    cv::GaussianBlur(texture, texture, cv::Size(3, 3), 0.8);
+    for (int i = 0; i < 4; ++i) {
+      char file[16];
+      std::snprintf(file, sizeof(file), "%06d.png", i);
+      const cv::Mat left = texture(cv::Rect(10 + 2 * i, 0, 128, 96));
+      const cv::Mat right = texture(cv::Rect(14 + 2 * i, 0, 128, 96));
+      cv::imwrite((root_ / "data" / "image_0" / file).string(), left);
+      cv::imwrite((root_ / "data" / "image_1" / file).string(), right);
+    }
+    std::ofstream(root_ / "data" / "calib.txt") << "P0: 100 0 64 0 0 100 48 0 0 0 1 0\n"
+                                                   "P1: 100 0 64 -12 0 100 48 0 0 0 1 0\n";
+    std::ofstream(root_ / "previous.tum") << "a trajectory from an earlier run\n";
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  std::string learn(const std::string& extra) const {
+    return "learn --dataset kitti:" + (root_ / "data").string() + " --trajectory " +
+           (root_ / "previous.tum").string() + " " + extra;
+  }
+  bool leftovers() const {
+    for (const auto& e : fs::recursive_directory_iterator(root_)) {
+      if (e.path().string().find(".partial-") != std::string::npos) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  fs::path root_;
+};
+
+TEST_F(ReplayBadInput, MemoryRefusesADirectoryThatHoldsFilesAndForceTouchesOnlyItsOwn) {
+  const fs::path victim = root_ / "victim";
+  fs::create_directories(victim / "sub");
+  std::ofstream(victim / "thesis.txt") << "precious";
+  const std::string args =
+      "memory --keyframes 20 --landmarks 10 --resident 4 --map " + victim.string();
+  const ToolRun refused = replay(args);
+  EXPECT_NE(refused.status, 0);
+  EXPECT_NE(refused.output.find("holds files"), std::string::npos) << refused.output;
+  EXPECT_EQ(contents(victim / "thesis.txt"), "precious");
+  EXPECT_TRUE(fs::is_directory(victim / "sub"));
+
+  const ToolRun forced = replay(args + " --force");
+  EXPECT_EQ(forced.status, 0) << forced.output;
+  EXPECT_EQ(contents(victim / "thesis.txt"), "precious");
+  EXPECT_TRUE(fs::is_directory(victim / "sub"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(victim), fs::directory_iterator()), 2)
+      << "the benchmark's own files are gone, the rest is as it was";
+}
+
+TEST_F(ReplayBadInput, LearnRefusesAMapThatIsThereUnlessAppending) {
+  const fs::path map = root_ / "map";
+  const ToolRun first = replay(learn("--map " + map.string()));
+  ASSERT_EQ(first.status, 0) << first.output;
+  const std::string segment = contents(map / "graph-0000.log");
+  const std::string trajectory = contents(root_ / "previous.tum");
+  ASSERT_FALSE(segment.empty());
+
+  const ToolRun again = replay(learn("--map " + map.string()));
+  EXPECT_NE(again.status, 0);
+  EXPECT_NE(again.output.find("holds a map (1 segments)"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("--append"), std::string::npos);
+  EXPECT_EQ(contents(map / "graph-0000.log"), segment);
+  EXPECT_EQ(contents(root_ / "previous.tum"), trajectory);
+  EXPECT_FALSE(fs::exists(map / "graph-0001.log"));
+
+  const ToolRun appended = replay(learn("--map " + map.string() + " --append"));
+  EXPECT_EQ(appended.status, 0) << appended.output;
+  EXPECT_EQ(contents(map / "graph-0000.log"), segment) << "an earlier segment is never written";
+  EXPECT_TRUE(fs::exists(map / "graph-0001.log"));
+  EXPECT_FALSE(leftovers());
+}
+
+TEST_F(ReplayBadInput, AFailedRunLeavesThePreviousTrajectoryUntouched) {
+  std::ofstream(root_ / "a-file") << "not a directory";
+  const ToolRun r = replay(learn("--map " + (root_ / "a-file").string()));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("a-file: --map must name a directory"), std::string::npos) << r.output;
+  EXPECT_EQ(contents(root_ / "previous.tum"), "a trajectory from an earlier run\n");
+  EXPECT_EQ(contents(root_ / "a-file"), "not a directory");
+}
+
+TEST_F(ReplayBadInput, ACorruptImageMidRunLeavesNoPartialMapAndThePreviousTrajectory) {
+  std::ofstream(root_ / "data" / "image_0" / "000002.png", std::ios::trunc) << "not a PNG";
+  const fs::path map = root_ / "map";
+  const ToolRun r = replay(learn("--map " + map.string()));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("image_0/000002.png: cannot be decoded"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(map)) << "a failed run leaves no partial map";
+  EXPECT_FALSE(leftovers());
+  EXPECT_EQ(contents(root_ / "previous.tum"), "a trajectory from an earlier run\n");
+
+  const ToolRun skipped = replay(learn("--map " + map.string() + " --skip-bad-frames"));
+  EXPECT_EQ(skipped.status, 0) << skipped.output;
+  EXPECT_NE(skipped.output.find("1 undecodable frames skipped"), std::string::npos)
+      << skipped.output;
+  EXPECT_TRUE(fs::exists(map / "graph-0000.log"));
+  EXPECT_NE(contents(root_ / "previous.tum"), "a trajectory from an earlier run\n");
+}
+
+TEST_F(ReplayBadInput, ArgumentsOutsideTheirRangeSayWhatWasExpected) {
+  const ToolRun range = replay(learn("--frames 100:200"));
+  EXPECT_NE(range.status, 0);
+  EXPECT_NE(range.output.find("has 4 frames (0:4)"), std::string::npos) << range.output;
+  const ToolRun stride = replay(learn("--frames 0:5:-1"));
+  EXPECT_NE(stride.status, 0);
+  EXPECT_NE(stride.output.find("frame range '0:5:-1'"), std::string::npos) << stride.output;
+  const ToolRun size = replay(learn("--resize 672"));
+  EXPECT_NE(size.status, 0);
+  EXPECT_NE(size.output.find("image size '672'"), std::string::npos) << size.output;
+  EXPECT_EQ(contents(root_ / "previous.tum"), "a trajectory from an earlier run\n");
+}
+
+}  // namespace
+}  // namespace homeward
