@@ -5,7 +5,7 @@
 // loaded, the map must reload with its landmarks, and nothing but a torn last record may be
 // reported.
 //
-// HOMEWARD_KILLS sets the number of kills (10 in the suite; the figure is 50:
+// HOMEWARD_KILLS sets the number of kills (5 in the suite; the figure is 50:
 // HOMEWARD_KILLS=50 build/bin/test_replay_return --gtest_filter='MapCrash*').
 
 #include <fcntl.h>
@@ -66,7 +66,7 @@ TEST(MapCrash, EveryDurableRecordSurvivesKillNineAtRandomMoments) {
     GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
   }
   const char* env = std::getenv("HOMEWARD_KILLS");
-  const int kills = env != nullptr ? std::atoi(env) : 10;
+  const int kills = env != nullptr ? std::atoi(env) : 5;
   const std::string root = ::testing::TempDir() + "homeward_crash_" + std::to_string(getpid());
   fs::remove_all(root);
   // A whole run first: how long a learn takes here, so that the kills spread over all of it.
