@@ -107,5 +107,22 @@ TEST_F(PerceptionProcess, LearnsAMapThenAfterARestartLocalisesTheWayBack) {
   std::filesystem::remove_all(map);
 }
 
+// A second homeward-perception on the same host is told that one runs, and by which pid, and
+// exits 1; it used to reach iceoryx's error handler and abort (exit 134). The first one goes on.
+TEST_F(PerceptionProcess, ASecondInstanceSaysAnotherRunsInsteadOfAborting) {
+  const std::string map = ::testing::TempDir() + "homeward_second_" + std::to_string(getpid());
+  ipc::Publisher<ipc::OperatorCommand> operator_pub(ipc::topics::kOperatorCommand);
+  const pid_t first = test::spawn_process({HOMEWARD_PERCEPTION_BIN, "--map", map + "-1"});
+  ASSERT_GT(first, 0);
+  ASSERT_TRUE(operator_pub.wait_for_subscribers(20 * kNsPerSecond)) << "the first one is up";
+  const pid_t second = test::spawn_process({HOMEWARD_PERCEPTION_BIN, "--map", map + "-2"});
+  EXPECT_EQ(test::wait_process(second, 20 * kNsPerSecond), 1);
+  EXPECT_EQ(waitpid(first, nullptr, WNOHANG), 0) << "the first one still runs";
+  kill(first, SIGTERM);
+  EXPECT_EQ(test::wait_process(first, 20 * kNsPerSecond), 0);
+  std::filesystem::remove_all(map + "-1");
+  std::filesystem::remove_all(map + "-2");
+}
+
 }  // namespace
 }  // namespace homeward::perception
