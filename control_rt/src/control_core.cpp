@@ -175,6 +175,11 @@ ipc::CommandVerdict ControlCore::on_command(CommandType c, int64_t now_ns, Contr
     request(FlightMode::kMission, now_ns, out);
     return CommandVerdict::kAccepted;
   }
+  // Learning or flying home needs the autopilot: without its link (never came up: a wrong or
+  // missing serial port; or lost) the operator is told to wait, not that it was accepted.
+  if ((c == CommandType::kLearn || c == CommandType::kReturn) && !autopilot_link_ok_) {
+    return CommandVerdict::kTemporarilyRejected;
+  }
   // The operator taking the vehicle out of MANUAL hands authority back to homeward.
   if (before == State::kManual &&
       (c == CommandType::kTakeAuthority || c == CommandType::kReturn || c == CommandType::kLearn)) {
@@ -388,6 +393,7 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   if (in.autopilot != nullptr) {
     reported_mode_ = in.autopilot->mode;  // what a request made this cycle switches from
     telemetry_missing_ = in.autopilot->telemetry_missing;
+    autopilot_link_ok_ = in.autopilot->link_ok;
   }
   for (std::size_t i = 0; i < in.command_count; ++i) {
     const ipc::OperatorCommand& c = in.commands[i];

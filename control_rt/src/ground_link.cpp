@@ -13,6 +13,7 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/control_rt/ground_protocol.hpp"
+#include "homeward/control_rt/safety_monitor.hpp"
 #include "homeward/drivers/autopilot/telemetry_streams.hpp"
 #include "homeward/drivers/mavlink/constants.hpp"
 #include "homeward/drivers/mavlink/messages.hpp"
@@ -173,6 +174,14 @@ void GroundLink::handle(const mav::Frame& f, int64_t now_ns) {
 void GroundLink::set_status(const GroundStatus& status) {
   status_ = status;
   const auto& st = status.control;
+  const bool autopilot_lost = (st.safety_flags & kFlagAutopilotLost) != 0;
+  if (autopilot_lost != reported_autopilot_lost_) {
+    // A link that never came up is named as such (learn and return wait for it). STATUSTEXT
+    // holds 50 characters.
+    text(autopilot_lost ? mav::kSeverityWarning : mav::kSeverityInfo,
+         autopilot_lost ? "autopilot not heard: check the serial link" : "autopilot heard");
+    reported_autopilot_lost_ = autopilot_lost;
+  }
   if (st.telemetry_missing != reported_missing_) {
     // One line when the set of missing autopilot messages changes, naming them.
     char names[64];

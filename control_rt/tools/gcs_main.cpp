@@ -125,7 +125,8 @@ const char* verdict_text(int r) {
     case 0:
       return "accepted";
     case 1:
-      return "temporarily rejected (a mode switch is in flight; try again)";
+      return "temporarily rejected (a mode switch is in flight, the autopilot's telemetry is "
+             "missing, or the autopilot is not heard; try again)";
     case 2:
       return "denied (not in this state)";
     case 3:

@@ -293,6 +293,26 @@ TEST(ControlCore, StartMissionIsRefusedOutsideIdleAndManual) {
   EXPECT_EQ(h.core.state(), State::kReturn);
 }
 
+// homeward-control on a serial port where no autopilot answers: learn and return are not
+// "accepted" (the first word of the autopilot used to be "RETURN -> MANUAL: autopilot link
+// lost"); the operator is told to try again, and learn is granted once the link is up.
+TEST(ControlCore, LearnAndReturnWaitForAnAutopilotThatWasNeverHeard) {
+  Harness h{ControlConfig{}};
+  h.autopilot.link_ok = false;
+  h.step(nullptr, {command(ipc::CommandType::kLearn)});
+  EXPECT_EQ(h.core.state(), State::kIdle);
+  ASSERT_GE(h.out.status.verdict_count, 1u);
+  EXPECT_EQ(h.out.status.verdicts[0].result,
+            static_cast<uint8_t>(ipc::CommandVerdict::kTemporarilyRejected));
+  h.step(nullptr, {command(ipc::CommandType::kReturn)});
+  EXPECT_EQ(h.core.state(), State::kIdle);
+  EXPECT_EQ(h.out.status.verdicts[1].result,
+            static_cast<uint8_t>(ipc::CommandVerdict::kTemporarilyRejected));
+  h.autopilot.link_ok = true;
+  h.step(nullptr, {command(ipc::CommandType::kLearn)});
+  EXPECT_EQ(h.core.state(), State::kLearn);
+}
+
 TEST(ControlCore, StartMissionWaitsForTheTelemetryItAskedFor) {
   // Without GPS_RAW_INT homeward would never see GPS fail; without LOCAL_POSITION_NED it could
   // not map: the operator is told to try again, and the mission starts once the rates arrive.

@@ -116,6 +116,21 @@ TEST(GroundLink, TheGroundIsToldWhichAutopilotTelemetryIsMissingAndWhenItIsBack)
   EXPECT_EQ(rig.gs.vehicle().texts.back(), "telemetry restored");
 }
 
+// A serial port where no autopilot answers: the ground station is told so in words, and learn
+// is "try again" rather than "accepted" until the autopilot is heard.
+TEST(GroundLink, AnAutopilotThatWasNeverHeardIsNamedAndLearnWaitsForIt) {
+  CompanionRig rig(key_of(5));
+  rig.autopilot.link_ok = false;
+  EXPECT_EQ(rig.say(ipc::CommandType::kLearn), mav::kResultTemporarilyRejected);
+  const auto& texts = rig.gs.vehicle().texts;
+  ASSERT_FALSE(texts.empty());
+  EXPECT_EQ(texts.front(), "autopilot not heard: check the serial link");
+  rig.autopilot.link_ok = true;
+  rig.autopilot.last_heartbeat_ns = rig.t;
+  EXPECT_EQ(rig.say(ipc::CommandType::kLearn), mav::kResultAccepted);
+  EXPECT_EQ(rig.gs.vehicle().texts.back(), "autopilot heard");
+}
+
 TEST(GroundLink, ACommandControlNeverJudgesIsAcknowledgedFailed) {
   const auto key = key_of(1);
   GroundLink link(GroundLinkConfig{}, key);

@@ -77,7 +77,8 @@ class ControlCore {
   ControlConfig config_;
   ModeAuthority authority_;
   drivers::FlightMode reported_mode_ = drivers::FlightMode::kUnknown;
-  uint8_t telemetry_missing_ = 0;  // the autopilot messages below their rate, this cycle
+  uint8_t telemetry_missing_ = 0;   // the autopilot messages below their rate, this cycle
+  bool autopilot_link_ok_ = false;  // the autopilot's heartbeat heard within its timeout
   uint32_t mode_requests_ = 0;
   // HOLD's target: the point where the vehicle was when HOLD began, in the sensor frame of
   // the trunk it was then (re-expressed whenever the trunk moves on, accept_snapshot()).

@@ -113,7 +113,8 @@ class GroundLink {
   uint64_t accepted_last_second_ = 0;
   int64_t window_start_ns_ = 0;
   uint64_t reported_rejected_ = 0;
-  uint8_t reported_missing_ = 0;  // the telemetry_missing last told to the ground
+  uint8_t reported_missing_ = 0;          // the telemetry_missing last told to the ground
+  bool reported_autopilot_lost_ = false;  // the autopilot-lost flag last told to the ground
   mutable GroundLinkStats stats_;
 };
 
