@@ -11,32 +11,21 @@
 #include <sstream>
 #include <string>
 
+#include "../tool_run.hpp"
+
 namespace homeward::hil {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct ToolRun {
-  int status = -1;
-  std::string output;
-};
+using test::file_contents;
+using test::ToolRun;
 
 ToolRun mission(const std::string& args) {
-  const std::string out = ::testing::TempDir() + "homeward_mission_cli.txt";
-  const int rc =
-      std::system((std::string(HOMEWARD_MISSION_BIN) + " " + args + " > " + out + " 2>&1").c_str());
-  std::ifstream in(out);
-  std::stringstream text;
-  text << in.rdbuf();
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text.str()};
+  return test::run_tool(std::string(HOMEWARD_MISSION_BIN) + " " + args);
 }
 
-std::string contents(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+std::string contents(const fs::path& path) { return file_contents(path.string()); }
 
 TEST(MissionCli, AnOutDirectoryThatHoldsFilesIsRefusedAndLeftAsItWas) {
   const fs::path out =

@@ -18,32 +18,21 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "../tool_run.hpp"
+
 namespace homeward {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct ToolRun {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
+using test::file_contents;
+using test::ToolRun;
 
 ToolRun replay(const std::string& args) {
-  const std::string out = ::testing::TempDir() + "homeward_replay_out.txt";
-  const std::string cmd = std::string(HOMEWARD_REPLAY_BIN) + " " + args + " > " + out + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  std::ifstream in(out);
-  std::stringstream text;
-  text << in.rdbuf();
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text.str()};
+  return test::run_tool(std::string(HOMEWARD_REPLAY_BIN) + " " + args);
 }
 
-std::string contents(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+std::string contents(const fs::path& path) { return file_contents(path.string()); }
 
 class ReplayBadInput : public ::testing::Test {
  protected:
