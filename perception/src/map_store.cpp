@@ -103,11 +103,8 @@ std::string invalid_content(const map::Edge& e) {
   return "";
 }
 
+// The landmarks of a vertex record whose content invalid_content() has passed.
 std::shared_ptr<StereoLandmarks> landmarks_from(const map::Vertex& v, std::string& problem) {
-  problem = invalid_content(v);
-  if (!problem.empty()) {
-    return nullptr;
-  }
   auto lm = std::make_shared<StereoLandmarks>();
   const int n = v.landmarks_size();
   lm->descriptors = cv::Mat(n, v.descriptor_cols(), v.descriptor_type());
@@ -518,8 +515,8 @@ std::shared_ptr<const StereoLandmarks> MapStore::load_landmarks(const std::strin
     throw std::runtime_error(path + " at byte " + std::to_string(loc.offset) + ": " +
                              (problem.empty() ? "not a vertex record" : problem));
   }
-  std::string bad;
-  auto lm = landmarks_from(record.vertex(), bad);
+  std::string bad = invalid_content(record.vertex());
+  auto lm = bad.empty() ? landmarks_from(record.vertex(), bad) : nullptr;
   if (!lm) {
     throw std::runtime_error(path + " at byte " + std::to_string(loc.offset) + ": " + bad);
   }

@@ -164,6 +164,11 @@ class PartialOutput {
   bool committed_ = false;
 };
 
+bool non_empty_directory(const std::string& path) {
+  std::error_code ec;
+  return fs::is_directory(path, ec) && !fs::is_empty(path, ec);
+}
+
 // The benchmark's scratch: its maps go in a directory of their own inside `dir` (which must be
 // new or empty, unless force), and only that is removed at the end, with `dir` if this run
 // made it. Nothing that was there before is touched.
@@ -174,7 +179,7 @@ class BenchmarkDir {
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
       throw std::runtime_error(dir + ": --map must name a directory, and this is a file");
     }
-    if (fs::exists(dir, ec) && !fs::is_empty(dir, ec) && !force) {
+    if (non_empty_directory(dir) && !force) {
       throw std::runtime_error(dir +
                                ": the directory holds files; the benchmark needs a new or empty "
                                "one (--force uses it anyway, touching only its own files)");
@@ -205,11 +210,6 @@ class BenchmarkDir {
   bool created_ = false;
 };
 
-bool non_empty_directory(const std::string& path) {
-  std::error_code ec;
-  return fs::is_directory(path, ec) && !fs::is_empty(path, ec);
-}
-
 // --map for learn: a new map (refused where a map or anything else already is, unless append,
 // which goes on with the map there as a new session joined to its last vertex).
 void check_learn_map(const std::string& map, bool append) {
@@ -218,8 +218,7 @@ void check_learn_map(const std::string& map, bool append) {
     throw std::runtime_error(map + ": --map must name a directory, and this is a file");
   }
   if (append) {
-    if (!fs::exists(perception::MapStore::segment_name(map, 0), ec) &&
-        perception::segment_numbers(map).empty()) {
+    if (perception::segment_numbers(map).empty()) {
       throw std::runtime_error(map + ": --append needs a map there, and it holds none");
     }
     return;
@@ -288,9 +287,7 @@ int learn(const LearnOptions& o) {
   }
   std::optional<PartialOutput> new_map;
   if (!o.map.empty() && !o.append) {
-    std::error_code ec;
-    fs::remove(o.map, ec);  // an empty directory, if any: checked above
-    new_map.emplace(o.map);
+    new_map.emplace(o.map);  // rename(2) puts it in place of an empty directory, if one is there
   }
   config.map_dir = o.map.empty() ? scratch.dir + "/map" : new_map ? new_map->path() : o.map;
   PartialOutput trajectory_file(o.trajectory);
@@ -424,6 +421,23 @@ double rss_mib() {
   return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1 << 20);
 }
 
+// A keyframe's worth of made-up landmarks, as many and as large on disk as real ones: random
+// ORB-sized descriptors, points 5-25 m ahead, pixels around a VGA image's centre.
+perception::StereoLandmarks synthetic_landmarks(int n, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-10.0, 10.0);
+  perception::StereoLandmarks lm;
+  lm.descriptors = cv::Mat(n, 32, CV_8U);
+  cv::randu(lm.descriptors, 0, 255);
+  for (int i = 0; i < n; ++i) {
+    lm.points.emplace_back(u(rng), u(rng), 15.0 + u(rng));
+    lm.covariances.push_back(Eigen::Matrix3d::Identity() * 0.01);
+    lm.left_px.emplace_back(336.0 + u(rng), 188.0 + u(rng));
+    lm.right_u.push_back(330.0 + u(rng));
+    lm.octave.push_back(0);
+  }
+  return lm;
+}
+
 // A long synthetic route through the store and the memory manager: keyframes with as many
 // landmarks as real ones, only a window resident. Prints resident memory as the route grows.
 int memory(int keyframes, int landmarks_per_keyframe, const std::string& map_dir, int resident) {
@@ -431,21 +445,12 @@ int memory(int keyframes, int landmarks_per_keyframe, const std::string& map_dir
   perception::PoseGraph graph;
   perception::MemoryManager manager(graph, map_dir);
   std::mt19937 rng(1);
-  std::uniform_real_distribution<double> u(-10.0, 10.0);
   const double start_rss = rss_mib();
   std::printf("%10s %12s %14s %16s\n", "keyframes", "route (km)", "resident MiB",
               "map on disk MiB");
   for (int k = 0; k < keyframes; ++k) {
-    auto lm = std::make_shared<perception::StereoLandmarks>();
-    lm->descriptors = cv::Mat(landmarks_per_keyframe, 32, CV_8U);
-    cv::randu(lm->descriptors, 0, 255);
-    for (int i = 0; i < landmarks_per_keyframe; ++i) {
-      lm->points.emplace_back(u(rng), u(rng), 15.0 + u(rng));
-      lm->covariances.push_back(Eigen::Matrix3d::Identity() * 0.01);
-      lm->left_px.emplace_back(336.0 + u(rng), 188.0 + u(rng));
-      lm->right_u.push_back(330.0 + u(rng));
-      lm->octave.push_back(0);
-    }
+    auto lm = std::make_shared<perception::StereoLandmarks>(
+        synthetic_landmarks(landmarks_per_keyframe, rng));
     perception::Vertex v;
     v.id = static_cast<uint64_t>(k);
     v.landmark_count = lm->size();
@@ -584,23 +589,12 @@ uint64_t write_long_route(const perception::PoseGraph& learned, const std::strin
     }
   };
   std::mt19937 rng(1);
-  std::uniform_real_distribution<double> u(-10.0, 10.0);
   // Vertices [first, first + count) with random landmarks, chained on from vertex first - 1.
   auto synthetic = [&](uint64_t first, uint64_t count) {
     for (uint64_t id = first; id < first + count; ++id) {
-      perception::StereoLandmarks lm;
-      lm.descriptors = cv::Mat(landmarks_per_keyframe, 32, CV_8U);
-      cv::randu(lm.descriptors, 0, 255);
-      for (int i = 0; i < landmarks_per_keyframe; ++i) {
-        lm.points.emplace_back(u(rng), u(rng), 15.0 + u(rng));
-        lm.covariances.push_back(Eigen::Matrix3d::Identity() * 0.01);
-        lm.left_px.emplace_back(336.0 + u(rng), 188.0 + u(rng));
-        lm.right_u.push_back(330.0 + u(rng));
-        lm.octave.push_back(0);
-      }
       perception::Vertex v;
       v.id = id;
-      store.append_vertex(v, lm);
+      store.append_vertex(v, synthetic_landmarks(landmarks_per_keyframe, rng));
     }
   };
   auto join = [&](uint64_t from, uint64_t to) {

@@ -211,14 +211,7 @@ EurocSource::EurocSource(const std::string& dir, const SourceOptions& options)
     }
   }
   impl_->T_body_camera = L.T_body_sensor * T_left_rectified;
-  check_frame_range(options.frames, impl_->pairs.size(), dir);
-  for (std::size_t i = options.frames.first; i < std::min(options.frames.last, impl_->pairs.size());
-       i += options.frames.stride) {
-    impl_->order.push_back(i);
-  }
-  if (options.reverse) {
-    std::reverse(impl_->order.begin(), impl_->order.end());
-  }
+  impl_->order = playing_order(options, impl_->pairs.size(), dir);
   rate_hz_ = L.rate_hz / static_cast<double>(options.frames.stride);
 }
 

@@ -215,14 +215,7 @@ KittiSequence read_kitti_sequence(const std::string& dir_text) {
 
 KittiSource::KittiSource(const std::string& dir, const SourceOptions& options)
     : sequence_(read_kitti_sequence(dir)), options_(options) {
-  check_frame_range(options_.frames, sequence_.left.size(), dir);
-  for (std::size_t i = options_.frames.first;
-       i < std::min(options_.frames.last, sequence_.left.size()); i += options_.frames.stride) {
-    order_.push_back(i);
-  }
-  if (options_.reverse) {
-    std::reverse(order_.begin(), order_.end());
-  }
+  order_ = playing_order(options_, sequence_.left.size(), dir);
   if (sequence_.times_s.size() > 1) {
     const double span = sequence_.times_s.back() - sequence_.times_s.front();
     if (span > 0) {

@@ -1,5 +1,6 @@
 #include "homeward/drivers/camera/stereo_source.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "homeward/drivers/camera/calibration_file.hpp"
@@ -48,7 +49,9 @@ FrameRange parse_frame_range(const std::string& text) {
   return r;
 }
 
-void check_frame_range(const FrameRange& r, std::size_t frames, const std::string& source) {
+std::vector<std::size_t> playing_order(const SourceOptions& options, std::size_t frames,
+                                       const std::string& source) {
+  const FrameRange& r = options.frames;
   const std::string range =
       std::to_string(r.first) + ":" + (r.last == SIZE_MAX ? std::string() : std::to_string(r.last));
   if (r.first >= frames || (r.last != SIZE_MAX && r.last > frames)) {
@@ -56,6 +59,14 @@ void check_frame_range(const FrameRange& r, std::size_t frames, const std::strin
                                 " are outside the dataset, which has " + std::to_string(frames) +
                                 " frames (0:" + std::to_string(frames) + ")");
   }
+  std::vector<std::size_t> order;
+  for (std::size_t i = r.first; i < std::min(r.last, frames); i += r.stride) {
+    order.push_back(i);
+  }
+  if (options.reverse) {
+    std::reverse(order.begin(), order.end());
+  }
+  return order;
 }
 
 void parse_image_size(const std::string& text, uint16_t& width, uint16_t& height) {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "homeward/ipc/stereo_frame.hpp"
 
@@ -22,9 +23,6 @@ struct FrameRange {
 /// Parses "A:B[:STRIDE]" (either bound may be empty; B > A, STRIDE >= 1). Throws
 /// std::invalid_argument saying what was expected.
 FrameRange parse_frame_range(const std::string& text);
-/// Throws std::invalid_argument, naming source and its size, unless the range lies inside a
-/// dataset of `frames` frames.
-void check_frame_range(const FrameRange& range, std::size_t frames, const std::string& source);
 /// Parses "WIDTHxHEIGHT", each side from 1 to what a StereoFrame holds. Throws
 /// std::invalid_argument.
 void parse_image_size(const std::string& text, uint16_t& width, uint16_t& height);
@@ -43,6 +41,12 @@ struct SourceOptions {
   /// instead of ending the run with an error naming it.
   bool skip_bad_frames = false;
 };
+
+/// The dataset indices a source plays, in playing order: options.frames of a dataset of
+/// `frames` frames, last first when options.reverse. Throws std::invalid_argument, naming
+/// source and its size, unless the range lies inside the dataset.
+std::vector<std::size_t> playing_order(const SourceOptions& options, std::size_t frames,
+                                       const std::string& source);
 
 class StereoSource {
  public:
