@@ -14,6 +14,10 @@ vo:
     levels: 4                # image pyramid levels
     scale_factor: 1.3        # between pyramid levels
   stereo:                    # left-right matching on rectified rows
+    method: block            # block (matching along the row) | descriptor (right features too)
+    block_half_size: 4       # the window is (2h + 1)^2 pixels
+    block_uniqueness: 0.9    # best cost at most this times any other disparity's
+    block_max_mean_difference: 20  # grey levels per pixel, window means removed
     min_disparity_px: 0.5
     max_disparity_px: 150.0
     max_row_error_px: 1.5
@@ -43,6 +47,7 @@ vo:
   triangulate_from_motion: true
   match_ratio: 0.8           # frame-to-keyframe matching, best / second best
   max_match_distance: 64     # Hamming
+  match_radius_px: 40.0      # around the motion prior's prediction (0: every pair compared)
   min_inliers: 25            # fewer: the frame's VO failed
   keyframe_min_inliers: 120  # fewer: this frame becomes a keyframe
   keyframe_translation_m: 1.0

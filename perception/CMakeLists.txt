@@ -4,6 +4,8 @@ protobuf_generate_cpp(HOMEWARD_MAP_PROTO_SRCS HOMEWARD_MAP_PROTO_HDRS proto/map.
 add_library(homeward_perception
   src/features.cpp
   src/stereo_landmarks.cpp
+  src/stereo_block_matching.cpp
+  src/descriptor_matching.cpp
   src/mlesac.cpp
   src/pose_refiner.cpp
   src/visual_odometry.cpp

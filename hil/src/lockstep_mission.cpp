@@ -243,10 +243,10 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
         rec.vo_failures += fr.vo.ok ? 0 : 1;
         rec.perception_frame_ms.push_back(fr.frame_ms);
         if (!fr.duplicate) {
-          rec.stage_extraction_ms.push_back(fr.vo.timing.extraction_ms);
+          rec.stage_extraction_ms.push_back(fr.vo.timing.extraction_ms());
           rec.stage_stereo_ms.push_back(fr.vo.timing.stereo_ms);
           rec.stage_matching_ms.push_back(fr.vo.timing.matching_ms);
-          rec.stage_estimation_ms.push_back(fr.vo.timing.estimation_ms);
+          rec.stage_estimation_ms.push_back(fr.vo.timing.estimation_ms());
           if (fr.keyframe_localisation) {
             rec.stage_localisation_ms.push_back(fr.localisation_ms);
           }

@@ -1,7 +1,10 @@
 #include "homeward/perception/features.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
+
+#include <opencv2/imgproc.hpp>
 
 #include <opencv2/features2d.hpp>
 
@@ -49,6 +52,33 @@ std::vector<int> bucket(const std::vector<cv::KeyPoint>& keypoints, cv::Size ima
 
 namespace {
 
+constexpr int kPatchSize = 31;      // ORB's rBRIEF patch
+constexpr int kEdgeThreshold = 19;  // ORB's border, in pixels of each level
+
+// The orientation of a keypoint by the intensity centroid (Rosin 1999; Rublee et al. 2011,
+// eq. 2-3): theta = atan2(m01, m10) over a disc of radius 15 around it, in degrees as
+// cv::KeyPoint holds it.
+float intensity_centroid_angle(const cv::Mat& level, cv::Point2f pt) {
+  constexpr int kRadius = kPatchSize / 2;
+  const int cx = cvRound(pt.x), cy = cvRound(pt.y);
+  int m01 = 0, m10 = 0;
+  for (int dy = -kRadius; dy <= kRadius; ++dy) {
+    const int half = static_cast<int>(std::sqrt(kRadius * kRadius + 0.5 - dy * dy));
+    const uint8_t* row = level.ptr<uint8_t>(cy + dy) + cx;
+    for (int dx = -half; dx <= half; ++dx) {
+      const int v = row[dx];
+      m10 += dx * v;
+      m01 += dy * v;
+    }
+  }
+  float angle = cv::fastAtan2(static_cast<float>(m01), static_cast<float>(m10));
+  return angle;
+}
+
+// ORB's keypoints without ORB's second pass: FAST on each level of one pyramid, the strongest
+// of each level kept to ORB's geometric quota (more at fine levels); the keypoints the grid
+// keeps are then oriented by the intensity centroid and described. cv::ORB::detect followed by
+// compute orients every candidate, three times as many as are kept.
 class BucketedExtractor final : public FeatureExtractor {
  public:
   explicit BucketedExtractor(const FeatureConfig& c) : config_(c) {
@@ -56,16 +86,16 @@ class BucketedExtractor final : public FeatureExtractor {
       detector_ = cv::SIFT::create(c.max_features * 3);
       norm_ = cv::NORM_L2;
     } else {
-      // Detect three times the budget, then let the grid choose: bucketing needs candidates.
-      detector_ = cv::ORB::create(c.max_features * 3, static_cast<float>(c.scale_factor), c.levels,
-                                  19, 0, 2, cv::ORB::FAST_SCORE, 31, c.fast_threshold);
+      detector_ =
+          cv::ORB::create(c.max_features * 3, static_cast<float>(c.scale_factor), c.levels,
+                          kEdgeThreshold, 0, 2, cv::ORB::FAST_SCORE, kPatchSize, c.fast_threshold);
       norm_ = cv::NORM_HAMMING;
     }
   }
 
   Features extract(const cv::Mat& gray) override {
-    std::vector<cv::KeyPoint> all;
-    detector_->detect(gray, all);
+    // Detect three times the budget, then let the grid choose: bucketing needs candidates.
+    std::vector<cv::KeyPoint> all = candidates(gray, 3 * config_.max_features);
     const int cells = config_.grid_cols * config_.grid_rows;
     const int per_cell = std::max(1, config_.max_features / cells);
     const auto kept = bucket(all, gray.size(), config_.grid_cols, config_.grid_rows, per_cell);
@@ -74,24 +104,80 @@ class BucketedExtractor final : public FeatureExtractor {
     for (int i : kept) {
       f.keypoints.push_back(all[static_cast<std::size_t>(i)]);
     }
-    detector_->compute(gray, f.keypoints, f.descriptors);
+    describe(gray, f);
     return f;
   }
   Features extract_candidates(const cv::Mat& gray) override {
     Features f;
-    detector_->detect(gray, f.keypoints);
+    f.keypoints = candidates(gray, 3 * config_.max_features);
     if (static_cast<int>(f.keypoints.size()) > 2 * config_.max_features) {
       cv::KeyPointsFilter::retainBest(f.keypoints, 2 * config_.max_features);
     }
-    detector_->compute(gray, f.keypoints, f.descriptors);
+    describe(gray, f);
     return f;
   }
   int norm_type() const override { return norm_; }
 
  private:
+  std::vector<cv::KeyPoint> candidates(const cv::Mat& gray, int budget) {
+    std::vector<cv::KeyPoint> out;
+    if (norm_ != cv::NORM_HAMMING) {
+      detector_->detect(gray, out);
+      return out;
+    }
+    build_pyramid(gray);
+    const double factor = 1.0 / config_.scale_factor;
+    const int levels = static_cast<int>(pyramid_.size());
+    double quota = budget * (1.0 - factor) / (1.0 - std::pow(factor, levels));
+    int left = budget;
+    std::vector<cv::KeyPoint> level_points;
+    for (int l = 0; l < levels; ++l) {
+      const int n = l == levels - 1 ? std::max(0, left) : std::min(left, cvRound(quota));
+      left -= n;
+      quota *= factor;
+      const cv::Mat& img = pyramid_[static_cast<std::size_t>(l)];
+      level_points.clear();
+      cv::FAST(img, level_points, config_.fast_threshold, true);
+      cv::KeyPointsFilter::runByImageBorder(level_points, img.size(), kEdgeThreshold);
+      cv::KeyPointsFilter::retainBest(level_points, n);
+      const float scale = static_cast<float>(std::pow(config_.scale_factor, l));
+      for (cv::KeyPoint k : level_points) {
+        k.octave = l;
+        k.size = kPatchSize * scale;
+        k.pt *= scale;
+        out.push_back(k);
+      }
+    }
+    return out;
+  }
+
+  void build_pyramid(const cv::Mat& gray) {
+    pyramid_.resize(static_cast<std::size_t>(config_.levels));
+    pyramid_[0] = gray;
+    for (int l = 1; l < config_.levels; ++l) {
+      const double scale = std::pow(config_.scale_factor, l);
+      const cv::Size size(cvRound(gray.cols / scale), cvRound(gray.rows / scale));
+      cv::resize(pyramid_[static_cast<std::size_t>(l - 1)], pyramid_[static_cast<std::size_t>(l)],
+                 size, 0, 0, cv::INTER_LINEAR);
+    }
+  }
+
+  // Orientation (for the keypoints kept only) and rBRIEF descriptors.
+  void describe(const cv::Mat& gray, Features& f) {
+    if (norm_ == cv::NORM_HAMMING) {
+      for (cv::KeyPoint& k : f.keypoints) {
+        const float scale = static_cast<float>(std::pow(config_.scale_factor, k.octave));
+        k.angle = intensity_centroid_angle(pyramid_[static_cast<std::size_t>(k.octave)],
+                                           k.pt * (1.0f / scale));
+      }
+    }
+    detector_->compute(gray, f.keypoints, f.descriptors);
+  }
+
   FeatureConfig config_;
   cv::Ptr<cv::Feature2D> detector_;
   int norm_ = cv::NORM_HAMMING;
+  std::vector<cv::Mat> pyramid_;
 };
 
 }  // namespace

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "homeward/perception/visual_odometry.hpp"
+#include "homeward/perception/descriptor_matching.hpp"
 
 namespace homeward::perception {
 namespace {
@@ -55,8 +55,9 @@ StereoLandmarks triangulate_from_motion(const MonoFeatures& previous, const Mono
   if (previous.size() < 2 || current.size() < 2) {
     return out;
   }
-  const auto pairs = match_descriptors(previous.descriptors, current.descriptors, norm_type,
-                                       cfg.ratio, cfg.max_descriptor_distance);
+  const auto pairs = match_descriptors(
+      previous.descriptors, current.descriptors,
+      MatchCriteria{norm_type, cfg.ratio, static_cast<double>(cfg.max_descriptor_distance)});
   std::vector<int> rows;
   const Transform T_pn = T_np.inverse();
   for (const auto& [i_prev, i_cur] : pairs) {

@@ -243,7 +243,9 @@ bool PerceptionCore::stored(const char* what, Write&& write) {
     if (!store_) {
       store_ = std::make_unique<MapStore>(config_.map_dir, durable_listener_);
     }
+    const int64_t t0 = monotonic_now_ns();
     write();
+    store_ms_ += static_cast<double>(monotonic_now_ns() - t0) / 1e6;
     return true;
   } catch (const std::exception& e) {
     if (storage_failures_++ == 0) {
@@ -332,6 +334,7 @@ void PerceptionCore::apply_refinements() {
       return;
     }
     refinement_ms_.push_back(result->time_ms);
+    refinement_cpu_ms_ += result->cpu_ms;
     for (const auto& re : result->edges) {
       const Edge* old = graph_.edge(re.from, re.to);
       if (old == nullptr) {
@@ -442,6 +445,7 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
     return report;
   }
   last_image_hash_ = hash;
+  store_ms_ = 0.0;
   report.vo = vo_.process(frame);
   const VoResult& r = report.vo;
   // The camera mount and navigation at the image's exposure, not the newest message's.
@@ -493,6 +497,7 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
     s.localized = s.localized && r.ok;
   }
   report.frame_ms = static_cast<double>(monotonic_now_ns() - t0) / 1e6;
+  report.store_ms = store_ms_;
   return report;
 }
 

@@ -1,7 +1,8 @@
 #include "homeward/perception/pose_refiner.hpp"
 
-#include <ceres/ceres.h>
-#include <ceres/rotation.h>
+#include <cmath>
+
+#include <Eigen/Dense>
 
 #include "homeward/common/so3.hpp"
 
@@ -21,34 +22,75 @@ void RefineConfig::validate(const ConfigNode& n) const {
 
 namespace {
 
-struct StereoReprojection {
-  StereoReprojection(const StereoObservation& o, const ipc::StereoCalibration& c)
-      : obs(o), cal(c) {}
-
-  template <class T>
-  bool operator()(const T* q, const T* t, T* r) const {
-    // q: Eigen quaternion (x, y, z, w) of C_cur_ref; t: r_ref_cur_in_cur.
-    const Eigen::Quaternion<T> quat(q[3], q[0], q[1], q[2]);
-    const Eigen::Matrix<T, 3, 1> p =
-        quat * obs.p_ref.cast<T>() + Eigen::Matrix<T, 3, 1>(t[0], t[1], t[2]);
-    if (p.z() <= T(1e-3)) {
-      r[0] = r[1] = r[2] = T(1e3);
-      return true;
-    }
-    const T inv_z = T(1.0) / p.z();
-    const T u = T(cal.fx) * p.x() * inv_z + T(cal.cx);
-    const T v = T(cal.fy) * p.y() * inv_z + T(cal.cy);
-    const T ur = T(cal.fx) * (p.x() - T(cal.baseline_m)) * inv_z + T(cal.cx);
-    const T w = T(1.0 / obs.sigma_px);
-    r[0] = (u - T(obs.u)) * w;
-    r[1] = (v - T(obs.v)) * w;
-    r[2] = obs.has_right ? (ur - T(obs.u_right)) * w : T(0.0);
-    return true;
+// One observation's whitened residual r = (predicted - measured) / sigma in (u, v, u_right) and
+// its Jacobian with respect to a left perturbation xi = [rho; phi] of T_cur_ref: for
+// p = T_cur_ref p_ref, dp/dxi = [I, -p^] (Barfoot, eq. 7.86), chained with the pinhole's
+// derivative of each image coordinate. Returns false when the point is behind the camera.
+bool residual(const Transform& T, const StereoObservation& o, const ipc::StereoCalibration& c,
+              Eigen::Vector3d& r, Eigen::Matrix<double, 3, 6>& J) {
+  const Eigen::Vector3d p = T * o.p_ref;
+  if (p.z() <= 1e-3) {
+    return false;
   }
+  const double iz = 1.0 / p.z();
+  const double w = 1.0 / o.sigma_px;
+  const double xr = p.x() - c.baseline_m;
+  r.x() = (c.fx * p.x() * iz + c.cx - o.u) * w;
+  r.y() = (c.fy * p.y() * iz + c.cy - o.v) * w;
+  r.z() = o.has_right ? (c.fx * xr * iz + c.cx - o.u_right) * w : 0.0;
+  Eigen::Matrix3d dpix_dp;
+  dpix_dp << c.fx * iz, 0.0, -c.fx * p.x() * iz * iz,  //
+      0.0, c.fy * iz, -c.fy * p.y() * iz * iz,         //
+      c.fx * iz, 0.0, -c.fx * xr * iz * iz;
+  if (!o.has_right) {
+    dpix_dp.row(2).setZero();
+  }
+  Eigen::Matrix<double, 3, 6> dp_dxi;
+  dp_dxi.leftCols<3>().setIdentity();
+  dp_dxi.rightCols<3>() = -so3::hat(p);
+  J = w * dpix_dp * dp_dxi;
+  return true;
+}
 
-  StereoObservation obs;
-  ipc::StereoCalibration cal;
+// The robust cost 1/2 sum rho(|r|^2) with the Cauchy loss rho(s) = c^2 log(1 + s / c^2) (as
+// Ceres's CauchyLoss), the normal equations of its iteratively reweighted Gauss-Newton step
+// (weight rho'(s) = 1 / (1 + s / c^2)), and the inlier count.
+struct NormalEquations {
+  Matrix6d H = Matrix6d::Zero();
+  Vector6d g = Vector6d::Zero();
+  double cost = 0.0;
 };
+
+NormalEquations linearise(const Transform& T, const std::vector<StereoObservation>& obs,
+                          const ipc::StereoCalibration& cal, double c2) {
+  NormalEquations n;
+  Eigen::Vector3d r;
+  Eigen::Matrix<double, 3, 6> J;
+  for (const auto& o : obs) {
+    if (!residual(T, o, cal, r, J)) {
+      n.cost += 0.5 * c2 * std::log1p(3e6 / c2);  // as a residual of 1e3 per coordinate
+      continue;
+    }
+    const double s = r.squaredNorm();
+    const double weight = 1.0 / (1.0 + s / c2);
+    n.cost += 0.5 * c2 * std::log1p(s / c2);
+    n.H.noalias() += weight * J.transpose() * J;
+    n.g.noalias() += weight * J.transpose() * r;
+  }
+  return n;
+}
+
+double robust_cost(const Transform& T, const std::vector<StereoObservation>& obs,
+                   const ipc::StereoCalibration& cal, double c2) {
+  double cost = 0.0;
+  Eigen::Vector3d r;
+  Eigen::Matrix<double, 3, 6> J;
+  for (const auto& o : obs) {
+    const double s = residual(T, o, cal, r, J) ? r.squaredNorm() : 3e6;
+    cost += 0.5 * c2 * std::log1p(s / c2);
+  }
+  return cost;
+}
 
 }  // namespace
 
@@ -72,66 +114,51 @@ RefineResult refine_pose(const Transform& initial, const std::vector<StereoObser
   if (obs.size() < 3) {
     return out;
   }
-  const Eigen::Quaterniond q0 = initial.quaternion();
-  double q[4] = {q0.x(), q0.y(), q0.z(), q0.w()};
-  double t[3] = {initial.r().x(), initial.r().y(), initial.r().z()};
-  ceres::Problem::Options popts;
-  popts.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(popts);
-  ceres::CauchyLoss loss(cfg.cauchy_scale);
-  for (const auto& o : obs) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<StereoReprojection, 3, 4, 3>(
-                                 new StereoReprojection(o, cal)),
-                             &loss, q, t);
+  // Levenberg-Marquardt on SE(3) with the left update T <- exp(delta^) T: a 6x6 system per
+  // iteration, which a general solver's per-problem set-up would cost many times over.
+  const double c2 = cfg.cauchy_scale * cfg.cauchy_scale;
+  Transform T = initial;
+  NormalEquations n = linearise(T, obs, cal, c2);
+  double lambda = 1e-4;
+  for (int it = 0; it < cfg.max_iterations; ++it) {
+    Matrix6d A = n.H;
+    A.diagonal() *= 1.0 + lambda;
+    A.diagonal().array() += 1e-9;
+    const Vector6d delta = A.ldlt().solve(-n.g);
+    if (!delta.allFinite()) {
+      break;
+    }
+    const Transform candidate = Transform::exp(delta) * T;
+    const double cost = robust_cost(candidate, obs, cal, c2);
+    if (cost < n.cost) {
+      T = candidate;
+      const double decrease = (n.cost - cost) / std::max(n.cost, 1e-12);
+      n = linearise(T, obs, cal, c2);
+      lambda = std::max(lambda / 10.0, 1e-7);
+      if (decrease < 1e-6 || delta.norm() < 1e-10) {
+        break;  // converged, as Ceres's function tolerance
+      }
+    } else {
+      lambda *= 10.0;
+      if (lambda > 1e6) {
+        break;
+      }
+    }
   }
-  problem.SetManifold(q, new ceres::EigenQuaternionManifold());
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = cfg.max_iterations;
-  options.num_threads = 1;
-  options.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  if (!summary.IsSolutionUsable()) {
-    return out;
-  }
-  out.T_cur_ref =
-      Transform(Eigen::Quaterniond(q[3], q[0], q[1], q[2]), Eigen::Vector3d(t[0], t[1], t[2]));
-  out.final_cost = summary.final_cost;
+  out.T_cur_ref = T;
+  out.final_cost = n.cost;
   for (const auto& o : obs) {
-    if (reprojection_error(out.T_cur_ref, o, cal) <= cfg.inlier_threshold) {
+    if (reprojection_error(T, o, cal) <= cfg.inlier_threshold) {
       ++out.inliers;
     }
   }
-  // Covariance in Ceres's tangent space: (delta_q, delta_t) with q <- exp(delta_q) q (left) and
-  // t <- t + delta_t. homeward's left perturbation of T is xi = [rho; phi] with phi = delta_q
-  // and rho = delta_t - phi x t, i.e. xi = M [delta_t; delta_q], M = [I, t^; 0, I].
-  if (!want_covariance) {
-    out.ok = true;
-    return out;
-  }
-  ceres::Covariance::Options copts;
-  copts.num_threads = 1;
-  ceres::Covariance covariance(copts);
-  std::vector<std::pair<const double*, const double*>> blocks = {{q, q}, {t, t}, {q, t}};
-  if (covariance.Compute(blocks, &problem)) {
-    double cqq[9], ctt[9], cqt[9];
-    covariance.GetCovarianceBlockInTangentSpace(q, q, cqq);
-    covariance.GetCovarianceBlockInTangentSpace(t, t, ctt);
-    covariance.GetCovarianceBlockInTangentSpace(q, t, cqt);
-    Matrix6d S;  // order [delta_t; delta_q]
-    S.topLeftCorner<3, 3>() = Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(ctt);
-    S.bottomRightCorner<3, 3>() = Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(cqq);
-    const Eigen::Matrix3d Cqt = Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(cqt);
-    S.bottomLeftCorner<3, 3>() = Cqt;
-    S.topRightCorner<3, 3>() = Cqt.transpose();
-    Matrix6d M = Matrix6d::Identity();
-    M.topRightCorner<3, 3>() = so3::hat(out.T_cur_ref.r());
-    out.covariance = M * S * M.transpose();
-  } else {
-    out.covariance = Matrix6d::Identity();
-  }
   out.ok = true;
+  if (want_covariance) {
+    // The inverse of the reweighted Gauss-Newton Hessian at the solution, already in the left
+    // perturbation xi = [rho; phi] and whitened units (the residuals carry 1 / sigma).
+    Eigen::FullPivLU<Matrix6d> lu(n.H);
+    out.covariance = lu.isInvertible() ? Matrix6d(lu.inverse()) : Matrix6d::Identity();
+  }
   return out;
 }
 

@@ -5,9 +5,15 @@
 #include <cmath>
 #include <limits>
 
+#include "homeward/perception/descriptor_matching.hpp"
+
 namespace homeward::perception {
 
 void StereoConfig::read(const ConfigNode& n) {
+  n.read("method", method);
+  n.read("block_half_size", block_half_size);
+  n.read("block_uniqueness", block_uniqueness);
+  n.read("block_max_mean_difference", block_max_mean_difference);
   n.read("min_disparity_px", min_disparity_px);
   n.read("max_disparity_px", max_disparity_px);
   n.read("max_row_error_px", max_row_error_px);
@@ -19,6 +25,12 @@ void StereoConfig::read(const ConfigNode& n) {
 }
 
 void StereoConfig::validate(const ConfigNode& n) const {
+  n.require(method == "block" || method == "descriptor", "method", "must be block or descriptor");
+  n.require(block_half_size >= 1 && block_half_size <= 4, "block_half_size",
+            "must be in [1, 4] (a 9x9 window's cost fits 16 bits)");
+  n.require(block_uniqueness > 0.0 && block_uniqueness <= 1.0, "block_uniqueness",
+            "must be in (0, 1]");
+  n.require(block_max_mean_difference > 0.0, "block_max_mean_difference", "must be > 0");
   n.require(min_disparity_px > 0.0 && max_disparity_px > min_disparity_px, "max_disparity_px",
             "need 0 < min_disparity_px < max_disparity_px");
   n.require(max_row_error_px > 0.0, "max_row_error_px", "must be > 0");
@@ -51,6 +63,9 @@ bool triangulate(const ipc::StereoCalibration& c, double u, double v, double u_r
 namespace {
 
 double distance(const cv::Mat& a, int i, const cv::Mat& b, int j, int norm) {
+  if (norm == cv::NORM_HAMMING && a.cols % 8 == 0) {
+    return hamming_distance(a.ptr<uint8_t>(i), b.ptr<uint8_t>(j), a.cols);
+  }
   return cv::norm(a.row(i), b.row(j), norm);
 }
 
@@ -98,15 +113,66 @@ double refine_disparity(const cv::Mat& left, const cv::Mat& right, double u_left
   return ur0 - radius + best + offset + frac;
 }
 
+StereoLandmarks landmarks_from_matches(const Features& left, const std::vector<double>& u_right,
+                                       const std::vector<double>& sigma,
+                                       const ipc::StereoCalibration& calibration,
+                                       const StereoConfig& cfg, MonoFeatures* unmatched) {
+  StereoLandmarks out;
+  std::vector<uint8_t> used(left.keypoints.size(), 0);
+  std::vector<int> rows_taken;
+  for (std::size_t i = 0; i < left.keypoints.size(); ++i) {
+    const auto& kl = left.keypoints[i];
+    Eigen::Vector3d p;
+    Eigen::Matrix3d cov;
+    if (!std::isfinite(u_right[i]) ||
+        !triangulate(calibration, kl.pt.x, kl.pt.y, u_right[i], sigma[i], p, cov) ||
+        p.z() > cfg.max_depth_m) {
+      continue;
+    }
+    out.points.push_back(p);
+    out.covariances.push_back(cov);
+    out.left_px.emplace_back(kl.pt.x, kl.pt.y);
+    out.right_u.push_back(u_right[i]);
+    out.octave.push_back(kl.octave);
+    out.from_motion.push_back(0);
+    rows_taken.push_back(static_cast<int>(i));
+    used[i] = 1;
+  }
+  if (unmatched != nullptr) {
+    std::vector<int> rest;
+    for (std::size_t i = 0; i < used.size(); ++i) {
+      if (used[i] == 0) {
+        rest.push_back(static_cast<int>(i));
+      }
+    }
+    unmatched->px.clear();
+    unmatched->octave.clear();
+    unmatched->descriptors =
+        cv::Mat(static_cast<int>(rest.size()), left.descriptors.cols, left.descriptors.type());
+    for (int k = 0; k < static_cast<int>(rest.size()); ++k) {
+      const int i = rest[static_cast<std::size_t>(k)];
+      const auto& kp = left.keypoints[static_cast<std::size_t>(i)];
+      unmatched->px.emplace_back(kp.pt.x, kp.pt.y);
+      unmatched->octave.push_back(kp.octave);
+      left.descriptors.row(i).copyTo(unmatched->descriptors.row(k));
+    }
+  }
+  out.descriptors =
+      cv::Mat(static_cast<int>(rows_taken.size()), left.descriptors.cols, left.descriptors.type());
+  for (int k = 0; k < static_cast<int>(rows_taken.size()); ++k) {
+    left.descriptors.row(rows_taken[static_cast<std::size_t>(k)]).copyTo(out.descriptors.row(k));
+  }
+  return out;
+}
+
 StereoLandmarks match_stereo(const Features& left, const Features& right,
                              const ipc::StereoCalibration& calibration, const StereoConfig& cfg,
                              int norm, const cv::Mat& left_image, const cv::Mat& right_image,
                              MonoFeatures* unmatched) {
-  StereoLandmarks out;
-  std::vector<uint8_t> used(left.keypoints.size(), 0);
+  std::vector<double> u_right(left.keypoints.size(), std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> sigma(left.keypoints.size(), cfg.pixel_sigma_px);
   if (left.keypoints.empty() || right.keypoints.empty()) {
-    out.descriptors = cv::Mat(0, left.descriptors.cols, left.descriptors.type());
-    return out;
+    return landmarks_from_matches(left, u_right, sigma, calibration, cfg, unmatched);
   }
   // Rows of the right image, so that each left point looks only along its epipolar band.
   int max_row = 0;
@@ -118,7 +184,6 @@ StereoLandmarks match_stereo(const Features& left, const Features& right,
     by_row[static_cast<std::size_t>(right.keypoints[static_cast<std::size_t>(j)].pt.y)].push_back(
         j);
   }
-  std::vector<int> rows_taken;
   const double threshold = norm == cv::NORM_HAMMING ? cfg.max_descriptor_distance : 250.0;
   for (int i = 0; i < static_cast<int>(left.keypoints.size()); ++i) {
     const auto& kl = left.keypoints[static_cast<std::size_t>(i)];
@@ -150,58 +215,21 @@ StereoLandmarks match_stereo(const Features& left, const Features& right,
     if (best_j < 0 || best > threshold || best > cfg.ratio * second) {
       continue;
     }
-    const auto& kr = right.keypoints[static_cast<std::size_t>(best_j)];
-    double u_right = kr.pt.x;
+    const auto ui = static_cast<std::size_t>(i);
+    u_right[ui] = right.keypoints[static_cast<std::size_t>(best_j)].pt.x;
     // Pixel noise grows with the pyramid level the feature was found at, unless block
     // matching measured the disparity at full resolution.
-    double sigma = cfg.pixel_sigma_px * std::pow(1.2, kl.octave);
+    sigma[ui] = cfg.pixel_sigma_px * std::pow(1.2, kl.octave);
     if (cfg.subpixel && !left_image.empty()) {
-      const double refined = refine_disparity(left_image, right_image, kl.pt.x, kl.pt.y, u_right);
-      if (refined != u_right && std::abs(refined - u_right) < 3.0) {
-        u_right = refined;
-        sigma = cfg.pixel_sigma_px;
+      const double refined =
+          refine_disparity(left_image, right_image, kl.pt.x, kl.pt.y, u_right[ui]);
+      if (refined != u_right[ui] && std::abs(refined - u_right[ui]) < 3.0) {
+        u_right[ui] = refined;
+        sigma[ui] = cfg.pixel_sigma_px;
       }
     }
-    Eigen::Vector3d p;
-    Eigen::Matrix3d cov;
-    if (!triangulate(calibration, kl.pt.x, kl.pt.y, u_right, sigma, p, cov) ||
-        p.z() > cfg.max_depth_m) {
-      continue;
-    }
-    out.points.push_back(p);
-    out.covariances.push_back(cov);
-    out.left_px.emplace_back(kl.pt.x, kl.pt.y);
-    out.right_u.push_back(u_right);
-    out.octave.push_back(kl.octave);
-    out.from_motion.push_back(0);
-    rows_taken.push_back(i);
-    used[static_cast<std::size_t>(i)] = 1;
   }
-  if (unmatched != nullptr) {
-    std::vector<int> rest;
-    for (std::size_t i = 0; i < used.size(); ++i) {
-      if (used[i] == 0) {
-        rest.push_back(static_cast<int>(i));
-      }
-    }
-    unmatched->px.clear();
-    unmatched->octave.clear();
-    unmatched->descriptors =
-        cv::Mat(static_cast<int>(rest.size()), left.descriptors.cols, left.descriptors.type());
-    for (int k = 0; k < static_cast<int>(rest.size()); ++k) {
-      const int i = rest[static_cast<std::size_t>(k)];
-      const auto& kp = left.keypoints[static_cast<std::size_t>(i)];
-      unmatched->px.emplace_back(kp.pt.x, kp.pt.y);
-      unmatched->octave.push_back(kp.octave);
-      left.descriptors.row(i).copyTo(unmatched->descriptors.row(k));
-    }
-  }
-  out.descriptors =
-      cv::Mat(static_cast<int>(rows_taken.size()), left.descriptors.cols, left.descriptors.type());
-  for (int k = 0; k < static_cast<int>(rows_taken.size()); ++k) {
-    left.descriptors.row(rows_taken[static_cast<std::size_t>(k)]).copyTo(out.descriptors.row(k));
-  }
-  return out;
+  return landmarks_from_matches(left, u_right, sigma, calibration, cfg, unmatched);
 }
 
 }  // namespace homeward::perception

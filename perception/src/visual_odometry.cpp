@@ -3,10 +3,12 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 
 #include <opencv2/features2d.hpp>
 
 #include "homeward/common/clock.hpp"
+#include "homeward/perception/stereo_block_matching.hpp"
 
 namespace homeward::perception {
 
@@ -25,6 +27,7 @@ void VoConfig::read(const ConfigNode& n) {
   n.read("triangulate_from_motion", triangulate_from_motion);
   n.read("match_ratio", match_ratio);
   n.read("max_match_distance", max_match_distance);
+  n.read("match_radius_px", match_radius_px);
   n.read("min_inliers", min_inliers);
   n.read("keyframe_min_inliers", keyframe_min_inliers);
   n.read("keyframe_translation_m", keyframe_translation_m);
@@ -38,6 +41,7 @@ void VoConfig::validate(const ConfigNode& n) const {
   refine.validate(n.section("refine"));
   n.require(match_ratio > 0.0 && match_ratio <= 1.0, "match_ratio", "must be in (0, 1]");
   n.require(min_inliers >= 3, "min_inliers", "must be at least 3");
+  n.require(match_radius_px >= 0.0, "match_radius_px", "must be >= 0 (0: every pair compared)");
   n.require(keyframe_min_inliers >= min_inliers, "keyframe_min_inliers",
             "must be at least min_inliers");
   n.require(keyframe_translation_m > 0.0, "keyframe_translation_m", "must be > 0");
@@ -73,39 +77,89 @@ void append(StereoLandmarks& to, const StereoLandmarks& more) {
 }
 }  // namespace
 
-std::vector<std::pair<int, int>> match_descriptors(const cv::Mat& reference, const cv::Mat& current,
-                                                   int norm_type, double ratio,
-                                                   double max_distance) {
-  std::vector<std::pair<int, int>> out;
-  if (reference.empty() || current.empty() || reference.rows < 2) {
-    return out;
-  }
-  cv::BFMatcher matcher(norm_type, false);
-  std::vector<std::vector<cv::DMatch>> knn;
-  matcher.knnMatch(current, reference, knn, 2);
-  // One reference landmark may be claimed by one current landmark only: keep the closest.
-  std::vector<int> owner(static_cast<std::size_t>(reference.rows), -1);
-  std::vector<float> owner_distance(static_cast<std::size_t>(reference.rows), 1e9f);
-  for (const auto& m : knn) {
-    if (m.size() < 2 || m[0].distance > max_distance || m[0].distance > ratio * m[1].distance) {
-      continue;
-    }
-    const auto r = static_cast<std::size_t>(m[0].trainIdx);
-    if (m[0].distance < owner_distance[r]) {
-      owner_distance[r] = m[0].distance;
-      owner[r] = m[0].queryIdx;
-    }
-  }
-  for (std::size_t r = 0; r < owner.size(); ++r) {
-    if (owner[r] >= 0) {
-      out.emplace_back(static_cast<int>(r), owner[r]);
-    }
+namespace {
+
+// Where the reference landmarks fall in the current left image under the motion prior.
+std::vector<Eigen::Vector2f> predicted_px(const StereoLandmarks& ref, const Transform& T_cur_ref,
+                                          const ipc::StereoCalibration& c) {
+  std::vector<Eigen::Vector2f> out(ref.size());
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const Eigen::Vector3d p = T_cur_ref * ref.points[i];
+    out[i] = p.z() > 0.1 ? Eigen::Vector2f(static_cast<float>(c.fx * p.x() / p.z() + c.cx),
+                                           static_cast<float>(c.fy * p.y() / p.z() + c.cy))
+                         : Eigen::Vector2f::Constant(std::numeric_limits<float>::quiet_NaN());
   }
   return out;
 }
 
+std::vector<Eigen::Vector2f> as_float(const std::vector<Eigen::Vector2d>& px) {
+  std::vector<Eigen::Vector2f> out;
+  out.reserve(px.size());
+  for (const auto& p : px) {
+    out.push_back(p.cast<float>());
+  }
+  return out;
+}
+
+}  // namespace
+
+std::pair<MatchPairs, MatchPairs> VisualOdometry::match_to_reference(
+    const StereoLandmarks& ref, const StereoLandmarks& cur, const MonoFeatures& cur_mono,
+    const ipc::StereoCalibration& calibration, const Transform& prior) const {
+  const MatchCriteria criteria{extractor_->norm_type(), config_.match_ratio,
+                               static_cast<double>(config_.max_match_distance)};
+  const std::vector<Eigen::Vector2f> ref_px = predicted_px(ref, prior, calibration);
+  const std::vector<Eigen::Vector2f> cur_px = as_float(cur.left_px);
+  const std::vector<Eigen::Vector2f> mono_px = as_float(cur_mono.px);
+  // The image's extent, as far as the features show it (the grid's size only).
+  Eigen::Vector2f extent(1.0f, 1.0f);
+  for (const auto* px : {&cur_px, &mono_px}) {
+    for (const auto& p : *px) {
+      extent = extent.cwiseMax(p + Eigen::Vector2f::Ones());
+    }
+  }
+  auto match = [&](const cv::Mat& current, const std::vector<Eigen::Vector2f>& px, bool guided) {
+    if (!guided) {
+      return match_descriptors(ref.descriptors, current, criteria);
+    }
+    const GuidedSearch search{&ref_px, &px, static_cast<float>(config_.match_radius_px),
+                              static_cast<int>(extent.x()), static_cast<int>(extent.y())};
+    return match_descriptors_near(ref.descriptors, current, criteria, search);
+  };
+  // Guided by the prior's projection where it predicts well; where it finds too few (a prior
+  // gone wrong after a failure, a sudden turn), every pair is compared instead.
+  const bool can_guide = config_.match_radius_px > 0.0 && criteria.norm_type == cv::NORM_HAMMING;
+  bool guided = can_guide;
+  MatchPairs pairs = match(cur.descriptors, cur_px, guided);
+  if (guided && static_cast<int>(pairs.size()) < config_.keyframe_min_inliers) {
+    MatchPairs all = match(cur.descriptors, cur_px, false);
+    if (all.size() > pairs.size()) {
+      pairs = std::move(all);
+      guided = false;
+    }
+  }
+  // Reference landmarks not matched in 3D may still be seen in the left image only.
+  MatchPairs mono_pairs;
+  if (!cur_mono.descriptors.empty()) {
+    std::vector<uint8_t> taken(ref.size(), 0);
+    for (const auto& pr : pairs) {
+      taken[static_cast<std::size_t>(pr.first)] = 1;
+    }
+    for (const auto& pr : match(cur_mono.descriptors, mono_px, guided)) {
+      if (taken[static_cast<std::size_t>(pr.first)] == 0) {
+        mono_pairs.push_back(pr);
+      }
+    }
+  }
+  return {std::move(pairs), std::move(mono_pairs)};
+}
+
 VisualOdometry::VisualOdometry(const VoConfig& config)
-    : config_(config), extractor_(make_feature_extractor(config.features)) {}
+    : config_(config),
+      extractor_(make_feature_extractor(config.features)),
+      block_matcher_(std::make_unique<StereoBlockMatcher>(config.stereo)) {}
+
+VisualOdometry::~VisualOdometry() = default;
 
 StereoLandmarks VisualOdometry::landmarks_of(const ipc::StereoFrame& frame, VoTiming& timing,
                                              MonoFeatures* mono) {
@@ -113,8 +167,16 @@ StereoLandmarks VisualOdometry::landmarks_of(const ipc::StereoFrame& frame, VoTi
   const cv::Mat right(frame.height, frame.width, CV_8UC1, const_cast<uint8_t*>(frame.right));
   int64_t t0 = monotonic_now_ns();
   const Features fl = extractor_->extract(left);
+  timing.extraction_left_ms = ms_since(t0);
+  if (config_.stereo.method == "block") {
+    t0 = monotonic_now_ns();
+    StereoLandmarks lm = block_matcher_->match(fl, left, right, frame.calibration, mono);
+    timing.stereo_ms = ms_since(t0);
+    return lm;
+  }
+  t0 = monotonic_now_ns();
   const Features fr = extractor_->extract_candidates(right);
-  timing.extraction_ms = ms_since(t0);
+  timing.extraction_right_ms = ms_since(t0);
   t0 = monotonic_now_ns();
   StereoLandmarks lm = match_stereo(fl, fr, frame.calibration, config_.stereo,
                                     extractor_->norm_type(), left, right, mono);
@@ -129,29 +191,12 @@ VoResult VisualOdometry::estimate(const StereoLandmarks& ref, const StereoLandma
   VoResult r;
   r.landmarks = static_cast<int>(cur.size());
   int64_t t0 = monotonic_now_ns();
-  const auto pairs = match_descriptors(ref.descriptors, cur.descriptors, extractor_->norm_type(),
-                                       config_.match_ratio, config_.max_match_distance);
-  // Reference landmarks not matched in 3D may still be seen in the left image only.
-  std::vector<std::pair<int, int>> mono_pairs;
-  if (!cur_mono.descriptors.empty()) {
-    std::vector<uint8_t> taken(ref.size(), 0);
-    for (const auto& pr : pairs) {
-      taken[static_cast<std::size_t>(pr.first)] = 1;
-    }
-    for (const auto& pr :
-         match_descriptors(ref.descriptors, cur_mono.descriptors, extractor_->norm_type(),
-                           config_.match_ratio, config_.max_match_distance)) {
-      if (taken[static_cast<std::size_t>(pr.first)] == 0) {
-        mono_pairs.push_back(pr);
-      }
-    }
-  }
+  const auto [pairs, mono_pairs] = match_to_reference(ref, cur, cur_mono, calibration, prior);
   r.timing.matching_ms = ms_since(t0);
   r.matches = static_cast<int>(pairs.size() + mono_pairs.size());
   r.T_frame_keyframe = prior;
   t0 = monotonic_now_ns();
   if (static_cast<int>(pairs.size()) < config_.min_inliers) {
-    r.timing.estimation_ms = ms_since(t0);
     return r;
   }
   // MLESAC on 3D-3D correspondences: p_cur = T_cur_ref p_ref.
@@ -164,6 +209,8 @@ VoResult VisualOdometry::estimate(const StereoLandmarks& ref, const StereoLandma
                                       ref.covariances[static_cast<std::size_t>(i_ref)]});
   }
   const MlesacResult m = mlesac(corr, config_.mlesac, rng_);
+  r.timing.mlesac_ms = ms_since(t0);
+  t0 = monotonic_now_ns();
   // Refine with the reference landmarks fixed: first over every match under the robust loss,
   // then again over the reprojection inliers alone. Two seeds: MLESAC's hypothesis, and the
   // motion prior (the last motion carried on), because a 3D-3D fit is dominated by the depth
@@ -222,7 +269,7 @@ VoResult VisualOdometry::estimate(const StereoLandmarks& ref, const StereoLandma
       refined = with_cov;
     }
   }
-  r.timing.estimation_ms = ms_since(t0);
+  r.timing.refinement_ms = ms_since(t0);
   if (!refined.ok || refined.inliers < config_.min_inliers) {
     return r;
   }
@@ -278,7 +325,8 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
     return r;
   }
   VoResult r = estimate(keyframe_->landmarks, current, mono, frame.calibration, prior);
-  r.timing.extraction_ms = timing.extraction_ms;
+  r.timing.extraction_left_ms = timing.extraction_left_ms;
+  r.timing.extraction_right_ms = timing.extraction_right_ms;
   r.timing.stereo_ms = timing.stereo_ms;
   if (!r.ok) {
     // Dead-reckon on the constant-velocity prior, with a covariance that says so.
@@ -291,6 +339,7 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
   const bool far = r.T_frame_keyframe.translation_norm() > config_.keyframe_translation_m ||
                    r.T_frame_keyframe.rotation_angle() > config_.keyframe_rotation_rad;
   if (!r.ok || r.inliers < config_.keyframe_min_inliers || far) {
+    const int64_t t0 = monotonic_now_ns();
     r.new_keyframe = true;
     edge_T_new_prev_ = r.T_frame_keyframe;
     edge_cov_ = r.covariance;
@@ -307,6 +356,7 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
     keyframe_ = std::make_unique<Keyframe>(
         Keyframe{next_id_++, frame.t_ns, std::move(current), r.inlier_pairs, std::move(mono)});
     last_T_frame_keyframe_ = Transform();
+    r.timing.keyframe_ms = ms_since(t0);
   } else {
     last_T_frame_keyframe_ = r.T_frame_keyframe;
   }

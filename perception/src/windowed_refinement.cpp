@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 
+#include <ctime>
 #include <numeric>
 
 #include "homeward/common/clock.hpp"
@@ -24,6 +25,13 @@ void WindowConfig::validate(const ConfigNode& n) const {
 }
 
 namespace {
+
+// The calling thread's CPU time: the refinement's cost whatever else shares the core.
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
 
 // Stereo reprojection of a free landmark (in the window's first frame) into keyframe k.
 struct BaReprojection {
@@ -107,6 +115,7 @@ WindowResult refine_window(const std::vector<WindowKeyframe>& w, const ipc::Ster
                            const WindowConfig& cfg) {
   WindowResult result;
   const int64_t t0 = monotonic_now_ns();
+  const double cpu0 = thread_cpu_ms();
   const std::size_t K = w.size();
   if (K < 2) {
     return result;
@@ -220,6 +229,7 @@ WindowResult refine_window(const std::vector<WindowKeyframe>& w, const ipc::Ster
     }
   }
   result.time_ms = static_cast<double>(monotonic_now_ns() - t0) / 1e6;
+  result.cpu_ms = thread_cpu_ms() - cpu0;
   return result;
 }
 

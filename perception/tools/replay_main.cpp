@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -68,6 +69,43 @@ double cpu_seconds() {
   return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
+
+// Per-stage times of the frame thread (decode excluded), median and p99, with the refinement
+// thread's CPU per frame beside them: where a frame's time goes.
+class StageProfile {
+ public:
+  void add(const perception::FrameReport& f) {
+    const perception::VoTiming& t = f.vo.timing;
+    const double values[] = {t.extraction_left_ms, t.extraction_right_ms,
+                             t.stereo_ms,          t.matching_ms,
+                             t.mlesac_ms,          t.refinement_ms,
+                             t.keyframe_ms,        f.frame_ms - t.total_ms() - f.store_ms,
+                             f.store_ms,           f.frame_ms};
+    for (std::size_t k = 0; k < kStages; ++k) {
+      ms_[k].push_back(values[k]);
+    }
+  }
+  void print(double refinement_cpu_ms, int frames) const {
+    std::printf("%-22s %8s %8s %8s\n", "stage (frame thread)", "median", "p99", "mean");
+    for (std::size_t k = 0; k < kStages; ++k) {
+      double sum = 0.0;
+      for (double v : ms_[k]) {
+        sum += v;
+      }
+      std::printf("%-22s %8.2f %8.2f %8.2f\n", kNames[k], percentile(ms_[k], 0.5),
+                  percentile(ms_[k], 0.99), ms_[k].empty() ? 0.0 : sum / ms_[k].size());
+    }
+    std::printf("%-22s %26.2f\n", "refinement thread CPU", refinement_cpu_ms / std::max(1, frames));
+  }
+
+ private:
+  static constexpr std::size_t kStages = 10;
+  static constexpr const char* kNames[kStages] = {
+      "extraction left", "extraction right", "stereo matching", "temporal matching",
+      "MLESAC",          "pose refinement",  "keyframe",        "map bookkeeping",
+      "store",           "whole frame"};
+  std::array<std::vector<double>, kStages> ms_;
+};
 
 // The trajectory on the map as stored: keyframe poses from the graph's (refined) edges, each
 // frame placed by its VO estimate against its keyframe.
@@ -313,6 +351,7 @@ int learn(const LearnOptions& o) {
   std::vector<Transform> estimate;
   std::vector<std::pair<uint64_t, Transform>> frame_in_keyframe;
   std::vector<double> frame_times, vo_ms, frame_ms;
+  StageProfile profile;
   int n = 0, keyframes = 0, failures = 0;
   long motion_landmarks = 0, mono_inliers = 0;
   const long total = source->remaining();
@@ -324,6 +363,7 @@ int learn(const LearnOptions& o) {
     frame_ms.push_back(static_cast<double>(monotonic_now_ns() - t0) / 1e6);
     const perception::VoResult& r = report.vo;
     vo_ms.push_back(r.timing.total_ms());
+    profile.add(report);
     const Transform T_first_frame = T_first_keyframe * r.T_frame_keyframe.inverse();
     if (r.new_keyframe) {
       T_first_keyframe = T_first_frame;
@@ -370,6 +410,7 @@ int learn(const LearnOptions& o) {
       "ms per frame\n",
       n, keyframes, failures, percentile(vo_ms, 0.5), percentile(vo_ms, 0.99),
       percentile(frame_ms, 0.5), percentile(frame_ms, 0.99), cpu_per_frame_ms, wall_per_frame_ms);
+  profile.print(core->refinement_cpu_ms(), n);
   std::printf(
       "landmarks triangulated from motion: %.1f per keyframe; left-image-only inliers: "
       "%.1f per frame\n",

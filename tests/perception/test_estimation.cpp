@@ -1,5 +1,6 @@
 // Perception's estimators on synthetic data with known answers: MLESAC under 50% outliers, the
-// Ceres refinement from a perturbed start, and triangulation covariances against Monte Carlo.
+// pose refinement from a perturbed start and its covariance against Monte Carlo, and triangulation
+// covariances against Monte Carlo.
 
 #include <gtest/gtest.h>
 
@@ -81,6 +82,48 @@ TEST(PoseRefiner, ConvergesFromAPerturbedStartUnderOutliers) {
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(r.covariance);
   EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
   EXPECT_LT(r.covariance(2, 2), 0.05 * 0.05);
+}
+
+TEST(PoseRefiner, CovarianceMatchesTheSpreadOfEstimatesOverNoise) {
+  // The covariance the chain and the safety gate use must be the estimate's real spread: 200
+  // draws of pixel noise on fixed landmarks, each refined from the truth, against the covariance
+  // the refiner reports (in its left perturbation xi = [rho; phi]).
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> xy(-6.0, 6.0), depth(4.0, 30.0);
+  std::vector<Eigen::Vector3d> landmarks;
+  for (int i = 0; i < 120; ++i) {
+    landmarks.emplace_back(xy(rng), xy(rng), depth(rng));
+  }
+  const Transform T_cur_ref = known_motion();
+  const double sigma = 0.5;
+  std::normal_distribution<double> px(0.0, sigma);
+  RefineConfig config;
+  config.cauchy_scale = 1e3;  // Gaussian noise, no outliers: the least-squares covariance
+  Matrix6d spread = Matrix6d::Zero();
+  Matrix6d reported = Matrix6d::Zero();
+  const int draws = 200;
+  for (int k = 0; k < draws; ++k) {
+    std::vector<StereoObservation> obs;
+    for (const auto& p_ref : landmarks) {
+      const Eigen::Vector3d p = T_cur_ref * p_ref;
+      StereoObservation o;
+      o.p_ref = p_ref;
+      o.u = kCal.fx * p.x() / p.z() + kCal.cx + px(rng);
+      o.v = kCal.fy * p.y() / p.z() + kCal.cy + px(rng);
+      o.u_right = kCal.fx * (p.x() - kCal.baseline_m) / p.z() + kCal.cx + px(rng);
+      o.sigma_px = sigma;
+      obs.push_back(o);
+    }
+    const auto r = refine_pose(T_cur_ref, obs, kCal, config);
+    ASSERT_TRUE(r.ok);
+    const Vector6d xi = (r.T_cur_ref * T_cur_ref.inverse()).log();
+    spread += xi * xi.transpose() / draws;
+    reported += r.covariance / draws;
+  }
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(std::sqrt(reported(i, i)), std::sqrt(spread(i, i)), 0.15 * std::sqrt(spread(i, i)))
+        << "axis " << i;
+  }
 }
 
 TEST(Triangulation, CovarianceMatchesMonteCarlo) {

@@ -59,6 +59,7 @@ struct FrameReport {
   double localisation_ms = 0.0;
   int localisation_frames_late = 0;  // frames between the localised keyframe and this one
   double frame_ms = 0.0;             // VO, map or localisation: the whole frame's work
+  double store_ms = 0.0;             // of which writing map records (the page cache's share)
   // The same pixels as the frame before (a frozen camera or driver): not processed, and the
   // snapshot must not be published, since it would claim a fresh view that is not.
   bool duplicate = false;
@@ -96,6 +97,8 @@ class PerceptionCore {
   void finish_refinement();
   /// Windowed refinements applied to the map, and their times in the refinement thread.
   const std::vector<double>& refinement_ms() const { return refinement_ms_; }
+  /// The refinement thread's CPU time, all refinements applied so far together.
+  double refinement_cpu_ms() const { return refinement_cpu_ms_; }
 
  private:
   void enter_return();
@@ -120,6 +123,8 @@ class PerceptionCore {
   MemoryManager learn_memory_;  // the newest vertices' landmarks in RAM while learning
   std::map<uint64_t, double> distance_from_start_;  // along the route, made when the return starts
   std::unique_ptr<MapStore> store_;
+  double store_ms_ = 0.0;
+  double refinement_cpu_ms_ = 0.0;  // this frame's time in store_'s appends
   std::function<void(const MapDurability&)> durable_listener_;
   std::unique_ptr<ReturnTracker> tracker_;
   std::unique_ptr<WindowedRefiner> refiner_;

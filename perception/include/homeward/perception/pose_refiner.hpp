@@ -1,8 +1,9 @@
 #pragma once
-// Ceres refinement of a camera pose against fixed landmarks: the stereo reprojection error of
-// each reference landmark into the current left and right images, under a robust (Cauchy) loss,
-// starting from MLESAC's estimate. Returns the pose and its covariance on a left perturbation
-// xi = [rho; phi] of T_cur_ref (homeward's convention, se3.hpp).
+// Refinement of a camera pose against fixed landmarks: the stereo reprojection error of each
+// reference landmark into the current left and right images, under a robust (Cauchy) loss,
+// starting from MLESAC's estimate; Levenberg-Marquardt on SE(3) with analytic Jacobians. Returns
+// the pose and its covariance on a left perturbation xi = [rho; phi] of T_cur_ref (homeward's
+// convention, se3.hpp).
 
 #include <vector>
 

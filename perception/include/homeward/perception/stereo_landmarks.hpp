@@ -9,6 +9,7 @@
 // Sigma = sigma^2 J J^T, J = d(x, y, z)/d(u, v, u_right) (Matthies and Shafer 1987).
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -21,6 +22,13 @@
 namespace homeward::perception {
 
 struct StereoConfig {
+  // block: the right image's column by block matching along the row for each left keypoint
+  // (stereo_block_matching.hpp); descriptor: features extracted in the right image too, matched
+  // by descriptor, then refined by block matching.
+  std::string method = "block";
+  int block_half_size = 4;                // the window is (2h + 1)^2 pixels
+  double block_uniqueness = 0.9;          // best cost at most this times any other disparity's
+  double block_max_mean_difference = 20;  // grey levels per pixel, means removed
   double min_disparity_px = 0.5;
   double max_disparity_px = 150.0;
   double max_row_error_px = 1.5;
@@ -73,6 +81,13 @@ StereoLandmarks match_stereo(const Features& left, const Features& right,
                              int norm_type, const cv::Mat& left_image = cv::Mat(),
                              const cv::Mat& right_image = cv::Mat(),
                              MonoFeatures* unmatched = nullptr);
+
+/// Landmarks from the right-image column found for each left keypoint (NaN: none) and its pixel
+/// sigma: triangulated, bounded in depth; the left keypoints left over go to unmatched.
+StereoLandmarks landmarks_from_matches(const Features& left, const std::vector<double>& u_right,
+                                       const std::vector<double>& sigma,
+                                       const ipc::StereoCalibration& calibration,
+                                       const StereoConfig& config, MonoFeatures* unmatched);
 
 /// The sub-pixel column in right of the block around (u_left, v) of left, searched within
 /// +-radius of u_right_guess. Returns u_right_guess when the block does not fit or the minimum

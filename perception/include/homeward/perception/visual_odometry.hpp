@@ -14,6 +14,7 @@
 #include "homeward/common/config.hpp"
 #include "homeward/common/se3.hpp"
 #include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/perception/descriptor_matching.hpp"
 #include "homeward/perception/features.hpp"
 #include "homeward/perception/mlesac.hpp"
 #include "homeward/perception/motion_triangulation.hpp"
@@ -21,6 +22,8 @@
 #include "homeward/perception/stereo_landmarks.hpp"
 
 namespace homeward::perception {
+
+using MatchPairs = std::vector<std::pair<int, int>>;  // (reference index, current index)
 
 struct VoConfig {
   FeatureConfig features;
@@ -31,6 +34,9 @@ struct VoConfig {
   bool triangulate_from_motion = true;  // far landmarks across keyframes
   double match_ratio = 0.8;
   int max_match_distance = 64;
+  // Frame to keyframe: a reference landmark is looked for within this radius of where the
+  // motion prior projects it (0: against every feature).
+  double match_radius_px = 40.0;
   int min_inliers = 25;            // fewer: the frame's VO failed
   int keyframe_min_inliers = 120;  // fewer: make this frame a keyframe
   double keyframe_translation_m = 1.0;
@@ -52,12 +58,20 @@ struct Keyframe {
   MonoFeatures mono;
 };
 
+/// Where a frame's VO time goes, stage by stage (wall time on the frame thread, ms).
 struct VoTiming {
-  double extraction_ms = 0.0;
-  double stereo_ms = 0.0;
-  double matching_ms = 0.0;
-  double estimation_ms = 0.0;  // MLESAC and refinement
-  double total_ms() const { return extraction_ms + stereo_ms + matching_ms + estimation_ms; }
+  double extraction_left_ms = 0.0;   // keypoints and descriptors, left image
+  double extraction_right_ms = 0.0;  // right image
+  double stereo_ms = 0.0;            // left-right matching and triangulation
+  double matching_ms = 0.0;          // frame to keyframe (3D and left-only)
+  double mlesac_ms = 0.0;            // the robust 3D-3D hypothesis
+  double refinement_ms = 0.0;        // the pose's reprojection refinement and covariance
+  double keyframe_ms = 0.0;          // a new keyframe: triangulation from motion, bookkeeping
+  double extraction_ms() const { return extraction_left_ms + extraction_right_ms; }
+  double estimation_ms() const { return mlesac_ms + refinement_ms; }
+  double total_ms() const {
+    return extraction_ms() + stereo_ms + matching_ms + estimation_ms() + keyframe_ms;
+  }
 };
 
 struct VoResult {
@@ -76,9 +90,12 @@ struct VoResult {
   VoTiming timing;
 };
 
+class StereoBlockMatcher;
+
 class VisualOdometry {
  public:
   explicit VisualOdometry(const VoConfig& config);
+  ~VisualOdometry();
 
   /// Processes one rectified pair. The first frame becomes the first keyframe.
   VoResult process(const ipc::StereoFrame& frame);
@@ -104,8 +121,16 @@ class VisualOdometry {
                     const Transform& prior);
 
  private:
+  // 3D matches to the current stereo landmarks, and 2D ones to its left-only features.
+  std::pair<MatchPairs, MatchPairs> match_to_reference(const StereoLandmarks& reference,
+                                                       const StereoLandmarks& current,
+                                                       const MonoFeatures& current_mono,
+                                                       const ipc::StereoCalibration& calibration,
+                                                       const Transform& prior) const;
+
   VoConfig config_;
   std::unique_ptr<FeatureExtractor> extractor_;
+  std::unique_ptr<StereoBlockMatcher> block_matcher_;
   std::unique_ptr<Keyframe> keyframe_;
   uint64_t next_id_ = 0;
   Transform last_T_frame_keyframe_;
@@ -114,11 +139,5 @@ class VisualOdometry {
   Matrix6d edge_cov_ = Matrix6d::Identity();
   std::mt19937 rng_{42};
 };
-
-/// Matches current descriptors to reference ones (k = 2, ratio test, distance bound).
-/// Returns pairs (reference index, current index).
-std::vector<std::pair<int, int>> match_descriptors(const cv::Mat& reference, const cv::Mat& current,
-                                                   int norm_type, double ratio,
-                                                   double max_distance);
 
 }  // namespace homeward::perception

@@ -57,6 +57,7 @@ struct WindowResult {
   double initial_cost = 0.0;
   double final_cost = 0.0;
   double time_ms = 0.0;
+  double cpu_ms = 0.0;  // the refinement thread's CPU time for it
 };
 
 /// One bundle adjustment over the window (oldest first). Pure: no threads.
