@@ -63,3 +63,4 @@ refinement:
   cauchy_scale: 2.0          # in sigmas
   pixel_sigma_px: 0.7
   min_shared_landmarks: 12   # fewer between two keyframes: VO's edge is kept as a prior
+  every_keyframes: 3         # refine after every 3rd keyframe (each step in 2-3 windows)

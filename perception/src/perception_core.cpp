@@ -353,6 +353,7 @@ void PerceptionCore::apply_refinements() {
 
 void PerceptionCore::finish_refinement() {
   if (refiner_) {
+    refiner_->refine_pending();
     refiner_->drain();
     apply_refinements();
   }

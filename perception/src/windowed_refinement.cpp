@@ -2,7 +2,6 @@
 
 #include <ceres/ceres.h>
 
-#include <ctime>
 #include <numeric>
 
 #include "homeward/common/clock.hpp"
@@ -15,6 +14,7 @@ void WindowConfig::read(const ConfigNode& n) {
   n.read("cauchy_scale", cauchy_scale);
   n.read("pixel_sigma_px", pixel_sigma_px);
   n.read("min_shared_landmarks", min_shared_landmarks);
+  n.read("every_keyframes", every_keyframes);
 }
 
 void WindowConfig::validate(const ConfigNode& n) const {
@@ -22,16 +22,11 @@ void WindowConfig::validate(const ConfigNode& n) const {
   n.require(max_iterations >= 1, "max_iterations", "must be at least 1");
   n.require(cauchy_scale > 0.0, "cauchy_scale", "must be > 0");
   n.require(pixel_sigma_px > 0.0, "pixel_sigma_px", "must be > 0");
+  n.require(every_keyframes >= 1 && every_keyframes < window, "every_keyframes",
+            "must be in [1, window): each step must lie in some refined window");
 }
 
 namespace {
-
-// The calling thread's CPU time: the refinement's cost whatever else shares the core.
-double thread_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
 
 // Stereo reprojection of a free landmark (in the window's first frame) into keyframe k.
 struct BaReprojection {
@@ -251,9 +246,14 @@ void WindowedRefiner::add_keyframe(WindowKeyframe keyframe) {
   while (static_cast<int>(window_.size()) > config_.window) {
     window_.pop_front();
   }
-  if (window_.size() < 2) {
+  if (window_.size() < 2 || ++unrefined_ < config_.every_keyframes) {
     return;
   }
+  queue_window();
+}
+
+void WindowedRefiner::queue_window() {
+  unrefined_ = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     jobs_.emplace_back(window_.begin(), window_.end());
@@ -269,6 +269,12 @@ std::optional<WindowResult> WindowedRefiner::take_result() {
   WindowResult r = std::move(results_.front());
   results_.pop_front();
   return r;
+}
+
+void WindowedRefiner::refine_pending() {
+  if (unrefined_ > 0 && window_.size() >= 2) {
+    queue_window();
+  }
 }
 
 void WindowedRefiner::drain() {

@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -69,6 +70,40 @@ double cpu_seconds() {
   return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
+
+// Frames at a camera's rate: frame k is handed over at k periods from the first; a frame whose
+// work ends after the next one was handed over is one a camera that does not wait would have
+// overwritten (a subscriber queue of one).
+class FramePacer {
+ public:
+  explicit FramePacer(double hz)
+      : period_ns_(hz > 0.0 ? static_cast<int64_t>(1e9 / hz) : 0), start_(monotonic_now_ns()) {}
+  void wait_for_frame() {
+    if (period_ns_ == 0) {
+      return;
+    }
+    due_ = start_ + frames_ * period_ns_;
+    const int64_t wait = due_ - monotonic_now_ns();
+    if (wait > 0) {
+      std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+    }
+  }
+  void frame_done() {
+    if (period_ns_ == 0) {
+      return;
+    }
+    late_ += monotonic_now_ns() > due_ + period_ns_ ? 1 : 0;
+    ++frames_;
+  }
+  int late() const { return late_; }
+
+ private:
+  int64_t period_ns_;
+  int64_t start_;
+  int64_t due_ = 0;
+  int64_t frames_ = 0;
+  int late_ = 0;
+};
 
 // Per-stage times of the frame thread (decode excluded), median and p99, with the refinement
 // thread's CPU per frame beside them: where a frame's time goes.
@@ -138,6 +173,7 @@ struct LearnOptions {
   bool refine = true;
   bool append = false;
   bool skip_bad_frames = false;
+  double threaded_hz = 0.0;  // > 0: frames paced at this rate, as a camera delivers them
 };
 
 // One line per flush of the map store, "segment records bytes", written with write(2) the
@@ -357,10 +393,21 @@ int learn(const LearnOptions& o) {
   const long total = source->remaining();
   const double cpu0 = cpu_seconds();
   const int64_t wall0 = monotonic_now_ns();
-  while (source->next(*frame)) {
+  FramePacer pacer(o.threaded_hz);
+  double decode_cpu_ms = 0.0;
+  for (;;) {
+    // Decoding the files is the replay's work, not perception's (a camera hands over pixels):
+    // its CPU time is measured apart and left out of the process's figure.
+    const double d0 = thread_cpu_ms();
+    if (!source->next(*frame)) {
+      break;
+    }
+    decode_cpu_ms += thread_cpu_ms() - d0;
+    pacer.wait_for_frame();
     const int64_t t0 = monotonic_now_ns();
     const perception::FrameReport report = core->process(*frame, snapshot);
     frame_ms.push_back(static_cast<double>(monotonic_now_ns() - t0) / 1e6);
+    pacer.frame_done();
     const perception::VoResult& r = report.vo;
     vo_ms.push_back(r.timing.total_ms());
     profile.add(report);
@@ -389,7 +436,7 @@ int learn(const LearnOptions& o) {
     throw std::runtime_error(source->error());
   }
   core->finish_refinement();
-  const double cpu_per_frame_ms = 1e3 * (cpu_seconds() - cpu0) / std::max(1, n);
+  const double cpu_per_frame_ms = (1e3 * (cpu_seconds() - cpu0) - decode_cpu_ms) / std::max(1, n);
   const double wall_per_frame_ms =
       static_cast<double>(monotonic_now_ns() - wall0) / 1e6 / std::max(1, n);
   const perception::PoseGraph& graph = core->graph();
@@ -410,6 +457,15 @@ int learn(const LearnOptions& o) {
       "ms per frame\n",
       n, keyframes, failures, percentile(vo_ms, 0.5), percentile(vo_ms, 0.99),
       percentile(frame_ms, 0.5), percentile(frame_ms, 0.99), cpu_per_frame_ms, wall_per_frame_ms);
+  std::printf("process CPU excludes decoding the image files (%.1f ms per frame)\n",
+              decode_cpu_ms / std::max(1, n));
+  if (o.threaded_hz > 0.0) {
+    std::printf(
+        "paced at %.0f Hz: %d of %d frames not done within their %.1f ms period (dropped by a "
+        "camera that does not wait); the process used %.0f%% of one core\n",
+        o.threaded_hz, pacer.late(), n, 1e3 / o.threaded_hz,
+        100.0 * cpu_per_frame_ms * o.threaded_hz / 1e3);
+  }
   profile.print(core->refinement_cpu_ms(), n);
   std::printf(
       "landmarks triangulated from motion: %.1f per keyframe; left-image-only inliers: "
@@ -577,12 +633,6 @@ struct ReturnCpu {
   int localised = 0;
   double load_s = 0.0;
 };
-
-double thread_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
 
 ReturnCpu fly_return(const std::string& dataset, const std::string& map_dir, uint64_t from) {
   perception::PerceptionConfig config;
@@ -870,6 +920,11 @@ int main(int argc, char** argv) {
                       "last vertex (without it, a --map that holds anything is refused)");
   learn_cmd->add_flag("--skip-bad-frames", lo.skip_bad_frames,
                       "skip and count images that cannot be decoded instead of stopping");
+  learn_cmd
+      ->add_option("--threaded", lo.threaded_hz,
+                   "frames paced at this rate (Hz), the refinement in its thread beside them; "
+                   "counts the frames not done within their period")
+      ->check(CLI::Range(1.0, 100.0));
   learn_cmd->add_option("--durable-log", lo.durable_log,
                         "append 'segment records bytes' each time the map store's fdatasync "
                         "returns (crash tests)");

@@ -18,6 +18,10 @@ constexpr double ns_to_seconds(int64_t ns) { return static_cast<double>(ns) * 1e
 /// CLOCK_MONOTONIC in nanoseconds; a vDSO call, no system call, safe in the RT loop.
 int64_t monotonic_now_ns() noexcept;
 
+/// The calling thread's CPU time in milliseconds (CLOCK_THREAD_CPUTIME_ID): what a piece of
+/// work cost whatever else shared the core meanwhile.
+double thread_cpu_ms() noexcept;
+
 class Clock {
  public:
   virtual ~Clock() = default;

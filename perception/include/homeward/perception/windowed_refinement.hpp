@@ -29,6 +29,9 @@ struct WindowConfig {
   double cauchy_scale = 2.0;
   double pixel_sigma_px = 0.7;
   int min_shared_landmarks = 12;  // fewer between two keyframes: keep the VO edge as a prior
+  // Refine after every Nth keyframe: each step still lies in window / N refined windows, and the
+  // thread's CPU falls N-fold (KITTI at 10 Hz makes every frame a keyframe).
+  int every_keyframes = 3;
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
@@ -75,14 +78,18 @@ class WindowedRefiner {
   void add_keyframe(WindowKeyframe keyframe);
   /// A finished refinement, if any (oldest first).
   std::optional<WindowResult> take_result();
+  /// Queues the window now if keyframes were added since the last one was (the end of a learn).
+  void refine_pending();
   /// Waits until every queued refinement has finished.
   void drain();
 
  private:
   void run();
+  void queue_window();
   WindowConfig config_;
   ipc::StereoCalibration calibration_;
   std::deque<WindowKeyframe> window_;
+  int unrefined_ = 0;  // keyframes added since the last window was queued
   std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<std::vector<WindowKeyframe>> jobs_;
