@@ -21,6 +21,19 @@ Transform known_motion() {
   return Transform::exp((Vector6d() << 0.4, -0.1, 1.2, 0.02, -0.05, 0.01).finished());
 }
 
+// A landmark seen in the current stereo pair, with pixel noise drawn from px.
+StereoObservation observe(const Eigen::Vector3d& p_ref, const Transform& T_cur_ref, double sigma,
+                          std::normal_distribution<double>& px, std::mt19937& rng) {
+  const Eigen::Vector3d p = T_cur_ref * p_ref;
+  StereoObservation o;
+  o.p_ref = p_ref;
+  o.u = kCal.fx * p.x() / p.z() + kCal.cx + px(rng);
+  o.v = kCal.fy * p.y() / p.z() + kCal.cy + px(rng);
+  o.u_right = kCal.fx * (p.x() - kCal.baseline_m) / p.z() + kCal.cx + px(rng);
+  o.sigma_px = sigma;
+  return o;
+}
+
 TEST(Mlesac, RecoversAKnownTransformWithHalfTheCorrespondencesWrong) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> xy(-8.0, 8.0), depth(3.0, 25.0), junk(-20.0, 20.0);
@@ -55,14 +68,8 @@ TEST(PoseRefiner, ConvergesFromAPerturbedStartUnderOutliers) {
   const Transform T_cur_ref = known_motion();
   std::vector<StereoObservation> obs;
   for (int i = 0; i < 150; ++i) {
-    const Eigen::Vector3d p_ref(xy(rng), xy(rng), depth(rng));
-    const Eigen::Vector3d p = T_cur_ref * p_ref;
-    StereoObservation o;
-    o.p_ref = p_ref;
-    o.u = kCal.fx * p.x() / p.z() + kCal.cx + px(rng);
-    o.v = kCal.fy * p.y() / p.z() + kCal.cy + px(rng);
-    o.u_right = kCal.fx * (p.x() - kCal.baseline_m) / p.z() + kCal.cx + px(rng);
-    o.sigma_px = 0.5;
+    StereoObservation o =
+        observe(Eigen::Vector3d(xy(rng), xy(rng), depth(rng)), T_cur_ref, 0.5, px, rng);
     if (i % 10 == 0) {
       o.u += bad(rng);  // 10% gross outliers
       o.v += bad(rng);
@@ -105,14 +112,7 @@ TEST(PoseRefiner, CovarianceMatchesTheSpreadOfEstimatesOverNoise) {
   for (int k = 0; k < draws; ++k) {
     std::vector<StereoObservation> obs;
     for (const auto& p_ref : landmarks) {
-      const Eigen::Vector3d p = T_cur_ref * p_ref;
-      StereoObservation o;
-      o.p_ref = p_ref;
-      o.u = kCal.fx * p.x() / p.z() + kCal.cx + px(rng);
-      o.v = kCal.fy * p.y() / p.z() + kCal.cy + px(rng);
-      o.u_right = kCal.fx * (p.x() - kCal.baseline_m) / p.z() + kCal.cx + px(rng);
-      o.sigma_px = sigma;
-      obs.push_back(o);
+      obs.push_back(observe(p_ref, T_cur_ref, sigma, px, rng));
     }
     const auto r = refine_pose(T_cur_ref, obs, kCal, config);
     ASSERT_TRUE(r.ok);
