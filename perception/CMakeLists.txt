@@ -21,6 +21,7 @@ add_library(homeward_perception
   src/trajectory_eval.cpp
   src/pose_graph.cpp
   src/map_store.cpp
+  src/stereo_reprojection.cpp
   src/windowed_refinement.cpp
   ${HOMEWARD_MAP_PROTO_SRCS}
 )

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "homeward/common/clock.hpp"
+#include "homeward/perception/stereo_reprojection.hpp"
 
 namespace homeward::perception {
 
@@ -28,44 +29,37 @@ void WindowConfig::validate(const ConfigNode& n) const {
 
 namespace {
 
-// Stereo reprojection of a free landmark (in the window's first frame) into keyframe k.
-struct BaReprojection {
-  BaReprojection(double u, double v, double ur, double sigma, const ipc::StereoCalibration& c,
-                 bool has_right)
-      : u_(u), v_(v), ur_(ur), w_(1.0 / sigma), c_(c), has_right_(has_right) {}
-  template <class T>
-  bool operator()(const T* q, const T* t, const T* point, T* r) const {
-    const Eigen::Quaternion<T> quat(q[3], q[0], q[1], q[2]);
-    const Eigen::Matrix<T, 3, 1> p = quat * Eigen::Matrix<T, 3, 1>(point[0], point[1], point[2]) +
-                                     Eigen::Matrix<T, 3, 1>(t[0], t[1], t[2]);
-    return project(p, r);
-  }
-  template <class T>
-  bool project(const Eigen::Matrix<T, 3, 1>& p, T* r) const {
-    if (p.z() <= T(1e-3)) {
-      r[0] = r[1] = r[2] = T(1e3);
-      return true;
-    }
-    const T iz = T(1.0) / p.z();
-    r[0] = (T(c_.fx) * p.x() * iz + T(c_.cx) - T(u_)) * T(w_);
-    r[1] = (T(c_.fy) * p.y() * iz + T(c_.cy) - T(v_)) * T(w_);
-    r[2] = has_right_ ? (T(c_.fx) * (p.x() - T(c_.baseline_m)) * iz + T(c_.cx) - T(ur_)) * T(w_)
-                      : T(0.0);
+// Stereo reprojection of a free landmark (in the window's first frame) into keyframe k, with
+// the analytic Jacobians of stereo_reprojection.hpp.
+class BaReprojection final : public ceres::SizedCostFunction<3, 4, 3, 3> {
+ public:
+  BaReprojection(const StereoMeasurement& m, const ipc::StereoCalibration& c) : m_(m), c_(c) {}
+  bool Evaluate(double const* const* x, double* r, double** J) const override {
+    stereo_reprojection(x[0], x[1], x[2], m_, c_, r, J != nullptr ? J[0] : nullptr,
+                        J != nullptr ? J[1] : nullptr, J != nullptr ? J[2] : nullptr);
     return true;
   }
-  double u_, v_, ur_, w_;
+
+ private:
+  StereoMeasurement m_;
   ipc::StereoCalibration c_;
-  bool has_right_;
 };
 
 // The same, observed in the fixed first keyframe (identity pose).
-struct BaReprojectionFixed {
-  explicit BaReprojectionFixed(const BaReprojection& f) : f_(f) {}
-  template <class T>
-  bool operator()(const T* point, T* r) const {
-    return f_.project(Eigen::Matrix<T, 3, 1>(point[0], point[1], point[2]), r);
+class BaReprojectionFixed final : public ceres::SizedCostFunction<3, 3> {
+ public:
+  BaReprojectionFixed(const StereoMeasurement& m, const ipc::StereoCalibration& c) : m_(m), c_(c) {}
+  bool Evaluate(double const* const* x, double* r, double** J) const override {
+    static constexpr double kIdentity[4] = {0.0, 0.0, 0.0, 1.0};
+    static constexpr double kZero[3] = {0.0, 0.0, 0.0};
+    stereo_reprojection(kIdentity, kZero, x[0], m_, c_, r, nullptr, nullptr,
+                        J != nullptr ? J[0] : nullptr);
+    return true;
   }
-  BaReprojection f_;
+
+ private:
+  StereoMeasurement m_;
+  ipc::StereoCalibration c_;
 };
 
 // A relative-pose prior between consecutive keyframes, for steps VO could not link by shared
@@ -149,6 +143,7 @@ WindowResult refine_window(const std::vector<WindowKeyframe>& w, const ipc::Ster
     t[k] = {T_k_0[k].r().x(), T_k_0[k].r().y(), T_k_0[k].r().z()};
   }
   std::vector<std::array<double, 3>> points(base[K]);
+  std::vector<double*> point_blocks;
   std::vector<bool> initialised(base[K], false);
   ceres::Problem::Options popts;
   popts.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -170,17 +165,15 @@ WindowResult refine_window(const std::vector<WindowKeyframe>& w, const ipc::Ster
         initialised[root] = true;
         ++result.tracks;
       }
-      const BaReprojection f(lm.left_px[i].x(), lm.left_px[i].y(), lm.right_u[i],
-                             cfg.pixel_sigma_px * std::pow(1.2, lm.octave[i]), cal, lm.stereo(i));
+      const StereoMeasurement m{lm.left_px[i].x(), lm.left_px[i].y(), lm.right_u[i],
+                                cfg.pixel_sigma_px * std::pow(1.2, lm.octave[i]), lm.stereo(i)};
       if (k == 0) {
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<BaReprojectionFixed, 3, 3>(new BaReprojectionFixed(f)),
-            &loss, points[root].data());
+        problem.AddResidualBlock(new BaReprojectionFixed(m, cal), &loss, points[root].data());
       } else {
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<BaReprojection, 3, 4, 3, 3>(new BaReprojection(f)),
-            &loss, q[k].data(), t[k].data(), points[root].data());
+        problem.AddResidualBlock(new BaReprojection(m, cal), &loss, q[k].data(), t[k].data(),
+                                 points[root].data());
       }
+      point_blocks.push_back(points[root].data());
       ++result.observations;
     }
   }
@@ -205,6 +198,19 @@ WindowResult refine_window(const std::vector<WindowKeyframe>& w, const ipc::Ster
   }
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_SCHUR;
+  // The Schur complement's elimination order given outright, landmarks first and poses last,
+  // instead of Ceres searching the problem's graph for an independent set on every window.
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (double* point : point_blocks) {
+    ordering->AddElementToGroup(point, 0);
+  }
+  for (std::size_t k = 1; k < K; ++k) {
+    if (problem.HasParameterBlock(q[k].data())) {
+      ordering->AddElementToGroup(q[k].data(), 1);
+      ordering->AddElementToGroup(t[k].data(), 1);
+    }
+  }
+  options.linear_solver_ordering = ordering;
   options.max_num_iterations = cfg.max_iterations;
   options.num_threads = 1;
   options.logging_type = ceres::SILENT;
