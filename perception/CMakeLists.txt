@@ -6,6 +6,7 @@ add_library(homeward_perception
   src/stereo_landmarks.cpp
   src/stereo_block_matching.cpp
   src/descriptor_matching.cpp
+  src/stereo_front_end.cpp
   src/mlesac.cpp
   src/pose_refiner.cpp
   src/visual_odometry.cpp

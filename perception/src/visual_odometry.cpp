@@ -8,7 +8,6 @@
 #include <opencv2/features2d.hpp>
 
 #include "homeward/common/clock.hpp"
-#include "homeward/perception/stereo_block_matching.hpp"
 
 namespace homeward::perception {
 
@@ -106,7 +105,7 @@ std::vector<Eigen::Vector2f> as_float(const std::vector<Eigen::Vector2d>& px) {
 std::pair<MatchPairs, MatchPairs> VisualOdometry::match_to_reference(
     const StereoLandmarks& ref, const StereoLandmarks& cur, const MonoFeatures& cur_mono,
     const ipc::StereoCalibration& calibration, const Transform& prior) const {
-  const MatchCriteria criteria{extractor_->norm_type(), config_.match_ratio,
+  const MatchCriteria criteria{front_end_->norm_type(), config_.match_ratio,
                                static_cast<double>(config_.max_match_distance)};
   const std::vector<Eigen::Vector2f> ref_px = predicted_px(ref, prior, calibration);
   const std::vector<Eigen::Vector2f> cur_px = as_float(cur.left_px);
@@ -119,12 +118,9 @@ std::pair<MatchPairs, MatchPairs> VisualOdometry::match_to_reference(
     }
   }
   auto match = [&](const cv::Mat& current, const std::vector<Eigen::Vector2f>& px, bool guided) {
-    if (!guided) {
-      return match_descriptors(ref.descriptors, current, criteria);
-    }
     const GuidedSearch search{&ref_px, &px, static_cast<float>(config_.match_radius_px),
                               static_cast<int>(extent.x()), static_cast<int>(extent.y())};
-    return match_descriptors_near(ref.descriptors, current, criteria, search);
+    return front_end_->match(ref.descriptors, current, criteria, guided ? &search : nullptr);
   };
   // Guided by the prior's projection where it predicts well; where it finds too few (a prior
   // gone wrong after a failure, a sudden turn), every pair is compared instead.
@@ -155,32 +151,17 @@ std::pair<MatchPairs, MatchPairs> VisualOdometry::match_to_reference(
 }
 
 VisualOdometry::VisualOdometry(const VoConfig& config)
-    : config_(config),
-      extractor_(make_feature_extractor(config.features)),
-      block_matcher_(std::make_unique<StereoBlockMatcher>(config.stereo)) {}
-
-VisualOdometry::~VisualOdometry() = default;
+    : config_(config), front_end_(make_cpu_front_end(config.features, config.stereo)) {}
 
 StereoLandmarks VisualOdometry::landmarks_of(const ipc::StereoFrame& frame, VoTiming& timing,
                                              MonoFeatures* mono) {
   const cv::Mat left(frame.height, frame.width, CV_8UC1, const_cast<uint8_t*>(frame.left));
   const cv::Mat right(frame.height, frame.width, CV_8UC1, const_cast<uint8_t*>(frame.right));
-  int64_t t0 = monotonic_now_ns();
-  const Features fl = extractor_->extract(left);
-  timing.extraction_left_ms = ms_since(t0);
-  if (config_.stereo.method == "block") {
-    t0 = monotonic_now_ns();
-    StereoLandmarks lm = block_matcher_->match(fl, left, right, frame.calibration, mono);
-    timing.stereo_ms = ms_since(t0);
-    return lm;
-  }
-  t0 = monotonic_now_ns();
-  const Features fr = extractor_->extract_candidates(right);
-  timing.extraction_right_ms = ms_since(t0);
-  t0 = monotonic_now_ns();
-  StereoLandmarks lm = match_stereo(fl, fr, frame.calibration, config_.stereo,
-                                    extractor_->norm_type(), left, right, mono);
-  timing.stereo_ms = ms_since(t0);
+  FrontEndTiming t;
+  StereoLandmarks lm = front_end_->landmarks(left, right, frame.calibration, mono, t);
+  timing.extraction_left_ms = t.extraction_left_ms;
+  timing.extraction_right_ms = t.extraction_right_ms;
+  timing.stereo_ms = t.stereo_ms;
   return lm;
 }
 
@@ -349,7 +330,7 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
       // refinement's tracks use.
       const StereoLandmarks distant =
           triangulate_from_motion(keyframe_->mono, mono, r.T_frame_keyframe, frame.calibration,
-                                  config_.motion, extractor_->norm_type());
+                                  config_.motion, front_end_->norm_type());
       r.motion_landmarks = static_cast<int>(distant.size());
       append(current, distant);
     }

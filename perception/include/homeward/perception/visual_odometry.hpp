@@ -1,10 +1,12 @@
 #pragma once
-// Stereo visual odometry, frame to keyframe (Warren et al. 2019, IV-A, with OpenCV and Ceres in
-// place of GPU SURF and STEAM): every frame's stereo landmarks are matched to the last
-// keyframe's by descriptor; MLESAC over minimal sets of 3 landmark correspondences gives the
-// relative transform and the inliers; Ceres refines the pose against the keyframe's landmarks
-// (held fixed) under a robust loss. A frame becomes a keyframe when the inliers drop below a
-// minimum or the motion since the keyframe exceeds a translation or rotation threshold.
+// Stereo visual odometry, frame to keyframe (Warren et al. 2019, IV-A, with ORB on the CPU in
+// place of GPU SURF and STEAM): every frame's stereo landmarks (stereo_front_end.hpp) are
+// matched to the last keyframe's by descriptor, each looked for near where the motion prior
+// projects it; MLESAC over minimal sets of 3 landmark correspondences gives the relative
+// transform and the inliers; Levenberg-Marquardt on SE(3) refines the pose against the
+// keyframe's landmarks (held fixed) under a robust loss. A frame becomes a keyframe when the
+// inliers drop below a minimum or the motion since the keyframe exceeds a translation or
+// rotation threshold.
 
 #include <cstdint>
 #include <memory>
@@ -19,6 +21,7 @@
 #include "homeward/perception/mlesac.hpp"
 #include "homeward/perception/motion_triangulation.hpp"
 #include "homeward/perception/pose_refiner.hpp"
+#include "homeward/perception/stereo_front_end.hpp"
 #include "homeward/perception/stereo_landmarks.hpp"
 
 namespace homeward::perception {
@@ -90,12 +93,9 @@ struct VoResult {
   VoTiming timing;
 };
 
-class StereoBlockMatcher;
-
 class VisualOdometry {
  public:
   explicit VisualOdometry(const VoConfig& config);
-  ~VisualOdometry();
 
   /// Processes one rectified pair. The first frame becomes the first keyframe.
   VoResult process(const ipc::StereoFrame& frame);
@@ -129,8 +129,7 @@ class VisualOdometry {
                                                        const Transform& prior) const;
 
   VoConfig config_;
-  std::unique_ptr<FeatureExtractor> extractor_;
-  std::unique_ptr<StereoBlockMatcher> block_matcher_;
+  std::unique_ptr<StereoFrontEnd> front_end_;
   std::unique_ptr<Keyframe> keyframe_;
   uint64_t next_id_ = 0;
   Transform last_T_frame_keyframe_;
