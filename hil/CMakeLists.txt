@@ -23,6 +23,7 @@ target_sources(homeward_hil_sim PRIVATE
   src/sitl_json.cpp
   src/ardupilot_sitl.cpp
   src/child_process.cpp
+  src/shipped_file.cpp
   src/mission_plan.cpp
   src/sim_gimbal.cpp
   src/scenario.cpp

@@ -130,7 +130,7 @@ add_dependencies(test_perception_process homeward-perception homeward-camera)
 
 homeward_test(test_hil
   SOURCES hil/test_world_renderer.cpp hil/test_vehicle_gimbal.cpp hil/test_sim_devices.cpp
-    hil/test_sitl_bridge.cpp
+    hil/test_sitl_bridge.cpp hil/test_shipped_file.cpp
   LIBS homeward::hil_sim)
 homeward_test(test_hil_mission
   SOURCES hil/test_lockstep_mission.cpp hil/test_mission_judge.cpp hil/test_mission_cli.cpp

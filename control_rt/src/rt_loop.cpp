@@ -42,6 +42,8 @@ void RtLoop::start() {
     return;
   }
   stop_ = false;
+  prepared_.store(false, std::memory_order_relaxed);
+  warning_.clear();  // before the thread exists: nothing else reads or writes it now
   thread_ = std::thread([this] { run(); });
 }
 
@@ -95,8 +97,14 @@ void RtLoop::prepare() {
   }
 }
 
+const std::string& RtLoop::warning() const {
+  static const std::string kNotYet;
+  return prepared_.load(std::memory_order_acquire) ? warning_ : kNotYet;
+}
+
 void RtLoop::run() {
   prepare();
+  prepared_.store(true, std::memory_order_release);
   const int64_t period = static_cast<int64_t>(1e9 / options_.rate_hz);
   int64_t deadline = monotonic_now_ns() + period;
   uint64_t cycle = 0;

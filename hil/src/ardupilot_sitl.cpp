@@ -16,6 +16,7 @@
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/mavlink/constants.hpp"
 #include "homeward/drivers/mavlink/messages.hpp"
+#include "homeward/hil/shipped_file.hpp"
 
 namespace homeward::hil {
 
@@ -47,9 +48,7 @@ std::unique_ptr<drivers::SerialPort> connect_port(int port, ChildProcess& proces
 
 }  // namespace
 
-std::string homeward_parm_path() {
-  return std::string(HOMEWARD_SOURCE_DIR) + "/config/ardupilot/homeward.parm";
-}
+std::string homeward_parm_path() { return shipped_file("config/ardupilot/homeward.parm"); }
 
 ArduPilotSitl::ArduPilotSitl(const SimAutopilotConfig& config, const VehicleConfig& vehicle,
                              const Site& site, const std::string& work_dir)

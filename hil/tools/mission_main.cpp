@@ -18,6 +18,7 @@
 #include "homeward/hil/mission_report.hpp"
 #include "homeward/hil/realtime_mission.hpp"
 #include "homeward/hil/report_plots.hpp"
+#include "homeward/hil/shipped_file.hpp"
 
 namespace {
 
@@ -217,8 +218,7 @@ int main(int argc, char** argv) {
   if (!fault_list.empty()) {
     try {
       if (scenario_path.empty()) {
-        scenario_path =
-            homeward::hil::executable_dir() + "/../../config/scenarios/faults-base.yaml";
+        scenario_path = homeward::hil::shipped_file("config/scenarios/faults-base.yaml");
       }
       const std::vector<std::string> types = parse_fault_kinds(fault_list);
       const auto base = with_backend(homeward::hil::load_scenario(scenario_path));

@@ -774,7 +774,8 @@ int return_cpu(const std::string& dataset, int keyframes, int landmarks_per_keyf
 // A second pass against a learned map: VO on the live frames, each live keyframe localised
 // against the map around the chain's trunk, one CSV row per frame.
 int return_pass(const std::string& dataset, const std::string& map_dir, const std::string& out_path,
-                const std::string& frames, bool reverse, int window, double threaded_hz) {
+                const std::string& frames, const std::string& resize, bool reverse, int window,
+                double threaded_hz) {
   if (!fs::is_directory(map_dir)) {
     throw std::runtime_error(
         map_dir + (fs::exists(map_dir) ? ": is not a directory" : ": no such map directory"));
@@ -792,7 +793,7 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
                              std::to_string(report.segments) + " segments (" +
                              std::to_string(report.problems.size()) + " problems above)");
   }
-  drivers::SourceOptions options = source_options(frames, "", "");
+  drivers::SourceOptions options = source_options(frames, resize, "");
   options.reverse = reverse;
   auto source = drivers::open_stereo_source(dataset, options);
   perception::VoConfig vo_config;
@@ -822,20 +823,20 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   int localized_frames = 0;
   int64_t tick = 0;
   std::vector<double> frames_late;
-  const int64_t period_ns =
-      threaded_hz > 0.0 ? static_cast<int64_t>(1e9 / threaded_hz) : int64_t{0};
-  int64_t next_wall = monotonic_now_ns();
-  while (source->next(*frame)) {
-    if (period_ns > 0) {
-      next_wall += period_ns;
-      const int64_t wait = next_wall - monotonic_now_ns();
-      if (wait > 0) {
-        std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
-      }
+  FramePacer pacer(threaded_hz);
+  double decode_cpu_ms = 0.0;
+  const double cpu0 = cpu_seconds();
+  for (;;) {
+    const double d0 = thread_cpu_ms();
+    if (!source->next(*frame)) {
+      break;
     }
+    decode_cpu_ms += thread_cpu_ms() - d0;
+    pacer.wait_for_frame();
     tick += kNsPerSecond / 10;  // the chain sees time moving forward, whatever the order
     const auto r = vo.process(*frame);
     tracker.on_frame(r, vo, frame->calibration, tick);
+    pacer.frame_done();
     if (tracker.applied().arrived && !tracker.applied().placement) {
       localisation_ms.push_back(tracker.applied().ms);
       frames_late.push_back(tracker.applied().frames_late);
@@ -871,8 +872,21 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
     throw std::runtime_error(out_path + ": writing failed");
   }
   out_file.commit();
+  tracker.wait_idle();
+  const double cpu_per_frame_ms = (1e3 * (cpu_seconds() - cpu0) - decode_cpu_ms) / std::max(1, n);
   std::printf("frames %d, localised %d (%.1f%%), map of %zu vertices\n", n, localized_frames,
               n > 0 ? 100.0 * localized_frames / n : 0.0, graph.vertex_count());
+  std::printf(
+      "process CPU %.1f ms per frame, localisation worker included, decoding the files "
+      "excluded (%.1f ms per frame)\n",
+      cpu_per_frame_ms, decode_cpu_ms / std::max(1, n));
+  if (threaded_hz > 0.0) {
+    std::printf(
+        "paced at %.0f Hz: %d of %d frames not done within their %.1f ms period; the "
+        "process used %.0f%% of one core\n",
+        threaded_hz, pacer.late(), n, 1e3 / threaded_hz,
+        100.0 * cpu_per_frame_ms * threaded_hz / 1e3);
+  }
   std::printf(
       "localisation per keyframe, window of %d vertices: median %.1f ms, p99 %.1f ms "
       "(%zu keyframes)\n",
@@ -958,6 +972,8 @@ int main(int argc, char** argv) {
   return_cmd->add_option("--out", r_out, "per-frame CSV to write")->required();
   return_cmd->add_option("--frames", r_frames, "frames A:B[:STRIDE]");
   return_cmd->add_flag("--reverse", r_reverse, "play the frames last first");
+  std::string r_resize;
+  return_cmd->add_option("--resize", r_resize, "WIDTHxHEIGHT (as the map was learnt)");
   int r_window = 3;
   return_cmd->add_option("--window", r_window, "privileged vertices either side of the trunk")
       ->check(CLI::Range(0, 20));
@@ -972,7 +988,8 @@ int main(int argc, char** argv) {
   cv::setNumThreads(1);
   try {
     if (return_cmd->parsed()) {
-      return return_pass(r_dataset, r_map, r_out, r_frames, r_reverse, r_window, r_threaded_hz);
+      return return_pass(r_dataset, r_map, r_out, r_frames, r_resize, r_reverse, r_window,
+                         r_threaded_hz);
     }
     if (memory_cmd->parsed()) {
       const BenchmarkDir work(mem_map, mem_force);

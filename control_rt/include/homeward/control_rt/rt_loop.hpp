@@ -69,7 +69,9 @@ class RtLoop {
 
   /// Valid after join() or stop().
   const RtLoopStats& stats() const { return stats_; }
-  const std::string& warning() const { return warning_; }
+  /// What the loop could not get (SCHED_FIFO, mlock, pinning), empty until the loop thread has
+  /// finished setting itself up: the thread writes it, the owner reads it once published.
+  const std::string& warning() const;
 
  private:
   void run();
@@ -79,6 +81,7 @@ class RtLoop {
   Body body_;
   RtLoopStats stats_;
   std::string warning_;
+  std::atomic<bool> prepared_{false};  // release after warning_ is written, acquire to read it
   int dma_latency_fd_ = -1;
   std::atomic<bool> running_{false};
   std::atomic<bool> stop_{false};
