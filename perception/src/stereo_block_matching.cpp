@@ -43,8 +43,9 @@ void window_costs(const cv::Mat& left, const cv::Mat& right, const cv::Mat& righ
   for (int k = 0; k < n; ++k) {
     // The mean difference of the two windows, rounded to a grey level.
     const int diff = left_mean_sum - window_sum(right_integral, u_first + k, vr, h);
+    const float mean = static_cast<float>(diff) * inv_area;
     c.offset[static_cast<std::size_t>(k)] =
-        static_cast<int16_t>(std::lround(static_cast<float>(diff) * inv_area));
+        static_cast<int16_t>(mean + (mean >= 0.0f ? 0.5f : -0.5f));  // rounded, no libm call
   }
   uint16_t* cost = c.cost.data();
   const int16_t* off = c.offset.data();
@@ -145,7 +146,7 @@ std::vector<double> StereoBlockMatcher::columns(const Features& left, const cv::
   cv::pyrDown(right_image, right_half_);
   cv::integral(right_image, right_integral_, CV_32S);
   cv::integral(right_half_, right_half_integral_, CV_32S);
-  constexpr int kFineRadius = 3;
+  constexpr int kFineRadius = 2;  // the half-resolution minimum is within a pixel at full
   for (std::size_t i = 0; i < left.keypoints.size(); ++i) {
     const cv::Point2f& pt = left.keypoints[i].pt;
     const int ul = static_cast<int>(std::lround(pt.x));
