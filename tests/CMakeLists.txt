@@ -107,7 +107,8 @@ homeward_test(test_perception
     perception/test_localization_chain.cpp perception/test_return_memory.cpp
     perception/test_map_sessions.cpp perception/test_vehicle_state_history.cpp
     perception/test_perception_config.cpp perception/test_feature_matching.cpp
-  LIBS homeward::perception homeward::camera)
+    perception/test_rendered_vo.cpp
+  LIBS homeward::perception homeward::camera homeward::hil_sim)
 target_compile_definitions(test_perception PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 homeward_test(test_replay_return
