@@ -108,13 +108,13 @@ homeward_test(test_perception
     perception/test_map_sessions.cpp perception/test_vehicle_state_history.cpp
     perception/test_perception_config.cpp perception/test_feature_matching.cpp
     perception/test_rendered_vo.cpp
-  LIBS homeward::perception homeward::camera homeward::hil_sim)
+  LIBS homeward::perception homeward::camera homeward::hil_sim opencv_imgcodecs)
 target_compile_definitions(test_perception PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 homeward_test(test_replay_return
   SOURCES perception/test_replay_return.cpp perception/test_map_crash.cpp
     perception/test_replay_bad_input.cpp
-  LIBS homeward::perception opencv_imgcodecs opencv_imgproc)
+  LIBS homeward::perception homeward::hil_sim opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(test_replay_return PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HOMEWARD_REPLAY_BIN="$<TARGET_FILE:homeward-replay>")
 add_dependencies(test_replay_return homeward-replay)

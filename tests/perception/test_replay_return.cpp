@@ -20,21 +20,17 @@
 
 #include "../drivers/shared_data.hpp"
 #include "homeward/perception/trajectory_eval.hpp"
+#include "rendered_sequence.hpp"
 
 namespace homeward::perception {
 namespace {
 
-class ReplayReturn : public ::testing::TestWithParam<bool> {};
-
-TEST_P(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
-  const bool threaded = GetParam();
-  if (!test::have_kitti_seq1()) {
-    GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
-  }
+// Learns the even frames of a KITTI-layout sequence and localises the odd ones in reverse;
+// checks the localisation rate and the leaf-to-trunk error against the sequence's poses.txt.
+void fly_return(const std::string& data, const std::string& name, bool threaded) {
   const std::string tmp = ::testing::TempDir() + "homeward_return_" + std::to_string(getpid());
   std::filesystem::remove_all(tmp);
   std::filesystem::create_directories(tmp);
-  const std::string data = test::kitti_seq1_dir();
   const std::string bin = HOMEWARD_REPLAY_BIN;
   ASSERT_EQ(std::system((bin + " learn --dataset kitti:" + data + " --frames 0:51:2 --trajectory " +
                          tmp + "/learn.tum --map " + tmp + "/map > " + tmp + "/learn.log 2>&1")
@@ -86,11 +82,39 @@ TEST_P(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
   }
   EXPECT_EQ(within, localised) << "worst leaf-to-trunk error " << worst << " m";
   std::printf(
-      "return on kitti_odometry_seq1 (odd frames, reversed, %s): %d/%d localised, worst "
-      "leaf-to-trunk error %.3f m\n",
-      threaded ? "threaded at 10 Hz" : "inline", localised, rows, worst);
+      "return on %s (odd frames, reversed, %s): %d/%d localised, worst leaf-to-trunk error "
+      "%.3f m\n",
+      name.c_str(), threaded ? "threaded at 10 Hz" : "inline", localised, rows, worst);
   std::filesystem::remove_all(tmp);
 }
+
+class ReplayReturn : public ::testing::TestWithParam<bool> {};
+
+TEST_P(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
+  if (!test::have_kitti_seq1()) {
+    GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
+  }
+  fly_return(test::kitti_seq1_dir(), "kitti_odometry_seq1", GetParam());
+}
+
+// The same on a sequence the bench's renderer draws here (51 frames, 0.6 m apart over the
+// village, turning 1 degree a frame), so that a clone without the shared data flies the replay
+// tools' learn and return end to end too.
+class RenderedReplayReturn : public ::testing::TestWithParam<bool> {};
+
+TEST_P(RenderedReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
+  const std::string data =
+      ::testing::TempDir() + "homeward_rendered_kitti_" + std::to_string(getpid());
+  std::filesystem::remove_all(data);
+  test::RenderedSequence(51, 0.6, 0.0175).write_kitti(data);
+  fly_return(data, "a rendered sequence", GetParam());
+  std::filesystem::remove_all(data);
+}
+
+INSTANTIATE_TEST_SUITE_P(Localisation, RenderedReplayReturn, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& p) {
+                           return p.param ? "Threaded" : "Inline";
+                         });
 
 // The learn pipeline that flies (PerceptionCore with its windowed refinement, through the real
 // executable) on the whole shared sequence: the map it stores drifts no more than measured here
