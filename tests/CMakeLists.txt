@@ -121,7 +121,7 @@ add_dependencies(test_replay_return homeward-replay)
 
 homeward_test(test_perception_process
   SOURCES perception/test_perception_process.cpp
-  LIBS homeward::perception homeward::ipc
+  LIBS homeward::perception homeward::ipc homeward::hil_sim opencv_imgcodecs
   PROPERTIES RESOURCE_LOCK roudi)
 target_compile_definitions(test_perception_process PRIVATE
   HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -12,6 +12,7 @@
 #include "homeward/ipc/publisher.hpp"
 #include "homeward/ipc/subscriber.hpp"
 #include "homeward/perception/map_store.hpp"
+#include "rendered_sequence.hpp"
 
 namespace homeward::perception {
 namespace {
@@ -53,13 +54,12 @@ Seen watch(ipc::Subscriber<ipc::LocalizationSnapshot>& sub, pid_t camera, int64_
   return seen;
 }
 
-TEST_F(PerceptionProcess, LearnsAMapThenAfterARestartLocalisesTheWayBack) {
-  if (!test::have_kitti_seq1()) {
-    GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
-  }
+// Learns frames 0-29 of a KITTI-layout sequence through homeward-camera, stops the process,
+// and flies the odd frames back reversed through a new one that has the map only on disk.
+void learn_restart_return(const std::string& dataset_dir) {
   const std::string map = ::testing::TempDir() + "homeward_process_map_" + std::to_string(getpid());
   std::filesystem::remove_all(map);
-  const std::string kitti = "kitti:" + test::kitti_seq1_dir();
+  const std::string kitti = "kitti:" + dataset_dir;
   ipc::Subscriber<ipc::LocalizationSnapshot> sub(ipc::topics::kLocalizationSnapshot,
                                                  ipc::SubscriberOptions{.queue_capacity = 64});
   ipc::Publisher<ipc::OperatorCommand> operator_pub(ipc::topics::kOperatorCommand);
@@ -105,6 +105,24 @@ TEST_F(PerceptionProcess, LearnsAMapThenAfterARestartLocalisesTheWayBack) {
   // route (no checkpoint: this map never had a return), then every one is localised.
   EXPECT_GE(returned.localized, returned.snapshots - 4) << "relocalised after the restart";
   std::filesystem::remove_all(map);
+}
+
+TEST_F(PerceptionProcess, LearnsAMapThenAfterARestartLocalisesTheWayBack) {
+  if (!test::have_kitti_seq1()) {
+    GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
+  }
+  learn_restart_return(test::kitti_seq1_dir());
+}
+
+// The same on a sequence the bench's renderer writes here, so that a clone without the shared
+// data tests the process's restart too.
+TEST_F(PerceptionProcess, RenderedLearnsAMapThenAfterARestartLocalisesTheWayBack) {
+  const std::string data =
+      ::testing::TempDir() + "homeward_process_rendered_" + std::to_string(getpid());
+  std::filesystem::remove_all(data);
+  test::RenderedSequence(30, 0.6, 0.0175).write_kitti(data);
+  learn_restart_return(data);
+  std::filesystem::remove_all(data);
 }
 
 // A second homeward-perception on the same host is told that one runs, and by which pid, and
