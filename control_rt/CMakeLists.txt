@@ -15,6 +15,7 @@ add_library(homeward_control
   src/ground_station.cpp
   src/waypoint_file.cpp
   src/rt_loop.cpp
+  src/rt_readiness.cpp
   src/syscall_counter.cpp
 )
 add_library(homeward::control ALIAS homeward_control)

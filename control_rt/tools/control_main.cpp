@@ -1,5 +1,6 @@
 // homeward-control --config FILE [--serial DEVICE] [--can BUS] [--return-speed V]
 //                  [--altitude-offset M] [--profile ardupilot|px4]
+// homeward-control --check [--config FILE] [--roudi-config FILE]
 // The hard-real-time control process. RouDi must be running.
 
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -10,18 +11,46 @@
 
 #include <cerrno>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 
 #include <CLI/CLI.hpp>
 
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/control_rt/control_process.hpp"
+#include "homeward/control_rt/rt_readiness.hpp"
 #include "homeward/drivers/serial/tcp_stream.hpp"
 #include "homeward/ipc/runtime.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
+
+// homeward-control --check: one line per fact, its verdict and the fix.
+int print_rt_check(const std::string& config_path, std::string roudi_config) {
+  homeward::control::ControlConfig config;
+  if (!config_path.empty()) {
+    config = homeward::control::load_control_config(config_path);
+  }
+  if (::access(roudi_config.c_str(), R_OK) != 0 && ::access("config/roudi.toml", R_OK) == 0) {
+    roudi_config = "config/roudi.toml";  // the source tree's, when run from it
+  }
+  const auto facts =
+      homeward::control::gather_rt_facts(config.rt.priority, config.rt.cpu, roudi_config);
+  bool ready = true;
+  for (const auto& c : homeward::control::judge_rt_readiness(facts)) {
+    using V = homeward::control::RtCheck::Verdict;
+    const char* verdict = c.verdict == V::kOk ? "ok  " : c.verdict == V::kWarn ? "warn" : "FAIL";
+    std::printf("%s  %-24s %s\n", verdict, c.name.c_str(), c.value.c_str());
+    if (!c.advice.empty()) {
+      std::printf("      %-24s -> %s\n", "", c.advice.c_str());
+    }
+    ready = ready && c.verdict != V::kFail;
+  }
+  std::printf("%s\n", ready ? "ready: the loop can get SCHED_FIFO and locked memory here"
+                            : "not ready: fix the FAIL lines first");
+  return ready ? 0 : 1;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -29,7 +58,14 @@ int main(int argc, char** argv) {
   std::string config_path;
   std::string serial;
   std::string can;
-  app.add_option("--config", config_path, "control configuration (YAML)")->required();
+  app.add_option("--config", config_path, "control configuration (YAML)");
+  bool check = false;
+  app.add_flag("--check", check,
+               "judge this machine for the real-time loop (kernel, isolated CPUs, limits, "
+               "governors) and exit: 0 ready, 1 not");
+  std::string roudi_config = "/etc/homeward/roudi.toml";
+  app.add_option("--roudi-config", roudi_config,
+                 "with --check: RouDi's pool configuration, to size the memlock limit");
   app.add_option("--serial", serial, "autopilot serial device (overrides autopilot.device)");
   app.add_option("--can", can, "gimbal CAN bus: socketcan:IFACE or ucan:PATH");
   double return_speed = 0.0;
@@ -57,6 +93,13 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   // The log is for the operator and the service manager: stderr, as every homeward process.
   spdlog::set_default_logger(spdlog::stderr_color_mt("homeward-control"));
+  if (check) {
+    return print_rt_check(config_path, roudi_config);
+  }
+  if (config_path.empty()) {
+    spdlog::error("homeward-control: --config is required");
+    return 2;
+  }
   try {
     auto config = homeward::control::load_control_config(config_path);
     if (!serial.empty()) {
