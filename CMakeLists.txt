@@ -58,3 +58,29 @@ if(HOMEWARD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# Installing on a vehicle (cmake --install, or the Debian package ./homeward package makes):
+# the companion's processes and tools in bin/, their configuration in /etc/homeward, the shipped
+# data (scenarios, ArduPilot parameters) in share/homeward, and the systemd units and udev and
+# networkd examples of deploy/ (README, "Deploying on a vehicle").
+include(GNUInstallDirs)
+install(TARGETS homeward-perception homeward-control homeward-camera homeward-gcs homeward-replay
+                homeward-rtbench
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES config/control.yaml config/perception.yaml config/roudi.toml
+        DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/homeward)
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/homeward/config)
+install(DIRECTORY deploy/ DESTINATION ${CMAKE_INSTALL_DATADIR}/homeward/deploy)
+install(FILES deploy/homeward-roudi.service deploy/homeward-perception.service
+              deploy/homeward-control.service
+        DESTINATION lib/systemd/system)
+
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME homeward)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_CONTACT "homeward developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "visual teach and repeat for multirotors: home without GPS")
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # the library packages from the binaries' NEEDED entries
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "iceoryx")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+include(CPack)

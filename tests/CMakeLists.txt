@@ -145,3 +145,9 @@ homeward_test(test_fault_matrix
   LIBS homeward::hil_mission
   PROPERTIES TIMEOUT 300)
 target_compile_definitions(test_fault_matrix PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The deployment kit's systemd units, read by systemd itself.
+add_test(NAME deploy_units_verify
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/deploy/verify_units.sh ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+set_tests_properties(deploy_units_verify PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
