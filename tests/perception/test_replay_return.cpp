@@ -117,9 +117,10 @@ INSTANTIATE_TEST_SUITE_P(Localisation, RenderedReplayReturn, ::testing::Values(f
                          });
 
 // The learn pipeline that flies (PerceptionCore with its windowed refinement, through the real
-// executable) on the whole shared sequence: the map it stores drifts no more than measured here
-// (0.96% refined, 0.97% online) with a margin; the bar is 0.9%.
-TEST(ReplayLearn, TheRefinedMapOfTheSharedSequenceDriftsAtMostOnePointTwoPercent) {
+// executable) on the whole shared sequence: the map it stores drifts at most 0.9% (0.81% refined,
+// 0.88% online measured; the refinement runs in its thread, so which windows land before the
+// end varies a little with the machine's load: the online bound keeps a margin).
+TEST(ReplayLearn, TheRefinedMapOfTheSharedSequenceDriftsAtMostPointNinePercent) {
   if (!test::have_kitti_seq1()) {
     GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
   }
@@ -146,8 +147,8 @@ TEST(ReplayLearn, TheRefinedMapOfTheSharedSequenceDriftsAtMostOnePointTwoPercent
   }
   ASSERT_GE(online, 0.0) << "no online drift line";
   ASSERT_GE(refined, 0.0) << "no refined drift line";
-  EXPECT_LE(online, 1.2);
-  EXPECT_LE(refined, 1.2);
+  EXPECT_LE(online, 1.0);
+  EXPECT_LE(refined, 0.9);
   std::filesystem::remove_all(tmp);
 }
 
