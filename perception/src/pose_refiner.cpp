@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 
 #include "homeward/common/so3.hpp"
+#include "homeward/perception/stereo_reprojection.hpp"
 
 namespace homeward::perception {
 
@@ -24,31 +25,24 @@ namespace {
 
 // One observation's whitened residual r = (predicted - measured) / sigma in (u, v, u_right) and
 // its Jacobian with respect to a left perturbation xi = [rho; phi] of T_cur_ref: for
-// p = T_cur_ref p_ref, dp/dxi = [I, -p^] (Barfoot, eq. 7.86), chained with the pinhole's
-// derivative of each image coordinate. Returns false when the point is behind the camera.
+// p = T_cur_ref p_ref, dp/dxi = [I, -p^] (Barfoot, eq. 7.86), chained with the stereo pinhole's
+// d r / d p (stereo_reprojection.hpp, the bundle adjustment's measurement model, evaluated at
+// the identity pose on the transformed point). Returns false when the point is behind the camera.
 bool residual(const Transform& T, const StereoObservation& o, const ipc::StereoCalibration& c,
               Eigen::Vector3d& r, Eigen::Matrix<double, 3, 6>& J) {
   const Eigen::Vector3d p = T * o.p_ref;
   if (p.z() <= 1e-3) {
     return false;
   }
-  const double iz = 1.0 / p.z();
-  const double w = 1.0 / o.sigma_px;
-  const double xr = p.x() - c.baseline_m;
-  r.x() = (c.fx * p.x() * iz + c.cx - o.u) * w;
-  r.y() = (c.fy * p.y() * iz + c.cy - o.v) * w;
-  r.z() = o.has_right ? (c.fx * xr * iz + c.cx - o.u_right) * w : 0.0;
-  Eigen::Matrix3d dpix_dp;
-  dpix_dp << c.fx * iz, 0.0, -c.fx * p.x() * iz * iz,  //
-      0.0, c.fy * iz, -c.fy * p.y() * iz * iz,         //
-      c.fx * iz, 0.0, -c.fx * xr * iz * iz;
-  if (!o.has_right) {
-    dpix_dp.row(2).setZero();
-  }
+  static constexpr double kIdentity[4] = {0.0, 0.0, 0.0, 1.0};
+  static constexpr double kZero[3] = {0.0, 0.0, 0.0};
+  const StereoMeasurement m{o.u, o.v, o.u_right, o.sigma_px, o.has_right};
+  Eigen::Matrix<double, 3, 3, Eigen::RowMajor> dr_dp;
+  stereo_reprojection(kIdentity, kZero, p.data(), m, c, r.data(), nullptr, nullptr, dr_dp.data());
   Eigen::Matrix<double, 3, 6> dp_dxi;
   dp_dxi.leftCols<3>().setIdentity();
   dp_dxi.rightCols<3>() = -so3::hat(p);
-  J = w * dpix_dp * dp_dxi;
+  J = dr_dp * dp_dxi;
   return true;
 }
 

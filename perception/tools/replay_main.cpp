@@ -73,11 +73,24 @@ double cpu_seconds() {
 
 // Frames at a camera's rate: frame k is handed over at k periods from the first; a frame whose
 // work ends after the next one was handed over is one a camera that does not wait would have
-// overwritten (a subscriber queue of one).
+// overwritten (a subscriber queue of one). Decoding the files is the replay's work, not
+// perception's (a camera hands over pixels): its CPU time is measured apart, to be left out of
+// the process's figure.
 class FramePacer {
  public:
   explicit FramePacer(double hz)
       : period_ns_(hz > 0.0 ? static_cast<int64_t>(1e9 / hz) : 0), start_(monotonic_now_ns()) {}
+  /// The next frame, decoded, at its time; false at the end of the source.
+  bool next(drivers::StereoSource& source, ipc::StereoFrame& frame) {
+    const double d0 = thread_cpu_ms();
+    if (!source.next(frame)) {
+      return false;
+    }
+    decode_cpu_ms_ += thread_cpu_ms() - d0;
+    wait_for_frame();
+    return true;
+  }
+  double decode_cpu_ms() const { return decode_cpu_ms_; }
   void wait_for_frame() {
     if (period_ns_ == 0) {
       return;
@@ -98,6 +111,7 @@ class FramePacer {
   int late() const { return late_; }
 
  private:
+  double decode_cpu_ms_ = 0.0;
   int64_t period_ns_;
   int64_t start_;
   int64_t due_ = 0;
@@ -394,16 +408,7 @@ int learn(const LearnOptions& o) {
   const double cpu0 = cpu_seconds();
   const int64_t wall0 = monotonic_now_ns();
   FramePacer pacer(o.threaded_hz);
-  double decode_cpu_ms = 0.0;
-  for (;;) {
-    // Decoding the files is the replay's work, not perception's (a camera hands over pixels):
-    // its CPU time is measured apart and left out of the process's figure.
-    const double d0 = thread_cpu_ms();
-    if (!source->next(*frame)) {
-      break;
-    }
-    decode_cpu_ms += thread_cpu_ms() - d0;
-    pacer.wait_for_frame();
+  while (pacer.next(*source, *frame)) {
     const int64_t t0 = monotonic_now_ns();
     const perception::FrameReport report = core->process(*frame, snapshot);
     frame_ms.push_back(static_cast<double>(monotonic_now_ns() - t0) / 1e6);
@@ -436,7 +441,8 @@ int learn(const LearnOptions& o) {
     throw std::runtime_error(source->error());
   }
   core->finish_refinement();
-  const double cpu_per_frame_ms = (1e3 * (cpu_seconds() - cpu0) - decode_cpu_ms) / std::max(1, n);
+  const double cpu_per_frame_ms =
+      (1e3 * (cpu_seconds() - cpu0) - pacer.decode_cpu_ms()) / std::max(1, n);
   const double wall_per_frame_ms =
       static_cast<double>(monotonic_now_ns() - wall0) / 1e6 / std::max(1, n);
   const perception::PoseGraph& graph = core->graph();
@@ -458,7 +464,7 @@ int learn(const LearnOptions& o) {
       n, keyframes, failures, percentile(vo_ms, 0.5), percentile(vo_ms, 0.99),
       percentile(frame_ms, 0.5), percentile(frame_ms, 0.99), cpu_per_frame_ms, wall_per_frame_ms);
   std::printf("process CPU excludes decoding the image files (%.1f ms per frame)\n",
-              decode_cpu_ms / std::max(1, n));
+              pacer.decode_cpu_ms() / std::max(1, n));
   if (o.threaded_hz > 0.0) {
     std::printf(
         "paced at %.0f Hz: %d of %d frames not done within their %.1f ms period (dropped by a "
@@ -824,15 +830,8 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   int64_t tick = 0;
   std::vector<double> frames_late;
   FramePacer pacer(threaded_hz);
-  double decode_cpu_ms = 0.0;
   const double cpu0 = cpu_seconds();
-  for (;;) {
-    const double d0 = thread_cpu_ms();
-    if (!source->next(*frame)) {
-      break;
-    }
-    decode_cpu_ms += thread_cpu_ms() - d0;
-    pacer.wait_for_frame();
+  while (pacer.next(*source, *frame)) {
     tick += kNsPerSecond / 10;  // the chain sees time moving forward, whatever the order
     const auto r = vo.process(*frame);
     tracker.on_frame(r, vo, frame->calibration, tick);
@@ -873,13 +872,14 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   }
   out_file.commit();
   tracker.wait_idle();
-  const double cpu_per_frame_ms = (1e3 * (cpu_seconds() - cpu0) - decode_cpu_ms) / std::max(1, n);
+  const double cpu_per_frame_ms =
+      (1e3 * (cpu_seconds() - cpu0) - pacer.decode_cpu_ms()) / std::max(1, n);
   std::printf("frames %d, localised %d (%.1f%%), map of %zu vertices\n", n, localized_frames,
               n > 0 ? 100.0 * localized_frames / n : 0.0, graph.vertex_count());
   std::printf(
       "process CPU %.1f ms per frame, localisation worker included, decoding the files "
       "excluded (%.1f ms per frame)\n",
-      cpu_per_frame_ms, decode_cpu_ms / std::max(1, n));
+      cpu_per_frame_ms, pacer.decode_cpu_ms() / std::max(1, n));
   if (threaded_hz > 0.0) {
     std::printf(
         "paced at %.0f Hz: %d of %d frames not done within their %.1f ms period; the "
