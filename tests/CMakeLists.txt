@@ -135,6 +135,7 @@ homeward_test(test_hil
   LIBS homeward::hil_sim)
 homeward_test(test_hil_mission
   SOURCES hil/test_lockstep_mission.cpp hil/test_mission_judge.cpp hil/test_mission_cli.cpp
+    hil/test_mission_report.cpp
   LIBS homeward::hil_mission
   PROPERTIES TIMEOUT 600)
 target_compile_definitions(test_hil_mission PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

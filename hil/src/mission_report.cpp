@@ -67,6 +67,40 @@ CrossTrack cross_track(const MissionRecord& r, double altitude_offset_m) {
   return out;
 }
 
+CornerSplit split_at_corners(const CrossTrack& xt, const MissionRecord& r,
+                             const std::vector<Eigen::Vector2d>& route, double corner_radius_m) {
+  // Each turning waypoint's station: where the learned path passes nearest to it.
+  const auto& path = r.learned_path;
+  std::vector<double> station(path.size(), 0.0);
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    station[i] = station[i - 1] + (path[i] - path[i - 1]).norm();
+  }
+  std::vector<double> corners;
+  for (std::size_t w = 1; w + 1 < route.size() && !path.empty(); ++w) {
+    const Eigen::Vector2d in = route[w] - route[w - 1], out = route[w + 1] - route[w];
+    if (in.norm() < 1e-6 || out.norm() < 1e-6 ||
+        in.normalized().dot(out.normalized()) > std::cos(20.0 * M_PI / 180.0)) {
+      continue;
+    }
+    std::size_t nearest = 0;
+    for (std::size_t i = 1; i < path.size(); ++i) {
+      if ((path[i].head<2>() - route[w]).norm() < (path[nearest].head<2>() - route[w]).norm()) {
+        nearest = i;
+      }
+    }
+    corners.push_back(station[nearest]);
+  }
+  std::vector<double> at_corners, on_straights;
+  for (std::size_t k = 0; k < xt.error_m.size(); ++k) {
+    bool corner = false;
+    for (double c : corners) {
+      corner = corner || std::abs(xt.station_m[k] - c) <= corner_radius_m;
+    }
+    (corner ? at_corners : on_straights).push_back(xt.error_m[k]);
+  }
+  return CornerSplit{stats_of(at_corners), stats_of(on_straights)};
+}
+
 KeyframeSample keyframe_sample(const MissionRecord& r, double t_s, const Eigen::Vector3d& p,
                                double yaw, const Eigen::Matrix3d& C_world_sensor, bool localised,
                                int inliers) {
@@ -162,6 +196,7 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
                          bool& pass) {
   const CrossTrack xt = cross_track(r, sc.return_altitude_offset_m);
   const Stats ct = stats_of(xt.error_m);
+  const CornerSplit split = split_at_corners(xt, r, sc.route_with_home());
   int localised = 0;
   std::vector<double> inliers;
   for (const auto& k : r.keyframes) {
@@ -217,7 +252,11 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
     << ", \"return_altitude_offset_m\": " << num(sc.return_altitude_offset_m) << "},\n";
   j << "  \"return\": {\"cross_track_m\": {\"rms\": " << num(ct.rms) << ", \"p95\": " << num(ct.p95)
     << ", \"max\": " << num(ct.max) << ", \"samples\": " << ct.count
-    << "}, \"home_error_m\": " << num(r.home_error_m)
+    << "}, \"cross_track_corner_max_m\": " << num(split.corners.max)
+    << ", \"cross_track_corner_rms_m\": " << num(split.corners.rms)
+    << ", \"cross_track_straight_rms_m\": " << num(split.straights.rms)
+    << ", \"cross_track_straight_max_m\": " << num(split.straights.max)
+    << ", \"home_error_m\": " << num(r.home_error_m)
     << ", \"home_error_horizontal_m\": " << num(r.home_error_horizontal_m) << "},\n";
   j << "  \"localization\": {\"keyframes\": " << r.keyframes.size()
     << ", \"localized\": " << localised << ", \"success_rate\": " << num(success)

@@ -37,6 +37,10 @@ void print_summary(const homeward::hil::Scenario& sc, const homeward::hil::Missi
               sc.route_length_m(), sc.altitude_m, sc.learn_speed_mps, sc.return_speed_mps);
   std::printf("cross-track: rms %.2f m, p95 %.2f m, max %.2f m (limits %.2f / %.2f m)\n", ct.rms,
               ct.p95, ct.max, sc.pass.cross_track_rms_m, sc.pass.cross_track_max_m);
+  const auto split = homeward::hil::split_at_corners(xt, r, sc.route_with_home());
+  std::printf(
+      "  at the corners: max %.2f m, rms %.2f m; on the straights: max %.2f m, rms %.2f m\n",
+      split.corners.max, split.corners.rms, split.straights.max, split.straights.rms);
   std::printf("home error: %.2f m (horizontal %.2f m, limit %.2f m)\n", r.home_error_m,
               r.home_error_horizontal_m, sc.pass.home_error_max_m);
   std::printf("localisation: %d of %zu return keyframes; VO failures %d of %d frames\n", localised,

@@ -113,6 +113,17 @@ struct CrossTrack {
 /// perpendicular to it: the y-z error of the paper.
 CrossTrack cross_track(const MissionRecord& r, double altitude_offset_m);
 
+/// The return's cross-track split where the paper reports it separately: at the corners (within
+/// corner_radius_m along the learned path of a waypoint where the route turns by more than 20
+/// degrees) and along the straights between them.
+struct CornerSplit {
+  Stats corners;
+  Stats straights;
+};
+CornerSplit split_at_corners(const CrossTrack& xt, const MissionRecord& r,
+                             const std::vector<Eigen::Vector2d>& route,
+                             double corner_radius_m = 10.0);
+
 /// A return keyframe's sample: where it was, and the camera's and vehicle's orientation errors
 /// against the taught pose nearest to it.
 KeyframeSample keyframe_sample(const MissionRecord& r, double t_s, const Eigen::Vector3d& p,

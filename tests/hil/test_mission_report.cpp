@@ -1,0 +1,53 @@
+// The report's cross-track split as the paper reports it: the corners apart from the straights.
+
+#include <gtest/gtest.h>
+
+#include "homeward/hil/mission_report.hpp"
+
+namespace homeward::hil {
+namespace {
+
+// An L learned along (0,0) -> (50,0) -> (50,50), flown back 0.2 m off on the straights and
+// 1.5 m off within 5 m of the corner.
+MissionRecord l_shaped_return() {
+  MissionRecord r;
+  for (int i = 0; i <= 50; ++i) {
+    r.learned_path.emplace_back(i, 0.0, 12.0);
+  }
+  for (int i = 1; i <= 50; ++i) {
+    r.learned_path.emplace_back(50.0, i, 12.0);
+  }
+  for (int i = 0; i <= 100; ++i) {
+    TickSample t;
+    t.returning = true;
+    const bool near_corner = std::abs(i - 50) <= 5;
+    const double off = near_corner ? 1.5 : 0.2;
+    t.p = i <= 50 ? Eigen::Vector3d(i, -off, 12.0) : Eigen::Vector3d(50.0 + off, i - 50, 12.0);
+    r.ticks.push_back(t);
+  }
+  return r;
+}
+
+TEST(MissionReport, CrossTrackAtTheCornersIsReportedApartFromTheStraights) {
+  const MissionRecord r = l_shaped_return();
+  const CrossTrack xt = cross_track(r, 0.0);
+  const std::vector<Eigen::Vector2d> route = {{0.0, 0.0}, {50.0, 0.0}, {50.0, 50.0}};
+  const CornerSplit split = split_at_corners(xt, r, route, 10.0);
+  EXPECT_NEAR(split.corners.max, 1.5, 1e-9);
+  EXPECT_NEAR(split.straights.max, 0.2, 1e-9);
+  EXPECT_NEAR(split.straights.rms, 0.2, 1e-9);
+  EXPECT_EQ(split.corners.count + split.straights.count, xt.error_m.size());
+  EXPECT_EQ(split.corners.count, 21u) << "the samples within 10 m of the corner's station";
+}
+
+TEST(MissionReport, AStraightRouteHasNoCorners) {
+  MissionRecord r = l_shaped_return();
+  const CrossTrack xt = cross_track(r, 0.0);
+  const std::vector<Eigen::Vector2d> straight = {{0.0, 0.0}, {25.0, 0.0}, {50.0, 0.0}};
+  const CornerSplit split = split_at_corners(xt, r, straight, 10.0);
+  EXPECT_EQ(split.corners.count, 0u);
+  EXPECT_EQ(split.straights.count, xt.error_m.size());
+}
+
+}  // namespace
+}  // namespace homeward::hil
