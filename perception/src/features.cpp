@@ -71,8 +71,7 @@ float intensity_centroid_angle(const cv::Mat& level, cv::Point2f pt) {
       m01 += dy * v;
     }
   }
-  float angle = cv::fastAtan2(static_cast<float>(m01), static_cast<float>(m10));
-  return angle;
+  return cv::fastAtan2(static_cast<float>(m01), static_cast<float>(m10));
 }
 
 // ORB's keypoints without ORB's second pass: FAST on each level of one pyramid, the strongest

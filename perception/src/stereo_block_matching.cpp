@@ -17,11 +17,11 @@ int window_sum(const cv::Mat& integral, int u, int v, int h) {
          integral.at<int>(y0, x0);
 }
 
+}  // namespace
+
 // 16-bit costs: each pixel's difference, means removed, is below 2 * 255, so a window of up to
 // 9x9 pixels sums below 2^16 (block_half_size <= 4), and 16-bit lanes double the vector width
 // of the inner loop over 32-bit ones.
-}  // namespace
-
 struct StereoBlockMatcher::Costs {
   std::vector<uint16_t> cost;  // per disparity step, index k: column u_first + k
   std::vector<int16_t> offset;
@@ -90,10 +90,6 @@ double unique_minimum(const Costs& c, double uniqueness, double max_mean_differe
   const double offset = denom > 0.0 ? 0.5 * (cm - cp) / denom : 0.0;
   return c.u_first + best + offset;
 }
-
-}  // namespace
-
-namespace {
 
 bool window_fits(const cv::Mat& image, int u, int v, int h) {
   return v - h >= 0 && v + h < image.rows && u - h >= 0 && u + h < image.cols;

@@ -123,8 +123,8 @@ class PerceptionCore {
   MemoryManager learn_memory_;  // the newest vertices' landmarks in RAM while learning
   std::map<uint64_t, double> distance_from_start_;  // along the route, made when the return starts
   std::unique_ptr<MapStore> store_;
-  double store_ms_ = 0.0;
-  double refinement_cpu_ms_ = 0.0;  // this frame's time in store_'s appends
+  double store_ms_ = 0.0;           // this frame's time in store_'s appends
+  double refinement_cpu_ms_ = 0.0;  // the refinement thread's CPU, refinements applied so far
   std::function<void(const MapDurability&)> durable_listener_;
   std::unique_ptr<ReturnTracker> tracker_;
   std::unique_ptr<WindowedRefiner> refiner_;
