@@ -34,11 +34,9 @@ bool residual(const Transform& T, const StereoObservation& o, const ipc::StereoC
   if (p.z() <= 1e-3) {
     return false;
   }
-  static constexpr double kIdentity[4] = {0.0, 0.0, 0.0, 1.0};
-  static constexpr double kZero[3] = {0.0, 0.0, 0.0};
   const StereoMeasurement m{o.u, o.v, o.u_right, o.sigma_px, o.has_right};
   Eigen::Matrix<double, 3, 3, Eigen::RowMajor> dr_dp;
-  stereo_reprojection(kIdentity, kZero, p.data(), m, c, r.data(), nullptr, nullptr, dr_dp.data());
+  stereo_reprojection_in_camera(p.data(), m, c, r.data(), dr_dp.data());
   Eigen::Matrix<double, 3, 6> dp_dxi;
   dp_dxi.leftCols<3>().setIdentity();
   dp_dxi.rightCols<3>() = -so3::hat(p);

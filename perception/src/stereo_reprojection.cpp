@@ -66,4 +66,11 @@ void stereo_reprojection(const double* q, const double* t, const double* p_in,
   }
 }
 
+void stereo_reprojection_in_camera(const double* p_cam, const StereoMeasurement& m,
+                                   const ipc::StereoCalibration& c, double* r, double* J_p) {
+  static constexpr double kIdentity[4] = {0.0, 0.0, 0.0, 1.0};
+  static constexpr double kZero[3] = {0.0, 0.0, 0.0};
+  stereo_reprojection(kIdentity, kZero, p_cam, m, c, r, nullptr, nullptr, J_p);
+}
+
 }  // namespace homeward::perception

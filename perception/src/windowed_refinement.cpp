@@ -50,10 +50,7 @@ class BaReprojectionFixed final : public ceres::SizedCostFunction<3, 3> {
  public:
   BaReprojectionFixed(const StereoMeasurement& m, const ipc::StereoCalibration& c) : m_(m), c_(c) {}
   bool Evaluate(double const* const* x, double* r, double** J) const override {
-    static constexpr double kIdentity[4] = {0.0, 0.0, 0.0, 1.0};
-    static constexpr double kZero[3] = {0.0, 0.0, 0.0};
-    stereo_reprojection(kIdentity, kZero, x[0], m_, c_, r, nullptr, nullptr,
-                        J != nullptr ? J[0] : nullptr);
+    stereo_reprojection_in_camera(x[0], m_, c_, r, J != nullptr ? J[0] : nullptr);
     return true;
   }
 

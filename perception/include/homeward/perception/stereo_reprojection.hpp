@@ -29,4 +29,9 @@ void stereo_reprojection(const double* q, const double* t, const double* p,
                          const StereoMeasurement& m, const ipc::StereoCalibration& c, double* r,
                          double* J_q, double* J_t, double* J_p);
 
+/// The same for a point already in the camera frame (the identity pose): r and d r / d p_cam,
+/// as the fixed first keyframe and the single-pose refinement use it.
+void stereo_reprojection_in_camera(const double* p_cam, const StereoMeasurement& m,
+                                   const ipc::StereoCalibration& c, double* r, double* J_p);
+
 }  // namespace homeward::perception
