@@ -1,5 +1,6 @@
-# perception: features, stereo landmarks, VO (MLESAC + Ceres), pose graph and storage.
-# OpenCV and Ceres stay inside a few translation units to keep builds lean.
+# perception: features, stereo landmarks, VO (MLESAC and a Levenberg-Marquardt pose refiner),
+# windowed bundle adjustment, pose graph and storage. OpenCV stays inside a few translation units
+# to keep builds lean.
 protobuf_generate_cpp(HOMEWARD_MAP_PROTO_SRCS HOMEWARD_MAP_PROTO_HDRS proto/map.proto)
 add_library(homeward_perception
   src/features.cpp
@@ -23,6 +24,7 @@ add_library(homeward_perception
   src/pose_graph.cpp
   src/map_store.cpp
   src/stereo_reprojection.cpp
+  src/bundle_adjustment.cpp
   src/windowed_refinement.cpp
   ${HOMEWARD_MAP_PROTO_SRCS}
 )
@@ -30,7 +32,7 @@ add_library(homeward::perception ALIAS homeward_perception)
 target_include_directories(homeward_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(homeward_perception
   PUBLIC homeward::common homeward::ipc opencv_core
-  PRIVATE opencv_features2d opencv_imgproc Ceres::ceres protobuf::libprotobuf homeward_warnings)
+  PRIVATE opencv_features2d opencv_imgproc protobuf::libprotobuf homeward_warnings)
 target_include_directories(homeward_perception PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 # Generated protobuf code is not held to the project's warning set.
 set_source_files_properties(${HOMEWARD_MAP_PROTO_SRCS} PROPERTIES COMPILE_OPTIONS "-w")

@@ -103,7 +103,8 @@ homeward_test(test_rt_alloc
 
 homeward_test(test_perception
   SOURCES perception/test_estimation.cpp perception/test_vo_kitti.cpp perception/test_map_store.cpp
-    perception/test_windowed_refinement.cpp perception/test_motion_triangulation.cpp
+    perception/test_windowed_refinement.cpp perception/test_bundle_adjustment.cpp
+    perception/test_motion_triangulation.cpp
     perception/test_localization_chain.cpp perception/test_return_memory.cpp
     perception/test_map_sessions.cpp perception/test_vehicle_state_history.cpp
     perception/test_perception_config.cpp perception/test_feature_matching.cpp

@@ -26,8 +26,8 @@ namespace {
 // One observation's whitened residual r = (predicted - measured) / sigma in (u, v, u_right) and
 // its Jacobian with respect to a left perturbation xi = [rho; phi] of T_cur_ref: for
 // p = T_cur_ref p_ref, dp/dxi = [I, -p^] (Barfoot, eq. 7.86), chained with the stereo pinhole's
-// d r / d p (stereo_reprojection.hpp, the bundle adjustment's measurement model, evaluated at
-// the identity pose on the transformed point). Returns false when the point is behind the camera.
+// d r / d p (stereo_reprojection.hpp, the measurement model the bundle adjustment shares).
+// Returns false when the point is behind the camera.
 bool residual(const Transform& T, const StereoObservation& o, const ipc::StereoCalibration& c,
               Eigen::Vector3d& r, Eigen::Matrix<double, 3, 6>& J) {
   const Eigen::Vector3d p = T * o.p_ref;
@@ -36,7 +36,7 @@ bool residual(const Transform& T, const StereoObservation& o, const ipc::StereoC
   }
   const StereoMeasurement m{o.u, o.v, o.u_right, o.sigma_px, o.has_right};
   Eigen::Matrix<double, 3, 3, Eigen::RowMajor> dr_dp;
-  stereo_reprojection_in_camera(p.data(), m, c, r.data(), dr_dp.data());
+  stereo_reprojection(p.data(), m, c, r.data(), dr_dp.data());
   Eigen::Matrix<double, 3, 6> dp_dxi;
   dp_dxi.leftCols<3>().setIdentity();
   dp_dxi.rightCols<3>() = -so3::hat(p);

@@ -8,49 +8,12 @@
 
 #include <Eigen/Geometry>
 
-#include "homeward/perception/stereo_reprojection.hpp"
 #include "homeward/perception/windowed_refinement.hpp"
 
 namespace homeward::perception {
 namespace {
 
 const ipc::StereoCalibration kCal{350.0, 350.0, 335.5, 187.5, 0.12};
-
-TEST(StereoReprojection, AnalyticJacobiansMatchCentralDifferences) {
-  // Random poses and landmarks in front of the camera: every Jacobian entry against a central
-  // difference of the residual (h = 1e-6; the residuals are smooth there).
-  std::mt19937 rng(4);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  for (int trial = 0; trial < 50; ++trial) {
-    Eigen::Quaterniond quat(Eigen::AngleAxisd(
-        0.5 * unit(rng), Eigen::Vector3d(unit(rng), unit(rng), 1.0).normalized()));
-    double q[4] = {quat.x(), quat.y(), quat.z(), quat.w()};
-    double t[3] = {unit(rng), unit(rng), unit(rng)};
-    double p[3] = {4.0 * unit(rng), 2.0 * unit(rng), 12.0 + 5.0 * unit(rng)};
-    const StereoMeasurement m{300.0, 200.0, 280.0, 0.7, trial % 5 != 0};
-    double r[3], Jq[12], Jt[9], Jp[9];
-    stereo_reprojection(q, t, p, m, kCal, r, Jq, Jt, Jp);
-    auto check = [&](double* x, int n, const double* J, const char* what) {
-      for (int j = 0; j < n; ++j) {
-        const double h = 1e-6, x0 = x[j];
-        double rp[3], rm[3];
-        x[j] = x0 + h;
-        stereo_reprojection(q, t, p, m, kCal, rp, nullptr, nullptr, nullptr);
-        x[j] = x0 - h;
-        stereo_reprojection(q, t, p, m, kCal, rm, nullptr, nullptr, nullptr);
-        x[j] = x0;
-        for (int i = 0; i < 3; ++i) {
-          const double numeric = (rp[i] - rm[i]) / (2.0 * h);
-          EXPECT_NEAR(J[i * n + j], numeric, 1e-4 * (1.0 + std::abs(numeric)))
-              << what << " row " << i << " column " << j << " trial " << trial;
-        }
-      }
-    };
-    check(q, 4, Jq, "q");
-    check(t, 3, Jt, "t");
-    check(p, 3, Jp, "p");
-  }
-}
 
 struct Scene {
   std::vector<Transform> T_k_world;  // truth

@@ -2,7 +2,7 @@
 // Localisation of a live keyframe against the learned map (Warren et al. 2019, IV-B): the
 // landmarks of a window of privileged vertices around the trunk are migrated into the trunk
 // frame through the privileged edges, the live keyframe's features are matched against all of
-// them, and the same MLESAC and Ceres refinement as VO estimate T_live_trunk with its inliers
+// them, and the same MLESAC and pose refinement as VO estimate T_live_trunk with its inliers
 // and covariance.
 
 #include <cstdint>

@@ -1,14 +1,10 @@
 #pragma once
-// The bundle adjustment's measurement: a landmark p (in the window's first frame) seen by a
-// keyframe whose pose is the unit quaternion q = (x, y, z, w) and translation t, so that
-// p_cam = R(q) p + t, projected into the rectified left and right images. The residual is
-// whitened by the pixel sigma; the Jacobians are analytic: with v = (x, y, z) and Eigen's
-// rotation R(q) p = p + 2w (v x p) + 2 v x (v x p),
-//   d p_cam / d w = 2 (v x p),
-//   d p_cam / d v = -2w [p]x + 2 (v . p) I + 2 v p^T - 4 p v^T,
-//   d p_cam / d t = I,   d p_cam / d p = R(q),
-// chained with the pinhole's d(u, v, u_right) / d p_cam. Evaluating them directly costs a
-// fraction of automatic differentiation's dual numbers, which dominated the refinement.
+// The stereo measurement model shared by the pose refiner and the bundle adjustment: a point
+// p_cam in the rectified left camera's frame projected into the left and right images,
+//   u = fx x / z + cx,  v = fy y / z + cy,  u_right = fx (x - b) / z + cx,
+// the residual whitened by the pixel sigma, and its analytic Jacobian d r / d p_cam (the
+// estimators chain it with their own d p_cam / d state). Evaluating it directly costs a fraction
+// of automatic differentiation's dual numbers, which dominated the refinement.
 
 #include <Eigen/Core>
 
@@ -22,16 +18,10 @@ struct StereoMeasurement {
   bool has_right = true;  // false: the right coordinate's residual is zero
 };
 
-/// Residual r (3) and, where the pointers are not null, the row-major Jacobians with respect to
-/// q (3x4, columns x, y, z, w), t (3x3) and p (3x3). A point behind the camera gives a
-/// residual of 1e3 per coordinate and zero Jacobians.
-void stereo_reprojection(const double* q, const double* t, const double* p,
-                         const StereoMeasurement& m, const ipc::StereoCalibration& c, double* r,
-                         double* J_q, double* J_t, double* J_p);
-
-/// The same for a point already in the camera frame (the identity pose): r and d r / d p_cam,
-/// as the fixed first keyframe and the single-pose refinement use it.
-void stereo_reprojection_in_camera(const double* p_cam, const StereoMeasurement& m,
-                                   const ipc::StereoCalibration& c, double* r, double* J_p);
+/// Residual r (3) = (predicted - measured) / sigma and, when J_p is not null, the row-major
+/// 3x3 Jacobian d r / d p_cam. A point behind the camera gives a residual of 1e3 per coordinate
+/// and a zero Jacobian.
+void stereo_reprojection(const double* p_cam, const StereoMeasurement& m,
+                         const ipc::StereoCalibration& c, double* r, double* J_p);
 
 }  // namespace homeward::perception

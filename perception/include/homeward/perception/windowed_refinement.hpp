@@ -1,11 +1,11 @@
 #pragma once
 // Windowed refinement after each keyframe (Warren et al. 2019, IV-A: "windowed bundle
-// adjustment"): a Ceres bundle adjustment of the last keyframes and the landmarks they share,
-// the oldest pose fixed, with the stereo reprojection error of every observation under a
-// robust loss. Landmarks are joined into tracks through the VO inliers that linked each
-// keyframe to the one before it; keyframe steps without enough shared landmarks (a VO failure)
-// keep their VO estimate as a prior, so the window never floats. The refined relative
-// transforms replace the VO edges. Runs in its own thread; results are picked up by the owner.
+// adjustment"): a bundle adjustment (bundle_adjustment.hpp) of the last keyframes and the landmarks
+// they share, the oldest pose fixed, with the stereo reprojection error of every observation under
+// a robust loss. Landmarks are joined into tracks through the VO inliers that linked each keyframe
+// to the one before it; keyframe steps without enough shared landmarks (a VO failure) keep their VO
+// estimate as a prior, so the window never floats. The refined relative transforms replace the VO
+// edges. Runs in its own thread; results are picked up by the owner.
 
 #include <condition_variable>
 #include <cstdint>
