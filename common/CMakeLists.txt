@@ -6,6 +6,7 @@ add_library(homeward_common
   src/clock.cpp
   src/config.cpp
   src/camera_mount.cpp
+  src/euler.cpp
 )
 add_library(homeward::common ALIAS homeward_common)
 target_include_directories(homeward_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

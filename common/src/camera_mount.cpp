@@ -7,19 +7,6 @@
 
 namespace homeward {
 
-Eigen::Matrix3d rotation_from_euler(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
-void euler_from_rotation(const Eigen::Matrix3d& C, double& roll, double& pitch, double& yaw) {
-  pitch = std::asin(std::clamp(-C(2, 0), -1.0, 1.0));
-  roll = std::atan2(C(2, 1), C(2, 2));
-  yaw = std::atan2(C(1, 0), C(0, 0));
-}
-
 Eigen::Matrix3d C_mount_sensor() {
   // Columns: the sensor's x (right = -y_mount), y (down = -z_mount), z (forward = x_mount).
   Eigen::Matrix3d C;
@@ -49,7 +36,10 @@ GimbalJoints joints_for(const Eigen::Matrix3d& C_vehicle_sensor, double body_rol
   const Eigen::Matrix3d C_body_mount = C_vehicle_body(body_roll, body_pitch).transpose() *
                                        C_vehicle_sensor * C_mount_sensor().transpose();
   GimbalJoints j;
-  euler_from_rotation(C_body_mount, j.roll, j.pitch, j.yaw);
+  const Euler e = euler_from_rotation(C_body_mount);
+  j.roll = e.roll;
+  j.pitch = e.pitch;
+  j.yaw = e.yaw;
   return j;
 }
 

@@ -296,9 +296,9 @@ void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
   }
   if (mav::decode(f, sp)) {
     const Eigen::Quaterniond q(sp.q[0], sp.q[1], sp.q[2], sp.q[3]);
-    const drivers::Euler ned = drivers::rotation_to_euler(q.normalized().toRotationMatrix());
+    const drivers::Euler ned = drivers::euler_from_rotation(q.normalized().toRotationMatrix());
     const drivers::Euler enu =
-        drivers::rotation_to_euler(drivers::attitude_ned_frd_to_enu_flu(ned));
+        drivers::euler_from_rotation(drivers::attitude_ned_frd_to_enu_flu(ned));
     setpoint_.roll_rad = enu.roll;
     setpoint_.pitch_rad = enu.pitch;
     setpoint_.yaw_rate_rad_s = -sp.body_yaw_rate;  // FRD z down -> FLU z up

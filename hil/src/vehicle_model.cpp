@@ -116,7 +116,10 @@ void VehicleModel::step_rigid(const QuadWrench& wrench, const Eigen::Vector3d& i
       q = q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, phi / angle));
     }
     C_enu_flu_ = q.normalized().toRotationMatrix();
-    euler_from_rotation(C_enu_flu_, s.roll, s.pitch, s.yaw);
+    const Euler e = euler_from_rotation(C_enu_flu_);
+    s.roll = e.roll;
+    s.pitch = e.pitch;
+    s.yaw = e.yaw;
   }
   translate(std::max(0.0, wrench.thrust_n), C_enu_flu_, dt);
 }

@@ -90,7 +90,7 @@ TEST(AutopilotDriverEndToEnd, FiftyHertzForTenSecondsWithGarbageOnTheLine) {
           SetAttitudeTarget sp;
           if (decode(f, sp)) {
             const Eigen::Quaterniond q(sp.q[0], sp.q[1], sp.q[2], sp.q[3]);
-            const Euler e = rotation_to_euler(q.toRotationMatrix());
+            const Euler e = euler_from_rotation(q.toRotationMatrix());
             // The control side encodes its index in the pitch: -pitch_frd = i * 1e-4.
             const int index = static_cast<int>(std::lround(-e.pitch / 1e-4));
             received_roll[index] = e.roll;

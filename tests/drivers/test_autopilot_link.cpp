@@ -207,7 +207,7 @@ TEST(AutopilotLink, SetpointCarriesAttitudeInNedAndYawRateInFrd) {
   const auto sps = ap.all<SetAttitudeTarget>();
   ASSERT_EQ(sps.size(), 1u);
   const Eigen::Quaterniond q(sps[0].q[0], sps[0].q[1], sps[0].q[2], sps[0].q[3]);
-  const Euler ned = rotation_to_euler(q.toRotationMatrix());
+  const Euler ned = euler_from_rotation(q.toRotationMatrix());
   EXPECT_NEAR(ned.roll, 0.1, 1e-6);
   EXPECT_NEAR(ned.pitch, -0.2, 1e-6) << "FRD pitch is nose up";
   EXPECT_NEAR(ned.yaw, 0.0, 1e-6) << "keeps the measured heading";
@@ -319,9 +319,9 @@ TEST(AutopilotLink, TelemetryIsDecodedIntoEnuAndTheLinkTimesOut) {
 TEST(AutopilotLink, ArduPilotModesAreNamedAsTheFirmwareNamesThem) {
   EXPECT_STREQ(ardupilot_mode_name(3), "AUTO");
   EXPECT_STREQ(ardupilot_mode_name(20), "GUIDED_NOGPS");
-  EXPECT_STREQ(ardupilot_mode_name(
-                   encode_custom_mode(AutopilotProfile::kArduPilot, FlightMode::kManual)),
-               "ALT_HOLD");
+  EXPECT_STREQ(
+      ardupilot_mode_name(encode_custom_mode(AutopilotProfile::kArduPilot, FlightMode::kManual)),
+      "ALT_HOLD");
   EXPECT_STREQ(ardupilot_mode_name(99), "MODE?");
 }
 

@@ -22,7 +22,7 @@ TEST(FrameConversion, NorthIsYInEnuAndXInNed) {
 
 TEST(FrameConversion, HeadingEastIsYawZeroInEnuAndNinetyDegreesInNed) {
   const Eigen::Matrix3d C = attitude_ned_frd_to_enu_flu(Euler{0.0, 0.0, M_PI / 2});
-  const Euler e = rotation_to_euler(C);
+  const Euler e = euler_from_rotation(C);
   EXPECT_NEAR(e.yaw, 0.0, 1e-12);
   EXPECT_NEAR(e.roll, 0.0, 1e-12);
   EXPECT_NEAR(e.pitch, 0.0, 1e-12);
@@ -33,13 +33,13 @@ TEST(FrameConversion, HeadingEastIsYawZeroInEnuAndNinetyDegreesInNed) {
 TEST(FrameConversion, NoseUpIsPositivePitchInFrdAndNegativeInFlu) {
   const Eigen::Matrix3d C = attitude_ned_frd_to_enu_flu(Euler{0.0, 0.2, 0.0});
   EXPECT_GT((C * Eigen::Vector3d::UnitX()).z(), 0.0) << "nose up";
-  EXPECT_NEAR(rotation_to_euler(C).pitch, -0.2, 1e-12);
+  EXPECT_NEAR(euler_from_rotation(C).pitch, -0.2, 1e-12);
 }
 
 TEST(FrameConversion, RightWingDownIsPositiveRollInBoth) {
   const Eigen::Matrix3d C = attitude_ned_frd_to_enu_flu(Euler{0.3, 0.0, 0.0});
   EXPECT_GT((C * Eigen::Vector3d::UnitY()).z(), 0.0) << "left wing up";
-  EXPECT_NEAR(rotation_to_euler(C).roll, 0.3, 1e-12);
+  EXPECT_NEAR(euler_from_rotation(C).roll, 0.3, 1e-12);
 }
 
 TEST(FrameConversion, RoundTripOverRandomAttitudes) {

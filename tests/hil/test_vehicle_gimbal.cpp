@@ -83,11 +83,10 @@ TEST(GimbalModel, StabilisesTheCameraLevelAtItsPitchWhileTheBodyTilts) {
       C_vehicle_body(0.2, -0.15) *
       rotation_from_euler(g.joints().roll, g.joints().pitch, g.joints().yaw) * C_mount_sensor();
   const Eigen::Matrix3d C_mount_in_level = C_vehicle_sensor * C_mount_sensor().transpose();
-  double r, p, y;
-  euler_from_rotation(C_mount_in_level, r, p, y);
-  EXPECT_NEAR(r, 0.0, 1e-3);
-  EXPECT_NEAR(p, config.stabilised_pitch_rad, 1e-3);
-  EXPECT_NEAR(y, 0.0, 1e-3);
+  const Euler e = euler_from_rotation(C_mount_in_level);
+  EXPECT_NEAR(e.roll, 0.0, 1e-3);
+  EXPECT_NEAR(e.pitch, config.stabilised_pitch_rad, 1e-3);
+  EXPECT_NEAR(e.yaw, 0.0, 1e-3);
 }
 
 TEST(GimbalModel, FollowsCommandsWithinItsRateAndLimits) {

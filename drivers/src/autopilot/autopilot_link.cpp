@@ -281,7 +281,7 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     telemetry_.q_enu_flu[1] = q.x();
     telemetry_.q_enu_flu[2] = q.y();
     telemetry_.q_enu_flu[3] = q.z();
-    const Euler e = rotation_to_euler(C);
+    const Euler e = euler_from_rotation(C);
     telemetry_.roll_rad = e.roll;
     telemetry_.pitch_rad = e.pitch;
     telemetry_.yaw_rad = e.yaw;
@@ -380,8 +380,8 @@ std::size_t AutopilotLink::encode_setpoint(int64_t now_ns, uint8_t* out) {
   const AttitudeSetpoint& sp = *setpoint_;
   // Hold the current heading and command its rate: the quaternion carries the measured yaw.
   const Euler enu{sp.roll_rad, sp.pitch_rad, telemetry_.yaw_rad};
-  const Euler ned = attitude_enu_flu_to_ned_frd(euler_to_rotation(enu));
-  const Eigen::Quaterniond q(euler_to_rotation(ned));
+  const Euler ned = attitude_enu_flu_to_ned_frd(rotation_from_euler(enu));
+  const Eigen::Quaterniond q(rotation_from_euler(ned));
   SetAttitudeTarget m;
   m.time_boot_ms = static_cast<uint32_t>((now_ns - boot_ns_) / kNsPerMs);
   m.q[0] = static_cast<float>(q.w());

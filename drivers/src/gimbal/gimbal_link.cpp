@@ -40,7 +40,7 @@ void GimbalConfig::validate(const ConfigNode& n) const {
 }
 
 void joints_to_quaternion_xyzw(double roll, double pitch, double yaw, float* xyzw) {
-  const Eigen::Matrix3d C_flu = euler_to_rotation(Euler{roll, pitch, yaw});
+  const Eigen::Matrix3d C_flu = rotation_from_euler(Euler{roll, pitch, yaw});
   const Eigen::Quaterniond q(kFluFromFrd * C_flu * kFluFromFrd);
   xyzw[0] = static_cast<float>(q.x());
   xyzw[1] = static_cast<float>(q.y());
@@ -54,7 +54,7 @@ void quaternion_xyzw_to_joints(const float* xyzw, double& roll, double& pitch, d
     q = Eigen::Quaterniond::Identity();
   }
   const Eigen::Matrix3d C_flu = kFluFromFrd * q.normalized().toRotationMatrix() * kFluFromFrd;
-  const Euler e = rotation_to_euler(C_flu);
+  const Euler e = euler_from_rotation(C_flu);
   roll = e.roll;
   pitch = e.pitch;
   yaw = e.yaw;

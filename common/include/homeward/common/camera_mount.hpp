@@ -14,6 +14,7 @@
 // Joint angles are ZYX Euler angles of mount in body, FLU convention: positive pitch tilts the
 // camera down, positive yaw turns it left.
 
+#include "homeward/common/euler.hpp"
 #include "homeward/common/se3.hpp"
 
 namespace homeward {
@@ -30,11 +31,6 @@ struct CameraMount {
   /// The gimbal's centre in the body frame.
   Eigen::Vector3d p_mount_in_body{0.15, 0.0, -0.10};
 };
-
-/// C = Rz(yaw) Ry(pitch) Rx(roll).
-Eigen::Matrix3d rotation_from_euler(double roll, double pitch, double yaw);
-/// The inverse of rotation_from_euler, pitch in [-pi/2, pi/2].
-void euler_from_rotation(const Eigen::Matrix3d& C, double& roll, double& pitch, double& yaw);
 
 /// C_mount_sensor: the optical axes in the mount frame (z forward, x right, y down).
 Eigen::Matrix3d C_mount_sensor();

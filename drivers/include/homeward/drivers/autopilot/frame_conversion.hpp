@@ -8,24 +8,20 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "homeward/common/euler.hpp"
+
 namespace homeward::drivers {
 
-/// Roll, pitch, yaw (ZYX Euler angles, radians) of a body in its local level frame.
-struct Euler {
-  double roll = 0.0;
-  double pitch = 0.0;
-  double yaw = 0.0;
-};
+/// Roll, pitch, yaw of a body in its local level frame (euler.hpp).
+using homeward::Euler;
+using homeward::euler_from_rotation;
+using homeward::rotation_from_euler;
 
 Eigen::Vector3d ned_to_enu(const Eigen::Vector3d& v_ned);
 Eigen::Vector3d enu_to_ned(const Eigen::Vector3d& v_enu);
 /// Body vectors and rates: FRD <-> FLU (negates y and z).
 Eigen::Vector3d frd_to_flu(const Eigen::Vector3d& v_frd);
 Eigen::Vector3d flu_to_frd(const Eigen::Vector3d& v_flu);
-
-/// Rotation from ZYX Euler angles, C = Rz(yaw) Ry(pitch) Rx(roll), and back.
-Eigen::Matrix3d euler_to_rotation(const Euler& e);
-Euler rotation_to_euler(const Eigen::Matrix3d& C);
 
 /// MAVLink ATTITUDE (FRD body in NED) to C_enu_flu, and its inverse.
 Eigen::Matrix3d attitude_ned_frd_to_enu_flu(const Euler& ned_frd);
