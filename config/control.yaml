@@ -22,9 +22,13 @@ follower:
   max_yaw_rate_rad_s: 0.6
   altitude_offset_m: 0.0
   arrival_decel_mps2: 0.6
-  blend_m: 4.0
+  curvature_span_m: 1.5 # curvature: the tangent's half chord along the route ahead
+  lead_s: 0.4          # curvature: the turn fed forward this far ahead (the attitude's lag)
   max_lateral_accel_mps2: 1.5
   corner_decel_mps2: 1.0
+  integral_time_s: 0.0 # integral action on the position error; 0: off (the paper's law)
+  max_integral_accel_mps2: 1.5
+  integral_band_m: 0.5  # the error integrated is clipped to this (a corner's transient)
 gimbal_controller:
   roll_limit_rad: 0.6
   pitch_min_rad: -0.5

@@ -473,7 +473,13 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   const double body_pitch = in.autopilot != nullptr ? in.autopilot->pitch_rad : 0.0;
   const State state = machine_.state();
   out.follow = FollowOutput{};
-  if ((state == State::kReturn || state == State::kHomeHover) && have_path) {
+  const bool on_vision_path = state == State::kReturn || state == State::kHomeHover;
+  fin.yaw_enu_rad = in.autopilot != nullptr ? in.autopilot->yaw_rad : 0.0;
+  fin.dt_s = on_vision_path ? dt : 0.0;  // HOLD freezes the integral, other states forget it
+  if (!on_vision_path && state != State::kHold) {
+    follower_.reset();
+  }
+  if (on_vision_path && have_path) {
     if (state == State::kReturn) {
       out.follow = follower_.follow(fin);
     } else {

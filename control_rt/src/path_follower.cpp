@@ -1,7 +1,10 @@
 #include "homeward/control_rt/path_follower.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+
+#include <Eigen/Geometry>
 
 namespace homeward::control {
 
@@ -18,9 +21,13 @@ void PathFollowerConfig::read(const ConfigNode& n) {
   n.read("max_yaw_rate_rad_s", max_yaw_rate_rad_s);
   n.read("altitude_offset_m", altitude_offset_m);
   n.read("arrival_decel_mps2", arrival_decel_mps2);
-  n.read("blend_m", blend_m);
+  n.read("curvature_span_m", curvature_span_m);
+  n.read("lead_s", lead_s);
   n.read("max_lateral_accel_mps2", max_lateral_accel_mps2);
   n.read("corner_decel_mps2", corner_decel_mps2);
+  n.read("integral_time_s", integral_time_s);
+  n.read("max_integral_accel_mps2", max_integral_accel_mps2);
+  n.read("integral_band_m", integral_band_m);
 }
 
 void PathFollowerConfig::validate(const ConfigNode& n) const {
@@ -33,18 +40,89 @@ void PathFollowerConfig::validate(const ConfigNode& n) const {
   n.require(max_climb_rate_mps > 0.0, "max_climb_rate_mps", "must be > 0");
   n.require(max_yaw_rate_rad_s > 0.0, "max_yaw_rate_rad_s", "must be > 0");
   n.require(arrival_decel_mps2 > 0.0, "arrival_decel_mps2", "must be > 0");
-  n.require(blend_m > 0.0, "blend_m", "must be > 0");
+  n.require(curvature_span_m > 0.0, "curvature_span_m", "must be > 0");
+  n.require(lead_s >= 0.0 && lead_s <= 3.0, "lead_s", "must be in [0, 3] s");
   n.require(max_lateral_accel_mps2 > 0.0, "max_lateral_accel_mps2", "must be > 0");
   n.require(corner_decel_mps2 > 0.0, "corner_decel_mps2", "must be > 0");
+  n.require(integral_time_s == 0.0 || integral_time_s > tau_theta / (2.0 * zeta_theta),
+            "integral_time_s",
+            "must be 0 (off) or above tau_theta / (2 zeta_theta), where the PID is stable");
+  n.require(max_integral_accel_mps2 >= 0.0, "max_integral_accel_mps2", "must be >= 0");
+  n.require(integral_band_m > 0.0, "integral_band_m", "must be > 0");
 }
 
 namespace {
+
 double wrap_pi(double a) { return std::remainder(a, 2.0 * M_PI); }
+
+// The upcoming route, horizontal, as a polyline from the trunk (the origin) through the window's
+// vertices, walked by station (arc length); beyond either end it goes straight on.
+class PathAhead {
+ public:
+  explicit PathAhead(const FollowInput& in) {
+    points_[0] = Eigen::Vector2d::Zero();
+    for (std::size_t i = 0; i < in.window_count; ++i) {
+      const Eigen::Vector2d p = in.window[i].head<2>();
+      const double step = (p - points_[count_ - 1]).norm();
+      if (step > 1e-3) {
+        stations_[count_] = stations_[count_ - 1] + step;
+        points_[count_++] = p;
+      }
+    }
+  }
+  std::size_t count() const { return count_; }
+  double length() const { return stations_[count_ - 1]; }
+
+  Eigen::Vector2d point(double s) const {
+    std::size_t i = 1;
+    while (i + 1 < count_ && stations_[i] < s) {
+      ++i;
+    }
+    const double f = (s - stations_[i - 1]) / (stations_[i] - stations_[i - 1]);
+    return points_[i - 1] + f * (points_[i] - points_[i - 1]);
+  }
+  // t(s): the unit chord from s - h to s + h.
+  Eigen::Vector2d tangent(double s, double h) const {
+    return (point(s + h) - point(s - h)).normalized();
+  }
+  // kappa(s): the heading change from t(s - h) to t(s + h) over 2h, positive turning left. The
+  // window begins at the trunk, so near it the span is moved ahead (s >= 2h) rather than run
+  // over the straight line extrapolated behind it, which would halve a curve's curvature.
+  double curvature(double s, double h) const {
+    s = std::max(s, 2.0 * h);
+    const Eigen::Vector2d a = tangent(s - h, h), b = tangent(s + h, h);
+    return std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b)) / (2.0 * h);
+  }
+
+ private:
+  std::array<Eigen::Vector2d, 17> points_{};
+  std::array<double, 17> stations_{};
+  std::size_t count_ = 1;
+};
+
 }  // namespace
 
+Eigen::Vector2d PathFollower::integral_accel(const FollowInput& in,
+                                             const Eigen::Vector2d& e_p_trunk, bool integrate) {
+  const auto& c = config_;
+  if (c.integral_time_s <= 0.0) {
+    return Eigen::Vector2d::Zero();
+  }
+  const Eigen::Rotation2Dd C_enu_trunk(in.yaw_enu_rad - wrap_pi(in.psi));
+  if (integrate && in.dt_s > 0.0) {
+    integral_enu_ += (C_enu_trunk * e_p_trunk) * in.dt_s;
+  }
+  const double ki = 1.0 / (c.tau_theta * c.tau_theta * c.integral_time_s);
+  Eigen::Vector2d a_enu = ki * integral_enu_;
+  if (a_enu.norm() > c.max_integral_accel_mps2) {
+    a_enu *= c.max_integral_accel_mps2 / a_enu.norm();
+    integral_enu_ = a_enu / ki;  // clamped, so that it does not wind up beyond what it commands
+  }
+  return C_enu_trunk.inverse() * a_enu;
+}
+
 FollowOutput PathFollower::commands(const FollowInput& in, const Eigen::Vector3d& p_ref,
-                                    const Eigen::Vector3d& v_ref,
-                                    const Eigen::Vector2d& a_ff) const {
+                                    const Eigen::Vector3d& v_ref, const Eigen::Vector2d& a_ff) {
   const auto& c = config_;
   FollowOutput out;
   out.p_ref = p_ref;
@@ -55,8 +133,9 @@ FollowOutput PathFollower::commands(const FollowInput& in, const Eigen::Vector3d
   out.cross_track_m = e_p.norm();
   // Lateral PD on the position and velocity errors, as a second-order system with natural
   // period tau_theta and damping zeta_theta, plus any feed-forward acceleration.
+  out.integral_accel = integral_accel(in, e_p.head<2>(), false);
   out.accel = e_p.head<2>() / (c.tau_theta * c.tau_theta) +
-              (2.0 * c.zeta_theta / c.tau_theta) * e_v.head<2>() + a_ff;
+              (2.0 * c.zeta_theta / c.tau_theta) * e_v.head<2>() + a_ff + out.integral_accel;
   const double z_ref = p_ref.z() + c.altitude_offset_m;
   const double climb = (2.0 * c.zeta_z / c.tau_z) * (z_ref - in.p_leaf.z()) +
                        (1.0 / (c.tau_z * c.tau_z)) * (v_ref.z() - in.v_leaf.z());
@@ -75,15 +154,22 @@ FollowOutput PathFollower::commands(const FollowInput& in, const Eigen::Vector3d
   out.roll_rad = -std::asin(std::clamp(sy, -smax, smax));
   out.climb_rate_mps = std::clamp(climb, -c.max_climb_rate_mps, c.max_climb_rate_mps);
   out.yaw_rate_rad_s = std::clamp(yaw_rate, -c.max_yaw_rate_rad_s, c.max_yaw_rate_rad_s);
+  // Conditional integration (the anti-windup): not while the tilt saturates, and the error
+  // integrated no larger than the band.
+  const bool tilt_saturated = std::abs(sx) > smax || std::abs(sy) > smax;
+  const Eigen::Vector2d e_h = e_p.head<2>();
+  const double e_norm = e_h.norm();
+  integral_accel(
+      in, e_norm > c.integral_band_m ? Eigen::Vector2d(e_h * (c.integral_band_m / e_norm)) : e_h,
+      !tilt_saturated);
   return out;
 }
 
-FollowOutput PathFollower::hold_position(const FollowInput& in,
-                                         const Eigen::Vector3d& target) const {
+FollowOutput PathFollower::hold_position(const FollowInput& in, const Eigen::Vector3d& target) {
   return commands(in, target, Eigen::Vector3d::Zero(), Eigen::Vector2d::Zero());
 }
 
-FollowOutput PathFollower::follow(const FollowInput& in) const {
+FollowOutput PathFollower::follow(const FollowInput& in) {
   if (in.window_count == 0) {
     return hold_position(in, Eigen::Vector3d::Zero());  // the trunk is the last vertex
   }
@@ -101,39 +187,26 @@ FollowOutput PathFollower::follow(const FollowInput& in) const {
   const double remaining = std::max(0.0, in.distance_to_start_m - s);
   double speed =
       std::min(config_.speed_mps, std::sqrt(2.0 * config_.arrival_decel_mps2 * remaining));
-  Eigen::Vector3d direction = u;
-  Eigen::Vector2d a_ff = Eigen::Vector2d::Zero();
-
-  if (config_.mode == "curvature" && in.window_count >= 2) {
-    const Eigen::Vector3d next = in.window[1] - n;
-    const double next_length = next.norm();
-    Eigen::Vector2d h1 = u.head<2>();
-    Eigen::Vector2d h2 = next.head<2>();
-    if (next_length > 1e-3 && h1.norm() > 1e-6 && h2.norm() > 1e-6) {
-      h1.normalize();
-      h2.normalize();
-      const double turn = std::acos(std::clamp(h1.dot(h2), -1.0, 1.0));
-      if (turn > 0.05) {
-        const double blend = std::min({config_.blend_m, 0.5 * length, 0.5 * next_length});
-        const double radius = blend / std::tan(0.5 * std::min(turn, M_PI - 0.05));
-        const double v_corner = std::sqrt(config_.max_lateral_accel_mps2 * radius);
-        const double to_corner = length - s;
-        const double v_allowed =
-            std::sqrt(v_corner * v_corner +
-                      2.0 * config_.corner_decel_mps2 * std::max(0.0, to_corner - blend));
-        speed = std::min(speed, v_allowed);
-        if (to_corner < blend) {
-          // Inside the fillet: turn the reference direction towards the next segment (half of
-          // the fillet lies before the corner) and feed the centripetal acceleration forward.
-          const double f = 0.5 * (1.0 - to_corner / blend);
-          const Eigen::Vector3d u2 = next / next_length;
-          direction = ((1.0 - f) * u + f * u2).normalized();
-          const Eigen::Vector2d inward = (h2 - h1).normalized();
-          a_ff = (speed * speed / radius) * inward;
-        }
-      }
-    }
+  if (config_.mode != "curvature") {
+    return commands(in, p_ref, speed * u, Eigen::Vector2d::Zero());
   }
+  const PathAhead path(in);
+  const double h = config_.curvature_span_m;
+  // (1) The speed that every curve ahead allows, decelerating to it at corner_decel_mps2.
+  const double station_s = s * u.head<2>().norm();  // the projection's station, horizontal
+  for (double si = station_s; si <= path.length(); si += 0.5) {
+    const double kappa = std::max(std::abs(path.curvature(si, h)), 1e-6);
+    const double v_curve = std::sqrt(config_.max_lateral_accel_mps2 / kappa);
+    speed = std::min(
+        speed, std::sqrt(v_curve * v_curve + 2.0 * config_.corner_decel_mps2 * (si - station_s)));
+  }
+  // (2) The tangent and the centripetal acceleration where the vehicle will be when it turns.
+  const double lead = station_s + speed * config_.lead_s;
+  const Eigen::Vector2d t = path.tangent(lead, h);
+  const double kappa = path.curvature(lead, h);
+  const Eigen::Vector2d a_ff = speed * speed * kappa * Eigen::Vector2d(-t.y(), t.x());
+  Eigen::Vector3d direction;
+  direction << u.head<2>().norm() * t, u.z();
   return commands(in, p_ref, speed * direction, a_ff);
 }
 

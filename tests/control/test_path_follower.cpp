@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "homeward/control_rt/path_follower.hpp"
 
@@ -130,29 +131,152 @@ TEST(PathFollower, SlowsDownToStopAtTheStartOfTheRoute) {
   EXPECT_NEAR(f.follow(in).speed_mps, std::sqrt(2.0 * 0.5 * 1.0), 1e-12);
 }
 
-TEST(PathFollower, CurvatureAwareSlowsBeforeASharpTurnAndFeedsTheTurnForward) {
+// A route with vertices 1 m apart: `straight` metres along x, a left turn of 90 degrees on a
+// circle of radius R, then along y; the window is the 16 vertices after vertex `trunk`, in a
+// frame with the trunk at its origin (the trunk vehicle frame, heading along x).
+struct Route {
+  std::vector<Eigen::Vector3d> points;
+  FollowInput window_after(std::size_t trunk) const {
+    FollowInput in;
+    for (std::size_t i = trunk + 1; i < points.size() && in.window_count < 16; ++i) {
+      in.window[in.window_count++] = points[i] - points[trunk];
+    }
+    in.distance_to_start_m = 1000.0;
+    return in;
+  }
+};
+
+Route left_turn(double straight, double R) {
+  Route r;
+  for (double x = 0.0; x < straight; x += 1.0) {
+    r.points.emplace_back(x, 0.0, 0.0);
+  }
+  for (double a = 0.0; a < M_PI / 2; a += 1.0 / R) {
+    r.points.emplace_back(straight + R * std::sin(a), R * (1.0 - std::cos(a)), 0.0);
+  }
+  for (double y = R; y < R + 20.0; y += 1.0) {
+    r.points.emplace_back(straight + R, y, 0.0);
+  }
+  return r;
+}
+
+PathFollowerConfig curvature_gains() {
   PathFollowerConfig c = unit_gains();
   c.mode = "curvature";
   c.speed_mps = 8.0;
-  c.blend_m = 4.0;
   c.max_lateral_accel_mps2 = 2.0;
-  c.corner_decel_mps2 = 3.0;
-  PathFollower f(c);
-  FollowInput in = straight(20.0);
-  in.window[1] = Eigen::Vector3d(20.0, 20.0, 0.0);  // a 90 degree turn to the left at x = 20
-  in.window_count = 2;
-  // Far from the corner: full speed; R = 4 / tan(45 deg) = 4 m, v_corner = sqrt(8).
-  in.p_leaf = Eigen::Vector3d(0.0, 0.0, 0.0);
-  EXPECT_NEAR(f.follow(in).speed_mps, 8.0, 1e-9);
-  in.p_leaf = Eigen::Vector3d(14.0, 0.0, 0.0);  // 6 m to the corner, 2 m before the blend
-  EXPECT_NEAR(f.follow(in).speed_mps, std::sqrt(8.0 + 2.0 * 3.0 * 2.0), 1e-9);
-  in.p_leaf = Eigen::Vector3d(18.0, 0.0, 0.0);  // inside the blend
-  const auto inside = f.follow(in);
-  EXPECT_NEAR(inside.speed_mps, std::sqrt(8.0), 1e-6);
-  EXPECT_GT(inside.accel.y(), 0.0) << "centripetal feed-forward towards the inside (left)";
-  // The paper's follower has none of this.
+  c.corner_decel_mps2 = 1.0;
+  c.lead_s = 0.0;
+  return c;
+}
+
+TEST(PathFollower, CurvatureAwareSlowsDownBeforeACurveSeveralVerticesAhead) {
+  const double R = 4.0;
+  const Route route = left_turn(30.0, R);
+  PathFollower f(curvature_gains());
+  // 10 m before the curve the window already holds it: slower than the cruise, and never
+  // slower than the curve needs (smoothing only lowers the curvature it sees).
+  const double v_curve = std::sqrt(2.0 * R);
+  const double before = f.follow(route.window_after(20)).speed_mps;
+  EXPECT_LT(before, 8.0);
+  EXPECT_GE(before, std::sqrt(v_curve * v_curve + 2.0 * 1.0 * 8.0) - 1e-6);
+  // On the curve: about the speed that keeps v^2 / R within the lateral limit.
+  const double on = f.follow(route.window_after(32)).speed_mps;
+  EXPECT_GE(on, v_curve - 1e-6);
+  EXPECT_LT(on, 1.3 * v_curve);
+  // Far from any curve: the cruise.
+  Route long_straight;
+  for (int i = 0; i < 40; ++i) {
+    long_straight.points.emplace_back(i, 0.0, 0.0);
+  }
+  EXPECT_NEAR(f.follow(long_straight.window_after(0)).speed_mps, 8.0, 1e-9);
+}
+
+TEST(PathFollower, CurvatureAwareFeedsTheTurnForwardTowardsItsInside) {
+  const double R = 8.0;
+  const Route route = left_turn(30.0, R);
+  PathFollower f(curvature_gains());
+  FollowInput in = route.window_after(32);  // on the curve
+  auto out = f.follow(in);
+  in.v_leaf = out.v_ref;  // on the path at the reference velocity: only the feed-forward acts
+  out = f.follow(in);
+  const Eigen::Vector2d t = out.v_ref.head<2>().normalized();
+  const Eigen::Vector2d left(-t.y(), t.x());
+  const double centripetal = out.speed_mps * out.speed_mps / R;
+  EXPECT_GT(out.accel.dot(left), 0.7 * centripetal) << "towards the inside (left)";
+  EXPECT_LT(out.accel.dot(left), 1.05 * centripetal);
+  // The velocity reference already turns with the path (the paper's points at the next vertex).
+  EXPECT_GT(out.v_ref.y(), 0.0);
+  // The paper's follower has none of this: on the path at its own reference, it commands nothing.
   PathFollower paper(unit_gains());
-  EXPECT_NEAR(paper.follow(in).accel.y(), 0.0, 1e-12);
+  FollowInput pin = route.window_after(32);
+  pin.v_leaf = paper.follow(pin).v_ref;
+  EXPECT_NEAR(paper.follow(pin).accel.norm(), 0.0, 1e-12);
+}
+
+// A point mass flying along the x axis with a constant lateral disturbance d (a steady wind's
+// drag), at 50 Hz, its acceleration the follower's command; returns the final cross-track.
+double steady_offset(PathFollower& f, double d, double seconds,
+                     Eigen::Vector2d* integral = nullptr) {
+  FollowInput in;
+  in.window[0] = Eigen::Vector3d(1e4, 0, 0);
+  in.window_count = 1;
+  in.distance_to_start_m = 1e4;
+  in.yaw_enu_rad = 0.3;  // any heading: the integral lives in ENU
+  in.psi = 0.0;
+  in.dt_s = 0.02;
+  FollowOutput out;
+  for (int k = 0; k < static_cast<int>(seconds / in.dt_s); ++k) {
+    out = f.follow(in);
+    const Eigen::Vector2d a = out.accel + Eigen::Vector2d(0.0, d);
+    in.v_leaf.head<2>() += a * in.dt_s;
+    in.p_leaf.head<2>() += in.v_leaf.head<2>() * in.dt_s;
+  }
+  if (integral != nullptr) {
+    *integral = out.integral_accel;
+  }
+  return std::abs(in.p_leaf.y());
+}
+
+TEST(PathFollower, IntegralActionRemovesTheSteadyOffsetOfAWind) {
+  PathFollowerConfig c = unit_gains();  // tau_theta 2 s: the PD alone leaves d tau^2
+  PathFollower pd(c);
+  EXPECT_NEAR(steady_offset(pd, 0.3, 120.0), 0.3 * 4.0, 0.02);
+  c.integral_time_s = 6.0;
+  PathFollower pid(c);
+  Eigen::Vector2d integral;
+  EXPECT_LT(steady_offset(pid, 0.3, 120.0, &integral), 0.02);
+  EXPECT_NEAR(integral.y(), -0.3, 0.01) << "the integral carries the disturbance";
+}
+
+TEST(PathFollower, TheIntegralIsClampedAndForgottenOnReset) {
+  PathFollowerConfig c = unit_gains();
+  c.integral_time_s = 6.0;
+  c.max_integral_accel_mps2 = 0.2;
+  PathFollower f(c);
+  Eigen::Vector2d integral;
+  steady_offset(f, 0.5, 120.0, &integral);  // more than the integral may command
+  EXPECT_NEAR(integral.norm(), 0.2, 1e-9);
+  f.reset();
+  FollowInput still = straight(10.0);
+  EXPECT_EQ(f.follow(still).integral_accel, Eigen::Vector2d::Zero());
+}
+
+TEST(PathFollower, TheIntegralKeepsItsDirectionWhenTheTrunkTurns) {
+  PathFollowerConfig c = unit_gains();
+  c.integral_time_s = 6.0;
+  PathFollower f(c);
+  Eigen::Vector2d before;
+  steady_offset(f, 0.3, 60.0, &before);
+  // The next trunk's heading is 90 degrees to the left of the last one's: the same ENU vector
+  // reads 90 degrees to the right in the new trunk frame (psi = -90 degrees, the same yaw):
+  // (x, y) -> (y, -x).
+  FollowInput in = straight(10.0);
+  in.yaw_enu_rad = 0.3;
+  in.psi = -M_PI / 2;
+  const Eigen::Vector2d after = f.follow(in).integral_accel;
+  EXPECT_NEAR(after.x(), before.y(), 1e-5);  // one more step integrated since `before`
+  EXPECT_NEAR(after.y(), -before.x(), 1e-5);
 }
 
 }  // namespace

@@ -16,11 +16,30 @@
 // the paper's as printed: its second term has units of m/s^3 unless read with tau_z in
 // seconds as a pure number, which is how it behaves here: a damping term on the climb rate.)
 //
-// Curvature-aware follower: the same laws, plus (1) a speed limit before a corner,
-// v <= sqrt(a_lat_max R) with R the radius of the fillet that blends the two segments over
-// blend_m, reached with at most decel_mps2; (2) inside the blend, a feed-forward centripetal
-// acceleration v^2 / R towards the inside of the turn; (3) the reference direction turning
-// smoothly from the current segment to the next across the blend.
+// Curvature-aware follower (the paper's future work), for the corners where the paper's law
+// overshoots outwards: its velocity reference turns only when the next vertex does, with no
+// acceleration to turn by, so the vehicle carries its speed past the turn at up to the tilt
+// limit. Along the upcoming window (a polyline from the trunk through its vertices) it takes
+//   kappa(s) = (heading(t(s + h)) - heading(t(s - h))) / 2h,  t(s) = chord from s - h to s + h,
+// (the path's signed curvature, smoothed over 4h so that 1 m vertex spacing does not make it
+// noisy) and
+//   (1) limits the speed so that v^2 |kappa| <= max_lateral_accel_mps2 anywhere ahead, reached
+//       with at most corner_decel_mps2: v <= sqrt(v_c(s_i)^2 + 2 a_dec (s_i - s));
+//   (2) turns the velocity reference along the path's tangent t(s + v tau_lead) and feeds the
+//       centripetal acceleration v^2 kappa(s + v tau_lead) forward, tau_lead covering the
+//       autopilot's attitude response, so that the turn begins when the vehicle's does.
+//
+// Integral action (either mode, integral_time_s > 0): the paper's PD leaves a steady offset
+// e = a_wind tau_theta^2 in a steady wind. The position error is integrated in a frame that does
+// not turn with the trunk (the autopilot's ENU heading: C_enu_trunk = Rz(yaw - psi)), so the
+// estimate survives the trunk's changes of heading at corners, and adds
+//   a_i = (1 / (tau_theta^2 T_i)) integral(e_p dt),
+// a PID whose characteristic polynomial s^3 + (2 zeta / tau) s^2 + s / tau^2 + 1 / (tau^2 T_i)
+// is stable for T_i > tau / (2 zeta). Anti-windup: the integral stops while the tilt saturates,
+// integrates the error clipped to integral_band_m (a corner's transient is not a wind, and
+// winding up on it leaves an offset on the straight after; a wind's offset larger than the band
+// is still integrated away, at the band's rate), and its acceleration is clamped to
+// max_integral_accel_mps2.
 
 #include <array>
 #include <cstddef>
@@ -46,9 +65,14 @@ struct PathFollowerConfig {
   double altitude_offset_m = 0.0;   // fly the return this much above the learned path
   double arrival_decel_mps2 = 0.6;  // slow down to stop at the start of the route
   // Curvature-aware follower.
-  double blend_m = 4.0;
+  double curvature_span_m = 1.5;  // h: the tangent's half chord
+  double lead_s = 0.4;            // tau_lead: how far ahead the turn is fed forward
   double max_lateral_accel_mps2 = 1.5;
   double corner_decel_mps2 = 1.0;
+  // Integral action; 0 switches it off (the paper's law).
+  double integral_time_s = 0.0;
+  double max_integral_accel_mps2 = 1.5;
+  double integral_band_m = 0.5;  // the error integrated is clipped to this (a corner's transient)
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
@@ -62,6 +86,10 @@ struct FollowInput {
   std::array<Eigen::Vector3d, 16> window{};
   std::size_t window_count = 0;
   double distance_to_start_m = 1e9;
+  /// For the integral: the leaf's heading in ENU from the autopilot, and the time since the
+  /// last call (0: do not integrate this call).
+  double yaw_enu_rad = 0.0;
+  double dt_s = 0.0;
 };
 
 struct FollowOutput {
@@ -71,9 +99,10 @@ struct FollowOutput {
   double climb_rate_mps = 0.0;
   Eigen::Vector3d p_ref{0, 0, 0};
   Eigen::Vector3d v_ref{0, 0, 0};
-  Eigen::Vector2d accel{0, 0};  // a_x, a_y before saturation
-  double speed_mps = 0.0;       // the reference speed used
-  double cross_track_m = 0.0;   // |p_leaf - p_ref|, perpendicular to the path
+  Eigen::Vector2d accel{0, 0};  // a_x, a_y before saturation, feed-forward and integral included
+  Eigen::Vector2d integral_accel{0, 0};  // the integral's share, trunk frame
+  double speed_mps = 0.0;                // the reference speed used
+  double cross_track_m = 0.0;            // |p_leaf - p_ref|, perpendicular to the path
   bool saturated = false;
 };
 
@@ -81,15 +110,20 @@ class PathFollower {
  public:
   static constexpr double kGravity = 9.80665;
   explicit PathFollower(const PathFollowerConfig& config) : config_(config) {}
-  FollowOutput follow(const FollowInput& in) const;
+  FollowOutput follow(const FollowInput& in);
   /// Hover over a point (HOME_HOVER, and the start vertex when the window is empty).
-  FollowOutput hold_position(const FollowInput& in, const Eigen::Vector3d& target) const;
+  FollowOutput hold_position(const FollowInput& in, const Eigen::Vector3d& target);
+  /// Forgets the integral (a new return, or after flying on anything but vision).
+  void reset() { integral_enu_.setZero(); }
   const PathFollowerConfig& config() const { return config_; }
 
  private:
   FollowOutput commands(const FollowInput& in, const Eigen::Vector3d& p_ref,
-                        const Eigen::Vector3d& v_ref, const Eigen::Vector2d& a_ff) const;
+                        const Eigen::Vector3d& v_ref, const Eigen::Vector2d& a_ff);
+  Eigen::Vector2d integral_accel(const FollowInput& in, const Eigen::Vector2d& e_p_trunk,
+                                 bool integrate);
   PathFollowerConfig config_;
+  Eigen::Vector2d integral_enu_{0.0, 0.0};  // integral of the horizontal position error, m s
 };
 
 }  // namespace homeward::control
