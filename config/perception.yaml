@@ -54,7 +54,7 @@ vo:
   keyframe_rotation_rad: 0.17
 resident_keyframes: 12       # learn: the newest keyframes' landmarks kept in RAM
 snapshot_window: 8           # upcoming route vertices in each snapshot, 1-16
-localisation_thread: true    # false: inline on the frame thread (the bench's lockstep mode)
+localization_thread: true    # false: inline on the frame thread (the bench's lockstep mode)
 checkpoint_period_s: 1.0     # the return's progress saved beside the map
 refine: true                 # windowed bundle adjustment during learn
 refinement:

@@ -17,7 +17,7 @@ add_library(homeward_perception
   src/return_tracker.cpp
   src/return_memory.cpp
   src/return_checkpoint.cpp
-  src/localisation_worker.cpp
+  src/localization_worker.cpp
   src/perception_core.cpp
   src/vehicle_state_history.cpp
   src/trajectory_eval.cpp

@@ -1,5 +1,5 @@
 # The return flown 6 m above the taught path (learned at 12 m, back at 18 m) by vision alone:
-# the view from higher up still localises against the map made lower down (the paper's
+# the view from higher up still localizes against the map made lower down (the paper's
 # experiment (c), short enough for CI). GPS fails at the end of the route.
 name: ci-high-return
 seed: 9

@@ -119,7 +119,7 @@ void ControlCore::on_state_entered(const Transition& t, ControlOutputs& out) {
   switch (t.to) {
     case State::kReturn:
     case State::kHomeHover:
-      // Localisation is judged from here on; the stream starts now, the offboard switch follows
+      // Localization is judged from here on; the stream starts now, the offboard switch follows
       // once the driver has streamed long enough. A recovery from HOLD keeps the offboard mode
       // it holds: it never asks again for a mode the autopilot has left (that was a takeover).
       if (localization_good_ns_ < now_ns && !localization_good_) {
@@ -238,7 +238,7 @@ void ControlCore::set_hold_target(int64_t now_ns) {
 
 void ControlCore::hold(int64_t now_ns, bool have_path, FollowInput& fin, ControlOutputs& out) {
   // HOLD brakes and holds the point where it began, on the best estimate left: the leaf in the
-  // trunk frame while snapshots come (localised, or VO dead-reckoning through the chain);
+  // trunk frame while snapshots come (localized, or VO dead-reckoning through the chain);
   // level attitude and zero climb only when they have stopped too (the monitor then releases
   // to the pilot after snapshot_manual_s).
   const bool fresh = have_path && snapshot_fresh(now_ns);
@@ -313,7 +313,7 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
   }
   snapshot_ = s;
   snapshot_seen_ = true;
-  // Anchored once a localised return snapshot is taken; VO dead-reckoning keeps the anchor.
+  // Anchored once a localized return snapshot is taken; VO dead-reckoning keeps the anchor.
   return_anchored_ = s.phase == ipc::Phase::kReturn && (return_anchored_ || s.localized);
   snapshot_ns_ = now_ns;
   if (s.vo_ok) {
@@ -322,7 +322,7 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
   if (s.phase == ipc::Phase::kLearn && vision_state(machine_.state(), machine_.resume_state())) {
     // The return has begun but perception still maps: it goes on until the autopilot hands
     // over (perception_core.cpp), so that the route ends where the vehicle is. Not a
-    // localisation failure: the watchdog waits, and the loop hovers meanwhile.
+    // localization failure: the watchdog waits, and the loop hovers meanwhile.
     localization_good_ = false;
     localization_good_ns_ = now_ns;
     return;

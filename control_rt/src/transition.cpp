@@ -41,19 +41,19 @@ const char* to_string(Cause cause) {
     case Cause::kArrivedHome:
       return "arrived at the start of the route";
     case Cause::kSnapshotStale:
-      return "localisation snapshot stale";
+      return "localization snapshot stale";
     case Cause::kSnapshotLost:
-      return "localisation snapshots lost";
+      return "localization snapshots lost";
     case Cause::kSnapshotInvalid:
-      return "localisation snapshot invalid (NaN/Inf)";
+      return "localization snapshot invalid (NaN/Inf)";
     case Cause::kSnapshotJump:
-      return "localisation jumped";
+      return "localization jumped";
     case Cause::kLocalizationWeak:
-      return "localisation weak (inliers/covariance)";
+      return "localization weak (inliers/covariance)";
     case Cause::kLocalizationLost:
-      return "localisation lost";
+      return "localization lost";
     case Cause::kLocalizationRecovered:
-      return "localisation recovered";
+      return "localization recovered";
     case Cause::kAutopilotLinkLost:
       return "autopilot link lost";
     case Cause::kGimbalOffline:

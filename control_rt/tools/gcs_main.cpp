@@ -86,7 +86,7 @@ void draw_status(const VehicleView& v, const std::string& vehicle, const std::st
   std::printf("homeward-gcs  vehicle %s  %s\033[K\n\033[K\n", vehicle.c_str(),
               link_word(v).c_str());
   std::printf("  state         %s\033[K\n", v.heard ? homeward::control::to_string(v.state) : "-");
-  std::printf("  localised     %s (%.0f inliers)\033[K\n",
+  std::printf("  localized     %s (%.0f inliers)\033[K\n",
               value(v, g::kLocalized) > 0.5f ? "yes" : "no", value(v, g::kInliers));
   std::printf("  cross-track   %.2f m\033[K\n", value(v, g::kCrossTrack));
   std::printf("  to home       %.1f m along the route\033[K\n", value(v, g::kHomeDist));

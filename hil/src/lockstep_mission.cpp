@@ -68,9 +68,9 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
                                                        : drivers::AutopilotProfile::kArduPilot;
   perception::PerceptionConfig pc;
   pc.map_dir = map_dir;
-  // Simulated time: localisation on the frame's thread keeps the mission deterministic (the
-  // real-time mode runs the perception process with its localisation thread).
-  pc.localisation_thread = false;
+  // Simulated time: localization on the frame's thread keeps the mission deterministic (the
+  // real-time mode runs the perception process with its localization thread).
+  pc.localization_thread = false;
 
   // The operator uploads the route over the ground link (below): the autopilot starts empty.
   Bench bench(sc, cc.mount, false, options.out_dir + "/sitl");
@@ -122,7 +122,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   bool mission_started = false, learn_sent = false, gps_failed = false;
   bool mission_flying = false;  // the autopilot reported the mission mode
   // return.control: gps, the paper's first experiment: the autopilot flies the route back under
-  // GPS with the taught headings, while perception localises against the map all the way.
+  // GPS with the taught headings, while perception localizes against the map all the way.
   const bool gps_return = sc.return_control == "gps";
   bool returning_gps = false;
   bool at_return_altitude = false;
@@ -247,17 +247,17 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
           rec.stage_stereo_ms.push_back(fr.vo.timing.stereo_ms);
           rec.stage_matching_ms.push_back(fr.vo.timing.matching_ms);
           rec.stage_estimation_ms.push_back(fr.vo.timing.estimation_ms());
-          if (fr.keyframe_localisation) {
-            rec.stage_localisation_ms.push_back(fr.localisation_ms);
+          if (fr.keyframe_localization) {
+            rec.stage_localization_ms.push_back(fr.localization_ms);
           }
         }
         if (perception->phase() == ipc::Phase::kLearn && !rec.home && fr.vo.new_keyframe) {
           rec.home = truth.p_enu;
         }
-        if (fr.keyframe_localisation) {
+        if (fr.keyframe_localization) {
           rec.keyframes.push_back(keyframe_sample(rec, ns_to_seconds(t), truth.p_enu, truth.yaw,
-                                                  bench.T_world_sensor().C(), fr.localised,
-                                                  fr.localisation_inliers));
+                                                  bench.T_world_sensor().C(), fr.localized,
+                                                  fr.localization_inliers));
         }
       }
     }

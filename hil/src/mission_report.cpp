@@ -102,12 +102,12 @@ CornerSplit split_at_corners(const CrossTrack& xt, const MissionRecord& r,
 }
 
 KeyframeSample keyframe_sample(const MissionRecord& r, double t_s, const Eigen::Vector3d& p,
-                               double yaw, const Eigen::Matrix3d& C_world_sensor, bool localised,
+                               double yaw, const Eigen::Matrix3d& C_world_sensor, bool localized,
                                int inliers) {
   KeyframeSample k;
   k.t_s = t_s;
   k.p = p;
-  k.localised = localised;
+  k.localized = localized;
   k.inliers = inliers;
   const TickSample* nearest = nullptr;
   double best = 1e18;
@@ -197,14 +197,14 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
   const CrossTrack xt = cross_track(r, sc.return_altitude_offset_m);
   const Stats ct = stats_of(xt.error_m);
   const CornerSplit split = split_at_corners(xt, r, sc.route_with_home());
-  int localised = 0;
+  int localized = 0;
   std::vector<double> inliers;
   for (const auto& k : r.keyframes) {
-    localised += k.localised ? 1 : 0;
+    localized += k.localized ? 1 : 0;
     inliers.push_back(k.inliers);
   }
   const double success =
-      r.keyframes.empty() ? 0.0 : static_cast<double>(localised) / r.keyframes.size();
+      r.keyframes.empty() ? 0.0 : static_cast<double>(localized) / r.keyframes.size();
   const Stats in = stats_of(inliers);
   const Stats pf = stats_of(r.perception_frame_ms);
   const Stats age = stats_of(r.snapshot_age_ms);
@@ -227,7 +227,7 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
                        num(sc.pass.home_error_max_m) + " m");
   }
   if (success < sc.pass.min_localization_rate) {
-    failures.push_back("localisation success " + num(success) + " < " +
+    failures.push_back("localization success " + num(success) + " < " +
                        num(sc.pass.min_localization_rate));
   }
   pass = failures.empty();
@@ -259,7 +259,7 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
     << ", \"home_error_m\": " << num(r.home_error_m)
     << ", \"home_error_horizontal_m\": " << num(r.home_error_horizontal_m) << "},\n";
   j << "  \"localization\": {\"keyframes\": " << r.keyframes.size()
-    << ", \"localized\": " << localised << ", \"success_rate\": " << num(success)
+    << ", \"localized\": " << localized << ", \"success_rate\": " << num(success)
     << ", \"inliers\": {\"median\": " << num(in.median) << ", \"p10\": " << num(in.p10) << "}},\n";
   j << "  \"ground_link\": {\"bytes_per_s\": "
     << num(r.duration_s > 0.0 ? static_cast<double>(r.ground_bytes_out) / r.duration_s : 0.0)
@@ -276,7 +276,7 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
       {"stereo", &r.stage_stereo_ms},
       {"matching", &r.stage_matching_ms},
       {"estimation", &r.stage_estimation_ms},
-      {"localisation", &r.stage_localisation_ms}};
+      {"localization", &r.stage_localization_ms}};
   for (std::size_t i = 0; i < 5; ++i) {
     const Stats st = stats_of(*stages[i].second);
     j << (i ? ", " : "") << "\"" << stages[i].first

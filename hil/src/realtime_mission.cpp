@@ -206,12 +206,12 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
       if (s.phase == ipc::Phase::kLearn && !rec.home && have_truth) {
         rec.home = Eigen::Vector3d(truth.p_enu[0], truth.p_enu[1], truth.p_enu[2]);
       }
-      if (s.localisation_attempt != 0 && have_truth) {
+      if (s.localization_attempt != 0 && have_truth) {
         const Eigen::Quaterniond q(truth.q_world_sensor[0], truth.q_world_sensor[1],
                                    truth.q_world_sensor[2], truth.q_world_sensor[3]);
         rec.keyframes.push_back(keyframe_sample(
             rec, ns_to_seconds(t), Eigen::Vector3d(truth.p_enu[0], truth.p_enu[1], truth.p_enu[2]),
-            truth.rpy[2], q.toRotationMatrix(), s.localisation_attempt == 1,
+            truth.rpy[2], q.toRotationMatrix(), s.localization_attempt == 1,
             static_cast<int>(s.localization_inliers)));
       }
     })) {

@@ -234,7 +234,7 @@ void write_mission_plots(const MissionRecord& r, const CrossTrack& xt,
       dir + "/cross_track.png", "Cross-track error along the return",
       "distance along the learned path [m]", "error [m]",
       {Series{xt.station_m, xt.error_m, 30, 30, 210, "y-z error to the learned path", true}});
-  Series ok{{}, {}, 180, 110, 30, "localised", true};
+  Series ok{{}, {}, 180, 110, 30, "localized", true};
   Series failed{{}, {}, 30, 30, 220, "failed", true};
   Series cam{{}, {}, 30, 30, 210, "camera", false};
   Series veh{{}, {}, 160, 160, 160, "vehicle heading", false};
@@ -244,14 +244,14 @@ void write_mission_plots(const MissionRecord& r, const CrossTrack& xt,
     if (i > 0) {
       along += (k.p - r.keyframes[i - 1].p).norm();
     }
-    (k.localised ? ok : failed).x.push_back(along);
-    (k.localised ? ok : failed).y.push_back(k.inliers);
+    (k.localized ? ok : failed).x.push_back(along);
+    (k.localized ? ok : failed).y.push_back(k.inliers);
     cam.x.push_back(along);
     cam.y.push_back(k.camera_error_deg);
     veh.x.push_back(along);
     veh.y.push_back(k.vehicle_error_deg);
   }
-  write_line_plot(dir + "/inliers.png", "Localisation inliers per keyframe",
+  write_line_plot(dir + "/inliers.png", "Localization inliers per keyframe",
                   "distance flown on the return [m]", "inliers", {ok, failed});
   // Latency: the distributions of the snapshot's age at control and of capture to command.
   auto cdf = [](std::vector<double> v, unsigned char b, unsigned char g, unsigned char rr,

@@ -27,9 +27,9 @@ void print_summary(const homeward::hil::Scenario& sc, const homeward::hil::Missi
   const auto& r = o.record;
   const auto xt = homeward::hil::cross_track(r, sc.return_altitude_offset_m);
   const auto ct = homeward::hil::stats_of(xt.error_m);
-  int localised = 0;
+  int localized = 0;
   for (const auto& k : r.keyframes) {
-    localised += k.localised ? 1 : 0;
+    localized += k.localized ? 1 : 0;
   }
   std::printf("\n== %s (%s) ==\n", sc.name.c_str(), r.mode.c_str());
   std::printf("result: %s   pass: %s\n", r.result.c_str(), o.pass ? "true" : "false");
@@ -43,7 +43,7 @@ void print_summary(const homeward::hil::Scenario& sc, const homeward::hil::Missi
       split.corners.max, split.corners.rms, split.straights.max, split.straights.rms);
   std::printf("home error: %.2f m (horizontal %.2f m, limit %.2f m)\n", r.home_error_m,
               r.home_error_horizontal_m, sc.pass.home_error_max_m);
-  std::printf("localisation: %d of %zu return keyframes; VO failures %d of %d frames\n", localised,
+  std::printf("localization: %d of %zu return keyframes; VO failures %d of %d frames\n", localized,
               r.keyframes.size(), r.vo_failures, r.vo_frames);
   std::printf("flight %.0f s simulated in %.0f s wall\n", r.duration_s, r.wall_s);
   std::printf(
@@ -52,7 +52,7 @@ void print_summary(const homeward::hil::Scenario& sc, const homeward::hil::Missi
       dir.c_str());
 }
 
-// Every scenario in a folder, in name order: one run each, then box plots of the localisation
+// Every scenario in a folder, in name order: one run each, then box plots of the localization
 // inliers per keyframe and the cross-track error, one box per scenario (the paper's figures for
 // its speed and altitude experiments), and sweep.json with each run's figures.
 int sweep(const std::string& folder, const std::string& out, const std::string& control_config,
@@ -99,7 +99,7 @@ int sweep(const std::string& folder, const std::string& out, const std::string& 
     json << report << (i + 1 < files.size() ? ",\n" : "\n");
   }
   json << "]\n";
-  homeward::hil::write_box_plot(out + "/inliers_box.png", "Localisation inliers per keyframe",
+  homeward::hil::write_box_plot(out + "/inliers_box.png", "Localization inliers per keyframe",
                                 "scenario", "inliers", names, inliers);
   homeward::hil::write_box_plot(out + "/cross_track_box.png", "Cross-track error on the return",
                                 "scenario", "error [m]", names, errors);

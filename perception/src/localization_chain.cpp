@@ -57,7 +57,7 @@ void LocalizationChain::new_twig(const Transform& T_new_old, const Matrix6d& cov
   cov_leaf_twig_ = Matrix6d::Zero();
 }
 
-void LocalizationChain::localised(uint64_t branch, const Transform& T_twig_branch,
+void LocalizationChain::localized(uint64_t branch, const Transform& T_twig_branch,
                                   const Matrix6d& covariance) {
   // Keep the velocity history continuous: re-express it in the new branch frame.
   const Transform T_old_branch_leaf = (T_leaf_twig_ * T_twig_branch_).inverse();

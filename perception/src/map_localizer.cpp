@@ -40,16 +40,16 @@ StereoLandmarks MapLocalizer::migrate(const PoseGraph& graph, uint64_t trunk, in
   return out;
 }
 
-VoResult MapLocalizer::localise(const PoseGraph& graph, uint64_t trunk, const StereoLandmarks& live,
+VoResult MapLocalizer::localize(const PoseGraph& graph, uint64_t trunk, const StereoLandmarks& live,
                                 const MonoFeatures& live_mono,
                                 const ipc::StereoCalibration& calibration, const Transform& prior,
                                 const LandmarkLookup& lookup, int* missing) {
   const StereoLandmarks map =
       migrate(graph, trunk, config_.window_before, config_.window_after, lookup, missing);
-  return localise(map, live, live_mono, calibration, prior);
+  return localize(map, live, live_mono, calibration, prior);
 }
 
-VoResult MapLocalizer::localise(const StereoLandmarks& map, const StereoLandmarks& live,
+VoResult MapLocalizer::localize(const StereoLandmarks& map, const StereoLandmarks& live,
                                 const MonoFeatures& live_mono,
                                 const ipc::StereoCalibration& calibration, const Transform& prior) {
   if (map.size() == 0) {

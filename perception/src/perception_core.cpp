@@ -20,7 +20,7 @@ void PerceptionConfig::read(const ConfigNode& n) {
   vo.read(n.section("vo"));
   n.read("resident_keyframes", resident_keyframes);
   n.read("snapshot_window", snapshot_window);
-  n.read("localisation_thread", localisation_thread);
+  n.read("localization_thread", localization_thread);
   n.read("checkpoint_period_s", checkpoint_period_s);
   n.read("refine", refine);
   refinement.read(n.section("refinement"));
@@ -150,25 +150,25 @@ Edge PerceptionCore::resume_edge(uint64_t to, const ipc::StereoCalibration& cali
     navigation = b.T_sensor_vehicle * b.T_local_vehicle->inverse() * *a.T_local_vehicle *
                  a.T_sensor_vehicle.inverse();
   }
-  // Then the live keyframe is localised against the route's last vertices from there.
+  // Then the live keyframe is localized against the route's last vertices from there.
   const auto window = graph_.window(from, 3, 0);
   MemoryManager(graph_, config_.map_dir)
       .keep_only(std::set<uint64_t>(window.begin(), window.end()));
   MapLocalizer localizer(config_.vo, LocalizerConfig{3, 0, 20});
   const Keyframe& kf = vo_.keyframe();
-  const VoResult r = localizer.localise(graph_, from, kf.landmarks, kf.mono, calibration,
+  const VoResult r = localizer.localize(graph_, from, kf.landmarks, kf.mono, calibration,
                                         navigation.value_or(Transform()), graph_landmarks(graph_));
   const char* how = nullptr;
   if (r.ok) {
     e.T_to_from = r.T_frame_keyframe;
     e.covariance = r.covariance;
-    how = "localised against the map";
+    how = "localized against the map";
   } else if (navigation) {
     // GPS: about a metre in position, a few degrees in attitude ([rho; phi] order).
     e.T_to_from = *navigation;
     e.covariance = Matrix6d::Identity();
     e.covariance.bottomRightCorner<3, 3>() *= 0.003;
-    how = "from the autopilot's navigation (not localised)";
+    how = "from the autopilot's navigation (not localized)";
   } else {
     // Nothing joins the sessions: an edge the return cannot trust (its sigma gate holds there).
     e.covariance = Matrix6d::Identity() * 1e4;
@@ -221,7 +221,7 @@ void PerceptionCore::enter_return() {
     }
   }
   ReturnTrackerConfig tc;
-  tc.background = config_.localisation_thread;
+  tc.background = config_.localization_thread;
   tracker_ = std::make_unique<ReturnTracker>(graph_, config_.map_dir, config_.vo, tc);
   if (previous_vertex_) {
     // The return starts where the learn phase ended: the last vertices learned.
@@ -315,7 +315,7 @@ void PerceptionCore::refine(const std::shared_ptr<const StereoLandmarks>& landma
   if (!refiner_) {
     refiner_ = std::make_unique<WindowedRefiner>(config_.refinement, calibration);
   }
-  if (!config_.localisation_thread) {
+  if (!config_.localization_thread) {
     // Deterministic: the window before this keyframe is finished and applied first (it ran
     // while the frames between the two keyframes were processed).
     refiner_->drain();
@@ -472,14 +472,14 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
   } else if (phase_ == ipc::Phase::kReturn && tracker_) {
     const bool was_initialised = tracker_->chain().initialised();
     tracker_->on_frame(r, vo_, frame.calibration, frame.t_ns);
-    const AppliedLocalisation& a = tracker_->applied();
+    const AppliedLocalization& a = tracker_->applied();
     if (a.arrived) {
-      report.keyframe_localisation = true;
-      report.localised = a.ok;
-      report.localisation_inliers = a.inliers;
-      report.localisation_ms = a.ms;
-      report.localisation_frames_late = a.frames_late;
-      s.localisation_attempt = a.ok ? 1 : 2;
+      report.keyframe_localization = true;
+      report.localized = a.ok;
+      report.localization_inliers = a.inliers;
+      report.localization_ms = a.ms;
+      report.localization_frames_late = a.frames_late;
+      s.localization_attempt = a.ok ? 1 : 2;
     }
     if (!was_initialised && tracker_->chain().initialised()) {
       std::fprintf(stderr,
@@ -494,7 +494,7 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
       write_return_checkpoint(config_.map_dir, tracker_->chain().trunk());
       last_checkpoint_t_ns_ = frame.t_ns;
     }
-    // A dead-reckoned frame is not a localised one: control's watchdog starts counting.
+    // A dead-reckoned frame is not a localized one: control's watchdog starts counting.
     s.localized = s.localized && r.ok;
   }
   report.frame_ms = static_cast<double>(monotonic_now_ns() - t0) / 1e6;

@@ -120,7 +120,7 @@ std::shared_ptr<const StereoLandmarks> ReturnMemory::read(uint64_t id,
   try {
     return MapStore::load_landmarks(dir_, where);
   } catch (const std::exception& e) {
-    // Reported once with its path and offset, never retried and never rewritten: localisation
+    // Reported once with its path and offset, never retried and never rewritten: localization
     // goes on without this vertex.
     std::lock_guard<std::mutex> lock(mutex_);
     if (unreadable_.insert(id).second) {

@@ -71,7 +71,7 @@ std::vector<uint64_t> ReturnTracker::placement_candidates(std::size_t& near) con
 void ReturnTracker::submit(const VisualOdometry& vo, const VoResult& r,
                            const ipc::StereoCalibration& calibration) {
   const Keyframe& kf = vo.keyframe();
-  LocalisationJob job;
+  LocalizationJob job;
   job.twig = kf.id;
   job.landmarks = kf.landmarks;
   job.landmarks.descriptors = kf.landmarks.descriptors.clone();
@@ -79,24 +79,24 @@ void ReturnTracker::submit(const VisualOdometry& vo, const VoResult& r,
   job.mono.descriptors = kf.mono.descriptors.clone();
   job.calibration = calibration;
   if (chain_.initialised()) {
-    job.kind = LocalisationJob::Kind::kTrack;
+    job.kind = LocalizationJob::Kind::kTrack;
     job.trunk = chain_.trunk();
     // The chain's estimate of the keyframe: the leaf is at T_frame_keyframe from it.
     const Transform T_leaf_kf = r.new_keyframe ? Transform() : r.T_frame_keyframe;
     job.prior_T_twig_trunk = T_leaf_kf.inverse() * chain_.T_leaf_trunk();
   } else {
-    job.kind = LocalisationJob::Kind::kPlace;
+    job.kind = LocalizationJob::Kind::kPlace;
     job.candidates = placement_candidates(job.near);
     placing_ = true;
   }
   worker_.submit(std::move(job));
 }
 
-void ReturnTracker::apply(const LocalisationResult& result, const Transform& T_leaf_keyframe,
+void ReturnTracker::apply(const LocalizationResult& result, const Transform& T_leaf_keyframe,
                           int64_t t_ns) {
   applied_.arrived = true;
   applied_.ok = result.ok;
-  applied_.placement = result.kind == LocalisationJob::Kind::kPlace;
+  applied_.placement = result.kind == LocalizationJob::Kind::kPlace;
   applied_.ms = result.ms;
   if (applied_.placement) {
     placing_ = false;
@@ -113,7 +113,7 @@ void ReturnTracker::apply(const LocalisationResult& result, const Transform& T_l
   if (!result.ok) {
     last_inliers_ = 0;
     if (chain_.initialised()) {
-      chain_.localisation_failed();
+      chain_.localization_failed();
     }
     return;
   }
@@ -123,7 +123,7 @@ void ReturnTracker::apply(const LocalisationResult& result, const Transform& T_l
   if (!chain_.initialised()) {
     chain_.initialise(result.vertex, T_current_vertex, result.covariance, t_ns);
   } else {
-    chain_.localised(result.vertex, T_current_vertex, result.covariance);
+    chain_.localized(result.vertex, T_current_vertex, result.covariance);
   }
   chain_.update_leaf(T_leaf_keyframe, leaf_covariance_, t_ns);
 }
@@ -149,7 +149,7 @@ void ReturnTracker::prefetch() {
   }
   prefetched_trunk_ = trunk;
   const LocalizerConfig& w = config_.localizer;
-  // The window the next localisation migrates, plus the vertices ahead of it in the direction
+  // The window the next localization migrates, plus the vertices ahead of it in the direction
   // of travel and a margin behind.
   const int ahead = (towards_start_ ? w.window_before : w.window_after) + config_.prefetch_ahead;
   const int behind = (towards_start_ ? w.window_after : w.window_before) + config_.keep_behind;
@@ -158,7 +158,7 @@ void ReturnTracker::prefetch() {
 
 void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
                              const ipc::StereoCalibration& calibration, int64_t t_ns) {
-  applied_ = AppliedLocalisation{};
+  applied_ = AppliedLocalization{};
   ++frames_;
   const Keyframe& kf = vo.keyframe();
   if (r.new_keyframe || keyframes_.empty()) {
@@ -193,7 +193,7 @@ void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
         prefetch();  // around the new trunk, before the next job needs it
       }
     }
-    // A keyframe is localised once the window around the trunk is resident: the loader is
+    // A keyframe is localized once the window around the trunk is resident: the loader is
     // given the frame it needs (after a placement or a jump of the trunk) rather than the
     // worker reading the disk itself.
     const bool window_ready =
@@ -205,7 +205,7 @@ void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
       pending_ = false;
     }
   }
-  // Once per frame, where the trunk ends up: a dead-reckoned trunk that a localisation moves
+  // Once per frame, where the trunk ends up: a dead-reckoned trunk that a localization moves
   // back within the same frame would otherwise evict and reload the window's far end.
   if (chain_.initialised()) {
     prefetch();

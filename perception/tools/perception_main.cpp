@@ -16,7 +16,7 @@ void on_signal(int) { g_stop = true; }
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"homeward-perception: VO, the map, localisation and the chain"};
+  CLI::App app{"homeward-perception: VO, the map, localization and the chain"};
   std::string config_path;
   std::string map_dir;
   app.add_option("--config", config_path, "perception configuration (YAML)");

@@ -331,7 +331,7 @@ int learn(const LearnOptions& o) {
     config = load_config<perception::PerceptionConfig>(o.config);
   }
   config.refine = o.refine;
-  config.localisation_thread = true;  // the refinement in its own thread, as in flight
+  config.localization_thread = true;  // the refinement in its own thread, as in flight
   // Every input is checked before anything is written: the dataset, the ground truth, the
   // map directory and the trajectory's folder.
   options.skip_bad_frames = o.skip_bad_frames;
@@ -586,7 +586,7 @@ int memory(int keyframes, int landmarks_per_keyframe, const std::string& map_dir
 
   // The return over the same route: the trunk walks back to the first vertex, one keyframe at
   // a time; the return's memory manager prefetches ahead in its own thread, and each step
-  // migrates the localisation window as the localiser does, counting the window's vertices
+  // migrates the localization window as the localizer does, counting the window's vertices
   // that were not resident when it needed them.
   {
     perception::ReturnMemory memory(graph, map_dir, true);
@@ -603,7 +603,7 @@ int memory(int keyframes, int landmarks_per_keyframe, const std::string& map_dir
       memory.want(perception::prefetch_order(graph, trunk, true,
                                              window.window_before + tracker_config.prefetch_ahead,
                                              window.window_after + tracker_config.keep_behind));
-      // About as long as a keyframe's localisation takes on one core, so that the loader runs
+      // About as long as a keyframe's localization takes on one core, so that the loader runs
       // at the pace it would in flight (one keyframe per metre at up to 15 m/s is far slower).
       const auto map = localizer.migrate(
           graph, trunk, window.window_before, window.window_after,
@@ -620,7 +620,7 @@ int memory(int keyframes, int landmarks_per_keyframe, const std::string& map_dir
     std::printf(
         "return memory: %d keyframes back to the start: RSS %.1f MiB at the start of the "
         "return, %.1f MiB peak, %.1f MiB at the end; %llu records loaded, %llu evicted, %zu "
-        "resident; %d window vertices missing when the localiser needed them\n",
+        "resident; %d window vertices missing when the localizer needed them\n",
         keyframes, return_start_rss, peak_rss, rss_mib(),
         static_cast<unsigned long long>(stats.loads),
         static_cast<unsigned long long>(stats.evictions), stats.resident, missing);
@@ -633,17 +633,17 @@ int memory(int keyframes, int landmarks_per_keyframe, const std::string& map_dir
 // ends of `keyframes` synthetic vertices 1 m apart; the odd frames, reversed, are then flown
 // back from a checkpoint at the far end (20 km from home on a 20 km route) and from one at the
 // near end (the last metres home), and against the short learned map alone as the baseline.
-// Localisation runs inline, so each frame's CPU time is all of its work.
+// Localization runs inline, so each frame's CPU time is all of its work.
 struct ReturnCpu {
   std::vector<double> cpu_ms;
-  int localised = 0;
+  int localized = 0;
   double load_s = 0.0;
 };
 
 ReturnCpu fly_return(const std::string& dataset, const std::string& map_dir, uint64_t from) {
   perception::PerceptionConfig config;
   config.map_dir = map_dir;
-  config.localisation_thread = false;
+  config.localization_thread = false;
   if (!perception::write_return_checkpoint(map_dir, from)) {
     throw std::runtime_error(map_dir + ": cannot write the return checkpoint");
   }
@@ -661,13 +661,13 @@ ReturnCpu fly_return(const std::string& dataset, const std::string& map_dir, uin
     const double c0 = thread_cpu_ms();
     core.process(*frame, snapshot);
     out.cpu_ms.push_back(thread_cpu_ms() - c0);
-    out.localised += snapshot.localized ? 1 : 0;
+    out.localized += snapshot.localized ? 1 : 0;
   }
   return out;
 }
 
 // The learned route twice, each copy followed by synthetic vertices 1 m apart (n after the
-// near copy, the route's length; as many after the far copy as the localiser's window sees, so
+// near copy, the route's length; as many after the far copy as the localizer's window sees, so
 // that both copies have the same surroundings); returns the far copy's last vertex.
 uint64_t write_long_route(const perception::PoseGraph& learned, const std::string& dir, int n,
                           int landmarks_per_keyframe) {
@@ -717,7 +717,7 @@ uint64_t write_long_route(const perception::PoseGraph& learned, const std::strin
 
 void print_return_cpu(const char* what, const ReturnCpu& r) {
   std::printf("%-44s %8.1f %8.1f %8.1f %6d/%zu %8.1f\n", what, percentile(r.cpu_ms, 0.5),
-              percentile(r.cpu_ms, 0.9), percentile(r.cpu_ms, 1.0), r.localised, r.cpu_ms.size(),
+              percentile(r.cpu_ms, 0.9), percentile(r.cpu_ms, 1.0), r.localized, r.cpu_ms.size(),
               r.load_s);
 }
 
@@ -742,7 +742,7 @@ int return_cpu(const std::string& dataset, int keyframes, int landmarks_per_keyf
   ReturnCpu base, start, end;
   auto pool = [](ReturnCpu& into, const ReturnCpu& more) {
     into.cpu_ms.insert(into.cpu_ms.end(), more.cpu_ms.begin(), more.cpu_ms.end());
-    into.localised += more.localised;
+    into.localized += more.localized;
     into.load_s = std::max(into.load_s, more.load_s);
   };
   for (int rep = 0; rep < repeats; ++rep) {
@@ -760,10 +760,10 @@ int return_cpu(const std::string& dataset, int keyframes, int landmarks_per_keyf
     }
   }
   std::printf(
-      "\nCPU per return frame (ms, the frame thread; localisation inline; %d interleaved "
+      "\nCPU per return frame (ms, the frame thread; localization inline; %d interleaved "
       "runs of each)\n",
       repeats);
-  std::printf("%-44s %8s %8s %8s %8s %8s\n", "", "median", "p90", "max", "localised", "load s");
+  std::printf("%-44s %8s %8s %8s %8s %8s\n", "", "median", "p90", "max", "localized", "load s");
   print_return_cpu("learned route alone (baseline)", base);
   char far_label[64];
   std::snprintf(far_label, sizeof(far_label), "start of the return, %.1f km from home",
@@ -777,7 +777,7 @@ int return_cpu(const std::string& dataset, int keyframes, int landmarks_per_keyf
   return 0;
 }
 
-// A second pass against a learned map: VO on the live frames, each live keyframe localised
+// A second pass against a learned map: VO on the live frames, each live keyframe localized
 // against the map around the chain's trunk, one CSV row per frame.
 int return_pass(const std::string& dataset, const std::string& map_dir, const std::string& out_path,
                 const std::string& frames, const std::string& resize, bool reverse, int window,
@@ -807,13 +807,13 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   perception::ReturnTrackerConfig tracker_config;
   tracker_config.localizer.window_before = window;
   tracker_config.localizer.window_after = window;
-  // Inline by default: every keyframe is localised on the frame it arrives with, so the
+  // Inline by default: every keyframe is localized on the frame it arrives with, so the
   // figures do not depend on how fast this machine replays the frames. Threaded: as in the
   // perception process, with the frames paced at the camera's rate so that results arrive as
   // many frames late as they would in flight.
   tracker_config.background = threaded_hz > 0.0;
   perception::ReturnTracker tracker(graph, map_dir, vo_config, tracker_config);
-  std::vector<double> localisation_ms;
+  std::vector<double> localization_ms;
   const perception::LocalizationChain& chain = tracker.chain();
   const uint64_t first_vertex = graph.vertices().begin()->first;
   PartialOutput out_file(out_path);  // in place only when the whole pass ran
@@ -837,7 +837,7 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
     tracker.on_frame(r, vo, frame->calibration, tick);
     pacer.frame_done();
     if (tracker.applied().arrived && !tracker.applied().placement) {
-      localisation_ms.push_back(tracker.applied().ms);
+      localization_ms.push_back(tracker.applied().ms);
       frames_late.push_back(tracker.applied().frames_late);
     }
     const int last_inliers = tracker.last_inliers();
@@ -874,10 +874,10 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   tracker.wait_idle();
   const double cpu_per_frame_ms =
       (1e3 * (cpu_seconds() - cpu0) - pacer.decode_cpu_ms()) / std::max(1, n);
-  std::printf("frames %d, localised %d (%.1f%%), map of %zu vertices\n", n, localized_frames,
+  std::printf("frames %d, localized %d (%.1f%%), map of %zu vertices\n", n, localized_frames,
               n > 0 ? 100.0 * localized_frames / n : 0.0, graph.vertex_count());
   std::printf(
-      "process CPU %.1f ms per frame, localisation worker included, decoding the files "
+      "process CPU %.1f ms per frame, localization worker included, decoding the files "
       "excluded (%.1f ms per frame)\n",
       cpu_per_frame_ms, pacer.decode_cpu_ms() / std::max(1, n));
   if (threaded_hz > 0.0) {
@@ -888,10 +888,10 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
         100.0 * cpu_per_frame_ms * threaded_hz / 1e3);
   }
   std::printf(
-      "localisation per keyframe, window of %d vertices: median %.1f ms, p99 %.1f ms "
+      "localization per keyframe, window of %d vertices: median %.1f ms, p99 %.1f ms "
       "(%zu keyframes)\n",
-      2 * window + 1, percentile(localisation_ms, 0.5), percentile(localisation_ms, 0.99),
-      localisation_ms.size());
+      2 * window + 1, percentile(localization_ms, 0.5), percentile(localization_ms, 0.99),
+      localization_ms.size());
   if (tracker_config.background) {
     std::printf(
         "threaded at %.0f Hz: results %.0f frames late (median), %.0f at most; %llu keyframes "
@@ -902,7 +902,7 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   const auto memory = tracker.memory_stats();
   std::printf(
       "return memory: %llu records loaded, %llu evicted, %zu resident at the end, %llu window "
-      "vertices missing at localisation\n",
+      "vertices missing at localization\n",
       static_cast<unsigned long long>(memory.loads),
       static_cast<unsigned long long>(memory.evictions), memory.resident,
       static_cast<unsigned long long>(memory.misses));
@@ -964,7 +964,7 @@ int main(int argc, char** argv) {
   memory_cmd->add_option("--dataset", mem_dataset,
                          "kitti:DIR: also CPU per return frame at the start and the end of the "
                          "route (PerceptionCore on the dataset's frames, at both ends of it)");
-  auto* return_cmd = app.add_subcommand("return", "localise a second pass against a learned map");
+  auto* return_cmd = app.add_subcommand("return", "localize a second pass against a learned map");
   std::string r_dataset, r_map, r_out, r_frames;
   bool r_reverse = false;
   return_cmd->add_option("--dataset", r_dataset, "kitti:DIR or euroc:DIR")->required();
@@ -980,7 +980,7 @@ int main(int argc, char** argv) {
   double r_threaded_hz = 0.0;
   return_cmd
       ->add_option("--threaded", r_threaded_hz,
-                   "localise in the worker thread, frames paced at this rate (Hz)")
+                   "localize in the worker thread, frames paced at this rate (Hz)")
       ->check(CLI::Range(1.0, 100.0));
   CLI11_PARSE(app, argc, argv);
   // Perception's frame pipeline is one thread by design (the refinement has its own): keep

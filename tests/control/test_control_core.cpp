@@ -223,7 +223,7 @@ TEST(ControlCore, APilotTakeoverIsHonouredWithinOnePeriodAndNeverUndone) {
   EXPECT_EQ(h.transitions.back().cause, Cause::kPilotTakeover);
   EXPECT_FALSE(h.out.send_setpoint) << "the stream stops";
   EXPECT_FALSE(h.out.request_mode);
-  // Good snapshots, a localisation that would lift a HOLD: homeward asks for nothing.
+  // Good snapshots, a localization that would lift a HOLD: homeward asks for nothing.
   for (int i = 0; i < 200; ++i) {
     s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
     h.step(&s, i == 50 ? std::vector<ipc::OperatorCommand>{command(ipc::CommandType::kResume)}
@@ -400,7 +400,7 @@ TEST(ControlCore, AJumpToAVertexBehindOrFarAheadIsRejected) {
 
 TEST(ControlCore, TheFirstPlacementOnTheRouteIsNotAJump) {
   // Perception searches the route after the return starts: its first return snapshots are not
-  // placed (trunk 0, not localised); the placement that follows is anywhere on the route.
+  // placed (trunk 0, not localized); the placement that follows is anywhere on the route.
   Harness fresh{ControlConfig{}};
   fresh.autopilot.gps_ok = false;
   fresh.autopilot.mode = drivers::FlightMode::kManual;

@@ -52,7 +52,7 @@ TEST_P(SafetyTable, Verdict) {
   EXPECT_EQ(v.flags & row.flags, row.flags) << row.name;
 }
 
-// Defaults: snapshot hold 0.5 s, manual 2 s; localisation hold 0.6 s, manual 2 s; autopilot
+// Defaults: snapshot hold 0.5 s, manual 2 s; localization hold 0.6 s, manual 2 s; autopilot
 // 1.5 s; gimbal 3 s; operator 5 s; acknowledgement 3 s.
 INSTANTIATE_TEST_SUITE_P(
     Rules, SafetyTable,
@@ -101,25 +101,25 @@ INSTANTIATE_TEST_SUITE_P(
                             in.snapshot_jump = true;
                           },
                           Action::kHold, Cause::kSnapshotJump, kFlagSnapshotJump},
-                      Row{"weak localisation for exactly 0.6 s",
+                      Row{"weak localization for exactly 0.6 s",
                           [](SafetyInputs& in) {
                             in.localization_good = false;
                             in.localization_good_ns = kT0 - 600 * kNsPerMs;
                           },
                           Action::kContinue, Cause::kNone, 0},
-                      Row{"weak localisation for 0.6 s + 1 ns",
+                      Row{"weak localization for 0.6 s + 1 ns",
                           [](SafetyInputs& in) {
                             in.localization_good = false;
                             in.localization_good_ns = kT0 - 600 * kNsPerMs - 1;
                           },
                           Action::kHold, Cause::kLocalizationWeak, kFlagLocalizationWeak},
-                      Row{"not localised for exactly 2 s",
+                      Row{"not localized for exactly 2 s",
                           [](SafetyInputs& in) {
                             in.localization_good = false;
                             in.localization_good_ns = kT0 - 2 * kNsPerSecond;
                           },
                           Action::kHold, Cause::kLocalizationWeak, kFlagLocalizationWeak},
-                      Row{"not localised for 2 s + 1 ns",
+                      Row{"not localized for 2 s + 1 ns",
                           [](SafetyInputs& in) {
                             in.localization_good = false;
                             in.localization_good_ns = kT0 - 2 * kNsPerSecond - 1;

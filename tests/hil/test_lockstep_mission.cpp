@@ -112,13 +112,13 @@ TEST(LockstepMission, FliesTheCiRouteHomeByVisionWithinItsBounds) {
   EXPECT_LE(ct.rms, sc.pass.cross_track_rms_m);
   EXPECT_GE(r.home_error_m, 0.0);
   EXPECT_LE(r.home_error_m, sc.pass.home_error_max_m);
-  // The return localised against the map nearly everywhere.
-  int localised = 0;
+  // The return localized against the map nearly everywhere.
+  int localized = 0;
   for (const auto& k : r.keyframes) {
-    localised += k.localised ? 1 : 0;
+    localized += k.localized ? 1 : 0;
   }
   ASSERT_GT(r.keyframes.size(), 50u);
-  EXPECT_GE(static_cast<double>(localised) / r.keyframes.size(), 0.95);
+  EXPECT_GE(static_cast<double>(localized) / r.keyframes.size(), 0.95);
   // The safety log tells the mission's story.
   ASSERT_GE(r.transitions.size(), 3u);
   EXPECT_EQ(r.transitions[0].to, "LEARN");
@@ -199,7 +199,7 @@ TEST(LockstepMission, ADriveOnlyFromTheGroundStationGetsHome) {
 }
 
 TEST(LockstepMission, ReturnsSixMetresAboveTheTaughtPathByVision) {
-  // Learned at 12 m, flown back at 18 m: the higher view still localises against the map.
+  // Learned at 12 m, flown back at 18 m: the higher view still localizes against the map.
   const Scenario sc = load_scenario(scenario_path("ci-high-return.yaml"));
   ASSERT_DOUBLE_EQ(sc.return_altitude_offset_m, 6.0);
   MissionOptions options;

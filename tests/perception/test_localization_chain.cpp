@@ -1,4 +1,4 @@
-// The localisation chain: trunk search forwards and in reverse along the route, composition of
+// The localization chain: trunk search forwards and in reverse along the route, composition of
 // the chain, behaviour after failures, the leaf velocity, and the covariance that travels with
 // T_leaf_trunk (checked against sampling).
 
@@ -65,9 +65,9 @@ TEST(LocalizationChain, ComposesTwigBranchAndTrunk) {
   const PoseGraph g = route();
   LocalizationChain chain(g, ChainConfig{});
   chain.initialise(3, Transform(), kExact, 0);
-  // A localisation of the twig against vertex 4: the twig is 0.5 m to the side of it.
+  // A localization of the twig against vertex 4: the twig is 0.5 m to the side of it.
   const Transform T_twig_branch = Transform::exp((Vector6d() << 0.5, 0, 0, 0, 0.05, 0).finished());
-  chain.localised(4, T_twig_branch, Matrix6d::Identity() * 0.01);
+  chain.localized(4, T_twig_branch, Matrix6d::Identity() * 0.01);
   EXPECT_EQ(chain.branch(), 4u);
   chain.update_leaf(leaf_ahead(0.3), kExact, kNsPerSecond);
   const Transform expected = leaf_ahead(0.3) * T_twig_branch * *g.chain_transform(4, chain.trunk());
@@ -75,20 +75,20 @@ TEST(LocalizationChain, ComposesTwigBranchAndTrunk) {
   EXPECT_TRUE(chain.localized());
 }
 
-TEST(LocalizationChain, DeadReckonsAndCountsFailuresUntilTheNextLocalisation) {
+TEST(LocalizationChain, DeadReckonsAndCountsFailuresUntilTheNextLocalization) {
   const PoseGraph g = route();
   LocalizationChain chain(g, ChainConfig{});
   chain.initialise(2, Transform(), kExact, 0);
   chain.update_leaf(leaf_ahead(1.0), kExact, 1);
   chain.new_twig(leaf_ahead(1.0), kExact);  // a new live keyframe where the leaf is
-  chain.localisation_failed();
-  chain.localisation_failed();
+  chain.localization_failed();
+  chain.localization_failed();
   EXPECT_FALSE(chain.localized());
   EXPECT_EQ(chain.consecutive_failures(), 2u);
   // Still dead-reckoning on VO: 1 m ahead of vertex 2, plus 1.5 m more.
   chain.update_leaf(leaf_ahead(1.5), kExact, 2);
   EXPECT_EQ(chain.trunk(), 3u);  // 2.5 m ahead of vertex 2: vertex 3 at 2 m is 0.5 m away
-  chain.localised(3, leaf_ahead(-0.4), Matrix6d::Identity());
+  chain.localized(3, leaf_ahead(-0.4), Matrix6d::Identity());
   EXPECT_TRUE(chain.localized());
   EXPECT_EQ(chain.consecutive_failures(), 0u);
 }
@@ -105,7 +105,7 @@ TEST(LocalizationChain, LeafVelocityFromAConstantVelocityFit) {
   EXPECT_NEAR(v.x(), 0.0, 1e-9);
 }
 
-// Sigma(T_leaf_trunk) against the spread of sampled chains: perturb the localisation and the
+// Sigma(T_leaf_trunk) against the spread of sampled chains: perturb the localization and the
 // VO estimate by draws from their covariances (left perturbations) and compare.
 TEST(LocalizationChain, CovarianceOfTheLeafMatchesSampledChains) {
   const PoseGraph g = route();
@@ -142,12 +142,12 @@ TEST(LocalizationChain, CovarianceOfTheLeafMatchesSampledChains) {
                 0.05 * std::sqrt(predicted(i, i)))
         << "axis " << i;
   }
-  // The 6 m lever arm turns the localisation's 0.02 rad about y into about 0.12 m along x.
+  // The 6 m lever arm turns the localization's 0.02 rad about y into about 0.12 m along x.
   EXPECT_GT(std::sqrt(predicted(0, 0)), 0.12);
 }
 
-// While dead-reckoning each new twig adds VO's edge covariance; a localisation resets it.
-TEST(LocalizationChain, CovarianceGrowsWhileDeadReckoningAndShrinksOnALocalisation) {
+// While dead-reckoning each new twig adds VO's edge covariance; a localization resets it.
+TEST(LocalizationChain, CovarianceGrowsWhileDeadReckoningAndShrinksOnALocalization) {
   const PoseGraph g = route();
   LocalizationChain chain(g, ChainConfig{});
   const Matrix6d cov_loc = Matrix6d::Identity() * 1e-4;
@@ -157,12 +157,12 @@ TEST(LocalizationChain, CovarianceGrowsWhileDeadReckoningAndShrinksOnALocalisati
   for (int k = 1; k <= 10; ++k) {
     chain.new_twig(leaf_ahead(1.0), cov_edge);
     chain.update_leaf(Transform(), kExact, k);
-    chain.localisation_failed();
+    chain.localization_failed();
     const double now = chain.covariance().topLeftCorner<3, 3>().trace();
     EXPECT_GT(now, last) << "after " << k << " dead-reckoned keyframes";
     last = now;
   }
-  chain.localised(chain.trunk(), Transform(), cov_loc);
+  chain.localized(chain.trunk(), Transform(), cov_loc);
   const double position_trace = chain.covariance().topLeftCorner<3, 3>().trace();
   EXPECT_NEAR(position_trace, 3e-4, 1e-12);
 }

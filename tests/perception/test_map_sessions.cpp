@@ -56,7 +56,7 @@ class MapSessions : public ::testing::Test {
   PerceptionConfig config() const {
     PerceptionConfig c;
     c.map_dir = dir_ + "-parent/map";
-    c.localisation_thread = false;
+    c.localization_thread = false;
     return c;
   }
 

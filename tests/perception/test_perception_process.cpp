@@ -1,6 +1,6 @@
 // homeward-perception as a process, with homeward-camera feeding it real KITTI frames through
 // RouDi: it builds a map while told to learn, and after a restart (a new process, the map only
-// on disk) it finds its place on the route again and publishes localised snapshots while the
+// on disk) it finds its place on the route again and publishes localized snapshots while the
 // frames come back in reverse.
 
 #include <gtest/gtest.h>
@@ -101,13 +101,13 @@ void learn_restart_return(const std::string& dataset_dir) {
   EXPECT_EQ(test::wait_process(perception, 20 * kNsPerSecond), 0);
   EXPECT_GE(returned.snapshots, 12);
   EXPECT_EQ(returned.phase, ipc::Phase::kReturn);
-  // The first frames' snapshots go out unlocalised while the localisation thread searches the
-  // route (no checkpoint: this map never had a return), then every one is localised.
-  EXPECT_GE(returned.localized, returned.snapshots - 4) << "relocalised after the restart";
+  // The first frames' snapshots go out unlocalized while the localization thread searches the
+  // route (no checkpoint: this map never had a return), then every one is localized.
+  EXPECT_GE(returned.localized, returned.snapshots - 4) << "relocalized after the restart";
   std::filesystem::remove_all(map);
 }
 
-TEST_F(PerceptionProcess, LearnsAMapThenAfterARestartLocalisesTheWayBack) {
+TEST_F(PerceptionProcess, LearnsAMapThenAfterARestartLocalizesTheWayBack) {
   if (!test::have_kitti_seq1()) {
     GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
   }
@@ -116,7 +116,7 @@ TEST_F(PerceptionProcess, LearnsAMapThenAfterARestartLocalisesTheWayBack) {
 
 // The same on a sequence the bench's renderer writes here, so that a clone without the shared
 // data tests the process's restart too.
-TEST_F(PerceptionProcess, RenderedLearnsAMapThenAfterARestartLocalisesTheWayBack) {
+TEST_F(PerceptionProcess, RenderedLearnsAMapThenAfterARestartLocalizesTheWayBack) {
   const std::string data =
       ::testing::TempDir() + "homeward_process_rendered_" + std::to_string(getpid());
   std::filesystem::remove_all(data);

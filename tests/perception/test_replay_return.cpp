@@ -1,12 +1,12 @@
 // The return phase on real data, through the real executable: learn on the even frames of the
-// shared KITTI sequence, then localise the odd frames played in reverse against that map. At
-// least 95% of the frames must be localised, and the leaf's position relative to its trunk must
+// shared KITTI sequence, then localize the odd frames played in reverse against that map. At
+// least 95% of the frames must be localized, and the leaf's position relative to its trunk must
 // be within 0.3 m of the ground truth's relative position.
 //
-// The same with localisation in its own thread and the frames at the camera's 10 Hz, as in the
+// The same with localization in its own thread and the frames at the camera's 10 Hz, as in the
 // perception process: results arrive frames after their keyframes and are carried over by VO.
 // The frames before the first placement (a search of the whole route, seconds on a long one)
-// are published unlocalised, so there every frame from the first localised one on must be.
+// are published unlocalized, so there every frame from the first localized one on must be.
 
 #include <gtest/gtest.h>
 
@@ -25,8 +25,8 @@
 namespace homeward::perception {
 namespace {
 
-// Learns the even frames of a KITTI-layout sequence and localises the odd ones in reverse;
-// checks the localisation rate and the leaf-to-trunk error against the sequence's poses.txt.
+// Learns the even frames of a KITTI-layout sequence and localizes the odd ones in reverse;
+// checks the localization rate and the leaf-to-trunk error against the sequence's poses.txt.
 void fly_return(const std::string& data, const std::string& name, bool threaded) {
   const std::string tmp = ::testing::TempDir() + "homeward_return_" + std::to_string(getpid());
   std::filesystem::remove_all(tmp);
@@ -46,8 +46,8 @@ void fly_return(const std::string& data, const std::string& name, bool threaded)
   std::string line;
   std::getline(csv, line);  // header
   int rows = 0;
-  int localised = 0;
-  int first_localised = -1;
+  int localized = 0;
+  int first_localized = -1;
   int within = 0;
   double worst = 0.0;
   while (std::getline(csv, line)) {
@@ -61,10 +61,10 @@ void fly_return(const std::string& data, const std::string& name, bool threaded)
     if (v[1] < 0.5) {
       continue;
     }
-    if (first_localised < 0) {
-      first_localised = rows - 1;
+    if (first_localized < 0) {
+      first_localized = rows - 1;
     }
-    ++localised;
+    ++localized;
     const auto leaf = static_cast<std::size_t>(std::lround(v[0] / 1e8));
     const auto trunk = static_cast<std::size_t>(std::lround(v[3] / 1e8));
     const Eigen::Vector3d gt = (truth[leaf].inverse() * truth[trunk]).r();
@@ -74,23 +74,23 @@ void fly_return(const std::string& data, const std::string& name, bool threaded)
   }
   EXPECT_EQ(rows, 25);
   if (threaded) {
-    ASSERT_GE(first_localised, 0);
-    EXPECT_LE(first_localised, 16) << "placed in the first part of the pass";
-    EXPECT_EQ(localised, rows - first_localised) << "localised from then on";
+    ASSERT_GE(first_localized, 0);
+    EXPECT_LE(first_localized, 16) << "placed in the first part of the pass";
+    EXPECT_EQ(localized, rows - first_localized) << "localized from then on";
   } else {
-    EXPECT_GE(localised, static_cast<int>(std::ceil(0.95 * rows)));
+    EXPECT_GE(localized, static_cast<int>(std::ceil(0.95 * rows)));
   }
-  EXPECT_EQ(within, localised) << "worst leaf-to-trunk error " << worst << " m";
+  EXPECT_EQ(within, localized) << "worst leaf-to-trunk error " << worst << " m";
   std::printf(
-      "return on %s (odd frames, reversed, %s): %d/%d localised, worst leaf-to-trunk error "
+      "return on %s (odd frames, reversed, %s): %d/%d localized, worst leaf-to-trunk error "
       "%.3f m\n",
-      name.c_str(), threaded ? "threaded at 10 Hz" : "inline", localised, rows, worst);
+      name.c_str(), threaded ? "threaded at 10 Hz" : "inline", localized, rows, worst);
   std::filesystem::remove_all(tmp);
 }
 
 class ReplayReturn : public ::testing::TestWithParam<bool> {};
 
-TEST_P(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
+TEST_P(ReplayReturn, OddFramesInReverseLocalizeAgainstTheEvenFramesMap) {
   if (!test::have_kitti_seq1()) {
     GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
   }
@@ -102,7 +102,7 @@ TEST_P(ReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
 // tools' learn and return end to end too.
 class RenderedReplayReturn : public ::testing::TestWithParam<bool> {};
 
-TEST_P(RenderedReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) {
+TEST_P(RenderedReplayReturn, OddFramesInReverseLocalizeAgainstTheEvenFramesMap) {
   const std::string data =
       ::testing::TempDir() + "homeward_rendered_kitti_" + std::to_string(getpid());
   std::filesystem::remove_all(data);
@@ -111,7 +111,7 @@ TEST_P(RenderedReplayReturn, OddFramesInReverseLocaliseAgainstTheEvenFramesMap) 
   std::filesystem::remove_all(data);
 }
 
-INSTANTIATE_TEST_SUITE_P(Localisation, RenderedReplayReturn, ::testing::Values(false, true),
+INSTANTIATE_TEST_SUITE_P(Localization, RenderedReplayReturn, ::testing::Values(false, true),
                          [](const ::testing::TestParamInfo<bool>& p) {
                            return p.param ? "Threaded" : "Inline";
                          });
@@ -152,7 +152,7 @@ TEST(ReplayLearn, TheRefinedMapOfTheSharedSequenceDriftsAtMostPointNinePercent) 
   std::filesystem::remove_all(tmp);
 }
 
-INSTANTIATE_TEST_SUITE_P(Localisation, ReplayReturn, ::testing::Values(false, true),
+INSTANTIATE_TEST_SUITE_P(Localization, ReplayReturn, ::testing::Values(false, true),
                          [](const ::testing::TestParamInfo<bool>& p) {
                            return p.param ? "Threaded" : "Inline";
                          });

@@ -1,5 +1,5 @@
 // The return's memory manager and checkpoint: the vertices ahead of the trunk in the direction
-// of travel are loaded before localisation needs them (in the loader's thread), the ones behind
+// of travel are loaded before localization needs them (in the loader's thread), the ones behind
 // are evicted, landmarks that were never stored are never dropped, an unreadable record is
 // reported with its path and left as it is, and a restarted process finds where the return had
 // got to (but not an earlier mission's).

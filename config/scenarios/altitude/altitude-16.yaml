@@ -1,5 +1,5 @@
 # Experiment (c) of the paper: learn at 12 m at 7 m/s, return at 16 m (4 m above the taught
-# path) under GPS, homeward localising against the map all the way.
+# path) under GPS, homeward localizing against the map all the way.
 name: altitude-16
 seed: 21
 route:

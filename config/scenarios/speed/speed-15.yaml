@@ -1,5 +1,5 @@
 # Experiment (b) of the paper: learn and return at 15 m/s, the return flown by the autopilot
-# under GPS (the taught headings), homeward localising against the map all the way.
+# under GPS (the taught headings), homeward localizing against the map all the way.
 name: speed-15
 seed: 21
 route:

@@ -95,7 +95,7 @@ class ControlCore {
   int64_t snapshot_ns_ = 0;
   bool snapshot_invalid_ = false;
   bool snapshot_jump_ = false;
-  bool return_anchored_ = false;  // a localised return snapshot accepted: the jump gate's anchor
+  bool return_anchored_ = false;  // a localized return snapshot accepted: the jump gate's anchor
   int64_t last_vo_ok_image_ns_ = 0;
   int64_t last_received_image_ns_ = 0;  // any finite snapshot, accepted or rejected
   double capture_to_command_ms_ = 0.0;

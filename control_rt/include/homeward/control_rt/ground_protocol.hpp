@@ -48,8 +48,8 @@ constexpr uint8_t kMavStateCritical = 5;
 
 // NAMED_VALUE_FLOAT names (at most 10 characters).
 constexpr const char* kPhase = "hw_phase";      // 0 idle, 1 learn, 2 return (ipc::Phase)
-constexpr const char* kLocalized = "hw_loc";    // 1 when the last keyframe localised
-constexpr const char* kInliers = "hw_inl";      // localisation inliers of the last keyframe
+constexpr const char* kLocalized = "hw_loc";    // 1 when the last keyframe localized
+constexpr const char* kInliers = "hw_inl";      // localization inliers of the last keyframe
 constexpr const char* kCrossTrack = "hw_xtrk";  // metres
 constexpr const char* kHomeDist = "hw_home";    // metres along the route to home
 constexpr const char* kFlags = "hw_flags";      // the safety monitor's flags (exact below 2^24)

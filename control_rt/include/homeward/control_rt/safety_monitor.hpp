@@ -1,7 +1,7 @@
 #pragma once
-// The safety monitor: a watchdog on every input and a sanity check of the localisation's
+// The safety monitor: a watchdog on every input and a sanity check of the localization's
 // content, turned into one verdict per control cycle (DESIGN.md, "Safety"):
-//   HOLD (hover in place) while localisation may recover, MANUAL (release to the pilot) when it
+//   HOLD (hover in place) while localization may recover, MANUAL (release to the pilot) when it
 //   has not recovered in time or control itself cannot work.
 // Pure logic: it is told the time and what arrived when; every timeout is "older than", so an
 // input exactly at its threshold is still fresh.
@@ -32,7 +32,7 @@ struct SafetyConfig {
   double snapshot_hold_s = 0.5;        // DESIGN.md: stale > 0.5 s: hover
   double snapshot_manual_s = 2.0;      // > 2 s: release to the pilot
   double localization_hold_s = 0.6;    // dead-reckoning on VO this long is fine, then HOLD
-  double localization_manual_s = 2.0;  // not localised this long: release
+  double localization_manual_s = 2.0;  // not localized this long: release
   uint32_t min_inliers = 15;
   double max_position_sigma_m = 1.5;  // sqrt of the largest position variance
   double max_jump_m = 2.0;            // beyond what the velocity explains
@@ -61,12 +61,12 @@ struct SafetyVerdict {
 /// means the input never arrived.
 struct SafetyInputs {
   int64_t now_ns = 0;
-  bool vision_required = false;  // RETURN, HOLD and HOME_HOVER fly on the localisation
+  bool vision_required = false;  // RETURN, HOLD and HOME_HOVER fly on the localization
   bool snapshot_seen = false;
   int64_t snapshot_ns = 0;           // arrival of the last valid snapshot
   bool snapshot_invalid = false;     // the newest snapshot had NaN/Inf
   bool snapshot_jump = false;        // the newest snapshot jumped
-  bool localization_good = false;    // the newest valid snapshot is localised, strong enough
+  bool localization_good = false;    // the newest valid snapshot is localized, strong enough
   int64_t localization_good_ns = 0;  // when it last was
   bool autopilot_seen = false;
   int64_t autopilot_ns = 0;  // last heartbeat

@@ -1,6 +1,6 @@
 #pragma once
 // The mission state machine of DESIGN.md: IDLE -> LEARN -> RETURN -> HOME_HOVER, with HOLD
-// (hover while localisation recovers) and MANUAL (the pilot flies) reachable from any state.
+// (hover while localization recovers) and MANUAL (the pilot flies) reachable from any state.
 // Pure logic: each event returns the transition it causes, if any, stamped with the time given.
 
 #include <cstdint>

@@ -16,7 +16,7 @@
 //   snapshot_jump        T_leaf_trunk jumps sideways by magnitude metres (default 5)
 //   snapshot_jump_behind the snapshot names a trunk two vertices behind (T_leaf_trunk and the
 //                        window unchanged): the leaf placed a keyframe spacing or two back
-//   snapshot_no_inliers  snapshots report zero localisation inliers
+//   snapshot_no_inliers  snapshots report zero localization inliers
 //   camera_drop          no frames
 //   camera_freeze        the last frame again and again (new timestamps, same pixels)
 //   camera_black         all-black frames

@@ -35,7 +35,7 @@ struct TickSample {
 struct KeyframeSample {
   double t_s = 0.0;
   Eigen::Vector3d p{0.0, 0.0, 0.0};
-  bool localised = false;
+  bool localized = false;
   int inliers = 0;
   double camera_error_deg = 0.0;   // true camera attitude against the taught one nearby
   double vehicle_error_deg = 0.0;  // vehicle heading against the taught heading nearby
@@ -87,7 +87,7 @@ struct MissionRecord {
   std::vector<double> capture_to_command_ms;  // per snapshot, at its first use
   // Perception's stages per frame (lockstep, where the runner sees inside perception).
   std::vector<double> stage_extraction_ms, stage_stereo_ms, stage_matching_ms, stage_estimation_ms,
-      stage_localisation_ms;
+      stage_localization_ms;
   // Real time only: control loop wake-up latency over the run (p50, p99, max), microseconds.
   std::optional<std::array<double, 3>> control_wakeup_us;
   int vo_frames = 0;
@@ -127,7 +127,7 @@ CornerSplit split_at_corners(const CrossTrack& xt, const MissionRecord& r,
 /// A return keyframe's sample: where it was, and the camera's and vehicle's orientation errors
 /// against the taught pose nearest to it.
 KeyframeSample keyframe_sample(const MissionRecord& r, double t_s, const Eigen::Vector3d& p,
-                               double yaw, const Eigen::Matrix3d& C_world_sensor, bool localised,
+                               double yaw, const Eigen::Matrix3d& C_world_sensor, bool localized,
                                int inliers);
 
 /// The hover's mean position against home (shifted by the altitude offset) into r.

@@ -1,7 +1,7 @@
 #pragma once
 // The paper's figures for one run, drawn with OpenCV into PNG files: the top-down map of the
 // learned and returned paths over the village, the cross-track error along the return, the
-// localisation inliers per keyframe, and the camera's against the vehicle's orientation error.
+// localization inliers per keyframe, and the camera's against the vehicle's orientation error.
 
 #include <string>
 #include <vector>

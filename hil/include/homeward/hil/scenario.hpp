@@ -40,7 +40,7 @@ struct PassCriteria {
   double cross_track_max_m = 3.6;
   double cross_track_rms_m = 1.5;
   double home_error_max_m = 2.0;
-  double min_localization_rate = 0.0;  // of return keyframes localised
+  double min_localization_rate = 0.0;  // of return keyframes localized
 };
 
 struct Scenario {

@@ -24,10 +24,10 @@ struct LocalizationSnapshot {
   uint16_t version = kVersion;
   Phase phase = Phase::kIdle;
   bool vo_ok = false;
-  bool localized = false;  // the last keyframe localised against the map (else dead-reckoning)
-  // The keyframe localisation this frame triggered: 0 none, 1 succeeded, 2 failed. (It was
+  bool localized = false;  // the last keyframe localized against the map (else dead-reckoning)
+  // The keyframe localization this frame triggered: 0 none, 1 succeeded, 2 failed. (It was
   // the first reserved byte, always 0, so readers built before it see "none".)
-  uint8_t localisation_attempt = 0;
+  uint8_t localization_attempt = 0;
   uint8_t reserved[2] = {};
   uint32_t window_count = 0;
   uint64_t sequence = 0;
@@ -41,7 +41,7 @@ struct LocalizationSnapshot {
   double leaf_velocity_in_trunk_mps[3] = {0.0, 0.0, 0.0};
   uint32_t vo_inliers = 0;
   uint32_t localization_inliers = 0;
-  uint32_t consecutive_failures = 0;  // localisation failures since the last success
+  uint32_t consecutive_failures = 0;  // localization failures since the last success
   uint32_t reserved2 = 0;
   PoseMsg T_sensor_vehicle_leaf;
   PoseMsg T_sensor_vehicle_trunk;

@@ -1,5 +1,5 @@
 #pragma once
-// Localisation of a live keyframe against the learned map (Warren et al. 2019, IV-B): the
+// Localization of a live keyframe against the learned map (Warren et al. 2019, IV-B): the
 // landmarks of a window of privileged vertices around the trunk are migrated into the trunk
 // frame through the privileged edges, the live keyframe's features are matched against all of
 // them, and the same MLESAC and pose refinement as VO estimate T_live_trunk with its inliers
@@ -40,12 +40,12 @@ class MapLocalizer {
 
   /// T_live_trunk for the live keyframe, from a prior (the chain's estimate), against the
   /// configured window around the trunk.
-  VoResult localise(const PoseGraph& graph, uint64_t trunk, const StereoLandmarks& live,
+  VoResult localize(const PoseGraph& graph, uint64_t trunk, const StereoLandmarks& live,
                     const MonoFeatures& live_mono, const ipc::StereoCalibration& calibration,
                     const Transform& prior_T_live_trunk, const LandmarkLookup& lookup,
                     int* missing = nullptr);
   /// The same against an explicit window (the placement search's narrow one).
-  VoResult localise(const StereoLandmarks& map, const StereoLandmarks& live,
+  VoResult localize(const StereoLandmarks& map, const StereoLandmarks& live,
                     const MonoFeatures& live_mono, const ipc::StereoCalibration& calibration,
                     const Transform& prior_T_live_trunk);
 

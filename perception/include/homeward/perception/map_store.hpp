@@ -117,7 +117,7 @@ class MemoryManager {
   /// Loads the wanted vertices' landmarks that are not resident; evicts every other vertex's
   /// that is safely on disk. Returns how many were loaded. A record that cannot be read back
   /// (corrupt, truncated, its file gone) is reported in problems() with its path and offset,
-  /// and its vertex is left without landmarks: localisation skips it rather than the process
+  /// and its vertex is left without landmarks: localization skips it rather than the process
   /// failing, and the file is never rewritten.
   /// O(wanted + resident) per call, not O(route): only the vertices it has made or kept
   /// resident are considered for eviction (a vertex added with its landmarks is taken over

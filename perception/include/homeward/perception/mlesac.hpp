@@ -11,7 +11,7 @@
 // of the whitened space outliers spread over, and the mixing weight gamma estimated by a few
 // EM steps per hypothesis. The best hypothesis is refitted on its inliers. The covariances are
 // combined as Sigma_a + Sigma_b, without rotating Sigma_b: between the close views VO and
-// localisation compare, the rotation changes the combined shape little, and the information
+// localization compare, the rotation changes the combined shape little, and the information
 // matrices can then be computed once.
 
 #include <random>

@@ -1,7 +1,7 @@
 #pragma once
 // homeward-perception's per-frame logic, without I/O: a stereo frame and the newest vehicle
 // state in, a LocalizationSnapshot out. The map is built while control says LEARN and the live
-// view is localised against it while control says RETURN, HOLD or HOME_HOVER. The process shell
+// view is localized against it while control says RETURN, HOLD or HOME_HOVER. The process shell
 // (perception_process.cpp) feeds it from iceoryx; the bench's lockstep mode calls it directly on
 // simulated time, so both fly the same code.
 
@@ -36,12 +36,12 @@ struct PerceptionConfig {
   VoConfig vo;
   int resident_keyframes = 12;
   int snapshot_window = 8;  // upcoming privileged vertices in each snapshot (at most 16)
-  // Localisation and map loading in their own threads (the process); off, they run inline on
+  // Localization and map loading in their own threads (the process); off, they run inline on
   // the frame's thread (the bench's deterministic lockstep mode).
-  bool localisation_thread = true;
+  bool localization_thread = true;
   double checkpoint_period_s = 1.0;  // how often the return's progress is saved beside the map
   // The windowed bundle adjustment of the learn phase (its own thread; with
-  // localisation_thread off, each window is finished before the next keyframe is added, so
+  // localization_thread off, each window is finished before the next keyframe is added, so
   // that the lockstep bench stays deterministic). Its edges replace VO's in the map.
   bool refine = true;
   WindowConfig refinement;
@@ -53,12 +53,12 @@ struct PerceptionConfig {
 /// What one frame did, for logs and the bench's report.
 struct FrameReport {
   VoResult vo;
-  bool keyframe_localisation = false;  // a return keyframe was localised against the map (try)
-  bool localised = false;              // ... and succeeded
-  int localisation_inliers = 0;
-  double localisation_ms = 0.0;
-  int localisation_frames_late = 0;  // frames between the localised keyframe and this one
-  double frame_ms = 0.0;             // VO, map or localisation: the whole frame's work
+  bool keyframe_localization = false;  // a return keyframe was localized against the map (try)
+  bool localized = false;              // ... and succeeded
+  int localization_inliers = 0;
+  double localization_ms = 0.0;
+  int localization_frames_late = 0;  // frames between the localized keyframe and this one
+  double frame_ms = 0.0;             // VO, map or localization: the whole frame's work
   double store_ms = 0.0;             // of which writing map records (the page cache's share)
   // The same pixels as the frame before (a frozen camera or driver): not processed, and the
   // snapshot must not be published, since it would claim a fresh view that is not.

@@ -1,6 +1,6 @@
 #pragma once
 // homeward-perception's shell: frames from iceoryx (a WaitSet wake-up per frame), VO on each,
-// the map built while control says LEARN and localisation against it while it says RETURN,
+// the map built while control says LEARN and localization against it while it says RETURN,
 // HOLD or HOME_HOVER, and a LocalizationSnapshot published for every frame. Restarted in the
 // middle of a return it reloads the map from disk and finds the trunk again by searching the
 // route.

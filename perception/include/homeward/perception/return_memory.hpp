@@ -1,11 +1,11 @@
 #pragma once
 // The memory manager of the return (issue #5, item 3): the landmarks of the privileged vertices
 // around the trunk stay resident, the ones ahead in the direction of travel are loaded before
-// localisation needs them, and the ones behind are evicted, so that memory stays flat however
-// long the route is and the localisation thread never reads the disk on its critical path.
+// localization needs them, and the ones behind are evicted, so that memory stays flat however
+// long the route is and the localization thread never reads the disk on its critical path.
 //
 // The graph's structure is read-only during the return; the landmarks move out of the graph's
-// vertices into this cache when it is made, so that the loader thread and the localisation
+// vertices into this cache when it is made, so that the loader thread and the localization
 // thread share only the cache, under its mutex. Landmarks that were never stored (a full disk
 // during the learn phase) are pinned: evicting them would lose them.
 //
@@ -29,7 +29,7 @@ namespace homeward::perception {
 struct ReturnMemoryStats {
   uint64_t loads = 0;      // records read from disk into the cache
   uint64_t evictions = 0;  // vertices dropped from the cache
-  uint64_t misses = 0;     // a vertex localisation wanted was not resident (counted by users)
+  uint64_t misses = 0;     // a vertex localization wanted was not resident (counted by users)
   std::size_t resident = 0;
 };
 

@@ -1,11 +1,11 @@
 #pragma once
 // The return phase's per-frame logic, shared by homeward-perception and homeward-replay: keep
-// the localisation chain up to date from each VO result. The first live keyframe is placed by
+// the localization chain up to date from each VO result. The first live keyframe is placed by
 // searching the route (near a hint first: the end of the learn phase, or the checkpoint of a
-// return that a restart interrupted); each later live keyframe is localised against the map
+// return that a restart interrupted); each later live keyframe is localized against the map
 // around the chain's trunk, and the frames between dead-reckon on VO.
 //
-// Localisation runs in the localisation worker (its own thread in the perception process) and
+// Localization runs in the localization worker (its own thread in the perception process) and
 // its result arrives a few frames after its keyframe: the tracker carries it over to the
 // current keyframe through the VO edges since. The return's memory manager keeps the window
 // around the trunk resident and loads the vertices ahead in the direction of travel before the
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "homeward/perception/localisation_worker.hpp"
+#include "homeward/perception/localization_worker.hpp"
 #include "homeward/perception/localization_chain.hpp"
 #include "homeward/perception/map_localizer.hpp"
 #include "homeward/perception/pose_graph.hpp"
@@ -30,13 +30,13 @@ namespace homeward::perception {
 struct ReturnTrackerConfig {
   LocalizerConfig localizer;
   ChainConfig chain;
-  bool background = false;  // localisation and loading in their own threads
-  int prefetch_ahead = 6;   // vertices beyond the localisation window, in the direction of travel
+  bool background = false;  // localization and loading in their own threads
+  int prefetch_ahead = 6;   // vertices beyond the localization window, in the direction of travel
   int keep_behind = 2;      // ... and behind it, against a trunk that steps back
 };
 
-/// What the last frame's localisation result was, if one arrived with it.
-struct AppliedLocalisation {
+/// What the last frame's localization result was, if one arrived with it.
+struct AppliedLocalization {
   bool arrived = false;
   bool ok = false;
   bool placement = false;  // the route search of the first keyframe (or after a restart)
@@ -62,12 +62,12 @@ class ReturnTracker {
   void set_hint(uint64_t vertex, int before, int after);
 
   const LocalizationChain& chain() const { return chain_; }
-  const AppliedLocalisation& applied() const { return applied_; }
-  /// Inliers of the last localisation that arrived (0 after a failure).
+  const AppliedLocalization& applied() const { return applied_; }
+  /// Inliers of the last localization that arrived (0 after a failure).
   int last_inliers() const { return last_inliers_; }
   std::vector<std::string> memory_problems() const { return memory_.problems(); }
   ReturnMemoryStats memory_stats() const { return memory_.stats(); }
-  /// Keyframes that went unlocalised because the worker was still busy with an earlier one.
+  /// Keyframes that went unlocalized because the worker was still busy with an earlier one.
   uint64_t keyframes_skipped() const { return keyframes_skipped_; }
 
   /// Blocks until the worker and the loader are idle (replay and tests in background mode).
@@ -76,14 +76,14 @@ class ReturnTracker {
  private:
   void submit(const VisualOdometry& vo, const VoResult& r,
               const ipc::StereoCalibration& calibration);
-  void apply(const LocalisationResult& result, const Transform& T_leaf_keyframe, int64_t t_ns);
+  void apply(const LocalizationResult& result, const Transform& T_leaf_keyframe, int64_t t_ns);
   void prefetch();
   std::vector<uint64_t> placement_candidates(std::size_t& near) const;
 
   PoseGraph& graph_;
   ReturnTrackerConfig config_;
   ReturnMemory memory_;
-  LocalisationWorker worker_;
+  LocalizationWorker worker_;
   LocalizationChain chain_;
   std::optional<uint64_t> hint_;
   int hint_before_ = 0;
@@ -97,12 +97,12 @@ class ReturnTracker {
   };
   std::deque<RecentKeyframe> keyframes_;
   uint64_t frames_ = 0;
-  bool pending_ = false;  // the current keyframe still wants localising
+  bool pending_ = false;  // the current keyframe still wants localizing
   bool placing_ = false;  // a placement search is in flight
   std::optional<uint64_t> prefetched_trunk_;
   bool towards_start_ = true;               // the return flies the route back to its first vertex
   std::optional<uint64_t> travel_extreme_;  // the furthest trunk in the direction of travel
-  AppliedLocalisation applied_;
+  AppliedLocalization applied_;
   Matrix6d leaf_covariance_ = Matrix6d::Zero();  // VO's, of this frame against its keyframe
   int last_inliers_ = 0;
   uint64_t keyframes_skipped_ = 0;

@@ -38,7 +38,7 @@ struct StereoConfig {
   // Farther stereo points go to the left-image-only and motion-triangulation sets instead. On
   // KITTI seq1, 40 m would cut the drift from 0.97% to 0.56% (a disparity bias of 0.1 px is 1%
   // of depth at 40 m there, 2% at 80 m), but the bench's camera (b = 0.12 m) then cannot
-  // relocalise after a camera blackout within 2 s (fault camera_black goes to MANUAL): its
+  // relocalize after a camera blackout within 2 s (fault camera_black goes to MANUAL): its
   // far points carry the map. Kept at 80 m until the estimator weights depth by disparity.
   double max_depth_m = 80.0;
   bool subpixel = true;

@@ -1,4 +1,4 @@
-#include "homeward/perception/localisation_worker.hpp"
+#include "homeward/perception/localization_worker.hpp"
 
 #include <algorithm>
 #include <map>
@@ -17,7 +17,7 @@ constexpr int kPlacementNeighbours = 2;
 
 }  // namespace
 
-LocalisationWorker::LocalisationWorker(const PoseGraph& graph, ReturnMemory& memory,
+LocalizationWorker::LocalizationWorker(const PoseGraph& graph, ReturnMemory& memory,
                                        const VoConfig& vo, const LocalizerConfig& config,
                                        bool background)
     : graph_(graph), memory_(memory), localizer_(vo, config) {
@@ -26,7 +26,7 @@ LocalisationWorker::LocalisationWorker(const PoseGraph& graph, ReturnMemory& mem
   }
 }
 
-LocalisationWorker::~LocalisationWorker() {
+LocalizationWorker::~LocalizationWorker() {
   {
     std::lock_guard<std::mutex> lock(mutex_);  // so the thread cannot miss the wake-up
     stop_ = true;
@@ -37,14 +37,14 @@ LocalisationWorker::~LocalisationWorker() {
   }
 }
 
-bool LocalisationWorker::idle() const {
+bool LocalizationWorker::idle() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return !running_ && !job_ && !result_;
 }
 
-void LocalisationWorker::submit(LocalisationJob job) {
+void LocalizationWorker::submit(LocalizationJob job) {
   if (!thread_.joinable()) {
-    LocalisationResult r = run(job);
+    LocalizationResult r = run(job);
     std::lock_guard<std::mutex> lock(mutex_);
     result_ = std::move(r);
     return;
@@ -56,30 +56,30 @@ void LocalisationWorker::submit(LocalisationJob job) {
   wake_.notify_one();
 }
 
-std::optional<LocalisationResult> LocalisationWorker::take() {
+std::optional<LocalizationResult> LocalizationWorker::take() {
   std::lock_guard<std::mutex> lock(mutex_);
-  std::optional<LocalisationResult> r = std::move(result_);
+  std::optional<LocalizationResult> r = std::move(result_);
   result_.reset();
   return r;
 }
 
-void LocalisationWorker::wait() {
+void LocalizationWorker::wait() {
   std::unique_lock<std::mutex> lock(mutex_);
   done_.wait(lock, [&] { return stop_ || (!running_ && !job_); });
 }
 
-void LocalisationWorker::thread_main() {
+void LocalizationWorker::thread_main() {
   std::unique_lock<std::mutex> lock(mutex_);
   while (!stop_) {
     wake_.wait(lock, [&] { return stop_.load() || job_.has_value(); });
     if (stop_) {
       break;
     }
-    const LocalisationJob job = std::move(*job_);
+    const LocalizationJob job = std::move(*job_);
     job_.reset();
     running_ = true;
     lock.unlock();
-    LocalisationResult r = run(job);
+    LocalizationResult r = run(job);
     lock.lock();
     running_ = false;
     result_ = std::move(r);
@@ -88,17 +88,17 @@ void LocalisationWorker::thread_main() {
   done_.notify_all();
 }
 
-LocalisationResult LocalisationWorker::run(const LocalisationJob& job) {
+LocalizationResult LocalizationWorker::run(const LocalizationJob& job) {
   const int64_t t0 = monotonic_now_ns();
-  LocalisationResult r = job.kind == LocalisationJob::Kind::kTrack ? track(job) : place(job);
+  LocalizationResult r = job.kind == LocalizationJob::Kind::kTrack ? track(job) : place(job);
   r.kind = job.kind;
   r.twig = job.twig;
   r.ms = static_cast<double>(monotonic_now_ns() - t0) / 1e6;
   return r;
 }
 
-LocalisationResult LocalisationWorker::track(const LocalisationJob& job) {
-  LocalisationResult out;
+LocalizationResult LocalizationWorker::track(const LocalizationJob& job) {
+  LocalizationResult out;
   // A window vertex the loader has not brought in yet (the first window after a placement, or
   // a loader that fell behind) is read here, on the critical path: counted as a miss.
   const auto lookup = [&](uint64_t id) {
@@ -108,7 +108,7 @@ LocalisationResult LocalisationWorker::track(const LocalisationJob& job) {
     memory_.count_miss();
     return memory_.read_now(id);
   };
-  const VoResult r = localizer_.localise(graph_, job.trunk, job.landmarks, job.mono,
+  const VoResult r = localizer_.localize(graph_, job.trunk, job.landmarks, job.mono,
                                          job.calibration, job.prior_T_twig_trunk, lookup);
   out.ok = r.ok;
   out.vertex = job.trunk;
@@ -118,8 +118,8 @@ LocalisationResult LocalisationWorker::track(const LocalisationJob& job) {
   return out;
 }
 
-LocalisationResult LocalisationWorker::place(const LocalisationJob& job) {
-  LocalisationResult best;
+LocalizationResult LocalizationWorker::place(const LocalizationJob& job) {
+  LocalizationResult best;
   // Each candidate against its immediate neighbourhood (one vertex either side): the records
   // are read for the search and dropped after it, so the search does not grow the cache.
   std::map<uint64_t, std::shared_ptr<const StereoLandmarks>> read;
@@ -141,7 +141,7 @@ LocalisationResult LocalisationWorker::place(const LocalisationJob& job) {
     };
     const StereoLandmarks map = localizer_.migrate(graph_, id, 1, 1, lookup);
     const VoResult r =
-        localizer_.localise(map, job.landmarks, job.mono, job.calibration, Transform());
+        localizer_.localize(map, job.landmarks, job.mono, job.calibration, Transform());
     ++best.vertices_tried;
     if (r.ok && r.inliers > best.inliers) {
       best.ok = true;

@@ -1,5 +1,5 @@
 #pragma once
-// Localisation of live keyframes against the learned map in its own thread (issue #5, item 2),
+// Localization of live keyframes against the learned map in its own thread (issue #5, item 2),
 // so that the frame thread goes on with VO and publishes a snapshot every frame while a
 // keyframe is matched against the map (tens of milliseconds) or the whole route is searched
 // after a restart (seconds).
@@ -12,7 +12,7 @@
 //   kTrack  the keyframe against the window around the chain's trunk, from the chain's prior;
 //   kPlace  where on the route is the keyframe? The candidates are tried in the order given:
 //           the first `near` of them (around a hint) all, keeping the best; then the rest, until
-//           one localises strongly, whose neighbours are tried too.
+//           one localizes strongly, whose neighbours are tried too.
 //
 // background = false runs each job inside submit(), for the bench's deterministic lockstep
 // mode and for replay.
@@ -30,7 +30,7 @@
 
 namespace homeward::perception {
 
-struct LocalisationJob {
+struct LocalizationJob {
   enum class Kind : uint8_t { kTrack, kPlace };
   Kind kind = Kind::kTrack;
   uint64_t twig = 0;  // the live keyframe's id
@@ -45,11 +45,11 @@ struct LocalisationJob {
   std::size_t near = 0;  // how many of the candidates are all tried
 };
 
-struct LocalisationResult {
-  LocalisationJob::Kind kind = LocalisationJob::Kind::kTrack;
+struct LocalizationResult {
+  LocalizationJob::Kind kind = LocalizationJob::Kind::kTrack;
   uint64_t twig = 0;
   bool ok = false;
-  uint64_t vertex = 0;  // the privileged vertex it is localised against (the branch)
+  uint64_t vertex = 0;  // the privileged vertex it is localized against (the branch)
   Transform T_twig_vertex;
   Matrix6d covariance = Matrix6d::Identity();
   int inliers = 0;
@@ -57,20 +57,20 @@ struct LocalisationResult {
   int vertices_tried = 0;  // kPlace
 };
 
-class LocalisationWorker {
+class LocalizationWorker {
  public:
-  LocalisationWorker(const PoseGraph& graph, ReturnMemory& memory, const VoConfig& vo,
+  LocalizationWorker(const PoseGraph& graph, ReturnMemory& memory, const VoConfig& vo,
                      const LocalizerConfig& config, bool background);
-  ~LocalisationWorker();
-  LocalisationWorker(const LocalisationWorker&) = delete;
-  LocalisationWorker& operator=(const LocalisationWorker&) = delete;
+  ~LocalizationWorker();
+  LocalizationWorker(const LocalizationWorker&) = delete;
+  LocalizationWorker& operator=(const LocalizationWorker&) = delete;
 
   /// No job running and no result waiting to be taken.
   bool idle() const;
   /// Requires idle(). Inline mode: the result is ready when this returns.
-  void submit(LocalisationJob job);
+  void submit(LocalizationJob job);
   /// The finished job's result, once.
-  std::optional<LocalisationResult> take();
+  std::optional<LocalizationResult> take();
   /// Blocks until the job in flight is done (tests).
   void wait();
 
@@ -78,9 +78,9 @@ class LocalisationWorker {
 
  private:
   void thread_main();
-  LocalisationResult run(const LocalisationJob& job);
-  LocalisationResult track(const LocalisationJob& job);
-  LocalisationResult place(const LocalisationJob& job);
+  LocalizationResult run(const LocalizationJob& job);
+  LocalizationResult track(const LocalizationJob& job);
+  LocalizationResult place(const LocalizationJob& job);
 
   const PoseGraph& graph_;
   ReturnMemory& memory_;
@@ -88,8 +88,8 @@ class LocalisationWorker {
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::condition_variable done_;
-  std::optional<LocalisationJob> job_;
-  std::optional<LocalisationResult> result_;
+  std::optional<LocalizationJob> job_;
+  std::optional<LocalizationResult> result_;
   bool running_ = false;
   std::atomic<bool> stop_{false};
   std::thread thread_;
