@@ -10,10 +10,11 @@ mission:
   arrival_radius_m: 1.5
   status_rate_hz: 10
 follower:
-  mode: paper          # paper | curvature
+  mode: curvature      # curvature | paper (Warren et al.'s law as printed: mode paper,
+                       # tau_theta 1.6, integral_time_s 0)
   speed_mps: 3.0
   zeta_theta: 0.9
-  tau_theta: 1.6
+  tau_theta: 1.2
   zeta_z: 0.8
   tau_z: 2.0           # 1.0 oscillates on ArduPilot (SITL): its climb rate is slew-limited
   tau_psi: 1.5
@@ -22,11 +23,11 @@ follower:
   max_yaw_rate_rad_s: 0.6
   altitude_offset_m: 0.0
   arrival_decel_mps2: 0.6
-  curvature_span_m: 1.5 # curvature: the tangent's half chord along the route ahead
-  lead_s: 0.4          # curvature: the turn fed forward this far ahead (the attitude's lag)
+  curvature_span_m: 0.75 # curvature: the tangent's half chord along the route ahead
+  lead_s: 0.3          # curvature: the turn fed forward this far ahead (the attitude's lag)
   max_lateral_accel_mps2: 1.5
   corner_decel_mps2: 1.0
-  integral_time_s: 0.0 # integral action on the position error; 0: off (the paper's law)
+  integral_time_s: 8.0 # integral action on the position error; 0: off (the paper's law)
   max_integral_accel_mps2: 1.5
   integral_band_m: 0.5  # the error integrated is clipped to this (a corner's transient)
 gimbal_controller:

@@ -194,7 +194,10 @@ FollowOutput PathFollower::follow(const FollowInput& in) {
   const double h = config_.curvature_span_m;
   // (1) The speed that every curve ahead allows, decelerating to it at corner_decel_mps2.
   const double station_s = s * u.head<2>().norm();  // the projection's station, horizontal
-  for (double si = station_s; si <= path.length(); si += 0.5) {
+  // Beyond the distance that brakes the cruise to a stop, no curve can lower the speed: the
+  // search ends there (a bounded loop on the real-time thread, however long a segment is).
+  const double reach = config_.speed_mps * config_.speed_mps / (2.0 * config_.corner_decel_mps2);
+  for (double si = station_s; si <= std::min(path.length(), station_s + reach); si += 0.5) {
     const double kappa = std::max(std::abs(path.curvature(si, h)), 1e-6);
     const double v_curve = std::sqrt(config_.max_lateral_accel_mps2 / kappa);
     speed = std::min(

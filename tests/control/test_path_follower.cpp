@@ -14,6 +14,8 @@ constexpr double g = PathFollower::kGravity;
 
 PathFollowerConfig unit_gains() {
   PathFollowerConfig c;
+  c.mode = "paper";
+  c.integral_time_s = 0.0;
   c.speed_mps = 2.0;
   c.zeta_theta = 1.0;
   c.tau_theta = 2.0;

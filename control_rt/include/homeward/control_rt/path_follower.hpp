@@ -52,10 +52,10 @@
 namespace homeward::control {
 
 struct PathFollowerConfig {
-  std::string mode = "paper";  // paper | curvature
+  std::string mode = "curvature";  // curvature | paper (Warren et al.'s law as printed)
   double speed_mps = 3.0;
   double zeta_theta = 0.9;
-  double tau_theta = 1.6;
+  double tau_theta = 1.2;  // the paper's 1.6 leaves gusts 0.4 m rms on the straights
   double zeta_z = 0.8;
   double tau_z = 2.0;  // 1.0 oscillated on ArduPilot SITL: its climb rate is slew-limited
   double tau_psi = 1.5;
@@ -65,12 +65,12 @@ struct PathFollowerConfig {
   double altitude_offset_m = 0.0;   // fly the return this much above the learned path
   double arrival_decel_mps2 = 0.6;  // slow down to stop at the start of the route
   // Curvature-aware follower.
-  double curvature_span_m = 1.5;  // h: the tangent's half chord
-  double lead_s = 0.4;            // tau_lead: how far ahead the turn is fed forward
+  double curvature_span_m = 0.75;  // h: the tangent's half chord
+  double lead_s = 0.3;             // tau_lead: how far ahead the turn is fed forward
   double max_lateral_accel_mps2 = 1.5;
   double corner_decel_mps2 = 1.0;
-  // Integral action; 0 switches it off (the paper's law).
-  double integral_time_s = 0.0;
+  // Integral action; 0 switches it off (as the paper's law has none).
+  double integral_time_s = 8.0;
   double max_integral_accel_mps2 = 1.5;
   double integral_band_m = 0.5;  // the error integrated is clipped to this (a corner's transient)
 
