@@ -24,7 +24,8 @@ std::unique_ptr<AutopilotBackend> make_autopilot(const Scenario& sc, const std::
 
 Bench::Bench(const Scenario& scenario, const CameraMount& mount, bool preload_mission,
              const std::string& work_dir)
-    : world_(std::make_unique<World>(scenario.world, scenario.seed, scenario.route_with_home())),
+    : world_(std::make_unique<World>(scenario.world, scenario.learn_lighting,
+                                     scenario.world_seed_value(), scenario.route_with_home())),
       mount_(mount),
       vehicle_(scenario.vehicle, scenario.wind, scenario.seed),
       gimbal_(scenario.gimbal),

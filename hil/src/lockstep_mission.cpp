@@ -38,6 +38,21 @@ namespace {
 
 constexpr int64_t kPhysicsStepNs = 2 * kNsPerMs;  // 500 Hz
 
+// Teach and repeat under different light, where the scenario asks for it (lighting.return).
+void relight_for_return(Bench& bench, const Scenario& sc, int64_t t) {
+  if (sc.return_lighting == sc.learn_lighting) {
+    return;
+  }
+  const Lighting& a = sc.learn_lighting;
+  const Lighting& b = sc.return_lighting;
+  bench.set_lighting(b);
+  std::printf(
+      "[%7.2f s] bench: the light changes for the return: sun azimuth %.0f -> %.0f deg, "
+      "elevation %.0f -> %.0f deg, exposure %+.1f -> %+.1f EV\n",
+      ns_to_seconds(t), a.sun_azimuth_deg, b.sun_azimuth_deg, a.sun_elevation_deg,
+      b.sun_elevation_deg, a.exposure_ev, b.exposure_ev);
+}
+
 }  // namespace
 
 void blacken(ipc::StereoFrame& frame) {
@@ -360,6 +375,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
           sim->restart_mission(back, sc.return_speed_mps, yaw, t);
           perception->on_command(ipc::CommandType::kReturn);
           faults.on_return_started(t);
+          relight_for_return(bench, sc, t);
           returning_gps = true;
           std::printf("[%7.2f s] bench: GPS return started (return.control: gps)\n",
                       ns_to_seconds(t));
@@ -439,6 +455,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
                   control::to_string(tr.cause));
       if (tr.to == control::State::kReturn && tr.from == control::State::kLearn) {
         faults.on_return_started(t);
+        relight_for_return(bench, sc, t);
       }
     }
     vehicle_state = control::make_vehicle_state(out.status, telemetry, gstate, cc.mount, t);

@@ -169,7 +169,37 @@ std::string num(double v) {
   return buf;
 }
 
+std::string lighting_json(const Lighting& l) {
+  return "{\"sun_azimuth_deg\": " + num(l.sun_azimuth_deg) +
+         ", \"sun_elevation_deg\": " + num(l.sun_elevation_deg) +
+         ", \"exposure_ev\": " + num(l.exposure_ev) + "}";
+}
+
 }  // namespace
+
+// The stretches of the return whose keyframes were not localized, where and when each began
+// and how many keyframes it held: what an operator needs to see which part of the route the
+// live view could not match (one entry per stretch, not per keyframe).
+std::string failed_stretches_json(const std::vector<KeyframeSample>& keyframes) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < keyframes.size();) {
+    if (keyframes[i].localized) {
+      ++i;
+      continue;
+    }
+    std::size_t end = i;
+    while (end < keyframes.size() && !keyframes[end].localized) {
+      ++end;
+    }
+    const KeyframeSample& k = keyframes[i];
+    out += (out.size() > 1 ? ", " : "") + std::string("{\"from_t_s\": ") + num(k.t_s) +
+           ", \"to_t_s\": " + num(keyframes[end - 1].t_s) +
+           ", \"keyframes\": " + std::to_string(end - i) + ", \"east_m\": " + num(k.p.x()) +
+           ", \"north_m\": " + num(k.p.y()) + "}";
+    i = end;
+  }
+  return out + "]";
+}
 
 std::string fault_json(const FaultRecord& f) {
   auto ms = [](double v) { return v < 0.0 ? std::string("null") : num(v); };
@@ -250,6 +280,9 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
     << ", \"learn_speed_mps\": " << num(sc.learn_speed_mps)
     << ", \"return_speed_mps\": " << num(sc.return_speed_mps)
     << ", \"return_altitude_offset_m\": " << num(sc.return_altitude_offset_m) << "},\n";
+  j << "  \"world\": {\"kind\": " << json_string(sc.world.kind)
+    << ", \"learn_lighting\": " << lighting_json(sc.learn_lighting)
+    << ", \"return_lighting\": " << lighting_json(sc.return_lighting) << "},\n";
   j << "  \"return\": {\"cross_track_m\": {\"rms\": " << num(ct.rms) << ", \"p95\": " << num(ct.p95)
     << ", \"max\": " << num(ct.max) << ", \"samples\": " << ct.count
     << "}, \"cross_track_corner_max_m\": " << num(split.corners.max)
@@ -260,7 +293,8 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
     << ", \"home_error_horizontal_m\": " << num(r.home_error_horizontal_m) << "},\n";
   j << "  \"localization\": {\"keyframes\": " << r.keyframes.size()
     << ", \"localized\": " << localized << ", \"success_rate\": " << num(success)
-    << ", \"inliers\": {\"median\": " << num(in.median) << ", \"p10\": " << num(in.p10) << "}},\n";
+    << ", \"inliers\": {\"median\": " << num(in.median) << ", \"p10\": " << num(in.p10)
+    << "}, \"failed_stretches\": " << failed_stretches_json(r.keyframes) << "},\n";
   j << "  \"ground_link\": {\"bytes_per_s\": "
     << num(r.duration_s > 0.0 ? static_cast<double>(r.ground_bytes_out) / r.duration_s : 0.0)
     << ", \"commands_accepted\": " << r.ground_commands

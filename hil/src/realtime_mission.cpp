@@ -57,6 +57,11 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
   const std::string pty = "/tmp/homeward-mission-autopilot";
   const std::string can = "ucan:/tmp/homeward-mission-can.sock";
   std::string control_config = options.control_config;
+  if (!(sc.return_lighting == sc.learn_lighting)) {
+    // The bench process renders on its own clock and is not told when the return begins.
+    throw std::runtime_error("scenario " + sc.name +
+                             ": a change of lighting between the phases is flown in lockstep only");
+  }
   if (control_config.empty()) {
     control_config = (fs::path(bin) / "../../config/control.yaml").lexically_normal().string();
     if (!fs::exists(control_config)) {
@@ -126,7 +131,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
                         "127.0.0.1:0", "--ground-peer", "127.0.0.1:" + std::to_string(op.port())},
                        logs + "control.log");
 
-  const World world(sc.world, sc.seed, sc.route_with_home());
+  const World world(sc.world, sc.learn_lighting, sc.world_seed_value(), sc.route_with_home());
   // The runner's copy of the faults: it injects the process-level ones (kill, stall, stress,
   // the map's disk) and times every fault's detection and action from control's status. The
   // bench injects the rest into the simulated devices.

@@ -29,6 +29,10 @@ double Scenario::effective_timeout_s() const {
   return boot + 30.0 + length / learn_speed_mps * 1.5 + length / return_speed_mps * 2.0 + hover_s;
 }
 
+uint32_t Scenario::world_seed_value() const {
+  return world_seed >= 0 ? static_cast<uint32_t>(world_seed) : seed;
+}
+
 void Scenario::read(const ConfigNode& n) {
   n.read("name", name);
   int seed_value = static_cast<int>(seed);
@@ -93,6 +97,15 @@ void Scenario::read(const ConfigNode& n) {
   n.read("hover_s", hover_s);
   n.read("timeout_s", timeout_s);
   n.read("perception_latency_ms", perception_latency_ms);
+  const ConfigNode site = n.section("world");
+  site.read("kind", world.kind);
+  int world_seed_value = -1;
+  site.read("seed", world_seed_value);
+  world_seed = world_seed_value;
+  const ConfigNode light = n.section("lighting");
+  learn_lighting.read(light.section("learn"));
+  return_lighting = learn_lighting;  // the same light both ways unless the return says otherwise
+  return_lighting.read(light.section("return"));
   const ConfigNode bench = n.section("bench");
   world.read(bench.section("world"));
   camera.read(bench.section("camera"));
@@ -118,6 +131,10 @@ void Scenario::validate(const ConfigNode& n) const {
   n.require(hover_s >= 1.0, "hover_s", "must be at least 1 s");
   n.require(perception_latency_ms >= 0.0 && perception_latency_ms < 500.0, "perception_latency_ms",
             "must be in [0, 500)");
+  world.validate(n.section("world"));
+  const ConfigNode light = n.section("lighting");
+  learn_lighting.validate(light.section("learn"));
+  return_lighting.validate(light.section("return"));
   const ConfigNode bench = n.section("bench");
   world.validate(bench.section("world"));
   camera.validate(bench.section("camera"));

@@ -209,7 +209,8 @@ void StereoRenderer::render_blurred(const Transform& T0, const Transform& T1, fl
 
 void StereoRenderer::expose(const float* radiance, uint8_t* out) {
   const std::size_t size = radiance_.size();
-  const float g = static_cast<float>(gain_ * illumination_);
+  // The scene's brightness (the lighting's exposure_ev) times the light and the camera's gain.
+  const float g = static_cast<float>(gain_ * illumination_ * world_.radiance_scale());
   const float read2 = static_cast<float>(config_.read_noise_dn * config_.read_noise_dn);
   const float shot = static_cast<float>(config_.shot_noise_gain);
   std::uniform_int_distribution<std::size_t> offset(0, normal_table_.size() - size - 1);
@@ -239,7 +240,8 @@ void StereoRenderer::render_pair(const Transform& T_world_left, const Transform&
     mean += radiance_[i];
   }
   mean /= static_cast<double>((radiance_.size() + 6) / 7);
-  const double wanted = config_.exposure_target / std::max(mean * illumination_, 1.0);
+  const double wanted =
+      config_.exposure_target / std::max(mean * illumination_ * world_.radiance_scale(), 1.0);
   if (first_) {
     gain_ = wanted;
     first_ = false;

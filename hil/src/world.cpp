@@ -8,6 +8,10 @@
 
 namespace homeward::hil {
 
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
 void WorldConfig::read(const ConfigNode& n) {
   n.read("texel_m", texel_m);
   n.read("wall_texel_m", wall_texel_m);
@@ -16,8 +20,6 @@ void WorldConfig::read(const ConfigNode& n) {
   n.read("row_gap_min_m", row_gap_min_m);
   n.read("row_gap_max_m", row_gap_max_m);
   n.read("scatter_per_hectare", scatter_per_hectare);
-  n.read("sun_azimuth_deg", sun_azimuth_deg);
-  n.read("sun_elevation_deg", sun_elevation_deg);
 }
 
 void WorldConfig::validate(const ConfigNode& n) const {
@@ -29,13 +31,28 @@ void WorldConfig::validate(const ConfigNode& n) const {
   n.require(row_gap_min_m >= 0.0 && row_gap_max_m >= row_gap_min_m, "row_gap_max_m",
             "must be >= row_gap_min_m >= 0");
   n.require(scatter_per_hectare >= 0.0, "scatter_per_hectare", "must be >= 0");
+  n.require(kind == "village" || kind == "grassland", "kind", "must be village or grassland");
+}
+
+void Lighting::read(const ConfigNode& n) {
+  n.read("sun_azimuth_deg", sun_azimuth_deg);
+  n.read("sun_elevation_deg", sun_elevation_deg);
+  n.read("exposure_ev", exposure_ev);
+}
+
+void Lighting::validate(const ConfigNode& n) const {
   n.require(sun_elevation_deg > 5.0 && sun_elevation_deg <= 90.0, "sun_elevation_deg",
             "must be in (5, 90]");
+  n.require(std::abs(exposure_ev) <= 4.0, "exposure_ev", "must be in [-4, 4] stops");
+}
+
+Eigen::Vector3d Lighting::sun() const {
+  const double az = sun_azimuth_deg * kPi / 180.0;
+  const double el = sun_elevation_deg * kPi / 180.0;
+  return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
 }
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // The container's footprint corners, counter-clockwise.
 std::array<Eigen::Vector2d, 4> corners(const Container& c) {
@@ -94,8 +111,9 @@ bool overlaps(const Container& c, const std::vector<Container>& others) {
 
 }  // namespace
 
-World::World(const WorldConfig& config, uint32_t seed, const std::vector<Eigen::Vector2d>& route)
-    : config_(config) {
+World::World(const WorldConfig& config, const Lighting& lighting, uint32_t seed,
+             const std::vector<Eigen::Vector2d>& route)
+    : config_(config), lighting_(lighting) {
   Eigen::Vector2d lo(0.0, 0.0), hi(0.0, 0.0);
   for (const auto& p : route) {
     lo = lo.cwiseMin(p);
@@ -103,10 +121,22 @@ World::World(const WorldConfig& config, uint32_t seed, const std::vector<Eigen::
   }
   ground_origin_ = lo - Eigen::Vector2d::Constant(config.margin_m);
   ground_size_m_ = hi - lo + Eigen::Vector2d::Constant(2.0 * config.margin_m);
-  place_containers(route, seed);
-  make_ground(seed);
+  if (config.kind == "grassland") {
+    place_grassland_objects(route, seed);
+  } else {
+    place_containers(route, seed);
+  }
+  make_ground(route, seed);
   make_walls(seed);
   make_faces();
+  shade_ground();
+  shade_faces();
+}
+
+void World::set_lighting(const Lighting& lighting) {
+  lighting_ = lighting;
+  shade_ground();
+  shade_faces();
 }
 
 Eigen::Vector2d World::ground_extent_m() const { return ground_size_m_; }
@@ -169,32 +199,158 @@ void World::place_containers(const std::vector<Eigen::Vector2d>& route, uint32_t
   }
 }
 
-void World::make_ground(uint32_t seed) {
+namespace {
+
+// Vehicle tracks across the field: pairs of darker ruts 1.6 m apart, a few straight ones across
+// the whole field and one that follows the route for a while (farm tracks run where people go).
+void add_tracks(cv::Mat& img, const Eigen::Vector2d& origin, double texel,
+                const std::vector<Eigen::Vector2d>& route, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const int rut = std::max(1, static_cast<int>(0.3 / texel));
+  auto px = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d t = (p - origin) / texel;
+    return cv::Point(static_cast<int>(t.x()), static_cast<int>(t.y()));
+  };
+  auto track = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, double tone) {
+    const Eigen::Vector2d d = (b - a).normalized();
+    const Eigen::Vector2d side(-d.y(), d.x());
+    for (const double o : {-0.8, 0.8}) {
+      cv::line(img, px(a + o * side), px(b + o * side), cv::Scalar(105.0 - tone), rut, cv::LINE_AA);
+    }
+  };
+  const Eigen::Vector2d size(img.cols * texel, img.rows * texel);
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector2d c = origin + Eigen::Vector2d(u01(rng) * size.x(), u01(rng) * size.y());
+    const double yaw = u01(rng) * kPi;
+    const Eigen::Vector2d d(std::cos(yaw), std::sin(yaw));
+    track(c - 400.0 * d, c + 400.0 * d, 10.0 + 8.0 * u01(rng));
+  }
+  if (route.size() >= 2) {
+    const Eigen::Vector2d a = route[0], b = route[1];
+    const Eigen::Vector2d side = Eigen::Vector2d(-(b - a).y(), (b - a).x()).normalized();
+    track(a + 6.0 * side, b + 6.0 * side, 12.0);
+  }
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 0.08 / texel);
+}
+
+}  // namespace
+
+void World::place_grassland_objects(const std::vector<Eigen::Vector2d>& route, uint32_t seed) {
+  // A few bushes (dark, a metre or two across) scattered away from the route, and a fence of
+  // posts 3 m apart along the first leg, 12 m to its left: the field's only relief.
+  std::mt19937 rng(seed * 2654435761u + 5);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double hectares = ground_size_m_.x() * ground_size_m_.y() / 1e4;
+  for (int i = 0; i < static_cast<int>(hectares * 4.0); ++i) {
+    Container b;
+    b.centre = ground_origin_ +
+               Eigen::Vector2d(u01(rng) * ground_size_m_.x(), u01(rng) * ground_size_m_.y());
+    b.yaw = u01(rng) * kPi;
+    b.length = 0.8 + 1.7 * u01(rng);
+    b.width = 0.6 + 1.2 * u01(rng);
+    b.height = 0.6 + 1.0 * u01(rng);
+    b.shade = static_cast<float>(0.35 + 0.25 * u01(rng));
+    b.atlas_offset = Eigen::Vector2f(static_cast<float>(u01(rng) * 2048.0),
+                                     static_cast<float>(u01(rng) * 2048.0));
+    if (distance_to_route(b.centre, route) > config_.alley_half_width_m + b.length &&
+        !overlaps(b, containers_)) {
+      containers_.push_back(b);
+    }
+  }
+  if (route.size() < 2) {
+    return;
+  }
+  const Eigen::Vector2d a = route[0], d = (route[1] - route[0]).normalized();
+  const Eigen::Vector2d left(-d.y(), d.x());
+  const double length = (route[1] - route[0]).norm();
+  for (double s = -10.0; s < length + 10.0; s += 3.0) {
+    Container post;
+    post.centre = a + s * d + 12.0 * left;
+    post.yaw = std::atan2(d.y(), d.x());
+    post.length = post.width = 0.12;
+    post.height = 1.3;
+    post.shade = 0.7f;
+    post.atlas_offset = Eigen::Vector2f(static_cast<float>(s * 37.0), 100.0f);
+    if (distance_to_route(post.centre, route) > 2.0) {
+      containers_.push_back(post);
+    }
+  }
+}
+
+void World::make_ground(const std::vector<Eigen::Vector2d>& route, uint32_t seed) {
   std::mt19937 rng(seed * 40503u + 7);
   const int w = static_cast<int>(std::ceil(ground_size_m_.x() / config_.texel_m));
   const int h = static_cast<int>(std::ceil(ground_size_m_.y() / config_.texel_m));
   const double texel = config_.texel_m;
-  // Grass: metre-scale patches of growth down to centimetre grain, in one noise pyramid.
+  // Grass: metre-scale patches of growth down to centimetre grain, in one noise pyramid. The
+  // field at Suffield is mown prairie grass: a third of the village lawn's contrast.
+  const bool field = config_.kind == "grassland";
   std::vector<float> noise = fractal_noise(w, h, 16.0 / texel, 12, 0.84, rng);
   cv::Mat img(h, w, CV_32F, noise.data());  // works in place on the noise
-  img = img * 30.0f + 105.0f;
+  img = img * (field ? 24.0f : 30.0f) + 105.0f;
   // Stones, molehills, bare earth and bushes: blobs of random size and tone, the corners that
-  // feature detectors lock on to.
+  // feature detectors lock on to; on the field, few and faint.
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  const int blobs = static_cast<int>(ground_size_m_.x() * ground_size_m_.y() * 0.6);
+  const double per_m2 = field ? 0.35 : 0.6;
+  const double tone_min = field ? 15.0 : 20.0, tone_span = field ? 30.0 : 40.0;
+  const int blobs = static_cast<int>(ground_size_m_.x() * ground_size_m_.y() * per_m2);
   for (int i = 0; i < blobs; ++i) {
     const cv::Point centre(static_cast<int>(u01(rng) * w), static_cast<int>(u01(rng) * h));
     const double r_m = 0.05 + 0.3 * std::pow(u01(rng), 3.0);
     const int r = std::max(1, static_cast<int>(r_m / texel));
-    const double tone = (u01(rng) < 0.5 ? -1.0 : 1.0) * (20.0 + 40.0 * u01(rng));
+    const double tone = (u01(rng) < 0.5 ? -1.0 : 1.0) * (tone_min + tone_span * u01(rng));
     cv::ellipse(img, centre, cv::Size(r, std::max(1, static_cast<int>(r * (0.5 + u01(rng))))),
                 u01(rng) * 180.0, 0, 360, cv::Scalar(105.0 + tone), cv::FILLED, cv::LINE_AA);
   }
-  // Soft shadows of the containers, cast away from the sun.
+  if (field) {
+    add_tracks(img, ground_origin_, texel, route, rng);
+  }
+  if (field) {
+    make_relief(w, h, rng);
+  }
+  ground_albedo_.resize(static_cast<std::size_t>(w) * h);
+  for (int y = 0; y < h; ++y) {
+    const float* row = img.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      ground_albedo_[static_cast<std::size_t>(y) * w + x] =
+          static_cast<uint8_t>(std::clamp(row[x], 0.0f, 255.0f));
+    }
+  }
+}
+
+void World::make_relief(int w, int h, std::mt19937& rng) {
+  // The field's micro-relief: tussocks and hollows from 5 cm to a few metres, as slopes (the
+  // height field's gradient, stored in 1/100 units), so that grass is shaded by
+  // the sun as it is in the field: moving the sun changes how every patch looks, not only where
+  // the shadows of the few things standing on it fall.
+  const std::vector<float> height = fractal_noise(w, h, 2.0 / config_.texel_m, 5, 0.7, rng);
+  relief_x_.assign(static_cast<std::size_t>(w) * h, 0);
+  relief_y_.assign(relief_x_.size(), 0);
+  for (int y = 1; y + 1 < h; ++y) {
+    for (int x = 1; x + 1 < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      const float gx = 0.5f * (height[i + 1] - height[i - 1]);
+      const float gy = 0.5f * (height[i + w] - height[i - w]);
+      relief_x_[i] = static_cast<int8_t>(std::clamp(gx * 100.0f, -127.0f, 127.0f));
+      relief_y_[i] = static_cast<int8_t>(std::clamp(gy * 100.0f, -127.0f, 127.0f));
+    }
+  }
+}
+
+float World::relief_shading(int8_t slope_x, int8_t slope_y, const Eigen::Vector3d& sun) {
+  // Lambert with sky light on the tilted patch, relative to flat ground under the same sun.
+  const Eigen::Vector3d n = Eigen::Vector3d(-slope_x / 100.0, -slope_y / 100.0, 1.0).normalized();
+  return static_cast<float>((0.45 + 0.55 * std::max(0.0, n.dot(sun))) / (0.45 + 0.55 * sun.z()));
+}
+
+void World::shade_ground() {
+  // Soft shadows of everything standing on the ground, cast away from the sun.
+  const double texel = config_.texel_m;
+  const int w = static_cast<int>(std::ceil(ground_size_m_.x() / texel));
+  const int h = static_cast<int>(std::ceil(ground_size_m_.y() / texel));
   cv::Mat shadow(h, w, CV_8U, cv::Scalar(0));
-  const double az = config_.sun_azimuth_deg * kPi / 180.0;
-  const double el = config_.sun_elevation_deg * kPi / 180.0;
-  const Eigen::Vector2d away = -Eigen::Vector2d(std::cos(az), std::sin(az)) / std::tan(el);
+  const Eigen::Vector3d sun = lighting_.sun();
+  const Eigen::Vector2d away = -sun.head<2>() / sun.z();
   auto to_px = [&](const Eigen::Vector2d& p) {
     const Eigen::Vector2d t = (p - ground_origin_) / texel;
     return cv::Point(static_cast<int>(t.x()), static_cast<int>(t.y()));
@@ -212,14 +368,16 @@ void World::make_ground(uint32_t seed) {
   }
   const int blur = std::max(3, static_cast<int>(0.3 / texel) | 1);
   cv::GaussianBlur(shadow, shadow, cv::Size(blur, blur), 0);
-  std::vector<uint8_t> bytes(static_cast<std::size_t>(w) * h);
+  std::vector<uint8_t> bytes(ground_albedo_.size());
   for (int y = 0; y < h; ++y) {
-    const float* row = img.ptr<float>(y);
     const uint8_t* sh = shadow.ptr<uint8_t>(y);
     for (int x = 0; x < w; ++x) {
-      const float v = row[x] * (1.0f - 0.45f / 255.0f * static_cast<float>(sh[x]));
-      bytes[static_cast<std::size_t>(y) * w + x] =
-          static_cast<uint8_t>(std::clamp(v, 0.0f, 255.0f));
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      float v = ground_albedo_[i] * (1.0f - 0.45f / 255.0f * static_cast<float>(sh[x]));
+      if (!relief_x_.empty()) {
+        v *= relief_shading(relief_x_[i], relief_y_[i], sun);
+      }
+      bytes[i] = static_cast<uint8_t>(std::clamp(v, 0.0f, 255.0f));
     }
   }
   ground_ = Texture(w, h, std::move(bytes));
@@ -274,9 +432,6 @@ void World::make_walls(uint32_t seed) {
 }
 
 void World::make_faces() {
-  const double az = config_.sun_azimuth_deg * kPi / 180.0;
-  const double el = config_.sun_elevation_deg * kPi / 180.0;
-  const Eigen::Vector3d sun(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
   for (const auto& c : containers_) {
     const auto k = corners(c);
     const Eigen::Vector3d up(0.0, 0.0, c.height);
@@ -287,8 +442,7 @@ void World::make_faces() {
       f.e1 = e1;
       f.e2 = e2;
       f.normal = e1.cross(e2).normalized();
-      // Lambert with sky light: faces away from the sun still get 35%.
-      f.brightness = c.shade * static_cast<float>(0.35 + 0.65 * std::max(0.0, f.normal.dot(sun)));
+      f.shade = c.shade;
       f.atlas_offset = c.atlas_offset + Eigen::Vector2f(offset, 0.0f);
       faces_.push_back(f);
     };
@@ -301,6 +455,14 @@ void World::make_faces() {
     const Eigen::Vector3d r1(k[1].x(), k[1].y(), c.height);
     const Eigen::Vector3d r3(k[3].x(), k[3].y(), c.height);
     add(r0, r1 - r0, r3 - r0, 2900.0f);  // the roof
+  }
+}
+
+void World::shade_faces() {
+  // Lambert with sky light: faces away from the sun still get 35%.
+  const Eigen::Vector3d sun = lighting_.sun();
+  for (auto& f : faces_) {
+    f.brightness = f.shade * static_cast<float>(0.35 + 0.65 * std::max(0.0, f.normal.dot(sun)));
   }
 }
 

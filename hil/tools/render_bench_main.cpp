@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   using namespace homeward;
   const std::vector<Eigen::Vector2d> route = {{0, 0}, {150, 0}, {150, 80}, {0, 80}, {0, 10}};
   const auto t_world0 = std::chrono::steady_clock::now();
-  hil::World world(hil::WorldConfig{}, seed, route);
+  hil::World world(hil::WorldConfig{}, hil::Lighting{}, seed, route);
   const double world_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_world0).count();
   hil::CameraConfig camera;

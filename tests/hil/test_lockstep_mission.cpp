@@ -53,6 +53,30 @@ TEST(Scenarios, AMisspeltKeyIsAnErrorNamingItsPath) {
   }
 }
 
+TEST(Scenarios, TheWorldAndTheLightOfEachPhaseAreTheScenariosToChoose) {
+  const fs::path p = fs::temp_directory_path() / "homeward-light-scenario.yaml";
+  std::ofstream(p) << "name: x\nseed: 9\nroute: {altitude_m: 12, waypoints: [[0, 0], [10, 0]]}\n"
+                      "world: {kind: grassland, seed: 3}\n"
+                      "lighting: {learn: {sun_azimuth_deg: 90, exposure_ev: -1},\n"
+                      "           return: {sun_azimuth_deg: 150}}\n";
+  const Scenario sc = load_scenario(p.string());
+  EXPECT_EQ(sc.world.kind, "grassland");
+  EXPECT_EQ(sc.world_seed_value(), 3u);
+  EXPECT_EQ(sc.learn_lighting.sun_azimuth_deg, 90.0);
+  EXPECT_EQ(sc.return_lighting.sun_azimuth_deg, 150.0);
+  // What the return leaves unsaid is the learn's light.
+  EXPECT_EQ(sc.return_lighting.exposure_ev, -1.0);
+  EXPECT_EQ(sc.return_lighting.sun_elevation_deg, sc.learn_lighting.sun_elevation_deg);
+  std::ofstream(p) << "name: x\nroute: {altitude_m: 12, waypoints: [[0, 0], [10, 0]]}\n"
+                      "world: {kind: desert}\n";
+  try {
+    load_scenario(p.string());
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "world.kind");
+  }
+}
+
 TEST(LockstepMission, ThePx4ProfileFliesHomeHoldingAltitudeWithoutGps) {
   // PX4 OFFBOARD takes normalised thrust: homeward's own vertical-speed loop holds the
   // altitude, on VFR_HUD's climb once GPS loss has stopped PX4's LOCAL_POSITION_NED.

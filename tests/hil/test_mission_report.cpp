@@ -1,4 +1,5 @@
-// The report's cross-track split as the paper reports it: the corners apart from the straights.
+// The report as the paper reports a run: the cross-track at the corners apart from the straights,
+// and where the return could not localize.
 
 #include <gtest/gtest.h>
 
@@ -47,6 +48,22 @@ TEST(MissionReport, AStraightRouteHasNoCorners) {
   const CornerSplit split = split_at_corners(xt, r, straight, 10.0);
   EXPECT_EQ(split.corners.count, 0u);
   EXPECT_EQ(split.straights.count, xt.error_m.size());
+}
+
+TEST(MissionReport, UnlocalizedKeyframesAreReportedAsTheStretchesTheyMake) {
+  std::vector<KeyframeSample> k(10);
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    k[i].t_s = static_cast<double>(i);
+    k[i].p = Eigen::Vector3d(10.0 * i, 0.0, 12.0);
+    k[i].localized = !(i == 2 || i == 3 || i == 4 || i == 8);
+  }
+  EXPECT_EQ(failed_stretches_json(k),
+            "[{\"from_t_s\": 2, \"to_t_s\": 4, \"keyframes\": 3, \"east_m\": 20, \"north_m\": 0}, "
+            "{\"from_t_s\": 8, \"to_t_s\": 8, \"keyframes\": 1, \"east_m\": 80, \"north_m\": 0}]");
+  for (auto& s : k) {
+    s.localized = true;
+  }
+  EXPECT_EQ(failed_stretches_json(k), "[]");
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
-// The village and the camera: what perception sees must be geometrically right (stereo
-// disparity equals fx b / depth) and the world must be the same for the same seed.
+// The village, the field and the camera: what perception sees must be geometrically right
+// (stereo disparity equals fx b / depth), the world the same for the same seed, and the light
+// separate from the scene.
 
 #include <gtest/gtest.h>
 
@@ -54,9 +55,9 @@ TEST(Texture, PyramidLevelsKeepTheMeanAndFilteringBlursFineDetail) {
 }
 
 TEST(World, IsTheSameForTheSameSeedAndKeepsTheAlleysClear) {
-  const World a(small_world(), 5, kRoute);
-  const World b(small_world(), 5, kRoute);
-  const World c(small_world(), 6, kRoute);
+  const World a(small_world(), Lighting{}, 5, kRoute);
+  const World b(small_world(), Lighting{}, 5, kRoute);
+  const World c(small_world(), Lighting{}, 6, kRoute);
   ASSERT_EQ(a.containers().size(), b.containers().size());
   ASSERT_GT(a.containers().size(), 10u);
   for (std::size_t i = 0; i < a.containers().size(); ++i) {
@@ -87,8 +88,84 @@ double sad(const std::vector<uint8_t>& l, const std::vector<uint8_t>& r, int w, 
   return sum;
 }
 
+// The ground's texels as a vector, and their mean absolute difference from another's.
+std::vector<uint8_t> ground_of(const World& w) {
+  const auto* p = w.ground().data();
+  return {p, p + static_cast<std::size_t>(w.ground().width()) * w.ground().height()};
+}
+
+double mean_abs_difference(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    sum += std::abs(static_cast<int>(a[i]) - static_cast<int>(b[i]));
+  }
+  return sum / static_cast<double>(a.size());
+}
+
+TEST(World, TheSunMovesTheShadowsAndTheShadingButNothingElse) {
+  World w(small_world(), Lighting{}, 5, kRoute);
+  const auto before = ground_of(w);
+  const std::vector<Face> faces = w.faces();
+  Lighting moved;
+  moved.sun_azimuth_deg += 45.0;
+  w.set_lighting(moved);
+  const auto after = ground_of(w);
+  ASSERT_EQ(after.size(), before.size());
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    changed += after[i] != before[i];
+  }
+  // The shadows moved: some ground changed, most of it (the open grass) did not.
+  EXPECT_GT(changed, after.size() / 200);
+  EXPECT_LT(changed, after.size() / 4);
+  int shading_changed = 0;
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    EXPECT_EQ(w.faces()[i].origin, faces[i].origin);
+    shading_changed += w.faces()[i].brightness != faces[i].brightness;
+  }
+  EXPECT_GT(shading_changed, 0);
+  // Back to the first light: the very same scene.
+  w.set_lighting(Lighting{});
+  EXPECT_EQ(ground_of(w), before);
+}
+
+TEST(World, TheGrasslandIsAFieldWithBushesAndAFenceNotAVillage) {
+  WorldConfig field = small_world();
+  field.kind = "grassland";
+  const World grass(field, Lighting{}, 5, kRoute);
+  const World village(small_world(), Lighting{}, 5, kRoute);
+  // Nothing taller than a bush; the fence's posts 3 m apart along the first leg.
+  int posts = 0;
+  for (const auto& c : grass.containers()) {
+    EXPECT_LT(c.height, 1.7);
+    posts += c.length < 0.2;
+  }
+  EXPECT_GE(posts, 20);
+  // Texture where features come from: the grass's local contrast (the mean absolute difference
+  // of neighbouring texels at 0.2 m) is well under the village lawn's.
+  auto contrast = [](const World& w) {
+    const auto g = ground_of(w);
+    const std::vector<uint8_t> shifted(g.begin() + 4, g.end());
+    return mean_abs_difference(shifted, g);
+  };
+  EXPECT_LT(contrast(grass), 0.7 * contrast(village))
+      << "grass " << contrast(grass) << ", village " << contrast(village);
+  // Its micro-relief is shaded by the sun: moving the sun changes most of the field, where on the
+  // village lawn only the shadows move.
+  World relit = grass;
+  Lighting moved;
+  moved.sun_azimuth_deg += 45.0;
+  relit.set_lighting(moved);
+  const auto before = ground_of(grass), after = ground_of(relit);
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    changed += std::abs(static_cast<int>(after[i]) - static_cast<int>(before[i])) >= 3;
+  }
+  EXPECT_GT(changed, after.size() / 3);
+}
+
 TEST(StereoRenderer, DisparityOverFlatGroundIsFocalTimesBaselineOverDepth) {
-  const World world(small_world(), 5, kRoute);
+  const World world(small_world(), Lighting{}, 5, kRoute);
   CameraConfig cam;
   cam.read_noise_dn = 0.0;
   cam.shot_noise_gain = 0.0;
@@ -110,7 +187,7 @@ TEST(StereoRenderer, DisparityOverFlatGroundIsFocalTimesBaselineOverDepth) {
 }
 
 TEST(StereoRenderer, ContainersAppearWherePinholeProjectionPutsThem) {
-  const World world(small_world(), 5, kRoute);
+  const World world(small_world(), Lighting{}, 5, kRoute);
   CameraConfig cam;
   cam.read_noise_dn = 0.0;
   cam.shot_noise_gain = 0.0;

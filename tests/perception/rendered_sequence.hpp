@@ -45,7 +45,7 @@ class RenderedSequence {
       p += step_m * Eigen::Vector2d(std::cos(psi), std::sin(psi));
       psi += turn_per_frame_rad;
     }
-    world_ = std::make_unique<hil::World>(hil::WorldConfig{}, seed, path_);
+    world_ = std::make_unique<hil::World>(hil::WorldConfig{}, hil::Lighting{}, seed, path_);
     renderer_ = std::make_unique<hil::StereoRenderer>(*world_, camera_, 5);
   }
   int size() const { return static_cast<int>(path_.size()); }

@@ -50,6 +50,8 @@ class Bench {
   Transform T_world_vehicle() const;
 
   const World& world() const { return *world_; }
+  /// Relights the scene (the return's light, where it differs from the learn's).
+  void set_lighting(const Lighting& lighting) { world_->set_lighting(lighting); }
   VehicleModel& vehicle() { return vehicle_; }
   const VehicleModel& vehicle() const { return vehicle_; }
   GimbalModel& gimbal() { return gimbal_; }

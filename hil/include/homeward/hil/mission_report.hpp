@@ -134,6 +134,10 @@ KeyframeSample keyframe_sample(const MissionRecord& r, double t_s, const Eigen::
 void set_home_error(MissionRecord& r, const std::vector<Eigen::Vector3d>& hover,
                     double altitude_offset_m);
 
+/// The stretches of unlocalized return keyframes as a JSON array: from_t_s, to_t_s, keyframes,
+/// and where each began (east_m, north_m).
+std::string failed_stretches_json(const std::vector<KeyframeSample>& keyframes);
+
 /// One fault's record as a JSON object.
 std::string fault_json(const FaultRecord& f);
 

@@ -11,6 +11,9 @@
 //   gps_failure: {at: route_end}          # or {at_s: 60}
 //   faults: [{type: camera_freeze, at_s: 120, duration_s: 2}]
 //   pass: {cross_track_max_m: 1.5, cross_track_rms_m: 0.5, home_error_max_m: 2.0}
+//   world: {kind: grassland, seed: 3}     # village (default) | grassland; seed: the scenario's
+//   lighting: {learn: {sun_azimuth_deg: 135, sun_elevation_deg: 50, exposure_ev: 0},
+//              return: {sun_azimuth_deg: 180}}  # the return's light; unset keys as the learn's
 //   bench: {world: {...}, camera: {...}, vehicle: {...}, gimbal: {...}, autopilot: {...}}
 
 #include <Eigen/Core>
@@ -63,12 +66,16 @@ struct Scenario {
   double timeout_s = 0.0;               // 0: from the route's length and the speeds
   double perception_latency_ms = 40.0;  // lockstep: when a snapshot reaches control
   WorldConfig world;
+  int64_t world_seed = -1;  // world.seed; < 0: the scenario's seed
+  Lighting learn_lighting;
+  Lighting return_lighting;  // from the return's start (lockstep)
   CameraConfig camera;
   VehicleConfig vehicle;
   GimbalModelConfig gimbal;
   SimAutopilotConfig autopilot;
 
   double route_length_m() const;
+  uint32_t world_seed_value() const;
   /// The waypoints with the launch point (0, 0) in front: where the village is built around.
   std::vector<Eigen::Vector2d> route_with_home() const;
   double effective_timeout_s() const;
