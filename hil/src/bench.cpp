@@ -78,9 +78,9 @@ void Bench::render_from(const Transform& T0, const Eigen::Vector3d& v_enu, int64
   frame.calibration =
       ipc::StereoCalibration{c.fx, c.fy, c.principal_x(), c.principal_y(), c.baseline_m};
   // Motion blur over the exposure: the pose then, extrapolated by the velocity for the end.
-  const Transform T1(T0.C(), T0.r() + v_enu * c.motion_blur_s);
+  const Transform T1(T0.C(), T0.r() + v_enu * renderer_->blur_s());
   renderer_->render_pair(T0, T1, dt, frame.left, frame.right);
-  frame.exposure_us = static_cast<uint16_t>(std::min(65535.0, 2000.0 * renderer_->exposure_gain()));
+  frame.exposure_us = static_cast<uint16_t>(std::min(65535.0, 1e6 * renderer_->exposure_s()));
 }
 
 }  // namespace homeward::hil

@@ -23,6 +23,8 @@ void CameraConfig::read(const ConfigNode& n) {
   n.read("illumination_sigma", illumination_sigma);
   n.read("illumination_tau_s", illumination_tau_s);
   n.read("motion_blur_s", motion_blur_s);
+  n.read("blur_from_exposure", blur_from_exposure);
+  n.read("exposure_per_gain_s", exposure_per_gain_s);
   n.read("blur_samples", blur_samples);
 }
 
@@ -39,6 +41,8 @@ void CameraConfig::validate(const ConfigNode& n) const {
             "time constants must be > 0");
   n.require(motion_blur_s >= 0.0 && motion_blur_s < 0.05, "motion_blur_s", "must be in [0, 0.05)");
   n.require(blur_samples >= 2 && blur_samples <= 16, "blur_samples", "must be in [2, 16]");
+  n.require(exposure_per_gain_s > 0.0 && exposure_per_gain_s < 0.05, "exposure_per_gain_s",
+            "must be in (0, 0.05) s");
 }
 
 StereoRenderer::StereoRenderer(const World& world, const CameraConfig& config, uint32_t seed)
@@ -190,8 +194,12 @@ void StereoRenderer::set_parallel(bool parallel) {
   }
 }
 
+double StereoRenderer::exposure_s() const {
+  return std::min(config_.exposure_per_gain_s * gain_, 1.0 / config_.rate_hz);
+}
+
 void StereoRenderer::render_blurred(const Transform& T0, const Transform& T1, float* out) {
-  if (config_.motion_blur_s <= 0.0) {
+  if ((T1.r() - T0.r()).squaredNorm() < 1e-12) {
     render_radiance(T0, out);
     return;
   }

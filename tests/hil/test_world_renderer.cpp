@@ -164,6 +164,27 @@ TEST(World, TheGrasslandIsAFieldWithBushesAndAFenceNotAVillage) {
   EXPECT_GT(changed, after.size() / 3);
 }
 
+TEST(StereoRenderer, ADarkerSceneExposesLongerAndSoBlursMore) {
+  // Two stops less light: the auto-exposure's gain, and with blur_from_exposure the exposure
+  // time the frame is smeared over, four times as long.
+  World world(small_world(), Lighting{}, 5, kRoute);
+  CameraConfig cam;
+  cam.blur_from_exposure = true;
+  const Eigen::Matrix3d C = rotation_from_euler(0.0, M_PI / 2, 0.0) * C_mount_sensor();
+  const Transform T(C, Eigen::Vector3d(30.0, 0.0, 10.0));
+  std::vector<uint8_t> left(cam.width * cam.height), right(left.size());
+  StereoRenderer bright(world, cam, 1);
+  bright.render_pair(T, T, 1.0 / 15, left.data(), right.data());
+  Lighting dusk;
+  dusk.exposure_ev = -2.0;
+  world.set_lighting(dusk);
+  StereoRenderer dark(world, cam, 1);
+  dark.render_pair(T, T, 1.0 / 15, left.data(), right.data());
+  EXPECT_NEAR(dark.exposure_s() / bright.exposure_s(), 4.0, 0.05);
+  EXPECT_EQ(dark.blur_s(), dark.exposure_s());
+  EXPECT_LE(dark.exposure_s(), 1.0 / cam.rate_hz);
+}
+
 TEST(StereoRenderer, DisparityOverFlatGroundIsFocalTimesBaselineOverDepth) {
   const World world(small_world(), Lighting{}, 5, kRoute);
   CameraConfig cam;

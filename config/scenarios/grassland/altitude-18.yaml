@@ -11,3 +11,5 @@ learn: {speed_mps: 7}
 return: {speed_mps: 5, altitude_offset_m: 6, control: gps}
 wind: {mean_mps: [1, 1, 0], gust_mps: 2}
 pass: {cross_track_max_m: 3.6, cross_track_rms_m: 1.5, home_error_max_m: 2.0, min_localization_rate: 0.9}
+bench:
+  camera: {blur_from_exposure: true}  # smeared over the exposure the auto-exposure chose

@@ -11,3 +11,5 @@ return: {speed_mps: 3, altitude_offset_m: 0, control: visual}
 wind: {mean_mps: [2, 0, 0], gust_mps: 3}
 gps_failure: {at: route_end}
 pass: {cross_track_max_m: 3.6, cross_track_rms_m: 1.5, home_error_max_m: 2.0, min_localization_rate: 0.9}
+bench:
+  camera: {blur_from_exposure: true}  # smeared over the exposure the auto-exposure chose

@@ -32,6 +32,10 @@ struct CameraConfig {
   double illumination_sigma = 0.12;  // slow changes of light (clouds), relative
   double illumination_tau_s = 8.0;
   double motion_blur_s = 0.0;  // exposure time over which to blur; 0: none
+  // Blur over the exposure time the auto-exposure chose instead (exposure_per_gain_s per unit
+  // of gain, at most the frame period): a darker scene exposes longer and smears more.
+  bool blur_from_exposure = false;
+  double exposure_per_gain_s = 0.002;
   int blur_samples = 3;
 
   double principal_x() const { return cx < 0.0 ? 0.5 * width : cx; }
@@ -60,6 +64,12 @@ class StereoRenderer {
 
   const CameraConfig& config() const { return config_; }
   double exposure_gain() const { return gain_; }
+  /// The exposure time the auto-exposure's gain stands for, at most the frame period.
+  double exposure_s() const;
+  /// The blur the next frame gets: the exposure time, or the fixed motion_blur_s.
+  double blur_s() const {
+    return config_.blur_from_exposure ? exposure_s() : config_.motion_blur_s;
+  }
 
  private:
   void expose(const float* radiance, uint8_t* out);
