@@ -32,7 +32,7 @@ add_library(homeward::perception ALIAS homeward_perception)
 target_include_directories(homeward_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(homeward_perception
   PUBLIC homeward::common homeward::ipc opencv_core
-  PRIVATE opencv_features2d opencv_imgproc protobuf::libprotobuf homeward_warnings)
+  PRIVATE opencv_features2d opencv_imgproc protobuf::libprotobuf spdlog::spdlog homeward_warnings)
 target_include_directories(homeward_perception PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 # Generated protobuf code is not held to the project's warning set.
 set_source_files_properties(${HOMEWARD_MAP_PROTO_SRCS} PROPERTIES COMPILE_OPTIONS "-w")

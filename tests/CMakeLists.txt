@@ -11,8 +11,8 @@ endfunction()
 
 homeward_test(test_common
   SOURCES common/test_so3.cpp common/test_se3.cpp common/test_clock.cpp common/test_config.cpp
-    common/test_spsc_ring.cpp common/test_latest_value.cpp
-  LIBS homeward::common)
+    common/test_spsc_ring.cpp common/test_latest_value.cpp common/test_logging.cpp
+  LIBS homeward::common spdlog::spdlog)
 
 homeward_test(test_ipc
   SOURCES ipc/test_messages.cpp

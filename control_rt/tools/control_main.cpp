@@ -3,7 +3,6 @@
 // homeward-control --check [--config FILE] [--roudi-config FILE]
 // The hard-real-time control process. RouDi must be running.
 
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <unistd.h>
@@ -16,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "homeward/common/logging.hpp"
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/control_rt/control_process.hpp"
 #include "homeward/control_rt/rt_readiness.hpp"
@@ -90,9 +90,12 @@ int main(int argc, char** argv) {
   app.add_option("--ground-bind", ground_bind, "the ground link's address, host:port");
   app.add_option("--ground-peer", ground_peer,
                  "where the ground link's status goes, host:port (default: whoever sent last)");
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
+      ->check(CLI::IsMember(homeward::log_level_names()));
   CLI11_PARSE(app, argc, argv);
   // The log is for the operator and the service manager: stderr, as every homeward process.
-  spdlog::set_default_logger(spdlog::stderr_color_mt("homeward-control"));
+  homeward::init_logging("homeward-control", log_level);
   if (check) {
     return print_rt_check(config_path, roudi_config);
   }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "homeward/common/config.hpp"
+#include "homeward/common/logging.hpp"
 #include "homeward/hil/child_process.hpp"
 #include "homeward/hil/fault_injector.hpp"
 #include "homeward/hil/fault_matrix.hpp"
@@ -185,7 +186,13 @@ int main(int argc, char** argv) {
                  "the bench's autopilot: sim (written here) or sitl (ArduPilot's firmware, "
                  "found by HOMEWARD_ARDUPILOT_SITL); default: the scenario's")
       ->check(CLI::IsMember({"sim", "sitl"}));
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level,
+                 "the log of the software under test (lockstep): trace, debug, info, warn, "
+                 "error, critical or off")
+      ->check(CLI::IsMember(homeward::log_level_names()));
   CLI11_PARSE(app, argc, argv);
+  homeward::init_logging("homeward-mission", log_level);
   try {
     check_out_dir(out, force);
   } catch (const std::exception& e) {

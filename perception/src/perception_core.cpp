@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <set>
 
+#include <spdlog/spdlog.h>
+
 #include "homeward/common/clock.hpp"
 #include "homeward/ipc/pose_msg.hpp"
 #include "homeward/perception/map_localizer.hpp"
@@ -112,13 +114,12 @@ void PerceptionCore::begin_learn(bool resume) {
       throw std::runtime_error(dir + " holds an earlier map that cannot be moved aside to " +
                                aside + ": " + ec.message());
     }
-    std::fprintf(stderr, "homeward-perception: a new route; the map already in %s is kept as %s\n",
-                 dir.c_str(), aside.c_str());
+    spdlog::info("perception: a new route; the map already in {} is kept as {}", dir, aside);
     return;
   }
   const auto report = MapStore::load(dir, graph_, false);
   for (const auto& p : report.problems) {
-    std::fprintf(stderr, "homeward-perception: map: %s\n", p.c_str());
+    spdlog::warn("perception: map: {}", p);
   }
   if (graph_.vertex_count() == 0) {
     return;
@@ -130,10 +131,10 @@ void PerceptionCore::begin_learn(bool resume) {
   }
   resume_vertex_ = last;
   vo_.set_next_keyframe_id(graph_.vertices().rbegin()->first + 1);
-  std::fprintf(stderr,
-               "homeward-perception: restarted during learn: %zu vertices loaded from %s; the "
-               "route goes on from vertex %llu\n",
-               graph_.vertex_count(), dir.c_str(), static_cast<unsigned long long>(last));
+  spdlog::info(
+      "perception: restarted during learn: {} vertices loaded from {}; the route goes on from "
+      "vertex {}",
+      graph_.vertex_count(), dir, last);
 }
 
 Edge PerceptionCore::resume_edge(uint64_t to, const ipc::StereoCalibration& calibration) {
@@ -174,11 +175,8 @@ Edge PerceptionCore::resume_edge(uint64_t to, const ipc::StereoCalibration& cali
     e.covariance = Matrix6d::Identity() * 1e4;
     how = "unknown: a break in the route";
   }
-  std::fprintf(stderr,
-               "homeward-perception: vertex %llu joined to vertex %llu, %.1f m apart, %s (%d "
-               "inliers)\n",
-               static_cast<unsigned long long>(to), static_cast<unsigned long long>(from),
-               e.T_to_from.translation_norm(), how, r.inliers);
+  spdlog::info("perception: vertex {} joined to vertex {}, {:.1f} m apart, {} ({} inliers)", to,
+               from, e.T_to_from.translation_norm(), how, r.inliers);
   return e;
 }
 
@@ -195,15 +193,14 @@ void PerceptionCore::enter_return() {
     // to beside it.
     const auto report = MapStore::load(config_.map_dir, graph_, false);
     for (const auto& p : report.problems) {
-      std::fprintf(stderr, "homeward-perception: map: %s\n", p.c_str());
+      spdlog::warn("perception: map: {}", p);
     }
     checkpoint = read_return_checkpoint(config_.map_dir);
-    std::fprintf(stderr, "homeward-perception: loaded %zu vertices from %s; %s\n",
-                 graph_.vertex_count(), config_.map_dir.c_str(),
-                 checkpoint ? ("the return had reached vertex " + std::to_string(*checkpoint) +
-                               ", searching from there")
-                                  .c_str()
-                            : "no return checkpoint, searching the whole route");
+    spdlog::info("perception: loaded {} vertices from {}; {}", graph_.vertex_count(),
+                 config_.map_dir,
+                 checkpoint ? "the return had reached vertex " + std::to_string(*checkpoint) +
+                                  ", searching from there"
+                            : std::string("no return checkpoint, searching the whole route"));
   }
   // Distance along the route from its first vertex, once: the snapshot's distance home.
   distance_from_start_.clear();
@@ -249,10 +246,8 @@ bool PerceptionCore::stored(const char* what, Write&& write) {
     return true;
   } catch (const std::exception& e) {
     if (storage_failures_++ == 0) {
-      std::fprintf(stderr,
-                   "homeward-perception: map storage failed (%s): %s; the map goes on in "
-                   "memory\n",
-                   what, e.what());
+      spdlog::error("perception: map storage failed ({}): {}; the map goes on in memory", what,
+                    e.what());
     }
     return false;
   }
@@ -376,7 +371,7 @@ void PerceptionCore::flush_backlog() {
     unstored_edges_.erase(unstored_edges_.begin());
   }
   if (storage_failures_ > 0 && !backlog_cleared_logged_) {
-    std::fprintf(stderr, "homeward-perception: map storage recovered; the backlog is on disk\n");
+    spdlog::info("perception: map storage recovered; the backlog is on disk");
     backlog_cleared_logged_ = true;
   }
 }
@@ -437,10 +432,10 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
   if (hash == last_image_hash_) {
     report.duplicate = true;
     if (duplicates_++ % 15 == 0) {
-      std::fprintf(stderr,
-                   "homeward-perception: frame %llu repeats the last one's pixels "
-                   "(frozen camera?); not processed\n",
-                   static_cast<unsigned long long>(frame.sequence));
+      spdlog::warn(
+          "perception: frame {} repeats the last one's pixels (frozen camera?); not "
+          "processed",
+          frame.sequence);
     }
     s = ipc::LocalizationSnapshot{};
     return report;
@@ -452,11 +447,10 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
   // The camera mount and navigation at the image's exposure, not the newest message's.
   const StateAtImage vehicle = history_.at(frame.t_ns);
   if (vehicle.valid && vehicle.gap_ns > kStateGapWarning_ns && !state_gap_logged_) {
-    std::fprintf(stderr,
-                 "homeward-perception: frame %llu is %.0f ms from the nearest vehicle state; "
-                 "its camera mount is the nearest one's\n",
-                 static_cast<unsigned long long>(frame.sequence),
-                 static_cast<double>(vehicle.gap_ns) / 1e6);
+    spdlog::warn(
+        "perception: frame {} is {:.0f} ms from the nearest vehicle state; its camera mount is "
+        "the nearest one's",
+        frame.sequence, static_cast<double>(vehicle.gap_ns) / 1e6);
     state_gap_logged_ = true;
   }
   const Transform& T_sv = vehicle.T_sensor_vehicle;
@@ -482,10 +476,8 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
       s.localization_attempt = a.ok ? 1 : 2;
     }
     if (!was_initialised && tracker_->chain().initialised()) {
-      std::fprintf(stderr,
-                   "homeward-perception: placed on the route at vertex %llu (%d inliers, "
-                   "search %.0f ms)\n",
-                   static_cast<unsigned long long>(tracker_->chain().trunk()), a.inliers, a.ms);
+      spdlog::info("perception: placed on the route at vertex {} ({} inliers, search {:.0f} ms)",
+                   tracker_->chain().trunk(), a.inliers, a.ms);
     }
     fill_return(s);
     if (tracker_->chain().localized() &&

@@ -3,10 +3,11 @@
 
 #include <atomic>
 #include <csignal>
-#include <cstdio>
 
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
+#include "homeward/common/logging.hpp"
 #include "homeward/ipc/runtime.hpp"
 #include "homeward/perception/perception_process.hpp"
 
@@ -21,7 +22,11 @@ int main(int argc, char** argv) {
   std::string map_dir;
   app.add_option("--config", config_path, "perception configuration (YAML)");
   app.add_option("--map", map_dir, "map directory (overrides map_dir)");
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
+      ->check(CLI::IsMember(homeward::log_level_names()));
   CLI11_PARSE(app, argc, argv);
+  homeward::init_logging("homeward-perception", log_level);
   try {
     homeward::perception::PerceptionConfig config;
     if (!config_path.empty()) {
@@ -39,7 +44,7 @@ int main(int argc, char** argv) {
     homeward::perception::PerceptionProcess process(config);
     return process.run(g_stop);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "homeward-perception: %s\n", e.what());
+    spdlog::error("perception: {}", e.what());
     return 1;
   }
 }
