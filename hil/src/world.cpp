@@ -312,8 +312,7 @@ void World::make_ground(const std::vector<Eigen::Vector2d>& route, uint32_t seed
   for (int y = 0; y < h; ++y) {
     const float* row = img.ptr<float>(y);
     for (int x = 0; x < w; ++x) {
-      ground_albedo_[static_cast<std::size_t>(y) * w + x] =
-          static_cast<uint8_t>(std::clamp(row[x], 0.0f, 255.0f));
+      ground_albedo_[static_cast<std::size_t>(y) * w + x] = row[x];
     }
   }
 }
@@ -350,7 +349,9 @@ void World::shade_ground() {
   const int h = static_cast<int>(std::ceil(ground_size_m_.y() / texel));
   cv::Mat shadow(h, w, CV_8U, cv::Scalar(0));
   const Eigen::Vector3d sun = lighting_.sun();
-  const Eigen::Vector2d away = -sun.head<2>() / sun.z();
+  const double az = lighting_.sun_azimuth_deg * kPi / 180.0;
+  const double el = lighting_.sun_elevation_deg * kPi / 180.0;
+  const Eigen::Vector2d away = -Eigen::Vector2d(std::cos(az), std::sin(az)) / std::tan(el);
   auto to_px = [&](const Eigen::Vector2d& p) {
     const Eigen::Vector2d t = (p - ground_origin_) / texel;
     return cv::Point(static_cast<int>(t.x()), static_cast<int>(t.y()));

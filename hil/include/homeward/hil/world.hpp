@@ -113,7 +113,9 @@ class World {
 
   WorldConfig config_;
   Lighting lighting_;
-  std::vector<uint8_t> ground_albedo_;       // the ground before the sun's shadows
+  // The ground before the sun's shadows, unquantised: shading it and rounding once gives the very
+  // texels an unlit-then-shadowed bake gave, whatever the light (4 bytes a texel).
+  std::vector<float> ground_albedo_;
   std::vector<int8_t> relief_x_, relief_y_;  // the field's slopes, 1/100 (empty: flat)
   std::vector<Container> containers_;
   std::vector<Face> faces_;
