@@ -70,7 +70,6 @@ class PathAhead {
       }
     }
   }
-  std::size_t count() const { return count_; }
   double length() const { return stations_[count_ - 1]; }
 
   Eigen::Vector2d point(double s) const {
@@ -102,23 +101,29 @@ class PathAhead {
 
 }  // namespace
 
-Eigen::Vector2d PathFollower::integral_accel(const FollowInput& in,
-                                             const Eigen::Vector2d& e_p_trunk, bool integrate) {
+Eigen::Vector2d PathFollower::integral_accel(const FollowInput& in) const {
   const auto& c = config_;
   if (c.integral_time_s <= 0.0) {
     return Eigen::Vector2d::Zero();
   }
   const Eigen::Rotation2Dd C_enu_trunk(in.yaw_enu_rad - wrap_pi(in.psi));
-  if (integrate && in.dt_s > 0.0) {
-    integral_enu_ += (C_enu_trunk * e_p_trunk) * in.dt_s;
-  }
   const double ki = 1.0 / (c.tau_theta * c.tau_theta * c.integral_time_s);
-  Eigen::Vector2d a_enu = ki * integral_enu_;
-  if (a_enu.norm() > c.max_integral_accel_mps2) {
-    a_enu *= c.max_integral_accel_mps2 / a_enu.norm();
-    integral_enu_ = a_enu / ki;  // clamped, so that it does not wind up beyond what it commands
+  return C_enu_trunk.inverse() * (ki * integral_enu_);
+}
+
+void PathFollower::integrate(const FollowInput& in, const Eigen::Vector2d& e_p_trunk) {
+  const auto& c = config_;
+  if (c.integral_time_s <= 0.0 || in.dt_s <= 0.0) {
+    return;
   }
-  return C_enu_trunk.inverse() * a_enu;
+  const Eigen::Rotation2Dd C_enu_trunk(in.yaw_enu_rad - wrap_pi(in.psi));
+  integral_enu_ += (C_enu_trunk * e_p_trunk) * in.dt_s;
+  // Clamped, so that it does not wind up beyond the acceleration it may command.
+  const double ki = 1.0 / (c.tau_theta * c.tau_theta * c.integral_time_s);
+  const double limit = c.max_integral_accel_mps2 / ki;
+  if (integral_enu_.norm() > limit) {
+    integral_enu_ *= limit / integral_enu_.norm();
+  }
 }
 
 FollowOutput PathFollower::commands(const FollowInput& in, const Eigen::Vector3d& p_ref,
@@ -133,7 +138,7 @@ FollowOutput PathFollower::commands(const FollowInput& in, const Eigen::Vector3d
   out.cross_track_m = e_p.norm();
   // Lateral PD on the position and velocity errors, as a second-order system with natural
   // period tau_theta and damping zeta_theta, plus any feed-forward acceleration.
-  out.integral_accel = integral_accel(in, e_p.head<2>(), false);
+  out.integral_accel = integral_accel(in);
   out.accel = e_p.head<2>() / (c.tau_theta * c.tau_theta) +
               (2.0 * c.zeta_theta / c.tau_theta) * e_v.head<2>() + a_ff + out.integral_accel;
   const double z_ref = p_ref.z() + c.altitude_offset_m;
@@ -159,9 +164,10 @@ FollowOutput PathFollower::commands(const FollowInput& in, const Eigen::Vector3d
   const bool tilt_saturated = std::abs(sx) > smax || std::abs(sy) > smax;
   const Eigen::Vector2d e_h = e_p.head<2>();
   const double e_norm = e_h.norm();
-  integral_accel(
-      in, e_norm > c.integral_band_m ? Eigen::Vector2d(e_h * (c.integral_band_m / e_norm)) : e_h,
-      !tilt_saturated);
+  if (!tilt_saturated) {
+    integrate(
+        in, e_norm > c.integral_band_m ? Eigen::Vector2d(e_h * (c.integral_band_m / e_norm)) : e_h);
+  }
   return out;
 }
 

@@ -349,6 +349,8 @@ void World::shade_ground() {
   const int h = static_cast<int>(std::ceil(ground_size_m_.y() / texel));
   cv::Mat shadow(h, w, CV_8U, cv::Scalar(0));
   const Eigen::Vector3d sun = lighting_.sun();
+  // The shadow's reach per metre of height, -sun_xy / sun_z, written as the single bake wrote it
+  // (cos, sin over tan) so that the village's shadows land on the very texels they did.
   const double az = lighting_.sun_azimuth_deg * kPi / 180.0;
   const double el = lighting_.sun_elevation_deg * kPi / 180.0;
   const Eigen::Vector2d away = -Eigen::Vector2d(std::cos(az), std::sin(az)) / std::tan(el);

@@ -120,8 +120,9 @@ class PathFollower {
  private:
   FollowOutput commands(const FollowInput& in, const Eigen::Vector3d& p_ref,
                         const Eigen::Vector3d& v_ref, const Eigen::Vector2d& a_ff);
-  Eigen::Vector2d integral_accel(const FollowInput& in, const Eigen::Vector2d& e_p_trunk,
-                                 bool integrate);
+  /// The integral's acceleration in the trunk frame, and one step of its integration.
+  Eigen::Vector2d integral_accel(const FollowInput& in) const;
+  void integrate(const FollowInput& in, const Eigen::Vector2d& e_p_trunk);
   PathFollowerConfig config_;
   Eigen::Vector2d integral_enu_{0.0, 0.0};  // integral of the horizontal position error, m s
 };
