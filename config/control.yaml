@@ -5,6 +5,7 @@ rt:
   cpu: -1              # pin the loop to a CPU; -1: any
   lock_memory: true
   prefault_stack_kib: 256
+  allow_non_rt: false  # fly without SCHED_FIFO and locked memory: a desk or a bench only
 mission:
   gps_loss_confirm_s: 0.5
   arrival_radius_m: 1.5

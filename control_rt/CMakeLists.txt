@@ -15,6 +15,7 @@ add_library(homeward_control
   src/ground_station.cpp
   src/waypoint_file.cpp
   src/rt_loop.cpp
+  src/control_loop_body.cpp
   src/rt_readiness.cpp
   src/syscall_counter.cpp
 )
@@ -33,10 +34,6 @@ target_link_libraries(homeward_control PRIVATE spdlog::spdlog)
 add_executable(homeward-control tools/control_main.cpp)
 target_link_libraries(homeward-control PRIVATE homeward::control CLI11::CLI11 spdlog::spdlog
                                                homeward_warnings)
-
-add_executable(homeward-rtbench tools/rtbench_main.cpp)
-target_link_libraries(homeward-rtbench PRIVATE homeward::control homeward_alloc_counter
-                                               CLI11::CLI11 homeward_warnings)
 
 add_executable(homeward-gcs tools/gcs_main.cpp)
 target_link_libraries(homeward-gcs PRIVATE homeward::control CLI11::CLI11 homeward_warnings)

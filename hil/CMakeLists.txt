@@ -28,8 +28,9 @@ target_sources(homeward_hil_sim PRIVATE
   src/sim_gimbal.cpp
   src/scenario.cpp
   src/bench.cpp
+  src/loop_script.cpp
 )
-target_link_libraries(homeward_hil_sim PUBLIC homeward::drivers homeward::ipc)
+target_link_libraries(homeward_hil_sim PUBLIC homeward::drivers homeward::ipc PRIVATE spdlog::spdlog)
 # ArduPilot SITL and config/ardupilot/homeward.parm are found beside the source tree.
 target_compile_definitions(homeward_hil_sim PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -52,6 +53,17 @@ target_link_libraries(homeward_hil_mission
 
 add_executable(homeward-mission tools/mission_main.cpp)
 target_link_libraries(homeward-mission PRIVATE homeward::hil_mission CLI11::CLI11
+                                               homeward_warnings)
+
+# The control loop's real-time measurement against the scripted world (homeward-rtbench and the
+# allocation test): the real loop body, drivers and iceoryx.
+add_library(homeward_rt_bench STATIC src/rt_loop_bench.cpp)
+add_library(homeward::rt_bench ALIAS homeward_rt_bench)
+target_link_libraries(homeward_rt_bench PUBLIC homeward::hil_sim homeward::control
+                                        homeward_alloc_counter PRIVATE homeward_warnings)
+
+add_executable(homeward-rtbench tools/rtbench_main.cpp)
+target_link_libraries(homeward-rtbench PRIVATE homeward::rt_bench CLI11::CLI11 spdlog::spdlog
                                                homeward_warnings)
 
 add_executable(homeward-hil tools/hil_main.cpp)

@@ -97,9 +97,6 @@ homeward_test(test_gcs_tool
 target_compile_definitions(test_gcs_tool PRIVATE HOMEWARD_GCS_BIN="$<TARGET_FILE:homeward-gcs>")
 add_dependencies(test_gcs_tool homeward-gcs)
 
-homeward_test(test_rt_alloc
-  SOURCES control/test_rt_alloc.cpp
-  LIBS homeward::control homeward_alloc_counter)
 
 homeward_test(test_perception
   SOURCES perception/test_estimation.cpp perception/test_vo_kitti.cpp perception/test_map_store.cpp
@@ -134,6 +131,12 @@ homeward_test(test_hil
   SOURCES hil/test_world_renderer.cpp hil/test_vehicle_gimbal.cpp hil/test_sim_devices.cpp
     hil/test_sitl_bridge.cpp hil/test_shipped_file.cpp
   LIBS homeward::hil_sim)
+# The real loop body through every state against the scripted world, its allocations counted.
+homeward_test(test_rt_loop
+  SOURCES hil/test_rt_loop.cpp
+  LIBS homeward::rt_bench
+  PROPERTIES RESOURCE_LOCK roudi)
+
 homeward_test(test_hil_mission
   SOURCES hil/test_lockstep_mission.cpp hil/test_mission_judge.cpp hil/test_mission_cli.cpp
     hil/test_mission_report.cpp

@@ -8,6 +8,7 @@ void RtConfig::read(const ConfigNode& n) {
   n.read("cpu", cpu);
   n.read("lock_memory", lock_memory);
   n.read("prefault_stack_kib", prefault_stack_kib);
+  n.read("allow_non_rt", allow_non_rt);
 }
 
 void RtConfig::validate(const ConfigNode& n) const {

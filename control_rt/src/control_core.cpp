@@ -159,6 +159,12 @@ void ControlCore::on_state_entered(const Transition& t, ControlOutputs& out) {
 ipc::CommandVerdict ControlCore::on_command(CommandType c, int64_t now_ns, ControlOutputs& out) {
   using ipc::CommandVerdict;
   const State before = machine_.state();
+  const bool flies = c == CommandType::kStartMission || c == CommandType::kLearn ||
+                     c == CommandType::kReturn || c == CommandType::kTakeAuthority ||
+                     c == CommandType::kResume;
+  if (flies && !rt_ok_) {
+    return CommandVerdict::kDenied;  // no bounded latency: homeward does not take the vehicle
+  }
   if (c == CommandType::kStartMission) {
     if (!machine_.accepts_start_mission()) {
       return CommandVerdict::kDenied;
@@ -376,6 +382,7 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
       last_step_ns_ < 0 ? 1.0 / config_.rt.rate_hz : ns_to_seconds(now - last_step_ns_);
   last_step_ns_ = now;
   ++cycles_;
+  rt_ok_ = in.rt_granted || config_.rt.allow_non_rt;
 
   if (in.snapshot != nullptr && in.snapshot_new) {
     accept_snapshot(*in.snapshot, now);
@@ -510,6 +517,7 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   st.last_transition_t_ns = last_transition_.t_ns;
   st.safety_flags = verdict.flags;
   st.telemetry_missing = si.telemetry_missing;
+  st.rt_granted = in.rt_granted ? 1 : 0;
   st.t_ns = now;
   st.cross_track_m = out.follow.cross_track_m;
   st.distance_to_home_m = snapshot_seen_ ? snapshot_.distance_to_start_m : 0.0;

@@ -10,7 +10,7 @@
 #include "homeward/common/clock.hpp"
 #include "homeward/common/latest_value.hpp"
 #include "homeward/common/spsc_ring.hpp"
-#include "homeward/control_rt/control_core.hpp"
+#include "homeward/control_rt/control_loop_body.hpp"
 #include "homeward/control_rt/ground_link.hpp"
 #include "homeward/control_rt/signing_timestamp_file.hpp"
 #include "homeward/control_rt/vehicle_state_builder.hpp"
@@ -22,19 +22,6 @@
 #include "homeward/ipc/subscriber.hpp"
 
 namespace homeward::control {
-namespace {
-
-// What the loop hands the helper thread each cycle (latest value wins).
-struct LoopReport {
-  ipc::ControlStatus status;
-  ipc::Phase phase = ipc::Phase::kIdle;  // of the newest snapshot, for the ground link
-  bool localized = false;
-  uint32_t inliers = 0;
-  drivers::AutopilotTelemetry autopilot;
-  drivers::GimbalState gimbal;
-};
-
-}  // namespace
 
 void ControlProcess::restore_ground_timestamp(GroundLink& ground) const {
   const std::string path = config_.ground.key_file + ".timestamp";
@@ -56,6 +43,32 @@ void ControlProcess::store_ground_timestamp(const GroundLink& ground) const {
   }
 }
 
+RtLoopOptions ControlProcess::loop_options() const {
+  RtLoopOptions options;
+  options.rate_hz = config_.rt.rate_hz;
+  options.priority = config_.rt.priority;
+  options.cpu = config_.rt.cpu;
+  options.lock_memory = config_.rt.lock_memory;
+  options.prefault_stack_kib = config_.rt.prefault_stack_kib;
+  return options;
+}
+
+std::unique_ptr<GroundLink> ControlProcess::open_ground(
+    std::unique_ptr<drivers::UdpSocket>& socket) const {
+  if (config_.ground.key_file.empty()) {
+    return nullptr;
+  }
+  auto ground =
+      std::make_unique<GroundLink>(config_.ground, read_key_file(config_.ground.key_file));
+  socket = std::make_unique<drivers::UdpSocket>(config_.ground.bind);
+  if (!config_.ground.ground.empty()) {
+    socket->set_peer(config_.ground.ground);
+  }
+  spdlog::info("control: ground link on udp {} (signed)", config_.ground.bind);
+  restore_ground_timestamp(*ground);
+  return ground;
+}
+
 int ControlProcess::run(const std::atomic<bool>& stop) {
   drivers::AutopilotDriver autopilot(config_.autopilot);
   std::unique_ptr<drivers::GimbalDriver> gimbal;
@@ -70,207 +83,12 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
   if (gimbal) {
     gimbal->start();
   }
-
-  ipc::Subscriber<ipc::LocalizationSnapshot> snapshots(ipc::topics::kLocalizationSnapshot,
-                                                       ipc::SubscriberOptions{.queue_capacity = 4});
-  ipc::Subscriber<ipc::OperatorCommand> commands(ipc::topics::kOperatorCommand,
-                                                 ipc::SubscriberOptions{.queue_capacity = 32});
-
-  ControlCore core(config_);
-  LatestValue<LoopReport> reports;
-  SpscRing<Transition, 64> transitions;
-
-  // Everything the loop touches is allocated here, before the first cycle.
-  auto snapshot = std::make_unique<ipc::LocalizationSnapshot>();
-  drivers::AutopilotTelemetry telemetry;
-  drivers::GimbalState gimbal_state;
-  std::array<ipc::OperatorCommand, 8> command_buffer{};
-  int64_t operator_heard_ns = 0;
-  bool have_snapshot = false;
-  ControlOutputs out;
-  LoopReport report;
-
-  RtLoopOptions options;
-  options.rate_hz = config_.rt.rate_hz;
-  options.priority = config_.rt.priority;
-  options.cpu = config_.rt.cpu;
-  options.lock_memory = config_.rt.lock_memory;
-  options.prefault_stack_kib = config_.rt.prefault_stack_kib;
-  // The loop's own wake-up statistics, read on the loop thread (which writes them) once a
-  // second and carried in ControlStatus for the operator and the bench's report.
-  RtLoop* loop_ptr = nullptr;
-  uint32_t wake_p50 = 0, wake_p99 = 0, wake_max = 0, compute_p99 = 0;
-  uint64_t wake_cycles = 0;
-  RtLoop loop(options, [&](int64_t now, int64_t) {
-    if (loop_ptr != nullptr && ++wake_cycles % 50 == 0) {
-      const RtLoopStats& st = loop_ptr->stats();
-      wake_p50 = static_cast<uint32_t>(st.wakeup.percentile_us(0.50));
-      wake_p99 = static_cast<uint32_t>(st.wakeup.percentile_us(0.99));
-      wake_max = static_cast<uint32_t>(st.wakeup.max_us());
-      compute_p99 = static_cast<uint32_t>(st.compute.percentile_us(0.99));
-    }
-    ControlInputs in;
-    in.now_ns = now;
-    in.snapshot_new = snapshots.take_latest(*snapshot);
-    have_snapshot = have_snapshot || in.snapshot_new;
-    in.snapshot = have_snapshot ? snapshot.get() : nullptr;
-    std::size_t n = 0;
-    while (n < command_buffer.size() &&
-           commands.take([&](const ipc::OperatorCommand& c) { command_buffer[n++] = c; })) {
-    }
-    if (n > 0) {
-      operator_heard_ns = now;
-    }
-    in.commands = command_buffer.data();
-    in.command_count = n;
-    in.operator_heard_ns = operator_heard_ns;
-    autopilot.latest_telemetry(telemetry);
-    in.autopilot = &telemetry;
-    if (gimbal) {
-      gimbal->latest_state(gimbal_state);
-      in.gimbal = &gimbal_state;
-    }
-    drivers::ModeResult result;
-    const bool have_result = autopilot.take_mode_result(result);
-    in.mode_result = have_result ? &result : nullptr;
-
-    core.step(in, out);
-
-    if (out.send_setpoint) {
-      autopilot.push_setpoint(out.setpoint);
-    }
-    if (out.request_mode) {
-      autopilot.push_mode_request(out.mode);
-    }
-    if (out.send_gimbal && gimbal) {
-      gimbal->push_command(out.gimbal);
-    }
-    for (std::size_t i = 0; i < out.transition_count; ++i) {
-      transitions.try_push(out.transitions[i]);
-    }
-    report.status = out.status;
-    report.phase = have_snapshot ? snapshot->phase : ipc::Phase::kIdle;
-    report.localized = have_snapshot && snapshot->localized;
-    report.inliers = have_snapshot ? snapshot->localization_inliers : 0;
-    report.status.wakeup_p50_us = wake_p50;
-    report.status.wakeup_p99_us = wake_p99;
-    report.status.wakeup_max_us = wake_max;
-    report.status.compute_p99_us = compute_p99;
-    report.status.deadline_misses = loop_ptr != nullptr ? loop_ptr->stats().deadline_misses : 0;
-    report.autopilot = telemetry;
-    report.gimbal = gimbal_state;
-    reports.write(report);
-  });
-  loop_ptr = &loop;
+  ControlLoopBody body(config_, autopilot, gimbal.get());
+  RtLoop loop(loop_options(), body);
+  body.attach(loop);
   loop.start();
-
-  // The helper thread's work, here on the calling thread: publish and log, and serve the
-  // ground link. Ground commands go out on the OperatorCommand topic, so that the loop and
-  // perception see them as they see any operator's; a ground heartbeat is a kNone command (it
-  // feeds the loop's operator-link watchdog).
-  ipc::Publisher<ipc::VehicleState> vehicle_pub(ipc::topics::kVehicleState);
-  ipc::Publisher<ipc::ControlStatus> status_pub(ipc::topics::kControlStatus);
-  ipc::Publisher<ipc::OperatorCommand> command_pub(ipc::topics::kOperatorCommand);
-  std::unique_ptr<drivers::UdpSocket> ground_socket;
-  std::unique_ptr<GroundLink> ground;
-  if (!config_.ground.key_file.empty()) {
-    ground = std::make_unique<GroundLink>(config_.ground, read_key_file(config_.ground.key_file));
-    ground_socket = std::make_unique<drivers::UdpSocket>(config_.ground.bind);
-    if (!config_.ground.ground.empty()) {
-      ground_socket->set_peer(config_.ground.ground);
-    }
-    spdlog::info("control: ground link on udp {} (signed)", config_.ground.bind);
-    restore_ground_timestamp(*ground);
-  }
-  std::vector<uint8_t> ground_out;
-  auto ground_mission = std::make_unique<drivers::mission::Mission>();
-  uint16_t uploading_items = 0;
-  uint8_t ground_in[2048];
-  int64_t ground_heard = 0;
-  int64_t next_timestamp_store = 0;
-  const int64_t status_period = static_cast<int64_t>(1e9 / config_.mission.status_rate_hz);
-  int64_t next_status = 0;
-  bool warned = false;
-  LoopReport latest;
-  bool have_report = false;
-  const int64_t start = monotonic_now_ns();
-  while (!stop.load()) {
-    if (!warned && !loop.warning().empty()) {
-      spdlog::warn("control: {}", loop.warning());
-      warned = true;
-    }
-    Transition t;
-    while (transitions.try_pop(t)) {
-      spdlog::info("control: {} -> {}: {} (t = {:.3f} s)", to_string(t.from), to_string(t.to),
-                   to_string(t.cause), ns_to_seconds(t.t_ns - start));
-      if (ground) {
-        ground->on_transition(t, t.t_ns);
-      }
-    }
-    if (ground) {
-      const int64_t now = monotonic_now_ns();
-      for (std::size_t n; (n = ground_socket->receive(ground_in, sizeof(ground_in))) > 0;) {
-        ground->on_bytes(ground_in, n, now);
-      }
-      ipc::OperatorCommand c;
-      while (ground->take_command(c)) {
-        command_pub.publish_copy(c);
-        spdlog::info("control: ground command {}", static_cast<int>(c.type));
-      }
-      // A waypoint mission from the ground goes on to the autopilot through its driver (the
-      // mission protocol again, on the serial link); the outcome goes back to the ground.
-      if (ground->take_mission(*ground_mission)) {
-        if (autopilot.push_mission(*ground_mission)) {
-          uploading_items = ground_mission->count;
-          spdlog::info("control: mission of {} items from the ground, uploading to the autopilot",
-                       uploading_items);
-        } else {
-          spdlog::warn("control: mission from the ground dropped: an upload is still queued");
-          ground->on_mission_result(drivers::mission::kResultDenied, ground_mission->count);
-        }
-      }
-      uint8_t mission_result = 0;
-      if (autopilot.take_mission_result(mission_result)) {
-        spdlog::info("control: autopilot mission upload: {}",
-                     drivers::mission::result_name(mission_result));
-        ground->on_mission_result(mission_result, uploading_items);
-      }
-      if (ground->stats().last_heard_ns != ground_heard) {
-        ground_heard = ground->stats().last_heard_ns;
-        ipc::OperatorCommand hb;
-        hb.type = ipc::CommandType::kNone;
-        hb.t_ns = now;
-        command_pub.publish_copy(hb);
-      }
-      if (have_report) {
-        ground->set_status(
-            GroundStatus{latest.status, latest.phase, latest.localized, latest.inliers});
-      }
-      ground_out.clear();
-      ground->produce(now, ground_out);
-      ground_socket->send(ground_out.data(), ground_out.size());
-      if (now >= next_timestamp_store) {
-        store_ground_timestamp(*ground);
-        next_timestamp_store = now + 5 * kNsPerSecond;
-      }
-    }
-    if (reports.read(latest)) {
-      have_report = true;
-      vehicle_pub.publish_copy(make_vehicle_state(latest.status, latest.autopilot, latest.gimbal,
-                                                  config_.mount, monotonic_now_ns()));
-    }
-    const int64_t now = monotonic_now_ns();
-    if (have_report && now >= next_status) {
-      status_pub.publish_copy(latest.status);
-      next_status = now + status_period;
-    }
-    timespec ts{0, 10'000'000};  // 100 Hz: VehicleState at the loop's rate up to that
-    nanosleep(&ts, nullptr);
-  }
+  serve(stop, loop, body, autopilot);
   loop.stop();
-  if (ground) {
-    store_ground_timestamp(*ground);
-  }
   stats_ = loop.stats();
   if (gimbal) {
     gimbal->stop();
@@ -279,6 +97,152 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
   spdlog::info("control: stopped after {} cycles, {} deadline misses, wake-up p99 {:.0f} us",
                stats_.cycles, stats_.deadline_misses, stats_.wakeup.percentile_us(0.99));
   return 0;
+}
+
+// The helper thread's work, on the thread that called run(): publish and log, and serve the
+// ground link. Ground commands go out on the OperatorCommand topic, so that the loop and
+// perception see them as they see any operator's; a ground heartbeat is a kNone command (it
+// feeds the loop's operator-link watchdog).
+class ControlProcess::Helper {
+ public:
+  Helper(const ControlConfig& config, std::unique_ptr<GroundLink> ground,
+         std::unique_ptr<drivers::UdpSocket> socket, drivers::AutopilotDriver& autopilot)
+      : config_(config),
+        ground_(std::move(ground)),
+        socket_(std::move(socket)),
+        autopilot_(autopilot),
+        status_period_ns_(static_cast<int64_t>(1e9 / config.mission.status_rate_hz)),
+        start_ns_(monotonic_now_ns()) {}
+
+  void log_transitions(ControlLoopBody& body) {
+    Transition t;
+    while (body.take_transition(t)) {
+      spdlog::info("control: {} -> {}: {} (t = {:.3f} s)", to_string(t.from), to_string(t.to),
+                   to_string(t.cause), ns_to_seconds(t.t_ns - start_ns_));
+      if (ground_) {
+        ground_->on_transition(t, t.t_ns);
+      }
+    }
+  }
+
+  void serve_ground(const ControlProcess& process) {
+    if (!ground_) {
+      return;
+    }
+    const int64_t now = monotonic_now_ns();
+    for (std::size_t n; (n = socket_->receive(ground_in_, sizeof(ground_in_))) > 0;) {
+      ground_->on_bytes(ground_in_, n, now);
+    }
+    ipc::OperatorCommand c;
+    while (ground_->take_command(c)) {
+      command_pub_.publish_copy(c);
+      spdlog::info("control: ground command {}", static_cast<int>(c.type));
+    }
+    relay_mission();
+    if (ground_->stats().last_heard_ns != ground_heard_ns_) {
+      ground_heard_ns_ = ground_->stats().last_heard_ns;
+      ipc::OperatorCommand hb;
+      hb.type = ipc::CommandType::kNone;
+      hb.t_ns = now;
+      command_pub_.publish_copy(hb);
+    }
+    if (have_report_) {
+      ground_->set_status(
+          GroundStatus{latest_.status, latest_.phase, latest_.localized, latest_.inliers});
+    }
+    ground_out_.clear();
+    ground_->produce(now, ground_out_);
+    socket_->send(ground_out_.data(), ground_out_.size());
+    if (now >= next_timestamp_store_ns_) {
+      process.store_ground_timestamp(*ground_);
+      next_timestamp_store_ns_ = now + 5 * kNsPerSecond;
+    }
+  }
+
+  void publish(ControlLoopBody& body) {
+    if (body.take_report(latest_)) {
+      have_report_ = true;
+      vehicle_pub_.publish_copy(make_vehicle_state(
+          latest_.status, latest_.autopilot, latest_.gimbal, config_.mount, monotonic_now_ns()));
+    }
+    const int64_t now = monotonic_now_ns();
+    if (have_report_ && now >= next_status_ns_) {
+      status_pub_.publish_copy(latest_.status);
+      next_status_ns_ = now + status_period_ns_;
+    }
+  }
+
+  GroundLink* ground() { return ground_.get(); }
+
+ private:
+  // A waypoint mission from the ground goes on to the autopilot through its driver (the
+  // mission protocol again, on the serial link); the outcome goes back to the ground.
+  void relay_mission() {
+    if (ground_->take_mission(*mission_)) {
+      if (autopilot_.push_mission(*mission_)) {
+        uploading_items_ = mission_->count;
+        spdlog::info("control: mission of {} items from the ground, uploading to the autopilot",
+                     uploading_items_);
+      } else {
+        spdlog::warn("control: mission from the ground dropped: an upload is still queued");
+        ground_->on_mission_result(drivers::mission::kResultDenied, mission_->count);
+      }
+    }
+    uint8_t result = 0;
+    if (autopilot_.take_mission_result(result)) {
+      spdlog::info("control: autopilot mission upload: {}", drivers::mission::result_name(result));
+      ground_->on_mission_result(result, uploading_items_);
+    }
+  }
+
+  const ControlConfig& config_;
+  std::unique_ptr<GroundLink> ground_;
+  std::unique_ptr<drivers::UdpSocket> socket_;
+  drivers::AutopilotDriver& autopilot_;
+  ipc::Publisher<ipc::VehicleState> vehicle_pub_{ipc::topics::kVehicleState};
+  ipc::Publisher<ipc::ControlStatus> status_pub_{ipc::topics::kControlStatus};
+  ipc::Publisher<ipc::OperatorCommand> command_pub_{ipc::topics::kOperatorCommand};
+  std::vector<uint8_t> ground_out_;
+  std::unique_ptr<drivers::mission::Mission> mission_ =
+      std::make_unique<drivers::mission::Mission>();
+  uint16_t uploading_items_ = 0;
+  uint8_t ground_in_[2048];
+  int64_t ground_heard_ns_ = 0;
+  int64_t next_timestamp_store_ns_ = 0;
+  const int64_t status_period_ns_;
+  int64_t next_status_ns_ = 0;
+  LoopReport latest_;
+  bool have_report_ = false;
+  const int64_t start_ns_;
+};
+
+void ControlProcess::serve(const std::atomic<bool>& stop, const RtLoop& loop, ControlLoopBody& body,
+                           drivers::AutopilotDriver& autopilot) {
+  std::unique_ptr<drivers::UdpSocket> socket;
+  auto ground = open_ground(socket);
+  Helper helper(config_, std::move(ground), std::move(socket), autopilot);
+  bool warned = false;
+  while (!stop.load()) {
+    if (!warned && !loop.warning().empty()) {
+      if (config_.rt.allow_non_rt) {
+        spdlog::warn("control: {}(flying anyway: --allow-non-rt)", loop.warning());
+      } else {
+        spdlog::error(
+            "control: {}learn, return and take-authority will be denied (see "
+            "homeward-control --check; --allow-non-rt on a bench only)",
+            loop.warning());
+      }
+      warned = true;
+    }
+    helper.log_transitions(body);
+    helper.serve_ground(*this);
+    helper.publish(body);
+    timespec ts{0, 10'000'000};  // 100 Hz: VehicleState at the loop's rate up to that
+    nanosleep(&ts, nullptr);
+  }
+  if (helper.ground() != nullptr) {
+    store_ground_timestamp(*helper.ground());
+  }
 }
 
 }  // namespace homeward::control

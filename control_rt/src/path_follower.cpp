@@ -193,7 +193,7 @@ FollowOutput PathFollower::follow(const FollowInput& in) {
   const double remaining = std::max(0.0, in.distance_to_start_m - s);
   double speed =
       std::min(config_.speed_mps, std::sqrt(2.0 * config_.arrival_decel_mps2 * remaining));
-  if (config_.mode != "curvature") {
+  if (!curvature_) {
     return commands(in, p_ref, speed * u, Eigen::Vector2d::Zero());
   }
   const PathAhead path(in);

@@ -32,8 +32,7 @@ __attribute__((noinline)) void prefault_stack(int kib) {
 
 }  // namespace
 
-RtLoop::RtLoop(const RtLoopOptions& options, Body body)
-    : options_(options), body_(std::move(body)) {}
+RtLoop::RtLoop(const RtLoopOptions& options, LoopBody& body) : options_(options), body_(body) {}
 
 RtLoop::~RtLoop() { stop(); }
 
@@ -119,11 +118,9 @@ void RtLoop::run() {
     const int64_t woke = monotonic_now_ns();
     if (!steady && cycle >= options_.warmup_cycles) {
       steady = true;
-      if (on_steady_state_begin) {
-        on_steady_state_begin();
-      }
+      body_.steady_state_begin();
     }
-    body_(woke, deadline);
+    body_.cycle(woke, deadline);
     const int64_t done = monotonic_now_ns();
     const int64_t next = deadline + period;
     if (steady) {
@@ -144,8 +141,8 @@ void RtLoop::run() {
     }
     ++cycle;
   }
-  if (steady && on_steady_state_end) {
-    on_steady_state_end();
+  if (steady) {
+    body_.steady_state_end();
   }
   if (dma_latency_fd_ >= 0) {
     close(dma_latency_fd_);

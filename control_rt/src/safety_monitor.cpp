@@ -111,9 +111,9 @@ SafetyVerdict SafetyMonitor::evaluate(const SafetyInputs& in) const {
       raise(Action::kHold, Cause::kLocalizationWeak);
     }
   }
-  if ((v.flags & kFlagGimbalOffline) != 0 && config_.gimbal_offline_action == "hold") {
+  if ((v.flags & kFlagGimbalOffline) != 0 && hold_on_gimbal_offline_) {
     raise(Action::kHold, Cause::kGimbalOffline);
-  } else if ((v.flags & kFlagGimbalStatusStale) != 0 && config_.gimbal_offline_action == "hold") {
+  } else if ((v.flags & kFlagGimbalStatusStale) != 0 && hold_on_gimbal_offline_) {
     raise(Action::kHold, Cause::kGimbalStatusStale);
   }
   return v;

@@ -91,6 +91,9 @@ int main(int argc, char** argv) {
   app.add_option("--ground-peer", ground_peer,
                  "where the ground link's status goes, host:port (default: whoever sent last)");
   std::string log_level = "info";
+  bool allow_non_rt = false;
+  app.add_flag("--allow-non-rt", allow_non_rt,
+               "fly even without SCHED_FIFO and locked memory (a bench, never a vehicle)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
       ->check(CLI::IsMember(homeward::log_level_names()));
   CLI11_PARSE(app, argc, argv);
@@ -105,6 +108,7 @@ int main(int argc, char** argv) {
   }
   try {
     auto config = homeward::control::load_control_config(config_path);
+    config.rt.allow_non_rt = config.rt.allow_non_rt || allow_non_rt;
     if (!serial.empty()) {
       config.autopilot.device = serial;
     }

@@ -326,6 +326,10 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
     j << "{\"p50\": " << num(w[0]) << ", \"p99\": " << num(w[1]) << ", \"max\": " << num(w[2])
       << "}";
   }
+  j << ", \"control_rt_granted\": "
+    << (!r.control_rt_granted   ? "null"
+        : *r.control_rt_granted ? "true"
+                                : "false");
   j << "},\n";
   j << "  \"safety\": {\"transitions\": [";
   for (std::size_t i = 0; i < r.transitions.size(); ++i) {

@@ -124,11 +124,28 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
   }
   ChildProcess perception({bin + "/homeward-perception", "--map", map_dir},
                           logs + "perception.log");
-  ChildProcess control({bin + "/homeward-control", "--config", control_config, "--serial", pty,
-                        "--can", can, "--return-speed", number(sc.return_speed_mps),
-                        "--altitude-offset", number(sc.return_altitude_offset_m), "--profile",
-                        sc.autopilot.profile, "--ground-key", op.key_path(), "--ground-bind",
-                        "127.0.0.1:0", "--ground-peer", "127.0.0.1:" + std::to_string(op.port())},
+  // A bench, not a vehicle: it flies where the user may not have SCHED_FIFO (the report carries
+  // the loop's wake-up figures and whether real time was granted).
+  ChildProcess control({bin + "/homeward-control",
+                        "--allow-non-rt",
+                        "--config",
+                        control_config,
+                        "--serial",
+                        pty,
+                        "--can",
+                        can,
+                        "--return-speed",
+                        number(sc.return_speed_mps),
+                        "--altitude-offset",
+                        number(sc.return_altitude_offset_m),
+                        "--profile",
+                        sc.autopilot.profile,
+                        "--ground-key",
+                        op.key_path(),
+                        "--ground-bind",
+                        "127.0.0.1:0",
+                        "--ground-peer",
+                        "127.0.0.1:" + std::to_string(op.port())},
                        logs + "control.log");
 
   const World world(sc.world, sc.learn_lighting, sc.world_seed_value(), sc.route_with_home());
@@ -195,6 +212,7 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
                     control::to_string(status.previous_state), control::to_string(status.state),
                     control::to_string(cause));
       }
+      rec.control_rt_granted = status.rt_granted != 0;
       if (status.wakeup_max_us > 0) {
         rec.control_wakeup_us = std::array<double, 3>{static_cast<double>(status.wakeup_p50_us),
                                                       static_cast<double>(status.wakeup_p99_us),

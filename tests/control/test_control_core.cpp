@@ -64,6 +64,7 @@ struct Harness {
   std::vector<Transition> transitions;
   ControlOutputs out;
   int64_t now = kNsPerSecond;
+  bool rt_granted = true;
 
   explicit Harness(const ControlConfig& c) : config(c), core(c) {
     autopilot.link_ok = true;
@@ -89,6 +90,7 @@ struct Harness {
     in.command_count = cmds.size();
     in.operator_heard_ns = now;
     in.mode_result = result;
+    in.rt_granted = rt_granted;
     core.step(in, out);
     for (std::size_t i = 0; i < out.transition_count; ++i) {
       transitions.push_back(out.transitions[i]);
@@ -311,6 +313,39 @@ TEST(ControlCore, LearnAndReturnWaitForAnAutopilotThatWasNeverHeard) {
   h.autopilot.link_ok = true;
   h.step(nullptr, {command(ipc::CommandType::kLearn)});
   EXPECT_EQ(h.core.state(), State::kLearn);
+}
+
+// A loop without SCHED_FIFO or locked memory has no bound on its latency: homeward-control
+// must not take the vehicle (learn, return, start the mission, take authority, resume), and
+// says so in ControlStatus, unless the operator chose rt.allow_non_rt (--allow-non-rt).
+TEST(ControlCore, RefusesToFlyWithoutRealTimeUnlessAllowed) {
+  Harness h{ControlConfig{}};
+  h.rt_granted = false;
+  for (auto c : {ipc::CommandType::kLearn, ipc::CommandType::kReturn,
+                 ipc::CommandType::kStartMission, ipc::CommandType::kTakeAuthority}) {
+    h.step(nullptr, {command(c)});
+    EXPECT_EQ(h.core.state(), State::kIdle);
+    EXPECT_FALSE(h.out.request_mode);
+    const auto& v =
+        h.out.status.verdicts[(h.out.status.verdict_count - 1) % ipc::ControlStatus::kVerdicts];
+    EXPECT_EQ(v.result, static_cast<uint8_t>(ipc::CommandVerdict::kDenied));
+  }
+  EXPECT_EQ(h.out.status.rt_granted, 0u);
+  h.step(nullptr, {command(ipc::CommandType::kReleaseToPilot)});
+  EXPECT_EQ(h.core.state(), State::kManual) << "giving the vehicle to the pilot is always allowed";
+
+  ControlConfig allowed;
+  allowed.rt.allow_non_rt = true;
+  Harness a{allowed};
+  a.rt_granted = false;
+  a.step(nullptr, {command(ipc::CommandType::kLearn)});
+  EXPECT_EQ(a.core.state(), State::kLearn);
+  EXPECT_EQ(a.out.status.rt_granted, 0u) << "allowed, but still told";
+
+  Harness g{ControlConfig{}};
+  g.step(nullptr, {command(ipc::CommandType::kLearn)});
+  EXPECT_EQ(g.core.state(), State::kLearn);
+  EXPECT_EQ(g.out.status.rt_granted, 1u);
 }
 
 TEST(ControlCore, StartMissionWaitsForTheTelemetryItAskedFor) {

@@ -20,6 +20,9 @@ struct RtConfig {
   int cpu = -1;       // pin the loop to this CPU; -1 leaves it free
   bool lock_memory = true;
   int prefault_stack_kib = 256;
+  /// Fly (learn, return, take authority) even when the loop got no SCHED_FIFO or no locked
+  /// memory: for a desk or a bench, never for a vehicle (homeward-control --allow-non-rt).
+  bool allow_non_rt = false;
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;

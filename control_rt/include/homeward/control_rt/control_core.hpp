@@ -36,6 +36,11 @@ struct ControlInputs {
   int64_t operator_heard_ns = 0;
   /// The outcome of the last mode request, when it arrived this cycle.
   const drivers::ModeResult* mode_result = nullptr;
+  /// The loop runs at SCHED_FIFO with its memory locked. Without it (and without
+  /// rt.allow_non_rt) the commands that make homeward fly the vehicle are denied: a loop whose
+  /// latency is not bounded must not hold the autopilot. The lockstep bench, on simulated time,
+  /// has no wall-clock deadline to miss and leaves it true.
+  bool rt_granted = true;
 };
 
 struct ControlOutputs {
@@ -79,6 +84,7 @@ class ControlCore {
   drivers::FlightMode reported_mode_ = drivers::FlightMode::kUnknown;
   uint8_t telemetry_missing_ = 0;   // the autopilot messages below their rate, this cycle
   bool autopilot_link_ok_ = false;  // the autopilot's heartbeat heard within its timeout
+  bool rt_ok_ = true;               // the loop is real time, or rt.allow_non_rt
   uint32_t mode_requests_ = 0;
   // HOLD's target: the point where the vehicle was when HOLD began, in the sensor frame of
   // the trunk it was then (re-expressed whenever the trunk moves on, accept_snapshot()).

@@ -6,12 +6,19 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/control_rt/rt_loop.hpp"
 
+namespace homeward::drivers {
+class AutopilotDriver;
+class UdpSocket;
+}  // namespace homeward::drivers
+
 namespace homeward::control {
 
+class ControlLoopBody;
 class GroundLink;
 
 class ControlProcess {
@@ -23,6 +30,12 @@ class ControlProcess {
   const RtLoopStats& loop_stats() const { return stats_; }
 
  private:
+  class Helper;
+  RtLoopOptions loop_options() const;
+  std::unique_ptr<GroundLink> open_ground(std::unique_ptr<drivers::UdpSocket>& socket) const;
+  /// The helper thread's loop until stop: logs transitions, serves the ground link, publishes.
+  void serve(const std::atomic<bool>& stop, const RtLoop& loop, ControlLoopBody& body,
+             drivers::AutopilotDriver& autopilot);
   // The ground link's signing timestamp, kept beside its key file (signing_timestamp_file.hpp).
   void restore_ground_timestamp(GroundLink& ground) const;
   void store_ground_timestamp(const GroundLink& ground) const;

@@ -109,7 +109,8 @@ struct FollowOutput {
 class PathFollower {
  public:
   static constexpr double kGravity = 9.80665;
-  explicit PathFollower(const PathFollowerConfig& config) : config_(config) {}
+  explicit PathFollower(const PathFollowerConfig& config)
+      : config_(config), curvature_(config.mode == "curvature") {}
   FollowOutput follow(const FollowInput& in);
   /// Hover over a point (HOME_HOVER, and the start vertex when the window is empty).
   FollowOutput hold_position(const FollowInput& in, const Eigen::Vector3d& target);
@@ -124,6 +125,7 @@ class PathFollower {
   Eigen::Vector2d integral_accel(const FollowInput& in) const;
   void integrate(const FollowInput& in, const Eigen::Vector2d& e_p_trunk);
   PathFollowerConfig config_;
+  bool curvature_;  // the configured mode, judged once rather than every cycle
   Eigen::Vector2d integral_enu_{0.0, 0.0};  // integral of the horizontal position error, m s
 };
 

@@ -13,7 +13,6 @@
 
 #include <atomic>
 #include <cstdint>
-#include <functional>
 #include <string>
 #include <thread>
 
@@ -46,12 +45,25 @@ struct RtLoopStats {
   int tid = 0;  // the loop thread's kernel id
 };
 
+/// One cycle's work, called from the loop thread only. A class rather than a std::function, so
+/// that the call is one virtual dispatch to an object whose state was all allocated before the
+/// first cycle, and the benchmark measures the very body the process runs (wrapping it).
+class LoopBody {
+ public:
+  virtual void cycle(int64_t now_ns, int64_t deadline_ns) = 0;
+  /// Around the recorded (steady-state) cycles, on the loop thread: where a test or the
+  /// benchmark opens and closes its per-thread counters.
+  virtual void steady_state_begin() {}
+  virtual void steady_state_end() {}
+
+ protected:
+  ~LoopBody() = default;
+};
+
 class RtLoop {
  public:
-  /// body(now_ns, deadline_ns): one cycle's work; called from the loop thread only.
-  using Body = std::function<void(int64_t now_ns, int64_t deadline_ns)>;
-
-  RtLoop(const RtLoopOptions& options, Body body);
+  /// The body outlives the loop.
+  RtLoop(const RtLoopOptions& options, LoopBody& body);
   ~RtLoop();
   RtLoop(const RtLoop&) = delete;
   RtLoop& operator=(const RtLoop&) = delete;
@@ -61,11 +73,6 @@ class RtLoop {
   /// Waits until max_cycles have run (or stop()).
   void join();
   bool running() const { return running_.load(); }
-
-  /// Callbacks on the loop thread around the recorded (steady-state) cycles: for tests and the
-  /// benchmark to open per-thread counters. Set before start().
-  std::function<void()> on_steady_state_begin;
-  std::function<void()> on_steady_state_end;
 
   /// Valid after join() or stop().
   const RtLoopStats& stats() const { return stats_; }
@@ -78,7 +85,7 @@ class RtLoop {
   void prepare();
 
   RtLoopOptions options_;
-  Body body_;
+  LoopBody& body_;
   RtLoopStats stats_;
   std::string warning_;
   std::atomic<bool> prepared_{false};  // release after warning_ is written, acquire to read it

@@ -85,12 +85,14 @@ struct SafetyInputs {
 
 class SafetyMonitor {
  public:
-  explicit SafetyMonitor(const SafetyConfig& config) : config_(config) {}
+  explicit SafetyMonitor(const SafetyConfig& config)
+      : config_(config), hold_on_gimbal_offline_(config.gimbal_offline_action == "hold") {}
   SafetyVerdict evaluate(const SafetyInputs& in) const;
   const SafetyConfig& config() const { return config_; }
 
  private:
   SafetyConfig config_;
+  bool hold_on_gimbal_offline_;  // the configured word, judged once rather than every cycle
 };
 
 }  // namespace homeward::control

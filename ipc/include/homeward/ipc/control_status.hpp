@@ -9,7 +9,7 @@ enum class ControlState : uint8_t { kIdle = 0, kLearn, kReturn, kHold, kHomeHove
 
 struct ControlStatus {
   // 2: capture_to_command_ms; 3: verdicts; 4: telemetry_missing
-  static constexpr uint16_t kVersion = 4;
+  static constexpr uint16_t kVersion = 5;
   static constexpr uint32_t kVerdicts = 4;
 
   /// Control's verdict on one operator command (ipc::CommandVerdict), by the command's source
@@ -52,7 +52,9 @@ struct ControlStatus {
   uint32_t verdict_count = 0;
   // The autopilot's messages below their requested rate (drivers::TelemetryStream bits).
   uint8_t telemetry_missing = 0;
-  uint8_t reserved2[3] = {};
+  /// 1 when the loop runs at SCHED_FIFO with locked memory (control's rt_granted).
+  uint8_t rt_granted = 0;
+  uint8_t reserved2[2] = {};
 };
 
 }  // namespace homeward::ipc
