@@ -9,6 +9,8 @@ add_library(homeward_common
   src/camera_mount.cpp
   src/euler.cpp
   src/logging.cpp
+  src/realtime_thread.cpp
+  src/wake_signal.cpp
 )
 add_library(homeward::common ALIAS homeward_common)
 target_include_directories(homeward_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

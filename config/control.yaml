@@ -60,6 +60,8 @@ autopilot:
   target_system: 1
   target_component: 1
   setpoint_rate_hz: 50
+  io_priority: 70      # the I/O thread at SCHED_FIFO (0: default scheduler), below rt.priority
+  io_cpu: -1
 gimbal:
   bus: ucan:/tmp/homeward-can0.sock   # or socketcan:can0
   node_id: 10
@@ -67,6 +69,8 @@ gimbal:
   learn_gimbal_node_id: false # true: take the id from the first gimbal Status (0 above)
   status_timeout_s: 0.5       # the attitude Status's age limit
   command_rate_hz: 50
+  io_priority: 65             # the I/O thread at SCHED_FIFO (0: default scheduler)
+  io_cpu: -1
   offline_timeout_s: 3.0
 mount:
   p_mount_in_body: [0.15, 0.0, -0.10]

@@ -59,6 +59,12 @@ void ControlConfig::validate(const ConfigNode& n) const {
   autopilot.validate(n.section("autopilot"));
   gimbal.validate(n.section("gimbal"));
   ground.validate(n.section("ground"));
+  // The drivers' I/O threads run below the loop: above it, a driver would delay the very
+  // cycle whose setpoint it is waiting to send.
+  n.section("autopilot")
+      .require(autopilot.io_priority < rt.priority, "io_priority", "must be below rt.priority");
+  n.section("gimbal").require(gimbal.io_priority < rt.priority, "io_priority",
+                              "must be below rt.priority");
 }
 
 ControlConfig load_control_config(const std::string& path) {

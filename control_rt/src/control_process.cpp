@@ -87,7 +87,7 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
   RtLoop loop(loop_options(), body);
   body.attach(loop);
   loop.start();
-  serve(stop, loop, body, autopilot);
+  serve(stop, loop, body, autopilot, gimbal.get());
   loop.stop();
   stats_ = loop.stats();
   if (gimbal) {
@@ -216,13 +216,42 @@ class ControlProcess::Helper {
   const int64_t start_ns_;
 };
 
+namespace {
+
+// One line for each driver's I/O thread once it has set itself up: real time or not.
+void report_io_thread(const char* name, int io_realtime, int priority, bool& reported) {
+  if (reported || io_realtime == 0) {
+    return;
+  }
+  reported = true;
+  if (io_realtime > 0) {
+    spdlog::info("control: {} I/O thread at SCHED_FIFO {}", name, priority);
+  } else if (priority > 0) {
+    spdlog::warn(
+        "control: {} I/O thread got no SCHED_FIFO {}: command-to-wire latency is not "
+        "bounded",
+        name, priority);
+  }
+}
+
+}  // namespace
+
 void ControlProcess::serve(const std::atomic<bool>& stop, const RtLoop& loop, ControlLoopBody& body,
-                           drivers::AutopilotDriver& autopilot) {
+                           drivers::AutopilotDriver& autopilot,
+                           const drivers::GimbalDriver* gimbal) {
   std::unique_ptr<drivers::UdpSocket> socket;
   auto ground = open_ground(socket);
   Helper helper(config_, std::move(ground), std::move(socket), autopilot);
   bool warned = false;
+  bool autopilot_reported = false;
+  bool gimbal_reported = gimbal == nullptr;
   while (!stop.load()) {
+    report_io_thread("autopilot", autopilot.io_realtime(), config_.autopilot.io_priority,
+                     autopilot_reported);
+    if (gimbal != nullptr) {
+      report_io_thread("gimbal", gimbal->io_realtime(), config_.gimbal.io_priority,
+                       gimbal_reported);
+    }
     if (!warned && !loop.warning().empty()) {
       if (config_.rt.allow_non_rt) {
         spdlog::warn("control: {}(flying anyway: --allow-non-rt)", loop.warning());

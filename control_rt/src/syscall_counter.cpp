@@ -67,14 +67,16 @@ SyscallCounter::SyscallCounter(int tid) {
   const long all = tracepoint_id(root, "raw_syscalls/sys_enter");
   const long futex = tracepoint_id(root, "syscalls/sys_enter_futex");
   const long sleep = tracepoint_id(root, "syscalls/sys_enter_clock_nanosleep");
-  if (all < 0 || futex < 0 || sleep < 0) {
+  const long write = tracepoint_id(root, "syscalls/sys_enter_write");
+  if (all < 0 || futex < 0 || sleep < 0 || write < 0) {
     why_ = "the syscall tracepoints are not in " + root;
     return;
   }
   fd_total_ = open_counter(all, tid);
   fd_futex_ = open_counter(futex, tid);
   fd_sleep_ = open_counter(sleep, tid);
-  if (fd_total_ < 0 || fd_futex_ < 0 || fd_sleep_ < 0) {
+  fd_write_ = open_counter(write, tid);
+  if (fd_total_ < 0 || fd_futex_ < 0 || fd_sleep_ < 0 || fd_write_ < 0) {
     why_ = std::string("perf_event_open: ") + std::strerror(errno);
     return;
   }
@@ -82,7 +84,7 @@ SyscallCounter::SyscallCounter(int tid) {
 }
 
 SyscallCounter::~SyscallCounter() {
-  for (int fd : {fd_total_, fd_futex_, fd_sleep_}) {
+  for (int fd : {fd_total_, fd_futex_, fd_sleep_, fd_write_}) {
     if (fd >= 0) {
       close(fd);
     }
@@ -90,7 +92,7 @@ SyscallCounter::~SyscallCounter() {
 }
 
 void SyscallCounter::reset() {
-  for (int fd : {fd_total_, fd_futex_, fd_sleep_}) {
+  for (int fd : {fd_total_, fd_futex_, fd_sleep_, fd_write_}) {
     if (fd >= 0) {
       ioctl(fd, PERF_EVENT_IOC_RESET, 0);
     }
@@ -100,7 +102,7 @@ void SyscallCounter::reset() {
 // The total counter is enabled last and disabled first, so that of the counters' own ioctls
 // only the one that disables it is counted (its entry precedes the disabling).
 void SyscallCounter::enable() {
-  for (int fd : {fd_futex_, fd_sleep_, fd_total_}) {
+  for (int fd : {fd_futex_, fd_sleep_, fd_write_, fd_total_}) {
     if (fd >= 0) {
       ioctl(fd, PERF_EVENT_IOC_ENABLE, 0);
     }
@@ -108,7 +110,7 @@ void SyscallCounter::enable() {
 }
 
 void SyscallCounter::disable() {
-  for (int fd : {fd_total_, fd_futex_, fd_sleep_}) {
+  for (int fd : {fd_total_, fd_futex_, fd_sleep_, fd_write_}) {
     if (fd >= 0) {
       ioctl(fd, PERF_EVENT_IOC_DISABLE, 0);
     }
@@ -118,5 +120,6 @@ void SyscallCounter::disable() {
 uint64_t SyscallCounter::total() const { return read_counter(fd_total_); }
 uint64_t SyscallCounter::futex() const { return read_counter(fd_futex_); }
 uint64_t SyscallCounter::clock_nanosleep() const { return read_counter(fd_sleep_); }
+uint64_t SyscallCounter::write() const { return read_counter(fd_write_); }
 
 }  // namespace homeward::control

@@ -92,8 +92,10 @@ void take_loop_figures(const control::RtLoop& loop, MeasuredBody& measured, RtLo
     r.syscalls_counted = true;
     r.futex = syscalls->futex();
     r.sleeps = syscalls->clock_nanosleep();
+    r.writes = syscalls->write();
     const uint64_t total = syscalls->total();
-    r.other_syscalls = total > r.sleeps + 1 ? total - r.sleeps - 1 : 0;
+    const uint64_t known = r.sleeps + r.writes + 1;
+    r.other_syscalls = total > known ? total - known : 0;
   } else if (syscalls != nullptr) {
     r.syscalls_why = syscalls->why();
   }
@@ -150,6 +152,11 @@ RtLoopBenchResult run_rt_loop_bench(const RtLoopBenchOptions& options,
   script.stop();
   gimbal.stop();
   autopilot.stop();
+  r.command_to_wire = autopilot.io_timing().command_to_wire;
+  r.autopilot_wakeup = autopilot.io_timing().wakeup;
+  r.autopilot_fifo = autopilot.io_realtime() > 0;
+  r.gimbal_wakeup = gimbal.io_wakeup();
+  r.gimbal_fifo = gimbal.io_realtime() > 0;
   take_loop_figures(loop, measured, r);
   r.script_realtime = script.realtime();
   r.script_rounds = script.rounds();

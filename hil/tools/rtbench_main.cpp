@@ -137,6 +137,14 @@ std::string json_counts(const std::map<std::string, uint64_t>& counts) {
   return out + "}";
 }
 
+std::string json_histogram(const LatencyHistogram& h) {
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), "{\"p50\": %.1f, \"p99\": %.1f, \"max\": %.1f, \"count\": %llu}",
+                h.percentile_us(0.5), h.percentile_us(0.99), h.max_us(),
+                static_cast<unsigned long long>(h.count()));
+  return buf;
+}
+
 Wakeup wakeup_of(const RtLoopBenchResult& r, double rate) {
   const auto& w = r.wakeup;
   return Wakeup{w.percentile_us(0.5), w.percentile_us(0.99),  w.percentile_us(0.999),
@@ -149,9 +157,12 @@ void print_json(const RtLoopBenchResult& loop, const Wakeup& w, bool have_cyc, c
       "\"max\": %.1f}, \"compute_us\": {\"p50\": %.2f, \"p99\": %.2f, \"max\": %.2f}, \"cycles\": "
       "%llu, "
       "\"deadline_misses\": %llu, \"allocations\": %llu, \"page_faults\": %llu, "
-      "\"futex_calls\": %s, \"other_syscalls\": %s, \"sched_fifo\": %s, "
+      "\"futex_calls\": %s, \"wake_writes\": %s, \"other_syscalls\": %s, \"sched_fifo\": %s, "
       "\"late_wakeups\": %llu, \"script_rounds\": %llu, "
-      "\"transitions_counted\": {\"states\": %s, \"causes\": %s}}, \"cyclictest\": ",
+      "\"transitions_counted\": {\"states\": %s, \"causes\": %s}}, "
+      "\"drivers\": {\"command_to_wire_us\": %s, \"autopilot_io\": {\"sched_fifo\": %s, "
+      "\"wakeup_late_us\": %s}, \"gimbal_io\": {\"sched_fifo\": %s, \"wakeup_late_us\": %s}}, "
+      "\"cyclictest\": ",
       w.p50, w.p99, w.p999, w.max, loop.compute.percentile_us(0.5),
       loop.compute.percentile_us(0.99), loop.compute.max_us(),
       static_cast<unsigned long long>(loop.cycles),
@@ -159,10 +170,13 @@ void print_json(const RtLoopBenchResult& loop, const Wakeup& w, bool have_cyc, c
       static_cast<unsigned long long>(loop.allocations),
       static_cast<unsigned long long>(loop.page_faults),
       loop.syscalls_counted ? std::to_string(loop.futex).c_str() : "null",
+      loop.syscalls_counted ? std::to_string(loop.writes).c_str() : "null",
       loop.syscalls_counted ? std::to_string(loop.other_syscalls).c_str() : "null",
       loop.realtime ? "true" : "false", static_cast<unsigned long long>(w.late),
       static_cast<unsigned long long>(loop.script_rounds), json_counts(loop.states_entered).c_str(),
-      json_counts(loop.causes).c_str());
+      json_counts(loop.causes).c_str(), json_histogram(loop.command_to_wire).c_str(),
+      loop.autopilot_fifo ? "true" : "false", json_histogram(loop.autopilot_wakeup).c_str(),
+      loop.gimbal_fifo ? "true" : "false", json_histogram(loop.gimbal_wakeup).c_str());
   if (have_cyc) {
     std::printf(
         "{\"wakeup_us\": {\"p50\": %.1f, \"p99\": %.1f, \"p999\": %.1f, \"max\": %.1f}, "
@@ -205,12 +219,23 @@ void print_table(const RtLoopBenchResult& loop, const Wakeup& w, double rate, bo
   std::printf("%-28s %12llu\n", "page faults", static_cast<unsigned long long>(loop.page_faults));
   if (loop.syscalls_counted) {
     std::printf("%-28s %12llu\n", "futex calls", static_cast<unsigned long long>(loop.futex));
+    std::printf("%-28s %12llu   (eventfd: the autopilot I/O thread woken per setpoint)\n",
+                "write calls", static_cast<unsigned long long>(loop.writes));
     std::printf("%-28s %12llu   (clock_nanosleep: %llu)\n", "other system calls",
                 static_cast<unsigned long long>(loop.other_syscalls),
                 static_cast<unsigned long long>(loop.sleeps));
   } else {
     std::printf("%-28s %12s   (%s)\n", "futex calls", "n/a", loop.syscalls_why.c_str());
   }
+  auto io_row = [](const char* name, const LatencyHistogram& h) {
+    std::printf("%-28s %8.1f %8.1f %8.1f   (%llu)\n", name, h.percentile_us(0.5),
+                h.percentile_us(0.99), h.max_us(), static_cast<unsigned long long>(h.count()));
+  };
+  std::printf("%-28s %8s %8s %8s\n", "drivers (us)", "p50", "p99", "max");
+  io_row("command to wire", loop.command_to_wire);
+  io_row(loop.autopilot_fifo ? "autopilot I/O late wake-up" : "autopilot I/O (NO FIFO)",
+         loop.autopilot_wakeup);
+  io_row(loop.gimbal_fifo ? "gimbal I/O late wake-up" : "gimbal I/O (NO FIFO)", loop.gimbal_wakeup);
   std::printf("transitions in the counted cycles (%llu script rounds):\n",
               static_cast<unsigned long long>(loop.script_rounds));
   for (const auto& [state, n] : loop.states_entered) {

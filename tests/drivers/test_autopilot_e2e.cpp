@@ -139,10 +139,16 @@ TEST(AutopilotDriverEndToEnd, FiftyHertzForTenSecondsWithGarbageOnTheLine) {
       ++wrong;
     }
   }
-  // The driver sends the newest setpoint (LatestValue): one pushed while the driver thread is
-  // descheduled until after the next push is superseded, by design, which on this shared VM
-  // happens now and then. More than 1% would be a lost stream.
-  EXPECT_LE(missing, kSetpoints / 100);
+  // Each push wakes the driver's I/O thread, which sends it at once: none is superseded by the
+  // next one 20 ms later. The driver sends the newest (LatestValue), so a thread descheduled
+  // for a whole period would lose one: at SCHED_FIFO (io_priority) that does not happen; under
+  // the default scheduler (no privilege) a shared machine may do it now and then.
+  if (driver.io_realtime() > 0) {
+    EXPECT_EQ(missing, 0);
+  } else {
+    std::printf("note: the I/O thread got no SCHED_FIFO; allowing 1%% superseded setpoints\n");
+    EXPECT_LE(missing, kSetpoints / 100);
+  }
   EXPECT_EQ(wrong, 0);
   EXPECT_TRUE(saw_link);
   EXPECT_NEAR(telemetry.yaw_rad, M_PI / 2 - 0.5, 1e-5) << "NED yaw 0.5 rad is ENU pi/2 - 0.5";

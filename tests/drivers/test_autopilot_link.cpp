@@ -246,6 +246,51 @@ TEST(AutopilotLink, OffboardSwitchWaitsForTheStreamThenRetriesUntilAcked) {
   EXPECT_TRUE(r.accepted);
 }
 
+// The I/O thread sleeps until next_due_ns(); at SCHED_FIFO a due time in the past is a spin in
+// poll(0) that starves every thread below it. An offboard switch that waits for the setpoint
+// stream (none yet, or its lead not run) must not make the link due before it can act.
+TEST(AutopilotLink, AnOffboardSwitchWaitingForTheStreamIsNeverDueInThePast) {
+  AutopilotConfig config;
+  config.offboard_stream_lead_s = 1.0;
+  AutopilotLink link(config);
+  uint8_t out[AutopilotLink::kOutputCapacity];
+  link.request_mode(ModeRequest{1, FlightMode::kOffboard}, 0);
+  for (int64_t t = 0; t < ms(500); t += ms(10)) {
+    link.produce(t, out);
+    EXPECT_GT(link.next_due_ns(), t) << "no stream: nothing can be done until a setpoint comes";
+  }
+  AttitudeSetpoint sp;
+  sp.t_ns = ms(500);
+  link.set_setpoint(sp);
+  link.produce(ms(500), out);  // the stream starts: the switch is due 1 s later
+  sp.t_ns = ms(510);
+  link.set_setpoint(sp);
+  link.produce(ms(510), out);
+  EXPECT_GT(link.next_due_ns(), ms(510));
+  EXPECT_LE(link.next_due_ns(), ms(1500));
+}
+
+// When the loop stops streaming (MANUAL, a takeover), the stale setpoint is not sent, and it
+// must not leave the link due in the past either.
+TEST(AutopilotLink, AStaleSetpointLeavesNothingDue) {
+  AutopilotConfig config;
+  config.setpoint_max_age_s = 0.2;
+  AutopilotLink link(config);
+  uint8_t out[AutopilotLink::kOutputCapacity];
+  AttitudeSetpoint sp;
+  sp.t_ns = 0;
+  link.set_setpoint(sp);
+  for (int64_t t = 0; t < ms(1500); t += ms(5)) {
+    link.produce(t, out);
+    if (t > ms(300)) {
+      ASSERT_GT(link.next_due_ns(), t) << "at " << t / kNsPerMs << " ms";
+    }
+  }
+  link.set_setpoint(sp);  // a setpoint that arrives already stale
+  link.produce(ms(1500), out);
+  EXPECT_GT(link.next_due_ns(), ms(1500));
+}
+
 TEST(AutopilotLink, UnansweredModeRequestFailsAfterItsAttempts) {
   AutopilotConfig config;
   config.command_attempts = 3;

@@ -160,6 +160,9 @@ TEST(GimbalLink, CommandsAtTheRateWhileFreshNothingOtherwise) {
   }
   EXPECT_EQ(commands, 11) << "fresh for 200 ms at 50 Hz";
   EXPECT_EQ(node_status, 2);
+  // The I/O thread sleeps until next_due_ns(): with the command stale, nothing is due before
+  // the next NodeStatus (a past due time had it spin at SCHED_FIFO).
+  EXPECT_EQ(link.next_due_ns(), 2 * kNsPerSecond) << "the next NodeStatus, not a stale command";
 }
 
 TEST(GimbalDriver, FollowsASimulatedGimbalOnTheUserspaceBus) {

@@ -57,6 +57,8 @@ void AutopilotConfig::read(const ConfigNode& n) {
   n.read_byte("target_system", target_system, 1, 255);
   n.read_byte("target_component", target_component, 0, 255);
   n.read("setpoint_rate_hz", setpoint_rate_hz);
+  n.read("io_priority", io_priority);
+  n.read("io_cpu", io_cpu);
   n.read("heartbeat_rate_hz", heartbeat_rate_hz);
   n.read("link_timeout_s", link_timeout_s);
   n.read("setpoint_max_age_s", setpoint_max_age_s);
@@ -76,6 +78,7 @@ void AutopilotConfig::read(const ConfigNode& n) {
 }
 
 void AutopilotConfig::validate(const ConfigNode& n) const {
+  n.require(io_priority >= 0 && io_priority <= 99, "io_priority", "must be 0 (normal) to 99");
   n.require(setpoint_rate_hz > 2.0 && setpoint_rate_hz <= 500.0, "setpoint_rate_hz",
             "must be in (2, 500] Hz (PX4 needs more than 2 Hz)");
   n.require(heartbeat_rate_hz >= 1.0, "heartbeat_rate_hz", "must be at least 1 Hz");
@@ -423,6 +426,7 @@ std::size_t AutopilotLink::produce(int64_t now_ns, uint8_t* out) {
   if (!fresh) {
     stream_start_ns_ = -1;  // the stream has stopped: the autopilot's failsafe will act
     climb_integral_ = 0.0;
+    setpoint_new_ = false;  // one that came stale is never sent
     last_setpoint_sent_ns_ = -1;
   } else if (setpoint_new_ || now_ns >= next_setpoint_ns_) {
     setpoint_new_ = false;
@@ -473,11 +477,27 @@ std::size_t AutopilotLink::produce(int64_t now_ns, uint8_t* out) {
 
 int64_t AutopilotLink::next_due_ns() const {
   int64_t due = next_heartbeat_ns_;
-  if (setpoint_) {
-    due = std::min(due, setpoint_new_ ? 0 : next_setpoint_ns_);
+  // A setpoint is due only while it will still be fresh: a stale one is never sent, and a past
+  // due time would have the I/O thread spin in poll(0).
+  const int64_t stale_at =
+      setpoint_ ? setpoint_->t_ns + seconds_to_ns(config_.setpoint_max_age_s) : 0;
+  if (setpoint_ && setpoint_new_) {
+    due = 0;
+  } else if (setpoint_ && next_setpoint_ns_ <= stale_at) {
+    due = std::min(due, next_setpoint_ns_);
   }
   if (pending_) {
-    due = std::min(due, pending_->last_sent_ns);
+    // An offboard switch waits for the setpoint stream to have run its lead: due when the lead
+    // ends, or (no stream yet) when a setpoint arrives, which wakes the I/O thread by itself.
+    // Never the past retry time while it waits: that had the I/O thread spin in poll(0).
+    const bool needs_stream = pending_->request.mode == FlightMode::kOffboard;
+    if (!needs_stream) {
+      due = std::min(due, pending_->last_sent_ns);
+    } else if (stream_start_ns_ >= 0) {
+      due =
+          std::min(due, std::max(pending_->last_sent_ns,
+                                 stream_start_ns_ + seconds_to_ns(config_.offboard_stream_lead_s)));
+    }
   }
   if (mission_out_len_ > 0) {
     due = 0;

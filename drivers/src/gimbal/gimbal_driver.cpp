@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "homeward/common/clock.hpp"
+#include "homeward/common/realtime_thread.hpp"
 
 namespace homeward::drivers {
 
@@ -24,6 +25,7 @@ void GimbalDriver::stop() {
 }
 
 void GimbalDriver::run() {
+  io_realtime_ = make_current_thread_realtime(config_.io_priority, config_.io_cpu).fifo ? 1 : -1;
   can_frame out[GimbalLink::kMaxFramesOut];
   int64_t next_state_ns = 0;
   while (running_.load(std::memory_order_relaxed)) {
@@ -36,10 +38,16 @@ void GimbalDriver::run() {
     for (std::size_t i = 0; i < n; ++i) {
       bus_->send(out[i]);
     }
-    const int64_t due_ms = (link_.next_due_ns() - monotonic_now_ns()) / kNsPerMs;
+    const int64_t before = monotonic_now_ns();
+    // Rounded up: at SCHED_FIFO a poll(0) spin until the next frame would starve the CPU.
+    const int64_t due_ms = (link_.next_due_ns() - before + kNsPerMs - 1) / kNsPerMs;
+    const int timeout_ms = static_cast<int>(std::clamp<int64_t>(due_ms, 0, 2));
     can_frame in{};
-    if (bus_->receive(in, static_cast<int>(std::clamp<int64_t>(due_ms, 0, 2))) == 1) {
+    const int got = bus_->receive(in, timeout_ms);
+    if (got == 1) {
       link_.on_frame(in, monotonic_now_ns());
+    } else if (got == 0 && timeout_ms > 0) {
+      wakeup_.record(monotonic_now_ns() - before - timeout_ms * kNsPerMs);
     }
     const int64_t t = monotonic_now_ns();
     if (t >= next_state_ns) {

@@ -23,6 +23,8 @@ void GimbalConfig::read(const ConfigNode& n) {
   n.read_byte("gimbal_id", gimbal_id, 0, 255);
   n.read_byte("priority", priority, 0, 31);
   n.read("command_rate_hz", command_rate_hz);
+  n.read("io_priority", io_priority);
+  n.read("io_cpu", io_cpu);
   n.read("command_max_age_s", command_max_age_s);
   n.read("offline_timeout_s", offline_timeout_s);
 }
@@ -33,6 +35,7 @@ void GimbalConfig::validate(const ConfigNode& n) const {
             "true, which takes it from the gimbal's first Status");
   n.require(status_timeout_s > 0.0 && status_timeout_s <= offline_timeout_s, "status_timeout_s",
             "must be in (0, offline_timeout_s]");
+  n.require(io_priority >= 0 && io_priority <= 99, "io_priority", "must be 0 (normal) to 99");
   n.require(command_rate_hz > 0.0 && command_rate_hz <= 1000.0, "command_rate_hz",
             "must be in (0, 1000] Hz");
   n.require(offline_timeout_s > 0.0, "offline_timeout_s", "must be > 0");
@@ -141,7 +144,11 @@ std::size_t GimbalLink::produce(int64_t now_ns, can_frame* out) {
 }
 
 int64_t GimbalLink::next_due_ns() const {
-  return has_command_ ? std::min(next_node_status_ns_, next_command_ns_) : next_node_status_ns_;
+  // A command is due only while it will still be fresh: once it has gone stale (the loop
+  // stopped commanding) nothing is sent, and a past due time would have the I/O thread spin.
+  const bool will_send =
+      has_command_ && next_command_ns_ <= command_.t_ns + seconds_to_ns(config_.command_max_age_s);
+  return will_send ? std::min(next_node_status_ns_, next_command_ns_) : next_node_status_ns_;
 }
 
 GimbalState GimbalLink::state(int64_t now_ns) const {

@@ -150,12 +150,16 @@ void SerialPort::lost(const char* what, int err) {
   close();
 }
 
-ssize_t SerialPort::read(uint8_t* buffer, std::size_t n, int timeout_ms) {
+ssize_t SerialPort::read(uint8_t* buffer, std::size_t n, int timeout_ms, int wake_fd, bool* woken) {
   if (fd_ < 0) {
     return -1;
   }
-  pollfd p{fd_, POLLIN, 0};
-  const int r = ::poll(&p, 1, timeout_ms);
+  pollfd fds[2] = {{fd_, POLLIN, 0}, {wake_fd, POLLIN, 0}};
+  const int r = ::poll(fds, wake_fd >= 0 ? 2 : 1, timeout_ms);
+  const pollfd& p = fds[0];
+  if (woken != nullptr) {
+    *woken = r > 0 && wake_fd >= 0 && (fds[1].revents & POLLIN) != 0;
+  }
   if (r < 0) {
     if (errno == EINTR) {
       return 0;
@@ -164,7 +168,7 @@ ssize_t SerialPort::read(uint8_t* buffer, std::size_t n, int timeout_ms) {
     lost("poll", errno);
     return -1;
   }
-  if (r == 0) {
+  if (r == 0 || p.revents == 0) {
     return 0;
   }
   if ((p.revents & (POLLERR | POLLNVAL)) != 0 ||

@@ -13,6 +13,7 @@
 
 namespace homeward::drivers {
 class AutopilotDriver;
+class GimbalDriver;
 class UdpSocket;
 }  // namespace homeward::drivers
 
@@ -35,7 +36,7 @@ class ControlProcess {
   std::unique_ptr<GroundLink> open_ground(std::unique_ptr<drivers::UdpSocket>& socket) const;
   /// The helper thread's loop until stop: logs transitions, serves the ground link, publishes.
   void serve(const std::atomic<bool>& stop, const RtLoop& loop, ControlLoopBody& body,
-             drivers::AutopilotDriver& autopilot);
+             drivers::AutopilotDriver& autopilot, const drivers::GimbalDriver* gimbal);
   // The ground link's signing timestamp, kept beside its key file (signing_timestamp_file.hpp).
   void restore_ground_timestamp(GroundLink& ground) const;
   void store_ground_timestamp(const GroundLink& ground) const;

@@ -16,7 +16,7 @@
 #include <string>
 #include <thread>
 
-#include "homeward/control_rt/latency_histogram.hpp"
+#include "homeward/common/latency_histogram.hpp"
 
 namespace homeward::control {
 

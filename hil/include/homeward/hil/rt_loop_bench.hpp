@@ -11,8 +11,8 @@
 #include <map>
 #include <string>
 
+#include "homeward/common/latency_histogram.hpp"
 #include "homeward/control_rt/control_config.hpp"
-#include "homeward/control_rt/latency_histogram.hpp"
 
 namespace homeward::hil {
 
@@ -29,17 +29,23 @@ struct RtLoopBenchOptions {
 
 struct RtLoopBenchResult {
   uint64_t cycles = 0, deadline_misses = 0, skipped_periods = 0;
-  control::LatencyHistogram wakeup, compute;
+  LatencyHistogram wakeup, compute;
   uint64_t allocations = 0, page_faults = 0;
   bool syscalls_counted = false;
   std::string syscalls_why;
-  uint64_t futex = 0, sleeps = 0, other_syscalls = 0;
+  // futex(2), clock_nanosleep(2) (one per cycle), write(2) (the WakeSignal to the autopilot's
+  // I/O thread, one per setpoint pushed) and any other.
+  uint64_t futex = 0, sleeps = 0, writes = 0, other_syscalls = 0;
   bool realtime = false, memory_locked = false, script_realtime = false;
   std::string warning;
   uint64_t script_rounds = 0;
   /// Transitions inside the counted cycles, by the state entered and by cause (their names).
   std::map<std::string, uint64_t> states_entered, causes;
   uint64_t transitions_dropped = 0;
+  /// The drivers' I/O threads over the whole run: command-to-wire (the loop's push_setpoint to
+  /// the write(2) on the serial fd) and each thread's timed wake-up lateness.
+  LatencyHistogram command_to_wire, autopilot_wakeup, gimbal_wakeup;
+  bool autopilot_fifo = false, gimbal_fifo = false;
 };
 
 /// Runs the loop for warm-up plus duration; iceoryx's runtime must be initialised (RouDi up).

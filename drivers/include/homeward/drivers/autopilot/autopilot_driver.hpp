@@ -11,8 +11,11 @@
 #include <cstdint>
 #include <thread>
 
+#include "homeward/common/clock.hpp"
+#include "homeward/common/latency_histogram.hpp"
 #include "homeward/common/latest_value.hpp"
 #include "homeward/common/spsc_ring.hpp"
+#include "homeward/common/wake_signal.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/mavlink/frame.hpp"
 #include "homeward/drivers/serial/serial_port.hpp"
@@ -22,6 +25,18 @@ namespace homeward::drivers {
 struct AutopilotDriverStats {
   SerialStats serial;
   mavlink::ParserStats parser;
+  // The I/O thread's timing, refreshed once a second: command-to-wire (from the loop's
+  // push_setpoint to the write(2) that carries the setpoint) and the lateness of its timed
+  // wake-ups (a poll timeout's end past the time asked), microseconds.
+  double command_to_wire_p50_us = 0.0, command_to_wire_p99_us = 0.0, command_to_wire_max_us = 0.0;
+  double wakeup_p99_us = 0.0, wakeup_max_us = 0.0;
+};
+
+/// The I/O thread's full histograms (io_timing(), after stop()).
+struct DriverIoTiming {
+  LatencyHistogram command_to_wire;  // autopilot only
+  LatencyHistogram wakeup;
+  bool fifo = false;  // the thread got SCHED_FIFO at its io_priority
 };
 
 class AutopilotDriver {
@@ -35,9 +50,17 @@ class AutopilotDriver {
   void start();
   void stop();
 
-  // Control-loop side: wait-free, allocation-free.
-  void push_setpoint(const AttitudeSetpoint& sp) noexcept { setpoints_.write(sp); }
-  bool push_mode_request(const ModeRequest& r) noexcept { return mode_requests_.try_push(r); }
+  // Control-loop side: wait-free, allocation-free. A setpoint or a mode request wakes the I/O
+  // thread (one eventfd write), so that it goes out now rather than at the next poll timeout.
+  void push_setpoint(const AttitudeSetpoint& sp) noexcept {
+    setpoints_.write(StampedSetpoint{sp, monotonic_now_ns()});
+    wake_.notify();
+  }
+  bool push_mode_request(const ModeRequest& r) noexcept {
+    const bool pushed = mode_requests_.try_push(r);
+    wake_.notify();
+    return pushed;
+  }
   bool latest_telemetry(AutopilotTelemetry& out) noexcept { return telemetry_.read(out); }
   bool take_mode_result(ModeResult& out) noexcept { return mode_results_.try_pop(out); }
 
@@ -47,15 +70,29 @@ class AutopilotDriver {
 
   /// The I/O thread's counters, updated every 5 ms. For one monitoring thread.
   AutopilotDriverStats stats();
+  /// The I/O thread's histograms: read after stop() (the thread writes them while it runs).
+  const DriverIoTiming& io_timing() const { return timing_; }
+  /// Whether the I/O thread got SCHED_FIFO: 0 not yet known, 1 yes, -1 no (or not asked).
+  int io_realtime() const { return io_realtime_.load(); }
 
  private:
+  struct StampedSetpoint {
+    AttitudeSetpoint setpoint;
+    int64_t pushed_ns = 0;
+  };
   void run();
+  void exchange(uint8_t* out, uint8_t* in, std::size_t in_size);
+  void publish(int64_t now_ns, int64_t& next_telemetry_ns, int64_t& next_timing_ns);
 
   AutopilotConfig config_;
   SerialPort port_;
   mavlink::Parser parser_;
   AutopilotLink link_;
-  LatestValue<AttitudeSetpoint> setpoints_;
+  LatestValue<StampedSetpoint> setpoints_;
+  WakeSignal wake_;
+  DriverIoTiming timing_;
+  int64_t pending_wire_ns_ = 0;  // when the setpoint not yet on the wire was pushed
+  std::atomic<int> io_realtime_{0};
   SpscRing<ModeRequest, 8> mode_requests_;
   LatestValue<AutopilotTelemetry> telemetry_;
   SpscRing<ModeResult, 8> mode_results_;
@@ -63,7 +100,8 @@ class AutopilotDriver {
   SpscRing<uint8_t, 4> mission_results_;
   mission::Mission mission_;  // the driver thread's copy of the one being uploaded
   LatestValue<AutopilotDriverStats> stats_;
-  AutopilotDriverStats last_stats_;
+  AutopilotDriverStats last_stats_;  // the monitoring thread's copy
+  AutopilotDriverStats io_stats_;    // the I/O thread's
   std::atomic<bool> running_{false};
   std::thread thread_;
 };

@@ -47,6 +47,10 @@ struct AutopilotConfig {
   uint8_t target_system = 1;
   uint8_t target_component = 1;
   double setpoint_rate_hz = 50.0;
+  // The I/O thread: SCHED_FIFO at this priority (0: the default scheduler), below the control
+  // loop's, so that a setpoint goes to the wire as soon as the loop has written it; a CPU.
+  int io_priority = 70;
+  int io_cpu = -1;
   double heartbeat_rate_hz = 1.0;
   double link_timeout_s = 1.5;
   double setpoint_max_age_s = 0.2;

@@ -6,6 +6,7 @@
 #include <memory>
 #include <thread>
 
+#include "homeward/common/latency_histogram.hpp"
 #include "homeward/common/latest_value.hpp"
 #include "homeward/drivers/can/can_transport.hpp"
 #include "homeward/drivers/gimbal/gimbal_link.hpp"
@@ -27,6 +28,12 @@ class GimbalDriver {
   void push_command(const GimbalCommand& command) noexcept { commands_.write(command); }
   bool latest_state(GimbalState& out) noexcept { return states_.read(out); }
 
+  /// The lateness of the I/O thread's timed wake-ups (a receive timeout's end past the time
+  /// asked): read after stop().
+  const LatencyHistogram& io_wakeup() const { return wakeup_; }
+  /// Whether the I/O thread got SCHED_FIFO: 0 not yet known, 1 yes, -1 no (or not asked).
+  int io_realtime() const { return io_realtime_.load(); }
+
  private:
   void run();
   GimbalConfig config_;
@@ -34,6 +41,8 @@ class GimbalDriver {
   GimbalLink link_;
   LatestValue<GimbalCommand> commands_;
   LatestValue<GimbalState> states_;
+  LatencyHistogram wakeup_;
+  std::atomic<int> io_realtime_{0};
   std::atomic<bool> running_{false};
   std::thread thread_;
 };

@@ -32,6 +32,9 @@ struct GimbalConfig {
   uint8_t gimbal_id = 0;
   uint8_t priority = 16;
   double command_rate_hz = 50.0;
+  // The I/O thread: SCHED_FIFO at this priority (0: the default scheduler), below the loop's.
+  int io_priority = 65;
+  int io_cpu = -1;
   double command_max_age_s = 0.2;
   double offline_timeout_s = 3.0;  // DroneCAN NodeStatus OFFLINE_TIMEOUT_MS
   double status_timeout_s = 0.5;  // the attitude Status itself (10 Hz here): T_sensor_vehicle's age

@@ -38,7 +38,10 @@ class SerialPort {
 
   /// Waits up to timeout_ms for input and reads what is there. Returns the number of bytes read,
   /// 0 on timeout, or -1 if the device went away (the port is then closed; see ensure_open).
-  ssize_t read(uint8_t* buffer, std::size_t n, int timeout_ms);
+  /// With a wake_fd (an eventfd, WakeSignal), the wait also ends when that becomes readable,
+  /// and *woken says so (the caller drains it).
+  ssize_t read(uint8_t* buffer, std::size_t n, int timeout_ms, int wake_fd = -1,
+               bool* woken = nullptr);
 
   /// Writes all n bytes, waiting at most timeout_ms for room. False if the device went away or
   /// the line is too slow (what was not written is dropped and counted).

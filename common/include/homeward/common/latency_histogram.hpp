@@ -1,12 +1,13 @@
 #pragma once
-// A fixed-size latency histogram for the RT loop: 1 us bins up to 20 ms, one overflow bin, and
-// the exact maximum. Recording is a bounds check and an increment: no allocation, no lock.
+// A fixed-size latency histogram for the real-time threads (the control loop, the drivers' I/O):
+// 1 us bins up to 20 ms, one overflow bin, and the exact maximum. Recording is a bounds check
+// and an increment: no allocation, no lock.
 
 #include <algorithm>
 #include <array>
 #include <cstdint>
 
-namespace homeward::control {
+namespace homeward {
 
 class LatencyHistogram {
  public:
@@ -60,4 +61,4 @@ class LatencyHistogram {
   int64_t max_ns_ = 0;
 };
 
-}  // namespace homeward::control
+}  // namespace homeward
