@@ -14,6 +14,12 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(HOMEWARD_WERROR "Treat compiler warnings as errors" OFF)
 option(HOMEWARD_BUILD_TESTS "Build the GoogleTest suites and benchmarks" ON)
+# A sanitizer for the whole tree (./homeward tsan builds one with "thread" in build-tsan).
+set(HOMEWARD_SANITIZE "" CACHE STRING "Sanitizer for every target: empty, thread or address")
+if(HOMEWARD_SANITIZE)
+  add_compile_options(-fsanitize=${HOMEWARD_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${HOMEWARD_SANITIZE})
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -48,6 +54,7 @@ set(HOMEWARD_CONFIG_DIR ${CMAKE_SOURCE_DIR}/config)
 
 add_subdirectory(common)
 add_subdirectory(ipc)
+add_subdirectory(flightlog)
 add_subdirectory(drivers)
 add_subdirectory(control_rt)
 add_subdirectory(perception)

@@ -81,3 +81,5 @@ ground:
   key_file: ""          # 64 hex digits, chmod 600; empty: no ground link
   status_rate_hz: 2
   heartbeat_rate_hz: 1
+flight_log:
+  dir: ""               # a ULog file per run goes here (homeward-log plot FILE); empty: none

@@ -56,6 +56,8 @@ resident_keyframes: 12       # learn: the newest keyframes' landmarks kept in RA
 snapshot_window: 8           # upcoming route vertices in each snapshot, 1-16
 localization_thread: true    # false: inline on the frame thread (the bench's lockstep mode)
 checkpoint_period_s: 1.0     # the return's progress saved beside the map
+flight_log:
+  dir: ""                    # a ULog file per run (homeward-log plot FILE); empty: none
 refine: true                 # windowed bundle adjustment during learn
 refinement:
   window: 8                  # keyframes (the paper's 5-10)

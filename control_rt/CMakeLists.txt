@@ -16,13 +16,14 @@ add_library(homeward_control
   src/waypoint_file.cpp
   src/rt_loop.cpp
   src/control_loop_body.cpp
+  src/control_log.cpp
   src/rt_readiness.cpp
   src/syscall_counter.cpp
 )
 add_library(homeward::control ALIAS homeward_control)
 target_include_directories(homeward_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(homeward_control
-  PUBLIC homeward::common homeward::drivers homeward::ipc
+  PUBLIC homeward::common homeward::drivers homeward::ipc homeward::flightlog
   PRIVATE homeward_warnings)
 
 # The interposed allocator that counts heap allocations, for the tests and the benchmark only.

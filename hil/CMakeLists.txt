@@ -59,12 +59,17 @@ target_link_libraries(homeward-mission PRIVATE homeward::hil_mission CLI11::CLI1
 # allocation test): the real loop body, drivers and iceoryx.
 add_library(homeward_rt_bench STATIC src/rt_loop_bench.cpp)
 add_library(homeward::rt_bench ALIAS homeward_rt_bench)
-target_link_libraries(homeward_rt_bench PUBLIC homeward::hil_sim homeward::control
+target_link_libraries(homeward_rt_bench PUBLIC homeward::hil_sim homeward::control homeward::flightlog
                                         homeward_alloc_counter PRIVATE homeward_warnings)
 
 add_executable(homeward-rtbench tools/rtbench_main.cpp)
 target_link_libraries(homeward-rtbench PRIVATE homeward::rt_bench CLI11::CLI11 spdlog::spdlog
                                                homeward_warnings)
+
+# Flight logs read back and plotted (the report's figures from a ULog file).
+add_executable(homeward-log tools/log_main.cpp)
+target_link_libraries(homeward-log PRIVATE homeward::hil_mission homeward::flightlog CLI11::CLI11
+                                           homeward_warnings)
 
 add_executable(homeward-hil tools/hil_main.cpp)
 target_link_libraries(homeward-hil PRIVATE homeward::hil_mission CLI11::CLI11 homeward_warnings)

@@ -19,6 +19,7 @@ add_library(homeward_perception
   src/return_checkpoint.cpp
   src/localization_worker.cpp
   src/perception_core.cpp
+  src/perception_log.cpp
   src/vehicle_state_history.cpp
   src/trajectory_eval.cpp
   src/pose_graph.cpp
@@ -31,7 +32,7 @@ add_library(homeward_perception
 add_library(homeward::perception ALIAS homeward_perception)
 target_include_directories(homeward_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(homeward_perception
-  PUBLIC homeward::common homeward::ipc opencv_core
+  PUBLIC homeward::common homeward::ipc homeward::flightlog opencv_core
   PRIVATE opencv_features2d opencv_imgproc protobuf::libprotobuf spdlog::spdlog homeward_warnings)
 target_include_directories(homeward_perception PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 # Generated protobuf code is not held to the project's warning set.
@@ -44,6 +45,7 @@ target_link_libraries(homeward-replay PRIVATE homeward::perception homeward::cam
 # The perception process (iceoryx in, snapshots out).
 add_library(homeward_perception_process src/perception_process.cpp)
 target_link_libraries(homeward_perception_process PUBLIC homeward::perception homeward::ipc
+                                                  PRIVATE spdlog::spdlog
                                                   PRIVATE homeward_warnings)
 add_executable(homeward-perception tools/perception_main.cpp)
 target_link_libraries(homeward-perception PRIVATE homeward_perception_process CLI11::CLI11

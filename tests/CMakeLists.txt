@@ -84,6 +84,13 @@ if(HOMEWARD_CLANGXX)
     TIMEOUT 300)
 endif()
 
+# Flight logs (ULog) against @foxglove/ulog, where node is installed (./homeward installs it).
+homeward_test(test_flight_log
+  SOURCES flightlog/test_flight_log.cpp
+  LIBS homeward::flightlog)
+target_compile_definitions(test_flight_log PRIVATE
+  HOMEWARD_INTEROP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/interop")
+
 homeward_test(test_control
   SOURCES control/test_path_follower.cpp control/test_state_machine.cpp
     control/test_safety_monitor.cpp control/test_control_core.cpp control/test_ground_link.cpp
@@ -136,6 +143,8 @@ homeward_test(test_rt_loop
   SOURCES hil/test_rt_loop.cpp
   LIBS homeward::rt_bench
   PROPERTIES RESOURCE_LOCK roudi)
+target_compile_definitions(test_rt_loop PRIVATE
+  HOMEWARD_INTEROP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/interop")
 
 homeward_test(test_hil_mission
   SOURCES hil/test_lockstep_mission.cpp hil/test_mission_judge.cpp hil/test_mission_cli.cpp
@@ -143,6 +152,7 @@ homeward_test(test_hil_mission
   LIBS homeward::hil_mission
   PROPERTIES TIMEOUT 600)
 target_compile_definitions(test_hil_mission PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HOMEWARD_INTEROP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/interop"
   HOMEWARD_MISSION_BIN="$<TARGET_FILE:homeward-mission>")
 add_dependencies(test_hil_mission homeward-mission)
 homeward_test(test_fault_matrix

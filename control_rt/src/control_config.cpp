@@ -40,6 +40,7 @@ void ControlConfig::read(const ConfigNode& n) {
   autopilot.read(n.section("autopilot"));
   gimbal.read(n.section("gimbal"));
   ground.read(n.section("ground"));
+  n.section("flight_log").read("dir", flight_log_dir);
   const ConfigNode m = n.section("mount");
   std::array<double, 3> a{mount.p_mount_in_body.x(), mount.p_mount_in_body.y(),
                           mount.p_mount_in_body.z()};

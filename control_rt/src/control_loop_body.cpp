@@ -78,13 +78,16 @@ void ControlLoopBody::write_report() {
   reports_.write(report_);
 }
 
-void ControlLoopBody::cycle(int64_t now_ns, int64_t /*deadline_ns*/) {
+void ControlLoopBody::cycle(int64_t now_ns, int64_t deadline_ns) {
   ++cycles_;
   ControlInputs in;
   read_inputs(now_ns, in);
   core_.step(in, out_);
   write_outputs();
   write_report();
+  if (log_ != nullptr) {
+    log_->on_cycle(in, out_, now_ns - deadline_ns);
+  }
 }
 
 }  // namespace homeward::control

@@ -84,11 +84,27 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
     gimbal->start();
   }
   ControlLoopBody body(config_, autopilot, gimbal.get());
+  std::unique_ptr<flightlog::FlightRecorder> recorder;
+  std::unique_ptr<ControlLog> log;
+  if (!config_.flight_log_dir.empty()) {
+    recorder = std::make_unique<flightlog::FlightRecorder>(
+        config_.flight_log_dir, "homeward-control", ControlLog::topics(),
+        static_cast<uint64_t>(monotonic_now_ns() / 1000));
+    log = std::make_unique<ControlLog>(*recorder);
+    body.set_log(log.get());
+    recorder->start();
+    spdlog::info("control: flight log {}", recorder->path());
+  }
   RtLoop loop(loop_options(), body);
   body.attach(loop);
   loop.start();
   serve(stop, loop, body, autopilot, gimbal.get());
   loop.stop();
+  if (recorder) {
+    recorder->stop();
+    spdlog::info("control: flight log {}: {} records, {} dropped", recorder->path(),
+                 recorder->written(), recorder->dropped());
+  }
   stats_ = loop.stats();
   if (gimbal) {
     gimbal->stop();

@@ -91,6 +91,9 @@ int main(int argc, char** argv) {
   app.add_option("--ground-peer", ground_peer,
                  "where the ground link's status goes, host:port (default: whoever sent last)");
   std::string log_level = "info";
+  std::string flight_log;
+  app.add_option("--flight-log", flight_log,
+                 "write the flight log (ULog) in this directory (overrides flight_log.dir)");
   bool allow_non_rt = false;
   app.add_flag("--allow-non-rt", allow_non_rt,
                "fly even without SCHED_FIFO and locked memory (a bench, never a vehicle)");
@@ -109,6 +112,9 @@ int main(int argc, char** argv) {
   try {
     auto config = homeward::control::load_control_config(config_path);
     config.rt.allow_non_rt = config.rt.allow_non_rt || allow_non_rt;
+    if (!flight_log.empty()) {
+      config.flight_log_dir = flight_log;
+    }
     if (!serial.empty()) {
       config.autopilot.device = serial;
     }

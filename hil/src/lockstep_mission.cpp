@@ -17,11 +17,13 @@
 #include "homeward/common/clock.hpp"
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/control_rt/control_core.hpp"
+#include "homeward/control_rt/control_log.hpp"
 #include "homeward/control_rt/ground_link.hpp"
 #include "homeward/control_rt/vehicle_state_builder.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/gimbal/gimbal_link.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
+#include "homeward/flightlog/flight_recorder.hpp"
 #include "homeward/hil/bench.hpp"
 #include "homeward/hil/fault_injector.hpp"
 #include "homeward/hil/mission_judge.hpp"
@@ -29,6 +31,7 @@
 #include "homeward/ipc/pose_msg.hpp"
 #include "homeward/perception/map_store.hpp"
 #include "homeward/perception/perception_core.hpp"
+#include "homeward/perception/perception_log.hpp"
 
 namespace homeward::hil {
 
@@ -95,6 +98,16 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   drivers::mavlink::Parser parser;
   drivers::GimbalLink glink(cc.gimbal);
   auto perception = std::make_unique<perception::PerceptionCore>(pc);
+  // The flight logs the two processes write, here on the simulated clock.
+  flightlog::FlightRecorder control_recorder(options.out_dir + "/control.ulg", "homeward-control",
+                                             control::ControlLog::topics(), 0);
+  control::ControlLog control_log(control_recorder);
+  flightlog::FlightRecorder perception_recorder(options.out_dir + "/perception.ulg",
+                                                "homeward-perception",
+                                                perception::PerceptionLog::topics(), 0);
+  perception::PerceptionLog perception_log(perception_recorder);
+  control_recorder.start();
+  perception_recorder.start();
   FaultInjector faults(sc.faults);
   faults.count_start_from_mission();
   std::signal(SIGXFSZ, SIG_IGN);  // disk_full: writes past the limit fail with EFBIG instead
@@ -250,6 +263,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
         ipc::LocalizationSnapshot s;
         const perception::FrameReport fr = perception->process(*frame, s);
         s.publish_t_ns = t + latency;
+        perception_log.on_frame(fr, s, s.publish_t_ns);
         faults.corrupt(t, s);
         if (!fr.duplicate) {
           in_flight.push_back(s);
@@ -436,6 +450,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
     in.operator_heard_ns = operator_heard;
     in.mode_result = have_result ? &result : nullptr;
     core.step(in, out);
+    control_log.on_cycle(in, out, 0);
     if (out.send_setpoint) {
       link.set_setpoint(out.setpoint);
     }
@@ -587,6 +602,13 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   rec.ground_bytes_out = ground.stats().bytes_out;
   rec.ground_commands = ground.stats().commands_accepted;
   rec.ground_rejected = ground.stats().rejected;
+  control_recorder.stop();
+  perception_recorder.stop();
+  for (const auto* r : {&control_recorder, &perception_recorder}) {
+    std::printf("mission: flight log %s: %llu records, %llu dropped\n", r->path().c_str(),
+                static_cast<unsigned long long>(r->written()),
+                static_cast<unsigned long long>(r->dropped()));
+  }
   rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   outcome.report_json =
       write_report(sc, rec, bench.world().containers(), options.out_dir, outcome.pass);

@@ -12,6 +12,7 @@
 
 #include "homeward/common/camera_mount.hpp"
 #include "homeward/common/clock.hpp"
+#include "homeward/common/realtime_thread.hpp"
 #include "homeward/drivers/can/can_transport.hpp"
 #include "homeward/drivers/can/userspace_can_bus.hpp"
 #include "homeward/drivers/serial/serial_port.hpp"
@@ -220,9 +221,7 @@ void LoopScript::stop() {
 }
 
 void LoopScript::run() {
-  sched_param param{};
-  param.sched_priority = options_.priority;
-  realtime_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0;
+  realtime_ = make_current_thread_realtime(options_.priority, options_.cpu).fifo;
   const int64_t round_ns = seconds_to_ns(options_.round_s);
   const int64_t start = monotonic_now_ns();
   int64_t round_start = start;

@@ -122,31 +122,20 @@ MissionOutcome run_realtime_mission(const Scenario& sc, const MissionOptions& op
     throw std::runtime_error("homeward-hil did not open its autopilot port (see " + logs +
                              "hil.log)");
   }
-  ChildProcess perception({bin + "/homeward-perception", "--map", map_dir},
+  ChildProcess perception({bin + "/homeward-perception", "--map", map_dir, "--flight-log", logs},
                           logs + "perception.log");
   // A bench, not a vehicle: it flies where the user may not have SCHED_FIFO (the report carries
   // the loop's wake-up figures and whether real time was granted).
-  ChildProcess control({bin + "/homeward-control",
-                        "--allow-non-rt",
-                        "--config",
-                        control_config,
-                        "--serial",
-                        pty,
-                        "--can",
-                        can,
-                        "--return-speed",
-                        number(sc.return_speed_mps),
-                        "--altitude-offset",
-                        number(sc.return_altitude_offset_m),
-                        "--profile",
-                        sc.autopilot.profile,
-                        "--ground-key",
-                        op.key_path(),
-                        "--ground-bind",
-                        "127.0.0.1:0",
-                        "--ground-peer",
-                        "127.0.0.1:" + std::to_string(op.port())},
+  // clang-format off
+  ChildProcess control({bin + "/homeward-control", "--allow-non-rt", "--flight-log", logs,
+                        "--config", control_config, "--serial", pty, "--can", can,
+                        "--return-speed", number(sc.return_speed_mps),
+                        "--altitude-offset", number(sc.return_altitude_offset_m),
+                        "--profile", sc.autopilot.profile, "--ground-key", op.key_path(),
+                        "--ground-bind", "127.0.0.1:0",
+                        "--ground-peer", "127.0.0.1:" + std::to_string(op.port())},
                        logs + "control.log");
+  // clang-format on
 
   const World world(sc.world, sc.learn_lighting, sc.world_seed_value(), sc.route_with_home());
   // The runner's copy of the faults: it injects the process-level ones (kill, stall, stress,

@@ -7,9 +7,11 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/control_rt/alloc_counter.hpp"
+#include "homeward/control_rt/control_log.hpp"
 #include "homeward/control_rt/control_loop_body.hpp"
 #include "homeward/control_rt/rt_loop.hpp"
 #include "homeward/control_rt/syscall_counter.hpp"
+#include "homeward/flightlog/flight_recorder.hpp"
 #include "homeward/hil/loop_script.hpp"
 
 namespace homeward::hil {
@@ -108,12 +110,15 @@ RtLoopBenchResult run_rt_loop_bench(const RtLoopBenchOptions& options,
   LoopScriptOptions script_options;
   script_options.can_path = options.can_path;
   script_options.log_steps = options.log_script;
+  script_options.cpu = options.io_cpu;
   LoopScript script(script_options);
 
   control::ControlConfig config = base;
   config.rt.rate_hz = options.rate_hz;
   config.autopilot.device = script.autopilot_device();
   config.gimbal.bus = script.gimbal_bus();
+  config.autopilot.io_cpu = options.io_cpu;
+  config.gimbal.io_cpu = options.io_cpu;
   drivers::AutopilotDriver autopilot(config.autopilot);
   drivers::GimbalDriver gimbal(config.gimbal);
   autopilot.start();
@@ -121,6 +126,16 @@ RtLoopBenchResult run_rt_loop_bench(const RtLoopBenchOptions& options,
 
   RtLoopBenchResult r;
   control::ControlLoopBody body(config, autopilot, &gimbal);
+  std::unique_ptr<flightlog::FlightRecorder> recorder;
+  std::unique_ptr<control::ControlLog> log;
+  if (!options.flight_log.empty()) {
+    recorder = std::make_unique<flightlog::FlightRecorder>(
+        options.flight_log, "homeward-rtbench", control::ControlLog::topics(),
+        static_cast<uint64_t>(monotonic_now_ns() / 1000));
+    log = std::make_unique<control::ControlLog>(*recorder);
+    body.set_log(log.get());
+    recorder->start();
+  }
   MeasuredBody measured(body, r);
   control::RtLoopOptions loop_options;
   loop_options.rate_hz = options.rate_hz;
@@ -152,6 +167,11 @@ RtLoopBenchResult run_rt_loop_bench(const RtLoopBenchOptions& options,
   script.stop();
   gimbal.stop();
   autopilot.stop();
+  if (recorder) {
+    recorder->stop();
+    r.log_written = recorder->written();
+    r.log_dropped = recorder->dropped();
+  }
   r.command_to_wire = autopilot.io_timing().command_to_wire;
   r.autopilot_wakeup = autopilot.io_timing().wakeup;
   r.autopilot_fifo = autopilot.io_realtime() > 0;

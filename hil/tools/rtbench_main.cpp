@@ -275,6 +275,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-cyclictest", no_cyclictest, "skip the cyclictest baseline");
   app.add_option("--priority", options.priority, "SCHED_FIFO priority")->check(CLI::Range(2, 99));
   app.add_option("--cpu", options.cpu, "pin the loop (and cyclictest) to this CPU");
+  app.add_option("--io-cpu", options.io_cpu,
+                 "pin the drivers' I/O threads and the scripted world to this CPU");
   app.add_option("--log-level", log_level, "info shows the script's steps")
       ->check(CLI::IsMember(homeward::log_level_names()));
   CLI11_PARSE(app, argc, argv);

@@ -24,6 +24,7 @@ void PerceptionConfig::read(const ConfigNode& n) {
   n.read("snapshot_window", snapshot_window);
   n.read("localization_thread", localization_thread);
   n.read("checkpoint_period_s", checkpoint_period_s);
+  n.section("flight_log").read("dir", flight_log_dir);
   n.read("refine", refine);
   refinement.read(n.section("refinement"));
 }

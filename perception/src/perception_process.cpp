@@ -1,10 +1,16 @@
 #include "homeward/perception/perception_process.hpp"
 
+#include <spdlog/spdlog.h>
+
+#include <memory>
+
 #include "homeward/common/clock.hpp"
+#include "homeward/flightlog/flight_recorder.hpp"
 #include "homeward/ipc/data_waiter.hpp"
 #include "homeward/ipc/messages.hpp"
 #include "homeward/ipc/publisher.hpp"
 #include "homeward/ipc/subscriber.hpp"
+#include "homeward/perception/perception_log.hpp"
 
 namespace homeward::perception {
 
@@ -18,6 +24,16 @@ int PerceptionProcess::run(const std::atomic<bool>& stop) {
   ipc::Publisher<ipc::LocalizationSnapshot> snapshots(ipc::topics::kLocalizationSnapshot);
   ipc::DataWaiter<ipc::StereoFrame> waiter(frames);
   PerceptionCore core(config_);
+  std::unique_ptr<flightlog::FlightRecorder> recorder;
+  std::unique_ptr<PerceptionLog> log;
+  if (!config_.flight_log_dir.empty()) {
+    recorder = std::make_unique<flightlog::FlightRecorder>(
+        config_.flight_log_dir, "homeward-perception", PerceptionLog::topics(),
+        static_cast<uint64_t>(monotonic_now_ns() / 1000));
+    log = std::make_unique<PerceptionLog>(*recorder);
+    recorder->start();
+    spdlog::info("perception: flight log {}", recorder->path());
+  }
 
   while (!stop.load()) {
     while (commands.take([&](const ipc::OperatorCommand& c) { core.on_command(c.type); })) {
@@ -33,9 +49,17 @@ int PerceptionProcess::run(const std::atomic<bool>& stop) {
       snapshots.publish([&](ipc::LocalizationSnapshot& s) {
         const FrameReport r = core.process(frame, s);
         s.publish_t_ns = monotonic_now_ns();
+        if (log) {
+          log->on_frame(r, s, s.publish_t_ns);
+        }
         return !r.duplicate;  // a frozen camera's repeat is not news
       });
     });
+  }
+  if (recorder) {
+    recorder->stop();
+    spdlog::info("perception: flight log {}: {} records, {} dropped", recorder->path(),
+                 recorder->written(), recorder->dropped());
   }
   return 0;
 }

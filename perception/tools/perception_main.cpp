@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
   std::string map_dir;
   app.add_option("--config", config_path, "perception configuration (YAML)");
   app.add_option("--map", map_dir, "map directory (overrides map_dir)");
+  std::string flight_log;
+  app.add_option("--flight-log", flight_log,
+                 "write the flight log (ULog) in this directory (overrides flight_log.dir)");
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
       ->check(CLI::IsMember(homeward::log_level_names()));
@@ -34,6 +37,9 @@ int main(int argc, char** argv) {
     }
     if (!map_dir.empty()) {
       config.map_dir = map_dir;
+    }
+    if (!flight_log.empty()) {
+      config.flight_log_dir = flight_log;
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../flightlog/foxglove_ulog.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -121,6 +123,30 @@ TEST(LockstepMission, HoldBrakesAndHoldsWhereItBeganFromSevenMetresPerSecond) {
   EXPECT_LE(f.hold_drift_m, 18.0);
 }
 
+// The two processes' flight logs of the mission, as an independent ULog reader
+// (@foxglove/ulog) opens them: every topic has records, and the transitions are logged lines
+// with their causes, as the report has them.
+void expect_flight_logs(const std::string& dir, const MissionRecord& r) {
+  test::ForeignUlog control, perception;
+  std::string why;
+  if (!test::read_with_foxglove(dir + "/control.ulg", control, why)) {
+    std::printf("flight logs not checked: %s\n", why.c_str());
+    return;  // the mission's own checks stand; test_flight_log says skipped
+  }
+  ASSERT_TRUE(test::read_with_foxglove(dir + "/perception.ulg", perception, why));
+  ASSERT_EQ(control.dropouts, 0) << why;
+  ASSERT_EQ(perception.dropouts, 0) << why;
+  for (const char* topic : {"control_cycle", "localization_snapshot", "state_transition"}) {
+    EXPECT_GT(control.counts[topic], 0u) << topic;
+  }
+  EXPECT_GT(control.counts["control_cycle"], 1000u) << "a record every 20 ms of the flight";
+  EXPECT_EQ(control.counts["state_transition"], r.transitions.size());
+  EXPECT_GT(perception.counts["perception_frame"], 1000u);
+  ASSERT_EQ(control.logs.size(), r.transitions.size());
+  EXPECT_EQ(control.logs[1].message.find("LEARN -> RETURN: GPS lost"), 0u)
+      << control.logs[1].message;
+}
+
 TEST(LockstepMission, FliesTheCiRouteHomeByVisionWithinItsBounds) {
   const Scenario sc = load_scenario(scenario_path("ci-short.yaml"));
   MissionOptions options;
@@ -159,6 +185,7 @@ TEST(LockstepMission, FliesTheCiRouteHomeByVisionWithinItsBounds) {
         "\"snapshot_age_ms\"", "\"control_wakeup_us\"", "\"transitions\"", "\"faults\""}) {
     EXPECT_NE(o.report_json.find(key), std::string::npos) << key;
   }
+  expect_flight_logs(options.out_dir, r);
 }
 
 // ArduPilot's own firmware (ArduCopter 4.5.7 SITL) in the loop: it arms once its pre-arm

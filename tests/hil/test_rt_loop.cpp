@@ -7,6 +7,9 @@
 
 #include <memory>
 
+#include <fstream>
+
+#include "../flightlog/foxglove_ulog.hpp"
 #include "../ipc/roudi_fixture.hpp"
 #include "homeward/control_rt/alloc_counter.hpp"
 #include "homeward/hil/rt_loop_bench.hpp"
@@ -34,12 +37,15 @@ TEST_F(RtLoop, NoAllocationThroughEveryStateAndFaultPathOfTheRealBody) {
   options.lock_memory = false;  // the test may run without the privilege; the count is the point
   options.log_script = true;
   options.can_path = ::testing::TempDir() + "homeward-test-rt-loop-can.sock";
+  options.flight_log = ::testing::TempDir() + "homeward-test-rt-loop.ulg";  // logging included
   control::ControlConfig config;
   config.rt.allow_non_rt = true;  // without the privilege the loop would rightly refuse to fly
   const RtLoopBenchResult r = run_rt_loop_bench(options, config);
   EXPECT_EQ(r.cycles, 11500u);
   EXPECT_EQ(r.allocations, 0u);
   EXPECT_EQ(r.transitions_dropped, 0u);
+  EXPECT_EQ(r.log_dropped, 0u);
+  EXPECT_GT(r.log_written, r.cycles) << "a record every cycle, and the snapshots and transitions";
   using control::Cause;
   using control::State;
   for (State s : {State::kLearn, State::kReturn, State::kHold, State::kHomeHover, State::kManual}) {
@@ -52,6 +58,25 @@ TEST_F(RtLoop, NoAllocationThroughEveryStateAndFaultPathOfTheRealBody) {
     EXPECT_EQ(r.causes.count(control::to_string(c)), 1u)
         << "no transition for \"" << control::to_string(c) << "\" in the counted cycles";
   }
+}
+
+// The loop's flight log of that run, as an independent reader opens it: a record for every
+// cycle, and every transition as a logged line.
+TEST_F(RtLoop, ItsFlightLogOpensInAnIndependentReader) {
+  const std::string path = ::testing::TempDir() + "homeward-test-rt-loop.ulg";
+  test::ForeignUlog f;
+  std::string why;
+  if (!std::ifstream(path)) {
+    GTEST_SKIP() << "the previous test wrote no log";
+  }
+  if (!test::read_with_foxglove(path, f, why)) {
+    GTEST_SKIP() << "skipped: " << why;
+  }
+  ASSERT_EQ(f.dropouts, 0) << why;
+  EXPECT_GE(f.counts["control_cycle"], 11500u);
+  EXPECT_GT(f.counts["localization_snapshot"], 200u);
+  EXPECT_GE(f.counts["state_transition"], 9u);
+  EXPECT_EQ(f.logs.size(), f.counts["state_transition"]);
 }
 
 }  // namespace

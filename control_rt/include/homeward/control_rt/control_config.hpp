@@ -47,6 +47,8 @@ struct ControlConfig {
   drivers::GimbalConfig gimbal;
   GroundLinkConfig ground;
   CameraMount mount;
+  /// Where the flight log (ULog, one file per run) goes; empty: none (--flight-log DIR).
+  std::string flight_log_dir;
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;

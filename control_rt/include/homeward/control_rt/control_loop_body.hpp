@@ -17,6 +17,7 @@
 #include "homeward/common/spsc_ring.hpp"
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/control_rt/control_core.hpp"
+#include "homeward/control_rt/control_log.hpp"
 #include "homeward/control_rt/rt_loop.hpp"
 #include "homeward/control_rt/transition.hpp"
 #include "homeward/drivers/autopilot/autopilot_driver.hpp"
@@ -46,6 +47,8 @@ class ControlLoopBody final : public LoopBody {
   /// The loop whose wake-up statistics go into ControlStatus (read once a second, on the loop
   /// thread that writes them). Set before the loop starts.
   void attach(const RtLoop& loop) { loop_ = &loop; }
+  /// The flight log each cycle goes to (optional). Set before the loop starts.
+  void set_log(ControlLog* log) { log_ = log; }
 
   void cycle(int64_t now_ns, int64_t deadline_ns) override;
 
@@ -65,6 +68,7 @@ class ControlLoopBody final : public LoopBody {
   drivers::AutopilotDriver& autopilot_;
   drivers::GimbalDriver* gimbal_;
   const RtLoop* loop_ = nullptr;
+  ControlLog* log_ = nullptr;
   ipc::Subscriber<ipc::LocalizationSnapshot> snapshots_;
   ipc::Subscriber<ipc::OperatorCommand> commands_;
   ControlCore core_;

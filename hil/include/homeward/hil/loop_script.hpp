@@ -32,6 +32,7 @@ namespace homeward::hil {
 struct LoopScriptOptions {
   std::string can_path = "/tmp/homeward-loop-script-can.sock";  // the userspace bus it hosts
   int priority = 60;                                            // below the loop's
+  int cpu = -1;                                                 // pin the script's thread
   double round_s = 22.0;
   bool log_steps = true;  // one line on stderr per scripted step
 };

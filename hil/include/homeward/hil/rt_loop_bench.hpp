@@ -21,10 +21,13 @@ struct RtLoopBenchOptions {
   double duration_s = 100.0;  // of steady state
   double warmup_s = 0.5;
   int priority = 80;
-  int cpu = -1;
+  int cpu = -1;     // the loop's CPU
+  int io_cpu = -1;  // the drivers' I/O threads and the scripted world's
   bool lock_memory = true;
   bool log_script = false;
   std::string can_path = "/tmp/homeward-rtbench-can.sock";
+  /// The loop writes its flight log here, as homeward-control does (empty: none).
+  std::string flight_log;
 };
 
 struct RtLoopBenchResult {
@@ -46,6 +49,7 @@ struct RtLoopBenchResult {
   /// the write(2) on the serial fd) and each thread's timed wake-up lateness.
   LatencyHistogram command_to_wire, autopilot_wakeup, gimbal_wakeup;
   bool autopilot_fifo = false, gimbal_fifo = false;
+  uint64_t log_written = 0, log_dropped = 0;
 };
 
 /// Runs the loop for warm-up plus duration; iceoryx's runtime must be initialised (RouDi up).

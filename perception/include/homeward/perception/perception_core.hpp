@@ -40,6 +40,7 @@ struct PerceptionConfig {
   // the frame's thread (the bench's deterministic lockstep mode).
   bool localization_thread = true;
   double checkpoint_period_s = 1.0;  // how often the return's progress is saved beside the map
+  std::string flight_log_dir;        // a ULog file per run goes here; empty: none
   // The windowed bundle adjustment of the learn phase (its own thread; with
   // localization_thread off, each window is finished before the next keyframe is added, so
   // that the lockstep bench stays deterministic). Its edges replace VO's in the map.
