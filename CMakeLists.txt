@@ -57,6 +57,7 @@ add_subdirectory(ipc)
 add_subdirectory(flightlog)
 add_subdirectory(drivers)
 add_subdirectory(control_rt)
+add_subdirectory(gcs)
 add_subdirectory(perception)
 add_subdirectory(hil)
 

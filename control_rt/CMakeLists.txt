@@ -12,8 +12,6 @@ add_library(homeward_control
   src/vehicle_state_builder.cpp
   src/ground_link.cpp
   src/signing_timestamp_file.cpp
-  src/ground_station.cpp
-  src/waypoint_file.cpp
   src/rt_loop.cpp
   src/control_loop_body.cpp
   src/control_log.cpp
@@ -36,5 +34,3 @@ add_executable(homeward-control tools/control_main.cpp)
 target_link_libraries(homeward-control PRIVATE homeward::control CLI11::CLI11 spdlog::spdlog
                                                homeward_warnings)
 
-add_executable(homeward-gcs tools/gcs_main.cpp)
-target_link_libraries(homeward-gcs PRIVATE homeward::control CLI11::CLI11 homeward_warnings)

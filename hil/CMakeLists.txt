@@ -48,7 +48,7 @@ add_library(homeward_hil_mission
 )
 add_library(homeward::hil_mission ALIAS homeward_hil_mission)
 target_link_libraries(homeward_hil_mission
-  PUBLIC homeward::hil_sim homeward::control homeward::perception
+  PUBLIC homeward::hil_sim homeward::control homeward::perception homeward::gcs
   PRIVATE opencv_imgproc opencv_imgcodecs homeward_warnings)
 
 add_executable(homeward-mission tools/mission_main.cpp)

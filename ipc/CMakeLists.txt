@@ -1,4 +1,12 @@
 # ipc: message types, iceoryx publisher/subscriber wrappers, the SPSC ring, RouDi handling.
+
+# The message types alone (fixed-size structs, header-only): for a tool that speaks of
+# homeward's messages without iceoryx (the ground station).
+add_library(homeward_ipc_messages INTERFACE)
+add_library(homeward::ipc_messages ALIAS homeward_ipc_messages)
+target_include_directories(homeward_ipc_messages INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(homeward_ipc_messages INTERFACE homeward::common)
+
 add_library(homeward_ipc
   src/runtime.cpp
   src/roudi_process.cpp

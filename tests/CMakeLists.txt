@@ -95,12 +95,16 @@ homeward_test(test_control
   SOURCES control/test_path_follower.cpp control/test_state_machine.cpp
     control/test_safety_monitor.cpp control/test_control_core.cpp control/test_ground_link.cpp
     control/test_mode_authority.cpp control/test_rt_readiness.cpp
-  LIBS homeward::control)
+  LIBS homeward::control homeward::gcs)
 target_compile_definitions(test_control PRIVATE HOMEWARD_CONFIG_DIR="${HOMEWARD_CONFIG_DIR}")
 
+homeward_test(test_gcs
+  SOURCES gcs/test_waypoint_file.cpp
+  LIBS homeward::gcs)
+
 homeward_test(test_gcs_tool
-  SOURCES control/test_gcs_tool.cpp
-  LIBS homeward::control homeward::drivers)
+  SOURCES gcs/test_gcs_tool.cpp
+  LIBS homeward::control homeward::gcs)
 target_compile_definitions(test_gcs_tool PRIVATE HOMEWARD_GCS_BIN="$<TARGET_FILE:homeward-gcs>")
 add_dependencies(test_gcs_tool homeward-gcs)
 
@@ -160,6 +164,12 @@ homeward_test(test_fault_matrix
   LIBS homeward::hil_mission
   PROPERTIES TIMEOUT 300)
 target_compile_definitions(test_fault_matrix PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The architecture's boundaries: the ground station apart from control, no product code
+# including tests/.
+add_test(NAME architecture_boundaries
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/architecture/check_boundaries.sh ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 
 # The deployment kit's systemd units, read by systemd itself.
 add_test(NAME deploy_units_verify

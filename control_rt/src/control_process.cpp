@@ -16,6 +16,7 @@
 #include "homeward/control_rt/vehicle_state_builder.hpp"
 #include "homeward/drivers/autopilot/autopilot_driver.hpp"
 #include "homeward/drivers/gimbal/gimbal_driver.hpp"
+#include "homeward/drivers/mavlink/signing_key_file.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
 #include "homeward/ipc/messages.hpp"
 #include "homeward/ipc/publisher.hpp"
@@ -58,8 +59,8 @@ std::unique_ptr<GroundLink> ControlProcess::open_ground(
   if (config_.ground.key_file.empty()) {
     return nullptr;
   }
-  auto ground =
-      std::make_unique<GroundLink>(config_.ground, read_key_file(config_.ground.key_file));
+  auto ground = std::make_unique<GroundLink>(
+      config_.ground, drivers::mavlink::read_signing_key_file(config_.ground.key_file));
   socket = std::make_unique<drivers::UdpSocket>(config_.ground.bind);
   if (!config_.ground.ground.empty()) {
     socket->set_peer(config_.ground.ground);

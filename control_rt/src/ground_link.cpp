@@ -12,13 +12,15 @@
 #include <stdexcept>
 
 #include "homeward/common/clock.hpp"
-#include "homeward/control_rt/ground_protocol.hpp"
 #include "homeward/control_rt/safety_monitor.hpp"
 #include "homeward/drivers/autopilot/telemetry_streams.hpp"
 #include "homeward/drivers/mavlink/constants.hpp"
+#include "homeward/drivers/mavlink/ground_protocol.hpp"
 #include "homeward/drivers/mavlink/messages.hpp"
 
 namespace homeward::control {
+
+namespace ground = drivers::mavlink::ground;
 
 namespace mav = drivers::mavlink;
 
@@ -39,26 +41,6 @@ void GroundLinkConfig::validate(const ConfigNode& n) const {
             "must be in (0, 10] (a telemetry radio carries about 2 kB/s)");
   n.require(heartbeat_rate_hz > 0.0 && heartbeat_rate_hz <= 5.0, "heartbeat_rate_hz",
             "must be in (0, 5]");
-}
-
-mav::SecretKey read_key_file(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) {
-    throw std::runtime_error(path + ": the ground link's key file cannot be read");
-  }
-  if ((st.st_mode & (S_IRWXG | S_IRWXO)) != 0) {
-    throw std::runtime_error(path + ": the key file is readable by others (mode " +
-                             std::to_string(st.st_mode & 0777) +
-                             " decimal); chmod 600 it before the link will start");
-  }
-  std::ifstream in(path);
-  std::string hex;
-  in >> hex;
-  mav::SecretKey key{};
-  if (!mav::parse_signing_key(hex, key)) {
-    throw std::runtime_error(path + ": not a signing key (64 hexadecimal digits expected)");
-  }
-  return key;
 }
 
 GroundLink::GroundLink(const GroundLinkConfig& config, const mav::SecretKey& key)

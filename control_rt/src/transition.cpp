@@ -2,24 +2,6 @@
 
 namespace homeward::control {
 
-const char* to_string(State state) {
-  switch (state) {
-    case State::kIdle:
-      return "IDLE";
-    case State::kLearn:
-      return "LEARN";
-    case State::kReturn:
-      return "RETURN";
-    case State::kHold:
-      return "HOLD";
-    case State::kHomeHover:
-      return "HOME_HOVER";
-    case State::kManual:
-      return "MANUAL";
-  }
-  return "?";
-}
-
 const char* to_string(Cause cause) {
   switch (cause) {
     case Cause::kNone:

@@ -22,6 +22,7 @@
 #include "homeward/control_rt/vehicle_state_builder.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/gimbal/gimbal_link.hpp"
+#include "homeward/drivers/mavlink/signing_key_file.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
 #include "homeward/flightlog/flight_recorder.hpp"
 #include "homeward/hil/bench.hpp"
@@ -128,7 +129,7 @@ MissionOutcome run_lockstep_mission(const Scenario& sc, const MissionOptions& op
   // homeward-control applies), the companion's GroundLink and the operator's GroundStation on
   // two UDP sockets on loopback.
   ScriptedOperator op(options.out_dir + "/ground.key");
-  control::GroundLink ground(cc.ground, control::read_key_file(op.key_path()));
+  control::GroundLink ground(cc.ground, drivers::mavlink::read_signing_key_file(op.key_path()));
   drivers::UdpSocket vehicle_socket("127.0.0.1:0");
   vehicle_socket.set_peer("127.0.0.1:" + std::to_string(op.port()));
   op.set_vehicle("127.0.0.1:" + std::to_string(vehicle_socket.local_port()));

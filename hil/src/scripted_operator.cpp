@@ -7,8 +7,9 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/control_rt/ground_link.hpp"
-#include "homeward/control_rt/ground_protocol.hpp"
-#include "homeward/control_rt/waypoint_file.hpp"
+#include "homeward/drivers/mavlink/ground_protocol.hpp"
+#include "homeward/drivers/mavlink/signing_key_file.hpp"
+#include "homeward/gcs/waypoint_file.hpp"
 
 namespace homeward::hil {
 
@@ -27,7 +28,7 @@ drivers::mavlink::SecretKey write_ground_key(const std::string& path) {
     out << hex << "\n";
   }
   fs::permissions(path, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
-  return control::read_key_file(path);
+  return drivers::mavlink::read_signing_key_file(path);
 }
 
 ScriptedOperator::ScriptedOperator(const std::string& key_path)
@@ -43,7 +44,7 @@ void ScriptedOperator::tick(int64_t t, bool link_down) {
       station_.on_bytes(in_.data(), n, t);
     }
   }
-  control::CommandResult ack;
+  gcs::CommandResult ack;
   while (station_.take_ack(ack)) {
     if (ack.result == 0) {  // MAV_RESULT_ACCEPTED
       ++accepted_commands_;
@@ -51,7 +52,7 @@ void ScriptedOperator::tick(int64_t t, bool link_down) {
       ++refused_commands_;
       std::printf("[%7.2f s] operator: command %u refused (MAV_RESULT %u)\n", ns_to_seconds(t),
                   static_cast<unsigned>(ack.command), static_cast<unsigned>(ack.result));
-      if (ack.command == control::ground::kCmdMissionStart && ack.result == 1) {
+      if (ack.command == drivers::mavlink::ground::kCmdMissionStart && ack.result == 1) {
         start_retry_ns_ = t + 2 * kNsPerSecond;  // TEMPORARILY_REJECTED: ask again shortly
       }
     }
@@ -82,8 +83,8 @@ void ScriptedOperator::say(ipc::CommandType command) {
 
 void ScriptedOperator::upload_route(const drivers::mission::Mission& route,
                                     const std::string& plan_path, int64_t t) {
-  control::write_waypoint_file(plan_path, route);
-  station_.upload_mission(control::read_waypoint_file(plan_path), t);
+  gcs::write_waypoint_file(plan_path, route);
+  station_.upload_mission(gcs::read_waypoint_file(plan_path), t);
 }
 
 bool ScriptedOperator::autopilot_accepted(int64_t t) {
@@ -93,7 +94,7 @@ bool ScriptedOperator::autopilot_accepted(int64_t t) {
     if (line.rfind("mission:", 0) == 0 || line.rfind("telemetry", 0) == 0) {
       std::printf("[%7.2f s] operator: %s\n", ns_to_seconds(t), line.c_str());
     }
-    accepted_ = accepted_ || line.rfind(control::ground::kMissionAcceptedText, 0) == 0;
+    accepted_ = accepted_ || line.rfind(drivers::mavlink::ground::kMissionAcceptedText, 0) == 0;
   }
   return accepted_;
 }

@@ -506,5 +506,20 @@ TEST(ControlConfig, TheShippedDefaultsLoadAndAMisspeltKeyIsRejected) {
   EXPECT_THROW(bad.reject_unknown_keys(), ConfigError);
 }
 
+// The companion's example (deploy/jetson/control.yaml) loads and validates: the loop on its
+// isolated core, the drivers' I/O threads beside it, below its priority.
+TEST(ControlConfig, TheJetsonExampleLoadsWithTheDriversOffTheLoopsCore) {
+  const auto c = load_control_config(HOMEWARD_CONFIG_DIR "/../deploy/jetson/control.yaml");
+  EXPECT_EQ(c.rt.cpu, 3);
+  EXPECT_EQ(c.autopilot.io_cpu, 2);
+  EXPECT_LT(c.autopilot.io_priority, c.rt.priority);
+  EXPECT_EQ(c.gimbal.bus, "socketcan:can0");
+  EXPECT_EQ(c.flight_log_dir, "/var/log/homeward");
+  const ConfigNode above = ConfigNode::parse("rt: {priority: 60}\n", "c.yaml");
+  ControlConfig cc;
+  cc.read(above);
+  EXPECT_THROW(cc.validate(above), ConfigError) << "the autopilot's I/O at 70 above a loop at 60";
+}
+
 }  // namespace
 }  // namespace homeward::control

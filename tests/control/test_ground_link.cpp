@@ -11,19 +11,24 @@
 #include "homeward/common/clock.hpp"
 #include "homeward/control_rt/control_core.hpp"
 #include "homeward/control_rt/ground_link.hpp"
-#include "homeward/control_rt/ground_protocol.hpp"
-#include "homeward/control_rt/ground_station.hpp"
 #include "homeward/control_rt/signing_timestamp_file.hpp"
-#include "homeward/control_rt/waypoint_file.hpp"
 #include "homeward/drivers/mavlink/constants.hpp"
+#include "homeward/drivers/mavlink/ground_protocol.hpp"
 #include "homeward/drivers/mavlink/messages.hpp"
+#include "homeward/drivers/mavlink/signing_key_file.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
+#include "homeward/gcs/ground_station.hpp"
 
 namespace homeward::control {
 namespace {
 
 namespace mav = drivers::mavlink;
+namespace ground = drivers::mavlink::ground;
 namespace fs = std::filesystem;
+// The operator's side, which the companion's link is tested against.
+using gcs::CommandResult;
+using gcs::GroundStation;
+using mav::read_signing_key_file;
 
 mav::SecretKey key_of(uint8_t seed) {
   mav::SecretKey k{};
@@ -294,11 +299,11 @@ TEST(GroundLink, RefusesAKeyFileOthersCanRead) {
   std::ofstream(p) << std::string(64, 'a') << "\n";
   fs::permissions(p, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read,
                   fs::perm_options::replace);
-  EXPECT_THROW(read_key_file(p.string()), std::runtime_error);
+  EXPECT_THROW(read_signing_key_file(p.string()), std::runtime_error);
   fs::permissions(p, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
-  EXPECT_NO_THROW(read_key_file(p.string()));
+  EXPECT_NO_THROW(read_signing_key_file(p.string()));
   std::ofstream(p) << "not-a-key\n";
-  EXPECT_THROW(read_key_file(p.string()), std::runtime_error);
+  EXPECT_THROW(read_signing_key_file(p.string()), std::runtime_error);
   fs::remove(p);
 }
 
@@ -405,43 +410,6 @@ TEST(GroundLink, AnUnsignedMissionUploadIsRejectedAndStartsNothing) {
   while (p.next(f)) {
     EXPECT_NE(f.msgid, mav::MissionRequestInt::kId);
   }
-}
-
-TEST(WaypointFile, RoundTripsAMissionThroughTheFileTheToolsRead) {
-  const std::string path = ::testing::TempDir() + "homeward_route.waypoints";
-  auto m = three_waypoints();
-  m.items[1].param1 = 2.5f;
-  write_waypoint_file(path, m);
-  std::ifstream in(path);
-  std::string first;
-  std::getline(in, first);
-  EXPECT_EQ(first, "QGC WPL 110");
-  const auto back = read_waypoint_file(path);
-  ASSERT_EQ(back.count, m.count) << "the home line is not a mission item";
-  for (int i = 0; i < m.count; ++i) {
-    EXPECT_EQ(back.items[i].x, m.items[i].x);
-    EXPECT_EQ(back.items[i].y, m.items[i].y);
-    EXPECT_FLOAT_EQ(back.items[i].z, m.items[i].z);
-    EXPECT_FLOAT_EQ(back.items[i].param1, m.items[i].param1);
-    EXPECT_EQ(back.items[i].frame, mav::kFrameGlobalRelativeAltInt);
-  }
-}
-
-TEST(WaypointFile, AMalformedLineIsReportedWithItsPathAndLine) {
-  const std::string path = ::testing::TempDir() + "homeward_bad.waypoints";
-  std::ofstream(path) << "QGC WPL 110\n"
-                      << "0\t1\t0\t16\t0\t0\t0\t0\t50.27\t-111.17\t0\t1\n"
-                      << "1\t0\t3\t16\t0\t0\t0\t0\t50.27\t-111.17\n";
-  try {
-    read_waypoint_file(path);
-    FAIL() << "accepted a line with 10 fields";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(path + ":3:"), std::string::npos) << e.what();
-  }
-  std::ofstream(path) << "not a mission\n";
-  EXPECT_THROW(read_waypoint_file(path), std::runtime_error);
-  std::ofstream(path) << "QGC WPL 110\n1\t0\t1\t16\t0\t0\t0\t0\t5\t5\t10\t1\n";
-  EXPECT_THROW(read_waypoint_file(path), std::runtime_error) << "a local (NED) frame";
 }
 
 }  // namespace

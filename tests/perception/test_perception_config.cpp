@@ -34,6 +34,13 @@ TEST(PerceptionConfig, TheShippedFileHoldsEveryKeyWithTheCodesDefaults) {
   EXPECT_EQ(shipped.size(), code.size());
 }
 
+TEST(PerceptionConfig, TheJetsonExampleLoads) {
+  const auto c =
+      load_config<PerceptionConfig>(HOMEWARD_SOURCE_DIR "/deploy/jetson/perception.yaml");
+  EXPECT_EQ(c.map_dir, "/var/lib/homeward/map");
+  EXPECT_EQ(c.flight_log_dir, "/var/log/homeward");
+}
+
 TEST(PerceptionConfig, AMisspeltOrInvalidKeyIsRefusedWithItsPath) {
   try {
     load_config<PerceptionConfig>("/dev/null");  // an empty file: every default

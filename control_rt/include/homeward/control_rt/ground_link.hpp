@@ -36,10 +36,6 @@ struct GroundLinkConfig {
   void validate(const ConfigNode& node) const;
 };
 
-/// Reads a signing key file; throws std::runtime_error naming the file when it is missing,
-/// malformed, or readable by anyone but its owner.
-drivers::mavlink::SecretKey read_key_file(const std::string& path);
-
 struct GroundLinkStats {
   uint64_t commands_accepted = 0;  // recognised and passed to control (whatever its verdict)
   uint64_t commands_unsupported = 0;

@@ -36,7 +36,7 @@ enum class Cause : uint16_t {
   kGimbalStatusStale,  // the gimbal's attitude Status stopped while its NodeStatus goes on
 };
 
-const char* to_string(State state);
+using ipc::to_string;  // a state's name (ipc/control_status.hpp): the one the ground station shows
 const char* to_string(Cause cause);
 
 struct Transition {

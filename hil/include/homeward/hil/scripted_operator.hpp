@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "homeward/control_rt/ground_station.hpp"
 #include "homeward/drivers/mission/mission_protocol.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
+#include "homeward/gcs/ground_station.hpp"
 #include "homeward/ipc/operator_command.hpp"
 
 namespace homeward::hil {
@@ -41,7 +41,7 @@ class ScriptedOperator {
   /// prints the mission lines as they come.
   bool autopilot_accepted(int64_t t);
 
-  const control::GroundStation& station() const { return station_; }
+  const gcs::GroundStation& station() const { return station_; }
   /// Commands the companion acknowledged as accepted, and refused.
   uint64_t commands_accepted() const { return accepted_commands_; }
   uint64_t commands_refused() const { return refused_commands_; }
@@ -49,7 +49,7 @@ class ScriptedOperator {
  private:
   std::string key_path_;
   drivers::mavlink::SecretKey key_;
-  control::GroundStation station_;
+  gcs::GroundStation station_;
   drivers::UdpSocket socket_;
   std::vector<uint8_t> out_;
   std::vector<uint8_t> in_;

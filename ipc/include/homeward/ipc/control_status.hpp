@@ -7,6 +7,25 @@ namespace homeward::ipc {
 
 enum class ControlState : uint8_t { kIdle = 0, kLearn, kReturn, kHold, kHomeHover, kManual };
 
+/// The state's name as the operator reads it (logs, the ground station, the reports).
+constexpr const char* to_string(ControlState state) {
+  switch (state) {
+    case ControlState::kIdle:
+      return "IDLE";
+    case ControlState::kLearn:
+      return "LEARN";
+    case ControlState::kReturn:
+      return "RETURN";
+    case ControlState::kHold:
+      return "HOLD";
+    case ControlState::kHomeHover:
+      return "HOME_HOVER";
+    case ControlState::kManual:
+      return "MANUAL";
+  }
+  return "?";
+}
+
 struct ControlStatus {
   // 2: capture_to_command_ms; 3: verdicts; 4: telemetry_missing
   static constexpr uint16_t kVersion = 5;

@@ -19,17 +19,17 @@
 #include <thread>
 
 #include "homeward/common/clock.hpp"
-#include "homeward/control_rt/ground_link.hpp"
-#include "homeward/control_rt/ground_protocol.hpp"
-#include "homeward/control_rt/ground_station.hpp"
-#include "homeward/control_rt/transition.hpp"
-#include "homeward/control_rt/waypoint_file.hpp"
+#include "homeward/drivers/mavlink/ground_protocol.hpp"
+#include "homeward/drivers/mavlink/signing_key_file.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
+#include "homeward/gcs/ground_station.hpp"
+#include "homeward/gcs/waypoint_file.hpp"
+#include "homeward/ipc/control_status.hpp"
 
 namespace {
 
-using homeward::control::GroundStation;
-using homeward::control::VehicleView;
+using homeward::gcs::GroundStation;
+using homeward::gcs::VehicleView;
 
 void pump(GroundStation& gs, homeward::drivers::UdpSocket& sock, int timeout_ms) {
   uint8_t buf[4096];
@@ -56,11 +56,11 @@ std::string link_word(const VehicleView& v) {
 }
 
 std::string status_json(const VehicleView& v) {
-  namespace g = homeward::control::ground;
+  namespace g = homeward::drivers::mavlink::ground;
   char buf[640];
   // Nothing heard: no state, rather than the IDLE a default view would claim.
   const std::string state =
-      v.heard ? std::string("\"") + homeward::control::to_string(v.state) + "\"" : "null";
+      v.heard ? std::string("\"") + homeward::ipc::to_string(v.state) + "\"" : "null";
   std::snprintf(buf, sizeof(buf),
                 "{\"heard\": %s, \"link\": \"%s\", \"state\": %s, \"phase\": %.0f, "
                 "\"localized\": %s, \"inliers\": %.0f, \"cross_track_m\": %.2f, "
@@ -82,10 +82,10 @@ constexpr int kRecentLines = 6;
 // that redrawing it in place leaves the prompt line below, and what the operator is typing on
 // it, as it is.
 void draw_status(const VehicleView& v, const std::string& vehicle, const std::string& note) {
-  namespace g = homeward::control::ground;
+  namespace g = homeward::drivers::mavlink::ground;
   std::printf("homeward-gcs  vehicle %s  %s\033[K\n\033[K\n", vehicle.c_str(),
               link_word(v).c_str());
-  std::printf("  state         %s\033[K\n", v.heard ? homeward::control::to_string(v.state) : "-");
+  std::printf("  state         %s\033[K\n", v.heard ? homeward::ipc::to_string(v.state) : "-");
   std::printf("  localized     %s (%.0f inliers)\033[K\n",
               value(v, g::kLocalized) > 0.5f ? "yes" : "no", value(v, g::kInliers));
   std::printf("  cross-track   %.2f m\033[K\n", value(v, g::kCrossTrack));
@@ -159,7 +159,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "with status: one JSON object");
   CLI11_PARSE(app, argc, argv);
   try {
-    GroundStation gs(homeward::control::read_key_file(key_file));
+    GroundStation gs(homeward::drivers::mavlink::read_signing_key_file(key_file));
     homeward::drivers::UdpSocket sock(bind);
     sock.set_peer(vehicle);
     std::vector<uint8_t> out;
@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
         const int64_t until = homeward::monotonic_now_ns() + 750'000'000;
         while (homeward::monotonic_now_ns() < until) {
           pump(gs, sock, 50);
-          homeward::control::CommandResult r;
+          homeward::gcs::CommandResult r;
           while (gs.take_ack(r)) {
             return r.result;
           }
@@ -203,7 +203,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "homeward-gcs: upload needs a waypoint file\n");
         return 2;
       }
-      const auto mission = homeward::control::read_waypoint_file(file);
+      const auto mission = homeward::gcs::read_waypoint_file(file);
       send_heartbeat();
       const std::size_t texts_before = gs.vehicle().texts.size();
       gs.upload_mission(mission, homeward::monotonic_now_ns());
@@ -235,7 +235,7 @@ int main(int argc, char** argv) {
         }
         const auto& texts = gs.vehicle().texts;
         for (std::size_t i = std::min(texts_before, texts.size()); i < texts.size(); ++i) {
-          namespace ground = homeward::control::ground;
+          namespace ground = homeward::drivers::mavlink::ground;
           const bool accepted = texts[i].rfind(ground::kMissionAcceptedText, 0) == 0;
           if (accepted || texts[i].rfind(ground::kMissionRefusedText, 0) == 0) {
             std::printf("%s\n", texts[i].c_str());

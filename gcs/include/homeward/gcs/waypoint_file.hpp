@@ -14,11 +14,11 @@
 
 #include "homeward/drivers/mission/mission_protocol.hpp"
 
-namespace homeward::control {
+namespace homeward::gcs {
 
 /// Reads a waypoint file. Throws std::runtime_error naming the file and line of any problem.
 drivers::mission::Mission read_waypoint_file(const std::string& path);
 /// Writes one (with a home line at the mission's first position, as the tools expect).
 void write_waypoint_file(const std::string& path, const drivers::mission::Mission& mission);
 
-}  // namespace homeward::control
+}  // namespace homeward::gcs

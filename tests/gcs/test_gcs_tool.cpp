@@ -16,8 +16,9 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/control_rt/ground_link.hpp"
-#include "homeward/control_rt/waypoint_file.hpp"
+#include "homeward/drivers/mavlink/signing_key_file.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
+#include "homeward/gcs/waypoint_file.hpp"
 
 namespace homeward::control {
 namespace {
@@ -52,7 +53,7 @@ struct Upload {
 
 // The companion's end in this process; the autopilot's verdict is `verdict`.
 Upload upload(const std::string& station_key, const std::string& companion_key, uint8_t verdict) {
-  GroundLink link(GroundLinkConfig{}, read_key_file(companion_key));
+  GroundLink link(GroundLinkConfig{}, drivers::mavlink::read_signing_key_file(companion_key));
   drivers::UdpSocket vehicle("127.0.0.1:0");
   const std::string address = "127.0.0.1:" + std::to_string(vehicle.local_port());
   const std::string route = write_route();
@@ -94,7 +95,7 @@ TEST(GcsTool, UploadExitsZeroOnceTheAutopilotAcceptedTheFilesMission) {
   const Upload r = upload(key, key, drivers::mission::kResultAccepted);
   EXPECT_EQ(r.exit_code, 0);
   ASSERT_TRUE(r.got_mission);
-  const auto expected = read_waypoint_file(write_route());
+  const auto expected = gcs::read_waypoint_file(write_route());
   ASSERT_EQ(r.mission.count, expected.count);
   EXPECT_EQ(r.mission.count, 4) << "the home line is not uploaded";
   for (int i = 0; i < expected.count; ++i) {
@@ -121,7 +122,7 @@ TEST(GcsTool, AStationWithAnotherKeyGetsNoAnswerAndUploadsNothing) {
 
 // `status --json` against a companion that signs with companion_key; returns what it printed.
 std::string status_json(const std::string& station_key, const std::string& companion_key) {
-  GroundLink link(GroundLinkConfig{}, read_key_file(companion_key));
+  GroundLink link(GroundLinkConfig{}, drivers::mavlink::read_signing_key_file(companion_key));
   drivers::UdpSocket vehicle("127.0.0.1:0");
   const std::string address = "127.0.0.1:" + std::to_string(vehicle.local_port());
   const std::string out_path = ::testing::TempDir() + "homeward_gcs_status.json";

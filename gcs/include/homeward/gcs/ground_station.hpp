@@ -15,7 +15,7 @@
 #include "homeward/ipc/control_status.hpp"
 #include "homeward/ipc/operator_command.hpp"
 
-namespace homeward::control {
+namespace homeward::gcs {
 
 struct VehicleView {
   bool heard = false;
@@ -72,4 +72,4 @@ class GroundStation {
   std::vector<uint8_t> replies_;
 };
 
-}  // namespace homeward::control
+}  // namespace homeward::gcs

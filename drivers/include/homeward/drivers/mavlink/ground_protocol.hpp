@@ -31,7 +31,7 @@
 
 #include <cstdint>
 
-namespace homeward::control::ground {
+namespace homeward::drivers::mavlink::ground {
 
 constexpr uint8_t kGroundLinkId = 0;     // ground -> companion signatures
 constexpr uint8_t kCompanionLinkId = 1;  // companion -> ground signatures
@@ -62,4 +62,4 @@ constexpr const char* kLinkRx = "hw_rx";        // ground frames accepted in the
 constexpr const char* kMissionAcceptedText = "mission: autopilot accepted";
 constexpr const char* kMissionRefusedText = "mission: autopilot refused it:";
 
-}  // namespace homeward::control::ground
+}  // namespace homeward::drivers::mavlink::ground

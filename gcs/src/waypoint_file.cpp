@@ -1,4 +1,4 @@
-#include "homeward/control_rt/waypoint_file.hpp"
+#include "homeward/gcs/waypoint_file.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -8,7 +8,7 @@
 
 #include "homeward/drivers/mavlink/constants.hpp"
 
-namespace homeward::control {
+namespace homeward::gcs {
 
 namespace dm = drivers::mission;
 namespace mav = drivers::mavlink;
@@ -120,4 +120,4 @@ void write_waypoint_file(const std::string& path, const dm::Mission& m) {
   }
 }
 
-}  // namespace homeward::control
+}  // namespace homeward::gcs

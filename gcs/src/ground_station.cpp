@@ -1,12 +1,14 @@
-#include "homeward/control_rt/ground_station.hpp"
+#include "homeward/gcs/ground_station.hpp"
 
 #include <cstring>
 
-#include "homeward/control_rt/ground_protocol.hpp"
 #include "homeward/drivers/mavlink/constants.hpp"
+#include "homeward/drivers/mavlink/ground_protocol.hpp"
 #include "homeward/drivers/mavlink/messages.hpp"
 
-namespace homeward::control {
+namespace homeward::gcs {
+
+namespace ground = drivers::mavlink::ground;
 
 namespace mav = drivers::mavlink;
 
@@ -139,4 +141,4 @@ std::optional<ipc::CommandType> GroundStation::parse_command(const std::string& 
   return std::nullopt;
 }
 
-}  // namespace homeward::control
+}  // namespace homeward::gcs
