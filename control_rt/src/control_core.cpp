@@ -372,18 +372,16 @@ bool ControlCore::build_follow_input(int64_t now_ns, FollowInput& in) const {
   return true;
 }
 
-void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
+void ControlCore::begin_cycle(const ControlInputs& in, ControlOutputs& out) {
   const int64_t now = in.now_ns;
   out.send_setpoint = false;
   out.send_gimbal = false;
   out.request_mode = false;
   out.transition_count = 0;
-  const double dt =
-      last_step_ns_ < 0 ? 1.0 / config_.rt.rate_hz : ns_to_seconds(now - last_step_ns_);
+  dt_s_ = last_step_ns_ < 0 ? 1.0 / config_.rt.rate_hz : ns_to_seconds(now - last_step_ns_);
   last_step_ns_ = now;
   ++cycles_;
   rt_ok_ = in.rt_granted || config_.rt.allow_non_rt;
-
   if (in.snapshot != nullptr && in.snapshot_new) {
     accept_snapshot(*in.snapshot, now);
     capture_to_command_ms_ = ns_to_seconds(now - in.snapshot->image_t_ns) * 1e3;
@@ -395,8 +393,12 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
       authority_.on_rejected();
     }
   }
+}
 
-  // Operator commands first: they are what a person asked for.
+// Operator commands first: they are what a person asked for. Then the pilot and the
+// autopilot, who always win over homeward.
+void ControlCore::take_commands(const ControlInputs& in, ControlOutputs& out) {
+  const int64_t now = in.now_ns;
   if (in.autopilot != nullptr) {
     reported_mode_ = in.autopilot->mode;  // what a request made this cycle switches from
     telemetry_missing_ = in.autopilot->telemetry_missing;
@@ -412,28 +414,32 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
         ipc::ControlStatus::Verdict{c.sequence, c.source, static_cast<uint8_t>(v), 0};
     ++verdict_count_;
   }
-  // Then the pilot and the autopilot, who always win over homeward.
   if (in.autopilot != nullptr) {
     watch_authority(*in.autopilot, now, out);
   }
+}
 
-  // GPS loss in the learn phase starts the return by itself.
-  if (in.autopilot != nullptr && machine_.learning()) {
-    if (!in.autopilot->gps_ok && in.autopilot->link_ok) {
-      if (gps_bad_since_ns_ < 0) {
-        gps_bad_since_ns_ = now;
-      }
-      if (now - gps_bad_since_ns_ >= seconds_to_ns(config_.mission.gps_loss_confirm_s)) {
-        transition(machine_.on_gps_lost(now), out);
-      }
-    } else {
-      gps_bad_since_ns_ = -1;
-    }
+// GPS loss in the learn phase starts the return by itself.
+void ControlCore::watch_gps(const ControlInputs& in, ControlOutputs& out) {
+  if (in.autopilot == nullptr || !machine_.learning()) {
+    return;
   }
+  const int64_t now = in.now_ns;
+  if (!in.autopilot->gps_ok && in.autopilot->link_ok) {
+    if (gps_bad_since_ns_ < 0) {
+      gps_bad_since_ns_ = now;
+    }
+    if (now - gps_bad_since_ns_ >= seconds_to_ns(config_.mission.gps_loss_confirm_s)) {
+      transition(machine_.on_gps_lost(now), out);
+    }
+  } else {
+    gps_bad_since_ns_ = -1;
+  }
+}
 
-  // Safety.
+SafetyInputs ControlCore::safety_inputs(const ControlInputs& in) const {
   SafetyInputs si;
-  si.now_ns = now;
+  si.now_ns = in.now_ns;
   si.vision_required = vision_state(machine_.state(), machine_.resume_state());
   si.snapshot_seen = snapshot_seen_ || si.vision_required;
   si.snapshot_ns = snapshot_ns_;
@@ -461,12 +467,12 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   si.mode_sent_ns = mode_sent_ns_;
   si.mode_rejected = mode_rejected_;
   si.telemetry_missing = in.autopilot != nullptr ? in.autopilot->telemetry_missing : 0;
-  const SafetyVerdict verdict = monitor_.evaluate(si);
-  transition(machine_.on_safety(verdict, now), out);
+  return si;
+}
 
-  // Arrival at the start of the route.
-  FollowInput fin;
-  const bool have_path = snapshot_.phase != ipc::Phase::kLearn && build_follow_input(now, fin);
+// Arrival at the start of the route.
+void ControlCore::watch_arrival(int64_t now, bool have_path, const FollowInput& fin,
+                                ControlOutputs& out) {
   if (machine_.state() == State::kReturn && have_path && localization_good_ &&
       fin.window_count <= 1 &&
       std::max(0.0, fin.distance_to_start_m) +
@@ -474,15 +480,19 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
           config_.mission.arrival_radius_m) {
     transition(machine_.on_arrived_home(now), out);
   }
+}
 
-  // Commands for the state we are in.
+// The commands for the state the vehicle is in: follow the route, hover over its start, hold.
+void ControlCore::command(const ControlInputs& in, bool have_path, FollowInput& fin,
+                          ControlOutputs& out) {
+  const int64_t now = in.now_ns;
   const double body_roll = in.autopilot != nullptr ? in.autopilot->roll_rad : 0.0;
   const double body_pitch = in.autopilot != nullptr ? in.autopilot->pitch_rad : 0.0;
   const State state = machine_.state();
   out.follow = FollowOutput{};
   const bool on_vision_path = state == State::kReturn || state == State::kHomeHover;
   fin.yaw_enu_rad = in.autopilot != nullptr ? in.autopilot->yaw_rad : 0.0;
-  fin.dt_s = on_vision_path ? dt : 0.0;  // HOLD freezes the integral, other states forget it
+  fin.dt_s = on_vision_path ? dt_s_ : 0.0;  // HOLD freezes the integral, other states forget it
   if (!on_vision_path && state != State::kHold) {
     follower_.reset();
   }
@@ -499,7 +509,7 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
     out.setpoint = setpoint_of(now, out.follow);
     const GimbalOutput g = gimbal_controller_.step(ipc::from_msg(snapshot_.T_leaf_trunk),
                                                    ipc::from_msg(snapshot_.T_sensor_vehicle_leaf),
-                                                   body_roll, body_pitch, dt);
+                                                   body_roll, body_pitch, dt_s_);
     out.send_gimbal = true;
     out.gimbal = drivers::GimbalCommand{now, g.joints.roll, g.joints.pitch, g.joints.yaw};
   } else if (state == State::kHold && machine_.resume_state() != State::kLearn) {
@@ -508,15 +518,19 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
     out.send_setpoint = true;  // no snapshot yet: hover while the first one comes
     out.setpoint = drivers::AttitudeSetpoint{now, 0.0, 0.0, 0.0, 0.0};
   }
+}
 
+void ControlCore::fill_status(const ControlInputs& in, const SafetyVerdict& verdict,
+                              uint8_t telemetry_missing, ControlOutputs& out) const {
+  const int64_t now = in.now_ns;
   auto& st = out.status;
   st.version = ipc::ControlStatus::kVersion;
-  st.state = state;
+  st.state = machine_.state();
   st.previous_state = last_transition_.from;
   st.last_transition_cause = static_cast<uint16_t>(last_transition_.cause);
   st.last_transition_t_ns = last_transition_.t_ns;
   st.safety_flags = verdict.flags;
-  st.telemetry_missing = si.telemetry_missing;
+  st.telemetry_missing = telemetry_missing;
   st.rt_granted = in.rt_granted ? 1 : 0;
   st.t_ns = now;
   st.cross_track_m = out.follow.cross_track_m;
@@ -534,6 +548,21 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
     st.verdicts[i] = verdicts_[i];
   }
   st.verdict_count = verdict_count_;
+}
+
+void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
+  begin_cycle(in, out);
+  take_commands(in, out);
+  watch_gps(in, out);
+  const SafetyInputs si = safety_inputs(in);
+  const SafetyVerdict verdict = monitor_.evaluate(si);
+  transition(machine_.on_safety(verdict, in.now_ns), out);
+  FollowInput fin;
+  const bool have_path =
+      snapshot_.phase != ipc::Phase::kLearn && build_follow_input(in.now_ns, fin);
+  watch_arrival(in.now_ns, have_path, fin, out);
+  command(in, have_path, fin, out);
+  fill_status(in, verdict, si.telemetry_missing, out);
 }
 
 }  // namespace homeward::control

@@ -78,6 +78,15 @@ class ControlCore {
   bool snapshot_fresh(int64_t now_ns) const;
   void set_hold_target(int64_t now_ns);
   void hold(int64_t now_ns, bool have_path, FollowInput& fin, ControlOutputs& out);
+  // step()'s parts, in order.
+  void begin_cycle(const ControlInputs& in, ControlOutputs& out);
+  void take_commands(const ControlInputs& in, ControlOutputs& out);
+  void watch_gps(const ControlInputs& in, ControlOutputs& out);
+  SafetyInputs safety_inputs(const ControlInputs& in) const;
+  void watch_arrival(int64_t now_ns, bool have_path, const FollowInput& fin, ControlOutputs& out);
+  void command(const ControlInputs& in, bool have_path, FollowInput& fin, ControlOutputs& out);
+  void fill_status(const ControlInputs& in, const SafetyVerdict& verdict, uint8_t telemetry_missing,
+                   ControlOutputs& out) const;
 
   ControlConfig config_;
   ModeAuthority authority_;
@@ -85,6 +94,7 @@ class ControlCore {
   uint8_t telemetry_missing_ = 0;   // the autopilot messages below their rate, this cycle
   bool autopilot_link_ok_ = false;  // the autopilot's heartbeat heard within its timeout
   bool rt_ok_ = true;               // the loop is real time, or rt.allow_non_rt
+  double dt_s_ = 0.0;               // this cycle's step
   uint32_t mode_requests_ = 0;
   // HOLD's target: the point where the vehicle was when HOLD began, in the sensor frame of
   // the trunk it was then (re-expressed whenever the trunk moves on, accept_snapshot()).
