@@ -27,6 +27,9 @@ target_link_libraries(homeward_control
 # The interposed allocator that counts heap allocations, for the tests and the benchmark only.
 add_library(homeward_alloc_counter STATIC src/alloc_counter.cpp)
 target_include_directories(homeward_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+if(HOMEWARD_SANITIZE)
+  target_compile_definitions(homeward_alloc_counter PRIVATE HOMEWARD_NO_ALLOC_INTERPOSE)
+endif()
 target_sources(homeward_control PRIVATE src/control_process.cpp)
 target_link_libraries(homeward_control PRIVATE spdlog::spdlog)
 

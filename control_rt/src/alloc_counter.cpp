@@ -36,9 +36,16 @@ uint64_t end() {
   t_counting = false;
   return t_count;
 }
+#ifdef HOMEWARD_NO_ALLOC_INTERPOSE
+bool active() { return false; }
+#else
 bool active() { return true; }
+#endif
 }  // namespace homeward::control::alloc_counter
 
+// A sanitizer build brings its own allocator (ThreadSanitizer intercepts malloc itself):
+// nothing is interposed there, and active() says so.
+#ifndef HOMEWARD_NO_ALLOC_INTERPOSE
 extern "C" {
 void* malloc(std::size_t n) {
   count();
@@ -102,3 +109,4 @@ void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+#endif  // HOMEWARD_NO_ALLOC_INTERPOSE

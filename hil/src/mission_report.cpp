@@ -221,25 +221,11 @@ std::string fault_json(const FaultRecord& f) {
   return j.str();
 }
 
-std::string write_report(const Scenario& sc, const MissionRecord& r,
-                         const std::vector<Container>& containers, const std::string& dir,
-                         bool& pass) {
-  const CrossTrack xt = cross_track(r, sc.return_altitude_offset_m);
-  const Stats ct = stats_of(xt.error_m);
-  const CornerSplit split = split_at_corners(xt, r, sc.route_with_home());
-  int localized = 0;
-  std::vector<double> inliers;
-  for (const auto& k : r.keyframes) {
-    localized += k.localized ? 1 : 0;
-    inliers.push_back(k.inliers);
-  }
-  const double success =
-      r.keyframes.empty() ? 0.0 : static_cast<double>(localized) / r.keyframes.size();
-  const Stats in = stats_of(inliers);
-  const Stats pf = stats_of(r.perception_frame_ms);
-  const Stats age = stats_of(r.snapshot_age_ms);
-  const Stats e2e = stats_of(r.capture_to_command_ms);
+namespace {
 
+// The scenario's pass criteria against the run: empty when it passed.
+std::vector<std::string> failed_criteria(const Scenario& sc, const MissionRecord& r,
+                                         const Stats& ct, double success) {
   std::vector<std::string> failures;
   if (r.result != "home") {
     failures.push_back("result is " + r.result + ", not home");
@@ -260,10 +246,11 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
     failures.push_back("localization success " + num(success) + " < " +
                        num(sc.pass.min_localization_rate));
   }
-  pass = failures.empty();
+  return failures;
+}
 
-  std::ostringstream j;
-  j << "{\n";
+void scenario_json(std::ostream& j, const Scenario& sc, const MissionRecord& r, bool pass,
+                   const std::vector<std::string>& failures) {
   j << "  \"scenario\": " << json_string(sc.name) << ",\n";
   j << "  \"mode\": " << json_string(r.mode) << ",\n";
   j << "  \"result\": " << json_string(r.result) << ",\n";
@@ -283,6 +270,15 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
   j << "  \"world\": {\"kind\": " << json_string(sc.world.kind)
     << ", \"learn_lighting\": " << lighting_json(sc.learn_lighting)
     << ", \"return_lighting\": " << lighting_json(sc.return_lighting) << "},\n";
+}
+
+void return_json(std::ostream& j, const MissionRecord& r, const Stats& ct, const CornerSplit& split,
+                 int localized, double success) {
+  std::vector<double> inliers;
+  for (const auto& k : r.keyframes) {
+    inliers.push_back(k.inliers);
+  }
+  const Stats in = stats_of(inliers);
   j << "  \"return\": {\"cross_track_m\": {\"rms\": " << num(ct.rms) << ", \"p95\": " << num(ct.p95)
     << ", \"max\": " << num(ct.max) << ", \"samples\": " << ct.count
     << "}, \"cross_track_corner_max_m\": " << num(split.corners.max)
@@ -300,6 +296,12 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
     << ", \"commands_accepted\": " << r.ground_commands
     << ", \"frames_rejected\": " << r.ground_rejected << "},\n";
   j << "  \"vo\": {\"frames\": " << r.vo_frames << ", \"failures\": " << r.vo_failures << "},\n";
+}
+
+void timing_json(std::ostream& j, const MissionRecord& r) {
+  const Stats pf = stats_of(r.perception_frame_ms);
+  const Stats age = stats_of(r.snapshot_age_ms);
+  const Stats e2e = stats_of(r.capture_to_command_ms);
   j << "  \"timing\": {\"perception_frame_ms\": {\"p50\": " << num(pf.p50)
     << ", \"p99\": " << num(pf.p99) << "}, \"snapshot_age_ms\": {\"p50\": " << num(age.p50)
     << ", \"p99\": " << num(age.p99) << "}, \"capture_to_command_ms\": {\"p50\": " << num(e2e.p50)
@@ -331,6 +333,9 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
         : *r.control_rt_granted ? "true"
                                 : "false");
   j << "},\n";
+}
+
+void safety_json(std::ostream& j, const Scenario& sc, const MissionRecord& r) {
   j << "  \"safety\": {\"transitions\": [";
   for (std::size_t i = 0; i < r.transitions.size(); ++i) {
     const auto& t = r.transitions[i];
@@ -348,14 +353,13 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
   j << "],\n";
   j << "  \"faults\": [";
   for (std::size_t i = 0; i < r.faults.size(); ++i) {
-    const auto& f = r.faults[i];
-    j << (i ? ",\n    " : "\n    ") << fault_json(f);
+    j << (i ? ",\n    " : "\n    ") << fault_json(r.faults[i]);
   }
-  j << "]\n}\n";
-  const std::string text = j.str();
-  std::ofstream(dir + "/report.json") << text;
+  j << "]\n";
+}
 
-  std::ofstream csv(dir + "/trajectory.csv");
+void write_trajectory_csv(const MissionRecord& r, const std::string& path) {
+  std::ofstream csv(path);
   csv << "t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,trunk,leaf_x_m,leaf_y_m,leaf_z_m,leaf_qw,"
          "leaf_qx,leaf_qy,leaf_qz,localized,cmd_roll_rad,cmd_pitch_rad,cmd_yaw_rate_rad_s,"
          "cmd_climb_mps,gimbal_roll_rad,gimbal_pitch_rad,gimbal_yaw_rad,cross_track_est_m,"
@@ -374,6 +378,35 @@ std::string write_report(const Scenario& sc, const MissionRecord& r,
                   t.state.c_str(), t.autopilot_mode.c_str());
     csv << line;
   }
+}
+
+}  // namespace
+
+std::string write_report(const Scenario& sc, const MissionRecord& r,
+                         const std::vector<Container>& containers, const std::string& dir,
+                         bool& pass) {
+  const CrossTrack xt = cross_track(r, sc.return_altitude_offset_m);
+  const Stats ct = stats_of(xt.error_m);
+  const CornerSplit split = split_at_corners(xt, r, sc.route_with_home());
+  int localized = 0;
+  for (const auto& k : r.keyframes) {
+    localized += k.localized ? 1 : 0;
+  }
+  const double success =
+      r.keyframes.empty() ? 0.0 : static_cast<double>(localized) / r.keyframes.size();
+  const std::vector<std::string> failures = failed_criteria(sc, r, ct, success);
+  pass = failures.empty();
+
+  std::ostringstream j;
+  j << "{\n";
+  scenario_json(j, sc, r, pass, failures);
+  return_json(j, r, ct, split, localized, success);
+  timing_json(j, r);
+  safety_json(j, sc, r);
+  j << "}\n";
+  const std::string text = j.str();
+  std::ofstream(dir + "/report.json") << text;
+  write_trajectory_csv(r, dir + "/trajectory.csv");
   write_mission_plots(r, xt, containers, dir);
   return text;
 }

@@ -20,6 +20,9 @@ namespace {
 class RtLoop : public test::RoudiTest {};
 
 TEST_F(RtLoop, TheCounterCountsThisThreadsAllocations) {
+  if (!control::alloc_counter::active()) {
+    GTEST_SKIP() << "a sanitizer build: the allocator is the sanitizer's, nothing is counted";
+  }
   control::alloc_counter::begin();
   auto p = std::make_unique<int>(3);
   void* q = std::malloc(16);
@@ -42,7 +45,9 @@ TEST_F(RtLoop, NoAllocationThroughEveryStateAndFaultPathOfTheRealBody) {
   config.rt.allow_non_rt = true;  // without the privilege the loop would rightly refuse to fly
   const RtLoopBenchResult r = run_rt_loop_bench(options, config);
   EXPECT_EQ(r.cycles, 11500u);
-  EXPECT_EQ(r.allocations, 0u);
+  if (control::alloc_counter::active()) {
+    EXPECT_EQ(r.allocations, 0u);
+  }
   EXPECT_EQ(r.transitions_dropped, 0u);
   EXPECT_EQ(r.log_dropped, 0u);
   EXPECT_GT(r.log_written, r.cycles) << "a record every cycle, and the snapshots and transitions";
