@@ -76,11 +76,6 @@ drivers::AttitudeSetpoint setpoint_of(int64_t now_ns, const FollowOutput& f) {
                                    f.climb_rate_mps};
 }
 
-bool vision_state(State s, State resume) {
-  return s == State::kReturn || s == State::kHomeHover ||
-         (s == State::kHold && resume != State::kLearn);
-}
-
 }  // namespace
 
 ControlCore::ControlCore(const ControlConfig& config)
@@ -325,7 +320,8 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
   if (s.vo_ok) {
     last_vo_ok_image_ns_ = s.image_t_ns;
   }
-  if (s.phase == ipc::Phase::kLearn && vision_state(machine_.state(), machine_.resume_state())) {
+  if (s.phase == ipc::Phase::kLearn &&
+      ipc::flying_on_vision(machine_.state(), machine_.resume_state())) {
     // The return has begun but perception still maps: it goes on until the autopilot hands
     // over (perception_core.cpp), so that the route ends where the vehicle is. Not a
     // localization failure: the watchdog waits, and the loop hovers meanwhile.
@@ -440,7 +436,7 @@ void ControlCore::watch_gps(const ControlInputs& in, ControlOutputs& out) {
 SafetyInputs ControlCore::safety_inputs(const ControlInputs& in) const {
   SafetyInputs si;
   si.now_ns = in.now_ns;
-  si.vision_required = vision_state(machine_.state(), machine_.resume_state());
+  si.vision_required = ipc::flying_on_vision(machine_.state(), machine_.resume_state());
   si.snapshot_seen = snapshot_seen_ || si.vision_required;
   si.snapshot_ns = snapshot_ns_;
   si.snapshot_invalid = snapshot_invalid_;
@@ -527,6 +523,7 @@ void ControlCore::fill_status(const ControlInputs& in, const SafetyVerdict& verd
   st.version = ipc::ControlStatus::kVersion;
   st.state = machine_.state();
   st.previous_state = last_transition_.from;
+  st.resume_state = machine_.resume_state();
   st.last_transition_cause = static_cast<uint16_t>(last_transition_.cause);
   st.last_transition_t_ns = last_transition_.t_ns;
   st.safety_flags = verdict.flags;

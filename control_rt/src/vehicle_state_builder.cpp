@@ -42,6 +42,7 @@ ipc::VehicleState make_vehicle_state(const ipc::ControlStatus& status,
   v.gimbal_ok = gimbal.online && gimbal.status_fresh;
   v.position_valid = a.gps_ok;
   v.control_state = status.state;
+  v.resume_state = status.resume_state;
   const GimbalJoints joints{gimbal.roll_rad, gimbal.pitch_rad, gimbal.yaw_rad};
   v.gimbal_joint_rad[0] = joints.roll;
   v.gimbal_joint_rad[1] = joints.pitch;

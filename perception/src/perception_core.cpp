@@ -40,15 +40,6 @@ void PerceptionConfig::validate(const ConfigNode& n) const {
   refinement.validate(n.section("refinement"));
 }
 
-namespace {
-
-bool return_state(ipc::ControlState s) {
-  return s == ipc::ControlState::kReturn || s == ipc::ControlState::kHold ||
-         s == ipc::ControlState::kHomeHover;
-}
-
-}  // namespace
-
 PerceptionCore::PerceptionCore(const PerceptionConfig& config)
     : config_(config), vo_(config.vo), learn_memory_(graph_, config.map_dir) {}
 
@@ -72,7 +63,7 @@ void PerceptionCore::on_vehicle_state(const ipc::VehicleState& state) {
     // Learning already when this process first hears of the vehicle: it was restarted in the
     // middle of the route, and the map on disk is this route's.
     begin_learn(!saw_other_state_);
-  } else if (return_state(state.control_state) &&
+  } else if (ipc::flying_on_vision(state.control_state, state.resume_state) &&
              (phase_ != ipc::Phase::kLearn ||
               state.autopilot_mode == ipc::AutopilotMode::kOffboard)) {
     // A return that begins mid-route (GPS lost at speed) drifts on until homeward has the

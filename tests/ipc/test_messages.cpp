@@ -50,5 +50,20 @@ TEST(Messages, EveryMessageStartsWithItsVersion) {
   EXPECT_LT(sizeof(ipc::LocalizationSnapshot), 16384u - 64u) << "must fit RouDi's 16 KiB pool";
 }
 
+// One notion, shared by control (its snapshot watchdog) and perception (map or localize):
+// flying on vision is the return, the hover over home, and a HOLD that goes back to either; a
+// HOLD in the learn phase is the autopilot's loiter under GPS.
+TEST(Messages, FlyingOnVisionIsTheReturnsStatesAndAHoldThatResumesThem) {
+  using S = ipc::ControlState;
+  EXPECT_TRUE(ipc::flying_on_vision(S::kReturn, S::kReturn));
+  EXPECT_TRUE(ipc::flying_on_vision(S::kHomeHover, S::kReturn));
+  EXPECT_TRUE(ipc::flying_on_vision(S::kHold, S::kReturn));
+  EXPECT_TRUE(ipc::flying_on_vision(S::kHold, S::kHomeHover));
+  EXPECT_FALSE(ipc::flying_on_vision(S::kHold, S::kLearn));
+  for (S s : {S::kIdle, S::kLearn, S::kManual}) {
+    EXPECT_FALSE(ipc::flying_on_vision(s, S::kReturn)) << ipc::to_string(s);
+  }
+}
+
 }  // namespace
 }  // namespace homeward

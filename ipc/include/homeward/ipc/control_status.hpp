@@ -26,9 +26,19 @@ constexpr const char* to_string(ControlState state) {
   return "?";
 }
 
+/// Flying on vision: the states in which the route is followed, or hovered over, by the
+/// localization chain alone (RETURN, HOME_HOVER, and a HOLD that will resume one of them). In
+/// them control judges the snapshots (stale, lost, weak: HOLD, then MANUAL), and perception
+/// localizes against the map instead of building it. A HOLD that resumes LEARN is the
+/// autopilot's own loiter under GPS.
+constexpr bool flying_on_vision(ControlState state, ControlState resume) {
+  return state == ControlState::kReturn || state == ControlState::kHomeHover ||
+         (state == ControlState::kHold && resume != ControlState::kLearn);
+}
+
 struct ControlStatus {
   // 2: capture_to_command_ms; 3: verdicts; 4: telemetry_missing
-  static constexpr uint16_t kVersion = 5;
+  static constexpr uint16_t kVersion = 6;
   static constexpr uint32_t kVerdicts = 4;
 
   /// Control's verdict on one operator command (ipc::CommandVerdict), by the command's source
@@ -43,8 +53,9 @@ struct ControlStatus {
   uint16_t version = kVersion;
   ControlState state = ControlState::kIdle;
   ControlState previous_state = ControlState::kIdle;
-  uint16_t last_transition_cause = 0;  // control_rt's TransitionCause
-  uint16_t reserved = 0;
+  uint16_t last_transition_cause = 0;                 // control_rt's TransitionCause
+  ControlState resume_state = ControlState::kReturn;  // the state a HOLD goes back to
+  uint8_t reserved = 0;
   uint32_t safety_flags = 0;  // control_rt's SafetyFlag bits
   int64_t t_ns = 0;
   int64_t last_transition_t_ns = 0;

@@ -21,7 +21,7 @@ enum class AutopilotMode : uint8_t {
 };
 
 struct VehicleState {
-  static constexpr uint16_t kVersion = 1;
+  static constexpr uint16_t kVersion = 2;
 
   uint16_t version = kVersion;
   AutopilotMode autopilot_mode = AutopilotMode::kUnknown;
@@ -31,9 +31,10 @@ struct VehicleState {
   uint8_t gps_fix_type = 0;  // as GPS_RAW_INT.fix_type (0-1 no fix, 3 3D, 6 RTK fixed)
   uint8_t gps_satellites = 0;
   bool gimbal_ok = false;
-  bool position_valid = false;                       // position_local_m is trustworthy (GPS-aided)
-  ControlState control_state = ControlState::kIdle;  // the mission phase, control's authority
-  uint8_t reserved[5] = {};
+  bool position_valid = false;                        // position_local_m is trustworthy (GPS-aided)
+  ControlState control_state = ControlState::kIdle;   // the mission phase, control's authority
+  ControlState resume_state = ControlState::kReturn;  // what a HOLD goes back to
+  uint8_t reserved[4] = {};
   int64_t t_ns = 0;
   // Gimbal joints (roll, pitch, yaw), radians, and the camera mount they give. `vehicle` is the
   // level heading frame (camera_mount.hpp): T_sensor_vehicle includes the body's roll and pitch.
