@@ -85,15 +85,12 @@ int ControlProcess::run(const std::atomic<bool>& stop) {
     gimbal->start();
   }
   ControlLoopBody body(config_, autopilot, gimbal.get());
-  std::unique_ptr<flightlog::FlightRecorder> recorder;
+  const auto recorder = flightlog::FlightRecorder::start_in(
+      config_.flight_log_dir, "homeward-control", ControlLog::topics());
   std::unique_ptr<ControlLog> log;
-  if (!config_.flight_log_dir.empty()) {
-    recorder = std::make_unique<flightlog::FlightRecorder>(
-        config_.flight_log_dir, "homeward-control", ControlLog::topics(),
-        static_cast<uint64_t>(monotonic_now_ns() / 1000));
+  if (recorder) {
     log = std::make_unique<ControlLog>(*recorder);
     body.set_log(log.get());
-    recorder->start();
     spdlog::info("control: flight log {}", recorder->path());
   }
   RtLoop loop(loop_options(), body);

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "homeward/common/clock.hpp"
 #include "homeward/flightlog/ulog_writer.hpp"
 
 namespace homeward::flightlog {
@@ -41,6 +42,18 @@ FlightRecorder::FlightRecorder(const std::string& path_or_dir, const std::string
     writer_->add_subscription(static_cast<uint16_t>(i), topics[i].name);
   }
   writer_->flush();
+}
+
+std::unique_ptr<FlightRecorder> FlightRecorder::start_in(const std::string& dir,
+                                                         const std::string& process,
+                                                         const std::vector<Topic>& topics) {
+  if (dir.empty()) {
+    return nullptr;
+  }
+  auto r = std::make_unique<FlightRecorder>(dir, process, topics,
+                                            static_cast<uint64_t>(monotonic_now_ns() / 1000));
+  r->start();
+  return r;
 }
 
 FlightRecorder::~FlightRecorder() { stop(); }

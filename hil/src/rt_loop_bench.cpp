@@ -126,15 +126,12 @@ RtLoopBenchResult run_rt_loop_bench(const RtLoopBenchOptions& options,
 
   RtLoopBenchResult r;
   control::ControlLoopBody body(config, autopilot, &gimbal);
-  std::unique_ptr<flightlog::FlightRecorder> recorder;
+  const auto recorder = flightlog::FlightRecorder::start_in(options.flight_log, "homeward-rtbench",
+                                                            control::ControlLog::topics());
   std::unique_ptr<control::ControlLog> log;
-  if (!options.flight_log.empty()) {
-    recorder = std::make_unique<flightlog::FlightRecorder>(
-        options.flight_log, "homeward-rtbench", control::ControlLog::topics(),
-        static_cast<uint64_t>(monotonic_now_ns() / 1000));
+  if (recorder) {
     log = std::make_unique<control::ControlLog>(*recorder);
     body.set_log(log.get());
-    recorder->start();
   }
   MeasuredBody measured(body, r);
   control::RtLoopOptions loop_options;

@@ -24,14 +24,11 @@ int PerceptionProcess::run(const std::atomic<bool>& stop) {
   ipc::Publisher<ipc::LocalizationSnapshot> snapshots(ipc::topics::kLocalizationSnapshot);
   ipc::DataWaiter<ipc::StereoFrame> waiter(frames);
   PerceptionCore core(config_);
-  std::unique_ptr<flightlog::FlightRecorder> recorder;
+  const auto recorder = flightlog::FlightRecorder::start_in(
+      config_.flight_log_dir, "homeward-perception", PerceptionLog::topics());
   std::unique_ptr<PerceptionLog> log;
-  if (!config_.flight_log_dir.empty()) {
-    recorder = std::make_unique<flightlog::FlightRecorder>(
-        config_.flight_log_dir, "homeward-perception", PerceptionLog::topics(),
-        static_cast<uint64_t>(monotonic_now_ns() / 1000));
+  if (recorder) {
     log = std::make_unique<PerceptionLog>(*recorder);
-    recorder->start();
     spdlog::info("perception: flight log {}", recorder->path());
   }
 

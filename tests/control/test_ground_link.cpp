@@ -3,7 +3,9 @@
 // too fat for a telemetry radio, or a key file anyone can read.
 
 #include <gtest/gtest.h>
+
 #include <sys/stat.h>
+#include "../gcs/route_fixture.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -338,17 +340,7 @@ TEST(GroundLink, WorksOverRealUdpSockets) {
   EXPECT_TRUE(gs.take_ack(r));
 }
 
-drivers::mission::Mission three_waypoints() {
-  drivers::mission::Mission m;
-  for (int i = 0; i < 3; ++i) {
-    auto& it = m.items[m.count++];
-    it.command = drivers::mission::kCmdNavWaypoint;
-    it.x = 502717000 + 900 * i;
-    it.y = -1111760000 + 1400 * i;
-    it.z = 12.0f;
-  }
-  return m;
-}
+using test::three_waypoints;
 
 // The operator's upload reaches the companion whole, and what the autopilot then made of it
 // comes back to the operator as a status line.

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "route_fixture.hpp"
+
 #include <filesystem>
 #include <fstream>
 
@@ -13,17 +15,7 @@ namespace {
 
 namespace mav = drivers::mavlink;
 
-drivers::mission::Mission three_waypoints() {
-  drivers::mission::Mission m;
-  for (int i = 0; i < 3; ++i) {
-    auto& it = m.items[m.count++];
-    it.command = drivers::mission::kCmdNavWaypoint;
-    it.x = 502717000 + 900 * i;
-    it.y = -1111760000 + 1400 * i;
-    it.z = 12.0f;
-  }
-  return m;
-}
+using test::three_waypoints;
 
 TEST(WaypointFile, RoundTripsAMissionThroughTheFileTheToolsRead) {
   const std::string path = ::testing::TempDir() + "homeward_route.waypoints";

@@ -40,6 +40,11 @@ class FlightRecorder {
   /// as above) or a path ending in ".ulg". Throws std::runtime_error naming the path.
   FlightRecorder(const std::string& path_or_dir, const std::string& process,
                  const std::vector<Topic>& topics, uint64_t start_us);
+  /// A process's flight log: none when dir is empty, else created there (the start time is
+  /// now on CLOCK_MONOTONIC, the clock the records are stamped with) and started.
+  static std::unique_ptr<FlightRecorder> start_in(const std::string& dir,
+                                                  const std::string& process,
+                                                  const std::vector<Topic>& topics);
   ~FlightRecorder();
   FlightRecorder(const FlightRecorder&) = delete;
   FlightRecorder& operator=(const FlightRecorder&) = delete;
