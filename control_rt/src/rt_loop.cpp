@@ -1,8 +1,6 @@
 #include "homeward/control_rt/rt_loop.hpp"
 
 #include <fcntl.h>
-#include <pthread.h>
-#include <sched.h>
 #include <sys/mman.h>
 #include <sys/syscall.h>
 #include <time.h>
@@ -12,6 +10,7 @@
 #include <cstring>
 
 #include "homeward/common/clock.hpp"
+#include "homeward/common/realtime_thread.hpp"
 
 namespace homeward::control {
 namespace {
@@ -68,14 +67,6 @@ void RtLoop::prepare() {
       warning_ += "cannot hold /dev/cpu_dma_latency at 0; ";
     }
   }
-  if (options_.cpu >= 0) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(options_.cpu, &set);
-    if (pthread_setaffinity_np(pthread_self(), sizeof(set), &set) != 0) {
-      warning_ += "cannot pin the loop to CPU " + std::to_string(options_.cpu) + "; ";
-    }
-  }
   if (options_.lock_memory) {
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
       stats_.memory_locked = true;
@@ -85,14 +76,12 @@ void RtLoop::prepare() {
     }
   }
   prefault_stack(options_.prefault_stack_kib);
-  sched_param param{};
-  param.sched_priority = options_.priority;
-  const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
-  if (err == 0) {
-    stats_.realtime = true;
-  } else {
-    warning_ += std::string("no SCHED_FIFO (") + std::strerror(err) +
-                "): running with normal scheduling, latency is not bounded; ";
+  // The same grant the drivers' I/O threads ask for (realtime_thread.hpp): the CPU, then FIFO.
+  const RealtimeGrant grant = make_current_thread_realtime(options_.priority, options_.cpu);
+  stats_.realtime = grant.fifo;
+  warning_ += grant.why_not;
+  if (!grant.fifo) {
+    warning_ += "running with normal scheduling, latency is not bounded; ";
   }
 }
 
