@@ -9,8 +9,8 @@
 namespace homeward::control {
 namespace {
 
-uint64_t us(int64_t ns) { return ns > 0 ? static_cast<uint64_t>(ns / 1000) : 0; }
-float f(double v) { return static_cast<float>(v); }
+using flightlog::as_float;
+using flightlog::to_us;
 
 }  // namespace
 
@@ -35,48 +35,48 @@ void ControlLog::on_cycle(const ControlInputs& in, const ControlOutputs& out,
   uint8_t buf[flightlog::FlightRecorder::kMaxPayload];
   const auto& st = out.status;
   flightlog::UlogPacker c(buf, sizeof(buf));
-  c.put(us(in.now_ns))
+  c.put(to_us(in.now_ns))
       .put(static_cast<uint8_t>(st.state))
       .put(st.rt_granted)
       .put(st.last_transition_cause)
       .put(st.safety_flags)
       .put(static_cast<uint8_t>(out.send_setpoint))
       .put(static_cast<uint8_t>(out.send_gimbal))
-      .put(f(st.cmd_roll_rad))
-      .put(f(st.cmd_pitch_rad))
-      .put(f(st.cmd_yaw_rate_rad_s))
-      .put(f(st.cmd_climb_rate_mps))
-      .put(f(out.send_gimbal ? out.gimbal.roll_rad : 0.0))
-      .put(f(out.send_gimbal ? out.gimbal.pitch_rad : 0.0))
-      .put(f(out.send_gimbal ? out.gimbal.yaw_rad : 0.0))
-      .put(f(st.cross_track_m))
-      .put(f(st.distance_to_home_m))
-      .put(f(st.snapshot_age_ms))
-      .put(f(static_cast<double>(wakeup_ns) / 1e3));
+      .put(as_float(st.cmd_roll_rad))
+      .put(as_float(st.cmd_pitch_rad))
+      .put(as_float(st.cmd_yaw_rate_rad_s))
+      .put(as_float(st.cmd_climb_rate_mps))
+      .put(as_float(out.send_gimbal ? out.gimbal.roll_rad : 0.0))
+      .put(as_float(out.send_gimbal ? out.gimbal.pitch_rad : 0.0))
+      .put(as_float(out.send_gimbal ? out.gimbal.yaw_rad : 0.0))
+      .put(as_float(st.cross_track_m))
+      .put(as_float(st.distance_to_home_m))
+      .put(as_float(st.snapshot_age_ms))
+      .put(as_float(static_cast<double>(wakeup_ns) / 1e3));
   recorder_.record(kCycle, buf, c.size());
 
   if (in.snapshot != nullptr && in.snapshot_new) {
     const ipc::LocalizationSnapshot& s = *in.snapshot;
     const double sigma = std::sqrt(std::max({s.covariance[0], s.covariance[7], s.covariance[14]}));
     flightlog::UlogPacker p(buf, sizeof(buf));
-    p.put(us(in.now_ns))
+    p.put(to_us(in.now_ns))
         .put(s.sequence)
-        .put(us(s.image_t_ns))
+        .put(to_us(s.image_t_ns))
         .put(static_cast<uint8_t>(s.phase))
         .put(static_cast<uint8_t>(s.localized))
         .put(static_cast<uint8_t>(s.vo_ok))
         .put(s.localization_inliers)
         .put(s.trunk_vertex_id)
-        .put(f(sigma))
-        .put(f(s.distance_to_start_m))
-        .put(f(static_cast<double>(in.now_ns - s.image_t_ns) / 1e6));
+        .put(as_float(sigma))
+        .put(as_float(s.distance_to_start_m))
+        .put(as_float(static_cast<double>(in.now_ns - s.image_t_ns) / 1e6));
     recorder_.record(kSnapshot, buf, p.size());
   }
 
   for (std::size_t i = 0; i < out.transition_count; ++i) {
     const Transition& t = out.transitions[i];
     flightlog::UlogPacker p(buf, sizeof(buf));
-    p.put(us(t.t_ns))
+    p.put(to_us(t.t_ns))
         .put(static_cast<uint8_t>(t.from))
         .put(static_cast<uint8_t>(t.to))
         .put(static_cast<uint16_t>(t.cause));
@@ -84,7 +84,7 @@ void ControlLog::on_cycle(const ControlInputs& in, const ControlOutputs& out,
     char line[flightlog::FlightRecorder::kMaxText];
     std::snprintf(line, sizeof(line), "%s -> %s: %s", to_string(t.from), to_string(t.to),
                   to_string(t.cause));
-    recorder_.text('6', us(t.t_ns), line);
+    recorder_.text('6', to_us(t.t_ns), line);
   }
 }
 

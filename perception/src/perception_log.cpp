@@ -7,8 +7,8 @@
 namespace homeward::perception {
 namespace {
 
-uint64_t us(int64_t ns) { return ns > 0 ? static_cast<uint64_t>(ns / 1000) : 0; }
-float f(double v) { return static_cast<float>(v); }
+using flightlog::as_float;
+using flightlog::to_us;
 
 const char* phase_name(ipc::Phase p) {
   switch (p) {
@@ -38,8 +38,8 @@ void PerceptionLog::on_frame(const FrameReport& r, const ipc::LocalizationSnapsh
                              int64_t now_ns) noexcept {
   uint8_t buf[flightlog::FlightRecorder::kMaxPayload];
   flightlog::UlogPacker p(buf, sizeof(buf));
-  p.put(us(now_ns))
-      .put(us(s.image_t_ns))
+  p.put(to_us(now_ns))
+      .put(to_us(s.image_t_ns))
       .put(s.sequence)
       .put(static_cast<uint8_t>(s.phase))
       .put(static_cast<uint8_t>(r.vo.ok))
@@ -49,22 +49,22 @@ void PerceptionLog::on_frame(const FrameReport& r, const ipc::LocalizationSnapsh
       .put(static_cast<uint8_t>(r.localized))
       .put(static_cast<uint32_t>(r.vo.inliers))
       .put(static_cast<uint32_t>(r.localization_inliers))
-      .put(f(r.vo.timing.extraction_ms()))
-      .put(f(r.vo.timing.stereo_ms))
-      .put(f(r.vo.timing.matching_ms))
-      .put(f(r.vo.timing.estimation_ms()))
-      .put(f(r.vo.timing.keyframe_ms))
-      .put(f(r.localization_ms))
-      .put(f(r.store_ms))
-      .put(f(r.frame_ms))
-      .put(f(static_cast<double>(now_ns - s.image_t_ns) / 1e6))
-      .put(f(s.distance_to_start_m));
+      .put(as_float(r.vo.timing.extraction_ms()))
+      .put(as_float(r.vo.timing.stereo_ms))
+      .put(as_float(r.vo.timing.matching_ms))
+      .put(as_float(r.vo.timing.estimation_ms()))
+      .put(as_float(r.vo.timing.keyframe_ms))
+      .put(as_float(r.localization_ms))
+      .put(as_float(r.store_ms))
+      .put(as_float(r.frame_ms))
+      .put(as_float(static_cast<double>(now_ns - s.image_t_ns) / 1e6))
+      .put(as_float(s.distance_to_start_m));
   recorder_.record(kFrame, buf, p.size());
   if (s.phase != phase_) {
     char line[flightlog::FlightRecorder::kMaxText];
     std::snprintf(line, sizeof(line), "perception: %s -> %s", phase_name(phase_),
                   phase_name(s.phase));
-    recorder_.text('6', us(now_ns), line);
+    recorder_.text('6', to_us(now_ns), line);
     phase_ = s.phase;
   }
 }

@@ -53,6 +53,11 @@ class UlogWriter {
   std::vector<uint8_t> scratch_;
 };
 
+/// A CLOCK_MONOTONIC time in ns as ULog's microsecond timestamp (0 for an unset time).
+inline uint64_t to_us(int64_t ns) { return ns > 0 ? static_cast<uint64_t>(ns / 1000) : 0; }
+/// A double as the float field it is logged in.
+inline float as_float(double v) { return static_cast<float>(v); }
+
 /// Packs fields little endian, in order, into a fixed buffer: one ULog data payload.
 class UlogPacker {
  public:
