@@ -45,6 +45,8 @@ add_library(homeward_hil_mission
   src/fault_matrix.cpp
   src/scripted_operator.cpp
   src/mission_judge.cpp
+  src/mission_recording.cpp
+  src/operator_script.cpp
 )
 add_library(homeward::hil_mission ALIAS homeward_hil_mission)
 target_link_libraries(homeward_hil_mission

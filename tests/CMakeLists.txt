@@ -171,6 +171,11 @@ add_test(NAME architecture_boundaries
          COMMAND ${PROJECT_SOURCE_DIR}/tests/architecture/check_boundaries.sh ${PROJECT_SOURCE_DIR}
                  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 
+# No product function longer than 120 lines (scripts/longest_functions.py).
+add_test(NAME function_length_limit
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/architecture/check_function_length.sh
+                 ${PROJECT_SOURCE_DIR})
+
 # The deployment kit's systemd units, read by systemd itself.
 add_test(NAME deploy_units_verify
          COMMAND ${PROJECT_SOURCE_DIR}/tests/deploy/verify_units.sh ${PROJECT_SOURCE_DIR}

@@ -1,10 +1,9 @@
 #include "homeward/hil/fault_matrix.hpp"
 
-#include <algorithm>
-
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -134,80 +133,77 @@ MatrixResult run_fault_entry(const Scenario& base, const MatrixEntry& e,
   return r;
 }
 
-std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOptions& options,
-                                           bool realtime, const std::vector<std::string>& types) {
-  std::filesystem::create_directories(options.out_dir);
-  std::vector<MatrixResult> results;
-  for (const auto& e : fault_matrix(base.autopilot)) {
-    bool wanted = types.empty();
-    for (const auto& t : types) {
-      wanted = wanted || t == e.fault.type;
-    }
-    if (!wanted) {
-      continue;
-    }
-    std::printf("--- fault %s (expect %s)\n", e.fault.type.c_str(), e.fault.expect.c_str());
-    std::fflush(stdout);
-    if (realtime && !e.lockstep_only) {
-      // One process per real-time mission (iceoryx's runtime is per process): the child flies
-      // it and leaves its record in a file.
-      const std::string file = options.out_dir + "/" + e.fault.type + ".result";
-      const pid_t pid = fork();
-      if (pid == 0) {
-        const MatrixResult r = run_fault_entry(base, e, options, true);
-        std::ofstream(file) << r.record.observed << "\n"
-                            << r.record.detected_after_ms << "\n"
-                            << r.record.acted_after_ms << "\n"
-                            << r.record.action << "\n"
-                            << r.record.map_intact << "\n"
-                            << r.record.result << "\n"
-                            << r.record.pass << "\n"
-                            << r.limit_ms << "\n"
-                            << r.detected_in_time << "\n"
-                            << r.record.manual_after_ms << " "
-                            << r.record.mode_requests_after_takeover << " " << r.record.hold_drift_m
-                            << " " << r.record.hold_speed_mps << " " << r.record.failsafe_drift_m
-                            << "\n";
-        std::fflush(stdout);
-        std::exit(0);
-      }
-      int status = 0;
-      waitpid(pid, &status, 0);
-      MatrixResult r;
-      r.entry = e;
-      r.record.type = e.fault.type;
-      r.record.expected = e.fault.expect;
-      std::ifstream in(file);
-      std::getline(in, r.record.observed);
-      in >> r.record.detected_after_ms >> r.record.acted_after_ms;
-      in.ignore();
-      std::getline(in, r.record.action);
-      in >> r.record.map_intact;
-      in.ignore();
-      std::getline(in, r.record.result);
-      in >> r.record.pass >> r.limit_ms >> r.detected_in_time;  // judged by the child
-      in >> r.record.manual_after_ms >> r.record.mode_requests_after_takeover >>
-          r.record.hold_drift_m >> r.record.hold_speed_mps >> r.record.failsafe_drift_m;
-      if (!in) {
-        r.record.observed = "the mission process failed";
-        r.record.pass = false;
-      }
-      r.pass = r.record.pass && r.detected_in_time;
-      results.push_back(r);
-    } else {
-      results.push_back(run_fault_entry(base, e, options, realtime));
-    }
-    const auto& r = results.back();
-    std::printf(
-        "    %s: observed %s, detected after %.0f ms, acted after %.0f ms (%s), map %s, "
-        "result %s: %s\n",
-        e.fault.type.c_str(), r.skipped.empty() ? r.record.observed.c_str() : "-",
-        r.record.detected_after_ms, r.record.acted_after_ms, r.record.action.c_str(),
-        r.record.map_intact ? "intact" : "DAMAGED", r.record.result.c_str(),
-        !r.skipped.empty() ? r.skipped.c_str() : (r.pass ? "pass" : "FAIL"));
-    std::fflush(stdout);
+namespace {
+
+// One process per real-time mission (iceoryx's runtime is per process): a child flies it and
+// leaves its record in a file, one field per line, which the parent reads back.
+void write_result_file(const std::string& file, const MatrixResult& r) {
+  std::ofstream(file) << r.record.observed << "\n"
+                      << r.record.detected_after_ms << "\n"
+                      << r.record.acted_after_ms << "\n"
+                      << r.record.action << "\n"
+                      << r.record.map_intact << "\n"
+                      << r.record.result << "\n"
+                      << r.record.pass << "\n"
+                      << r.limit_ms << "\n"
+                      << r.detected_in_time << "\n"
+                      << r.record.manual_after_ms << " " << r.record.mode_requests_after_takeover
+                      << " " << r.record.hold_drift_m << " " << r.record.hold_speed_mps << " "
+                      << r.record.failsafe_drift_m << "\n";
+}
+
+MatrixResult read_result_file(const std::string& file, const MatrixEntry& e) {
+  MatrixResult r;
+  r.entry = e;
+  r.record.type = e.fault.type;
+  r.record.expected = e.fault.expect;
+  std::ifstream in(file);
+  std::getline(in, r.record.observed);
+  in >> r.record.detected_after_ms >> r.record.acted_after_ms;
+  in.ignore();
+  std::getline(in, r.record.action);
+  in >> r.record.map_intact;
+  in.ignore();
+  std::getline(in, r.record.result);
+  in >> r.record.pass >> r.limit_ms >> r.detected_in_time;  // judged by the child
+  in >> r.record.manual_after_ms >> r.record.mode_requests_after_takeover >>
+      r.record.hold_drift_m >> r.record.hold_speed_mps >> r.record.failsafe_drift_m;
+  if (!in) {
+    r.record.observed = "the mission process failed";
+    r.record.pass = false;
   }
-  std::ofstream json(options.out_dir + "/faults.json");
+  r.pass = r.record.pass && r.detected_in_time;
+  return r;
+}
+
+MatrixResult run_fault_entry_in_child(const Scenario& base, const MatrixEntry& e,
+                                      const MissionOptions& options) {
+  const std::string file = options.out_dir + "/" + e.fault.type + ".result";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    write_result_file(file, run_fault_entry(base, e, options, true));
+    std::fflush(stdout);
+    std::exit(0);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return read_result_file(file, e);
+}
+
+void print_result(const MatrixResult& r) {
+  std::printf(
+      "    %s: observed %s, detected after %.0f ms, acted after %.0f ms (%s), map %s, "
+      "result %s: %s\n",
+      r.entry.fault.type.c_str(), r.skipped.empty() ? r.record.observed.c_str() : "-",
+      r.record.detected_after_ms, r.record.acted_after_ms, r.record.action.c_str(),
+      r.record.map_intact ? "intact" : "DAMAGED", r.record.result.c_str(),
+      !r.skipped.empty() ? r.skipped.c_str() : (r.pass ? "pass" : "FAIL"));
+  std::fflush(stdout);
+}
+
+void write_matrix_json(const std::string& path, const std::vector<MatrixResult>& results,
+                       const Scenario& base) {
+  std::ofstream json(path);
   json << "[\n";
   for (std::size_t i = 0; i < results.size(); ++i) {
     const auto& r = results[i];
@@ -221,42 +217,77 @@ std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOp
          << base.autopilot.backend << "\"}" << (i + 1 < results.size() ? ",\n" : "\n");
   }
   json << "]\n";
-  std::ofstream md(options.out_dir + "/faults.md");
+}
+
+std::string milliseconds_cell(double v) {
+  return v < 0.0 ? std::string("-") : std::to_string(static_cast<int>(v)) + " ms";
+}
+
+std::string metres_cell(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.1f m", v);
+  return v < 0.0 ? std::string("-") : std::string(b);
+}
+
+std::string markdown_row(const MatrixResult& r) {
+  std::string expect = r.entry.fault.expect;  // '|' would split the table's cell
+  for (std::size_t k; (k = expect.find('|')) != std::string::npos;) {
+    expect.replace(k, 1, " or ");
+  }
+  const std::string requests = r.record.mode_requests_after_takeover < 0
+                                   ? "-"
+                                   : std::to_string(r.record.mode_requests_after_takeover);
+  char line[768];
+  std::snprintf(line, sizeof(line),
+                "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
+                r.entry.fault.type.c_str(), expect.c_str(),
+                r.skipped.empty() ? r.record.observed.c_str() : r.skipped.c_str(),
+                milliseconds_cell(r.record.detected_after_ms).c_str(),
+                milliseconds_cell(r.limit_ms).c_str(),
+                milliseconds_cell(r.record.acted_after_ms).c_str(), r.record.action.c_str(),
+                milliseconds_cell(r.record.manual_after_ms).c_str(), requests.c_str(),
+                metres_cell(r.record.hold_drift_m).c_str(),
+                metres_cell(r.record.failsafe_drift_m).c_str(), r.record.map_intact ? "yes" : "NO",
+                r.record.result.c_str(), !r.skipped.empty() ? "skipped" : (r.pass ? "yes" : "NO"));
+  return line;
+}
+
+void write_matrix_markdown(const std::string& path, const std::vector<MatrixResult>& results,
+                           const Scenario& base, bool realtime) {
+  std::ofstream md(path);
   md << "# Fault matrix (" << (realtime ? "real time" : "lockstep") << ", " << base.name << ", "
      << base.autopilot.profile << ", autopilot " << base.autopilot.backend << ")\n\n"
      << "| fault | expected | observed | detected after | limit | acted after | action | "
         "MANUAL after | mode requests after | HOLD drift | failsafe drift | map intact | result "
         "| pass |\n"
      << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
-  char line[768];
   for (const auto& r : results) {
-    auto ms = [](double v) {
-      return v < 0.0 ? std::string("-") : std::to_string(static_cast<int>(v)) + " ms";
-    };
-    std::string expect = r.entry.fault.expect;  // '|' would split the table's cell
-    for (std::size_t k; (k = expect.find('|')) != std::string::npos;) {
-      expect.replace(k, 1, " or ");
-    }
-    auto metres = [](double v) {
-      char b[32];
-      std::snprintf(b, sizeof(b), "%.1f m", v);
-      return v < 0.0 ? std::string("-") : std::string(b);
-    };
-    const std::string requests = r.record.mode_requests_after_takeover < 0
-                                     ? "-"
-                                     : std::to_string(r.record.mode_requests_after_takeover);
-    std::snprintf(line, sizeof(line),
-                  "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
-                  r.entry.fault.type.c_str(), expect.c_str(),
-                  r.skipped.empty() ? r.record.observed.c_str() : r.skipped.c_str(),
-                  ms(r.record.detected_after_ms).c_str(), ms(r.limit_ms).c_str(),
-                  ms(r.record.acted_after_ms).c_str(), r.record.action.c_str(),
-                  ms(r.record.manual_after_ms).c_str(), requests.c_str(),
-                  metres(r.record.hold_drift_m).c_str(), metres(r.record.failsafe_drift_m).c_str(),
-                  r.record.map_intact ? "yes" : "NO", r.record.result.c_str(),
-                  !r.skipped.empty() ? "skipped" : (r.pass ? "yes" : "NO"));
-    md << line;
+    md << markdown_row(r);
   }
+}
+
+bool wanted(const MatrixEntry& e, const std::vector<std::string>& types) {
+  return types.empty() || std::find(types.begin(), types.end(), e.fault.type) != types.end();
+}
+
+}  // namespace
+
+std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOptions& options,
+                                           bool realtime, const std::vector<std::string>& types) {
+  std::filesystem::create_directories(options.out_dir);
+  std::vector<MatrixResult> results;
+  for (const auto& e : fault_matrix(base.autopilot)) {
+    if (!wanted(e, types)) {
+      continue;
+    }
+    std::printf("--- fault %s (expect %s)\n", e.fault.type.c_str(), e.fault.expect.c_str());
+    std::fflush(stdout);
+    results.push_back(realtime && !e.lockstep_only ? run_fault_entry_in_child(base, e, options)
+                                                   : run_fault_entry(base, e, options, realtime));
+    print_result(results.back());
+  }
+  write_matrix_json(options.out_dir + "/faults.json", results, base);
+  write_matrix_markdown(options.out_dir + "/faults.md", results, base, realtime);
   return results;
 }
 

@@ -56,32 +56,45 @@ StereoRenderer::StereoRenderer(const World& world, const CameraConfig& config, u
   scratch_.resize(radiance_.size());
 }
 
-void StereoRenderer::render_radiance(const Transform& T_world_sensor, float* out) const {
-  const int w = config_.width;
-  const int h = config_.height;
-  const Eigen::Matrix3d& C = T_world_sensor.C();
-  const Eigen::Vector3d c = T_world_sensor.r();
-  const double cx = config_.principal_x();
-  const double cy = config_.principal_y();
-  // Ray of pixel (u, v): d = d00 + u Du + v Dv, with d's optical z equal to 1, so the ray
-  // parameter t at a hit is the depth along the optical axis.
-  const Eigen::Vector3d Du = C.col(0) / config_.fx;
-  const Eigen::Vector3d Dv = C.col(1) / config_.fy;
-  const Eigen::Vector3d d00 = C * Eigen::Vector3d(-cx / config_.fx, -cy / config_.fy, 1.0);
-  const Texture& ground = world_.ground();
-  const double inv_texel = 1.0 / world_.config().texel_m;
-  const Eigen::Vector2d g0 = world_.ground_origin();
-  constexpr float kSky = 210.0f;
-  std::vector<float>& depth = depth_;
-  depth.resize(static_cast<std::size_t>(w) * h);
+namespace {
 
-  // The ground plane z = 0. For a plane n.p = k, the hit's derivative along the image is
-  // dp/du = t (Du - d (n.Du) / (n.d)) (differentiating p = c + t d with t = (k - n.c) / (n.d)).
-  for (int v = 0; v < h; ++v) {
-    Eigen::Vector3d d = d00 + v * Dv;
-    float* row = out + static_cast<std::size_t>(v) * w;
-    float* zrow = depth.data() + static_cast<std::size_t>(v) * w;
-    for (int u = 0; u < w; ++u, d += Du) {
+constexpr float kSky = 210.0f;
+
+// The camera's rays: pixel (u, v) looks from c along d00 + u Du + v Dv, whose optical z is 1,
+// so the ray parameter t at a hit is the depth along the optical axis.
+struct PixelRays {
+  int w = 0, h = 0;
+  Eigen::Vector3d c, Du, Dv, d00;
+};
+
+PixelRays pixel_rays(const Transform& T_world_sensor, const CameraConfig& config) {
+  const Eigen::Matrix3d& C = T_world_sensor.C();
+  PixelRays rays;
+  rays.w = config.width;
+  rays.h = config.height;
+  rays.c = T_world_sensor.r();
+  rays.Du = C.col(0) / config.fx;
+  rays.Dv = C.col(1) / config.fy;
+  rays.d00 = C * Eigen::Vector3d(-config.principal_x() / config.fx,
+                                 -config.principal_y() / config.fy, 1.0);
+  return rays;
+}
+
+// The ground plane z = 0. For a plane n.p = k, the hit's derivative along the image is
+// dp/du = t (Du - d (n.Du) / (n.d)) (differentiating p = c + t d with t = (k - n.c) / (n.d));
+// its length in texels picks the texture's level of detail.
+void render_ground(const PixelRays& rays, const World& world, float* out, float* depth) {
+  const Texture& ground = world.ground();
+  const double inv_texel = 1.0 / world.config().texel_m;
+  const Eigen::Vector2d g0 = world.ground_origin();
+  const Eigen::Vector3d& c = rays.c;
+  const Eigen::Vector3d& Du = rays.Du;
+  const Eigen::Vector3d& Dv = rays.Dv;
+  for (int v = 0; v < rays.h; ++v) {
+    Eigen::Vector3d d = rays.d00 + v * Dv;
+    float* row = out + static_cast<std::size_t>(v) * rays.w;
+    float* zrow = depth + static_cast<std::size_t>(v) * rays.w;
+    for (int u = 0; u < rays.w; ++u, d += Du) {
       if (d.z() > -1e-6 || c.z() <= 0.0) {
         row[u] = kSky;
         zrow[u] = std::numeric_limits<float>::infinity();
@@ -101,87 +114,114 @@ void StereoRenderer::render_radiance(const Transform& T_world_sensor, float* out
       zrow[u] = static_cast<float>(t);
     }
   }
+}
 
-  // Container faces, nearest wins.
-  const Texture& walls = world_.walls();
-  const double inv_wall = 1.0 / world_.config().wall_texel_m;
-  const Transform T_sensor_world = T_world_sensor.inverse();
+struct ImageBox {
+  int u0 = 0, u1 = -1, v0 = 0, v1 = -1;
+};
+
+// The face's rectangle clipped against the near plane, its projection bounded in the image;
+// false when none of it is in front of the camera or inside the image.
+bool face_box(const Face& f, const Transform& T_sensor_world, const CameraConfig& config,
+              ImageBox& box) {
   constexpr double kNear = 0.2;
+  const Eigen::Vector3d q[4] = {T_sensor_world * f.origin, T_sensor_world * (f.origin + f.e1),
+                                T_sensor_world * (f.origin + f.e1 + f.e2),
+                                T_sensor_world * (f.origin + f.e2)};
+  const double cx = config.principal_x();
+  const double cy = config.principal_y();
+  double umin = 1e18, umax = -1e18, vmin = 1e18, vmax = -1e18;
+  int kept = 0;
+  auto add = [&](const Eigen::Vector3d& p) {
+    const double uu = config.fx * p.x() / p.z() + cx;
+    const double vv = config.fy * p.y() / p.z() + cy;
+    umin = std::min(umin, uu);
+    umax = std::max(umax, uu);
+    vmin = std::min(vmin, vv);
+    vmax = std::max(vmax, vv);
+    ++kept;
+  };
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d& p0 = q[i];
+    const Eigen::Vector3d& p1 = q[(i + 1) % 4];
+    if (p0.z() >= kNear) {
+      add(p0);
+    }
+    if ((p0.z() >= kNear) != (p1.z() >= kNear)) {
+      const double s = (kNear - p0.z()) / (p1.z() - p0.z());
+      add(p0 + s * (p1 - p0));
+    }
+  }
+  if (kept == 0) {
+    return false;
+  }
+  box.u0 = std::max(0, static_cast<int>(std::floor(umin)));
+  box.u1 = std::min(config.width - 1, static_cast<int>(std::ceil(umax)));
+  box.v0 = std::max(0, static_cast<int>(std::floor(vmin)));
+  box.v1 = std::min(config.height - 1, static_cast<int>(std::ceil(vmax)));
+  return box.u0 <= box.u1 && box.v0 <= box.v1;
+}
+
+// A container face over the pixels of its box, where it is nearer than what the z-buffer
+// holds; the wall texture's level of detail from the hit's derivative, as on the ground.
+void render_face(const PixelRays& rays, const Face& f, const ImageBox& box, const World& world,
+                 float* out, float* depth) {
+  const Texture& walls = world.walls();
+  const double inv_wall = 1.0 / world.config().wall_texel_m;
+  const Eigen::Vector3d& c = rays.c;
+  const Eigen::Vector3d& n = f.normal;
+  const double k = n.dot(f.origin - c);
+  const double len1 = f.e1.norm(), len2 = f.e2.norm();
+  const Eigen::Vector3d a1 = f.e1 / len1, a2 = f.e2 / len2;
+  const double nDu = n.dot(rays.Du), nDv = n.dot(rays.Dv);
+  for (int v = box.v0; v <= box.v1; ++v) {
+    float* row = out + static_cast<std::size_t>(v) * rays.w;
+    float* zrow = depth + static_cast<std::size_t>(v) * rays.w;
+    Eigen::Vector3d d = rays.d00 + v * rays.Dv + box.u0 * rays.Du;
+    for (int u = box.u0; u <= box.u1; ++u, d += rays.Du) {
+      const double nd = n.dot(d);
+      if (nd >= -1e-9) {
+        continue;
+      }
+      const double t = k / nd;
+      if (t <= 0.0 || t >= zrow[u]) {
+        continue;
+      }
+      const Eigen::Vector3d rel = c + t * d - f.origin;
+      const double s = rel.dot(a1), hh = rel.dot(a2);
+      if (s < 0.0 || s > len1 || hh < 0.0 || hh > len2) {
+        continue;
+      }
+      const Eigen::Vector3d pu = t * (rays.Du - d * (nDu / nd));
+      const Eigen::Vector3d pv = t * (rays.Dv - d * (nDv / nd));
+      const double fp = std::sqrt(std::max(pu.squaredNorm(), pv.squaredNorm())) * inv_wall;
+      const float lod = fp > 1.0 ? static_cast<float>(std::log2(fp * 0.75)) : 0.0f;
+      const int l0 = std::clamp(static_cast<int>(lod), 0, walls.levels() - 1);
+      const float scale = 1.0f / static_cast<float>(1 << l0);
+      const float value = walls.sample_level_wrapped(
+          l0, (f.atlas_offset.x() + static_cast<float>(s * inv_wall)) * scale,
+          (f.atlas_offset.y() + static_cast<float>(hh * inv_wall)) * scale);
+      row[u] = f.brightness * value;
+      zrow[u] = static_cast<float>(t);
+    }
+  }
+}
+
+}  // namespace
+
+// The ground first, then the container faces, nearest wins (a z-buffer).
+void StereoRenderer::render_radiance(const Transform& T_world_sensor, float* out) const {
+  const PixelRays rays = pixel_rays(T_world_sensor, config_);
+  depth_.resize(static_cast<std::size_t>(rays.w) * rays.h);
+  render_ground(rays, world_, out, depth_.data());
+  const Transform T_sensor_world = T_world_sensor.inverse();
   for (const Face& f : world_.faces()) {
-    if (f.normal.dot(c - f.origin) <= 0.0) {
+    if (f.normal.dot(rays.c - f.origin) <= 0.0) {
       continue;  // seen from behind
     }
-    // Clip the rectangle against the near plane, then bound its projection.
-    const Eigen::Vector3d q[4] = {T_sensor_world * f.origin, T_sensor_world * (f.origin + f.e1),
-                                  T_sensor_world * (f.origin + f.e1 + f.e2),
-                                  T_sensor_world * (f.origin + f.e2)};
-    double umin = 1e18, umax = -1e18, vmin = 1e18, vmax = -1e18;
-    int kept = 0;
-    for (int i = 0; i < 4; ++i) {
-      const Eigen::Vector3d& p0 = q[i];
-      const Eigen::Vector3d& p1 = q[(i + 1) % 4];
-      auto add = [&](const Eigen::Vector3d& p) {
-        const double uu = config_.fx * p.x() / p.z() + cx;
-        const double vv = config_.fy * p.y() / p.z() + cy;
-        umin = std::min(umin, uu);
-        umax = std::max(umax, uu);
-        vmin = std::min(vmin, vv);
-        vmax = std::max(vmax, vv);
-        ++kept;
-      };
-      if (p0.z() >= kNear) {
-        add(p0);
-      }
-      if ((p0.z() >= kNear) != (p1.z() >= kNear)) {
-        const double s = (kNear - p0.z()) / (p1.z() - p0.z());
-        add(p0 + s * (p1 - p0));
-      }
-    }
-    if (kept == 0) {
-      continue;
-    }
-    const int u0 = std::max(0, static_cast<int>(std::floor(umin)));
-    const int u1 = std::min(w - 1, static_cast<int>(std::ceil(umax)));
-    const int v0 = std::max(0, static_cast<int>(std::floor(vmin)));
-    const int v1 = std::min(h - 1, static_cast<int>(std::ceil(vmax)));
-    if (u0 > u1 || v0 > v1) {
-      continue;
-    }
-    const Eigen::Vector3d& n = f.normal;
-    const double k = n.dot(f.origin - c);
-    const double len1 = f.e1.norm(), len2 = f.e2.norm();
-    const Eigen::Vector3d a1 = f.e1 / len1, a2 = f.e2 / len2;
-    const double nDu = n.dot(Du), nDv = n.dot(Dv);
-    for (int v = v0; v <= v1; ++v) {
-      float* row = out + static_cast<std::size_t>(v) * w;
-      float* zrow = depth.data() + static_cast<std::size_t>(v) * w;
-      Eigen::Vector3d d = d00 + v * Dv + u0 * Du;
-      for (int u = u0; u <= u1; ++u, d += Du) {
-        const double nd = n.dot(d);
-        if (nd >= -1e-9) {
-          continue;
-        }
-        const double t = k / nd;
-        if (t <= 0.0 || t >= zrow[u]) {
-          continue;
-        }
-        const Eigen::Vector3d rel = c + t * d - f.origin;
-        const double s = rel.dot(a1), hh = rel.dot(a2);
-        if (s < 0.0 || s > len1 || hh < 0.0 || hh > len2) {
-          continue;
-        }
-        const Eigen::Vector3d pu = t * (Du - d * (nDu / nd));
-        const Eigen::Vector3d pv = t * (Dv - d * (nDv / nd));
-        const double fp = std::sqrt(std::max(pu.squaredNorm(), pv.squaredNorm())) * inv_wall;
-        const float lod = fp > 1.0 ? static_cast<float>(std::log2(fp * 0.75)) : 0.0f;
-        const int l0 = std::clamp(static_cast<int>(lod), 0, walls.levels() - 1);
-        const float scale = 1.0f / static_cast<float>(1 << l0);
-        const float value = walls.sample_level_wrapped(
-            l0, (f.atlas_offset.x() + static_cast<float>(s * inv_wall)) * scale,
-            (f.atlas_offset.y() + static_cast<float>(hh * inv_wall)) * scale);
-        row[u] = f.brightness * value;
-        zrow[u] = static_cast<float>(t);
-      }
+    ImageBox box;
+    if (face_box(f, T_sensor_world, config_, box)) {
+      render_face(rays, f, box, world_, out, depth_.data());
     }
   }
 }

@@ -109,8 +109,6 @@ int sweep(const std::string& folder, const std::string& out, const std::string& 
   return all_pass ? 0 : 1;
 }
 
-}  // namespace
-
 // --out must be new or empty: a mission's files (report, plots, map, logs) would replace a
 // previous run's or mix with someone else's. --force replaces the mission's own files there.
 void check_out_dir(const std::string& out, bool force) {
@@ -150,128 +148,128 @@ std::vector<std::string> parse_fault_kinds(const std::string& list) {
   return types;
 }
 
-int main(int argc, char** argv) {
-  CLI::App app{"Fly a homeward mission on the hardware-in-the-loop bench"};
+struct Arguments {
   std::string scenario_path;
   std::string out = "mission-out";
   std::string control_config;
   bool lockstep = false;
   bool realtime = false;
   bool quiet = false;
+  bool force = false;
   std::string sweep_dir;
   std::string fault_list;
-  auto* one = app.add_option("--scenario", scenario_path,
+  std::string autopilot_backend;
+  std::string log_level = "info";
+};
+
+void add_options(CLI::App& app, Arguments& a) {
+  auto* one = app.add_option("--scenario", a.scenario_path,
                              "scenario YAML (config/scenarios/); with --faults, the base mission "
                              "(default config/scenarios/faults-base.yaml)");
-  app.add_option("--faults", fault_list,
+  app.add_option("--faults", a.fault_list,
                  "fly the fault matrix: all, or kinds separated by commas; writes faults.json "
                  "and faults.md");
-  app.add_option("--sweep", sweep_dir,
+  app.add_option("--sweep", a.sweep_dir,
                  "run every scenario in a folder (config/scenarios/speed, .../altitude) and "
                  "draw box plots")
       ->excludes(one);
-  app.add_option("--out", out,
+  app.add_option("--out", a.out,
                  "directory for report.json, trajectory.csv and plots (new or empty)");
-  bool force = false;
-  app.add_flag("--force", force,
+  app.add_flag("--force", a.force,
                "write into a --out that holds files, replacing the mission's own");
-  app.add_option("--control-config", control_config, "homeward-control configuration (YAML)");
-  auto* ls = app.add_flag("--lockstep", lockstep,
+  app.add_option("--control-config", a.control_config, "homeward-control configuration (YAML)");
+  auto* ls = app.add_flag("--lockstep", a.lockstep,
                           "one process on simulated time: deterministic, as fast as the CPU allows "
                           "(the default)");
-  app.add_flag("--realtime", realtime, "separate processes on the wall clock")->excludes(ls);
-  app.add_flag("--quiet", quiet, "no progress lines");
-  std::string autopilot_backend;
-  app.add_option("--autopilot", autopilot_backend,
+  app.add_flag("--realtime", a.realtime, "separate processes on the wall clock")->excludes(ls);
+  app.add_flag("--quiet", a.quiet, "no progress lines");
+  app.add_option("--autopilot", a.autopilot_backend,
                  "the bench's autopilot: sim (written here) or sitl (ArduPilot's firmware, "
                  "found by HOMEWARD_ARDUPILOT_SITL); default: the scenario's")
       ->check(CLI::IsMember({"sim", "sitl"}));
-  std::string log_level = "info";
-  app.add_option("--log-level", log_level,
+  app.add_option("--log-level", a.log_level,
                  "the log of the software under test (lockstep): trace, debug, info, warn, "
                  "error, critical or off")
       ->check(CLI::IsMember(homeward::log_level_names()));
-  CLI11_PARSE(app, argc, argv);
-  homeward::init_logging("homeward-mission", log_level);
-  try {
-    check_out_dir(out, force);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "homeward-mission: %s\n", e.what());
-    return 2;
-  }
-  // --autopilot overrides the scenario's bench.autopilot.backend, checked as the scenario is.
-  auto with_backend = [&](homeward::hil::Scenario sc) {
-    if (!autopilot_backend.empty()) {
-      sc.autopilot.backend = autopilot_backend;
-    }
-    if (sc.autopilot.backend == "sitl") {
-      if (sc.autopilot.profile != "ardupilot") {
-        throw std::runtime_error("--autopilot sitl is ArduPilot's firmware: scenario " + sc.name +
-                                 " has profile " + sc.autopilot.profile);
-      }
-      if (realtime) {
-        throw std::runtime_error(
-            "--autopilot sitl runs in lockstep only (SITL's clock follows "
-            "the bench's)");
-      }
-    }
-    return sc;
-  };
+}
 
-  if (!sweep_dir.empty()) {
-    try {
-      return sweep(sweep_dir, out, control_config, quiet);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "homeward-mission: %s\n", e.what());
-      return 2;
+// The scenario with --autopilot's backend (overriding bench.autopilot.backend), checked as the
+// scenario's own is.
+homeward::hil::Scenario load_with_backend(const std::string& path, const Arguments& a) {
+  homeward::hil::Scenario sc = homeward::hil::load_scenario(path);
+  if (!a.autopilot_backend.empty()) {
+    sc.autopilot.backend = a.autopilot_backend;
+  }
+  if (sc.autopilot.backend == "sitl") {
+    if (sc.autopilot.profile != "ardupilot") {
+      throw std::runtime_error("--autopilot sitl is ArduPilot's firmware: scenario " + sc.name +
+                               " has profile " + sc.autopilot.profile);
+    }
+    if (a.realtime) {
+      throw std::runtime_error(
+          "--autopilot sitl runs in lockstep only (SITL's clock follows the bench's)");
     }
   }
-  if (!fault_list.empty()) {
-    try {
-      if (scenario_path.empty()) {
-        scenario_path = homeward::hil::shipped_file("config/scenarios/faults-base.yaml");
-      }
-      const std::vector<std::string> types = parse_fault_kinds(fault_list);
-      const auto base = with_backend(homeward::hil::load_scenario(scenario_path));
-      homeward::hil::MissionOptions options;
-      options.out_dir = out;
-      options.control_config = control_config;
-      options.progress = !quiet;
-      options.scenario_path = scenario_path;
-      const auto results = homeward::hil::run_fault_matrix(base, options, realtime, types);
-      int failed = 0;
-      for (const auto& r : results) {
-        failed += r.pass ? 0 : 1;
-      }
-      std::printf("\nfault matrix: %zu faults, %d failed; %s/faults.md, %s/faults.json\n",
-                  results.size(), failed, out.c_str(), out.c_str());
-      return failed == 0 ? 0 : 1;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "homeward-mission: %s\n", e.what());
-      return 2;
-    }
-  }
-  if (scenario_path.empty()) {
-    std::fprintf(stderr, "homeward-mission: give --scenario FILE, --sweep FOLDER or --faults\n");
-    return 2;
-  }
-  homeward::hil::Scenario scenario;
-  try {
-    scenario = with_backend(homeward::hil::load_scenario(scenario_path));
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "homeward-mission: %s\n", e.what());
-    return 2;
-  }
+  return sc;
+}
+
+homeward::hil::MissionOptions mission_options(const Arguments& a, const std::string& scenario) {
   homeward::hil::MissionOptions options;
-  options.out_dir = out;
-  options.control_config = control_config;
-  options.progress = !quiet;
-  options.scenario_path = scenario_path;
-  try {
-    const auto outcome = realtime ? homeward::hil::run_realtime_mission(scenario, options)
+  options.out_dir = a.out;
+  options.control_config = a.control_config;
+  options.progress = !a.quiet;
+  options.scenario_path = scenario;
+  return options;
+}
+
+int fly_fault_matrix(const Arguments& a) {
+  const std::string scenario_path =
+      a.scenario_path.empty() ? homeward::hil::shipped_file("config/scenarios/faults-base.yaml")
+                              : a.scenario_path;
+  const std::vector<std::string> types = parse_fault_kinds(a.fault_list);
+  const auto base = load_with_backend(scenario_path, a);
+  const auto results =
+      homeward::hil::run_fault_matrix(base, mission_options(a, scenario_path), a.realtime, types);
+  int failed = 0;
+  for (const auto& r : results) {
+    failed += r.pass ? 0 : 1;
+  }
+  std::printf("\nfault matrix: %zu faults, %d failed; %s/faults.md, %s/faults.json\n",
+              results.size(), failed, a.out.c_str(), a.out.c_str());
+  return failed == 0 ? 0 : 1;
+}
+
+int fly_mission(const Arguments& a) {
+  const homeward::hil::Scenario scenario = load_with_backend(a.scenario_path, a);
+  const homeward::hil::MissionOptions options = mission_options(a, a.scenario_path);
+  const auto outcome = a.realtime ? homeward::hil::run_realtime_mission(scenario, options)
                                   : homeward::hil::run_lockstep_mission(scenario, options);
-    print_summary(scenario, outcome, out);
-    return outcome.pass ? 0 : 1;
+  print_summary(scenario, outcome, a.out);
+  return outcome.pass ? 0 : 1;
+}
+
+}  // namespace
+
+// Exit codes: 0 the mission (or every one) passed, 1 one failed, 2 it could not be flown.
+int main(int argc, char** argv) {
+  CLI::App app{"Fly a homeward mission on the hardware-in-the-loop bench"};
+  Arguments a;
+  add_options(app, a);
+  CLI11_PARSE(app, argc, argv);
+  homeward::init_logging("homeward-mission", a.log_level);
+  try {
+    check_out_dir(a.out, a.force);
+    if (!a.sweep_dir.empty()) {
+      return sweep(a.sweep_dir, a.out, a.control_config, a.quiet);
+    }
+    if (!a.fault_list.empty()) {
+      return fly_fault_matrix(a);
+    }
+    if (a.scenario_path.empty()) {
+      std::fprintf(stderr, "homeward-mission: give --scenario FILE, --sweep FOLDER or --faults\n");
+      return 2;
+    }
+    return fly_mission(a);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "homeward-mission: %s\n", e.what());
     return 2;

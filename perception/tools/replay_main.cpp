@@ -322,6 +322,198 @@ void check_learn_map(const std::string& map, bool append) {
   }
 }
 
+// --ground-truth for learn: KITTI's poses, as many as the frames taken need.
+std::vector<Transform> read_learn_ground_truth(const LearnOptions& o,
+                                               const drivers::SourceOptions& options,
+                                               const drivers::KittiSource* kitti) {
+  if (o.ground_truth.empty()) {
+    return {};
+  }
+  if (kitti == nullptr) {
+    throw std::runtime_error("--ground-truth " + o.ground_truth +
+                             ": KITTI poses go with a kitti: dataset, not " + o.dataset);
+  }
+  std::vector<Transform> all_truth = perception::read_kitti_poses(o.ground_truth);
+  const std::size_t needed = std::min(options.frames.last, kitti->sequence().left.size());
+  if (all_truth.size() < needed) {
+    throw std::runtime_error(o.ground_truth + ": " + std::to_string(all_truth.size()) +
+                             " poses, fewer than the frames taken need (" + std::to_string(needed) +
+                             ")");
+  }
+  return all_truth;
+}
+
+// Where a learn run's map goes: without --map, a directory of this run's own, removed at the
+// end; a new --map is written under a temporary name and put in place when the run succeeds
+// (rename(2) puts it in place of an empty directory, if one is there); --append writes into
+// the map there.
+class LearnMapDir {
+ public:
+  explicit LearnMapDir(const LearnOptions& o) {
+    if (o.map.empty()) {
+      char name[] = "/tmp/homeward-replay-map-XXXXXX";
+      if (mkdtemp(name) == nullptr) {
+        throw std::runtime_error("cannot create a scratch map directory in /tmp");
+      }
+      scratch_ = name;
+      path_ = scratch_ + "/map";
+    } else if (!o.append) {
+      new_map_.emplace(o.map);
+      path_ = new_map_->path();
+    } else {
+      path_ = o.map;
+    }
+  }
+  ~LearnMapDir() {
+    if (!scratch_.empty()) {
+      std::error_code ec;
+      fs::remove_all(scratch_, ec);  // this run's own scratch directory
+    }
+  }
+  LearnMapDir(const LearnMapDir&) = delete;
+  LearnMapDir& operator=(const LearnMapDir&) = delete;
+
+  const std::string& path() const { return path_; }
+  void commit() {
+    if (new_map_) {
+      new_map_->commit();
+    }
+  }
+
+ private:
+  std::string scratch_;
+  std::optional<PartialOutput> new_map_;
+  std::string path_;
+};
+
+// What a learn run's frames left: VO's trajectory and each frame's place in its keyframe, the
+// times, the counts.
+struct LearnFrames {
+  std::vector<std::size_t> frame_index;  // the dataset's index of each frame taken
+  std::vector<Transform> estimate;       // VO's, in the first keyframe's coordinates
+  std::vector<std::pair<uint64_t, Transform>> frame_in_keyframe;
+  std::vector<double> frame_times, vo_ms, frame_ms;
+  StageProfile profile;
+  int n = 0, keyframes = 0, failures = 0;
+  long motion_landmarks = 0, mono_inliers = 0;
+  double cpu_per_frame_ms = 0.0, wall_per_frame_ms = 0.0, decode_per_frame_ms = 0.0;
+  int late = 0;
+};
+
+LearnFrames learn_frames(perception::PerceptionCore& core, drivers::StereoSource& source,
+                         const drivers::KittiSource* kitti, double threaded_hz) {
+  LearnFrames f;
+  auto frame = std::make_unique<ipc::StereoFrame>();
+  ipc::LocalizationSnapshot snapshot;
+  Transform T_first_keyframe;
+  const long total = source.remaining();
+  const double cpu0 = cpu_seconds();
+  const int64_t wall0 = monotonic_now_ns();
+  FramePacer pacer(threaded_hz);
+  while (pacer.next(source, *frame)) {
+    const int64_t t0 = monotonic_now_ns();
+    const perception::FrameReport report = core.process(*frame, snapshot);
+    f.frame_ms.push_back(static_cast<double>(monotonic_now_ns() - t0) / 1e6);
+    pacer.frame_done();
+    const perception::VoResult& r = report.vo;
+    f.vo_ms.push_back(r.timing.total_ms());
+    f.profile.add(report);
+    const Transform T_first_frame = T_first_keyframe * r.T_frame_keyframe.inverse();
+    if (r.new_keyframe) {
+      T_first_keyframe = T_first_frame;
+      ++f.keyframes;
+    }
+    f.failures += r.ok ? 0 : 1;
+    f.motion_landmarks += r.motion_landmarks;
+    f.mono_inliers += r.mono_inliers;
+    f.frame_in_keyframe.emplace_back(snapshot.trunk_vertex_id,
+                                     r.new_keyframe ? Transform() : r.T_frame_keyframe);
+    f.frame_times.push_back(ns_to_seconds(frame->t_ns));
+    if (kitti != nullptr) {
+      f.frame_index.push_back(kitti->last_index());
+    }
+    f.estimate.push_back(T_first_frame);
+    ++f.n;
+    if (f.n % 50 == 0 || f.n == total) {
+      std::fprintf(stderr, "\rhomeward-replay: frame %d/%ld, %d keyframes, %d inliers", f.n, total,
+                   f.keyframes, r.inliers);
+    }
+  }
+  if (!source.error().empty()) {
+    throw std::runtime_error(source.error());
+  }
+  core.finish_refinement();
+  const int n = std::max(1, f.n);
+  f.cpu_per_frame_ms = (1e3 * (cpu_seconds() - cpu0) - pacer.decode_cpu_ms()) / n;
+  f.wall_per_frame_ms = static_cast<double>(monotonic_now_ns() - wall0) / 1e6 / n;
+  f.decode_per_frame_ms = pacer.decode_cpu_ms() / n;
+  f.late = pacer.late();
+  return f;
+}
+
+void print_learn_figures(const LearnOptions& o, const LearnFrames& f,
+                         const perception::PerceptionCore& core) {
+  const int n = f.n;
+  std::printf(
+      "frames %d, keyframes %d, VO failures %d; VO median %.1f ms, p99 %.1f ms; whole frame "
+      "(VO, map, store) median %.1f ms, p99 %.1f ms; process CPU %.1f ms per frame, wall %.1f "
+      "ms per frame\n",
+      n, f.keyframes, f.failures, percentile(f.vo_ms, 0.5), percentile(f.vo_ms, 0.99),
+      percentile(f.frame_ms, 0.5), percentile(f.frame_ms, 0.99), f.cpu_per_frame_ms,
+      f.wall_per_frame_ms);
+  std::printf("process CPU excludes decoding the image files (%.1f ms per frame)\n",
+              f.decode_per_frame_ms);
+  if (o.threaded_hz > 0.0) {
+    std::printf(
+        "paced at %.0f Hz: %d of %d frames not done within their %.1f ms period (dropped by a "
+        "camera that does not wait); the process used %.0f%% of one core\n",
+        o.threaded_hz, f.late, n, 1e3 / o.threaded_hz,
+        100.0 * f.cpu_per_frame_ms * o.threaded_hz / 1e3);
+  }
+  f.profile.print(core.refinement_cpu_ms(), n);
+  std::printf(
+      "landmarks triangulated from motion: %.1f per keyframe; left-image-only inliers: "
+      "%.1f per frame\n",
+      f.keyframes > 0 ? static_cast<double>(f.motion_landmarks) / f.keyframes : 0.0,
+      n > 0 ? static_cast<double>(f.mono_inliers) / n : 0.0);
+  if (o.refine) {
+    const auto& ms = core.refinement_ms();
+    std::printf("windowed refinement: %zu runs, median %.1f ms, p99 %.1f ms\n", ms.size(),
+                percentile(ms, 0.5), percentile(ms, 0.99));
+  }
+  if (!o.map.empty()) {
+    const perception::PoseGraph& graph = core.graph();
+    std::printf("map %s: %zu vertices, %zu edges, %zu vertices' landmarks in RAM\n", o.map.c_str(),
+                graph.vertex_count(), graph.edge_count(), graph.resident_landmark_vertices());
+  }
+}
+
+// Drift against the ground truth of the frames taken (skipped ones left out), in the first
+// one's coordinates: VO's online estimate, and the refined map's where refining.
+void print_learn_drift(const LearnOptions& o, const LearnFrames& f,
+                       const std::vector<Transform>& all_truth,
+                       const std::vector<Transform>& refined_estimate) {
+  if (o.ground_truth.empty() || f.n == 0) {
+    return;
+  }
+  std::vector<Transform> truth;
+  for (const std::size_t i : f.frame_index) {
+    truth.push_back(all_truth.at(i));
+  }
+  const Transform T_first = truth.front().inverse();
+  for (auto& T : truth) {
+    T = T_first * T;
+  }
+  const auto d = perception::drift(f.estimate, truth);
+  std::printf("drift (VO, online): path %.1f m, end-point error %.3f m (%.2f%%), ATE RMSE %.3f m\n",
+              d.path_length_m, d.end_error_m, d.end_drift_percent, d.ate_rmse_m);
+  if (o.refine) {
+    const auto dr = perception::drift(refined_estimate, truth);
+    std::printf("drift (refined map): end-point error %.3f m (%.2f%%), ATE RMSE %.3f m\n",
+                dr.end_error_m, dr.end_drift_percent, dr.ate_rmse_m);
+  }
+}
+
 // The learn phase of homeward-perception's own PerceptionCore over a dataset: the same VO,
 // windowed refinement, map store and memory manager as in flight.
 int learn(const LearnOptions& o) {
@@ -337,47 +529,12 @@ int learn(const LearnOptions& o) {
   options.skip_bad_frames = o.skip_bad_frames;
   auto source = drivers::open_stereo_source(o.dataset, options);
   const auto* kitti = dynamic_cast<const drivers::KittiSource*>(source.get());
-  std::vector<std::size_t> frame_index;  // the dataset's index of each frame taken
-  std::vector<Transform> all_truth;
-  if (!o.ground_truth.empty()) {
-    if (kitti == nullptr) {
-      throw std::runtime_error("--ground-truth " + o.ground_truth +
-                               ": KITTI poses go with a kitti: dataset, not " + o.dataset);
-    }
-    all_truth = perception::read_kitti_poses(o.ground_truth);
-    const std::size_t needed = std::min(options.frames.last, kitti->sequence().left.size());
-    if (all_truth.size() < needed) {
-      throw std::runtime_error(o.ground_truth + ": " + std::to_string(all_truth.size()) +
-                               " poses, fewer than the frames taken need (" +
-                               std::to_string(needed) + ")");
-    }
-  }
+  const std::vector<Transform> all_truth = read_learn_ground_truth(o, options, kitti);
   if (!o.map.empty()) {
     check_learn_map(o.map, o.append);
   }
-  // Without --map the map goes to a directory of this run's own, removed at the end; a new
-  // --map is written under a temporary name and put in place when the run succeeds.
-  struct Scratch {
-    std::string dir;
-    ~Scratch() {
-      if (!dir.empty()) {
-        std::error_code ec;
-        fs::remove_all(dir, ec);  // this run's own scratch directory
-      }
-    }
-  } scratch;
-  if (o.map.empty()) {
-    char name[] = "/tmp/homeward-replay-map-XXXXXX";
-    if (mkdtemp(name) == nullptr) {
-      throw std::runtime_error("cannot create a scratch map directory in /tmp");
-    }
-    scratch.dir = name;
-  }
-  std::optional<PartialOutput> new_map;
-  if (!o.map.empty() && !o.append) {
-    new_map.emplace(o.map);  // rename(2) puts it in place of an empty directory, if one is there
-  }
-  config.map_dir = o.map.empty() ? scratch.dir + "/map" : new_map ? new_map->path() : o.map;
+  LearnMapDir map_dir(o);
+  config.map_dir = map_dir.path();
   PartialOutput trajectory_file(o.trajectory);
   std::ofstream trajectory(trajectory_file.path());
   if (!trajectory) {
@@ -395,60 +552,10 @@ int learn(const LearnOptions& o) {
   } else {
     core->on_command(ipc::CommandType::kLearn);
   }
-  auto frame = std::make_unique<ipc::StereoFrame>();
-  ipc::LocalizationSnapshot snapshot;
-  Transform T_first_keyframe;
-  std::vector<Transform> estimate;
-  std::vector<std::pair<uint64_t, Transform>> frame_in_keyframe;
-  std::vector<double> frame_times, vo_ms, frame_ms;
-  StageProfile profile;
-  int n = 0, keyframes = 0, failures = 0;
-  long motion_landmarks = 0, mono_inliers = 0;
-  const long total = source->remaining();
-  const double cpu0 = cpu_seconds();
-  const int64_t wall0 = monotonic_now_ns();
-  FramePacer pacer(o.threaded_hz);
-  while (pacer.next(*source, *frame)) {
-    const int64_t t0 = monotonic_now_ns();
-    const perception::FrameReport report = core->process(*frame, snapshot);
-    frame_ms.push_back(static_cast<double>(monotonic_now_ns() - t0) / 1e6);
-    pacer.frame_done();
-    const perception::VoResult& r = report.vo;
-    vo_ms.push_back(r.timing.total_ms());
-    profile.add(report);
-    const Transform T_first_frame = T_first_keyframe * r.T_frame_keyframe.inverse();
-    if (r.new_keyframe) {
-      T_first_keyframe = T_first_frame;
-      ++keyframes;
-    }
-    failures += r.ok ? 0 : 1;
-    motion_landmarks += r.motion_landmarks;
-    mono_inliers += r.mono_inliers;
-    frame_in_keyframe.emplace_back(snapshot.trunk_vertex_id,
-                                   r.new_keyframe ? Transform() : r.T_frame_keyframe);
-    frame_times.push_back(ns_to_seconds(frame->t_ns));
-    if (kitti != nullptr) {
-      frame_index.push_back(kitti->last_index());
-    }
-    estimate.push_back(T_first_frame);
-    ++n;
-    if (n % 50 == 0 || n == total) {
-      std::fprintf(stderr, "\rhomeward-replay: frame %d/%ld, %d keyframes, %d inliers", n, total,
-                   keyframes, r.inliers);
-    }
-  }
-  if (!source->error().empty()) {
-    throw std::runtime_error(source->error());
-  }
-  core->finish_refinement();
-  const double cpu_per_frame_ms =
-      (1e3 * (cpu_seconds() - cpu0) - pacer.decode_cpu_ms()) / std::max(1, n);
-  const double wall_per_frame_ms =
-      static_cast<double>(monotonic_now_ns() - wall0) / 1e6 / std::max(1, n);
-  const perception::PoseGraph& graph = core->graph();
-  const auto refined_estimate = map_trajectory(graph, frame_in_keyframe, estimate);
+  const LearnFrames f = learn_frames(*core, *source, kitti, o.threaded_hz);
+  const auto refined_estimate = map_trajectory(core->graph(), f.frame_in_keyframe, f.estimate);
   // The trajectory written is what the stored map says: refined when refining, else VO's.
-  perception::write_tum(trajectory, frame_times, o.refine ? refined_estimate : estimate);
+  perception::write_tum(trajectory, f.frame_times, o.refine ? refined_estimate : f.estimate);
   trajectory.close();
   if (!trajectory) {
     throw std::runtime_error(o.trajectory + ": writing failed (" + trajectory_file.path() + ")");
@@ -457,61 +564,11 @@ int learn(const LearnOptions& o) {
   if (source->skipped_frames() > 0) {
     std::printf("%zu undecodable frames skipped\n", source->skipped_frames());
   }
-  std::printf(
-      "frames %d, keyframes %d, VO failures %d; VO median %.1f ms, p99 %.1f ms; whole frame "
-      "(VO, map, store) median %.1f ms, p99 %.1f ms; process CPU %.1f ms per frame, wall %.1f "
-      "ms per frame\n",
-      n, keyframes, failures, percentile(vo_ms, 0.5), percentile(vo_ms, 0.99),
-      percentile(frame_ms, 0.5), percentile(frame_ms, 0.99), cpu_per_frame_ms, wall_per_frame_ms);
-  std::printf("process CPU excludes decoding the image files (%.1f ms per frame)\n",
-              pacer.decode_cpu_ms() / std::max(1, n));
-  if (o.threaded_hz > 0.0) {
-    std::printf(
-        "paced at %.0f Hz: %d of %d frames not done within their %.1f ms period (dropped by a "
-        "camera that does not wait); the process used %.0f%% of one core\n",
-        o.threaded_hz, pacer.late(), n, 1e3 / o.threaded_hz,
-        100.0 * cpu_per_frame_ms * o.threaded_hz / 1e3);
-  }
-  profile.print(core->refinement_cpu_ms(), n);
-  std::printf(
-      "landmarks triangulated from motion: %.1f per keyframe; left-image-only inliers: "
-      "%.1f per frame\n",
-      keyframes > 0 ? static_cast<double>(motion_landmarks) / keyframes : 0.0,
-      n > 0 ? static_cast<double>(mono_inliers) / n : 0.0);
-  if (o.refine) {
-    const auto& ms = core->refinement_ms();
-    std::printf("windowed refinement: %zu runs, median %.1f ms, p99 %.1f ms\n", ms.size(),
-                percentile(ms, 0.5), percentile(ms, 0.99));
-  }
-  if (!o.map.empty()) {
-    std::printf("map %s: %zu vertices, %zu edges, %zu vertices' landmarks in RAM\n", o.map.c_str(),
-                graph.vertex_count(), graph.edge_count(), graph.resident_landmark_vertices());
-  }
-  if (!o.ground_truth.empty() && n > 0) {
-    // Ground truth of the frames taken (skipped ones left out), in the first one's coordinates.
-    std::vector<Transform> truth;
-    for (const std::size_t i : frame_index) {
-      truth.push_back(all_truth.at(i));
-    }
-    const Transform T_first = truth.front().inverse();
-    for (auto& T : truth) {
-      T = T_first * T;
-    }
-    const auto d = perception::drift(estimate, truth);
-    std::printf(
-        "drift (VO, online): path %.1f m, end-point error %.3f m (%.2f%%), ATE RMSE %.3f m\n",
-        d.path_length_m, d.end_error_m, d.end_drift_percent, d.ate_rmse_m);
-    if (o.refine) {
-      const auto dr = perception::drift(refined_estimate, truth);
-      std::printf("drift (refined map): end-point error %.3f m (%.2f%%), ATE RMSE %.3f m\n",
-                  dr.end_error_m, dr.end_drift_percent, dr.ate_rmse_m);
-    }
-  }
+  print_learn_figures(o, f, *core);
+  print_learn_drift(o, f, all_truth, refined_estimate);
   core.reset();  // every record durable, the segment closed
   trajectory_file.commit();
-  if (new_map) {
-    new_map->commit();
-  }
+  map_dir.commit();
   return 0;
 }
 
@@ -777,11 +834,9 @@ int return_cpu(const std::string& dataset, int keyframes, int landmarks_per_keyf
   return 0;
 }
 
-// A second pass against a learned map: VO on the live frames, each live keyframe localized
-// against the map around the chain's trunk, one CSV row per frame.
-int return_pass(const std::string& dataset, const std::string& map_dir, const std::string& out_path,
-                const std::string& frames, const std::string& resize, bool reverse, int window,
-                double threaded_hz) {
+// The learned map for a return pass, every problem in it reported; throws where nothing of it
+// can be flown.
+void load_learned_map(const std::string& map_dir, perception::PoseGraph& graph) {
   if (!fs::is_directory(map_dir)) {
     throw std::runtime_error(
         map_dir + (fs::exists(map_dir) ? ": is not a directory" : ": no such map directory"));
@@ -789,7 +844,6 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   if (perception::segment_numbers(map_dir).empty()) {
     throw std::runtime_error(map_dir + ": holds no map segments (graph-NNNN.log)");
   }
-  perception::PoseGraph graph;
   const auto report = perception::MapStore::load(map_dir, graph, false);
   for (const auto& problem : report.problems) {
     std::fprintf(stderr, "homeward-replay: map: %s\n", problem.c_str());
@@ -799,6 +853,87 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
                              std::to_string(report.segments) + " segments (" +
                              std::to_string(report.problems.size()) + " problems above)");
   }
+}
+
+// One row of the return's CSV: the chain's leaf in its trunk, and in the map's first vertex.
+bool write_chain_row(std::ofstream& out, int64_t t_ns, const perception::LocalizationChain& chain,
+                     const perception::PoseGraph& graph, uint64_t first_vertex, int inliers) {
+  if (!chain.initialised()) {
+    out << t_ns << ",0,0,0,0,0,0,0,0,0,1,0,0,0,0,0,0,0,1\n";
+    return false;
+  }
+  const Transform T = chain.T_leaf_trunk();
+  const Eigen::Quaterniond q = T.quaternion();
+  const Transform T_first_leaf =
+      graph.chain_transform(first_vertex, chain.trunk()).value_or(Transform()) * T.inverse();
+  const Eigen::Quaterniond qm = T_first_leaf.quaternion();
+  char line[512];
+  std::snprintf(line, sizeof(line),
+                "%lld,%d,%llu,%lld,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.9f,%d,%.6f,%.6f,%.6f,%.9f,"
+                "%.9f,%.9f,%.9f\n",
+                static_cast<long long>(t_ns), chain.localized() ? 1 : 0,
+                static_cast<unsigned long long>(chain.trunk()),
+                static_cast<long long>(graph.vertex(chain.trunk()).t_ns), T.r().x(), T.r().y(),
+                T.r().z(), q.x(), q.y(), q.z(), q.w(), inliers, T_first_leaf.r().x(),
+                T_first_leaf.r().y(), T_first_leaf.r().z(), qm.x(), qm.y(), qm.z(), qm.w());
+  out << line;
+  return chain.localized();
+}
+
+// What a return pass measured, as the operator reads it.
+struct ReturnPassFigures {
+  int frames = 0;
+  int localized_frames = 0;
+  double cpu_per_frame_ms = 0.0;
+  double decode_per_frame_ms = 0.0;
+  int late = 0;
+  std::vector<double> localization_ms;
+  std::vector<double> frames_late;
+};
+
+void print_return_pass(const ReturnPassFigures& f, const perception::PoseGraph& graph,
+                       perception::ReturnTracker& tracker, int window, double threaded_hz) {
+  const int n = f.frames;
+  std::printf("frames %d, localized %d (%.1f%%), map of %zu vertices\n", n, f.localized_frames,
+              n > 0 ? 100.0 * f.localized_frames / n : 0.0, graph.vertex_count());
+  std::printf(
+      "process CPU %.1f ms per frame, localization worker included, decoding the files "
+      "excluded (%.1f ms per frame)\n",
+      f.cpu_per_frame_ms, f.decode_per_frame_ms);
+  if (threaded_hz > 0.0) {
+    std::printf(
+        "paced at %.0f Hz: %d of %d frames not done within their %.1f ms period; the "
+        "process used %.0f%% of one core\n",
+        threaded_hz, f.late, n, 1e3 / threaded_hz, 100.0 * f.cpu_per_frame_ms * threaded_hz / 1e3);
+  }
+  std::printf(
+      "localization per keyframe, window of %d vertices: median %.1f ms, p99 %.1f ms "
+      "(%zu keyframes)\n",
+      2 * window + 1, percentile(f.localization_ms, 0.5), percentile(f.localization_ms, 0.99),
+      f.localization_ms.size());
+  if (threaded_hz > 0.0) {
+    std::printf(
+        "threaded at %.0f Hz: results %.0f frames late (median), %.0f at most; %llu keyframes "
+        "skipped while the worker was busy\n",
+        threaded_hz, percentile(f.frames_late, 0.5), percentile(f.frames_late, 1.0),
+        static_cast<unsigned long long>(tracker.keyframes_skipped()));
+  }
+  const auto memory = tracker.memory_stats();
+  std::printf(
+      "return memory: %llu records loaded, %llu evicted, %zu resident at the end, %llu window "
+      "vertices missing at localization\n",
+      static_cast<unsigned long long>(memory.loads),
+      static_cast<unsigned long long>(memory.evictions), memory.resident,
+      static_cast<unsigned long long>(memory.misses));
+}
+
+// A second pass against a learned map: VO on the live frames, each live keyframe localized
+// against the map around the chain's trunk, one CSV row per frame.
+int return_pass(const std::string& dataset, const std::string& map_dir, const std::string& out_path,
+                const std::string& frames, const std::string& resize, bool reverse, int window,
+                double threaded_hz) {
+  perception::PoseGraph graph;
+  load_learned_map(map_dir, graph);
   drivers::SourceOptions options = source_options(frames, resize, "");
   options.reverse = reverse;
   auto source = drivers::open_stereo_source(dataset, options);
@@ -813,7 +948,7 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   // many frames late as they would in flight.
   tracker_config.background = threaded_hz > 0.0;
   perception::ReturnTracker tracker(graph, map_dir, vo_config, tracker_config);
-  std::vector<double> localization_ms;
+  ReturnPassFigures f;
   const perception::LocalizationChain& chain = tracker.chain();
   const uint64_t first_vertex = graph.vertices().begin()->first;
   PartialOutput out_file(out_path);  // in place only when the whole pass ran
@@ -826,9 +961,7 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
          "map_qy,map_qz,map_qw\n";
   auto frame = std::make_unique<ipc::StereoFrame>();
   int n = 0;
-  int localized_frames = 0;
   int64_t tick = 0;
-  std::vector<double> frames_late;
   FramePacer pacer(threaded_hz);
   const double cpu0 = cpu_seconds();
   while (pacer.next(*source, *frame)) {
@@ -837,30 +970,12 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
     tracker.on_frame(r, vo, frame->calibration, tick);
     pacer.frame_done();
     if (tracker.applied().arrived && !tracker.applied().placement) {
-      localization_ms.push_back(tracker.applied().ms);
-      frames_late.push_back(tracker.applied().frames_late);
+      f.localization_ms.push_back(tracker.applied().ms);
+      f.frames_late.push_back(tracker.applied().frames_late);
     }
-    const int last_inliers = tracker.last_inliers();
-    if (chain.initialised()) {
-      const Transform T = chain.T_leaf_trunk();
-      const Eigen::Quaterniond q = T.quaternion();
-      const Transform T_first_leaf =
-          graph.chain_transform(first_vertex, chain.trunk()).value_or(Transform()) * T.inverse();
-      const Eigen::Quaterniond qm = T_first_leaf.quaternion();
-      char line[512];
-      std::snprintf(line, sizeof(line),
-                    "%lld,%d,%llu,%lld,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.9f,%d,%.6f,%.6f,%.6f,%.9f,"
-                    "%.9f,%.9f,%.9f\n",
-                    static_cast<long long>(frame->t_ns), chain.localized() ? 1 : 0,
-                    static_cast<unsigned long long>(chain.trunk()),
-                    static_cast<long long>(graph.vertex(chain.trunk()).t_ns), T.r().x(), T.r().y(),
-                    T.r().z(), q.x(), q.y(), q.z(), q.w(), last_inliers, T_first_leaf.r().x(),
-                    T_first_leaf.r().y(), T_first_leaf.r().z(), qm.x(), qm.y(), qm.z(), qm.w());
-      out << line;
-      localized_frames += chain.localized() ? 1 : 0;
-    } else {
-      out << frame->t_ns << ",0,0,0,0,0,0,0,0,0,1,0,0,0,0,0,0,0,1\n";
-    }
+    f.localized_frames +=
+        write_chain_row(out, frame->t_ns, chain, graph, first_vertex, tracker.last_inliers()) ? 1
+                                                                                              : 0;
     ++n;
   }
   if (!source->error().empty()) {
@@ -874,38 +989,11 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   tracker.wait_idle();
   const double cpu_per_frame_ms =
       (1e3 * (cpu_seconds() - cpu0) - pacer.decode_cpu_ms()) / std::max(1, n);
-  std::printf("frames %d, localized %d (%.1f%%), map of %zu vertices\n", n, localized_frames,
-              n > 0 ? 100.0 * localized_frames / n : 0.0, graph.vertex_count());
-  std::printf(
-      "process CPU %.1f ms per frame, localization worker included, decoding the files "
-      "excluded (%.1f ms per frame)\n",
-      cpu_per_frame_ms, pacer.decode_cpu_ms() / std::max(1, n));
-  if (threaded_hz > 0.0) {
-    std::printf(
-        "paced at %.0f Hz: %d of %d frames not done within their %.1f ms period; the "
-        "process used %.0f%% of one core\n",
-        threaded_hz, pacer.late(), n, 1e3 / threaded_hz,
-        100.0 * cpu_per_frame_ms * threaded_hz / 1e3);
-  }
-  std::printf(
-      "localization per keyframe, window of %d vertices: median %.1f ms, p99 %.1f ms "
-      "(%zu keyframes)\n",
-      2 * window + 1, percentile(localization_ms, 0.5), percentile(localization_ms, 0.99),
-      localization_ms.size());
-  if (tracker_config.background) {
-    std::printf(
-        "threaded at %.0f Hz: results %.0f frames late (median), %.0f at most; %llu keyframes "
-        "skipped while the worker was busy\n",
-        threaded_hz, percentile(frames_late, 0.5), percentile(frames_late, 1.0),
-        static_cast<unsigned long long>(tracker.keyframes_skipped()));
-  }
-  const auto memory = tracker.memory_stats();
-  std::printf(
-      "return memory: %llu records loaded, %llu evicted, %zu resident at the end, %llu window "
-      "vertices missing at localization\n",
-      static_cast<unsigned long long>(memory.loads),
-      static_cast<unsigned long long>(memory.evictions), memory.resident,
-      static_cast<unsigned long long>(memory.misses));
+  f.frames = n;
+  f.cpu_per_frame_ms = cpu_per_frame_ms;
+  f.decode_per_frame_ms = pacer.decode_cpu_ms() / std::max(1, n);
+  f.late = pacer.late();
+  print_return_pass(f, graph, tracker, window, threaded_hz);
   return 0;
 }
 
