@@ -27,8 +27,9 @@ target_link_libraries(homeward_drivers
   PUBLIC homeward::common Threads::Threads util
   PRIVATE homeward_warnings)
 
-# Camera sources: a separate target because they need OpenCV (decoding, rectification) and
-# ipc's StereoFrame, which the autopilot and gimbal drivers (linked into control) must not pull.
+# Camera sources: a separate target because they need OpenCV (decoding, rectification), which
+# the autopilot and gimbal drivers (linked into control) must not pull. They write plain
+# buffers: the camera/ folder turns a pair into ipc's StereoFrame.
 add_library(homeward_camera
   src/camera/stereo_source.cpp
   src/camera/kitti_source.cpp
@@ -40,9 +41,6 @@ add_library(homeward_camera
 add_library(homeward::camera ALIAS homeward_camera)
 target_include_directories(homeward_camera PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(homeward_camera
-  PUBLIC homeward::common homeward::ipc opencv_core
+  PUBLIC homeward::common opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp homeward_warnings)
 
-add_executable(homeward-camera tools/camera_main.cpp)
-target_link_libraries(homeward-camera PRIVATE homeward::camera homeward::ipc CLI11::CLI11
-                                              homeward_warnings)

@@ -39,7 +39,7 @@ target_include_directories(homeward_perception PRIVATE ${CMAKE_CURRENT_BINARY_DI
 set_source_files_properties(${HOMEWARD_MAP_PROTO_SRCS} PROPERTIES COMPILE_OPTIONS "-w")
 
 add_executable(homeward-replay tools/replay_main.cpp)
-target_link_libraries(homeward-replay PRIVATE homeward::perception homeward::camera CLI11::CLI11
+target_link_libraries(homeward-replay PRIVATE homeward::perception homeward::camera_frames CLI11::CLI11
                                               homeward_warnings)
 
 # The perception process (iceoryx in, snapshots out).

@@ -12,6 +12,7 @@ endfunction()
 homeward_test(test_common
   SOURCES common/test_so3.cpp common/test_se3.cpp common/test_clock.cpp common/test_config.cpp
     common/test_spsc_ring.cpp common/test_latest_value.cpp common/test_logging.cpp
+    common/test_stereo_camera.cpp
   LIBS homeward::common spdlog::spdlog)
 
 homeward_test(test_ipc
@@ -63,7 +64,7 @@ target_compile_definitions(test_mavlink_interop PRIVATE
 
 homeward_test(test_camera
   SOURCES drivers/test_camera.cpp drivers/test_camera_bad_input.cpp
-  LIBS homeward::camera opencv_imgcodecs)
+  LIBS homeward::camera_frames opencv_imgcodecs)
 target_compile_definitions(test_camera PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 homeward_test(test_camera_process
@@ -117,7 +118,7 @@ homeward_test(test_perception
     perception/test_map_sessions.cpp perception/test_vehicle_state_history.cpp
     perception/test_perception_config.cpp perception/test_feature_matching.cpp
     perception/test_rendered_vo.cpp
-  LIBS homeward::perception homeward::camera homeward::hil_sim opencv_imgcodecs)
+  LIBS homeward::perception homeward::camera_frames homeward::hil_sim opencv_imgcodecs)
 target_compile_definitions(test_perception PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 homeward_test(test_replay_return

@@ -6,6 +6,7 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/hil/ardupilot_sitl.hpp"
+#include "homeward/ipc/stereo_camera_msg.hpp"
 
 namespace homeward::hil {
 
@@ -75,8 +76,7 @@ void Bench::render_from(const Transform& T0, const Eigen::Vector3d& v_enu, int64
   frame.height = static_cast<uint16_t>(c.height);
   frame.sequence = sequence;
   frame.t_ns = now_ns;
-  frame.calibration =
-      ipc::StereoCalibration{c.fx, c.fy, c.principal_x(), c.principal_y(), c.baseline_m};
+  frame.calibration = ipc::to_msg(c.stereo_camera());
   // Motion blur over the exposure: the pose then, extrapolated by the velocity for the end.
   const Transform T1(T0.C(), T0.r() + v_enu * renderer_->blur_s());
   renderer_->render_pair(T0, T1, dt, frame.left, frame.right);

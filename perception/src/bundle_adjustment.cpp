@@ -28,7 +28,7 @@ struct ObservationJacobian {
 // p_cam = T_k_0 p, d p_cam / d delta = [I, -p_cam^] (Barfoot eq. 7.86) and d p_cam / d p = C_k_0,
 // chained with the stereo pinhole's d r / d p_cam. False when the point is behind the camera.
 bool observe(const Transform& T_k_0, const Eigen::Vector3d& p, const StereoMeasurement& m,
-             const ipc::StereoCalibration& cal, Eigen::Vector3d& r, ObservationJacobian* J) {
+             const StereoCamera& cal, Eigen::Vector3d& r, ObservationJacobian* J) {
   const Eigen::Vector3d p_cam = T_k_0 * p;
   if (p_cam.z() <= 1e-3) {
     return false;
@@ -76,7 +76,7 @@ double prior_cost(const RelativePosePrior& prior, const std::vector<Transform>& 
 }
 
 double total_cost(const std::vector<Transform>& T, const std::vector<Eigen::Vector3d>& points,
-                  const BundleProblem& problem, const ipc::StereoCalibration& cal, double c2) {
+                  const BundleProblem& problem, const StereoCamera& cal, double c2) {
   double cost = 0.0;
   Eigen::Vector3d r;
   for (const auto& o : problem.observations) {
@@ -104,7 +104,7 @@ struct NormalEquations {
 };
 
 void linearise(const std::vector<Transform>& T, const std::vector<Eigen::Vector3d>& points,
-               const BundleProblem& problem, const ipc::StereoCalibration& cal, double c2,
+               const BundleProblem& problem, const StereoCamera& cal, double c2,
                NormalEquations& n) {
   const auto P = static_cast<Eigen::Index>(T.size() - 1);
   n.U.setZero(6 * P, 6 * P);
@@ -253,14 +253,13 @@ bool well_formed(const BundleProblem& problem) {
 
 }  // namespace
 
-double bundle_cost(const BundleProblem& problem, const ipc::StereoCalibration& calibration,
+double bundle_cost(const BundleProblem& problem, const StereoCamera& calibration,
                    double cauchy_scale) {
   return total_cost(problem.T_k_0, problem.points, problem, calibration,
                     cauchy_scale * cauchy_scale);
 }
 
-BundleSummary solve_bundle_adjustment(BundleProblem& problem,
-                                      const ipc::StereoCalibration& calibration,
+BundleSummary solve_bundle_adjustment(BundleProblem& problem, const StereoCamera& calibration,
                                       const BundleOptions& options) {
   BundleSummary summary;
   if (!well_formed(problem)) {

@@ -41,17 +41,17 @@ StereoLandmarks MapLocalizer::migrate(const PoseGraph& graph, uint64_t trunk, in
 }
 
 VoResult MapLocalizer::localize(const PoseGraph& graph, uint64_t trunk, const StereoLandmarks& live,
-                                const MonoFeatures& live_mono,
-                                const ipc::StereoCalibration& calibration, const Transform& prior,
-                                const LandmarkLookup& lookup, int* missing) {
+                                const MonoFeatures& live_mono, const StereoCamera& calibration,
+                                const Transform& prior, const LandmarkLookup& lookup,
+                                int* missing) {
   const StereoLandmarks map =
       migrate(graph, trunk, config_.window_before, config_.window_after, lookup, missing);
   return localize(map, live, live_mono, calibration, prior);
 }
 
 VoResult MapLocalizer::localize(const StereoLandmarks& map, const StereoLandmarks& live,
-                                const MonoFeatures& live_mono,
-                                const ipc::StereoCalibration& calibration, const Transform& prior) {
+                                const MonoFeatures& live_mono, const StereoCamera& calibration,
+                                const Transform& prior) {
   if (map.size() == 0) {
     return VoResult{};
   }

@@ -8,17 +8,17 @@
 namespace homeward::perception {
 namespace {
 
-Eigen::Vector3d ray(const ipc::StereoCalibration& c, const Eigen::Vector2d& px) {
+Eigen::Vector3d ray(const StereoCamera& c, const Eigen::Vector2d& px) {
   return Eigen::Vector3d((px.x() - c.cx) / c.fx, (px.y() - c.cy) / c.fy, 1.0).normalized();
 }
 
-Eigen::Vector2d project(const ipc::StereoCalibration& c, const Eigen::Vector3d& p) {
+Eigen::Vector2d project(const StereoCamera& c, const Eigen::Vector3d& p) {
   return Eigen::Vector2d(c.fx * p.x() / p.z() + c.cx, c.fy * p.y() / p.z() + c.cy);
 }
 
 }  // namespace
 
-bool triangulate_two_views(const ipc::StereoCalibration& c, const Transform& T_np,
+bool triangulate_two_views(const StereoCamera& c, const Transform& T_np,
                            const Eigen::Vector2d& px_p, const Eigen::Vector2d& px_n,
                            const MotionTriangulationConfig& cfg, Eigen::Vector3d& p_new) {
   // Rays in the new frame: from the previous camera's centre, and from the origin.
@@ -48,7 +48,7 @@ bool triangulate_two_views(const ipc::StereoCalibration& c, const Transform& T_n
 }
 
 StereoLandmarks triangulate_from_motion(const MonoFeatures& previous, const MonoFeatures& current,
-                                        const Transform& T_np, const ipc::StereoCalibration& c,
+                                        const Transform& T_np, const StereoCamera& c,
                                         const MotionTriangulationConfig& cfg, int norm_type) {
   StereoLandmarks out;
   out.descriptors = cv::Mat(0, current.descriptors.cols, current.descriptors.type());

@@ -12,6 +12,7 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/ipc/pose_msg.hpp"
+#include "homeward/ipc/stereo_camera_msg.hpp"
 #include "homeward/perception/map_localizer.hpp"
 #include "homeward/perception/return_checkpoint.hpp"
 
@@ -129,7 +130,7 @@ void PerceptionCore::begin_learn(bool resume) {
       graph_.vertex_count(), dir, last);
 }
 
-Edge PerceptionCore::resume_edge(uint64_t to, const ipc::StereoCalibration& calibration) {
+Edge PerceptionCore::resume_edge(uint64_t to, const StereoCamera& calibration) {
   const uint64_t from = *resume_vertex_;
   const Vertex& a = graph_.vertex(from);
   const Vertex& b = graph_.vertex(to);
@@ -246,8 +247,7 @@ bool PerceptionCore::stored(const char* what, Write&& write) {
 }
 
 void PerceptionCore::learn(const VoResult& r, const StateAtImage& vehicle,
-                           const ipc::StereoCalibration& calibration,
-                           ipc::LocalizationSnapshot& s) {
+                           const StereoCamera& calibration, ipc::LocalizationSnapshot& s) {
   const Keyframe& kf = vo_.keyframe();
   if (r.new_keyframe) {
     Vertex v;
@@ -298,7 +298,7 @@ void PerceptionCore::learn(const VoResult& r, const StateAtImage& vehicle,
 }
 
 void PerceptionCore::refine(const std::shared_ptr<const StereoLandmarks>& landmarks,
-                            const ipc::StereoCalibration& calibration) {
+                            const StereoCamera& calibration) {
   if (!refiner_) {
     refiner_ = std::make_unique<WindowedRefiner>(config_.refinement, calibration);
   }
@@ -454,10 +454,10 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
   s.vo_inliers = static_cast<uint32_t>(r.inliers);
   s.T_sensor_vehicle_leaf = ipc::to_msg(T_sv);
   if (phase_ == ipc::Phase::kLearn) {
-    learn(r, vehicle, frame.calibration, s);
+    learn(r, vehicle, ipc::stereo_camera(frame), s);
   } else if (phase_ == ipc::Phase::kReturn && tracker_) {
     const bool was_initialised = tracker_->chain().initialised();
-    tracker_->on_frame(r, vo_, frame.calibration, frame.t_ns);
+    tracker_->on_frame(r, vo_, ipc::stereo_camera(frame), frame.t_ns);
     const AppliedLocalization& a = tracker_->applied();
     if (a.arrived) {
       report.keyframe_localization = true;

@@ -28,7 +28,7 @@ namespace {
 // p = T_cur_ref p_ref, dp/dxi = [I, -p^] (Barfoot, eq. 7.86), chained with the stereo pinhole's
 // d r / d p (stereo_reprojection.hpp, the measurement model the bundle adjustment shares).
 // Returns false when the point is behind the camera.
-bool residual(const Transform& T, const StereoObservation& o, const ipc::StereoCalibration& c,
+bool residual(const Transform& T, const StereoObservation& o, const StereoCamera& c,
               Eigen::Vector3d& r, Eigen::Matrix<double, 3, 6>& J) {
   const Eigen::Vector3d p = T * o.p_ref;
   if (p.z() <= 1e-3) {
@@ -54,7 +54,7 @@ struct NormalEquations {
 };
 
 NormalEquations linearise(const Transform& T, const std::vector<StereoObservation>& obs,
-                          const ipc::StereoCalibration& cal, double c2) {
+                          const StereoCamera& cal, double c2) {
   NormalEquations n;
   Eigen::Vector3d r;
   Eigen::Matrix<double, 3, 6> J;
@@ -73,7 +73,7 @@ NormalEquations linearise(const Transform& T, const std::vector<StereoObservatio
 }
 
 double robust_cost(const Transform& T, const std::vector<StereoObservation>& obs,
-                   const ipc::StereoCalibration& cal, double c2) {
+                   const StereoCamera& cal, double c2) {
   double cost = 0.0;
   Eigen::Vector3d r;
   Eigen::Matrix<double, 3, 6> J;
@@ -86,8 +86,7 @@ double robust_cost(const Transform& T, const std::vector<StereoObservation>& obs
 
 }  // namespace
 
-double reprojection_error(const Transform& T, const StereoObservation& o,
-                          const ipc::StereoCalibration& c) {
+double reprojection_error(const Transform& T, const StereoObservation& o, const StereoCamera& c) {
   const Eigen::Vector3d p = T * o.p_ref;
   if (p.z() <= 1e-3) {
     return 1e9;
@@ -100,8 +99,7 @@ double reprojection_error(const Transform& T, const StereoObservation& o,
 }
 
 RefineResult refine_pose(const Transform& initial, const std::vector<StereoObservation>& obs,
-                         const ipc::StereoCalibration& cal, const RefineConfig& cfg,
-                         bool want_covariance) {
+                         const StereoCamera& cal, const RefineConfig& cfg, bool want_covariance) {
   RefineResult out;
   if (obs.size() < 3) {
     return out;

@@ -69,7 +69,7 @@ std::vector<uint64_t> ReturnTracker::placement_candidates(std::size_t& near) con
 }
 
 void ReturnTracker::submit(const VisualOdometry& vo, const VoResult& r,
-                           const ipc::StereoCalibration& calibration) {
+                           const StereoCamera& calibration) {
   const Keyframe& kf = vo.keyframe();
   LocalizationJob job;
   job.twig = kf.id;
@@ -157,7 +157,7 @@ void ReturnTracker::prefetch() {
 }
 
 void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
-                             const ipc::StereoCalibration& calibration, int64_t t_ns) {
+                             const StereoCamera& calibration, int64_t t_ns) {
   applied_ = AppliedLocalization{};
   ++frames_;
   const Keyframe& kf = vo.keyframe();

@@ -176,7 +176,7 @@ std::vector<double> StereoBlockMatcher::columns(const Features& left, const cv::
 
 StereoLandmarks StereoBlockMatcher::match(const Features& left, const cv::Mat& left_image,
                                           const cv::Mat& right_image,
-                                          const ipc::StereoCalibration& calibration,
+                                          const StereoCamera& calibration,
                                           MonoFeatures* unmatched) {
   const std::vector<double> u_right = columns(left, left_image, right_image);
   const std::vector<double> sigma(u_right.size(), config_.pixel_sigma_px);

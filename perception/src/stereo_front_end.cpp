@@ -14,7 +14,7 @@ class CpuFrontEnd final : public StereoFrontEnd {
       : stereo_(stereo), extractor_(make_feature_extractor(features)), block_matcher_(stereo) {}
 
   StereoLandmarks landmarks(const cv::Mat& left, const cv::Mat& right,
-                            const ipc::StereoCalibration& calibration, MonoFeatures* unmatched,
+                            const StereoCamera& calibration, MonoFeatures* unmatched,
                             FrontEndTiming& timing) override {
     int64_t t0 = monotonic_now_ns();
     const Features fl = extractor_->extract(left);

@@ -39,7 +39,7 @@ void StereoConfig::validate(const ConfigNode& n) const {
   n.require(max_depth_m > 0.0, "max_depth_m", "must be > 0");
 }
 
-bool triangulate(const ipc::StereoCalibration& c, double u, double v, double u_right, double sigma,
+bool triangulate(const StereoCamera& c, double u, double v, double u_right, double sigma,
                  Eigen::Vector3d& p, Eigen::Matrix3d& cov) {
   const double d = u - u_right;
   if (!(d > 0.0)) {
@@ -115,8 +115,8 @@ double refine_disparity(const cv::Mat& left, const cv::Mat& right, double u_left
 
 StereoLandmarks landmarks_from_matches(const Features& left, const std::vector<double>& u_right,
                                        const std::vector<double>& sigma,
-                                       const ipc::StereoCalibration& calibration,
-                                       const StereoConfig& cfg, MonoFeatures* unmatched) {
+                                       const StereoCamera& calibration, const StereoConfig& cfg,
+                                       MonoFeatures* unmatched) {
   StereoLandmarks out;
   std::vector<uint8_t> used(left.keypoints.size(), 0);
   std::vector<int> rows_taken;
@@ -166,8 +166,8 @@ StereoLandmarks landmarks_from_matches(const Features& left, const std::vector<d
 }
 
 StereoLandmarks match_stereo(const Features& left, const Features& right,
-                             const ipc::StereoCalibration& calibration, const StereoConfig& cfg,
-                             int norm, const cv::Mat& left_image, const cv::Mat& right_image,
+                             const StereoCamera& calibration, const StereoConfig& cfg, int norm,
+                             const cv::Mat& left_image, const cv::Mat& right_image,
                              MonoFeatures* unmatched) {
   std::vector<double> u_right(left.keypoints.size(), std::numeric_limits<double>::quiet_NaN());
   std::vector<double> sigma(left.keypoints.size(), cfg.pixel_sigma_px);

@@ -2,8 +2,8 @@
 
 namespace homeward::perception {
 
-void stereo_reprojection(const double* p_cam, const StereoMeasurement& m,
-                         const ipc::StereoCalibration& c, double* r, double* J_p) {
+void stereo_reprojection(const double* p_cam, const StereoMeasurement& m, const StereoCamera& c,
+                         double* r, double* J_p) {
   using RowMajor3x3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
   const Eigen::Vector3d pc(p_cam[0], p_cam[1], p_cam[2]);
   if (pc.z() <= 1e-3) {

@@ -8,6 +8,7 @@
 #include <opencv2/features2d.hpp>
 
 #include "homeward/common/clock.hpp"
+#include "homeward/ipc/stereo_camera_msg.hpp"
 
 namespace homeward::perception {
 
@@ -80,7 +81,7 @@ namespace {
 
 // Where the reference landmarks fall in the current left image under the motion prior.
 std::vector<Eigen::Vector2f> predicted_px(const StereoLandmarks& ref, const Transform& T_cur_ref,
-                                          const ipc::StereoCalibration& c) {
+                                          const StereoCamera& c) {
   std::vector<Eigen::Vector2f> out(ref.size());
   for (std::size_t i = 0; i < ref.size(); ++i) {
     const Eigen::Vector3d p = T_cur_ref * ref.points[i];
@@ -104,7 +105,7 @@ std::vector<Eigen::Vector2f> as_float(const std::vector<Eigen::Vector2d>& px) {
 
 std::pair<MatchPairs, MatchPairs> VisualOdometry::match_to_reference(
     const StereoLandmarks& ref, const StereoLandmarks& cur, const MonoFeatures& cur_mono,
-    const ipc::StereoCalibration& calibration, const Transform& prior) const {
+    const StereoCamera& calibration, const Transform& prior) const {
   const MatchCriteria criteria{front_end_->norm_type(), config_.match_ratio,
                                static_cast<double>(config_.max_match_distance)};
   const std::vector<Eigen::Vector2f> ref_px = predicted_px(ref, prior, calibration);
@@ -158,7 +159,7 @@ StereoLandmarks VisualOdometry::landmarks_of(const ipc::StereoFrame& frame, VoTi
   const cv::Mat left(frame.height, frame.width, CV_8UC1, const_cast<uint8_t*>(frame.left));
   const cv::Mat right(frame.height, frame.width, CV_8UC1, const_cast<uint8_t*>(frame.right));
   FrontEndTiming t;
-  StereoLandmarks lm = front_end_->landmarks(left, right, frame.calibration, mono, t);
+  StereoLandmarks lm = front_end_->landmarks(left, right, ipc::stereo_camera(frame), mono, t);
   timing.extraction_left_ms = t.extraction_left_ms;
   timing.extraction_right_ms = t.extraction_right_ms;
   timing.stereo_ms = t.stereo_ms;
@@ -166,8 +167,7 @@ StereoLandmarks VisualOdometry::landmarks_of(const ipc::StereoFrame& frame, VoTi
 }
 
 VoResult VisualOdometry::estimate(const StereoLandmarks& ref, const StereoLandmarks& cur,
-                                  const MonoFeatures& cur_mono,
-                                  const ipc::StereoCalibration& calibration,
+                                  const MonoFeatures& cur_mono, const StereoCamera& calibration,
                                   const Transform& prior) {
   VoResult r;
   r.landmarks = static_cast<int>(cur.size());
@@ -305,7 +305,7 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
     last_T_frame_keyframe_ = prior;
     return r;
   }
-  VoResult r = estimate(keyframe_->landmarks, current, mono, frame.calibration, prior);
+  VoResult r = estimate(keyframe_->landmarks, current, mono, ipc::stereo_camera(frame), prior);
   r.timing.extraction_left_ms = timing.extraction_left_ms;
   r.timing.extraction_right_ms = timing.extraction_right_ms;
   r.timing.stereo_ms = timing.stereo_ms;
@@ -328,9 +328,9 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
       // Far landmarks: the features neither keyframe could place in stereo, across the
       // baseline VO just measured. Appended after the stereo landmarks, whose indices the
       // refinement's tracks use.
-      const StereoLandmarks distant =
-          triangulate_from_motion(keyframe_->mono, mono, r.T_frame_keyframe, frame.calibration,
-                                  config_.motion, front_end_->norm_type());
+      const StereoLandmarks distant = triangulate_from_motion(
+          keyframe_->mono, mono, r.T_frame_keyframe, ipc::stereo_camera(frame), config_.motion,
+          front_end_->norm_type());
       r.motion_landmarks = static_cast<int>(distant.size());
       append(current, distant);
     }

@@ -38,7 +38,7 @@ int find(std::vector<int>& parent, int x) {
 
 }  // namespace
 
-WindowResult refine_window(const std::vector<WindowKeyframe>& w, const ipc::StereoCalibration& cal,
+WindowResult refine_window(const std::vector<WindowKeyframe>& w, const StereoCamera& cal,
                            const WindowConfig& cfg) {
   WindowResult result;
   const int64_t t0 = monotonic_now_ns();
@@ -124,8 +124,7 @@ WindowResult refine_window(const std::vector<WindowKeyframe>& w, const ipc::Ster
   return result;
 }
 
-WindowedRefiner::WindowedRefiner(const WindowConfig& config,
-                                 const ipc::StereoCalibration& calibration)
+WindowedRefiner::WindowedRefiner(const WindowConfig& config, const StereoCamera& calibration)
     : config_(config), calibration_(calibration), thread_([this] { run(); }) {}
 
 WindowedRefiner::~WindowedRefiner() {

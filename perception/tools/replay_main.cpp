@@ -29,9 +29,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include "homeward/camera/frame_from_source.hpp"
 #include "homeward/common/clock.hpp"
 #include "homeward/drivers/camera/kitti_source.hpp"
 #include "homeward/drivers/camera/stereo_source.hpp"
+#include "homeward/ipc/stereo_camera_msg.hpp"
 #include "homeward/perception/map_store.hpp"
 #include "homeward/perception/perception_core.hpp"
 #include "homeward/perception/return_checkpoint.hpp"
@@ -83,7 +85,7 @@ class FramePacer {
   /// The next frame, decoded, at its time; false at the end of the source.
   bool next(drivers::StereoSource& source, ipc::StereoFrame& frame) {
     const double d0 = thread_cpu_ms();
-    if (!source.next(frame)) {
+    if (!camera::read_frame(source, frame)) {
       return false;
     }
     decode_cpu_ms_ += thread_cpu_ms() - d0;
@@ -714,7 +716,7 @@ ReturnCpu fly_return(const std::string& dataset, const std::string& map_dir, uin
   out.load_s = static_cast<double>(monotonic_now_ns() - t0) / 1e9;
   auto frame = std::make_unique<ipc::StereoFrame>();
   ipc::LocalizationSnapshot snapshot;
-  while (source->next(*frame)) {
+  while (camera::read_frame(*source, *frame)) {
     const double c0 = thread_cpu_ms();
     core.process(*frame, snapshot);
     out.cpu_ms.push_back(thread_cpu_ms() - c0);
@@ -967,7 +969,7 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   while (pacer.next(*source, *frame)) {
     tick += kNsPerSecond / 10;  // the chain sees time moving forward, whatever the order
     const auto r = vo.process(*frame);
-    tracker.on_frame(r, vo, frame->calibration, tick);
+    tracker.on_frame(r, vo, ipc::stereo_camera(*frame), tick);
     pacer.frame_done();
     if (tracker.applied().arrived && !tracker.applied().placement) {
       f.localization_ms.push_back(tracker.applied().ms);

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The architecture's boundaries, checked on what was built and on the sources:
 #   - homeward-gcs links no control code and no iceoryx; homeward-control no ground-station code;
-#   - no product code (everything outside tests/) includes anything under tests/.
+#   - no product code (everything outside tests/) includes anything under tests/;
+#   - the drivers include nothing from ipc/ (they know nothing of homeward's messages), and
+#     perception's estimators take the StereoCamera model, not the message's calibration.
 # Usage: check_boundaries.sh SOURCE_DIR BIN_DIR
 set -euo pipefail
 src="$1"
@@ -22,5 +24,16 @@ if hits=$(find . \( -path ./tests -o -path './build*' -o -path ./.git -o -path .
   echo "$hits"
   fail=1
 fi
-[ "$fail" -eq 0 ] && echo "boundaries hold: gcs and control apart, no product code includes tests/"
+if hits=$(grep -rnE '#include +"homeward/ipc/' drivers); then
+  echo "the drivers include ipc/:"
+  echo "$hits"
+  fail=1
+fi
+if hits=$(grep -rn 'StereoCalibration' perception/include perception/src); then
+  echo "perception's estimators take the message's StereoCalibration:"
+  echo "$hits"
+  fail=1
+fi
+[ "$fail" -eq 0 ] && echo "boundaries hold: gcs and control apart, no product code includes tests/," \
+  "drivers free of ipc, the estimators on StereoCamera"
 exit "$fail"

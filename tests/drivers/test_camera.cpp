@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "homeward/camera/frame_from_source.hpp"
 #include "homeward/drivers/camera/calibration_file.hpp"
 #include "homeward/drivers/camera/euroc_source.hpp"
 #include "homeward/drivers/camera/kitti_source.hpp"
@@ -51,7 +52,7 @@ TEST(KittiSource, ReadsTheSharedSequence) {
   KittiSource source(test::kitti_seq1_dir(), {});
   EXPECT_EQ(source.remaining(), 51);
   auto f = new_frame();
-  ASSERT_TRUE(source.next(*f));
+  ASSERT_TRUE(camera::read_frame(source, *f));
   EXPECT_EQ(f->width, 1226);
   EXPECT_EQ(f->height, 370);
   EXPECT_DOUBLE_EQ(f->calibration.fx, 707.0912);
@@ -59,7 +60,7 @@ TEST(KittiSource, ReadsTheSharedSequence) {
   EXPECT_DOUBLE_EQ(f->calibration.cy, 183.1104);
   EXPECT_NEAR(f->calibration.baseline_m, 0.5371, 1e-4);
   EXPECT_EQ(f->t_ns, 0);
-  ASSERT_TRUE(source.next(*f));
+  ASSERT_TRUE(camera::read_frame(source, *f));
   EXPECT_EQ(f->t_ns, 100'000'000) << "no times.txt: 10 Hz from t = 0";
   EXPECT_DOUBLE_EQ(source.rate_hz(), 10.0);
 }
@@ -77,7 +78,7 @@ TEST(KittiSource, FrameRangeKeepsOriginalTimesAndResizeScalesTheCalibration) {
   auto f = new_frame();
   int n = 0;
   int64_t last_t = 0;
-  while (source.next(*f)) {
+  while (camera::read_frame(source, *f)) {
     last_t = f->t_ns;
     ++n;
   }
@@ -113,11 +114,49 @@ TEST(KittiSource, ReadsTheOfficialLayoutWithLabelsAndTimes) {
   std::ofstream(dir / "times.txt") << "0.0\n0.103\n0.207\n";
   KittiSource source(dir.string(), {});
   auto f = new_frame();
-  ASSERT_TRUE(source.next(*f));
-  ASSERT_TRUE(source.next(*f));
+  ASSERT_TRUE(camera::read_frame(source, *f));
+  ASSERT_TRUE(camera::read_frame(source, *f));
   EXPECT_EQ(f->t_ns, 103'000'000);
   EXPECT_DOUBLE_EQ(f->calibration.baseline_m, 0.5);
   EXPECT_EQ(f->width, 64);
+}
+
+// The sources' own contract, without the message layer: the pair goes into the caller's two
+// buffers, and the capture says its size, time and model; a buffer too small for the pair is
+// an error naming both sizes, with nothing written past the buffer.
+TEST(KittiSource, WritesIntoPlainBuffersAndRefusesOnesTooSmall) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "homeward_kitti_buffers";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "image_0");
+  fs::create_directories(dir / "image_1");
+  for (int i = 0; i < 2; ++i) {
+    char name[16];
+    std::snprintf(name, sizeof(name), "%06d.png", i);
+    write_random_png(dir / "image_0" / name, 64, 48, i);
+    write_random_png(dir / "image_1" / name, 64, 48, i + 10);
+  }
+  std::ofstream(dir / "calib.txt") << "P0: 100 0 31.5 0 0 100 23.5 0 0 0 1 0\n"
+                                      "P1: 100 0 31.5 -50 0 100 23.5 0 0 0 1 0\n";
+  std::ofstream(dir / "times.txt") << "0.0\n0.1\n";
+  KittiSource source(dir.string(), {});
+  std::vector<uint8_t> left(64 * 48 + 1, 0xAA), right(64 * 48 + 1, 0xAA);
+  StereoCapture capture;
+  ASSERT_TRUE(source.next(StereoImageBuffer{left.data(), right.data(), 64, 48}, capture));
+  EXPECT_EQ(capture.width, 64);
+  EXPECT_EQ(capture.height, 48);
+  EXPECT_EQ(capture.camera.width, 64);
+  EXPECT_EQ(capture.camera.height, 48);
+  EXPECT_DOUBLE_EQ(capture.camera.fx, 100.0);
+  EXPECT_DOUBLE_EQ(capture.camera.baseline_m, 0.5);
+  EXPECT_EQ(left.back(), 0xAA) << "written past the buffer";
+  EXPECT_EQ(
+      cv::countNonZero(cv::Mat(48, 64, CV_8UC1, left.data()) !=
+                       cv::imread((dir / "image_0" / "000000.png").string(), cv::IMREAD_GRAYSCALE)),
+      0)
+      << "the left buffer does not hold the first left image";
+  EXPECT_FALSE(source.next(StereoImageBuffer{left.data(), right.data(), 32, 48}, capture));
+  EXPECT_NE(source.error().find("64x48 is larger than the buffer given (32x48)"), std::string::npos)
+      << source.error();
 }
 
 TEST(KittiSource, MissingCalibrationNamesTheFile) {
@@ -174,7 +213,7 @@ TEST(EurocSource, ReadsTheFilesAsDistributedAndRectifiesWithTheirCalibration) {
   EurocSource source(dir.string(), {});
   EXPECT_EQ(source.remaining(), 3);
   auto f = new_frame();
-  ASSERT_TRUE(source.next(*f)) << source.error();
+  ASSERT_TRUE(camera::read_frame(source, *f)) << source.error();
   EXPECT_EQ(f->width, 160);
   EXPECT_EQ(f->t_ns, 1403636579763555584LL);
   EXPECT_NEAR(f->calibration.baseline_m, 0.11, 1e-9);
@@ -195,7 +234,7 @@ TEST(EurocSource, UsesTBsForTheCameraExtrinsics) {
   write_euroc_camera(dir / "mav0" / "cam0", "0,0,1,0.05, -1,0,0,-0.02, 0,-1,0,0.01, 0,0,0,1", 1);
   write_euroc_camera(dir / "mav0" / "cam1", "0,0,1,0.05, -1,0,0,-0.13, 0,-1,0,0.01, 0,0,0,1", 7);
   EurocSource source(dir.string(), {});
-  EXPECT_NEAR(source.calibration().baseline_m, 0.11, 1e-9);
+  EXPECT_NEAR(source.camera().baseline_m, 0.11, 1e-9);
   const cv::Matx44d T = source.T_body_camera();
   EXPECT_NEAR(T(0, 2), 1.0, 1e-9);  // optical axis along body x
   EXPECT_NEAR(T(1, 0), -1.0, 1e-9);
@@ -213,8 +252,8 @@ TEST(EurocSource, PairsByTimestampNotByPosition) {
   EXPECT_EQ(source.unpaired(), 2u);
   EXPECT_NE(source.describe().find("2 images without a partner"), std::string::npos);
   auto f = new_frame();
-  ASSERT_TRUE(source.next(*f));
-  ASSERT_TRUE(source.next(*f));
+  ASSERT_TRUE(camera::read_frame(source, *f));
+  ASSERT_TRUE(camera::read_frame(source, *f));
   EXPECT_EQ(f->t_ns, 1403636579763555584LL + 3 * 50000000LL);
 }
 
@@ -277,7 +316,7 @@ TEST(KittiSource, ReadsCalibrationWithoutLabels) {
                                       "100 0 32 -50 0 100 24 0 0 0 1 0\n";
   KittiSource source(dir.string(), {});
   auto f = new_frame();
-  ASSERT_TRUE(source.next(*f));
+  ASSERT_TRUE(camera::read_frame(source, *f));
   EXPECT_NEAR(f->calibration.baseline_m, 0.5, 1e-12);
   EXPECT_NEAR(f->calibration.fx, 100.0, 1e-12);
 }
@@ -307,8 +346,8 @@ TEST(StereoCalibrationFile, ReadsTheZedFactoryFileForTheEyeSize) {
   EXPECT_EQ(rig.left.distortion.size(), 5u);
   EXPECT_NEAR(rig.r_right_left_in_right[0], -0.119978, 1e-9);
   const StereoRectifier rectifier(rig);
-  EXPECT_NEAR(rectifier.calibration().baseline_m, 0.11998, 1e-4);
-  EXPECT_NEAR(rectifier.calibration().fx, 350.0, 15.0);
+  EXPECT_NEAR(rectifier.camera().baseline_m, 0.11998, 1e-4);
+  EXPECT_NEAR(rectifier.camera().fx, 350.0, 15.0);
   // HD has a left section but no right one: the error says which section is missing.
   try {
     read_stereo_calibration(path.string(), cv::Size(1280, 720));
@@ -347,7 +386,7 @@ TEST(StereoCalibrationFile, ReadsAnOpenCvStereoCalibration) {
     fs << "T" << cv::Mat(cv::Vec3d(-0.12, 0, 0));
   }
   const StereoRig rig = read_stereo_calibration(path.string(), cv::Size(672, 376));
-  EXPECT_NEAR(StereoRectifier(rig).calibration().baseline_m, 0.12, 1e-9);
+  EXPECT_NEAR(StereoRectifier(rig).camera().baseline_m, 0.12, 1e-9);
   EXPECT_THROW(read_stereo_calibration(path.string(), cv::Size(1280, 720)), std::runtime_error);
   // Written by hand, without OpenCV's directive, and missing T.
   const fs::path bad = fs::path(::testing::TempDir()) / "stereo_bad.yaml";

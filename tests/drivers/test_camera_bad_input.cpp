@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "homeward/camera/frame_from_source.hpp"
 #include "homeward/drivers/camera/kitti_source.hpp"
 #include "homeward/drivers/camera/stereo_source.hpp"
 
@@ -134,16 +135,16 @@ TEST(KittiBadInput, AnUndecodableImageEndsTheRunNamingItOrIsSkippedAndCounted) {
   auto frame = std::make_unique<ipc::StereoFrame>();
   {
     KittiSource source(dir.string(), {});
-    ASSERT_TRUE(source.next(*frame));
-    ASSERT_TRUE(source.next(*frame));
-    EXPECT_FALSE(source.next(*frame));
+    ASSERT_TRUE(camera::read_frame(source, *frame));
+    ASSERT_TRUE(camera::read_frame(source, *frame));
+    EXPECT_FALSE(camera::read_frame(source, *frame));
     EXPECT_SAYS(source.error(), "image_1/000002.png: cannot be decoded");
   }
   SourceOptions skip;
   skip.skip_bad_frames = true;
   KittiSource source(dir.string(), skip);
   std::vector<std::size_t> played;
-  while (source.next(*frame)) {
+  while (camera::read_frame(source, *frame)) {
     played.push_back(source.last_index());
   }
   EXPECT_EQ(played, (std::vector<std::size_t>{0, 1, 3}));

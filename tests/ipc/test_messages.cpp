@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <memory>
 #include <new>
 
 #include "homeward/ipc/messages.hpp"
+#include "homeward/ipc/stereo_camera_msg.hpp"
 
 namespace homeward {
 namespace {
@@ -40,6 +42,24 @@ TEST(Messages, PoseRoundTripsThroughTheWire) {
   // The default pose is the identity.
   EXPECT_LT((ipc::from_msg(ipc::PoseMsg{}).matrix() - Eigen::Matrix4d::Identity()).norm(),
             0.0 + 1e-15);
+}
+
+// The stereo model crosses the process boundary whole: the frame's calibration carries the
+// intrinsics and baseline, its own width and height the model's size.
+TEST(Messages, TheStereoCameraRoundTripsThroughAFrame) {
+  const StereoCamera camera{350.25, 349.75, 335.5, 187.125, 0.12, 672, 376};
+  auto frame = std::make_unique<ipc::StereoFrame>();
+  frame->width = 672;
+  frame->height = 376;
+  frame->calibration = ipc::to_msg(camera);
+  const StereoCamera back = ipc::stereo_camera(*frame);
+  EXPECT_EQ(back.fx, camera.fx);
+  EXPECT_EQ(back.fy, camera.fy);
+  EXPECT_EQ(back.cx, camera.cx);
+  EXPECT_EQ(back.cy, camera.cy);
+  EXPECT_EQ(back.baseline_m, camera.baseline_m);
+  EXPECT_EQ(back.width, 672);
+  EXPECT_EQ(back.height, 376);
 }
 
 TEST(Messages, EveryMessageStartsWithItsVersion) {

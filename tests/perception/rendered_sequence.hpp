@@ -14,8 +14,10 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/hil/stereo_renderer.hpp"
 #include "homeward/hil/world.hpp"
+#include "homeward/ipc/stereo_camera_msg.hpp"
 #include "homeward/ipc/stereo_frame.hpp"
 
 namespace homeward::test {
@@ -50,10 +52,7 @@ class RenderedSequence {
   }
   int size() const { return static_cast<int>(path_.size()); }
   const hil::CameraConfig& camera() const { return camera_; }
-  ipc::StereoCalibration calibration() const {
-    return {camera_.fx, camera_.fy, camera_.principal_x(), camera_.principal_y(),
-            camera_.baseline_m};
-  }
+  StereoCamera calibration() const { return camera_.stereo_camera(); }
   Transform T_world_sensor(int k) const {
     return rendered_camera_pose(path_[static_cast<std::size_t>(k)],
                                 heading_[static_cast<std::size_t>(k)]);
@@ -62,7 +61,7 @@ class RenderedSequence {
   void render(int k, ipc::StereoFrame& f) {
     f.width = static_cast<uint16_t>(camera_.width);
     f.height = static_cast<uint16_t>(camera_.height);
-    f.calibration = calibration();
+    f.calibration = ipc::to_msg(calibration());
     f.t_ns = static_cast<int64_t>(k) * 100'000'000;
     const Transform T = T_world_sensor(k);
     renderer_->render_pair(T, T, 1.0 / camera_.rate_hz, f.left, f.right);
@@ -74,7 +73,7 @@ class RenderedSequence {
     namespace fs = std::filesystem;
     fs::create_directories(fs::path(dir) / "image_l");
     fs::create_directories(fs::path(dir) / "image_r");
-    const ipc::StereoCalibration c = calibration();
+    const StereoCamera c = calibration();
     std::ofstream calib(fs::path(dir) / "calib.txt");
     calib << "P0: " << c.fx << " 0 " << c.cx << " 0 0 " << c.fy << " " << c.cy << " 0 0 0 1 0\n"
           << "P1: " << c.fx << " 0 " << c.cx << " " << -c.fx * c.baseline_m << " 0 " << c.fy << " "

@@ -9,12 +9,13 @@
 
 #include <random>
 
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/perception/bundle_adjustment.hpp"
 
 namespace homeward::perception {
 namespace {
 
-const ipc::StereoCalibration kCal{350.0, 350.0, 335.5, 187.5, 0.12};
+const StereoCamera kCal{350.0, 350.0, 335.5, 187.5, 0.12, 672, 376};
 
 TEST(StereoReprojection, AnalyticJacobianMatchesCentralDifferences) {
   // Points in front of the camera, some without a right-image measurement: every Jacobian entry

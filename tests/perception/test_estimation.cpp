@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/perception/mlesac.hpp"
 #include "homeward/perception/pose_refiner.hpp"
 #include "homeward/perception/stereo_landmarks.hpp"
@@ -15,7 +16,7 @@
 namespace homeward::perception {
 namespace {
 
-const ipc::StereoCalibration kCal{350.0, 350.0, 335.5, 187.5, 0.12};
+const StereoCamera kCal{350.0, 350.0, 335.5, 187.5, 0.12, 672, 376};
 
 Transform known_motion() {
   return Transform::exp((Vector6d() << 0.4, -0.1, 1.2, 0.02, -0.05, 0.01).finished());

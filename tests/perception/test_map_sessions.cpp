@@ -10,6 +10,7 @@
 #include <set>
 
 #include "../drivers/shared_data.hpp"
+#include "homeward/camera/frame_from_source.hpp"
 #include "homeward/drivers/camera/kitti_source.hpp"
 #include "homeward/ipc/pose_msg.hpp"
 #include "homeward/perception/map_store.hpp"
@@ -43,7 +44,7 @@ class MapSessions : public ::testing::Test {
     drivers::KittiSource source(test::kitti_seq1_dir(), options);
     auto frame = std::make_unique<ipc::StereoFrame>();
     ipc::LocalizationSnapshot s;
-    for (std::size_t i = first; source.next(*frame); ++i) {
+    for (std::size_t i = first; camera::read_frame(source, *frame); ++i) {
       ipc::VehicleState state;
       state.control_state = ipc::ControlState::kLearn;
       state.position_valid = true;

@@ -5,12 +5,13 @@
 
 #include <random>
 
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/perception/motion_triangulation.hpp"
 
 namespace homeward::perception {
 namespace {
 
-const ipc::StereoCalibration kCal{350.0, 350.0, 335.5, 187.5, 0.12};
+const StereoCamera kCal{350.0, 350.0, 335.5, 187.5, 0.12, 672, 376};
 
 Eigen::Vector2d project(const Eigen::Vector3d& p) {
   return Eigen::Vector2d(kCal.fx * p.x() / p.z() + kCal.cx, kCal.fy * p.y() / p.z() + kCal.cy);

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "../drivers/shared_data.hpp"
+#include "homeward/camera/frame_from_source.hpp"
 #include "homeward/drivers/camera/kitti_source.hpp"
 #include "homeward/perception/trajectory_eval.hpp"
 #include "homeward/perception/visual_odometry.hpp"
@@ -25,7 +26,7 @@ TEST(VoKitti, DriftOnTheSharedSequenceStaysWithinItsBound) {
   std::vector<Transform> estimate;
   Transform T_first_keyframe;
   int failures = 0;
-  while (source.next(*frame)) {
+  while (camera::read_frame(source, *frame)) {
     const auto r = vo.process(*frame);
     const Transform T_first_frame = T_first_keyframe * r.T_frame_keyframe.inverse();
     if (r.new_keyframe) {

@@ -8,12 +8,13 @@
 
 #include <Eigen/Geometry>
 
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/perception/windowed_refinement.hpp"
 
 namespace homeward::perception {
 namespace {
 
-const ipc::StereoCalibration kCal{350.0, 350.0, 335.5, 187.5, 0.12};
+const StereoCamera kCal{350.0, 350.0, 335.5, 187.5, 0.12, 672, 376};
 
 struct Scene {
   std::vector<Transform> T_k_world;  // truth

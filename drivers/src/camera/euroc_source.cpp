@@ -217,7 +217,7 @@ EurocSource::EurocSource(const std::string& dir, const SourceOptions& options)
 
 EurocSource::~EurocSource() = default;
 
-ipc::StereoCalibration EurocSource::calibration() const { return impl_->rectifier->calibration(); }
+StereoCamera EurocSource::camera() const { return impl_->rectifier->camera(); }
 
 cv::Matx44d EurocSource::T_body_camera() const { return impl_->T_body_camera; }
 
@@ -235,7 +235,7 @@ std::string EurocSource::describe() const {
   return d + ")";
 }
 
-bool EurocSource::next(ipc::StereoFrame& frame) {
+bool EurocSource::next(const StereoImageBuffer& out, StereoCapture& capture) {
   auto& s = *impl_;
   cv::Mat left, right;
   for (; s.position < s.order.size(); ++s.position, ++skipped_) {
@@ -261,18 +261,20 @@ bool EurocSource::next(ipc::StereoFrame& frame) {
   s.rectifier->rectify(left, right, rect_l, rect_r);
   const int w = s.options.width > 0 ? s.options.width : rect_l.cols;
   const int h = s.options.height > 0 ? s.options.height : rect_l.rows;
-  if (w > static_cast<int>(ipc::StereoFrame::kMaxWidth) ||
-      h > static_cast<int>(ipc::StereoFrame::kMaxHeight)) {
-    error_ = pair.left + ": larger than a StereoFrame holds";
+  if (w > static_cast<int>(out.max_width) || h > static_cast<int>(out.max_height)) {
+    error_ = pair.left + ": " + std::to_string(w) + "x" + std::to_string(h) +
+             " is larger than the buffer given (" + std::to_string(out.max_width) + "x" +
+             std::to_string(out.max_height) + ")";
     return false;
   }
-  frame.width = static_cast<uint16_t>(w);
-  frame.height = static_cast<uint16_t>(h);
-  detail::store_gray(rect_l, w, h, frame.left);
-  detail::store_gray(rect_r, w, h, frame.right);
-  frame.calibration = detail::scale_calibration(calibration(), rect_l.cols, rect_l.rows, w, h);
-  frame.sequence = s.sequence++;
-  frame.t_ns = pair.t_ns;
+  capture.width = static_cast<uint16_t>(w);
+  capture.height = static_cast<uint16_t>(h);
+  detail::store_gray(rect_l, w, h, out.left);
+  detail::store_gray(rect_r, w, h, out.right);
+  capture.camera = camera().resized(w, h);
+  capture.sequence = s.sequence++;
+  capture.t_ns = pair.t_ns;
+  capture.exposure_us = 0;
   ++s.position;
   return true;
 }

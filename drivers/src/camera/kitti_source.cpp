@@ -185,8 +185,8 @@ KittiSequence read_kitti_sequence(const std::string& dir_text) {
                              " projection matrix (a 'P0:' and a 'P1:' line, or two unlabelled "
                              "lines of 12 numbers)");
   }
-  seq.calibration = ipc::StereoCalibration{p0[0], p0[5], p0[2], p0[6], -p1[3] / p1[0]};
-  if (seq.calibration.baseline_m <= 0.0) {
+  seq.camera = StereoCamera{p0[0], p0[5], p0[2], p0[6], -p1[3] / p1[0], 0, 0};
+  if (seq.camera.baseline_m <= 0.0) {
     throw std::runtime_error(calib.string() + ": P1 gives a non-positive baseline");
   }
   std::ifstream times(dir / "times.txt");
@@ -231,7 +231,7 @@ std::string KittiSource::describe() const {
   return "KITTI " + sequence_.dir + " (" + std::to_string(sequence_.left.size()) + " frames)";
 }
 
-bool KittiSource::next(ipc::StereoFrame& frame) {
+bool KittiSource::next(const StereoImageBuffer& out, StereoCapture& capture) {
   cv::Mat left, right;
   std::size_t index = 0;
   for (; position_ < order_.size(); ++position_, ++skipped_) {
@@ -254,19 +254,23 @@ bool KittiSource::next(ipc::StereoFrame& frame) {
   }
   const int w = options_.width > 0 ? options_.width : left.cols;
   const int h = options_.height > 0 ? options_.height : left.rows;
-  if (w > static_cast<int>(ipc::StereoFrame::kMaxWidth) ||
-      h > static_cast<int>(ipc::StereoFrame::kMaxHeight)) {
-    error_ = sequence_.left[index] + ": larger than a StereoFrame holds";
+  if (w > static_cast<int>(out.max_width) || h > static_cast<int>(out.max_height)) {
+    error_ = sequence_.left[index] + ": " + std::to_string(w) + "x" + std::to_string(h) +
+             " is larger than the buffer given (" + std::to_string(out.max_width) + "x" +
+             std::to_string(out.max_height) + ")";
     return false;
   }
-  frame.width = static_cast<uint16_t>(w);
-  frame.height = static_cast<uint16_t>(h);
-  detail::store_gray(left, w, h, frame.left);
-  detail::store_gray(right, w, h, frame.right);
-  frame.calibration = detail::scale_calibration(sequence_.calibration, left.cols, left.rows, w, h);
-  frame.sequence = sequence_number_++;
-  frame.t_ns = seconds_to_ns(sequence_.times_s[index]);
-  frame.exposure_us = 0;
+  capture.width = static_cast<uint16_t>(w);
+  capture.height = static_cast<uint16_t>(h);
+  detail::store_gray(left, w, h, out.left);
+  detail::store_gray(right, w, h, out.right);
+  StereoCamera native = sequence_.camera;
+  native.width = left.cols;
+  native.height = left.rows;
+  capture.camera = native.resized(w, h);
+  capture.sequence = sequence_number_++;
+  capture.t_ns = seconds_to_ns(sequence_.times_s[index]);
+  capture.exposure_us = 0;
   last_index_ = index;
   ++position_;
   return true;

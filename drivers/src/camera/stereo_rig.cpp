@@ -43,10 +43,14 @@ StereoRectifier::StereoRectifier(const StereoRig& rig) : size_(rig.left.size) {
   cv::initUndistortRectifyMap(rig.right.K, rig.right.distortion, R2, P2, size_, CV_16SC2, map_rx_,
                               map_ry_);
   // P2 = [f 0 cx -f*b; ...]: the baseline is -P2(0,3) / f.
-  calibration_ =
-      ipc::StereoCalibration{P1.at<double>(0, 0), P1.at<double>(1, 1), P1.at<double>(0, 2),
-                             P1.at<double>(1, 2), -P2.at<double>(0, 3) / P2.at<double>(0, 0)};
-  if (!(calibration_.baseline_m > 0.0)) {
+  camera_ = StereoCamera{P1.at<double>(0, 0),
+                         P1.at<double>(1, 1),
+                         P1.at<double>(0, 2),
+                         P1.at<double>(1, 2),
+                         -P2.at<double>(0, 3) / P2.at<double>(0, 0),
+                         size_.width,
+                         size_.height};
+  if (!(camera_.baseline_m > 0.0)) {
     throw std::runtime_error(rig.source +
                              ": the right camera is not to the right of the left one (check the "
                              "sign of the baseline or swap the cameras)");

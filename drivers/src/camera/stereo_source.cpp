@@ -82,11 +82,10 @@ void parse_image_size(const std::string& text, uint16_t& width, uint16_t& height
   }
   const unsigned long wv = std::stoul(w);
   const unsigned long hv = std::stoul(h);
-  if (wv == 0 || hv == 0 || wv > ipc::StereoFrame::kMaxWidth || hv > ipc::StereoFrame::kMaxHeight) {
+  if (wv == 0 || hv == 0 || wv > kMaxImageWidth || hv > kMaxImageHeight) {
     throw std::invalid_argument("image size '" + text + "': each side must be from 1 to " +
-                                std::to_string(ipc::StereoFrame::kMaxWidth) + "x" +
-                                std::to_string(ipc::StereoFrame::kMaxHeight) +
-                                " (what a StereoFrame holds)");
+                                std::to_string(kMaxImageWidth) + "x" +
+                                std::to_string(kMaxImageHeight) + " (what a StereoFrame holds)");
   }
   width = static_cast<uint16_t>(wv);
   height = static_cast<uint16_t>(hv);

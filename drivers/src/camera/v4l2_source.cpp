@@ -49,9 +49,11 @@ V4l2Source::V4l2Source(const std::string& device, uint16_t eye_width, uint16_t h
     }
     throw std::runtime_error(message);
   };
-  if (eye_width_ > ipc::StereoFrame::kMaxWidth || height_ > ipc::StereoFrame::kMaxHeight) {
+  if (eye_width_ > kMaxImageWidth || height_ > kMaxImageHeight) {
     throw std::runtime_error(device_ + ": " + std::to_string(eye_width_) + "x" +
-                             std::to_string(height_) + " is larger than a StereoFrame holds");
+                             std::to_string(height_) + " is larger than a source may write (" +
+                             std::to_string(kMaxImageWidth) + "x" +
+                             std::to_string(kMaxImageHeight) + ")");
   }
   fd_ = open(device_.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
   if (fd_ < 0) {
@@ -137,7 +139,11 @@ std::string V4l2Source::describe() const {
          " per eye, side by side)";
 }
 
-bool V4l2Source::next(ipc::StereoFrame& frame) {
+bool V4l2Source::next(const StereoImageBuffer& out, StereoCapture& capture) {
+  if (eye_width_ > out.max_width || height_ > out.max_height) {
+    error_ = device_ + ": its pair is larger than the buffer it was given";
+    return false;
+  }
   pollfd p{fd_, POLLIN, 0};
   if (poll(&p, 1, 1000) <= 0) {
     error_ = device_ + ": no frame within 1 s";
@@ -163,18 +169,19 @@ bool V4l2Source::next(ipc::StereoFrame& frame) {
     }
   }
   xioctl(fd_, VIDIOC_QBUF, &buf);  // the raw pair is copied out: the driver may refill it
-  frame.width = eye_width_;
-  frame.height = height_;
-  cv::Mat out_left(height_, eye_width_, CV_8UC1, frame.left);
-  cv::Mat out_right(height_, eye_width_, CV_8UC1, frame.right);
+  capture.width = eye_width_;
+  capture.height = height_;
+  cv::Mat out_left(height_, eye_width_, CV_8UC1, out.left);
+  cv::Mat out_right(height_, eye_width_, CV_8UC1, out.right);
   rectifier_.rectify(raw_left_, raw_right_, out_left, out_right);
-  frame.calibration = rectifier_.calibration();
-  frame.sequence = sequence_++;
+  capture.camera = rectifier_.camera();
+  capture.sequence = sequence_++;
+  capture.exposure_us = 0;
   // The driver's timestamp is CLOCK_MONOTONIC for UVC (V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC).
-  frame.t_ns = (buf.flags & V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC) != 0
-                   ? static_cast<int64_t>(buf.timestamp.tv_sec) * kNsPerSecond +
-                         static_cast<int64_t>(buf.timestamp.tv_usec) * kNsPerUs
-                   : monotonic_now_ns();
+  capture.t_ns = (buf.flags & V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC) != 0
+                     ? static_cast<int64_t>(buf.timestamp.tv_sec) * kNsPerSecond +
+                           static_cast<int64_t>(buf.timestamp.tv_usec) * kNsPerUs
+                     : monotonic_now_ns();
   return true;
 }
 

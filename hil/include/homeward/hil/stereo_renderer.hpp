@@ -12,6 +12,7 @@
 
 #include "homeward/common/config.hpp"
 #include "homeward/common/se3.hpp"
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/hil/world.hpp"
 
 namespace homeward::hil {
@@ -40,6 +41,10 @@ struct CameraConfig {
 
   double principal_x() const { return cx < 0.0 ? 0.5 * width : cx; }
   double principal_y() const { return cy < 0.0 ? 0.5 * height : cy; }
+  /// The rendered pair's model, as a rectified stereo camera reports it.
+  StereoCamera stereo_camera() const {
+    return StereoCamera{fx, fy, principal_x(), principal_y(), baseline_m, width, height};
+  }
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
 };

@@ -21,7 +21,7 @@
 #include <Eigen/Core>
 
 #include "homeward/common/se3.hpp"
-#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/perception/stereo_reprojection.hpp"
 
 namespace homeward::perception {
@@ -63,12 +63,11 @@ struct BundleSummary {
 };
 
 /// Refines problem.T_k_0[1..] and problem.points in place. Pure: no threads, no I/O.
-BundleSummary solve_bundle_adjustment(BundleProblem& problem,
-                                      const ipc::StereoCalibration& calibration,
+BundleSummary solve_bundle_adjustment(BundleProblem& problem, const StereoCamera& calibration,
                                       const BundleOptions& options);
 
 /// The robust cost that solve_bundle_adjustment minimises, for tests and diagnostics.
-double bundle_cost(const BundleProblem& problem, const ipc::StereoCalibration& calibration,
+double bundle_cost(const BundleProblem& problem, const StereoCamera& calibration,
                    double cauchy_scale);
 
 }  // namespace homeward::perception

@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/perception/map_localizer.hpp"
 #include "homeward/perception/return_memory.hpp"
 
@@ -36,7 +37,7 @@ struct LocalizationJob {
   uint64_t twig = 0;  // the live keyframe's id
   StereoLandmarks landmarks;
   MonoFeatures mono;
-  ipc::StereoCalibration calibration;
+  StereoCamera calibration;
   // kTrack
   uint64_t trunk = 0;
   Transform prior_T_twig_trunk;

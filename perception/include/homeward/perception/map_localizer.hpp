@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/perception/pose_graph.hpp"
 #include "homeward/perception/visual_odometry.hpp"
 
@@ -41,12 +42,12 @@ class MapLocalizer {
   /// T_live_trunk for the live keyframe, from a prior (the chain's estimate), against the
   /// configured window around the trunk.
   VoResult localize(const PoseGraph& graph, uint64_t trunk, const StereoLandmarks& live,
-                    const MonoFeatures& live_mono, const ipc::StereoCalibration& calibration,
+                    const MonoFeatures& live_mono, const StereoCamera& calibration,
                     const Transform& prior_T_live_trunk, const LandmarkLookup& lookup,
                     int* missing = nullptr);
   /// The same against an explicit window (the placement search's narrow one).
   VoResult localize(const StereoLandmarks& map, const StereoLandmarks& live,
-                    const MonoFeatures& live_mono, const ipc::StereoCalibration& calibration,
+                    const MonoFeatures& live_mono, const StereoCamera& calibration,
                     const Transform& prior_T_live_trunk);
 
   const LocalizerConfig& config() const { return config_; }

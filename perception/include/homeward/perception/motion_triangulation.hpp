@@ -7,7 +7,7 @@
 // coordinates), so a far, low-parallax point carries the large depth uncertainty it has.
 
 #include "homeward/common/se3.hpp"
-#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/perception/stereo_landmarks.hpp"
 
 namespace homeward::perception {
@@ -23,14 +23,14 @@ struct MotionTriangulationConfig {
 
 /// Triangulates one feature seen at (u1, v1) in the previous keyframe and (u2, v2) in the new
 /// one. Returns false when the rays diverge, are too parallel, or the point is behind a camera.
-bool triangulate_two_views(const ipc::StereoCalibration& c, const Transform& T_new_previous,
+bool triangulate_two_views(const StereoCamera& c, const Transform& T_new_previous,
                            const Eigen::Vector2d& px_previous, const Eigen::Vector2d& px_new,
                            const MotionTriangulationConfig& config, Eigen::Vector3d& p_new);
 
 /// Landmarks in the new keyframe's frame, marked from_motion, with right_u NaN.
 StereoLandmarks triangulate_from_motion(const MonoFeatures& previous, const MonoFeatures& current,
                                         const Transform& T_new_previous,
-                                        const ipc::StereoCalibration& calibration,
+                                        const StereoCamera& calibration,
                                         const MotionTriangulationConfig& config, int norm_type);
 
 }  // namespace homeward::perception

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "homeward/common/config.hpp"
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/ipc/localization_snapshot.hpp"
 #include "homeward/ipc/operator_command.hpp"
 #include "homeward/ipc/stereo_frame.hpp"
@@ -107,11 +108,11 @@ class PerceptionCore {
   // deleted), or, when perception (re)started in the middle of one, the map on disk goes on.
   void begin_learn(bool resume);
   // The first keyframe after a restart mid-learn, joined to the last stored vertex.
-  Edge resume_edge(uint64_t to, const ipc::StereoCalibration& calibration);
-  void learn(const VoResult& r, const StateAtImage& vehicle,
-             const ipc::StereoCalibration& calibration, ipc::LocalizationSnapshot& s);
+  Edge resume_edge(uint64_t to, const StereoCamera& calibration);
+  void learn(const VoResult& r, const StateAtImage& vehicle, const StereoCamera& calibration,
+             ipc::LocalizationSnapshot& s);
   void refine(const std::shared_ptr<const StereoLandmarks>& landmarks,
-              const ipc::StereoCalibration& calibration);
+              const StereoCamera& calibration);
   void apply_refinements();
   template <class Write>
   bool stored(const char* what, Write&& write);

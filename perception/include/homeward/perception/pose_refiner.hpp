@@ -11,7 +11,7 @@
 
 #include "homeward/common/config.hpp"
 #include "homeward/common/se3.hpp"
-#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/common/stereo_camera.hpp"
 
 namespace homeward::perception {
 
@@ -43,13 +43,13 @@ struct RefineResult {
 
 /// The whitened reprojection error of one observation, RMS over its coordinates, in sigmas.
 double reprojection_error(const Transform& T_cur_ref, const StereoObservation& o,
-                          const ipc::StereoCalibration& calibration);
+                          const StereoCamera& calibration);
 
 /// With want_covariance false the covariance is left at identity (it costs as much as the
 /// solve): intermediate passes skip it.
 RefineResult refine_pose(const Transform& T_cur_ref_initial,
                          const std::vector<StereoObservation>& observations,
-                         const ipc::StereoCalibration& calibration, const RefineConfig& config,
+                         const StereoCamera& calibration, const RefineConfig& config,
                          bool want_covariance = true);
 
 }  // namespace homeward::perception

@@ -18,8 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "homeward/perception/localization_worker.hpp"
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/perception/localization_chain.hpp"
+#include "homeward/perception/localization_worker.hpp"
 #include "homeward/perception/map_localizer.hpp"
 #include "homeward/perception/pose_graph.hpp"
 #include "homeward/perception/return_memory.hpp"
@@ -54,8 +55,8 @@ class ReturnTracker {
   ~ReturnTracker();
 
   /// One frame's VO result (with the keyframe VO tracked it against) at time t_ns.
-  void on_frame(const VoResult& r, const VisualOdometry& vo,
-                const ipc::StereoCalibration& calibration, int64_t t_ns);
+  void on_frame(const VoResult& r, const VisualOdometry& vo, const StereoCamera& calibration,
+                int64_t t_ns);
 
   /// Where the live view probably is: the placement search tries the privileged vertices from
   /// `before` back to `after` ahead of it first, then the rest of the route outwards from it.
@@ -74,8 +75,7 @@ class ReturnTracker {
   void wait_idle();
 
  private:
-  void submit(const VisualOdometry& vo, const VoResult& r,
-              const ipc::StereoCalibration& calibration);
+  void submit(const VisualOdometry& vo, const VoResult& r, const StereoCamera& calibration);
   void apply(const LocalizationResult& result, const Transform& T_leaf_keyframe, int64_t t_ns);
   void prefetch();
   std::vector<uint64_t> placement_candidates(std::size_t& near) const;

@@ -12,7 +12,7 @@
 #include <memory>
 #include <vector>
 
-#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/perception/features.hpp"
 #include "homeward/perception/stereo_landmarks.hpp"
 
@@ -31,7 +31,7 @@ class StereoBlockMatcher {
                               const cv::Mat& right_image);
   /// Stereo landmarks of the left keypoints; the rest go to unmatched.
   StereoLandmarks match(const Features& left, const cv::Mat& left_image, const cv::Mat& right_image,
-                        const ipc::StereoCalibration& calibration, MonoFeatures* unmatched);
+                        const StereoCamera& calibration, MonoFeatures* unmatched);
 
   struct Costs;
 

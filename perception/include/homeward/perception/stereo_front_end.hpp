@@ -12,7 +12,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/perception/descriptor_matching.hpp"
 #include "homeward/perception/features.hpp"
 #include "homeward/perception/stereo_landmarks.hpp"
@@ -31,8 +31,8 @@ class StereoFrontEnd {
   /// Stereo landmarks of a rectified pair; the left features without a stereo partner go to
   /// unmatched (when given).
   virtual StereoLandmarks landmarks(const cv::Mat& left, const cv::Mat& right,
-                                    const ipc::StereoCalibration& calibration,
-                                    MonoFeatures* unmatched, FrontEndTiming& timing) = 0;
+                                    const StereoCamera& calibration, MonoFeatures* unmatched,
+                                    FrontEndTiming& timing) = 0;
   /// Descriptor matches (reference index, current index): among all pairs, or only near the
   /// predicted positions when search is given.
   virtual std::vector<std::pair<int, int>> match(const cv::Mat& reference, const cv::Mat& current,

@@ -16,7 +16,7 @@
 #include <opencv2/core.hpp>
 
 #include "homeward/common/config.hpp"
-#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/perception/features.hpp"
 
 namespace homeward::perception {
@@ -69,15 +69,15 @@ struct MonoFeatures {
 };
 
 /// Triangulates one stereo observation; returns false for a disparity out of range.
-bool triangulate(const ipc::StereoCalibration& c, double u, double v, double u_right,
-                 double pixel_sigma, Eigen::Vector3d& p, Eigen::Matrix3d& cov);
+bool triangulate(const StereoCamera& c, double u, double v, double u_right, double pixel_sigma,
+                 Eigen::Vector3d& p, Eigen::Matrix3d& cov);
 
 /// With the images given, each match's right-image column is refined to sub-pixel precision by
 /// block matching along the row (SAD over a window, parabola through the minimum), as
 /// libviso2 does: keypoints found on coarse pyramid levels are otherwise quantised to their
 /// level's pixel, which at small disparities is most of the depth error.
 StereoLandmarks match_stereo(const Features& left, const Features& right,
-                             const ipc::StereoCalibration& calibration, const StereoConfig& config,
+                             const StereoCamera& calibration, const StereoConfig& config,
                              int norm_type, const cv::Mat& left_image = cv::Mat(),
                              const cv::Mat& right_image = cv::Mat(),
                              MonoFeatures* unmatched = nullptr);
@@ -86,8 +86,8 @@ StereoLandmarks match_stereo(const Features& left, const Features& right,
 /// sigma: triangulated, bounded in depth; the left keypoints left over go to unmatched.
 StereoLandmarks landmarks_from_matches(const Features& left, const std::vector<double>& u_right,
                                        const std::vector<double>& sigma,
-                                       const ipc::StereoCalibration& calibration,
-                                       const StereoConfig& config, MonoFeatures* unmatched);
+                                       const StereoCamera& calibration, const StereoConfig& config,
+                                       MonoFeatures* unmatched);
 
 /// The sub-pixel column in right of the block around (u_left, v) of left, searched within
 /// +-radius of u_right_guess. Returns u_right_guess when the block does not fit or the minimum

@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/common/stereo_camera.hpp"
 
 namespace homeward::perception {
 
@@ -21,7 +21,7 @@ struct StereoMeasurement {
 /// Residual r (3) = (predicted - measured) / sigma and, when J_p is not null, the row-major
 /// 3x3 Jacobian d r / d p_cam. A point behind the camera gives a residual of 1e3 per coordinate
 /// and a zero Jacobian.
-void stereo_reprojection(const double* p_cam, const StereoMeasurement& m,
-                         const ipc::StereoCalibration& c, double* r, double* J_p);
+void stereo_reprojection(const double* p_cam, const StereoMeasurement& m, const StereoCamera& c,
+                         double* r, double* J_p);
 
 }  // namespace homeward::perception

@@ -15,6 +15,7 @@
 
 #include "homeward/common/config.hpp"
 #include "homeward/common/se3.hpp"
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/ipc/stereo_frame.hpp"
 #include "homeward/perception/descriptor_matching.hpp"
 #include "homeward/perception/features.hpp"
@@ -117,7 +118,7 @@ class VisualOdometry {
   /// Frame-to-reference estimation: matching (3D to the current stereo landmarks, 2D to its
   /// left-only features), MLESAC on the 3D matches, refinement on all.
   VoResult estimate(const StereoLandmarks& reference, const StereoLandmarks& current,
-                    const MonoFeatures& current_mono, const ipc::StereoCalibration& calibration,
+                    const MonoFeatures& current_mono, const StereoCamera& calibration,
                     const Transform& prior);
 
  private:
@@ -125,7 +126,7 @@ class VisualOdometry {
   std::pair<MatchPairs, MatchPairs> match_to_reference(const StereoLandmarks& reference,
                                                        const StereoLandmarks& current,
                                                        const MonoFeatures& current_mono,
-                                                       const ipc::StereoCalibration& calibration,
+                                                       const StereoCamera& calibration,
                                                        const Transform& prior) const;
 
   VoConfig config_;

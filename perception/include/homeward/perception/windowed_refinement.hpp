@@ -18,7 +18,7 @@
 
 #include "homeward/common/config.hpp"
 #include "homeward/common/se3.hpp"
-#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/common/stereo_camera.hpp"
 #include "homeward/perception/stereo_landmarks.hpp"
 
 namespace homeward::perception {
@@ -65,11 +65,11 @@ struct WindowResult {
 
 /// One bundle adjustment over the window (oldest first). Pure: no threads.
 WindowResult refine_window(const std::vector<WindowKeyframe>& window,
-                           const ipc::StereoCalibration& calibration, const WindowConfig& config);
+                           const StereoCamera& calibration, const WindowConfig& config);
 
 class WindowedRefiner {
  public:
-  WindowedRefiner(const WindowConfig& config, const ipc::StereoCalibration& calibration);
+  WindowedRefiner(const WindowConfig& config, const StereoCamera& calibration);
   ~WindowedRefiner();
   WindowedRefiner(const WindowedRefiner&) = delete;
   WindowedRefiner& operator=(const WindowedRefiner&) = delete;
@@ -87,7 +87,7 @@ class WindowedRefiner {
   void run();
   void queue_window();
   WindowConfig config_;
-  ipc::StereoCalibration calibration_;
+  StereoCamera calibration_;
   std::deque<WindowKeyframe> window_;
   int unrefined_ = 0;  // keyframes added since the last window was queued
   std::mutex mutex_;

@@ -20,13 +20,14 @@ class EurocSource final : public StereoSource {
  public:
   EurocSource(const std::string& dir, const SourceOptions& options);
   ~EurocSource() override;
-  bool next(ipc::StereoFrame& frame) override;
+  bool next(const StereoImageBuffer& out, StereoCapture& capture) override;
   double rate_hz() const override { return rate_hz_; }
   long remaining() const override;
   std::string describe() const override;
   const std::string& error() const override { return error_; }
   std::size_t skipped_frames() const override { return skipped_; }
-  ipc::StereoCalibration calibration() const;
+  /// The rectified pair's model at the calibrated resolution.
+  StereoCamera camera() const;
   /// T_body_camera: the rectified left camera in the body (IMU) frame, from cam0's T_BS.
   cv::Matx44d T_body_camera() const;
   /// Images in cam0 or cam1 with no partner of the same timestamp (skipped).

@@ -18,7 +18,7 @@ struct KittiSequence {
   std::vector<std::string> left;  // image paths, in frame order
   std::vector<std::string> right;
   std::vector<double> times_s;
-  ipc::StereoCalibration calibration;
+  StereoCamera camera;  // calib.txt's intrinsics and baseline; width, height 0: the images'
 };
 
 /// Reads the layout (file lists, calibration, times). Throws std::runtime_error.
@@ -27,7 +27,7 @@ KittiSequence read_kitti_sequence(const std::string& dir);
 class KittiSource final : public StereoSource {
  public:
   KittiSource(const std::string& dir, const SourceOptions& options);
-  bool next(ipc::StereoFrame& frame) override;
+  bool next(const StereoImageBuffer& out, StereoCapture& capture) override;
   double rate_hz() const override { return rate_hz_; }
   long remaining() const override;
   std::string describe() const override;

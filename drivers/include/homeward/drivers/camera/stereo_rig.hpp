@@ -10,7 +10,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/common/stereo_camera.hpp"
 
 namespace homeward::drivers {
 
@@ -41,8 +41,9 @@ class StereoRectifier {
   /// Rectifies a raw pair (8-bit gray at the calibrated size) into out_left and out_right.
   void rectify(const cv::Mat& left, const cv::Mat& right, cv::Mat& out_left,
                cv::Mat& out_right) const;
-  /// The rectified pair's calibration (the left rectified camera's intrinsics, the baseline).
-  const ipc::StereoCalibration& calibration() const { return calibration_; }
+  /// The rectified pair's model (the left rectified camera's intrinsics, the baseline, the
+  /// calibrated size).
+  const StereoCamera& camera() const { return camera_; }
   /// C_rectified_left: the rotation from the raw left camera to the rectified one, which moves
   /// every extrinsic given for the raw camera onto the rectified one.
   const cv::Matx33d& C_rectified_left() const { return C_rectified_left_; }
@@ -51,7 +52,7 @@ class StereoRectifier {
  private:
   cv::Size size_;
   cv::Mat map_lx_, map_ly_, map_rx_, map_ry_;
-  ipc::StereoCalibration calibration_{};
+  StereoCamera camera_{};
   cv::Matx33d C_rectified_left_ = cv::Matx33d::eye();
 };
 

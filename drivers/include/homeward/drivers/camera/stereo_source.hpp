@@ -1,16 +1,42 @@
 #pragma once
 // Sources of rectified stereo pairs: datasets (KITTI odometry, EuRoC ASL) and live UVC stereo
-// cameras through V4L2. Each writes straight into a StereoFrame (in practice the chunk loaned
-// from iceoryx), so a frame is copied once, from the decoder into shared memory.
+// cameras through V4L2. Each writes straight into the caller's two image buffers (in practice
+// a StereoFrame chunk loaned from iceoryx, which the camera process wraps), so a frame is
+// copied once, from the decoder into shared memory, and says what it wrote: the size, the
+// capture time and the pair's StereoCamera model. The sources know nothing of homeward's
+// messages.
 
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "homeward/ipc/stereo_frame.hpp"
+#include "homeward/common/stereo_camera.hpp"
 
 namespace homeward::drivers {
+
+/// The largest image a source writes (the camera process's StereoFrame holds as much).
+inline constexpr uint32_t kMaxImageWidth = 1280;
+inline constexpr uint32_t kMaxImageHeight = 720;
+
+/// Where a source writes one pair: two caller-owned 8-bit images of max_width * max_height
+/// bytes each, rows packed at the pair's width.
+struct StereoImageBuffer {
+  uint8_t* left = nullptr;
+  uint8_t* right = nullptr;
+  uint32_t max_width = kMaxImageWidth;
+  uint32_t max_height = kMaxImageHeight;
+};
+
+/// What a source says of the pair it wrote.
+struct StereoCapture {
+  uint16_t width = 0;
+  uint16_t height = 0;
+  uint64_t sequence = 0;
+  int64_t t_ns = 0;          // the dataset's capture time, or CLOCK_MONOTONIC for live cameras
+  uint16_t exposure_us = 0;  // 0 when unknown
+  StereoCamera camera;       // the rectified pair's model at width x height
+};
 
 /// Which frames of a dataset to take: i with first <= i < last, every stride-th.
 struct FrameRange {
@@ -23,7 +49,7 @@ struct FrameRange {
 /// Parses "A:B[:STRIDE]" (either bound may be empty; B > A, STRIDE >= 1). Throws
 /// std::invalid_argument saying what was expected.
 FrameRange parse_frame_range(const std::string& text);
-/// Parses "WIDTHxHEIGHT", each side from 1 to what a StereoFrame holds. Throws
+/// Parses "WIDTHxHEIGHT", each side from 1 to kMaxImageWidth x kMaxImageHeight. Throws
 /// std::invalid_argument.
 void parse_image_size(const std::string& text, uint16_t& width, uint16_t& height);
 
@@ -51,9 +77,9 @@ std::vector<std::size_t> playing_order(const SourceOptions& options, std::size_t
 class StereoSource {
  public:
   virtual ~StereoSource() = default;
-  /// Fills frame with the next pair (pixels, size, calibration, sequence, t_ns = the dataset's
-  /// capture time or CLOCK_MONOTONIC for live cameras). False at the end or on an error.
-  virtual bool next(ipc::StereoFrame& frame) = 0;
+  /// Writes the next pair into out and says what it wrote in capture. False at the end or on
+  /// an error (a pair larger than out holds is one).
+  virtual bool next(const StereoImageBuffer& out, StereoCapture& capture) = 0;
   /// Nominal frame rate, for pacing playback.
   virtual double rate_hz() const = 0;
   /// Frames left to read (datasets), or -1 for a live camera.

@@ -20,7 +20,7 @@ class V4l2Source final : public StereoSource {
   V4l2Source(const std::string& device, uint16_t eye_width, uint16_t height, double rate_hz,
              const StereoRig& rig);
   ~V4l2Source() override;
-  bool next(ipc::StereoFrame& frame) override;
+  bool next(const StereoImageBuffer& out, StereoCapture& capture) override;
   double rate_hz() const override { return rate_hz_; }
   long remaining() const override { return -1; }
   std::string describe() const override;

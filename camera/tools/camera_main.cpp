@@ -15,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "homeward/camera/frame_from_source.hpp"
 #include "homeward/common/clock.hpp"
 #include "homeward/drivers/camera/stereo_source.hpp"
 #include "homeward/ipc/publisher.hpp"
@@ -73,7 +74,7 @@ int main(int argc, char** argv) {
       while (!g_stop && ok) {
         bool end = false;
         const bool sent = publisher.publish([&](ipc::StereoFrame& f) {
-          if (!source->next(f)) {
+          if (!camera::read_frame(*source, f)) {
             end = true;
             return false;
           }
