@@ -97,17 +97,24 @@ void write_random_png(const fs::path& path, int w, int h, int seed) {
   cv::imwrite(path.string(), img);
 }
 
-TEST(KittiSource, ReadsTheOfficialLayoutWithLabelsAndTimes) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "homeward_kitti_official";
+// The official KITTI layout in a fresh temporary directory: `frames` random 64x48 pairs in
+// image_0/ and image_1/ (calib.txt and times.txt are the caller's).
+fs::path write_kitti_images(const std::string& name, int frames) {
+  const fs::path dir = fs::path(::testing::TempDir()) / name;
   fs::remove_all(dir);
   fs::create_directories(dir / "image_0");
   fs::create_directories(dir / "image_1");
-  for (int i = 0; i < 3; ++i) {
-    char name[16];
-    std::snprintf(name, sizeof(name), "%06d.png", i);
-    write_random_png(dir / "image_0" / name, 64, 48, i);
-    write_random_png(dir / "image_1" / name, 64, 48, i + 10);
+  for (int i = 0; i < frames; ++i) {
+    char file[16];
+    std::snprintf(file, sizeof(file), "%06d.png", i);
+    write_random_png(dir / "image_0" / file, 64, 48, i);
+    write_random_png(dir / "image_1" / file, 64, 48, i + 10);
   }
+  return dir;
+}
+
+TEST(KittiSource, ReadsTheOfficialLayoutWithLabelsAndTimes) {
+  const fs::path dir = write_kitti_images("homeward_kitti_official", 3);
   std::ofstream(dir / "calib.txt") << "P0: 100 0 32 0 0 100 24 0 0 0 1 0\n"
                                       "P1: 100 0 32 -50 0 100 24 0 0 0 1 0\n"
                                       "P2: 1 0 0 0 0 1 0 0 0 0 1 0\n";
@@ -125,16 +132,7 @@ TEST(KittiSource, ReadsTheOfficialLayoutWithLabelsAndTimes) {
 // buffers, and the capture says its size, time and model; a buffer too small for the pair is
 // an error naming both sizes, with nothing written past the buffer.
 TEST(KittiSource, WritesIntoPlainBuffersAndRefusesOnesTooSmall) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "homeward_kitti_buffers";
-  fs::remove_all(dir);
-  fs::create_directories(dir / "image_0");
-  fs::create_directories(dir / "image_1");
-  for (int i = 0; i < 2; ++i) {
-    char name[16];
-    std::snprintf(name, sizeof(name), "%06d.png", i);
-    write_random_png(dir / "image_0" / name, 64, 48, i);
-    write_random_png(dir / "image_1" / name, 64, 48, i + 10);
-  }
+  const fs::path dir = write_kitti_images("homeward_kitti_buffers", 2);
   std::ofstream(dir / "calib.txt") << "P0: 100 0 31.5 0 0 100 23.5 0 0 0 1 0\n"
                                       "P1: 100 0 31.5 -50 0 100 23.5 0 0 0 1 0\n";
   std::ofstream(dir / "times.txt") << "0.0\n0.1\n";
@@ -306,12 +304,7 @@ TEST(EurocSource, BrokenFilesSayWhatAndWhere) {
 }
 
 TEST(KittiSource, ReadsCalibrationWithoutLabels) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "homeward_kitti_unlabelled";
-  fs::remove_all(dir);
-  fs::create_directories(dir / "image_0");
-  fs::create_directories(dir / "image_1");
-  write_random_png(dir / "image_0" / "000000.png", 64, 48, 1);
-  write_random_png(dir / "image_1" / "000000.png", 64, 48, 2);
+  const fs::path dir = write_kitti_images("homeward_kitti_unlabelled", 1);
   std::ofstream(dir / "calib.txt") << "100 0 32 0 0 100 24 0 0 0 1 0\n"
                                       "100 0 32 -50 0 100 24 0 0 0 1 0\n";
   KittiSource source(dir.string(), {});
