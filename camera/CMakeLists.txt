@@ -9,4 +9,5 @@ target_link_libraries(homeward_camera_frames PUBLIC homeward::camera homeward::i
 
 add_executable(homeward-camera tools/camera_main.cpp)
 target_link_libraries(homeward-camera PRIVATE homeward::camera_frames homeward::ipc CLI11::CLI11
+                                              spdlog::spdlog
                                               homeward_warnings)

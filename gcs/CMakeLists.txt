@@ -11,4 +11,4 @@ target_link_libraries(homeward_gcs PUBLIC homeward::common homeward::drivers hom
                                    PRIVATE homeward_warnings)
 
 add_executable(homeward-gcs tools/gcs_main.cpp)
-target_link_libraries(homeward-gcs PRIVATE homeward::gcs CLI11::CLI11 homeward_warnings)
+target_link_libraries(homeward-gcs PRIVATE homeward::gcs CLI11::CLI11 spdlog::spdlog homeward_warnings)

@@ -51,7 +51,7 @@ add_library(homeward_hil_mission
 add_library(homeward::hil_mission ALIAS homeward_hil_mission)
 target_link_libraries(homeward_hil_mission
   PUBLIC homeward::hil_sim homeward::control homeward::perception homeward::gcs
-  PRIVATE opencv_imgproc opencv_imgcodecs homeward_warnings)
+  PRIVATE opencv_imgproc opencv_imgcodecs spdlog::spdlog homeward_warnings)
 
 add_executable(homeward-mission tools/mission_main.cpp)
 target_link_libraries(homeward-mission PRIVATE homeward::hil_mission CLI11::CLI11
@@ -74,6 +74,7 @@ target_link_libraries(homeward-log PRIVATE homeward::hil_mission homeward::fligh
                                            homeward_warnings)
 
 add_executable(homeward-hil tools/hil_main.cpp)
-target_link_libraries(homeward-hil PRIVATE homeward::hil_mission CLI11::CLI11 homeward_warnings)
+target_link_libraries(homeward-hil PRIVATE homeward::hil_mission CLI11::CLI11 spdlog::spdlog
+                                           homeward_warnings)
 # homeward-mission --realtime starts these beside it.
 add_dependencies(homeward-mission homeward-hil homeward-perception homeward-control)

@@ -13,10 +13,12 @@
 #include <memory>
 #include <string>
 
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
 #include "homeward/camera/frame_from_source.hpp"
 #include "homeward/common/clock.hpp"
+#include "homeward/common/logging.hpp"
 #include "homeward/drivers/camera/stereo_source.hpp"
 #include "homeward/ipc/publisher.hpp"
 #include "homeward/ipc/runtime.hpp"
@@ -45,7 +47,11 @@ int main(int argc, char** argv) {
   app.add_option("--speed", speed, "playback speed for datasets")->check(CLI::PositiveNumber);
   app.add_flag("--loop", loop, "start a dataset again at its end");
   app.add_flag("--reverse", reverse, "play a dataset's frames last first");
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
+      ->check(CLI::IsMember(log_level_names()));
   CLI11_PARSE(app, argc, argv);
+  init_logging("homeward-camera", log_level);
 
   try {
     drivers::SourceOptions options;
@@ -65,8 +71,7 @@ int main(int argc, char** argv) {
     uint64_t sequence = 0;
     do {
       auto source = drivers::open_stereo_source(source_spec, options);
-      std::fprintf(stderr, "homeward-camera: %s at %.1f Hz\n", source->describe().c_str(),
-                   source->rate_hz() * speed);
+      spdlog::info("{} at {:.1f} Hz", source->describe(), source->rate_hz() * speed);
       const bool live = source->remaining() < 0;
       const int64_t start = monotonic_now_ns();
       int64_t first_t = -1;
@@ -95,7 +100,7 @@ int main(int argc, char** argv) {
         });
         if (end) {
           if (!source->error().empty()) {
-            std::fprintf(stderr, "homeward-camera: %s\n", source->error().c_str());
+            spdlog::error("{}", source->error());
             return 1;
           }
           ok = false;
@@ -104,11 +109,10 @@ int main(int argc, char** argv) {
         }
       }
     } while (loop && !g_stop);
-    std::fprintf(stderr, "homeward-camera: published %llu frames\n",
-                 static_cast<unsigned long long>(published));
+    spdlog::info("published {} frames", published);
     return 0;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "homeward-camera: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 1;
   }
 }

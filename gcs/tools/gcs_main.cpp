@@ -11,6 +11,7 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
@@ -19,6 +20,7 @@
 #include <thread>
 
 #include "homeward/common/clock.hpp"
+#include "homeward/common/logging.hpp"
 #include "homeward/drivers/mavlink/ground_protocol.hpp"
 #include "homeward/drivers/mavlink/signing_key_file.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
@@ -157,7 +159,11 @@ int main(int argc, char** argv) {
                  "none: the live display");
   app.add_option("file", file, "with upload: the waypoint file (QGC WPL 110)");
   app.add_flag("--json", json, "with status: one JSON object");
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
+      ->check(CLI::IsMember(homeward::log_level_names()));
   CLI11_PARSE(app, argc, argv);
+  homeward::init_logging("homeward-gcs", log_level);
   try {
     GroundStation gs(homeward::drivers::mavlink::read_signing_key_file(key_file));
     homeward::drivers::UdpSocket sock(bind);
@@ -200,7 +206,7 @@ int main(int argc, char** argv) {
     }
     if (word == "upload") {
       if (file.empty()) {
-        std::fprintf(stderr, "homeward-gcs: upload needs a waypoint file\n");
+        spdlog::error("upload needs a waypoint file");
         return 2;
       }
       const auto mission = homeward::gcs::read_waypoint_file(file);
@@ -218,15 +224,12 @@ int main(int argc, char** argv) {
         }
         if (const auto r = gs.take_mission_result()) {
           if (*r == homeward::drivers::mission::kResultCancelled) {
-            std::fprintf(stderr,
-                         "homeward-gcs: upload: no answer from %s (is it running, with this "
-                         "key?)\n",
-                         vehicle.c_str());
+            spdlog::error("upload: no answer from {} (is it running, with this key?)", vehicle);
             return 1;
           }
           if (*r != homeward::drivers::mission::kResultAccepted) {
-            std::fprintf(stderr, "homeward-gcs: upload: the companion refused it: %s\n",
-                         homeward::drivers::mission::result_name(*r));
+            spdlog::error("upload: the companion refused it: {}",
+                          homeward::drivers::mission::result_name(*r));
             return 1;
           }
           companion_has_it = true;
@@ -243,22 +246,20 @@ int main(int argc, char** argv) {
           }
         }
       }
-      std::fprintf(
-          stderr, "homeward-gcs: upload: %s\n",
-          companion_has_it ? "no word from the autopilot in 20 s" : "no answer from the companion");
+      spdlog::error("upload: {}", companion_has_it ? "no word from the autopilot in 20 s"
+                                                   : "no answer from the companion");
       return 1;
     }
     if (!word.empty()) {
       const auto c = GroundStation::parse_command(word);
       if (!c) {
-        std::fprintf(stderr, "homeward-gcs: unknown command '%s'\n", word.c_str());
+        spdlog::error("unknown command '{}'", word);
         return 2;
       }
       send_heartbeat();
       const int r = command(*c);
       if (r < 0) {
-        std::fprintf(stderr, "homeward-gcs: %s: no acknowledgement from %s\n", word.c_str(),
-                     vehicle.c_str());
+        spdlog::error("{}: no acknowledgement from {}", word, vehicle);
         return 1;
       }
       std::printf("%s: %s\n", word.c_str(), verdict_text(r));
@@ -293,7 +294,7 @@ int main(int argc, char** argv) {
       }
     }
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "homeward-gcs: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 1;
   }
 }

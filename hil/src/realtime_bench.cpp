@@ -15,6 +15,8 @@
 #include <thread>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
 #include "homeward/common/clock.hpp"
 #include "homeward/drivers/can/can_transport.hpp"
 #include "homeward/drivers/can/userspace_can_bus.hpp"
@@ -107,10 +109,8 @@ RealtimeBench::RealtimeBench(const Scenario& sc, const RealtimeBenchOptions& opt
     hub_ = std::make_unique<drivers::UserspaceCanHub>(opt.can_bus.substr(5));
   }
   can_ = drivers::open_can_transport(opt.can_bus);
-  std::printf("homeward-hil: autopilot on %s (%s), gimbal on %s, camera %dx%d at %.0f Hz\n",
-              opt.pty_link.c_str(), pty_.slave_path.c_str(), opt.can_bus.c_str(), sc.camera.width,
-              sc.camera.height, sc.camera.rate_hz);
-  std::fflush(stdout);
+  spdlog::info("autopilot on {} ({}), gimbal on {}, camera {}x{} at {:.0f} Hz", opt.pty_link,
+               pty_.slave_path, opt.can_bus, sc.camera.width, sc.camera.height, sc.camera.rate_hz);
 }
 
 RealtimeBench::~RealtimeBench() {
@@ -233,7 +233,7 @@ void RealtimeBench::exchange_serial(int64_t t, int64_t next) {
   faults_.disturb_serial(t, out_);
   if (!link_down && !out_.empty() && ::write(pty_.master_fd, out_.data(), out_.size()) < 0 &&
       errno != EAGAIN) {
-    std::fprintf(stderr, "homeward-hil: pty write: %s\n", std::strerror(errno));
+    spdlog::warn("pty write: {}", std::strerror(errno));
   }
 }
 
@@ -296,8 +296,7 @@ void RealtimeBench::publish_truth(int64_t t, int64_t next) {
       std::snprintf(b.events[b.event_count], BenchTruth::kEventText, "%s", e.text.c_str());
       b.event_failsafe[b.event_count] = e.failsafe ? 1 : 0;
       ++b.event_count;
-      std::printf("[%7.2f s] autopilot: %s\n", ns_to_seconds(t), e.text.c_str());
-      std::fflush(stdout);
+      spdlog::info("[{:7.2f} s] autopilot: {}", ns_to_seconds(t), e.text);
     }
   });
 }

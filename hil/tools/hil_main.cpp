@@ -12,6 +12,9 @@
 #include <stdexcept>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
+#include "homeward/common/logging.hpp"
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/hil/realtime_bench.hpp"
 #include "homeward/hil/scenario.hpp"
@@ -42,7 +45,11 @@ int main(int argc, char** argv) {
   app.add_option("--fault", extra_faults,
                  "add a fault to the scenario's: TYPE,AFTER(start|return),AT_S,DURATION_S"
                  "[,MAGNITUDE] (the runner's fault matrix passes its entry this way)");
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
+      ->check(CLI::IsMember(homeward::log_level_names()));
   CLI11_PARSE(app, argc, argv);
+  homeward::init_logging("homeward-hil", log_level);
   try {
     auto scenario = homeward::hil::load_scenario(scenario_path);
     if (no_file_faults) {
@@ -74,14 +81,11 @@ int main(int argc, char** argv) {
     homeward::ipc::init_runtime("homeward-hil");
     homeward::hil::RealtimeBenchStats stats;
     const int rc = homeward::hil::run_realtime_bench(scenario, options, g_stop, stats);
-    std::printf(
-        "homeward-hil: %llu frames rendered, render p50 %.1f ms p99 %.1f ms, %llu late "
-        "physics steps\n",
-        static_cast<unsigned long long>(stats.frames), stats.render_p50_ms, stats.render_p99_ms,
-        static_cast<unsigned long long>(stats.physics_overruns));
+    spdlog::info("{} frames rendered, render p50 {:.1f} ms p99 {:.1f} ms, {} late physics steps",
+                 stats.frames, stats.render_p50_ms, stats.render_p99_ms, stats.physics_overruns);
     return rc;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "homeward-hil: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 1;
   }
 }
