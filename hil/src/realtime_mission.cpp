@@ -13,7 +13,7 @@
 #include <thread>
 
 #include "homeward/common/clock.hpp"
-#include "homeward/control_rt/transition.hpp"
+#include "homeward/control/transition.hpp"
 #include "homeward/drivers/autopilot/autopilot_types.hpp"
 #include "homeward/hil/bench_truth.hpp"
 #include "homeward/hil/child_process.hpp"
@@ -84,6 +84,8 @@ class RealtimeMission {
   void time_faults(int64_t tb);
   void inject_process_faults(int64_t tb, int64_t t);
   void fault_perception(int64_t tb, int64_t t);
+  void kill_control(int64_t tb, int64_t t);
+  void fill_map_disk(int64_t tb);
   void start_cpu_stress(int64_t tb, int64_t t);
   void play_operator(int64_t now, int64_t t);
   void judge_tick(int64_t t);
@@ -404,21 +406,33 @@ void RealtimeMission::inject_process_faults(int64_t tb, int64_t t) {
     time_faults(tb);
   }
   fault_perception(tb, t);
+  kill_control(tb, t);
+  fill_map_disk(tb);
+  if (faults_.map_corruption_due(tb)) {
+    corrupt_map_record(map_dir_);
+  }
+  start_cpu_stress(tb, t);
+}
+
+// control_kill: SIGKILL, once; the autopilot's own failsafe must take it from there.
+void RealtimeMission::kill_control(int64_t tb, int64_t t) {
   if (faults_.control_down(tb) && !control_killed_) {
     control_->signal(SIGKILL);
     control_killed_ = true;
     std::printf("[%7.2f s] mission: control killed\n", ns_to_seconds(t));
   }
+}
+
+// disk_full: perception's file-size limit below every segment's size while it lasts, so that
+// its map writes fail with EFBIG.
+void RealtimeMission::fill_map_disk(int64_t tb) {
+  if (faults_.disk_full(tb) == fsize_limited_) {
+    return;
+  }
+  fsize_limited_ = !fsize_limited_;
   ChildProcess& live = restarted_perception_ ? *restarted_perception_ : *perception_;
-  if (faults_.disk_full(tb) != fsize_limited_) {
-    fsize_limited_ = !fsize_limited_;
-    const rlimit limit{fsize_limited_ ? 4096u : RLIM_INFINITY, RLIM_INFINITY};
-    prlimit(live.pid(), RLIMIT_FSIZE, &limit, nullptr);
-  }
-  if (faults_.map_corruption_due(tb)) {
-    corrupt_map_record(map_dir_);
-  }
-  start_cpu_stress(tb, t);
+  const rlimit limit{fsize_limited_ ? 4096u : RLIM_INFINITY, RLIM_INFINITY};
+  prlimit(live.pid(), RLIMIT_FSIZE, &limit, nullptr);
 }
 
 // perception_kill (SIGKILL, then a fresh process on the map) or perception_stall (SIGSTOP

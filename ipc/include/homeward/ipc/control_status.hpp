@@ -53,10 +53,10 @@ struct ControlStatus {
   uint16_t version = kVersion;
   ControlState state = ControlState::kIdle;
   ControlState previous_state = ControlState::kIdle;
-  uint16_t last_transition_cause = 0;                 // control_rt's TransitionCause
+  uint16_t last_transition_cause = 0;                 // control's TransitionCause
   ControlState resume_state = ControlState::kReturn;  // the state a HOLD goes back to
   uint8_t reserved = 0;
-  uint32_t safety_flags = 0;  // control_rt's SafetyFlag bits
+  uint32_t safety_flags = 0;  // control's SafetyFlag bits
   int64_t t_ns = 0;
   int64_t last_transition_t_ns = 0;
   double cross_track_m = 0.0;

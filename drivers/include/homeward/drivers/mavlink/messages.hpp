@@ -679,7 +679,7 @@ struct StatusText {
 static_assert(message_definition_ok<StatusText>());
 
 /// Every message above, for the parser's table and the tests.
-/// A named value for the ground station (homeward's VT&R status: see control_rt's
+/// A named value for the ground station (homeward's VT&R status: see control's
 /// ground_link.hpp for the names).
 struct NamedValueFloat {
   static constexpr uint32_t kId = 251;
