@@ -49,4 +49,4 @@ target_link_libraries(homeward_perception_process PUBLIC homeward::perception ho
                                                   PRIVATE homeward_warnings)
 add_executable(homeward-perception tools/perception_main.cpp)
 target_link_libraries(homeward-perception PRIVATE homeward_perception_process CLI11::CLI11
-                                                  homeward_warnings)
+                                                  spdlog::spdlog homeward_warnings)

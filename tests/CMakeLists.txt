@@ -172,6 +172,11 @@ add_test(NAME architecture_boundaries
          COMMAND ${PROJECT_SOURCE_DIR}/tests/architecture/check_boundaries.sh ${PROJECT_SOURCE_DIR}
                  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 
+# One logger per process: no product source logs through spdlog's header-only registry.
+add_test(NAME one_logger
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/architecture/check_one_logger.py
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+
 # No product function longer than 120 lines (scripts/longest_functions.py).
 add_test(NAME function_length_limit
          COMMAND ${PROJECT_SOURCE_DIR}/tests/architecture/check_function_length.sh
