@@ -2,9 +2,8 @@
 // What the bench's operator does when, the same for both mission runners: the route goes up as
 // a waypoint mission once the vehicle is ready for it, MISSION_START once the autopilot has
 // accepted it and the vehicle is armed, and the learn phase starts once the autopilot flies the
-// mission at the route's altitude (half a metre short of it counts: the climb's last half metre
-// is slow). Each runner says what it sees of the vehicle; the script speaks through the
-// ScriptedOperator, over the signed ground link.
+// mission within half a metre of the route's altitude. Each runner says what it sees of the
+// vehicle; the script speaks through the ScriptedOperator, over the signed ground link.
 
 #include <cstdint>
 #include <string>
