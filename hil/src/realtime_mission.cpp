@@ -92,6 +92,10 @@ class RealtimeMission {
   void print_progress(int64_t t);
   MissionOutcome conclude();
   bool have_state(ipc::ControlState state) const { return have_status_ && status_.state == state; }
+  /// The perception process now flying: the one restarted after a kill, or the first.
+  ChildProcess& live_perception() {
+    return restarted_perception_ ? *restarted_perception_ : *perception_;
+  }
 
   const Scenario& sc_;
   const MissionOptions& options_;
@@ -430,15 +434,14 @@ void RealtimeMission::fill_map_disk(int64_t tb) {
     return;
   }
   fsize_limited_ = !fsize_limited_;
-  ChildProcess& live = restarted_perception_ ? *restarted_perception_ : *perception_;
   const rlimit limit{fsize_limited_ ? 4096u : RLIM_INFINITY, RLIM_INFINITY};
-  prlimit(live.pid(), RLIMIT_FSIZE, &limit, nullptr);
+  prlimit(live_perception().pid(), RLIMIT_FSIZE, &limit, nullptr);
 }
 
 // perception_kill (SIGKILL, then a fresh process on the map) or perception_stall (SIGSTOP
 // until the fault ends, then SIGCONT).
 void RealtimeMission::fault_perception(int64_t tb, int64_t t) {
-  ChildProcess& live = restarted_perception_ ? *restarted_perception_ : *perception_;
+  ChildProcess& live = live_perception();
   if (faults_.perception_down(tb)) {
     if (!killed_ && !stalled_) {
       bool is_kill = false;

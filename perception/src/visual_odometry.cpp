@@ -305,7 +305,8 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
     last_T_frame_keyframe_ = prior;
     return r;
   }
-  VoResult r = estimate(keyframe_->landmarks, current, mono, ipc::stereo_camera(frame), prior);
+  const StereoCamera camera = ipc::stereo_camera(frame);
+  VoResult r = estimate(keyframe_->landmarks, current, mono, camera, prior);
   r.timing.extraction_left_ms = timing.extraction_left_ms;
   r.timing.extraction_right_ms = timing.extraction_right_ms;
   r.timing.stereo_ms = timing.stereo_ms;
@@ -328,9 +329,9 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
       // Far landmarks: the features neither keyframe could place in stereo, across the
       // baseline VO just measured. Appended after the stereo landmarks, whose indices the
       // refinement's tracks use.
-      const StereoLandmarks distant = triangulate_from_motion(
-          keyframe_->mono, mono, r.T_frame_keyframe, ipc::stereo_camera(frame), config_.motion,
-          front_end_->norm_type());
+      const StereoLandmarks distant =
+          triangulate_from_motion(keyframe_->mono, mono, r.T_frame_keyframe, camera, config_.motion,
+                                  front_end_->norm_type());
       r.motion_landmarks = static_cast<int>(distant.size());
       append(current, distant);
     }

@@ -261,10 +261,7 @@ bool EurocSource::next(const StereoImageBuffer& out, StereoCapture& capture) {
   s.rectifier->rectify(left, right, rect_l, rect_r);
   const int w = s.options.width > 0 ? s.options.width : rect_l.cols;
   const int h = s.options.height > 0 ? s.options.height : rect_l.rows;
-  if (w > static_cast<int>(out.max_width) || h > static_cast<int>(out.max_height)) {
-    error_ = pair.left + ": " + std::to_string(w) + "x" + std::to_string(h) +
-             " is larger than the buffer given (" + std::to_string(out.max_width) + "x" +
-             std::to_string(out.max_height) + ")";
+  if (!detail::fits(out, w, h, pair.left, error_)) {
     return false;
   }
   capture.width = static_cast<uint16_t>(w);

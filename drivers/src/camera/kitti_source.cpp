@@ -254,10 +254,7 @@ bool KittiSource::next(const StereoImageBuffer& out, StereoCapture& capture) {
   }
   const int w = options_.width > 0 ? options_.width : left.cols;
   const int h = options_.height > 0 ? options_.height : left.rows;
-  if (w > static_cast<int>(out.max_width) || h > static_cast<int>(out.max_height)) {
-    error_ = sequence_.left[index] + ": " + std::to_string(w) + "x" + std::to_string(h) +
-             " is larger than the buffer given (" + std::to_string(out.max_width) + "x" +
-             std::to_string(out.max_height) + ")";
+  if (!detail::fits(out, w, h, sequence_.left[index], error_)) {
     return false;
   }
   capture.width = static_cast<uint16_t>(w);

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "homeward/common/clock.hpp"
+#include "image_store.hpp"
 
 namespace homeward::drivers {
 namespace {
@@ -140,8 +141,7 @@ std::string V4l2Source::describe() const {
 }
 
 bool V4l2Source::next(const StereoImageBuffer& out, StereoCapture& capture) {
-  if (eye_width_ > out.max_width || height_ > out.max_height) {
-    error_ = device_ + ": its pair is larger than the buffer it was given";
+  if (!detail::fits(out, eye_width_, height_, device_, error_)) {
     return false;
   }
   pollfd p{fd_, POLLIN, 0};
