@@ -12,7 +12,7 @@ import pathlib
 import re
 import sys
 
-PRODUCT_DIRS = ["camera", "common", "control", "drivers", "flightlog", "gcs", "hil", "ipc", "perception"]
+PRODUCT_DIRS = ["camera", "common", "control_rt", "drivers", "flightlog", "gcs", "hil", "ipc", "perception"]
 SOURCE_SUFFIXES = {".cpp", ".hpp", ".h", ".cc"}
 SCOPE_KEYWORDS = re.compile(r"\b(namespace|class|struct|union|enum)\b")
 CONTROL_KEYWORDS = re.compile(r"^\s*(if|for|while|switch|catch|do|else)\b")

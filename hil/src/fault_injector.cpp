@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "homeward/common/clock.hpp"
-#include "homeward/control/safety_monitor.hpp"
+#include "homeward/control_rt/safety_monitor.hpp"
 #include "homeward/hil/bench.hpp"
 #include "homeward/hil/sim_autopilot.hpp"
 #include "homeward/ipc/pose_msg.hpp"

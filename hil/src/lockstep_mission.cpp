@@ -15,11 +15,11 @@
 #include <stdexcept>
 
 #include "homeward/common/clock.hpp"
-#include "homeward/control/control_config.hpp"
-#include "homeward/control/control_core.hpp"
-#include "homeward/control/control_log.hpp"
-#include "homeward/control/ground_link.hpp"
-#include "homeward/control/vehicle_state_builder.hpp"
+#include "homeward/control_rt/control_config.hpp"
+#include "homeward/control_rt/control_core.hpp"
+#include "homeward/control_rt/control_log.hpp"
+#include "homeward/control_rt/ground_link.hpp"
+#include "homeward/control_rt/vehicle_state_builder.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/gimbal/gimbal_link.hpp"
 #include "homeward/drivers/mavlink/signing_key_file.hpp"

@@ -13,7 +13,7 @@
 #include <thread>
 
 #include "homeward/common/clock.hpp"
-#include "homeward/control/transition.hpp"
+#include "homeward/control_rt/transition.hpp"
 #include "homeward/drivers/autopilot/autopilot_types.hpp"
 #include "homeward/hil/bench_truth.hpp"
 #include "homeward/hil/child_process.hpp"

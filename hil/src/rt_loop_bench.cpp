@@ -6,11 +6,11 @@
 #include <thread>
 
 #include "homeward/common/clock.hpp"
-#include "homeward/control/alloc_counter.hpp"
-#include "homeward/control/control_log.hpp"
-#include "homeward/control/control_loop_body.hpp"
-#include "homeward/control/rt_loop.hpp"
-#include "homeward/control/syscall_counter.hpp"
+#include "homeward/control_rt/alloc_counter.hpp"
+#include "homeward/control_rt/control_log.hpp"
+#include "homeward/control_rt/control_loop_body.hpp"
+#include "homeward/control_rt/rt_loop.hpp"
+#include "homeward/control_rt/syscall_counter.hpp"
 #include "homeward/flightlog/flight_recorder.hpp"
 #include "homeward/hil/loop_script.hpp"
 

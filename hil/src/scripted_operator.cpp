@@ -6,7 +6,7 @@
 #include <random>
 
 #include "homeward/common/clock.hpp"
-#include "homeward/control/ground_link.hpp"
+#include "homeward/control_rt/ground_link.hpp"
 #include "homeward/drivers/mavlink/ground_protocol.hpp"
 #include "homeward/drivers/mavlink/signing_key_file.hpp"
 #include "homeward/gcs/waypoint_file.hpp"

@@ -15,7 +15,7 @@
 #include <spdlog/spdlog.h>
 
 #include "homeward/common/logging.hpp"
-#include "homeward/control/control_config.hpp"
+#include "homeward/control_rt/control_config.hpp"
 #include "homeward/hil/realtime_bench.hpp"
 #include "homeward/hil/scenario.hpp"
 #include "homeward/ipc/runtime.hpp"

@@ -9,8 +9,8 @@
 
 #include "homeward/common/camera_mount.hpp"
 #include "homeward/common/clock.hpp"
-#include "homeward/control/control_core.hpp"
-#include "homeward/control/gimbal_controller.hpp"
+#include "homeward/control_rt/control_core.hpp"
+#include "homeward/control_rt/gimbal_controller.hpp"
 
 namespace homeward::control {
 namespace {

@@ -11,9 +11,9 @@
 #include <fstream>
 
 #include "homeward/common/clock.hpp"
-#include "homeward/control/control_core.hpp"
-#include "homeward/control/ground_link.hpp"
-#include "homeward/control/signing_timestamp_file.hpp"
+#include "homeward/control_rt/control_core.hpp"
+#include "homeward/control_rt/ground_link.hpp"
+#include "homeward/control_rt/signing_timestamp_file.hpp"
 #include "homeward/drivers/mavlink/constants.hpp"
 #include "homeward/drivers/mavlink/ground_protocol.hpp"
 #include "homeward/drivers/mavlink/messages.hpp"

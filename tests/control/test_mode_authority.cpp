@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "homeward/control/mode_authority.hpp"
+#include "homeward/control_rt/mode_authority.hpp"
 
 namespace homeward::control {
 namespace {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "homeward/control/path_follower.hpp"
+#include "homeward/control_rt/path_follower.hpp"
 
 namespace homeward::control {
 namespace {

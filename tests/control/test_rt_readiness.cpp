@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "homeward/control/rt_readiness.hpp"
+#include "homeward/control_rt/rt_readiness.hpp"
 
 namespace homeward::control {
 namespace {

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "homeward/common/clock.hpp"
-#include "homeward/control/safety_monitor.hpp"
+#include "homeward/control_rt/safety_monitor.hpp"
 
 namespace homeward::control {
 namespace {

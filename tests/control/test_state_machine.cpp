@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "homeward/control/state_machine.hpp"
+#include "homeward/control_rt/state_machine.hpp"
 
 namespace homeward::control {
 namespace {

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "homeward/common/clock.hpp"
-#include "homeward/control/ground_link.hpp"
+#include "homeward/control_rt/ground_link.hpp"
 #include "homeward/drivers/mavlink/signing_key_file.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
 #include "homeward/gcs/waypoint_file.hpp"

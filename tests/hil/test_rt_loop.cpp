@@ -11,7 +11,7 @@
 
 #include "../flightlog/foxglove_ulog.hpp"
 #include "../ipc/roudi_fixture.hpp"
-#include "homeward/control/alloc_counter.hpp"
+#include "homeward/control_rt/alloc_counter.hpp"
 #include "homeward/hil/rt_loop_bench.hpp"
 
 namespace homeward::hil {

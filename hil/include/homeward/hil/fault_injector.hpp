@@ -49,7 +49,7 @@
 #include <string>
 #include <vector>
 
-#include "homeward/control/transition.hpp"
+#include "homeward/control_rt/transition.hpp"
 #include "homeward/hil/mission_report.hpp"
 #include "homeward/hil/scenario.hpp"
 #include "homeward/ipc/localization_snapshot.hpp"

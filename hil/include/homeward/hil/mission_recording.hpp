@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "homeward/control/transition.hpp"
+#include "homeward/control_rt/transition.hpp"
 #include "homeward/hil/fault_injector.hpp"
 #include "homeward/hil/mission_judge.hpp"
 #include "homeward/hil/mission_report.hpp"

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "homeward/common/latency_histogram.hpp"
-#include "homeward/control/control_config.hpp"
+#include "homeward/control_rt/control_config.hpp"
 
 namespace homeward::hil {
 

@@ -1,0 +1,62 @@
+#include "homeward/control_rt/vehicle_state_builder.hpp"
+
+#include <Eigen/Geometry>
+
+namespace homeward::control {
+
+ipc::VehicleState make_vehicle_state(const ipc::ControlStatus& status,
+                                     const drivers::AutopilotTelemetry& a,
+                                     const drivers::GimbalState& gimbal, const CameraMount& mount,
+                                     int64_t now_ns) {
+  ipc::VehicleState v;
+  v.t_ns = now_ns;
+  v.autopilot_link_ok = a.link_ok;
+  v.armed = a.armed;
+  switch (a.mode) {
+    case drivers::FlightMode::kManual:
+      v.autopilot_mode = ipc::AutopilotMode::kManual;
+      break;
+    case drivers::FlightMode::kMission:
+      v.autopilot_mode = ipc::AutopilotMode::kMission;
+      break;
+    case drivers::FlightMode::kOffboard:
+      v.autopilot_mode = ipc::AutopilotMode::kOffboard;
+      break;
+    case drivers::FlightMode::kHold:
+      v.autopilot_mode = ipc::AutopilotMode::kHold;
+      break;
+    case drivers::FlightMode::kLand:
+      v.autopilot_mode = ipc::AutopilotMode::kLand;
+      break;
+    case drivers::FlightMode::kReturnToLaunch:
+      v.autopilot_mode = ipc::AutopilotMode::kReturnToLaunch;
+      break;
+    default:
+      v.autopilot_mode = ipc::AutopilotMode::kUnknown;
+      break;
+  }
+  v.gps_ok = a.gps_ok;
+  v.gps_fix_type = a.gps_fix_type;
+  v.gps_satellites = a.gps_satellites;
+  // Joints from a current Status of the gimbal itself; before the first one they are zeros.
+  v.gimbal_ok = gimbal.online && gimbal.status_fresh;
+  v.position_valid = a.gps_ok;
+  v.control_state = status.state;
+  v.resume_state = status.resume_state;
+  const GimbalJoints joints{gimbal.roll_rad, gimbal.pitch_rad, gimbal.yaw_rad};
+  v.gimbal_joint_rad[0] = joints.roll;
+  v.gimbal_joint_rad[1] = joints.pitch;
+  v.gimbal_joint_rad[2] = joints.yaw;
+  v.T_sensor_vehicle = ipc::to_msg(T_sensor_vehicle(mount, joints, a.roll_rad, a.pitch_rad));
+  const Eigen::Quaterniond q(a.q_enu_flu[0], a.q_enu_flu[1], a.q_enu_flu[2], a.q_enu_flu[3]);
+  v.T_local_vehicle = ipc::to_msg(
+      Transform(q, Eigen::Vector3d(a.position_enu_m[0], a.position_enu_m[1], a.position_enu_m[2])));
+  for (int i = 0; i < 3; ++i) {
+    v.angular_rate_rad_s[i] = a.rates_flu_rad_s[i];
+    v.velocity_local_mps[i] = a.velocity_enu_mps[i];
+  }
+  v.altitude_m = a.position_enu_m[2];
+  return v;
+}
+
+}  // namespace homeward::control

@@ -1,0 +1,165 @@
+// homeward-control --config FILE [--serial DEVICE] [--can BUS] [--return-speed V]
+//                  [--altitude-offset M] [--profile ardupilot|px4]
+// homeward-control --check [--config FILE] [--roudi-config FILE]
+// The hard-real-time control process. RouDi must be running.
+
+#include <spdlog/spdlog.h>
+
+#include <unistd.h>
+#include <atomic>
+
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+
+#include <CLI/CLI.hpp>
+
+#include "homeward/common/logging.hpp"
+#include "homeward/control_rt/control_config.hpp"
+#include "homeward/control_rt/control_process.hpp"
+#include "homeward/control_rt/rt_readiness.hpp"
+#include "homeward/drivers/serial/tcp_stream.hpp"
+#include "homeward/ipc/runtime.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+// homeward-control --check: one line per fact, its verdict and the fix.
+int print_rt_check(const std::string& config_path, std::string roudi_config) {
+  homeward::control::ControlConfig config;
+  if (!config_path.empty()) {
+    config = homeward::control::load_control_config(config_path);
+  }
+  if (::access(roudi_config.c_str(), R_OK) != 0 && ::access("config/roudi.toml", R_OK) == 0) {
+    roudi_config = "config/roudi.toml";  // the source tree's, when run from it
+  }
+  const auto facts =
+      homeward::control::gather_rt_facts(config.rt.priority, config.rt.cpu, roudi_config);
+  bool ready = true;
+  for (const auto& c : homeward::control::judge_rt_readiness(facts)) {
+    using V = homeward::control::RtCheck::Verdict;
+    const char* verdict = c.verdict == V::kOk ? "ok  " : c.verdict == V::kWarn ? "warn" : "FAIL";
+    std::printf("%s  %-24s %s\n", verdict, c.name.c_str(), c.value.c_str());
+    if (!c.advice.empty()) {
+      std::printf("      %-24s -> %s\n", "", c.advice.c_str());
+    }
+    ready = ready && c.verdict != V::kFail;
+  }
+  std::printf("%s\n", ready ? "ready: the loop can get SCHED_FIFO and locked memory here"
+                            : "not ready: fix the FAIL lines first");
+  return ready ? 0 : 1;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"homeward-control: path following, gimbal control and safety at 50 Hz"};
+  std::string config_path;
+  std::string serial;
+  std::string can;
+  app.add_option("--config", config_path, "control configuration (YAML)");
+  bool check = false;
+  app.add_flag("--check", check,
+               "judge this machine for the real-time loop (kernel, isolated CPUs, limits, "
+               "governors) and exit: 0 ready, 1 not");
+  std::string roudi_config = "/etc/homeward/roudi.toml";
+  app.add_option("--roudi-config", roudi_config,
+                 "with --check: RouDi's pool configuration, to size the memlock limit");
+  app.add_option("--serial", serial, "autopilot serial device (overrides autopilot.device)");
+  app.add_option("--can", can, "gimbal CAN bus: socketcan:IFACE or ucan:PATH");
+  double return_speed = 0.0;
+  double altitude_offset = 0.0;
+  bool have_offset = false;
+  std::string profile;
+  app.add_option("--return-speed", return_speed,
+                 "speed along the route on the way home, m/s (overrides follower.speed_mps)");
+  app.add_option_function<double>(
+      "--altitude-offset",
+      [&](double v) {
+        altitude_offset = v;
+        have_offset = true;
+      },
+      "fly the return this many metres above the taught path (overrides "
+      "follower.altitude_offset_m)");
+  app.add_option("--profile", profile, "autopilot profile: ardupilot | px4")
+      ->check(CLI::IsMember({"ardupilot", "px4"}));
+  std::string ground_key, ground_bind, ground_peer;
+  app.add_option("--ground-key", ground_key,
+                 "serve the ground link with this signing key file (overrides ground.key_file)");
+  app.add_option("--ground-bind", ground_bind, "the ground link's address, host:port");
+  app.add_option("--ground-peer", ground_peer,
+                 "where the ground link's status goes, host:port (default: whoever sent last)");
+  std::string log_level = "info";
+  std::string flight_log;
+  app.add_option("--flight-log", flight_log,
+                 "write the flight log (ULog) in this directory (overrides flight_log.dir)");
+  bool allow_non_rt = false;
+  app.add_flag("--allow-non-rt", allow_non_rt,
+               "fly even without SCHED_FIFO and locked memory (a bench, never a vehicle)");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
+      ->check(CLI::IsMember(homeward::log_level_names()));
+  CLI11_PARSE(app, argc, argv);
+  // The log is for the operator and the service manager: stderr, as every homeward process.
+  homeward::init_logging("homeward-control", log_level);
+  if (check) {
+    return print_rt_check(config_path, roudi_config);
+  }
+  if (config_path.empty()) {
+    spdlog::error("homeward-control: --config is required");
+    return 2;
+  }
+  try {
+    auto config = homeward::control::load_control_config(config_path);
+    config.rt.allow_non_rt = config.rt.allow_non_rt || allow_non_rt;
+    if (!flight_log.empty()) {
+      config.flight_log_dir = flight_log;
+    }
+    if (!serial.empty()) {
+      config.autopilot.device = serial;
+    }
+    if (!ground_key.empty()) {
+      config.ground.key_file = ground_key;
+    }
+    if (!ground_bind.empty()) {
+      config.ground.bind = ground_bind;
+    }
+    if (!ground_peer.empty()) {
+      config.ground.ground = ground_peer;
+    }
+    if (!can.empty()) {
+      config.gimbal.bus = can;
+    }
+    if (return_speed > 0.0) {
+      config.follower.speed_mps = return_speed;
+    }
+    if (have_offset) {
+      config.follower.altitude_offset_m = altitude_offset;
+    }
+    if (!profile.empty()) {
+      config.autopilot.profile = profile == "px4" ? homeward::drivers::AutopilotProfile::kPx4
+                                                  : homeward::drivers::AutopilotProfile::kArduPilot;
+    }
+    // A device that is not there, or that this user may not open, is an error now rather than
+    // a link that silently never comes up. (Checked with access(2), not by opening it: closing
+    // a pty's last slave descriptor would hang up the other end.)
+    const std::string& device = config.autopilot.device;
+    if (!homeward::drivers::is_tcp_device(device) && ::access(device.c_str(), R_OK | W_OK) != 0) {
+      throw std::runtime_error("autopilot device " + device +
+                               " cannot be used: " + std::strerror(errno) +
+                               (errno == ENOENT ? " (is the autopilot connected? --serial names "
+                                                  "another port)"
+                                                : ""));
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    homeward::ipc::init_runtime("homeward-control");
+    spdlog::info("control: {} Hz, autopilot on {}, gimbal on {}", config.rt.rate_hz,
+                 config.autopilot.device, config.gimbal.bus);
+    homeward::control::ControlProcess process(config);
+    return process.run(g_stop);
+  } catch (const std::exception& e) {
+    spdlog::error("homeward-control: {}", e.what());
+    return 1;
+  }
+}
