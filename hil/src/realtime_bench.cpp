@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -35,6 +36,13 @@ namespace homeward::hil {
 namespace {
 
 constexpr int64_t kStepNs = 2 * kNsPerMs;
+
+// A link to a pseudo-terminal's slave (/dev/pts/N): what the bench leaves at --pty-link.
+bool is_pty_link(const std::string& path) {
+  std::error_code ec;
+  const std::filesystem::path target = std::filesystem::read_symlink(path, ec);
+  return !ec && target.string().rfind("/dev/pts/", 0) == 0;
+}
 
 void sleep_until(int64_t t_ns) {
   timespec ts{static_cast<time_t>(t_ns / kNsPerSecond), static_cast<long>(t_ns % kNsPerSecond)};
@@ -102,8 +110,15 @@ RealtimeBench::RealtimeBench(const Scenario& sc, const RealtimeBenchOptions& opt
       pty_(drivers::open_pseudo_terminal()),
       gps_failure_cue_(sc) {
   fcntl(pty_.master_fd, F_SETFL, fcntl(pty_.master_fd, F_GETFL) | O_NONBLOCK);
+  if (!is_pty_link(opt.pty_link) &&
+      std::filesystem::exists(std::filesystem::symlink_status(opt.pty_link))) {
+    drivers::close_pseudo_terminal(pty_);
+    throw std::runtime_error(opt.pty_link +
+                             ": is there and is not a link to a pseudo-terminal; the bench "
+                             "replaces only its own stale link (give --pty-link another path)");
+  }
   std::error_code ec;
-  std::filesystem::remove(opt.pty_link, ec);
+  std::filesystem::remove(opt.pty_link, ec);  // an earlier bench's link, if any
   std::filesystem::create_symlink(pty_.slave_path, opt.pty_link);
   if (opt.host_can_hub && opt.can_bus.rfind("ucan:", 0) == 0) {
     hub_ = std::make_unique<drivers::UserspaceCanHub>(opt.can_bus.substr(5));
@@ -115,7 +130,9 @@ RealtimeBench::RealtimeBench(const Scenario& sc, const RealtimeBenchOptions& opt
 
 RealtimeBench::~RealtimeBench() {
   std::error_code ec;
-  std::filesystem::remove(opt_.pty_link, ec);
+  if (std::filesystem::read_symlink(opt_.pty_link, ec) == pty_.slave_path) {
+    std::filesystem::remove(opt_.pty_link, ec);  // ours, and still pointing at our terminal
+  }
   drivers::close_pseudo_terminal(pty_);
 }
 
