@@ -8,6 +8,7 @@ add_library(homeward_common
   src/config.cpp
   src/camera_mount.cpp
   src/euler.cpp
+  src/flight_mode.cpp
   src/logging.cpp
   src/realtime_thread.cpp
   src/wake_signal.cpp

@@ -10,6 +10,7 @@ mission:
   gps_loss_confirm_s: 0.5
   arrival_radius_m: 1.5
   status_rate_hz: 10
+  min_return_altitude_m: 1.0  # a return from IDLE: armed, this high, with a map
 follower:
   mode: curvature      # curvature | paper (Warren et al.'s law as printed: mode paper,
                        # tau_theta 1.6, integral_time_s 0)
@@ -46,11 +47,18 @@ safety:
   max_position_sigma_m: 1.5
   max_jump_m: 2.0
   autopilot_timeout_s: 1.5
-  gimbal_timeout_s: 3.0
+  gimbal_timeout_s: 3.0     # the links' liveness: these three are the drivers' too
   gimbal_offline_action: hold
   gimbal_status_timeout_s: 0.5
   operator_timeout_s: 5.0
-  ack_timeout_s: 3.0
+  ack_timeout_s: 3.5        # > the driver's mode-switch schedule (1.1 + 4 x 0.5 s)
+  attitude_timeout_s: 0.3   # ATTITUDE older: release to the pilot (no heading to fly on)
+authority:
+  # The autopilot's own position-loss failsafe, the one mode change homeward does not take for
+  # the pilot's (corroborated by MAV_STATE_CRITICAL, within the window after the GPS loss).
+  fs_ekf_action: 1          # ArduPilot FS_EKF_ACTION: 1 LAND, 2 ALT_HOLD, 3 LAND always
+  com_posctl_navl: 0        # PX4 COM_POSCTL_NAVL: 0 Altitude, 1 Land
+  failsafe_window_s: 15.0
 autopilot:
   device: /dev/ttyUSB0
   baud: 921600
@@ -67,11 +75,9 @@ gimbal:
   node_id: 10
   gimbal_node_id: 20          # the gimbal's DroneCAN node id (the bench's is 20)
   learn_gimbal_node_id: false # true: take the id from the first gimbal Status (0 above)
-  status_timeout_s: 0.5       # the attitude Status's age limit
   command_rate_hz: 50
   io_priority: 65             # the I/O thread at SCHED_FIFO (0: default scheduler)
   io_cpu: -1
-  offline_timeout_s: 3.0
 mount:
   p_mount_in_body: [0.15, 0.0, -0.10]
   p_sensor_in_mount: [0.0, 0.0, 0.0]

@@ -1,5 +1,7 @@
 #include "homeward/control_rt/control_config.hpp"
 
+#include <string>
+
 namespace homeward::control {
 
 void RtConfig::read(const ConfigNode& n) {
@@ -23,12 +25,14 @@ void MissionLogicConfig::read(const ConfigNode& n) {
   n.read("gps_loss_confirm_s", gps_loss_confirm_s);
   n.read("arrival_radius_m", arrival_radius_m);
   n.read("status_rate_hz", status_rate_hz);
+  n.read("min_return_altitude_m", min_return_altitude_m);
 }
 
 void MissionLogicConfig::validate(const ConfigNode& n) const {
   n.require(gps_loss_confirm_s >= 0.0, "gps_loss_confirm_s", "must be >= 0");
   n.require(arrival_radius_m > 0.0, "arrival_radius_m", "must be > 0");
   n.require(status_rate_hz > 0.0, "status_rate_hz", "must be > 0");
+  n.require(min_return_altitude_m > 0.0, "min_return_altitude_m", "must be > 0");
 }
 
 void ControlConfig::read(const ConfigNode& n) {
@@ -37,8 +41,10 @@ void ControlConfig::read(const ConfigNode& n) {
   follower.read(n.section("follower"));
   gimbal_controller.read(n.section("gimbal_controller"));
   safety.read(n.section("safety"));
+  authority.read(n.section("authority"));
   autopilot.read(n.section("autopilot"));
   gimbal.read(n.section("gimbal"));
+  apply_safety_timeouts();
   ground.read(n.section("ground"));
   n.section("flight_log").read("dir", flight_log_dir);
   const ConfigNode m = n.section("mount");
@@ -57,6 +63,7 @@ void ControlConfig::validate(const ConfigNode& n) const {
   follower.validate(n.section("follower"));
   gimbal_controller.validate(n.section("gimbal_controller"));
   safety.validate(n.section("safety"));
+  authority.validate(n.section("authority"));
   autopilot.validate(n.section("autopilot"));
   gimbal.validate(n.section("gimbal"));
   ground.validate(n.section("ground"));
@@ -66,6 +73,29 @@ void ControlConfig::validate(const ConfigNode& n) const {
       .require(autopilot.io_priority < rt.priority, "io_priority", "must be below rt.priority");
   n.section("gimbal").require(gimbal.io_priority < rt.priority, "io_priority",
                               "must be below rt.priority");
+  // One knob per concept: the links' liveness is the safety monitor's to judge.
+  const ConfigNode ap = n.section("autopilot"), gb = n.section("gimbal");
+  ap.require(!ap.has("link_timeout_s"), "link_timeout_s", "is safety.autopilot_timeout_s here");
+  gb.require(!gb.has("offline_timeout_s"), "offline_timeout_s", "is safety.gimbal_timeout_s here");
+  gb.require(!gb.has("status_timeout_s"), "status_timeout_s",
+             "is safety.gimbal_status_timeout_s here");
+  // Control must not release while the driver's last attempt can still switch the vehicle to
+  // the offboard mode: its bound outlasts the driver's whole schedule.
+  n.section("safety").require(
+      safety.ack_timeout_s > mode_switch_schedule_s(autopilot), "ack_timeout_s",
+      "must be longer than the driver's mode-switch schedule (offboard_stream_lead_s + "
+      "command_attempts x command_retry_s = " +
+          std::to_string(mode_switch_schedule_s(autopilot)) + " s)");
+}
+
+void ControlConfig::apply_safety_timeouts() {
+  autopilot.link_timeout_s = safety.autopilot_timeout_s;
+  gimbal.offline_timeout_s = safety.gimbal_timeout_s;
+  gimbal.status_timeout_s = safety.gimbal_status_timeout_s;
+}
+
+double mode_switch_schedule_s(const drivers::AutopilotConfig& a) {
+  return a.offboard_stream_lead_s + a.command_attempts * a.command_retry_s;
 }
 
 ControlConfig load_control_config(const std::string& path) {

@@ -82,24 +82,33 @@ ControlCore::ControlCore(const ControlConfig& config)
     : config_(config),
       follower_(config.follower),
       gimbal_controller_(config.gimbal_controller),
+      authority_(position_loss_failsafe_mode(config.autopilot.profile, config.authority)),
       monitor_(config.safety) {}
 
 void ControlCore::transition(std::optional<Transition> t, ControlOutputs& out) {
   if (!t) {
     return;
   }
-  if (out.transition_count < out.transitions.size()) {
-    out.transitions[out.transition_count++] = *t;
+  const bool had_request = out.request_mode;
+  const uint32_t request_id = out.mode.id;
+  on_state_entered(*t, out);
+  if (out.request_mode && (!had_request || out.mode.id != request_id)) {
+    t->requested = out.mode.mode;  // the log line says what entering the state asked for
   }
   last_transition_ = *t;
-  on_state_entered(*t, out);
+  if (out.transition_count < out.transitions.size()) {
+    out.transitions[out.transition_count++] = *t;
+  } else {
+    ++out.transitions_dropped;  // the process logs the count: never dropped silently
+    ++transitions_dropped_;
+  }
 }
 
-void ControlCore::request(FlightMode mode, int64_t now_ns, ControlOutputs& out) {
+void ControlCore::request(FlightMode mode, int64_t now_ns, ControlOutputs& out, bool release) {
   if (!authority_.may_request()) {
     return;  // the pilot or the autopilot took over: only the operator hands it back
   }
-  authority_.on_request(mode, reported_mode_);
+  authority_.on_request(mode, reported_mode_, release);
   ++mode_requests_;
   out.request_mode = true;
   out.mode = drivers::ModeRequest{next_mode_id_++, mode};
@@ -111,6 +120,10 @@ void ControlCore::request(FlightMode mode, int64_t now_ns, ControlOutputs& out) 
 
 void ControlCore::on_state_entered(const Transition& t, ControlOutputs& out) {
   const int64_t now_ns = t.t_ns;
+  const bool was_on_vision = ipc::flying_on_vision(t.from, machine_.resume_state());
+  if (!was_on_vision && ipc::flying_on_vision(t.to, machine_.resume_state())) {
+    vision_since_ns_ = now_ns;  // the bound on flying on learn-phase snapshots starts here
+  }
   switch (t.to) {
     case State::kReturn:
     case State::kHomeHover:
@@ -129,7 +142,8 @@ void ControlCore::on_state_entered(const Transition& t, ControlOutputs& out) {
       break;
     case State::kHold:
       if (machine_.resume_state() == State::kLearn) {
-        request(FlightMode::kHold, now_ns, out);  // GPS is there: the autopilot's own loiter
+        // GPS is there: the autopilot's own position hold (the transition's line names it).
+        request(FlightMode::kLoiter, now_ns, out);
         break;
       }
       // Hover in place on vision; take-authority from MANUAL asks for the offboard mode too.
@@ -144,7 +158,9 @@ void ControlCore::on_state_entered(const Transition& t, ControlOutputs& out) {
       }
       break;  // the autopilot flies the mission; perception builds the map
     case State::kManual:
-      request(FlightMode::kManual, now_ns, out);  // refused after a takeover: the pilot has it
+      // The release mode, the pilot's altitude mode that flies without GPS on both firmwares;
+      // refused after a takeover: the pilot has the vehicle already, in a mode of their own.
+      request(FlightMode::kAltitude, now_ns, out, true);
       break;
     case State::kIdle:
       break;
@@ -159,6 +175,14 @@ ipc::CommandVerdict ControlCore::on_command(CommandType c, int64_t now_ns, Contr
                      c == CommandType::kResume;
   if (flies && !rt_ok_) {
     return CommandVerdict::kDenied;  // no bounded latency: homeward does not take the vehicle
+  }
+  if (flies && takeover_this_cycle_) {
+    // The pilot's switch showed in this very cycle: a command sent before the operator could
+    // see it does not take the vehicle back from the pilot.
+    return CommandVerdict::kDenied;
+  }
+  if (c == CommandType::kReturn && deny_return(now_ns) != CommandVerdict::kAccepted) {
+    return deny_return(now_ns);
   }
   if (c == CommandType::kStartMission) {
     if (!machine_.accepts_start_mission()) {
@@ -201,12 +225,39 @@ ipc::CommandVerdict ControlCore::on_command(CommandType c, int64_t now_ns, Contr
   return already ? CommandVerdict::kAccepted : CommandVerdict::kDenied;
 }
 
+// A return needs a route to fly (perception's map has vertices) and a vehicle in the air: not
+// from the pad, where homeward has neither mapped nor taken off.
+ipc::CommandVerdict ControlCore::deny_return(int64_t now_ns) const {
+  if (!snapshot_seen_ || snapshot_.map_vertex_count == 0) {
+    return ipc::CommandVerdict::kDenied;
+  }
+  if (machine_.state() == State::kIdle && autopilot_ != nullptr) {
+    const bool position_fresh = autopilot_->position_t_ns > 0 &&
+                                now_ns - autopilot_->position_t_ns <= kNsPerSecond;
+    const bool on_ground =
+        !autopilot_->armed ||
+        (position_fresh && autopilot_->position_enu_m[2] < config_.mission.min_return_altitude_m);
+    if (on_ground) {
+      return ipc::CommandVerdict::kDenied;
+    }
+  }
+  return ipc::CommandVerdict::kAccepted;
+}
+
 void ControlCore::watch_authority(const drivers::AutopilotTelemetry& ap, int64_t now_ns,
                                   ControlOutputs& out) {
-  const Takeover takeover = authority_.update(ap.mode, ap.link_ok, ap.gps_ok, machine_.learning());
+  AuthorityInputs ai;
+  ai.reported = ap.mode;
+  ai.link_ok = ap.link_ok;
+  ai.failsafe_active = ap.failsafe_active;
+  ai.gps_loss_recent = gps_lost_ns_ >= 0 && now_ns - gps_lost_ns_ <=
+                                                seconds_to_ns(config_.authority.failsafe_window_s);
+  ai.learning = machine_.learning();
+  const Takeover takeover = authority_.update(ai);
   if (takeover == Takeover::kNone) {
     return;
   }
+  takeover_this_cycle_ = true;
   if (mode_pending_) {
     // Whatever was asked for is moot now: withdraw it, so that the driver's retries do not go
     // on asking the autopilot after the pilot took over.
@@ -377,6 +428,15 @@ void ControlCore::begin_cycle(const ControlInputs& in, ControlOutputs& out) {
   dt_s_ = last_step_ns_ < 0 ? 1.0 / config_.rt.rate_hz : ns_to_seconds(now - last_step_ns_);
   last_step_ns_ = now;
   ++cycles_;
+  takeover_this_cycle_ = false;
+  autopilot_ = in.autopilot;
+  if (in.autopilot != nullptr && in.autopilot->link_ok) {
+    if (in.autopilot->gps_ok) {
+      gps_lost_ns_ = -1;
+    } else if (gps_lost_ns_ < 0) {
+      gps_lost_ns_ = now;
+    }
+  }
   rt_ok_ = in.rt_granted || config_.rt.allow_non_rt;
   if (in.snapshot != nullptr && in.snapshot_new) {
     accept_snapshot(*in.snapshot, now);
@@ -391,14 +451,16 @@ void ControlCore::begin_cycle(const ControlInputs& in, ControlOutputs& out) {
   }
 }
 
-// Operator commands first: they are what a person asked for. Then the pilot and the
-// autopilot, who always win over homeward.
+// The pilot and the autopilot first: they always win over homeward, and an operator command
+// in the cycle where the pilot's mode first shows must see that takeover. Then the operator's
+// commands, what a person asked for.
 void ControlCore::take_commands(const ControlInputs& in, ControlOutputs& out) {
   const int64_t now = in.now_ns;
   if (in.autopilot != nullptr) {
     reported_mode_ = in.autopilot->mode;  // what a request made this cycle switches from
     telemetry_missing_ = in.autopilot->telemetry_missing;
     autopilot_link_ok_ = in.autopilot->link_ok;
+    watch_authority(*in.autopilot, now, out);
   }
   for (std::size_t i = 0; i < in.command_count; ++i) {
     const ipc::OperatorCommand& c = in.commands[i];
@@ -409,9 +471,6 @@ void ControlCore::take_commands(const ControlInputs& in, ControlOutputs& out) {
     verdicts_[verdict_count_ % ipc::ControlStatus::kVerdicts] =
         ipc::ControlStatus::Verdict{c.sequence, c.source, static_cast<uint8_t>(v), 0};
     ++verdict_count_;
-  }
-  if (in.autopilot != nullptr) {
-    watch_authority(*in.autopilot, now, out);
   }
 }
 
@@ -449,6 +508,12 @@ SafetyInputs ControlCore::safety_inputs(const ControlInputs& in) const {
     si.autopilot_seen = true;
     si.autopilot_ns = std::max(in.autopilot->last_heartbeat_ns, in.autopilot->attitude_t_ns);
   }
+  if (in.autopilot != nullptr && in.autopilot->attitude_t_ns != 0) {
+    si.attitude_seen = true;
+    si.attitude_ns = in.autopilot->attitude_t_ns;
+  }
+  si.learn_snapshots = si.vision_required && snapshot_seen_ && snapshot_.phase == ipc::Phase::kLearn;
+  si.vision_since_ns = vision_since_ns_;
   if (in.gimbal != nullptr && in.gimbal->last_node_status_ns != 0) {
     si.gimbal_seen = true;
     si.gimbal_ns = in.gimbal->last_node_status_ns;
@@ -469,10 +534,11 @@ SafetyInputs ControlCore::safety_inputs(const ControlInputs& in) const {
 // Arrival at the start of the route.
 void ControlCore::watch_arrival(int64_t now, bool have_path, const FollowInput& fin,
                                 ControlOutputs& out) {
+  // The trunk's distance along the route to its start, plus the leaf's own offset from the
+  // trunk: with one vertex left in the window the leaf can still be metres short of it.
   if (machine_.state() == State::kReturn && have_path && localization_good_ &&
       fin.window_count <= 1 &&
-      std::max(0.0, fin.distance_to_start_m) +
-              (fin.window_count == 0 ? fin.p_leaf.head<2>().norm() : 0.0) <=
+      std::max(0.0, fin.distance_to_start_m) + fin.p_leaf.head<2>().norm() <=
           config_.mission.arrival_radius_m) {
     transition(machine_.on_arrived_home(now), out);
   }
@@ -513,6 +579,26 @@ void ControlCore::command(const ControlInputs& in, bool have_path, FollowInput& 
   } else if ((state == State::kReturn || state == State::kHomeHover) && !have_path) {
     out.send_setpoint = true;  // no snapshot yet: hover while the first one comes
     out.setpoint = drivers::AttitudeSetpoint{now, 0.0, 0.0, 0.0, 0.0};
+  }
+}
+
+// Nothing non-finite leaves the loop: a NaN in the follower (its integral above all, which a NaN
+// would keep for good) resets it, and the autopilot gets a level hover instead; a non-finite
+// gimbal command is not sent (the gimbal holds its last).
+void ControlCore::guard_finite(int64_t now_ns, ControlOutputs& out) {
+  const auto& sp = out.setpoint;
+  if (out.send_setpoint && !(std::isfinite(sp.roll_rad) && std::isfinite(sp.pitch_rad) &&
+                             std::isfinite(sp.yaw_rate_rad_s) && std::isfinite(sp.climb_rate_mps))) {
+    ++nonfinite_commands_;
+    follower_.reset();
+    out.follow = FollowOutput{};
+    out.setpoint = drivers::AttitudeSetpoint{now_ns, 0.0, 0.0, 0.0, 0.0};
+  }
+  const auto& g = out.gimbal;
+  if (out.send_gimbal &&
+      !(std::isfinite(g.roll_rad) && std::isfinite(g.pitch_rad) && std::isfinite(g.yaw_rad))) {
+    ++nonfinite_commands_;
+    out.send_gimbal = false;
   }
 }
 
@@ -559,6 +645,7 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
       snapshot_.phase != ipc::Phase::kLearn && build_follow_input(in.now_ns, fin);
   watch_arrival(in.now_ns, have_path, fin, out);
   command(in, have_path, fin, out);
+  guard_finite(in.now_ns, out);
   fill_status(in, verdict, si.telemetry_missing, out);
 }
 

@@ -18,6 +18,7 @@ void SafetyConfig::read(const ConfigNode& n) {
   n.read("gimbal_status_timeout_s", gimbal_status_timeout_s);
   n.read("operator_timeout_s", operator_timeout_s);
   n.read("ack_timeout_s", ack_timeout_s);
+  n.read("attitude_timeout_s", attitude_timeout_s);
 }
 
 void SafetyConfig::validate(const ConfigNode& n) const {
@@ -36,6 +37,8 @@ void SafetyConfig::validate(const ConfigNode& n) const {
             "gimbal_offline_action", "must be hold or continue");
   n.require(operator_timeout_s > 0.0, "operator_timeout_s", "must be > 0");
   n.require(ack_timeout_s > 0.0, "ack_timeout_s", "must be > 0");
+  n.require(attitude_timeout_s > 0.0 && attitude_timeout_s < autopilot_timeout_s,
+            "attitude_timeout_s", "must be > 0 and shorter than autopilot_timeout_s");
 }
 
 SafetyVerdict SafetyMonitor::evaluate(const SafetyInputs& in) const {
@@ -62,6 +65,9 @@ SafetyVerdict SafetyMonitor::evaluate(const SafetyInputs& in) const {
   }
   if (older(in.gimbal_status_seen, in.gimbal_status_ns, config_.gimbal_status_timeout_s)) {
     v.flags |= kFlagGimbalStatusStale;
+  }
+  if (older(in.attitude_seen, in.attitude_ns, config_.attitude_timeout_s)) {
+    v.flags |= kFlagAttitudeStale;
   }
   if (in.snapshot_invalid) {
     v.flags |= kFlagSnapshotInvalid;
@@ -90,6 +96,15 @@ SafetyVerdict SafetyMonitor::evaluate(const SafetyInputs& in) const {
   }
   if ((v.flags & kFlagModeRejected) != 0) {
     raise(Action::kManual, Cause::kModeRejected);
+  }
+  if ((v.flags & kFlagAttitudeStale) != 0) {
+    raise(Action::kManual, Cause::kAttitudeLost);
+  }
+  if (in.learn_snapshots) {
+    v.flags |= kFlagLearnSnapshots;
+    if (in.now_ns - in.vision_since_ns > seconds_to_ns(config_.learn_snapshot_limit_s())) {
+      raise(Action::kManual, Cause::kPerceptionNotLocalizing);
+    }
   }
   const bool lost = older(in.snapshot_seen, in.snapshot_ns, config_.snapshot_manual_s);
   const bool stale = older(in.snapshot_seen, in.snapshot_ns, config_.snapshot_hold_s);

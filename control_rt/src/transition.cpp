@@ -50,6 +50,10 @@ const char* to_string(Cause cause) {
       return "gimbal attitude status stale";
     case Cause::kAutopilotFailsafe:
       return "autopilot failsafe (the autopilot switched to LAND or RTL itself)";
+    case Cause::kAttitudeLost:
+      return "autopilot attitude lost";
+    case Cause::kPerceptionNotLocalizing:
+      return "perception did not start localizing";
   }
   return "?";
 }

@@ -12,29 +12,7 @@ ipc::VehicleState make_vehicle_state(const ipc::ControlStatus& status,
   v.t_ns = now_ns;
   v.autopilot_link_ok = a.link_ok;
   v.armed = a.armed;
-  switch (a.mode) {
-    case drivers::FlightMode::kManual:
-      v.autopilot_mode = ipc::AutopilotMode::kManual;
-      break;
-    case drivers::FlightMode::kMission:
-      v.autopilot_mode = ipc::AutopilotMode::kMission;
-      break;
-    case drivers::FlightMode::kOffboard:
-      v.autopilot_mode = ipc::AutopilotMode::kOffboard;
-      break;
-    case drivers::FlightMode::kHold:
-      v.autopilot_mode = ipc::AutopilotMode::kHold;
-      break;
-    case drivers::FlightMode::kLand:
-      v.autopilot_mode = ipc::AutopilotMode::kLand;
-      break;
-    case drivers::FlightMode::kReturnToLaunch:
-      v.autopilot_mode = ipc::AutopilotMode::kReturnToLaunch;
-      break;
-    default:
-      v.autopilot_mode = ipc::AutopilotMode::kUnknown;
-      break;
-  }
+  v.autopilot_mode = a.mode;
   v.gps_ok = a.gps_ok;
   v.gps_fix_type = a.gps_fix_type;
   v.gps_satellites = a.gps_satellites;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -331,11 +332,43 @@ void ArduPilotSitl::receive(const uint8_t* data, std::size_t n, int64_t now_ns) 
   companion_->write(data, n, 5);
 }
 
-void ArduPilotSitl::transmit(int64_t, const VehicleTruth&, std::vector<uint8_t>& out) {
+void ArduPilotSitl::transmit(int64_t now_ns, const VehicleTruth&, std::vector<uint8_t>& out) {
   uint8_t in[4096];
   for (ssize_t got; companion_->is_open() && (got = companion_->read(in, sizeof(in), 0)) > 0;) {
     out.insert(out.end(), in, in + got);
   }
+  uint8_t buf[mav::kMaxFrameLength];
+  if (nan_attitude_pending_) {
+    mav::Attitude att;
+    att.yaw = std::numeric_limits<float>::quiet_NaN();
+    const std::size_t n = link_encoder_.encode(att, buf);
+    out.insert(out.end(), buf, buf + n);
+    nan_attitude_pending_ = false;
+  }
+  if (foreign_component_ && now_ns >= next_foreign_ns_) {
+    mav::Heartbeat hb;
+    hb.type = 26;  // MAV_TYPE_GIMBAL
+    hb.autopilot = mav::kMavAutopilotGeneric;
+    hb.system_status = mav::kMavStateActive;
+    const std::size_t n = foreign_encoder_.encode(hb, buf);
+    out.insert(out.end(), buf, buf + n);
+    next_foreign_ns_ = now_ns + kNsPerSecond / 2;
+  }
+}
+
+void ArduPilotSitl::set_attitude_silent(bool silent) {
+  if (!companion_->is_open()) {
+    return;
+  }
+  mav::CommandLong c;
+  c.command = mav::kCmdSetMessageInterval;
+  c.target_system = 1;
+  c.target_component = 1;
+  c.param1 = static_cast<float>(mav::Attitude::kId);
+  c.param2 = silent ? -1.0f : 20000.0f;  // -1: stop; else 50 Hz, as homeward asks for it
+  uint8_t buf[mav::kMaxFrameLength];
+  const std::size_t n = pilot_encoder_.encode(c, buf);
+  companion_->write(buf, n, 5);
 }
 
 void ArduPilotSitl::set_gps_available(bool available, int64_t now_ns) {

@@ -17,6 +17,8 @@
 
 namespace homeward::hil {
 
+using drivers::FlightMode;
+
 const std::vector<std::string>& fault_kinds() {
   static const std::vector<std::string> kinds = {"perception_kill",
                                                  "perception_kill_learn",
@@ -46,7 +48,14 @@ const std::vector<std::string>& fault_kinds() {
                                                  "snapshot_jump_behind",
                                                  "gimbal_status_stale",
                                                  "operator_hold",
-                                                 "ground_reflect"};
+                                                 "ground_reflect",
+                                                 "pilot_althold_after_gps_loss",
+                                                 "pilot_mode_while_offboard_pending",
+                                                 "pilot_stabilize_mid_return",
+                                                 "attitude_stream_stop",
+                                                 "telemetry_nan",
+                                                 "foreign_heartbeat",
+                                                 "return_without_map"};
   return kinds;
 }
 
@@ -64,8 +73,17 @@ std::string corrupt_map_record(const std::string& map_dir) {
   return "64 bytes overwritten at byte " + std::to_string(size / 3) + " of " + path;
 }
 
+bool is_pilot_fault(const std::string& type) {
+  return type == "pilot_takeover" || type == "pilot_althold_after_gps_loss" ||
+         type == "pilot_mode_while_offboard_pending" || type == "pilot_stabilize_mid_return";
+}
+
 bool is_takeover_fault(const std::string& type) {
-  return type == "pilot_takeover" || type == "autopilot_failsafe_land";
+  return is_pilot_fault(type) || type == "autopilot_failsafe_land";
+}
+
+FlightMode pilot_fault_mode(const std::string& type) {
+  return type == "pilot_stabilize_mid_return" ? FlightMode::kStabilize : SimAutopilot::kPilotMode;
 }
 
 namespace {
@@ -125,7 +143,7 @@ FaultInjector::FaultInjector(std::vector<FaultSpec> faults) : faults_(std::move(
     records_.back().type = f.type;
     records_.back().expected = f.expect;
     Live l;
-    if (f.after == "start") {
+    if (f.after == "start" || f.after == "bench") {
       l.start_ns = seconds_to_ns(f.at_s);
     }
     live_.push_back(l);
@@ -153,9 +171,13 @@ void FaultInjector::on_mission_started(int64_t now_ns) {
   start_from_mission_ = false;
 }
 
-void FaultInjector::on_return_started(int64_t now_ns) {
+void FaultInjector::on_return_started(int64_t now_ns) { anchor("return", now_ns); }
+
+void FaultInjector::on_gps_lost(int64_t now_ns) { anchor("gps_loss", now_ns); }
+
+void FaultInjector::anchor(const std::string& after, int64_t now_ns) {
   for (std::size_t i = 0; i < faults_.size(); ++i) {
-    if (faults_[i].after == "return" && live_[i].start_ns < 0) {
+    if (faults_[i].after == after && live_[i].start_ns < 0) {
       live_[i].start_ns = now_ns + seconds_to_ns(faults_[i].at_s);
     }
   }
@@ -221,6 +243,9 @@ ipc::CommandType FaultInjector::operator_command_due(int64_t now_ns) {
     if (fire_once("operator_hold", i, now_ns)) {
       return ipc::CommandType::kHold;
     }
+    if (fire_once("return_without_map", i, now_ns)) {
+      return ipc::CommandType::kReturn;  // on the pad, before anything was mapped
+    }
     if (faults_[i].type == "operator_hold" && l.fired && !l.resumed &&
         now_ns >= l.start_ns + seconds_to_ns(faults_[i].duration_s)) {
       l.resumed = true;
@@ -281,12 +306,14 @@ bool FaultInjector::fire_once(const std::string& type, std::size_t i, int64_t no
 }
 
 void FaultInjector::apply(int64_t now_ns, Bench& bench) {
-  bool silent = false, status_silent = false;
+  bool silent = false, status_silent = false, attitude_silent = false, foreign = false;
   Eigen::Vector3d wind = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     const auto& f = faults_[i];
-    if (fire_once("pilot_takeover", i, now_ns)) {
-      bench.autopilot().pilot_mode_switch(SimAutopilot::kPilotMode, now_ns);
+    if (is_pilot_fault(f.type) && fire_once(f.type, i, now_ns)) {
+      bench.autopilot().pilot_mode_switch(pilot_fault_mode(f.type), now_ns);
+    } else if (fire_once("telemetry_nan", i, now_ns)) {
+      bench.autopilot().send_nan_attitude();
     } else if (fire_once("autopilot_failsafe_land", i, now_ns)) {
       bench.autopilot().failsafe_land(now_ns, kBatteryFailsafe);
     } else if (fire_once("gps_return_mid_return", i, now_ns)) {
@@ -296,6 +323,8 @@ void FaultInjector::apply(int64_t now_ns, Bench& bench) {
       continue;
     }
     silent = silent || f.type == "gimbal_offline";
+    attitude_silent = attitude_silent || f.type == "attitude_stream_stop";
+    foreign = foreign || f.type == "foreign_heartbeat";
     status_silent = status_silent || f.type == "gimbal_status_stale";
     if (f.type == "wind_gust") {
       wind += Eigen::Vector3d(0.0, -(f.magnitude > 0.0 ? f.magnitude : 12.0), 0.0);
@@ -304,6 +333,11 @@ void FaultInjector::apply(int64_t now_ns, Bench& bench) {
   bench.gimbal_node().set_silent(silent);
   bench.gimbal_node().set_status_silent(status_silent);
   bench.vehicle().set_extra_wind(wind);
+  bench.autopilot().set_foreign_component(foreign);
+  if (attitude_silent != attitude_silent_) {
+    bench.autopilot().set_attitude_silent(attitude_silent);  // on the edge: SITL takes a command
+    attitude_silent_ = attitude_silent;
+  }
 }
 
 void FaultInjector::corrupt(int64_t now_ns, ipc::LocalizationSnapshot& s) const {
@@ -357,6 +391,10 @@ void FaultInjector::on_tick(int64_t now_ns, uint32_t flags, control::State state
         r.manual_after_ms = after_ms;
       }
     }
+    if (faults_[i].type == "return_without_map" && l.fired && state == control::State::kReturn &&
+        now_ns < l.start_ns + seconds_to_ns(faults_[i].duration_s)) {
+      l.accepted = true;  // a return flown from the pad, with no map
+    }
     if (l.held && !l.manual && last_state_ == control::State::kHold &&
         (state == control::State::kReturn || state == control::State::kHomeHover)) {
       l.recovered = true;
@@ -386,12 +424,12 @@ void FaultInjector::on_autopilot_failsafe(int64_t now_ns) {
 }
 
 void FaultInjector::on_autopilot_event(const std::string& text, int64_t t_ns) {
-  const char* type = text.find(SimAutopilot::kPilotSwitchReason) != std::string::npos
-                         ? "pilot_takeover"
-                     : text.find(kBatteryFailsafe) != std::string::npos ? "autopilot_failsafe_land"
-                                                                        : nullptr;
-  for (std::size_t i = 0; type != nullptr && i < faults_.size(); ++i) {
-    if (faults_[i].type == type && !live_[i].fired) {
+  const bool pilot = text.find(SimAutopilot::kPilotSwitchReason) != std::string::npos;
+  const bool battery = text.find(kBatteryFailsafe) != std::string::npos;
+  for (std::size_t i = 0; (pilot || battery) && i < faults_.size(); ++i) {
+    const bool names_it = pilot ? is_pilot_fault(faults_[i].type)
+                                : faults_[i].type == "autopilot_failsafe_land";
+    if (names_it && !live_[i].fired) {
       live_[i].fired = true;  // the bench's own injection: time everything from it
       live_[i].start_ns = t_ns;
       records_[i].at_s = ns_to_seconds(t_ns);
@@ -444,6 +482,8 @@ void FaultInjector::finish(const std::string& result, bool map_intact) {
     r.map_intact = map_intact;
     if (!l.began) {
       r.observed = "not injected";
+    } else if (l.accepted) {
+      r.observed = "return accepted";
     } else if (l.failsafe) {
       r.observed = "autopilot_failsafe";
     } else if (l.manual) {

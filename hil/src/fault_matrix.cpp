@@ -49,6 +49,7 @@ std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& firmware) {
   const double gimbal = 3000.0 + kTick;             // gimbal_timeout_s (DroneCAN's OFFLINE_TIMEOUT)
   const double op = 5000.0 + kTick;                 // operator_timeout_s
   const double gimbal_status = 500.0 + 100.0 + kTick;  // gimbal_status_timeout_s + a 10 Hz Status
+  const double attitude = 300.0 + kTick + kTick;       // attitude_timeout_s + a 50 Hz ATTITUDE
   std::vector<MatrixEntry> m = {
       // Snapshots already on their way (perception's latency) still arrive after the kill.
       entry("perception_kill", "return", 3, 1.0, "hold_recover", stale + kPerception),
@@ -81,6 +82,16 @@ std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& firmware) {
       entry("gimbal_status_stale", "return", 3, 2.0, "hold_recover", gimbal_status),
       entry("operator_hold", "return", 3, 6.0, "hold_recover", -1.0),
       entry("ground_reflect", "return", 1, 6.0, "continue", op),
+      // The pilot always wins: each switch reaches homeward in the next HEARTBEAT.
+      entry("pilot_althold_after_gps_loss", "gps_loss", 0.2, 0.0, "manual", kHeartbeat + kTick),
+      entry("pilot_mode_while_offboard_pending", "return", 0.3, 0.0, "manual",
+            kHeartbeat + kTick),
+      entry("pilot_stabilize_mid_return", "return", 5, 0.0, "manual", kHeartbeat + kTick),
+      // ATTITUDE at 50 Hz: the last one up to a period before the stop.
+      entry("attitude_stream_stop", "return", 3, 3.0, "manual", attitude),
+      entry("telemetry_nan", "return", 3, 0.0, "continue", -1.0),
+      entry("foreign_heartbeat", "return", 1, 10.0, "continue", -1.0),
+      entry("return_without_map", "bench", 0.5, 2.0, "continue", -1.0),
   };
   for (auto& e : m) {
     const std::string& t = e.fault.type;
@@ -88,7 +99,9 @@ std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& firmware) {
     // The processes' content (snapshots, the companion's own ground frames) is not reachable.
     e.lockstep_only = t.rfind("snapshot_", 0) == 0 || t == "ground_reflect";
     e.takeover = is_takeover_fault(t);
-    e.manual_within_ms = e.takeover ? kHeartbeat + kTick : -1.0;
+    e.manual_within_ms = e.takeover                      ? kHeartbeat + kTick
+                         : t == "attitude_stream_stop" ? attitude
+                                                       : -1.0;
     e.in_flight_frame = t == "camera_drop" || t == "camera_freeze";
   }
   return m;
@@ -125,11 +138,12 @@ MatrixResult run_fault_entry(const Scenario& base, const MatrixEntry& e,
   r.detected_in_time = e.detect_within_ms < 0.0 ||
                        (r.record.detected_after_ms >= 0.0 && r.record.detected_after_ms <= limit);
   // A takeover: MANUAL once the mode change is reported, and never a mode request after it.
-  const bool takeover_ok =
-      !e.takeover || (r.record.manual_after_ms >= 0.0 &&
-                      r.record.manual_after_ms <= e.manual_within_ms + (realtime ? 20.0 : 0.0) &&
-                      r.record.mode_requests_after_takeover == 0);
-  r.pass = r.record.pass && r.detected_in_time && takeover_ok;
+  const bool takeover_ok = !e.takeover || r.record.mode_requests_after_takeover == 0;
+  const bool manual_in_time =
+      e.manual_within_ms < 0.0 ||
+      (r.record.manual_after_ms >= 0.0 &&
+       r.record.manual_after_ms <= e.manual_within_ms + (realtime ? 20.0 : 0.0));
+  r.pass = r.record.pass && r.detected_in_time && takeover_ok && manual_in_time;
   return r;
 }
 

@@ -192,6 +192,11 @@ control::ControlConfig LockstepMission::control_config(const Scenario& sc,
   cc.follower.altitude_offset_m = sc.return_altitude_offset_m;
   cc.autopilot.profile = sc.autopilot.profile == "px4" ? drivers::AutopilotProfile::kPx4
                                                        : drivers::AutopilotProfile::kArduPilot;
+  // The position-loss failsafe control excuses is the one the bench's firmware is set to (the
+  // parameters homeward-control is configured with, as an operator sets them from the
+  // autopilot's).
+  cc.authority.fs_ekf_action = sc.autopilot.params.fs_ekf_action;
+  cc.authority.com_posctl_navl = sc.autopilot.params.posctl_navl;
   return cc;
 }
 
@@ -514,6 +519,7 @@ void LockstepMission::play_gps_cues(int64_t t) {
 
 void LockstepMission::fail_gps(int64_t t) {
   bench_.autopilot().set_gps_available(false, t);
+  faults_.on_gps_lost(t);
   gps_failed_ = true;
 }
 

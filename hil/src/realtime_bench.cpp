@@ -220,6 +220,7 @@ void RealtimeBench::physics_step(int64_t next, uint64_t step) {
   }
   if (!gps_failed_ && faults_.gps_lost_early(t)) {
     bench_.autopilot().set_gps_available(false, next);
+    faults_.on_gps_lost(t);
     gps_failed_ = true;
   }
   exchange_serial(t, next);
@@ -228,6 +229,7 @@ void RealtimeBench::physics_step(int64_t next, uint64_t step) {
   if (!gps_failed_ && sc_.return_control == "visual" &&
       gps_failure_cue_.due(t, bench_.autopilot().mission_complete())) {
     bench_.autopilot().set_gps_available(false, next);
+    faults_.on_gps_lost(t);
     gps_failed_ = true;
   }
   if (step % 10 == 0) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "homeward/common/camera_mount.hpp"
 #include "homeward/common/clock.hpp"
@@ -104,6 +105,7 @@ SimAutopilot::SimAutopilot(const SimAutopilotConfig& config, const VehicleConfig
                                        : drivers::AutopilotProfile::kArduPilot),
       rng_(seed * 134775813u + 1),
       encoder_(1, mav::kCompAutopilot),
+      foreign_encoder_(1, mav::kCompGimbal),
       mission_rx_(1, mav::kCompAutopilot) {
   if (profile_ == drivers::AutopilotProfile::kPx4) {
     auto_armed_ = true;  // PX4 takes off on the switch to AUTO.MISSION
@@ -210,6 +212,14 @@ void SimAutopilot::set_mode(FlightMode mode, int64_t now_ns, const std::string& 
   if (mode != FlightMode::kOffboard) {
     failsafe_ = mode == FlightMode::kLand && failsafe ? Failsafe::kLand : Failsafe::kNone;
   }
+  if (failsafe) {
+    status_critical_ = true;
+  } else if (profile_ == drivers::AutopilotProfile::kPx4) {
+    // PX4's failsafe ends when a mode is selected that the lost condition does not affect
+    // (an external or a pilot's switch); ArduPilot's failsafe.ekf stays while the EKF's
+    // variance is bad, whatever the mode.
+    status_critical_ = false;
+  }
 }
 
 void SimAutopilot::set_gps_available(bool available, int64_t now_ns) {
@@ -218,13 +228,19 @@ void SimAutopilot::set_gps_available(bool available, int64_t now_ns) {
   }
   gps_ok_ = available;
   gps_lost_ns_ = available ? -1 : now_ns;
+  if (available && ekf_failsafe_) {
+    ekf_failsafe_ = false;  // the variance recovers with the fix
+    status_critical_ = failsafe_ == Failsafe::kLand;
+  }
   events_.push_back(AutopilotEvent{now_ns, available ? "GPS: 3D fix" : "GPS: no fix", false});
 }
 
 namespace {
 
+constexpr uint8_t kMavTypeGimbal = 26;  // MAV_TYPE_GIMBAL
+
 bool needs_position(FlightMode m) {
-  return m == FlightMode::kHold || m == FlightMode::kMission || m == FlightMode::kReturnToLaunch;
+  return m == FlightMode::kLoiter || m == FlightMode::kMission || m == FlightMode::kReturnToLaunch;
 }
 
 }  // namespace
@@ -235,7 +251,7 @@ double SimAutopilot::offboard_loss_timeout_s() const {
 }
 
 void SimAutopilot::check_position_failsafe(int64_t now_ns) {
-  if (gps_ok_ || gps_lost_ns_ < 0 || !needs_position(mode_)) {
+  if (gps_ok_ || gps_lost_ns_ < 0) {
     return;
   }
   const bool px4 = profile_ == drivers::AutopilotProfile::kPx4;
@@ -243,11 +259,21 @@ void SimAutopilot::check_position_failsafe(int64_t now_ns) {
   if (now_ns - gps_lost_ns_ < seconds_to_ns(delay)) {
     return;
   }
+  if (!px4 && !ekf_failsafe_) {
+    // ekf_check.cpp raises failsafe.ekf on the variance in any mode (the HEARTBEAT goes
+    // MAV_STATE_CRITICAL); only a mode that needs a position is then left.
+    ekf_failsafe_ = true;
+    status_critical_ = true;
+    events_.push_back(AutopilotEvent{now_ns, "EKF variance: EKF failsafe", false});
+  }
+  if (!needs_position(mode_)) {
+    return;
+  }
   if (px4) {
-    set_mode(config_.params.posctl_navl == 0 ? FlightMode::kManual : FlightMode::kLand, now_ns,
+    set_mode(config_.params.posctl_navl == 0 ? FlightMode::kAltitude : FlightMode::kLand, now_ns,
              "EKF: no position estimate (COM_POSCTL_NAVL)", true);
   } else {
-    set_mode(config_.params.fs_ekf_action == 2 ? FlightMode::kManual : FlightMode::kLand, now_ns,
+    set_mode(config_.params.fs_ekf_action == 2 ? FlightMode::kAltitude : FlightMode::kLand, now_ns,
              "EKF failsafe, no position (FS_EKF_ACTION)", true);
   }
 }
@@ -439,7 +465,7 @@ ActuatorCommand SimAutopilot::fly(int64_t now_ns, const VehicleTruth& truth) {
   }
   const double g = VehicleModel::kGravity;
   switch (mode_) {
-    case FlightMode::kHold:
+    case FlightMode::kLoiter:
       if (truth.landed) {
         return ActuatorCommand{0.0, 0.0, 0.0, 0.5 * vehicle_.mass_kg * g};  // idle on the pad
       }
@@ -502,7 +528,7 @@ ActuatorCommand SimAutopilot::fly(int64_t now_ns, const VehicleTruth& truth) {
     }
     case FlightMode::kOffboard:
       return offboard(now_ns, truth);
-    case FlightMode::kManual:
+    case FlightMode::kAltitude:
       return vertical(0.0, 0.0, 0.0,
                       std::clamp(config_.altitude_gain * (hold_target_.z() - p_est_.z()),
                                  -config_.climb_rate_max_down_mps, config_.climb_rate_max_up_mps),
@@ -535,7 +561,7 @@ void SimAutopilot::offboard_lost(int64_t now_ns) {
     return;
   }
   // COM_OBL_RC_ACT, with PX4's fallback for the modes that need a position it does not have.
-  FlightMode to = FlightMode::kManual;  // Position (0) and Altitude (1) fly as ALTCTL; Manual (2)
+  FlightMode to = FlightMode::kAltitude;  // Position (0) and Altitude (1) fly as ALTCTL; Manual (2)
   switch (config_.params.obl_rc_action) {
     case 3:
       to = gps_ok_ ? FlightMode::kReturnToLaunch : FlightMode::kLand;
@@ -544,10 +570,10 @@ void SimAutopilot::offboard_lost(int64_t now_ns) {
       to = FlightMode::kLand;
       break;
     case 5:
-      to = gps_ok_ ? FlightMode::kHold : FlightMode::kManual;
+      to = gps_ok_ ? FlightMode::kLoiter : FlightMode::kAltitude;
       break;
     default:
-      to = gps_ok_ && config_.params.obl_rc_action == 0 ? FlightMode::kHold : FlightMode::kManual;
+      to = gps_ok_ && config_.params.obl_rc_action == 0 ? FlightMode::kLoiter : FlightMode::kAltitude;
       break;
   }
   set_mode(to, now_ns, "offboard setpoints lost for COM_OF_LOSS_T (COM_OBL_RC_ACT)", true);
@@ -608,12 +634,25 @@ void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vect
     hb.base_mode = static_cast<uint8_t>(mav::kModeFlagCustomModeEnabled |
                                         (armed_ ? mav::kModeFlagSafetyArmed : 0));
     hb.custom_mode = drivers::encode_custom_mode(profile_, mode_);
-    hb.system_status = armed_ ? mav::kMavStateActive : mav::kMavStateStandby;
+    // MAV_STATE_CRITICAL while a failsafe is active, as both firmwares report it.
+    hb.system_status = !armed_            ? mav::kMavStateStandby
+                       : status_critical_ ? mav::kMavStateCritical
+                                          : mav::kMavStateActive;
     put(encoder_.encode(hb, buf));
     next_heartbeat_ns_ = now_ns + kNsPerSecond;
   }
+  if (foreign_component_ && now_ns >= next_foreign_ns_) {
+    // Another component on the vehicle's system (MAV_COMP_ID_GIMBAL, 154), its frames routed to
+    // the companion's port as the autopilot routes MAVLink: a generic HEARTBEAT, custom_mode 0.
+    mav::Heartbeat hb;
+    hb.type = kMavTypeGimbal;
+    hb.autopilot = mav::kMavAutopilotGeneric;
+    hb.system_status = mav::kMavStateActive;
+    put(foreign_encoder_.encode(hb, buf));
+    next_foreign_ns_ = now_ns + kNsPerSecond / 2;
+  }
   using drivers::TelemetryStream;
-  if (stream_due(TelemetryStream::kAttitude, now_ns, next_attitude_ns_)) {
+  if (stream_due(TelemetryStream::kAttitude, now_ns, next_attitude_ns_) && !attitude_silent_) {
     mav::Attitude att;
     att.time_boot_ms = boot_ms;
     const drivers::Euler ned = drivers::attitude_enu_flu_to_ned_frd(
@@ -625,6 +664,10 @@ void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vect
     att.rollspeed = static_cast<float>(w.x());
     att.pitchspeed = static_cast<float>(w.y());
     att.yawspeed = static_cast<float>(w.z());
+    if (nan_attitude_pending_) {
+      att.yaw = std::numeric_limits<float>::quiet_NaN();  // telemetry_nan: one bad message
+      nan_attitude_pending_ = false;
+    }
     put(encoder_.encode(att, buf));
   }
   if (gps_ok_ && stream_due(TelemetryStream::kLocalPosition, now_ns, next_position_ns_)) {

@@ -53,7 +53,9 @@ std::size_t PerceptionCore::unreadable_records() const {
 void PerceptionCore::on_command(ipc::CommandType c) {
   if (c == ipc::CommandType::kLearn && phase_ == ipc::Phase::kIdle) {
     begin_learn(false);
-  } else if (c == ipc::CommandType::kReturn) {
+  } else if (c == ipc::CommandType::kReturn && phase_ != ipc::Phase::kIdle) {
+    // From IDLE the operator's return is control's to judge (it denies one without a map or
+    // on the pad): perception follows the state VehicleState then carries.
     enter_return();
   }
 }
@@ -66,7 +68,7 @@ void PerceptionCore::on_vehicle_state(const ipc::VehicleState& state) {
     begin_learn(!saw_other_state_);
   } else if (ipc::flying_on_vision(state.control_state, state.resume_state) &&
              (phase_ != ipc::Phase::kLearn ||
-              state.autopilot_mode == ipc::AutopilotMode::kOffboard)) {
+              state.autopilot_mode == ipc::FlightMode::kOffboard)) {
     // A return that begins mid-route (GPS lost at speed) drifts on until homeward has the
     // controls: the map goes on until then, so the return starts at a vertex where the vehicle
     // really is rather than tens of metres behind it.
@@ -450,6 +452,7 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
   s.sequence = sequence_++;
   s.image_t_ns = frame.t_ns;
   s.phase = phase_;
+  s.map_vertex_count = static_cast<uint32_t>(graph_.vertex_count());
   s.vo_ok = r.ok;
   s.vo_inliers = static_cast<uint32_t>(r.inliers);
   s.T_sensor_vehicle_leaf = ipc::to_msg(T_sv);

@@ -712,7 +712,7 @@ ReturnCpu fly_return(const std::string& dataset, const std::string& map_dir, uin
   perception::PerceptionCore core(config);
   ReturnCpu out;
   const int64_t t0 = monotonic_now_ns();
-  core.on_command(ipc::CommandType::kReturn);  // loads the map: once, before the first frame
+  core.begin_return();  // loads the map: once, before the first frame
   out.load_s = static_cast<double>(monotonic_now_ns() - t0) / 1e9;
   auto frame = std::make_unique<ipc::StereoFrame>();
   ipc::LocalizationSnapshot snapshot;

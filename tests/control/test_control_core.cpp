@@ -52,6 +52,7 @@ ipc::LocalizationSnapshot snapshot_at(const Eigen::Vector3d& p_leaf_v, double di
   }
   s.window_count = static_cast<uint32_t>(n);
   s.distance_to_start_m = distance_to_start;
+  s.map_vertex_count = 40;
   return s;
 }
 
@@ -65,16 +66,35 @@ struct Harness {
   ControlOutputs out;
   int64_t now = kNsPerSecond;
   bool rt_granted = true;
+  bool attitude_stopped = false;  // ATTITUDE stops; HEARTBEAT goes on
 
   explicit Harness(const ControlConfig& c) : config(c), core(c) {
     autopilot.link_ok = true;
     autopilot.gps_ok = true;
+    autopilot.armed = true;
+    autopilot.position_enu_m[2] = 12.0;  // in the air
     gimbal.online = true;
+  }
+  /// A return commanded from IDLE, with perception's map there (control restarted in the air).
+  void command_return() {
+    // What perception publishes with a map and not yet placed on it: no trunk, no window.
+    ipc::LocalizationSnapshot mapped;
+    mapped.phase = ipc::Phase::kLearn;
+    mapped.map_vertex_count = 40;
+    mapped.image_t_ns = now + 20 * kNsPerMs;
+    step(&mapped, {ipc::OperatorCommand{}});
+    ipc::OperatorCommand c;
+    c.type = ipc::CommandType::kReturn;
+    step(nullptr, {c});
   }
   void step(const ipc::LocalizationSnapshot* s, std::vector<ipc::OperatorCommand> cmds = {},
             const drivers::ModeResult* result = nullptr) {
     now += 20 * kNsPerMs;
     autopilot.last_heartbeat_ns = now;
+    autopilot.position_t_ns = now;
+    if (!attitude_stopped) {
+      autopilot.attitude_t_ns = now;
+    }
     gimbal.last_node_status_ns = now;
     gimbal.last_status_ns = now;
     ControlInputs in;
@@ -155,13 +175,13 @@ TEST(ControlCore, LearnGpsLossReturnHoldRecoverAndHomeHover) {
   // The pilot takes over.
   h.step(nullptr, {command(ipc::CommandType::kReleaseToPilot)});
   EXPECT_EQ(h.core.state(), State::kManual);
-  EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kManual);
+  EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kAltitude);
   EXPECT_FALSE(h.out.send_setpoint);
 }
 
 TEST(ControlCore, NanSnapshotIsNeverUsedAndEndsInHold) {
   Harness h{ControlConfig{}};
-  h.step(nullptr, {command(ipc::CommandType::kReturn)});
+  h.command_return();
   drivers::ModeResult ok{h.out.mode.id, drivers::FlightMode::kOffboard, true, 0};
   auto good = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
   h.step(&good, {}, &ok);
@@ -178,7 +198,7 @@ TEST(ControlCore, NanSnapshotIsNeverUsedAndEndsInHold) {
 
 TEST(ControlCore, AJumpOfTheLeafIsRejected) {
   Harness h{ControlConfig{}};
-  h.step(nullptr, {command(ipc::CommandType::kReturn)});
+  h.command_return();
   drivers::ModeResult ok{h.out.mode.id, drivers::FlightMode::kOffboard, true, 0};
   auto s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
   h.step(&s, {}, &ok);
@@ -192,7 +212,7 @@ TEST(ControlCore, AJumpOfTheLeafIsRejected) {
 
 TEST(ControlCore, UnacknowledgedOffboardSwitchReleasesToThePilot) {
   Harness h{ControlConfig{}};
-  h.step(nullptr, {command(ipc::CommandType::kReturn)});
+  h.command_return();
   for (int i = 0; i < 200 && h.core.state() != State::kManual; ++i) {
     auto s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
     h.step(&s);
@@ -204,8 +224,8 @@ TEST(ControlCore, UnacknowledgedOffboardSwitchReleasesToThePilot) {
 // The return, flying by vision in the offboard mode the autopilot confirmed.
 void start_return(Harness& h) {
   h.autopilot.gps_ok = false;
-  h.autopilot.mode = drivers::FlightMode::kManual;
-  h.step(nullptr, {command(ipc::CommandType::kReturn)});
+  h.autopilot.mode = drivers::FlightMode::kAltitude;
+  h.command_return();
   ASSERT_TRUE(h.out.request_mode);
   drivers::ModeResult ok{h.out.mode.id, drivers::FlightMode::kOffboard, true, 0};
   h.autopilot.mode = drivers::FlightMode::kOffboard;
@@ -218,7 +238,7 @@ TEST(ControlCore, APilotTakeoverIsHonouredWithinOnePeriodAndNeverUndone) {
   Harness h{ControlConfig{}};
   start_return(h);
   const uint32_t requests = h.core.mode_requests();
-  h.autopilot.mode = drivers::FlightMode::kManual;  // the RC switch to ALT_HOLD
+  h.autopilot.mode = drivers::FlightMode::kAltitude;  // the RC switch to ALT_HOLD
   auto s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
   h.step(&s);
   ASSERT_EQ(h.core.state(), State::kManual) << "in the first cycle that sees the new mode";
@@ -244,10 +264,10 @@ TEST(ControlCore, APilotTakeoverIsHonouredWithinOnePeriodAndNeverUndone) {
 
 TEST(ControlCore, ATakeoverWithdrawsTheModeSwitchStillInFlight) {
   Harness h{ControlConfig{}};
-  h.autopilot.mode = drivers::FlightMode::kManual;
-  h.step(nullptr, {command(ipc::CommandType::kReturn)});  // asks for OFFBOARD, not yet acked
+  h.autopilot.mode = drivers::FlightMode::kAltitude;
+  h.command_return();  // asks for OFFBOARD, not yet acked
   ASSERT_TRUE(h.out.request_mode);
-  h.autopilot.mode = drivers::FlightMode::kHold;  // the pilot flips to LOITER meanwhile
+  h.autopilot.mode = drivers::FlightMode::kLoiter;  // the pilot flips to LOITER meanwhile
   h.step(nullptr);
   EXPECT_EQ(h.core.state(), State::kManual);
   ASSERT_TRUE(h.out.request_mode);
@@ -266,7 +286,7 @@ TEST(ControlCore, TheAutopilotsOwnLandIsAnAutopilotFailsafe) {
 
 TEST(ControlCore, TheEkfFailsafeOnGpsLossStartsTheReturnInsteadOfATakeover) {
   Harness h{ControlConfig{}};
-  h.autopilot.mode = drivers::FlightMode::kHold;
+  h.autopilot.mode = drivers::FlightMode::kLoiter;
   h.step(nullptr, {command(ipc::CommandType::kStartMission)});
   ASSERT_TRUE(h.out.request_mode);
   EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kMission);
@@ -276,6 +296,7 @@ TEST(ControlCore, TheEkfFailsafeOnGpsLossStartsTheReturnInsteadOfATakeover) {
   h.autopilot.gps_ok = false;
   h.step(nullptr);
   h.autopilot.mode = drivers::FlightMode::kLand;  // FS_EKF_ACTION = 1
+  h.autopilot.failsafe_active = true;             // its HEARTBEAT: MAV_STATE_CRITICAL
   bool offboard_requested = false;
   for (int i = 0; i < 40; ++i) {
     h.step(nullptr);
@@ -285,6 +306,163 @@ TEST(ControlCore, TheEkfFailsafeOnGpsLossStartsTheReturnInsteadOfATakeover) {
   EXPECT_EQ(h.core.state(), State::kReturn);
   EXPECT_EQ(h.transitions.back().cause, Cause::kGpsLost);
   EXPECT_TRUE(offboard_requested);
+}
+
+// The same LAND without the firmware's word for it (MAV_STATE_ACTIVE) is not the failsafe: the
+// pilot or the ground switched, and homeward asks for nothing more.
+TEST(ControlCore, AnUncorroboratedLandAfterGpsLossIsATakeover) {
+  Harness h{ControlConfig{}};
+  h.autopilot.mode = drivers::FlightMode::kLoiter;
+  h.step(nullptr, {command(ipc::CommandType::kStartMission)});
+  h.autopilot.mode = drivers::FlightMode::kMission;
+  h.step(nullptr, {command(ipc::CommandType::kLearn)});
+  h.autopilot.gps_ok = false;
+  h.step(nullptr);
+  h.autopilot.mode = drivers::FlightMode::kLand;
+  h.step(nullptr);
+  EXPECT_EQ(h.core.state(), State::kManual);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kAutopilotFailsafe);
+  const uint32_t requests = h.core.mode_requests();
+  for (int i = 0; i < 40; ++i) {
+    h.step(nullptr);
+  }
+  EXPECT_EQ(h.core.mode_requests(), requests) << "no GUIDED_NOGPS over the LAND";
+}
+
+// The pilot flips to ALT_HOLD 0.2 s after GPS fails in the learn: before the return's own
+// switch. That is the pilot's, whatever FS_EKF_ACTION says.
+TEST(ControlCore, APilotsAltHoldAfterGpsLossInTheLearnIsATakeover) {
+  ControlConfig c;
+  c.authority.fs_ekf_action = 2;  // the EKF failsafe's own mode is ALT_HOLD too
+  Harness h{c};
+  h.autopilot.mode = drivers::FlightMode::kLoiter;
+  h.step(nullptr, {command(ipc::CommandType::kStartMission)});
+  h.autopilot.mode = drivers::FlightMode::kMission;
+  h.step(nullptr, {command(ipc::CommandType::kLearn)});
+  h.autopilot.gps_ok = false;
+  for (int i = 0; i < 10; ++i) {
+    h.step(nullptr);
+  }
+  h.autopilot.mode = drivers::FlightMode::kAltitude;  // MAV_STATE_ACTIVE: no failsafe
+  h.step(nullptr);
+  EXPECT_EQ(h.core.state(), State::kManual);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kPilotTakeover);
+  const uint32_t requests = h.core.mode_requests();
+  for (int i = 0; i < 100; ++i) {
+    h.step(nullptr);
+  }
+  EXPECT_EQ(h.core.state(), State::kManual) << "GPS lost, but the pilot has it";
+  EXPECT_EQ(h.core.mode_requests(), requests);
+}
+
+// The operator's return and the pilot's switch arrive in the same cycle: the pilot's switch is
+// judged first, and the return (sent before the operator could see it) does not undo it.
+TEST(ControlCore, AnOperatorCommandInTheCycleOfATakeoverDoesNotUndoIt) {
+  Harness h{ControlConfig{}};
+  h.command_return();
+  ASSERT_EQ(h.core.state(), State::kReturn);
+  drivers::ModeResult ok{h.out.mode.id, drivers::FlightMode::kOffboard, true, 0};
+  h.autopilot.mode = drivers::FlightMode::kOffboard;
+  auto s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 30.0, h.now, 100);
+  h.step(&s, {}, &ok);
+  const uint32_t requests = h.core.mode_requests();
+  h.autopilot.mode = drivers::FlightMode::kStabilize;
+  h.step(nullptr, {command(ipc::CommandType::kTakeAuthority)});
+  EXPECT_EQ(h.core.state(), State::kManual);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kPilotTakeover);
+  EXPECT_EQ(h.core.mode_requests(), requests);
+  EXPECT_EQ(h.out.status.verdicts[(h.out.status.verdict_count - 1) % ipc::ControlStatus::kVerdicts]
+                .result,
+            static_cast<uint8_t>(ipc::CommandVerdict::kDenied));
+}
+
+TEST(ControlCore, AReturnNeedsAMapAndAVehicleInTheAir) {
+  Harness h{ControlConfig{}};
+  h.step(nullptr, {command(ipc::CommandType::kReturn)});
+  EXPECT_EQ(h.core.state(), State::kIdle) << "no snapshot, no map";
+  EXPECT_FALSE(h.out.request_mode);
+  ipc::LocalizationSnapshot empty;
+  empty.phase = ipc::Phase::kIdle;
+  empty.image_t_ns = h.now;
+  h.step(&empty, {command(ipc::CommandType::kReturn)});
+  EXPECT_EQ(h.core.state(), State::kIdle) << "perception's map has no vertex";
+  Harness pad{ControlConfig{}};
+  pad.autopilot.position_enu_m[2] = 0.1;  // on the pad, armed
+  pad.command_return();
+  EXPECT_EQ(pad.core.state(), State::kIdle);
+  EXPECT_FALSE(pad.out.request_mode);
+  Harness air{ControlConfig{}};
+  air.command_return();
+  EXPECT_EQ(air.core.state(), State::kReturn) << "control restarted in the air, with a map";
+}
+
+TEST(ControlCore, ReturnOnLearnPhaseSnapshotsEndsInManualAfterItsBound) {
+  Harness h{ControlConfig{}};
+  h.command_return();
+  ASSERT_EQ(h.core.state(), State::kReturn);
+  const int64_t start = h.now - 20 * kNsPerMs;  // entered in command_return's last cycle
+  drivers::ModeResult ok{h.out.mode.id, drivers::FlightMode::kOffboard, true, 0};
+  ipc::LocalizationSnapshot learn;
+  learn.phase = ipc::Phase::kLearn;
+  learn.map_vertex_count = 40;
+  learn.image_t_ns = h.now + 20 * kNsPerMs;
+  h.step(&learn, {}, &ok);  // the autopilot switched; perception never began to localize
+  for (int i = 0; i < 400 && h.core.state() != State::kManual; ++i) {
+    learn.image_t_ns = h.now + 20 * kNsPerMs;
+    h.step(&learn);
+  }
+  ASSERT_EQ(h.core.state(), State::kManual);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kPerceptionNotLocalizing);
+  const double bound = h.config.safety.learn_snapshot_limit_s();
+  EXPECT_NEAR(ns_to_seconds(h.now - start), bound, 0.05);
+}
+
+TEST(ControlCore, StaleAttitudeReleasesToThePilotWhileHeartbeatsGoOn) {
+  Harness h{ControlConfig{}};
+  h.command_return();
+  auto s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 30.0, h.now, 100);
+  h.step(&s);
+  ASSERT_EQ(h.core.state(), State::kReturn);
+  h.attitude_stopped = true;
+  const int64_t stopped = h.now;
+  for (int i = 0; i < 30 && h.core.state() == State::kReturn; ++i) {
+    s.image_t_ns = h.now + 20 * kNsPerMs;
+    h.step(&s);
+  }
+  EXPECT_LE(ns_to_seconds(h.now - stopped), h.config.safety.attitude_timeout_s + 0.021);
+  EXPECT_EQ(h.core.state(), State::kManual);
+  EXPECT_EQ(h.transitions.back().cause, Cause::kAttitudeLost);
+}
+
+TEST(ControlCore, ANonFiniteSetpointIsNeverSentAndResetsTheFollower) {
+  Harness h{ControlConfig{}};
+  h.command_return();
+  auto s = snapshot_at(Eigen::Vector3d(0.0, -2.0, 0.0), 30.0, h.now, 100);
+  h.step(&s);
+  ASSERT_EQ(h.core.state(), State::kReturn);
+  h.autopilot.yaw_rad = std::nan("");  // a NaN that got past the driver
+  s.image_t_ns = h.now + 20 * kNsPerMs;
+  h.step(&s);
+  ASSERT_TRUE(h.out.send_setpoint);
+  EXPECT_TRUE(std::isfinite(h.out.setpoint.roll_rad) && std::isfinite(h.out.setpoint.pitch_rad) &&
+              std::isfinite(h.out.setpoint.climb_rate_mps));
+  EXPECT_EQ(h.core.nonfinite_commands(), 1u);
+  h.autopilot.yaw_rad = 0.0;
+  for (int i = 0; i < 10; ++i) {
+    s.image_t_ns = h.now + 20 * kNsPerMs;
+    h.step(&s);
+    EXPECT_TRUE(std::isfinite(h.out.setpoint.roll_rad)) << "the integral kept no NaN";
+  }
+  EXPECT_EQ(h.core.nonfinite_commands(), 1u);
+}
+
+TEST(ControlCore, TheLearnsHoldSaysItRequestsTheAutopilotsLoiter) {
+  Harness h{ControlConfig{}};
+  h.step(nullptr, {command(ipc::CommandType::kLearn)});
+  h.step(nullptr, {command(ipc::CommandType::kHold)});
+  ASSERT_EQ(h.core.state(), State::kHold);
+  EXPECT_EQ(h.transitions.back().requested, drivers::FlightMode::kLoiter);
+  EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kLoiter);
 }
 
 TEST(ControlCore, StartMissionIsRefusedOutsideIdleAndManual) {
@@ -306,7 +484,7 @@ TEST(ControlCore, LearnAndReturnWaitForAnAutopilotThatWasNeverHeard) {
   ASSERT_GE(h.out.status.verdict_count, 1u);
   EXPECT_EQ(h.out.status.verdicts[0].result,
             static_cast<uint8_t>(ipc::CommandVerdict::kTemporarilyRejected));
-  h.step(nullptr, {command(ipc::CommandType::kReturn)});
+  h.command_return();
   EXPECT_EQ(h.core.state(), State::kIdle);
   EXPECT_EQ(h.out.status.verdicts[1].result,
             static_cast<uint8_t>(ipc::CommandVerdict::kTemporarilyRejected));
@@ -371,7 +549,7 @@ TEST(ControlCore, GpsLossInAnOperatorHoldOfTheLearnPhaseStartsTheReturn) {
   h.step(nullptr, {command(ipc::CommandType::kLearn)});
   h.step(nullptr, {command(ipc::CommandType::kHold)});
   ASSERT_EQ(h.core.state(), State::kHold);
-  EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kHold) << "the autopilot's own loiter";
+  EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kLoiter) << "the autopilot's own loiter";
   h.autopilot.gps_ok = false;
   for (int i = 0; i < 40 && h.core.state() == State::kHold; ++i) {
     h.step(nullptr);
@@ -438,8 +616,8 @@ TEST(ControlCore, TheFirstPlacementOnTheRouteIsNotAJump) {
   // placed (trunk 0, not localized); the placement that follows is anywhere on the route.
   Harness fresh{ControlConfig{}};
   fresh.autopilot.gps_ok = false;
-  fresh.autopilot.mode = drivers::FlightMode::kManual;
-  fresh.step(nullptr, {command(ipc::CommandType::kReturn)});
+  fresh.autopilot.mode = drivers::FlightMode::kAltitude;
+  fresh.command_return();
   auto searching = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 0.0, fresh.now, 0);
   searching.localized = false;
   searching.window_count = 0;

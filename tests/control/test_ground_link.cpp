@@ -55,7 +55,7 @@ struct CompanionRig {
   explicit CompanionRig(const mav::SecretKey& key) : link(GroundLinkConfig{}, key), gs(key) {
     autopilot.link_ok = true;
     autopilot.gps_ok = true;
-    autopilot.mode = drivers::FlightMode::kHold;
+    autopilot.mode = drivers::FlightMode::kLoiter;
   }
   uint8_t say(ipc::CommandType c) {
     std::vector<uint8_t> bytes;
@@ -104,8 +104,8 @@ TEST(GroundLink, EachCommandIsAcknowledgedWithControlsVerdict) {
   EXPECT_EQ(rig.say(C::kHold), mav::kResultAccepted);
   EXPECT_EQ(rig.say(C::kResume), mav::kResultAccepted);
   EXPECT_EQ(rig.say(C::kReleaseToPilot), mav::kResultAccepted);
-  EXPECT_EQ(rig.say(C::kReturn), mav::kResultAccepted);
-  EXPECT_EQ(rig.link.stats().commands_accepted, 11u);
+  EXPECT_EQ(rig.say(C::kReturn), mav::kResultDenied) << "no map to fly home on";
+  EXPECT_EQ(rig.link.stats().commands_accepted, 11u);  // taken off the link, each answered
   EXPECT_EQ(rig.link.stats().rejected, 0u);
 }
 

@@ -22,6 +22,8 @@ SafetyInputs healthy() {
   in.localization_good_ns = kT0;
   in.autopilot_seen = true;
   in.autopilot_ns = kT0;
+  in.attitude_seen = true;
+  in.attitude_ns = kT0;
   in.gimbal_seen = true;
   in.gimbal_ns = kT0;
   in.gimbal_status_seen = true;
@@ -53,42 +55,42 @@ TEST_P(SafetyTable, Verdict) {
 }
 
 // Defaults: snapshot hold 0.5 s, manual 2 s; localization hold 0.6 s, manual 2 s; autopilot
-// 1.5 s; gimbal 3 s; operator 5 s; acknowledgement 3 s.
+// 1.5 s; attitude 0.3 s; gimbal 3 s; operator 5 s; acknowledgement 3.5 s.
 INSTANTIATE_TEST_SUITE_P(
     Rules, SafetyTable,
     ::testing::Values(Row{"all healthy", [](SafetyInputs&) {}, Action::kContinue, Cause::kNone, 0},
                       Row{"snapshot exactly 0.5 s old",
                           [](SafetyInputs& in) {
                             in.now_ns += 500 * kNsPerMs;
-                            in.autopilot_ns = in.gimbal_ns = in.now_ns;
+                            in.autopilot_ns = in.gimbal_ns = in.attitude_ns = in.now_ns;
                             in.localization_good_ns = in.now_ns;
                           },
                           Action::kContinue, Cause::kNone, 0},
                       Row{"snapshot 0.5 s + 1 ns old",
                           [](SafetyInputs& in) {
                             in.now_ns += 500 * kNsPerMs + 1;
-                            in.autopilot_ns = in.gimbal_ns = in.now_ns;
+                            in.autopilot_ns = in.gimbal_ns = in.attitude_ns = in.now_ns;
                             in.localization_good_ns = in.now_ns;
                           },
                           Action::kHold, Cause::kSnapshotStale, kFlagSnapshotStale},
                       Row{"snapshot exactly 2 s old",
                           [](SafetyInputs& in) {
                             in.now_ns += 2 * kNsPerSecond;
-                            in.autopilot_ns = in.gimbal_ns = in.now_ns;
+                            in.autopilot_ns = in.gimbal_ns = in.attitude_ns = in.now_ns;
                             in.localization_good_ns = in.now_ns;
                           },
                           Action::kHold, Cause::kSnapshotStale, kFlagSnapshotStale},
                       Row{"snapshot 2 s + 1 ns old",
                           [](SafetyInputs& in) {
                             in.now_ns += 2 * kNsPerSecond + 1;
-                            in.autopilot_ns = in.gimbal_ns = in.now_ns;
+                            in.autopilot_ns = in.gimbal_ns = in.attitude_ns = in.now_ns;
                             in.localization_good_ns = in.now_ns;
                           },
                           Action::kManual, Cause::kSnapshotLost, kFlagSnapshotLost},
                       Row{"stale because the newest was NaN",
                           [](SafetyInputs& in) {
                             in.now_ns += 600 * kNsPerMs;
-                            in.autopilot_ns = in.gimbal_ns = in.now_ns;
+                            in.autopilot_ns = in.gimbal_ns = in.attitude_ns = in.now_ns;
                             in.localization_good_ns = in.now_ns;
                             in.snapshot_invalid = true;
                           },
@@ -96,7 +98,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Row{"stale because the newest jumped",
                           [](SafetyInputs& in) {
                             in.now_ns += 600 * kNsPerMs;
-                            in.autopilot_ns = in.gimbal_ns = in.now_ns;
+                            in.autopilot_ns = in.gimbal_ns = in.attitude_ns = in.now_ns;
                             in.localization_good_ns = in.now_ns;
                             in.snapshot_jump = true;
                           },
@@ -131,6 +133,24 @@ INSTANTIATE_TEST_SUITE_P(
                       Row{"autopilot heartbeat 1.5 s + 1 ns old",
                           [](SafetyInputs& in) { in.autopilot_ns = kT0 - 1500 * kNsPerMs - 1; },
                           Action::kManual, Cause::kAutopilotLinkLost, kFlagAutopilotLost},
+                      Row{"autopilot attitude exactly 0.3 s old",
+                          [](SafetyInputs& in) { in.attitude_ns = kT0 - 300 * kNsPerMs; },
+                          Action::kContinue, Cause::kNone, 0},
+                      Row{"autopilot attitude 0.3 s + 1 ns old, heartbeats current",
+                          [](SafetyInputs& in) { in.attitude_ns = kT0 - 300 * kNsPerMs - 1; },
+                          Action::kManual, Cause::kAttitudeLost, kFlagAttitudeStale},
+                      Row{"learn-phase snapshots for exactly the bound (3.5 + 2 s)",
+                          [](SafetyInputs& in) {
+                            in.learn_snapshots = true;
+                            in.vision_since_ns = kT0 - 5500 * kNsPerMs;
+                          },
+                          Action::kContinue, Cause::kNone, kFlagLearnSnapshots},
+                      Row{"learn-phase snapshots past the bound",
+                          [](SafetyInputs& in) {
+                            in.learn_snapshots = true;
+                            in.vision_since_ns = kT0 - 5500 * kNsPerMs - 1;
+                          },
+                          Action::kManual, Cause::kPerceptionNotLocalizing, kFlagLearnSnapshots},
                       Row{"gimbal NodeStatus exactly 3 s old",
                           [](SafetyInputs& in) { in.gimbal_ns = kT0 - 3 * kNsPerSecond; },
                           Action::kContinue, Cause::kNone, 0},
@@ -146,16 +166,16 @@ INSTANTIATE_TEST_SUITE_P(
                       Row{"operator link 5 s + 1 ns old: flagged, the return goes on",
                           [](SafetyInputs& in) { in.operator_ns = kT0 - 5 * kNsPerSecond - 1; },
                           Action::kContinue, Cause::kNone, kFlagOperatorLost},
-                      Row{"mode switch unacknowledged for exactly 3 s",
+                      Row{"mode switch unacknowledged for exactly 3.5 s",
                           [](SafetyInputs& in) {
                             in.mode_pending = true;
-                            in.mode_sent_ns = kT0 - 3 * kNsPerSecond;
+                            in.mode_sent_ns = kT0 - 3500 * kNsPerMs;
                           },
                           Action::kContinue, Cause::kNone, 0},
-                      Row{"mode switch unacknowledged for 3 s + 1 ns",
+                      Row{"mode switch unacknowledged for 3.5 s + 1 ns",
                           [](SafetyInputs& in) {
                             in.mode_pending = true;
-                            in.mode_sent_ns = kT0 - 3 * kNsPerSecond - 1;
+                            in.mode_sent_ns = kT0 - 3500 * kNsPerMs - 1;
                           },
                           Action::kManual, Cause::kModeRejected, kFlagModeRejected},
                       Row{"mode switch rejected", [](SafetyInputs& in) { in.mode_rejected = true; },

@@ -365,15 +365,15 @@ TEST(AutopilotLink, ArduPilotModesAreNamedAsTheFirmwareNamesThem) {
   EXPECT_STREQ(ardupilot_mode_name(3), "AUTO");
   EXPECT_STREQ(ardupilot_mode_name(20), "GUIDED_NOGPS");
   EXPECT_STREQ(
-      ardupilot_mode_name(encode_custom_mode(AutopilotProfile::kArduPilot, FlightMode::kManual)),
+      ardupilot_mode_name(encode_custom_mode(AutopilotProfile::kArduPilot, FlightMode::kAltitude)),
       "ALT_HOLD");
   EXPECT_STREQ(ardupilot_mode_name(99), "MODE?");
 }
 
 TEST(AutopilotLink, CustomModesRoundTripForBothProfiles) {
   for (auto profile : {AutopilotProfile::kPx4, AutopilotProfile::kArduPilot}) {
-    for (auto mode : {FlightMode::kManual, FlightMode::kMission, FlightMode::kOffboard,
-                      FlightMode::kHold, FlightMode::kLand, FlightMode::kReturnToLaunch}) {
+    for (auto mode : {FlightMode::kAltitude, FlightMode::kMission, FlightMode::kOffboard,
+                      FlightMode::kLoiter, FlightMode::kLand, FlightMode::kReturnToLaunch}) {
       EXPECT_EQ(decode_custom_mode(profile, encode_custom_mode(profile, mode)), mode)
           << to_string(mode);
     }

@@ -92,7 +92,7 @@ TEST(SimAutopilot, TelemetryDecodesAsARealAutopilotWould) {
   const auto tel = rig.link_.telemetry(rig.t_);
   EXPECT_TRUE(tel.link_ok);
   EXPECT_TRUE(tel.armed);
-  EXPECT_EQ(tel.mode, FlightMode::kHold);
+  EXPECT_EQ(tel.mode, FlightMode::kLoiter);
   EXPECT_TRUE(tel.gps_ok);
   EXPECT_EQ(tel.gps_satellites, 14);
   EXPECT_NEAR(tel.position_enu_m[2], 0.0, 2.0);
@@ -214,7 +214,7 @@ TEST(SimAutopilot, GpsLossInAutoIsTheEkfFailsafeOfFsEkfAction) {
   // FS_EKF_ACTION: 1 (the default) lands, 2 holds altitude, once the EKF's variance has grown
   // past FS_EKF_THRESH: 8 s after the GPS goes, as ArduCopter 4.5.7 SITL does it.
   for (const auto& [action, expected] :
-       {std::pair{1, FlightMode::kLand}, std::pair{2, FlightMode::kManual}}) {
+       {std::pair{1, FlightMode::kLand}, std::pair{2, FlightMode::kAltitude}}) {
     SCOPED_TRACE(action);
     FirmwareParams params;
     params.fs_ekf_action = action;
@@ -284,7 +284,7 @@ TEST(SimAutopilot, ArduPilotGuidTimeoutLevelsAndStaysInGuidedNoGps) {
 TEST(SimAutopilot, Px4OffboardLossSwitchesToComOblRcActAfterComOfLossT) {
   // COM_OBL_RC_ACT 0 (Position) without a position estimate falls back to Altitude; 4 lands.
   for (const auto& [action, expected] :
-       {std::pair{0, FlightMode::kManual}, std::pair{4, FlightMode::kLand}}) {
+       {std::pair{0, FlightMode::kAltitude}, std::pair{4, FlightMode::kLand}}) {
     SCOPED_TRACE(action);
     FirmwareParams params;
     params.obl_rc_action = action;
@@ -309,10 +309,10 @@ TEST(SimAutopilot, ThePilotsModeSwitchNeedsThePositionItsModeNeeds) {
   rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
   rig.run(6.0);
   rig.sim_.set_gps_available(false, rig.t_);
-  EXPECT_FALSE(rig.sim_.pilot_mode_switch(FlightMode::kHold, rig.t_)) << "LOITER without GPS";
-  EXPECT_TRUE(rig.sim_.pilot_mode_switch(FlightMode::kManual, rig.t_)) << "ALT_HOLD flies";
+  EXPECT_FALSE(rig.sim_.pilot_mode_switch(FlightMode::kLoiter, rig.t_)) << "LOITER without GPS";
+  EXPECT_TRUE(rig.sim_.pilot_mode_switch(FlightMode::kAltitude, rig.t_)) << "ALT_HOLD flies";
   rig.run(1.2);
-  EXPECT_EQ(rig.link_.telemetry(rig.t_).mode, FlightMode::kManual);
+  EXPECT_EQ(rig.link_.telemetry(rig.t_).mode, FlightMode::kAltitude);
   EXPECT_GE(rig.sim_.mode_commands(), 1u);
 }
 

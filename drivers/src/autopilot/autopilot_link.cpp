@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 
 #include "homeward/common/clock.hpp"
 #include "homeward/drivers/autopilot/frame_conversion.hpp"
@@ -21,29 +22,19 @@ constexpr uint32_t kPx4Manual = 1, kPx4Altctl = 2, kPx4Posctl = 3, kPx4Auto = 4,
                    kPx4Offboard = 6, kPx4Stabilized = 7;
 constexpr uint32_t kPx4AutoLoiter = 3, kPx4AutoMission = 4, kPx4AutoRtl = 5, kPx4AutoLand = 6;
 // ArduPilot Copter flight mode numbers (mode.h).
-constexpr uint32_t kApStabilize = 0, kApAltHold = 2, kApAuto = 3, kApGuided = 4, kApLoiter = 5,
-                   kApRtl = 6, kApLand = 9, kApPosHold = 16, kApGuidedNoGps = 20;
+constexpr uint32_t kApStabilize = 0, kApAcro = 1, kApAltHold = 2, kApAuto = 3, kApGuided = 4,
+                   kApLoiter = 5, kApRtl = 6, kApLand = 9, kApPosHold = 16, kApGuidedNoGps = 20;
+
+bool all_finite(std::initializer_list<float> values) {
+  for (float v : values) {
+    if (!std::isfinite(v)) {
+      return false;
+    }
+  }
+  return true;
+}
 
 }  // namespace
-
-const char* to_string(FlightMode mode) {
-  switch (mode) {
-    case FlightMode::kManual:
-      return "MANUAL";
-    case FlightMode::kMission:
-      return "MISSION";
-    case FlightMode::kOffboard:
-      return "OFFBOARD";
-    case FlightMode::kHold:
-      return "HOLD";
-    case FlightMode::kLand:
-      return "LAND";
-    case FlightMode::kReturnToLaunch:
-      return "RTL";
-    default:
-      return "UNKNOWN";
-  }
-}
 
 void AutopilotConfig::read(const ConfigNode& n) {
   n.read("device", device);
@@ -102,13 +93,19 @@ uint32_t encode_custom_mode(AutopilotProfile profile, FlightMode mode) {
   if (profile == AutopilotProfile::kPx4) {
     auto px4 = [](uint32_t main, uint32_t sub) { return (main << 16) | (sub << 24); };
     switch (mode) {
-      case FlightMode::kManual:
+      case FlightMode::kStabilize:
+        return px4(kPx4Manual, 0);
+      case FlightMode::kAltitude:
         return px4(kPx4Altctl, 0);
+      case FlightMode::kPosition:
+        return px4(kPx4Posctl, 0);
+      case FlightMode::kAcro:
+        return px4(kPx4Acro, 0);
       case FlightMode::kMission:
         return px4(kPx4Auto, kPx4AutoMission);
       case FlightMode::kOffboard:
         return px4(kPx4Offboard, 0);
-      case FlightMode::kHold:
+      case FlightMode::kLoiter:
         return px4(kPx4Auto, kPx4AutoLoiter);
       case FlightMode::kLand:
         return px4(kPx4Auto, kPx4AutoLand);
@@ -119,13 +116,19 @@ uint32_t encode_custom_mode(AutopilotProfile profile, FlightMode mode) {
     }
   }
   switch (mode) {
-    case FlightMode::kManual:
+    case FlightMode::kStabilize:
+      return kApStabilize;
+    case FlightMode::kAltitude:
       return kApAltHold;  // flies without GPS, unlike LOITER
+    case FlightMode::kPosition:
+      return kApPosHold;
+    case FlightMode::kAcro:
+      return kApAcro;
     case FlightMode::kMission:
       return kApAuto;
     case FlightMode::kOffboard:
       return kApGuidedNoGps;
-    case FlightMode::kHold:
+    case FlightMode::kLoiter:
       return kApLoiter;
     case FlightMode::kLand:
       return kApLand;
@@ -142,11 +145,14 @@ FlightMode decode_custom_mode(AutopilotProfile profile, uint32_t cm) {
     const uint32_t sub = (cm >> 24) & 0xFF;
     switch (main) {
       case kPx4Manual:
-      case kPx4Altctl:
-      case kPx4Posctl:
-      case kPx4Acro:
       case kPx4Stabilized:
-        return FlightMode::kManual;
+        return FlightMode::kStabilize;
+      case kPx4Altctl:
+        return FlightMode::kAltitude;
+      case kPx4Posctl:
+        return FlightMode::kPosition;
+      case kPx4Acro:
+        return FlightMode::kAcro;
       case kPx4Offboard:
         return FlightMode::kOffboard;
       case kPx4Auto:
@@ -154,36 +160,41 @@ FlightMode decode_custom_mode(AutopilotProfile profile, uint32_t cm) {
           case kPx4AutoMission:
             return FlightMode::kMission;
           case kPx4AutoLoiter:
-            return FlightMode::kHold;
+            return FlightMode::kLoiter;
           case kPx4AutoRtl:
             return FlightMode::kReturnToLaunch;
           case kPx4AutoLand:
             return FlightMode::kLand;
           default:
-            return FlightMode::kUnknown;
+            return FlightMode::kOther;  // takeoff, follow-me, precision land...
         }
       default:
-        return FlightMode::kUnknown;
+        return FlightMode::kOther;
     }
   }
   switch (cm) {
     case kApStabilize:
+      return FlightMode::kStabilize;
+    case kApAcro:
+      return FlightMode::kAcro;
     case kApAltHold:
+      return FlightMode::kAltitude;
     case kApPosHold:
-      return FlightMode::kManual;
+      return FlightMode::kPosition;
     case kApAuto:
       return FlightMode::kMission;
-    case kApGuided:
     case kApGuidedNoGps:
       return FlightMode::kOffboard;
     case kApLoiter:
-      return FlightMode::kHold;
+      return FlightMode::kLoiter;
     case kApRtl:
       return FlightMode::kReturnToLaunch;
     case kApLand:
       return FlightMode::kLand;
     default:
-      return FlightMode::kUnknown;
+      // GUIDED (it flies to positions, needs GPS, and is not what homeward asks for), CIRCLE,
+      // DRIFT, SPORT...: a mode, but never homeward's.
+      return FlightMode::kOther;
   }
 }
 
@@ -191,6 +202,8 @@ const char* ardupilot_mode_name(uint32_t cm) {
   switch (cm) {
     case kApStabilize:
       return "STABILIZE";
+    case kApAcro:
+      return "ACRO";
     case kApAltHold:
       return "ALT_HOLD";
     case kApAuto:
@@ -250,6 +263,14 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
   if (f.sysid != config_.target_system) {
     return;
   }
+  // Only the autopilot's component speaks for the autopilot: a camera, a gimbal or an ADS-B
+  // receiver on the vehicle's system id sends HEARTBEATs of its own (MAV_AUTOPILOT_GENERIC,
+  // custom_mode 0, which would decode as STABILIZE: a "pilot takeover"). target_component 0
+  // (MAV_COMP_ID_ALL) takes any.
+  if (config_.target_component != 0 && f.compid != config_.target_component) {
+    ++telemetry_.frames_foreign;
+    return;
+  }
   ++telemetry_.frames_in;
   if (mission_.active() && (f.msgid == MissionRequestInt::kId || f.msgid == MissionRequest::kId ||
                             f.msgid == MissionAck::kId)) {
@@ -277,7 +298,14 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     telemetry_.armed = (hb.base_mode & kModeFlagSafetyArmed) != 0;
     telemetry_.custom_mode = hb.custom_mode;
     telemetry_.mode = decode_custom_mode(config_.profile, hb.custom_mode);
+    telemetry_.system_status = hb.system_status;
+    telemetry_.failsafe_active =
+        hb.system_status == kMavStateCritical || hb.system_status == kMavStateEmergency;
   } else if (decode(f, att)) {
+    if (!all_finite({att.roll, att.pitch, att.yaw, att.rollspeed, att.pitchspeed, att.yawspeed})) {
+      ++telemetry_.frames_nonfinite;
+      return;  // the last good attitude stays, and ages: the safety monitor judges its age
+    }
     const Eigen::Matrix3d C = attitude_ned_frd_to_enu_flu(Euler{att.roll, att.pitch, att.yaw});
     const Eigen::Quaterniond q(C);
     telemetry_.q_enu_flu[0] = q.w();
@@ -295,6 +323,10 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     }
     telemetry_.attitude_t_ns = now_ns;
   } else if (decode(f, pos)) {
+    if (!all_finite({pos.x, pos.y, pos.z, pos.vx, pos.vy, pos.vz})) {
+      ++telemetry_.frames_nonfinite;
+      return;
+    }
     const Eigen::Vector3d p = ned_to_enu(Eigen::Vector3d(pos.x, pos.y, pos.z));
     const Eigen::Vector3d v = ned_to_enu(Eigen::Vector3d(pos.vx, pos.vy, pos.vz));
     for (int i = 0; i < 3; ++i) {
@@ -303,6 +335,10 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     }
     telemetry_.position_t_ns = now_ns;
   } else if (decode(f, hud)) {
+    if (!all_finite({hud.climb})) {
+      ++telemetry_.frames_nonfinite;
+      return;
+    }
     telemetry_.climb_rate_mps = hud.climb;
     telemetry_.climb_t_ns = now_ns;
   } else if (decode(f, gps)) {
@@ -321,7 +357,11 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     if (ack.command == kCmdSetMessageInterval) {
       streams_.on_ack(ack.result, now_ns);
     }
-    if (pending_ && ack.command == mode_command(config_.profile, pending_->request.mode)) {
+    // The answer to our own command: the ACK's target (a MAVLink 2 extension; 0 where the
+    // sender left it out) names the system and component that sent the COMMAND_LONG.
+    const bool ours = (ack.target_system == 0 || ack.target_system == config_.system_id) &&
+                      (ack.target_component == 0 || ack.target_component == config_.component_id);
+    if (pending_ && ours && ack.command == mode_command(config_.profile, pending_->request.mode)) {
       const bool ok = ack.result == kResultAccepted;
       // IN_PROGRESS (5) is not final: wait for the real answer.
       if (ack.result != 5) {

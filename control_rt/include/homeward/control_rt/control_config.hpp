@@ -7,6 +7,7 @@
 #include "homeward/common/config.hpp"
 #include "homeward/control_rt/gimbal_controller.hpp"
 #include "homeward/control_rt/ground_link.hpp"
+#include "homeward/control_rt/mode_authority.hpp"
 #include "homeward/control_rt/path_follower.hpp"
 #include "homeward/control_rt/safety_monitor.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
@@ -32,6 +33,9 @@ struct MissionLogicConfig {
   double gps_loss_confirm_s = 0.5;  // GPS bad this long in LEARN starts the return
   double arrival_radius_m = 1.5;    // leaf within this of the route's start: HOME_HOVER
   double status_rate_hz = 10.0;
+  // A return from IDLE (control restarted in the air) needs the vehicle this high above its
+  // arming point, armed, with a map: never from the pad.
+  double min_return_altitude_m = 1.0;
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
@@ -43,6 +47,7 @@ struct ControlConfig {
   PathFollowerConfig follower;
   GimbalControllerConfig gimbal_controller;
   SafetyConfig safety;
+  AuthorityConfig authority;
   drivers::AutopilotConfig autopilot;
   drivers::GimbalConfig gimbal;
   GroundLinkConfig ground;
@@ -52,7 +57,15 @@ struct ControlConfig {
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
+  /// The drivers' liveness timeouts are the safety monitor's: one knob per concept. Called by
+  /// read(); call it again after changing safety's in code.
+  void apply_safety_timeouts();
 };
+
+/// When the autopilot driver reports a mode switch failed at the latest: the offboard stream's
+/// lead, then command_attempts tries command_retry_s apart, the last one's answer awaited as
+/// long again.
+double mode_switch_schedule_s(const drivers::AutopilotConfig& autopilot);
 
 /// Loads and validates a control configuration file; errors name file, key and problem.
 ControlConfig load_control_config(const std::string& path);

@@ -52,6 +52,9 @@ struct ControlOutputs {
   drivers::ModeRequest mode;
   std::array<Transition, 4> transitions{};
   std::size_t transition_count = 0;
+  /// Transitions that did not fit in `transitions` this cycle (counted in
+  /// ControlCore::transitions_dropped(), never silently).
+  std::size_t transitions_dropped = 0;
   ipc::ControlStatus status;
   FollowOutput follow;  // the follower's internals, for logs and the bench's trajectory file
 };
@@ -64,15 +67,23 @@ class ControlCore {
   const ModeAuthority& authority() const { return authority_; }
   /// Mode requests the core made (refused ones, after a takeover, are not made).
   uint32_t mode_requests() const { return mode_requests_; }
+  /// Transitions that did not fit in one cycle's outputs.
+  uint64_t transitions_dropped() const { return transitions_dropped_; }
+  /// Setpoints or gimbal commands that came out of the follower non-finite and were replaced
+  /// by a level hover (and the follower's integral reset).
+  uint64_t nonfinite_commands() const { return nonfinite_commands_; }
 
  private:
   void transition(std::optional<Transition> t, ControlOutputs& out);
   void accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t now_ns);
   bool build_follow_input(int64_t now_ns, FollowInput& in) const;
-  void request(drivers::FlightMode mode, int64_t now_ns, ControlOutputs& out);
+  void request(drivers::FlightMode mode, int64_t now_ns, ControlOutputs& out,
+               bool release = false);
   ipc::CommandVerdict on_command(ipc::CommandType command, int64_t now_ns, ControlOutputs& out);
   void watch_authority(const drivers::AutopilotTelemetry& autopilot, int64_t now_ns,
                        ControlOutputs& out);
+  ipc::CommandVerdict deny_return(int64_t now_ns) const;
+  void guard_finite(int64_t now_ns, ControlOutputs& out);
   void on_state_entered(const Transition& t, ControlOutputs& out);
   /// An accepted snapshot within snapshot_hold_s: an estimate HOLD can hold on.
   bool snapshot_fresh(int64_t now_ns) const;
@@ -96,6 +107,12 @@ class ControlCore {
   bool rt_ok_ = true;               // the loop is real time, or rt.allow_non_rt
   double dt_s_ = 0.0;               // this cycle's step
   uint32_t mode_requests_ = 0;
+  uint64_t transitions_dropped_ = 0;
+  uint64_t nonfinite_commands_ = 0;
+  bool takeover_this_cycle_ = false;  // no hand-back in the cycle the pilot took over
+  int64_t gps_lost_ns_ = -1;          // when the autopilot last reported GPS lost; -1: it has GPS
+  int64_t vision_since_ns_ = 0;       // when the vehicle last began to fly on vision
+  const drivers::AutopilotTelemetry* autopilot_ = nullptr;  // this cycle's, or null
   // HOLD's target: the point where the vehicle was when HOLD began, in the sensor frame of
   // the trunk it was then (re-expressed whenever the trunk moves on, accept_snapshot()).
   bool hold_target_valid_ = false;

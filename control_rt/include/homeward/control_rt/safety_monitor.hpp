@@ -26,6 +26,8 @@ enum SafetyFlag : uint32_t {
   kFlagModeRejected = 1u << 9,
   kFlagGimbalStatusStale = 1u << 10,  // NodeStatus alive, attitude Status stopped
   kFlagTelemetryMissing = 1u << 11,   // a requested autopilot message below its rate
+  kFlagAttitudeStale = 1u << 12,      // ATTITUDE older than attitude_timeout_s
+  kFlagLearnSnapshots = 1u << 13,     // flying on vision, perception still maps
 };
 
 struct SafetyConfig {
@@ -43,10 +45,21 @@ struct SafetyConfig {
   // treated as the gimbal offline (gimbal_offline_action).
   double gimbal_status_timeout_s = 0.5;
   double operator_timeout_s = 5.0;  // flagged only: the return must work without the link
-  double ack_timeout_s = 3.0;
+  // The mode switch's own bound: longer than the driver's whole schedule (the offboard stream's
+  // lead, then command_attempts tries command_retry_s apart: 1.1 + 4 x 0.5 = 3.1 s), so that
+  // control never releases while the driver's last attempt can still put the vehicle in the
+  // offboard mode (ControlConfig::validate checks it).
+  double ack_timeout_s = 3.5;
+  // ATTITUDE (50 Hz) older than this: the setpoints' heading and the follower's ENU frame are
+  // unknown, and HOLD cannot work without them either: release to the pilot.
+  double attitude_timeout_s = 0.3;
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
+  /// How long RETURN, HOLD or HOME_HOVER may fly on learn-phase snapshots (perception maps
+  /// until the autopilot reports the offboard mode): the mode switch's bound, then
+  /// localization's own release bound for the first placement on the route.
+  double learn_snapshot_limit_s() const { return ack_timeout_s + localization_manual_s; }
 };
 
 enum class Action : uint8_t { kContinue = 0, kHold, kManual };
@@ -70,6 +83,12 @@ struct SafetyInputs {
   int64_t localization_good_ns = 0;  // when it last was
   bool autopilot_seen = false;
   int64_t autopilot_ns = 0;  // last heartbeat
+  bool attitude_seen = false;
+  int64_t attitude_ns = 0;  // last finite ATTITUDE
+  // The newest accepted snapshot is a learn-phase one while flying on vision, since
+  // vision_since_ns (when the vision state was entered).
+  bool learn_snapshots = false;
+  int64_t vision_since_ns = 0;
   bool gimbal_seen = false;
   int64_t gimbal_ns = 0;  // last NodeStatus
   bool gimbal_status_seen = false;

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 
+#include "homeward/common/flight_mode.hpp"
 #include "homeward/ipc/control_status.hpp"
 
 namespace homeward::control {
@@ -34,6 +35,8 @@ enum class Cause : uint16_t {
   kPilotTakeover,      // a flight mode homeward did not request: the pilot's RC switch
   kAutopilotFailsafe,  // the autopilot switched to LAND or RTL itself
   kGimbalStatusStale,  // the gimbal's attitude Status stopped while its NodeStatus goes on
+  kAttitudeLost,       // ATTITUDE older than safety.attitude_timeout_s: no heading to fly on
+  kPerceptionNotLocalizing,  // the return went on on learn-phase snapshots past its bound
 };
 
 using ipc::to_string;  // a state's name (ipc/control_status.hpp): the one the ground station shows
@@ -44,6 +47,9 @@ struct Transition {
   State from = State::kIdle;
   State to = State::kIdle;
   Cause cause = Cause::kNone;
+  // The mode homeward asked the autopilot for on entering `to` (kUnknown: none), so that the
+  // log line says it: "LEARN -> HOLD (operator: hold), requests LOITER".
+  FlightMode requested = FlightMode::kUnknown;
 };
 
 }  // namespace homeward::control

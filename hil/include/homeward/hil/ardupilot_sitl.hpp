@@ -54,6 +54,13 @@ class ArduPilotSitl : public AutopilotBackend {
   bool gps_available() const override { return gps_ok_; }
   bool pilot_mode_switch(drivers::FlightMode mode, int64_t now_ns) override;
   void failsafe_land(int64_t now_ns, const std::string& why) override;
+  /// The firmware's own ATTITUDE stream on the companion's port stopped (and restarted) by
+  /// MAV_CMD_SET_MESSAGE_INTERVAL on that very port: GCS_MAVLINK applies it per channel.
+  void set_attitude_silent(bool silent) override;
+  /// The bench plays the link: one ATTITUDE with a NaN yaw in among the firmware's, and another
+  /// component's (MAV_COMP_ID_GIMBAL) HEARTBEATs, go to the companion.
+  void send_nan_attitude() override { nan_attitude_pending_ = true; }
+  void set_foreign_component(bool on) override { foreign_component_ = on; }
 
   drivers::FlightMode mode() const override { return mode_; }
   bool armed() const override { return armed_; }
@@ -112,6 +119,11 @@ class ArduPilotSitl : public AutopilotBackend {
   bool levelled_ = false;        // GUID_TIMEOUT has replaced the target
   std::string last_prearm_;
   std::vector<AutopilotEvent> events_;
+  drivers::mavlink::Encoder link_encoder_{1, 1};         // injected as the autopilot's
+  drivers::mavlink::Encoder foreign_encoder_{1, 154};    // another component on the vehicle
+  bool nan_attitude_pending_ = false;
+  bool foreign_component_ = false;
+  int64_t next_foreign_ns_ = 0;
 };
 
 }  // namespace homeward::hil

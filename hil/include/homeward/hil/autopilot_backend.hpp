@@ -39,6 +39,11 @@ class AutopilotBackend {
   virtual bool pilot_mode_switch(drivers::FlightMode mode, int64_t now_ns) = 0;
   /// The autopilot's own failsafe lands the vehicle (battery, RC loss).
   virtual void failsafe_land(int64_t now_ns, const std::string& why) = 0;
+  /// Telemetry faults on the companion's port (fault_injector.hpp: attitude_stream_stop,
+  /// telemetry_nan, foreign_heartbeat).
+  virtual void set_attitude_silent(bool silent) = 0;
+  virtual void send_nan_attitude() = 0;
+  virtual void set_foreign_component(bool on) = 0;
 
   virtual drivers::FlightMode mode() const = 0;
   virtual bool armed() const = 0;

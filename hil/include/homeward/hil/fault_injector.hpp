@@ -42,6 +42,16 @@
 //                        back to it (a looped radio): the operator watchdog must still fire
 //   operator_hold        the operator holds at at_s and resumes after duration_s (HOLD's
 //                        braking: hold_drift_m)
+//   pilot_althold_after_gps_loss  the RC switch to the altitude mode (ALT_HOLD, ALTCTL) at_s
+//                        after GPS fails in the learn (after: gps_loss): the pilot's, not the
+//                        autopilot's failsafe: MANUAL, no mode request after
+//   pilot_mode_while_offboard_pending  the same while homeward's offboard switch is in flight
+//   pilot_stabilize_mid_return  STABILIZE (PX4 MANUAL) during the visual return
+//   attitude_stream_stop ATTITUDE stops, HEARTBEAT goes on: MANUAL, "autopilot attitude lost"
+//   telemetry_nan        one ATTITUDE with a NaN yaw: dropped and counted, the return goes on
+//   foreign_heartbeat    component 154 on the vehicle's system id sends generic HEARTBEATs
+//                        (custom_mode 0, which decodes as STABILIZE): ignored, home
+//   return_without_map   the operator's return on the pad (after: bench): denied
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -65,6 +75,8 @@ class Bench;
 const std::vector<std::string>& fault_kinds();
 /// The kinds where the pilot or the autopilot takes the vehicle from homeward.
 bool is_takeover_fault(const std::string& type);
+/// The kinds where the pilot flips the RC mode switch.
+bool is_pilot_fault(const std::string& type);
 
 /// map_corrupt's damage: overwrites 64 bytes a third of the way into the map's first segment,
 /// inside some vertex's record, as a failing flash cell would (the store's CRCs must catch it).
@@ -84,6 +96,8 @@ class FaultInjector {
 
   /// The return began (faults with `after: return` count from here).
   void on_return_started(int64_t now_ns);
+  /// The bench failed GPS (faults with `after: gps_loss` count from here).
+  void on_gps_lost(int64_t now_ns);
 
   void apply(int64_t now_ns, Bench& bench);
   bool perception_down(int64_t now_ns) const;
@@ -137,11 +151,13 @@ class FaultInjector {
     bool held = false, manual = false, failsafe = false, recovered = false;
     bool fired = false;  // a one-shot fault (pilot_takeover...) has been injected
     bool resumed = false;
+    bool accepted = false;  // return_without_map: the return was flown
     int64_t mode_commands_at_start = -1;
     bool hold_started = false, hold_done = false, failsafe_anchored = false;
     Eigen::Vector3d p_hold{0.0, 0.0, 0.0}, p_failsafe{0.0, 0.0, 0.0};
   };
   bool fire_once(const std::string& type, std::size_t i, int64_t now_ns);
+  void anchor(const std::string& after, int64_t now_ns);
   bool active(const std::string& type, int64_t now_ns) const;
   bool within(std::size_t i, int64_t now_ns) const;
 
@@ -151,6 +167,7 @@ class FaultInjector {
   bool start_from_mission_ = false;
   uint32_t last_flags_ = 0;
   control::State last_state_ = control::State::kIdle;
+  bool attitude_silent_ = false;
   std::mt19937 rng_{12345};
 };
 

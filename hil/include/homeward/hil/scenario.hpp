@@ -31,7 +31,9 @@ namespace homeward::hil {
 struct FaultSpec {
   std::string type;  // see fault_injector.hpp for the kinds
   double at_s = 0.0;
-  std::string after = "start";  // start | return: what at_s counts from
+  // What at_s counts from: start (the autopilot's mission start), return (the return's start),
+  // gps_loss (the bench's GPS failure), bench (the bench's own start, on the pad).
+  std::string after = "start";
   double duration_s = 0.0;
   double magnitude = 0.0;  // kind-specific (a jump in metres, a gust in m/s); 0: the default
   // What the system must do: continue | hold_recover | hold | manual | autopilot_failsafe, or

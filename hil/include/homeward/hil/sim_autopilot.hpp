@@ -27,6 +27,10 @@
 //     the vehicle does not have, as both firmwares refuse it;
 //   - the autopilot's own LAND (failsafe_land: a battery or RC failsafe, BATT_FS_LOW_ACT /
 //     COM_LOW_BAT_ACT).
+// While a failsafe is active its HEARTBEAT says MAV_STATE_CRITICAL, as the firmwares' do
+// (ArduCopter vehicle_system_status(): any failsafe, failsafe.ekf raised on the variance in any
+// mode; PX4 HEARTBEAT.hpp: vehicle_status.failsafe, cleared by a mode switch that the lost
+// condition does not affect).
 // Telemetry streams as the firmware streams it on a companion's port: ArduPilot sends only
 // HEARTBEAT until asked (SRn_* are 0 on SERIAL1 with the defaults; GCS_MAVLINK serves
 // MAV_CMD_SET_MESSAGE_INTERVAL and REQUEST_DATA_STREAM), PX4's onboard MAVLink instance streams
@@ -118,8 +122,14 @@ class SimAutopilot : public AutopilotBackend {
   /// Refuses a mode that needs a position, without GPS.
   bool pilot_mode_switch(drivers::FlightMode mode, int64_t now_ns) override;
   void failsafe_land(int64_t now_ns, const std::string& why) override;
+  /// Telemetry faults on the companion's port: ATTITUDE stops while HEARTBEAT goes on
+  /// (attitude_stream_stop); the next ATTITUDE carries a NaN yaw (telemetry_nan); another
+  /// component on the vehicle's system id sends HEARTBEATs (foreign_heartbeat).
+  void set_attitude_silent(bool silent) override { attitude_silent_ = silent; }
+  void send_nan_attitude() override { nan_attitude_pending_ = true; }
+  void set_foreign_component(bool on) override { foreign_component_ = on; }
   /// The pilot's altitude mode that flies without GPS: ArduPilot ALT_HOLD, PX4 ALTCTL.
-  static constexpr drivers::FlightMode kPilotMode = drivers::FlightMode::kManual;
+  static constexpr drivers::FlightMode kPilotMode = drivers::FlightMode::kAltitude;
   /// The reason its event gives for an RC mode switch (the real-time runner times the
   /// pilot_takeover fault from it).
   static constexpr const char* kPilotSwitchReason = "the pilot's RC mode switch";
@@ -167,15 +177,22 @@ class SimAutopilot : public AutopilotBackend {
   std::mt19937 rng_;
   drivers::mavlink::Parser parser_;
   drivers::mavlink::Encoder encoder_;
+  drivers::mavlink::Encoder foreign_encoder_;  // the other component (set_foreign_component)
   drivers::mission::MissionReceiver mission_rx_;  // uploads from the companion
   Site site_;
-  drivers::FlightMode mode_ = drivers::FlightMode::kHold;
+  drivers::FlightMode mode_ = drivers::FlightMode::kLoiter;
   bool armed_ = true;  // the pilot armed it on the launch pad
   // ArduPilot's ap.auto_armed: AUTO takes off from the pad only after MISSION_START (or the
   // pilot's throttle); PX4's mission starts on the mode switch.
   bool auto_armed_ = false;
   bool gps_ok_ = true;
   Failsafe failsafe_ = Failsafe::kNone;
+  bool ekf_failsafe_ = false;    // ArduPilot's failsafe.ekf
+  bool status_critical_ = false;  // HEARTBEAT.system_status = MAV_STATE_CRITICAL
+  bool attitude_silent_ = false;
+  bool nan_attitude_pending_ = false;
+  bool foreign_component_ = false;
+  int64_t next_foreign_ns_ = 0;
   int64_t gps_lost_ns_ = -1;
   uint64_t mode_commands_ = 0;
   // Estimator.

@@ -5,26 +5,20 @@
 
 #include <cstdint>
 
+#include "homeward/common/flight_mode.hpp"
 #include "homeward/ipc/control_status.hpp"
 #include "homeward/ipc/pose_msg.hpp"
 
 namespace homeward::ipc {
 
-enum class AutopilotMode : uint8_t {
-  kUnknown = 0,
-  kManual,    // a pilot flies (stabilised, altitude or position hold)
-  kMission,   // GPS waypoint mission (learn phase)
-  kOffboard,  // following homeward's setpoints (PX4 OFFBOARD, ArduPilot GUIDED_NOGPS)
-  kHold,      // the autopilot's own loiter or hover
-  kLand,
-  kReturnToLaunch,
-};
+// The autopilot's mode, as the driver decoded it (common/flight_mode.hpp: the one enum).
+using ::homeward::FlightMode;
 
 struct VehicleState {
-  static constexpr uint16_t kVersion = 2;
+  static constexpr uint16_t kVersion = 3;  // v3: the one FlightMode, pilot modes by name
 
   uint16_t version = kVersion;
-  AutopilotMode autopilot_mode = AutopilotMode::kUnknown;
+  FlightMode autopilot_mode = FlightMode::kUnknown;
   bool armed = false;
   bool autopilot_link_ok = false;
   bool gps_ok = false;       // 3D fix and position valid

@@ -73,6 +73,9 @@ class PerceptionCore {
   ~PerceptionCore();
 
   void on_command(ipc::CommandType command);
+  /// Loads the map and localizes from the next frame on (what a vision state in VehicleState
+  /// does; homeward-replay calls it before its first frame).
+  void begin_return() { enter_return(); }
   /// Goes on learning the route already in map_dir (a new session joined to its last vertex),
   /// as after a restart mid-learn; for tools that append to a map on purpose.
   void resume_learn() {

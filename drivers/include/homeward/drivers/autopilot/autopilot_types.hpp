@@ -4,20 +4,14 @@
 
 #include <cstdint>
 
+#include "homeward/common/flight_mode.hpp"
+
 namespace homeward::drivers {
 
-/// The flight modes homeward asks for or sees, independent of the autopilot's own numbering.
-enum class FlightMode : uint8_t {
-  kUnknown = 0,
-  kManual,    // a pilot flies: PX4 POSCTL, ArduPilot LOITER (or ALT_HOLD without GPS)
-  kMission,   // the GPS waypoint mission
-  kOffboard,  // following homeward's setpoints: PX4 OFFBOARD, ArduPilot GUIDED_NOGPS
-  kHold,      // the autopilot's own hover: PX4 AUTO.LOITER, ArduPilot LOITER / ALT_HOLD
-  kLand,
-  kReturnToLaunch,
-};
-
-const char* to_string(FlightMode mode);
+/// The flight modes homeward asks for or sees (common/flight_mode.hpp: the one enum, shared with
+/// the messages), independent of the autopilot's own numbering.
+using ::homeward::FlightMode;
+using ::homeward::to_string;
 
 /// An attitude setpoint for the offboard stream. Roll and pitch are ZYX Euler angles of the FLU
 /// body in ENU (positive pitch tilts the nose down); yaw is commanded as a rate, positive
@@ -50,6 +44,12 @@ struct AutopilotTelemetry {
   bool armed = false;
   FlightMode mode = FlightMode::kUnknown;
   uint32_t custom_mode = 0;  // as the autopilot reported it
+  // HEARTBEAT.system_status (MAV_STATE). Both firmwares report MAV_STATE_CRITICAL while one of
+  // their failsafes is active (ArduCopter GCS_MAVLINK_Copter::vehicle_system_status(): any
+  // failsafe, the EKF's included; PX4 HEARTBEAT.hpp: vehicle_status.failsafe while armed):
+  // what corroborates a mode change as the firmware's own.
+  uint8_t system_status = 0;
+  bool failsafe_active = false;  // system_status CRITICAL or EMERGENCY
   // Attitude: C_enu_flu as a quaternion (w, x, y, z), and its ZYX Euler angles.
   double q_enu_flu[4] = {1.0, 0.0, 0.0, 0.0};
   double roll_rad = 0.0;
@@ -80,6 +80,11 @@ struct AutopilotTelemetry {
   // Link health (this driver's counters).
   uint64_t frames_in = 0;
   uint64_t frames_dropped = 0;
+  // Frames the driver would not use: a NaN or Inf in a field it reads (the whole message is
+  // dropped, the previous value stays), or sent by another component on the vehicle's system
+  // (a camera's or an ADS-B receiver's HEARTBEAT is not the autopilot's).
+  uint64_t frames_nonfinite = 0;
+  uint64_t frames_foreign = 0;
   uint64_t setpoints_out = 0;
 };
 

@@ -27,6 +27,8 @@ constexpr uint8_t kModeFlagSafetyArmed = 128;
 // MAV_STATE
 constexpr uint8_t kMavStateStandby = 3;
 constexpr uint8_t kMavStateActive = 4;
+constexpr uint8_t kMavStateCritical = 5;
+constexpr uint8_t kMavStateEmergency = 6;
 
 // MAV_CMD
 constexpr uint16_t kCmdNavWaypoint = 16;
