@@ -80,9 +80,9 @@ drivers::AttitudeSetpoint setpoint_of(int64_t now_ns, const FollowOutput& f) {
 
 ControlCore::ControlCore(const ControlConfig& config)
     : config_(config),
+      authority_(position_loss_failsafe_mode(config.autopilot.profile, config.authority)),
       follower_(config.follower),
       gimbal_controller_(config.gimbal_controller),
-      authority_(position_loss_failsafe_mode(config.autopilot.profile, config.authority)),
       monitor_(config.safety) {}
 
 void ControlCore::transition(std::optional<Transition> t, ControlOutputs& out) {
@@ -232,8 +232,8 @@ ipc::CommandVerdict ControlCore::deny_return(int64_t now_ns) const {
     return ipc::CommandVerdict::kDenied;
   }
   if (machine_.state() == State::kIdle && autopilot_ != nullptr) {
-    const bool position_fresh = autopilot_->position_t_ns > 0 &&
-                                now_ns - autopilot_->position_t_ns <= kNsPerSecond;
+    const bool position_fresh =
+        autopilot_->position_t_ns > 0 && now_ns - autopilot_->position_t_ns <= kNsPerSecond;
     const bool on_ground =
         !autopilot_->armed ||
         (position_fresh && autopilot_->position_enu_m[2] < config_.mission.min_return_altitude_m);
@@ -250,8 +250,8 @@ void ControlCore::watch_authority(const drivers::AutopilotTelemetry& ap, int64_t
   ai.reported = ap.mode;
   ai.link_ok = ap.link_ok;
   ai.failsafe_active = ap.failsafe_active;
-  ai.gps_loss_recent = gps_lost_ns_ >= 0 && now_ns - gps_lost_ns_ <=
-                                                seconds_to_ns(config_.authority.failsafe_window_s);
+  ai.gps_loss_recent = gps_lost_ns_ >= 0 &&
+                       now_ns - gps_lost_ns_ <= seconds_to_ns(config_.authority.failsafe_window_s);
   ai.learning = machine_.learning();
   const Takeover takeover = authority_.update(ai);
   if (takeover == Takeover::kNone) {
@@ -512,7 +512,8 @@ SafetyInputs ControlCore::safety_inputs(const ControlInputs& in) const {
     si.attitude_seen = true;
     si.attitude_ns = in.autopilot->attitude_t_ns;
   }
-  si.learn_snapshots = si.vision_required && snapshot_seen_ && snapshot_.phase == ipc::Phase::kLearn;
+  si.learn_snapshots =
+      si.vision_required && snapshot_seen_ && snapshot_.phase == ipc::Phase::kLearn;
   si.vision_since_ns = vision_since_ns_;
   if (in.gimbal != nullptr && in.gimbal->last_node_status_ns != 0) {
     si.gimbal_seen = true;
@@ -587,8 +588,9 @@ void ControlCore::command(const ControlInputs& in, bool have_path, FollowInput& 
 // gimbal command is not sent (the gimbal holds its last).
 void ControlCore::guard_finite(int64_t now_ns, ControlOutputs& out) {
   const auto& sp = out.setpoint;
-  if (out.send_setpoint && !(std::isfinite(sp.roll_rad) && std::isfinite(sp.pitch_rad) &&
-                             std::isfinite(sp.yaw_rate_rad_s) && std::isfinite(sp.climb_rate_mps))) {
+  if (out.send_setpoint &&
+      !(std::isfinite(sp.roll_rad) && std::isfinite(sp.pitch_rad) &&
+        std::isfinite(sp.yaw_rate_rad_s) && std::isfinite(sp.climb_rate_mps))) {
     ++nonfinite_commands_;
     follower_.reset();
     out.follow = FollowOutput{};

@@ -52,6 +52,9 @@ void ControlLoopBody::write_outputs() {
       transitions_dropped_.fetch_add(1, std::memory_order_relaxed);
     }
   }
+  if (out_.transitions_dropped > 0) {  // more in one cycle than the outputs hold
+    transitions_dropped_.fetch_add(out_.transitions_dropped, std::memory_order_relaxed);
+  }
 }
 
 void ControlLoopBody::write_report() {

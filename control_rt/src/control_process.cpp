@@ -129,10 +129,19 @@ class ControlProcess::Helper {
         start_ns_(monotonic_now_ns()) {}
 
   void log_transitions(ControlLoopBody& body) {
+    if (const uint64_t dropped = body.transitions_dropped(); dropped != transitions_dropped_) {
+      spdlog::error(
+          "control: {} state transitions not logged (more than one cycle or the log "
+          "ring holds); the status still carries the state",
+          dropped - transitions_dropped_);
+      transitions_dropped_ = dropped;
+    }
     Transition t;
     while (body.take_transition(t)) {
-      spdlog::info("control: {} -> {}: {} (t = {:.3f} s)", to_string(t.from), to_string(t.to),
-                   to_string(t.cause), ns_to_seconds(t.t_ns - start_ns_));
+      spdlog::info("control: {} -> {}: {}{}{} (t = {:.3f} s)", to_string(t.from), to_string(t.to),
+                   to_string(t.cause), t.requested != FlightMode::kUnknown ? ", requests " : "",
+                   t.requested != FlightMode::kUnknown ? to_string(t.requested) : "",
+                   ns_to_seconds(t.t_ns - start_ns_));
       if (ground_) {
         ground_->on_transition(t, t.t_ns);
       }
@@ -176,6 +185,7 @@ class ControlProcess::Helper {
   void publish(ControlLoopBody& body) {
     if (body.take_report(latest_)) {
       have_report_ = true;
+      log_link_problems(latest_.autopilot);
       vehicle_pub_.publish_copy(make_vehicle_state(
           latest_.status, latest_.autopilot, latest_.gimbal, config_.mount, monotonic_now_ns()));
     }
@@ -189,6 +199,22 @@ class ControlProcess::Helper {
   GroundLink* ground() { return ground_.get(); }
 
  private:
+  // Frames the autopilot driver would not use, said once when they begin and then whenever
+  // their count has grown tenfold: an operator reads a cause, not a flood.
+  void log_link_problems(const drivers::AutopilotTelemetry& a) {
+    if (a.frames_foreign > 0 && a.frames_foreign >= 10 * foreign_logged_) {
+      spdlog::warn(
+          "control: {} frames from another component on the autopilot's system id "
+          "ignored (only component {} speaks for the autopilot)",
+          a.frames_foreign, config_.autopilot.target_component);
+      foreign_logged_ = a.frames_foreign;
+    }
+    if (a.frames_nonfinite > 0 && a.frames_nonfinite >= 10 * nonfinite_logged_) {
+      spdlog::warn("control: {} autopilot messages with a NaN or Inf dropped", a.frames_nonfinite);
+      nonfinite_logged_ = a.frames_nonfinite;
+    }
+  }
+
   // A waypoint mission from the ground goes on to the autopilot through its driver (the
   // mission protocol again, on the serial link); the outcome goes back to the ground.
   void relay_mission() {
@@ -227,6 +253,8 @@ class ControlProcess::Helper {
   int64_t next_status_ns_ = 0;
   LoopReport latest_;
   bool have_report_ = false;
+  uint64_t foreign_logged_ = 0, nonfinite_logged_ = 0;
+  uint64_t transitions_dropped_ = 0;
   const int64_t start_ns_;
 };
 

@@ -9,9 +9,11 @@
 #include <atomic>
 
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 
@@ -27,6 +29,44 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
 // homeward-control --check: one line per fact, its verdict and the fix.
+// Waits, up to wait_s, until RouDi answers and the autopilot's device can be opened; one line a
+// second says what is still missing. Returns at once when both are there (or wait_s is 0).
+void wait_for_start(const std::string& device, double wait_s) {
+  const auto start = std::chrono::steady_clock::now();
+  auto device_ok = [&] {
+    return homeward::drivers::is_tcp_device(device) || ::access(device.c_str(), R_OK | W_OK) == 0;
+  };
+  for (int second = 0;; ++second) {
+    const bool roudi = homeward::ipc::roudi_reachable();
+    const bool port = device_ok();
+    const double waited =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if ((roudi && port) || waited >= wait_s) {
+      if (second > 0) {
+        spdlog::info("control: waited {:.0f} s at start: RouDi {}, {} {}", waited,
+                     roudi ? "up" : "still missing", device, port ? "there" : "still missing");
+      }
+      return;
+    }
+    spdlog::info("control: waiting for {}{}{} ({:.0f} of {:.0f} s)", roudi ? "" : "RouDi",
+                 !roudi && !port ? " and " : "", port ? "" : device, waited, wait_s);
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+  }
+}
+
+// A device that is not there, or that this user may not open, is an error now rather than a
+// link that silently never comes up. (Checked with access(2), not by opening it: closing a pty's
+// last slave descriptor would hang up the other end.)
+void require_device(const std::string& device) {
+  if (!homeward::drivers::is_tcp_device(device) && ::access(device.c_str(), R_OK | W_OK) != 0) {
+    throw std::runtime_error("autopilot device " + device +
+                             " cannot be used: " + std::strerror(errno) +
+                             (errno == ENOENT ? " (is the autopilot connected? --serial names "
+                                                "another port)"
+                                              : ""));
+  }
+}
+
 int print_rt_check(const std::string& config_path, std::string roudi_config) {
   homeward::control::ControlConfig config;
   if (!config_path.empty()) {
@@ -97,6 +137,11 @@ int main(int argc, char** argv) {
   bool allow_non_rt = false;
   app.add_flag("--allow-non-rt", allow_non_rt,
                "fly even without SCHED_FIFO and locked memory (a bench, never a vehicle)");
+  double startup_wait_s = 0.0;
+  app.add_option("--wait", startup_wait_s,
+                 "at start, wait up to this many seconds for RouDi and the autopilot's device "
+                 "(the systemd unit: 60)")
+      ->check(CLI::Range(0.0, 600.0));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
       ->check(CLI::IsMember(homeward::log_level_names()));
   CLI11_PARSE(app, argc, argv);
@@ -140,17 +185,13 @@ int main(int argc, char** argv) {
       config.autopilot.profile = profile == "px4" ? homeward::drivers::AutopilotProfile::kPx4
                                                   : homeward::drivers::AutopilotProfile::kArduPilot;
     }
-    // A device that is not there, or that this user may not open, is an error now rather than
-    // a link that silently never comes up. (Checked with access(2), not by opening it: closing
-    // a pty's last slave descriptor would hang up the other end.)
-    const std::string& device = config.autopilot.device;
-    if (!homeward::drivers::is_tcp_device(device) && ::access(device.c_str(), R_OK | W_OK) != 0) {
-      throw std::runtime_error("autopilot device " + device +
-                               " cannot be used: " + std::strerror(errno) +
-                               (errno == ENOENT ? " (is the autopilot connected? --serial names "
-                                                  "another port)"
-                                                : ""));
-    }
+    // The command line's values are judged as the file's are: after they are applied.
+    config.apply_safety_timeouts();
+    config.validate(homeward::ConfigNode::parse("", config_path + " with the command line"));
+    // At boot the autopilot's port and RouDi may come up after this unit: wait for both, a
+    // bounded time and said each second, rather than exit and stay down.
+    wait_for_start(config.autopilot.device, startup_wait_s);
+    require_device(config.autopilot.device);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     homeward::ipc::init_runtime("homeward-control");

@@ -427,8 +427,8 @@ void FaultInjector::on_autopilot_event(const std::string& text, int64_t t_ns) {
   const bool pilot = text.find(SimAutopilot::kPilotSwitchReason) != std::string::npos;
   const bool battery = text.find(kBatteryFailsafe) != std::string::npos;
   for (std::size_t i = 0; (pilot || battery) && i < faults_.size(); ++i) {
-    const bool names_it = pilot ? is_pilot_fault(faults_[i].type)
-                                : faults_[i].type == "autopilot_failsafe_land";
+    const bool names_it =
+        pilot ? is_pilot_fault(faults_[i].type) : faults_[i].type == "autopilot_failsafe_land";
     if (names_it && !live_[i].fired) {
       live_[i].fired = true;  // the bench's own injection: time everything from it
       live_[i].start_ns = t_ns;

@@ -84,8 +84,7 @@ std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& firmware) {
       entry("ground_reflect", "return", 1, 6.0, "continue", op),
       // The pilot always wins: each switch reaches homeward in the next HEARTBEAT.
       entry("pilot_althold_after_gps_loss", "gps_loss", 0.2, 0.0, "manual", kHeartbeat + kTick),
-      entry("pilot_mode_while_offboard_pending", "return", 0.3, 0.0, "manual",
-            kHeartbeat + kTick),
+      entry("pilot_mode_while_offboard_pending", "return", 0.3, 0.0, "manual", kHeartbeat + kTick),
       entry("pilot_stabilize_mid_return", "return", 5, 0.0, "manual", kHeartbeat + kTick),
       // ATTITUDE at 50 Hz: the last one up to a period before the stop.
       entry("attitude_stream_stop", "return", 3, 3.0, "manual", attitude),
@@ -99,7 +98,7 @@ std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& firmware) {
     // The processes' content (snapshots, the companion's own ground frames) is not reachable.
     e.lockstep_only = t.rfind("snapshot_", 0) == 0 || t == "ground_reflect";
     e.takeover = is_takeover_fault(t);
-    e.manual_within_ms = e.takeover                      ? kHeartbeat + kTick
+    e.manual_within_ms = e.takeover                    ? kHeartbeat + kTick
                          : t == "attitude_stream_stop" ? attitude
                                                        : -1.0;
     e.in_flight_frame = t == "camera_drop" || t == "camera_freeze";

@@ -573,7 +573,8 @@ void SimAutopilot::offboard_lost(int64_t now_ns) {
       to = gps_ok_ ? FlightMode::kLoiter : FlightMode::kAltitude;
       break;
     default:
-      to = gps_ok_ && config_.params.obl_rc_action == 0 ? FlightMode::kLoiter : FlightMode::kAltitude;
+      to = gps_ok_ && config_.params.obl_rc_action == 0 ? FlightMode::kLoiter
+                                                        : FlightMode::kAltitude;
       break;
   }
   set_mode(to, now_ns, "offboard setpoints lost for COM_OF_LOSS_T (COM_OBL_RC_ACT)", true);

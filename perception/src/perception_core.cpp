@@ -67,8 +67,7 @@ void PerceptionCore::on_vehicle_state(const ipc::VehicleState& state) {
     // middle of the route, and the map on disk is this route's.
     begin_learn(!saw_other_state_);
   } else if (ipc::flying_on_vision(state.control_state, state.resume_state) &&
-             (phase_ != ipc::Phase::kLearn ||
-              state.autopilot_mode == ipc::FlightMode::kOffboard)) {
+             (phase_ != ipc::Phase::kLearn || state.autopilot_mode == ipc::FlightMode::kOffboard)) {
     // A return that begins mid-route (GPS lost at speed) drifts on until homeward has the
     // controls: the map goes on until then, so the return starts at a vertex where the vehicle
     // really is rather than tens of metres behind it.

@@ -684,6 +684,56 @@ TEST(ControlConfig, TheShippedDefaultsLoadAndAMisspeltKeyIsRejected) {
   EXPECT_THROW(bad.reject_unknown_keys(), ConfigError);
 }
 
+// config/control.yaml is homeward-control's settings as shipped: every key the process reads,
+// with the code's defaults, so that reading the file and not reading it fly the same.
+TEST(ControlConfig, TheShippedFileHoldsEveryKeyWithTheCodesDefaults) {
+  const ConfigNode file = ConfigNode::load_file(HOMEWARD_CONFIG_DIR "/control.yaml");
+  ControlConfig from_file;
+  from_file.read(file);
+  from_file.validate(file);
+  file.reject_unknown_keys();
+  const ConfigNode none = ConfigNode::parse("", "defaults");
+  ControlConfig defaults;
+  defaults.read(none);
+  defaults.validate(none);
+  const auto shipped = file.effective();
+  const auto code = none.effective();
+  EXPECT_GT(code.size(), 60u);
+  for (const auto& [key, value] : code) {
+    // The drivers' liveness timeouts are the safety section's (one knob): not in the file.
+    if (key == "autopilot.link_timeout_s" || key == "gimbal.offline_timeout_s" ||
+        key == "gimbal.status_timeout_s") {
+      continue;
+    }
+    ASSERT_TRUE(shipped.count(key)) << key << " is missing from config/control.yaml";
+    EXPECT_EQ(shipped.at(key), value) << key << ": config/control.yaml differs from the code";
+  }
+}
+
+// One knob per concept: a driver's liveness timeout set apart from the safety monitor's is
+// refused; the monitor's own becomes the driver's.
+TEST(ControlConfig, TheLinksLivenessIsTheSafetySectionsAlone) {
+  const ConfigNode two = ConfigNode::parse("autopilot: {link_timeout_s: 3.0}\n", "two.yaml");
+  ControlConfig c;
+  c.read(two);
+  EXPECT_THROW(c.validate(two), ConfigError);
+  const ConfigNode one = ConfigNode::parse("safety: {autopilot_timeout_s: 1.2}\n", "one.yaml");
+  ControlConfig d;
+  d.read(one);
+  d.validate(one);
+  EXPECT_EQ(d.autopilot.link_timeout_s, 1.2);
+}
+
+// Control's bound on a mode switch outlasts the driver's whole schedule: a release to the pilot
+// while the driver's last attempt can still put the vehicle in GUIDED_NOGPS is refused.
+TEST(ControlConfig, TheModeSwitchBoundOutlastsTheDriversSchedule) {
+  EXPECT_GT(SafetyConfig{}.ack_timeout_s, mode_switch_schedule_s(drivers::AutopilotConfig{}));
+  const ConfigNode short_bound = ConfigNode::parse("safety: {ack_timeout_s: 3.0}\n", "s.yaml");
+  ControlConfig c;
+  c.read(short_bound);
+  EXPECT_THROW(c.validate(short_bound), ConfigError);
+}
+
 // The companion's example (deploy/jetson/control.yaml) loads and validates: the loop on its
 // isolated core, the drivers' I/O threads beside it, below its priority.
 TEST(ControlConfig, TheJetsonExampleLoadsWithTheDriversOffTheLoopsCore) {

@@ -120,7 +120,7 @@ TEST(ModeAuthority, TheFailsafesModeWithoutCorroborationIsThePilots) {
 }
 
 TEST(ModeAuthority, TheFailsafeBeforeTheReturnsSwitchLandsKeepsTheRequestGoing) {
-  ModeAuthority a(FlightMode::kAltitude);  // PX4 COM_POSCTL_NAVL 0
+  ModeAuthority a(FlightMode::kAltitude);                            // PX4 COM_POSCTL_NAVL 0
   a.on_request(FlightMode::kOffboard, FlightMode::kMission, false);  // asked, not yet acked
   EXPECT_EQ(a.update(reports(FlightMode::kAltitude, true, true)), Takeover::kNone);
   EXPECT_TRUE(a.holds_or_pending(FlightMode::kOffboard));

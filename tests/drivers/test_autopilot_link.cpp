@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "homeward/common/clock.hpp"
@@ -246,6 +247,94 @@ TEST(AutopilotLink, OffboardSwitchWaitsForTheStreamThenRetriesUntilAcked) {
   EXPECT_TRUE(r.accepted);
 }
 
+// Another companion's COMMAND_ACK (the ACK names the system and component it answers) is not
+// the answer to homeward's switch.
+TEST(AutopilotLink, AModeAckForAnotherSenderIsNotOurs) {
+  AutopilotConfig config;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  link.request_mode(ModeRequest{3, FlightMode::kLoiter}, 0);
+  uint8_t out[AutopilotLink::kOutputCapacity];
+  ap.take(out, link.produce(0, out));
+  CommandAck ack;
+  ack.command = kCmdDoSetMode;
+  ack.result = kResultAccepted;
+  ack.target_system = 255;  // a ground station's
+  ack.target_component = 190;
+  link.on_frame(ap.frame_of(ack), ms(10));
+  ModeResult r;
+  EXPECT_FALSE(link.take_mode_result(r));
+  ack.target_system = config.system_id;
+  ack.target_component = config.component_id;
+  link.on_frame(ap.frame_of(ack), ms(20));
+  ASSERT_TRUE(link.take_mode_result(r));
+  EXPECT_EQ(r.id, 3u);
+}
+
+// A NaN from the autopilot never reaches control: the message is dropped and counted, and the
+// last good value stays (with its age).
+TEST(AutopilotLink, NonFiniteTelemetryIsDroppedAndCounted) {
+  AutopilotLink link(AutopilotConfig{});
+  FakeAutopilot ap;
+  Attitude att;
+  att.yaw = 0.5f;
+  link.on_frame(ap.frame_of(att), ms(10));
+  att.yaw = std::numeric_limits<float>::quiet_NaN();
+  link.on_frame(ap.frame_of(att), ms(30));
+  LocalPositionNed pos;
+  pos.vz = std::numeric_limits<float>::infinity();
+  link.on_frame(ap.frame_of(pos), ms(40));
+  const AutopilotTelemetry t = link.telemetry(ms(50));
+  EXPECT_EQ(t.frames_nonfinite, 2u);
+  EXPECT_TRUE(std::isfinite(t.yaw_rad));
+  EXPECT_EQ(t.attitude_t_ns, ms(10)) << "the good one's time: its age goes on";
+  EXPECT_EQ(t.position_t_ns, 0);
+}
+
+// A gimbal (component 154) on the vehicle's system id sends a generic HEARTBEAT with
+// custom_mode 0, which would decode as STABILIZE: it is not the autopilot.
+TEST(AutopilotLink, OnlyTheAutopilotsComponentSpeaksForIt) {
+  AutopilotLink link(AutopilotConfig{});
+  FakeAutopilot ap;
+  Heartbeat hb;
+  hb.type = kMavTypeQuadrotor;
+  hb.autopilot = kMavAutopilotArdupilotmega;
+  hb.custom_mode = 20;  // GUIDED_NOGPS
+  hb.system_status = kMavStateActive;
+  link.on_frame(ap.frame_of(hb), ms(10));
+  FakeAutopilot gimbal;
+  gimbal.encoder = Encoder{1, 154};
+  Heartbeat other;
+  other.type = 26;  // MAV_TYPE_GIMBAL
+  other.autopilot = kMavAutopilotGeneric;
+  link.on_frame(gimbal.frame_of(other), ms(20));
+  AutopilotTelemetry t = link.telemetry(ms(30));
+  EXPECT_EQ(t.mode, FlightMode::kOffboard);
+  EXPECT_EQ(t.frames_foreign, 1u);
+  EXPECT_FALSE(t.failsafe_active);
+  // The autopilot's own HEARTBEAT saying MAV_STATE_CRITICAL: one of its failsafes is active.
+  hb.custom_mode = 9;  // LAND
+  hb.system_status = kMavStateCritical;
+  link.on_frame(ap.frame_of(hb), ms(40));
+  t = link.telemetry(ms(50));
+  EXPECT_EQ(t.mode, FlightMode::kLand);
+  EXPECT_TRUE(t.failsafe_active);
+}
+
+TEST(AutopilotLink, ThePilotsModesAreDecodedByName) {
+  EXPECT_EQ(decode_custom_mode(AutopilotProfile::kArduPilot, 0), FlightMode::kStabilize);
+  EXPECT_EQ(decode_custom_mode(AutopilotProfile::kArduPilot, 2), FlightMode::kAltitude);
+  EXPECT_EQ(decode_custom_mode(AutopilotProfile::kArduPilot, 16), FlightMode::kPosition);
+  EXPECT_EQ(decode_custom_mode(AutopilotProfile::kArduPilot, 4), FlightMode::kOther)
+      << "GUIDED is not GUIDED_NOGPS: not a mode homeward asks for";
+  auto px4 = [](uint32_t main) { return decode_custom_mode(AutopilotProfile::kPx4, main << 16); };
+  EXPECT_EQ(px4(1), FlightMode::kStabilize);  // MANUAL
+  EXPECT_EQ(px4(7), FlightMode::kStabilize);  // STABILIZED
+  EXPECT_EQ(px4(2), FlightMode::kAltitude);   // ALTCTL
+  EXPECT_EQ(px4(3), FlightMode::kPosition);   // POSCTL
+  EXPECT_EQ(px4(5), FlightMode::kAcro);
+}
+
 // The I/O thread sleeps until next_due_ns(); at SCHED_FIFO a due time in the past is a spin in
 // poll(0) that starves every thread below it. An offboard switch that waits for the setpoint
 // stream (none yet, or its lead not run) must not make the link due before it can act.
@@ -372,7 +461,8 @@ TEST(AutopilotLink, ArduPilotModesAreNamedAsTheFirmwareNamesThem) {
 
 TEST(AutopilotLink, CustomModesRoundTripForBothProfiles) {
   for (auto profile : {AutopilotProfile::kPx4, AutopilotProfile::kArduPilot}) {
-    for (auto mode : {FlightMode::kAltitude, FlightMode::kMission, FlightMode::kOffboard,
+    for (auto mode : {FlightMode::kStabilize, FlightMode::kAltitude, FlightMode::kPosition,
+                      FlightMode::kAcro, FlightMode::kMission, FlightMode::kOffboard,
                       FlightMode::kLoiter, FlightMode::kLand, FlightMode::kReturnToLaunch}) {
       EXPECT_EQ(decode_custom_mode(profile, encode_custom_mode(profile, mode)), mode)
           << to_string(mode);

@@ -31,28 +31,32 @@ Scenario base_for(const std::string& profile) {
 }
 
 // The rows where PX4's firmware behaves otherwise than ArduPilot's: the offboard-loss failsafe
-// (COM_OF_LOSS_T, COM_OBL_RC_ACT), the mode a pilot or the autopilot switches to, and the EKF
-// failsafe of an early GPS loss. The whole matrix on PX4 is homeward-mission --faults all
+// (COM_OF_LOSS_T, COM_OBL_RC_ACT), the mode a pilot or the autopilot switches to, the position
+// failsafe of a GPS loss (COM_POSCTL_NAVL's ALTCTL, which a pilot's ALTCTL must not pass for),
+// and the authority and telemetry rows. The whole matrix on PX4 is homeward-mission --faults all
 // --scenario config/scenarios/faults-base-px4.yaml.
 std::vector<MatrixEntry> px4_rows() {
   std::vector<MatrixEntry> rows;
   for (const auto& e : fault_matrix(base_for("px4").autopilot)) {
     const std::string& t = e.fault.type;
-    if (t == "control_kill" || t == "pilot_takeover" || t == "autopilot_failsafe_land" ||
-        t == "gps_loss_early") {
+    if (t == "control_kill" || t == "autopilot_failsafe_land" || t == "gps_loss_early" ||
+        is_pilot_fault(t) || t == "attitude_stream_stop" || t == "telemetry_nan" ||
+        t == "foreign_heartbeat" || t == "return_without_map") {
       rows.push_back(e);
     }
   }
   return rows;
 }
 
-// Two rows against ArduPilot's own firmware (SITL): the companion dying (GUID_TIMEOUT levels
-// the vehicle in GUIDED_NOGPS) and the pilot's mode switch (the firmware's HEARTBEAT tells
-// homeward). The rest: homeward-mission --faults KINDS --autopilot sitl.
+// Rows against ArduPilot's own firmware (SITL): the companion dying (GUID_TIMEOUT levels the
+// vehicle in GUIDED_NOGPS), the pilot's mode switches (the firmware's HEARTBEAT tells homeward)
+// and its ATTITUDE stream stopped on the companion's port. The rest: homeward-mission --faults
+// KINDS --autopilot sitl.
 std::vector<MatrixEntry> sitl_rows() {
   std::vector<MatrixEntry> rows;
   for (const auto& e : fault_matrix(base_for("ardupilot").autopilot)) {
-    if (e.fault.type == "control_kill" || e.fault.type == "pilot_takeover") {
+    if (e.fault.type == "control_kill" || is_pilot_fault(e.fault.type) ||
+        e.fault.type == "attitude_stream_stop") {
       rows.push_back(e);
     }
   }
@@ -85,9 +89,11 @@ void fly(const MatrixEntry& e, const std::string& profile, const std::string& ba
                                   << e.detect_within_ms << " ms";
   EXPECT_TRUE(f.pass) << "expected " << f.expected << ", observed " << f.observed << " ("
                       << f.action << " after " << f.acted_after_ms << " ms), result " << f.result;
-  if (e.takeover) {
+  if (e.manual_within_ms >= 0.0) {
     EXPECT_GE(f.manual_after_ms, 0.0) << "control never went MANUAL";
     EXPECT_LE(f.manual_after_ms, e.manual_within_ms);
+  }
+  if (e.takeover) {
     EXPECT_EQ(f.mode_requests_after_takeover, 0) << "homeward asked the autopilot for a mode "
                                                     "after the pilot or the autopilot took over";
   }

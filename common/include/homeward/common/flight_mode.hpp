@@ -28,8 +28,8 @@ enum class FlightMode : uint8_t {
 
 /// A mode a pilot flies the vehicle in from the RC sticks.
 constexpr bool is_pilot_mode(FlightMode m) {
-  return m == FlightMode::kStabilize || m == FlightMode::kAltitude ||
-         m == FlightMode::kPosition || m == FlightMode::kAcro;
+  return m == FlightMode::kStabilize || m == FlightMode::kAltitude || m == FlightMode::kPosition ||
+         m == FlightMode::kAcro;
 }
 
 /// The mode's name in logs, reports and the ground station ("ALTITUDE", "LOITER").

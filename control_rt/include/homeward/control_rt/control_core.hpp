@@ -77,8 +77,7 @@ class ControlCore {
   void transition(std::optional<Transition> t, ControlOutputs& out);
   void accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t now_ns);
   bool build_follow_input(int64_t now_ns, FollowInput& in) const;
-  void request(drivers::FlightMode mode, int64_t now_ns, ControlOutputs& out,
-               bool release = false);
+  void request(drivers::FlightMode mode, int64_t now_ns, ControlOutputs& out, bool release = false);
   ipc::CommandVerdict on_command(ipc::CommandType command, int64_t now_ns, ControlOutputs& out);
   void watch_authority(const drivers::AutopilotTelemetry& autopilot, int64_t now_ns,
                        ControlOutputs& out);

@@ -26,15 +26,15 @@ namespace homeward::control {
 
 enum class Takeover : uint8_t {
   kNone = 0,
-  kPilot,              // the pilot's RC mode switch (or the ground's): a mode homeward did not ask for
+  kPilot,  // the pilot's RC mode switch (or the ground's): a mode homeward did not ask for
   kAutopilotFailsafe,  // the autopilot's own LAND or RTL (battery, RC loss, geofence...)
 };
 
 /// The autopilot's position-loss failsafe, as its parameters set it. Named as the firmware
 /// names them; until homeward reads the parameters from the firmware, from configuration.
 struct AuthorityConfig {
-  int fs_ekf_action = 1;      // ArduPilot FS_EKF_ACTION: 1 LAND, 2 ALT_HOLD, 3 LAND always
-  int com_posctl_navl = 0;    // PX4 COM_POSCTL_NAVL: 0 Altitude, 1 Land
+  int fs_ekf_action = 1;            // ArduPilot FS_EKF_ACTION: 1 LAND, 2 ALT_HOLD, 3 LAND always
+  int com_posctl_navl = 0;          // PX4 COM_POSCTL_NAVL: 0 Altitude, 1 Land
   double failsafe_window_s = 15.0;  // after the GPS loss (ArduCopter's EKF failsafe: ~8 s)
 
   void read(const ConfigNode& node);

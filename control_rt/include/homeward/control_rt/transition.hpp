@@ -32,10 +32,10 @@ enum class Cause : uint16_t {
   kGimbalOffline,
   kModeRejected,  // the autopilot refused or never acknowledged a mode switch
   kOperatorLinkLost,
-  kPilotTakeover,      // a flight mode homeward did not request: the pilot's RC switch
-  kAutopilotFailsafe,  // the autopilot switched to LAND or RTL itself
-  kGimbalStatusStale,  // the gimbal's attitude Status stopped while its NodeStatus goes on
-  kAttitudeLost,       // ATTITUDE older than safety.attitude_timeout_s: no heading to fly on
+  kPilotTakeover,            // a flight mode homeward did not request: the pilot's RC switch
+  kAutopilotFailsafe,        // the autopilot switched to LAND or RTL itself
+  kGimbalStatusStale,        // the gimbal's attitude Status stopped while its NodeStatus goes on
+  kAttitudeLost,             // ATTITUDE older than safety.attitude_timeout_s: no heading to fly on
   kPerceptionNotLocalizing,  // the return went on on learn-phase snapshots past its bound
 };
 

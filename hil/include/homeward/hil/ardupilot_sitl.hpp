@@ -119,8 +119,8 @@ class ArduPilotSitl : public AutopilotBackend {
   bool levelled_ = false;        // GUID_TIMEOUT has replaced the target
   std::string last_prearm_;
   std::vector<AutopilotEvent> events_;
-  drivers::mavlink::Encoder link_encoder_{1, 1};         // injected as the autopilot's
-  drivers::mavlink::Encoder foreign_encoder_{1, 154};    // another component on the vehicle
+  drivers::mavlink::Encoder link_encoder_{1, 1};       // injected as the autopilot's
+  drivers::mavlink::Encoder foreign_encoder_{1, 154};  // another component on the vehicle
   bool nan_attitude_pending_ = false;
   bool foreign_component_ = false;
   int64_t next_foreign_ns_ = 0;

@@ -177,7 +177,7 @@ class SimAutopilot : public AutopilotBackend {
   std::mt19937 rng_;
   drivers::mavlink::Parser parser_;
   drivers::mavlink::Encoder encoder_;
-  drivers::mavlink::Encoder foreign_encoder_;  // the other component (set_foreign_component)
+  drivers::mavlink::Encoder foreign_encoder_;     // the other component (set_foreign_component)
   drivers::mission::MissionReceiver mission_rx_;  // uploads from the companion
   Site site_;
   drivers::FlightMode mode_ = drivers::FlightMode::kLoiter;
@@ -187,7 +187,7 @@ class SimAutopilot : public AutopilotBackend {
   bool auto_armed_ = false;
   bool gps_ok_ = true;
   Failsafe failsafe_ = Failsafe::kNone;
-  bool ekf_failsafe_ = false;    // ArduPilot's failsafe.ekf
+  bool ekf_failsafe_ = false;     // ArduPilot's failsafe.ekf
   bool status_critical_ = false;  // HEARTBEAT.system_status = MAV_STATE_CRITICAL
   bool attitude_silent_ = false;
   bool nan_attitude_pending_ = false;

@@ -42,7 +42,7 @@ struct LocalizationSnapshot {
   uint32_t vo_inliers = 0;
   uint32_t localization_inliers = 0;
   uint32_t consecutive_failures = 0;  // localization failures since the last success
-  uint32_t map_vertex_count = 0;  // vertices in perception's map: 0, no route to fly home on
+  uint32_t map_vertex_count = 0;      // vertices in perception's map: 0, no route to fly home on
   PoseMsg T_sensor_vehicle_leaf;
   PoseMsg T_sensor_vehicle_trunk;
   double distance_to_start_m = 0.0;  // along the route, from the trunk to its first vertex

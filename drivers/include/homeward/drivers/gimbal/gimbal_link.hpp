@@ -26,9 +26,10 @@ struct GimbalConfig {
   // The gimbal's own node id: only its NodeStatus and Status count. 0 is refused unless
   // learn_gimbal_node_id is set, which takes the id from the first Status for our gimbal_id
   // (NodeStatus is ignored until then: the flight controller's and the ESCs' NodeStatus must
-  // never keep a dead gimbal online).
-  uint8_t gimbal_node_id = 0;
-  bool learn_gimbal_node_id = true;
+  // never keep a dead gimbal online). Pinned by default (20, the bench's gimbal; set the
+  // vehicle's): a node is not trusted for being the first one heard.
+  uint8_t gimbal_node_id = 20;
+  bool learn_gimbal_node_id = false;
   uint8_t gimbal_id = 0;
   uint8_t priority = 16;
   double command_rate_hz = 50.0;
