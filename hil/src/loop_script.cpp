@@ -88,11 +88,16 @@ void fill_snapshot(Perception p, int64_t now, uint64_t sequence, double t,
     back.yaw = M_PI;
     return T_sensor_vehicle(CameraMount{}, back, 0.0, 0.0);
   }();
+  const bool home = p == Perception::kHome;
   double along = 1.0 + 0.5 * std::sin(0.5 * t);
   if (p == Perception::kJump) {
     along += 6.0;
   }
-  const Transform T_vtrunk_vleaf(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-along, -0.5, 0.1));
+  // Home: the leaf over the route's first vertex, as arrival (its distance plus the leaf's own
+  // offset within arrival_radius_m) wants it.
+  const Transform T_vtrunk_vleaf(
+      Eigen::Matrix3d::Identity(),
+      home ? Eigen::Vector3d(-0.3, -0.2, 0.1) : Eigen::Vector3d(-along, -0.5, 0.1));
   s.T_leaf_trunk = ipc::to_msg(T_sv * T_vtrunk_vleaf.inverse() * T_sv.inverse());
   s.T_sensor_vehicle_leaf = ipc::to_msg(T_sv);
   s.T_sensor_vehicle_trunk = ipc::to_msg(T_sv);
@@ -108,7 +113,7 @@ void fill_snapshot(Perception p, int64_t now, uint64_t sequence, double t,
   s.localization_inliers = p == Perception::kWeak ? 5 : 90;
   s.covariance[0] = s.covariance[7] = s.covariance[14] = 0.02;
   s.trunk_vertex_id = kTrunkId;
-  const bool home = p == Perception::kHome;
+  s.map_vertex_count = 120;
   s.window_count = home ? 1 : 8;
   for (uint32_t i = 0; i < s.window_count; ++i) {
     s.window[i].id = kTrunkId - 1 - i;

@@ -53,9 +53,11 @@ std::size_t PerceptionCore::unreadable_records() const {
 void PerceptionCore::on_command(ipc::CommandType c) {
   if (c == ipc::CommandType::kLearn && phase_ == ipc::Phase::kIdle) {
     begin_learn(false);
-  } else if (c == ipc::CommandType::kReturn && phase_ != ipc::Phase::kIdle) {
-    // From IDLE the operator's return is control's to judge (it denies one without a map or
-    // on the pad): perception follows the state VehicleState then carries.
+  } else if (c == ipc::CommandType::kReturn &&
+             (phase_ != ipc::Phase::kIdle ||
+              std::filesystem::exists(MapStore::segment_name(config_.map_dir, 0)))) {
+    // From IDLE only with a map on disk (a restarted process): with none there is nothing to
+    // localize against, and control denies that return (on the pad, before any learn).
     enter_return();
   }
 }
