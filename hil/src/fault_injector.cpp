@@ -55,7 +55,8 @@ const std::vector<std::string>& fault_kinds() {
                                                  "attitude_stream_stop",
                                                  "telemetry_nan",
                                                  "foreign_heartbeat",
-                                                 "return_without_map"};
+                                                 "return_without_map",
+                                                 "roudi_kill"};
   return kinds;
 }
 
@@ -222,6 +223,15 @@ bool FaultInjector::control_down(int64_t now_ns) const {
     if (faults_[i].type == "control_kill" && live_[i].start_ns >= 0 &&
         now_ns >= live_[i].start_ns) {
       return true;  // a killed control process does not come back by itself
+    }
+  }
+  return false;
+}
+
+bool FaultInjector::roudi_down(int64_t now_ns) const {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    if (faults_[i].type == "roudi_kill" && live_[i].start_ns >= 0 && now_ns >= live_[i].start_ns) {
+      return true;
     }
   }
   return false;

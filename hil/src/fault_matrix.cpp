@@ -91,10 +91,11 @@ std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& firmware) {
       entry("telemetry_nan", "return", 3, 0.0, "continue", -1.0),
       entry("foreign_heartbeat", "return", 1, 10.0, "continue", -1.0),
       entry("return_without_map", "bench", 0.5, 2.0, "continue", -1.0),
+      entry("roudi_kill", "return", 10, 0.0, "continue|hold_recover|manual", -1.0),
   };
   for (auto& e : m) {
     const std::string& t = e.fault.type;
-    e.realtime_only = t == "cpu_stress";
+    e.realtime_only = t == "cpu_stress" || t == "roudi_kill";
     // The processes' content (snapshots, the companion's own ground frames) is not reachable.
     e.lockstep_only = t.rfind("snapshot_", 0) == 0 || t == "ground_reflect";
     e.takeover = is_takeover_fault(t);

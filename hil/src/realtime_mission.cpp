@@ -51,7 +51,7 @@ Eigen::Matrix3d rotation(const double (&q)[4]) {
 // iceoryx's runtime is a process-wide singleton that says goodbye to RouDi when the process
 // exits: RouDi must outlive it, so it is held by a static made before the runtime (statics are
 // destroyed in reverse order), and one process flies one real-time mission.
-void start_roudi_and_runtime(const std::string& log_file) {
+ipc::RoudiProcess& start_roudi_and_runtime(const std::string& log_file) {
   static std::unique_ptr<ipc::RoudiProcess> roudi;
   if (roudi) {
     throw std::runtime_error("one real-time mission per process (iceoryx's runtime is global)");
@@ -61,6 +61,7 @@ void start_roudi_and_runtime(const std::string& log_file) {
   roudi_options.monitoring = false;  // fault tests stop processes on purpose
   roudi = std::make_unique<ipc::RoudiProcess>(roudi_options);
   ipc::init_runtime("homeward-mission");
+  return *roudi;
 }
 
 // One real-time mission: the runner starts RouDi and the three processes, then every 20 ms
@@ -85,6 +86,7 @@ class RealtimeMission {
   void inject_process_faults(int64_t tb, int64_t t);
   void fault_perception(int64_t tb, int64_t t);
   void kill_control(int64_t tb, int64_t t);
+  void kill_roudi(int64_t tb, int64_t t);
   void fill_map_disk(int64_t tb);
   void start_cpu_stress(int64_t tb, int64_t t);
   void play_operator(int64_t now, int64_t t);
@@ -124,6 +126,8 @@ class RealtimeMission {
   std::unique_ptr<ChildProcess> restarted_perception_;
   std::unique_ptr<ChildProcess> stress_;
   bool stalled_ = false, killed_ = false, control_killed_ = false, fsize_limited_ = false;
+  bool roudi_killed_ = false;
+  ipc::RoudiProcess* roudi_ = nullptr;
   bool return_seen_ = false;
   double last_e2e_ = -1.0;
   MissionOutcome outcome_;
@@ -178,7 +182,7 @@ RealtimeMission::RealtimeMission(const Scenario& sc, const MissionOptions& optio
   fs::create_directories(options.out_dir + "/logs");
   fs::remove_all(map_dir_);
   rec_.mode = "realtime";
-  start_roudi_and_runtime(logs_ + "roudi.log");
+  roudi_ = &start_roudi_and_runtime(logs_ + "roudi.log");
   op_ = std::make_unique<ScriptedOperator>(options.out_dir + "/ground.key");
   script_ = std::make_unique<OperatorScript>(mission_for_scenario(sc),
                                              options.out_dir + "/route.waypoints", sc.altitude_m);
@@ -411,6 +415,7 @@ void RealtimeMission::inject_process_faults(int64_t tb, int64_t t) {
   }
   fault_perception(tb, t);
   kill_control(tb, t);
+  kill_roudi(tb, t);
   fill_map_disk(tb);
   if (faults_.map_corruption_due(tb)) {
     corrupt_map_record(map_dir_);
@@ -424,6 +429,16 @@ void RealtimeMission::kill_control(int64_t tb, int64_t t) {
     control_->signal(SIGKILL);
     control_killed_ = true;
     std::printf("[%7.2f s] mission: control killed\n", ns_to_seconds(t));
+  }
+}
+
+// roudi_kill: SIGKILL to iceoryx's daemon, once. The processes keep the shared memory they
+// mapped; what goes on flowing, and what control does when it does not, is the measurement.
+void RealtimeMission::kill_roudi(int64_t tb, int64_t t) {
+  if (faults_.roudi_down(tb) && !roudi_killed_) {
+    ::kill(roudi_->pid(), SIGKILL);
+    roudi_killed_ = true;
+    std::printf("[%7.2f s] mission: RouDi killed\n", ns_to_seconds(t));
   }
 }
 

@@ -350,7 +350,7 @@ void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
       const bool offboard_ready =
           wanted != FlightMode::kOffboard ||
           (setpoint_ns_ >= 0 && now_ns - setpoint_ns_ <= seconds_to_ns(offboard_loss_timeout_s()));
-      if (wanted == FlightMode::kUnknown) {
+      if (wanted == FlightMode::kUnknown || wanted == FlightMode::kOther) {
         result = mav::kResultUnsupported;
       } else if ((needs_gps && !gps_ok_) || !armed_ || !offboard_ready) {
         result = mav::kResultDenied;
@@ -360,6 +360,14 @@ void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
       }
     } else if (cmd.command == mav::kCmdSetMessageInterval) {
       result = set_message_interval(static_cast<uint32_t>(cmd.param1), cmd.param2);
+    } else if (cmd.command == mav::kCmdRequestMessage) {
+      // MAV_CMD_REQUEST_MESSAGE: both firmwares send the message once, at once
+      // (GCS_MAVLINK::handle_command_request_message; PX4 MavlinkReceiver). HEARTBEAT only here.
+      if (static_cast<uint32_t>(cmd.param1) == mav::Heartbeat::kId) {
+        next_heartbeat_ns_ = now_ns;
+      } else {
+        result = mav::kResultUnsupported;
+      }
     } else if (cmd.command == mav::kCmdComponentArmDisarm) {
       armed_ = cmd.param1 > 0.5f;
     } else if (cmd.command == mav::kCmdMissionStart) {

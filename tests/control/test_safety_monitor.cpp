@@ -55,7 +55,7 @@ TEST_P(SafetyTable, Verdict) {
 }
 
 // Defaults: snapshot hold 0.5 s, manual 2 s; localization hold 0.6 s, manual 2 s; autopilot
-// 1.5 s; attitude 0.3 s; gimbal 3 s; operator 5 s; acknowledgement 3.5 s.
+// 1.5 s; attitude 0.3 s; gimbal 3 s; operator 5 s; acknowledgement 4.5 s.
 INSTANTIATE_TEST_SUITE_P(Rules, SafetyTable,
                          ::
                              testing::
@@ -161,16 +161,16 @@ INSTANTIATE_TEST_SUITE_P(Rules, SafetyTable,
                                            in.attitude_ns = kT0 - 300 * kNsPerMs - 1;
                                          },
                                          Action::kManual, Cause::kAttitudeLost, kFlagAttitudeStale},
-                                     Row{"learn-phase snapshots for exactly the bound (3.5 + 2 s)",
+                                     Row{"learn-phase snapshots for exactly the bound (4.5 + 2 s)",
                                          [](SafetyInputs& in) {
                                            in.learn_snapshots = true;
-                                           in.vision_since_ns = kT0 - 5500 * kNsPerMs;
+                                           in.vision_since_ns = kT0 - 6500 * kNsPerMs;
                                          },
                                          Action::kContinue, Cause::kNone, kFlagLearnSnapshots},
                                      Row{"learn-phase snapshots past the bound",
                                          [](SafetyInputs& in) {
                                            in.learn_snapshots = true;
-                                           in.vision_since_ns = kT0 - 5500 * kNsPerMs - 1;
+                                           in.vision_since_ns = kT0 - 6500 * kNsPerMs - 1;
                                          },
                                          Action::kManual, Cause::kPerceptionNotLocalizing,
                                          kFlagLearnSnapshots},
@@ -202,16 +202,16 @@ INSTANTIATE_TEST_SUITE_P(Rules, SafetyTable,
                                            in.operator_ns = kT0 - 5 * kNsPerSecond - 1;
                                          },
                                          Action::kContinue, Cause::kNone, kFlagOperatorLost},
-                                     Row{"mode switch unacknowledged for exactly 3.5 s",
+                                     Row{"mode switch unacknowledged for exactly 4.5 s",
                                          [](SafetyInputs& in) {
                                            in.mode_pending = true;
-                                           in.mode_sent_ns = kT0 - 3500 * kNsPerMs;
+                                           in.mode_sent_ns = kT0 - 4500 * kNsPerMs;
                                          },
                                          Action::kContinue, Cause::kNone, 0},
-                                     Row{"mode switch unacknowledged for 3.5 s + 1 ns",
+                                     Row{"mode switch unacknowledged for 4.5 s + 1 ns",
                                          [](SafetyInputs& in) {
                                            in.mode_pending = true;
-                                           in.mode_sent_ns = kT0 - 3500 * kNsPerMs - 1;
+                                           in.mode_sent_ns = kT0 - 4500 * kNsPerMs - 1;
                                          },
                                          Action::kManual, Cause::kModeRejected, kFlagModeRejected},
                                      Row{"mode switch rejected",

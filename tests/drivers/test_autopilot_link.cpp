@@ -215,24 +215,42 @@ TEST(AutopilotLink, SetpointCarriesAttitudeInNedAndYawRateInFrd) {
   EXPECT_NEAR(sps[0].body_yaw_rate, -0.3, 1e-6);
 }
 
-TEST(AutopilotLink, OffboardSwitchWaitsForTheStreamThenRetriesUntilAcked) {
+TEST(AutopilotLink, OffboardSwitchWaitsForTheStreamAndAFreshHeartbeatThenRetriesUntilAcked) {
   AutopilotConfig config;
   config.profile = AutopilotProfile::kPx4;
   config.offboard_stream_lead_s = 1.0;
   config.command_retry_s = 0.5;
   AutopilotLink link(config);
   FakeAutopilot ap;
+  Heartbeat hb;
+  hb.type = kMavTypeQuadrotor;
+  hb.autopilot = kMavAutopilotPx4;
+  hb.custom_mode = 4u << 16 | 4u << 24;  // AUTO.MISSION
+  link.on_frame(ap.frame_of(hb), 0);
   link.request_mode(ModeRequest{7, FlightMode::kOffboard}, 0);
   uint8_t out[AutopilotLink::kOutputCapacity];
-  for (int64_t t = 0; t < ms(1800); t += ms(20)) {
+  int64_t asked_ns = -1;
+  for (int64_t t = 0; t < ms(1900); t += ms(20)) {
     AttitudeSetpoint sp;
     sp.t_ns = t;
     link.set_setpoint(sp);
     ap.take(out, link.produce(t, out));
+    for (const auto& c : ap.all<CommandLong>()) {
+      if (c.command == kCmdRequestMessage && asked_ns < 0) {
+        asked_ns = t;
+        EXPECT_EQ(c.param1, 0.0f) << "HEARTBEAT";
+        link.on_frame(ap.frame_of(hb), t + ms(10));  // the autopilot answers at once
+      }
+    }
   }
-  auto cmds = ap.all<CommandLong>();
-  ASSERT_EQ(cmds.size(), 2u) << "first at 1.0 s (after the stream lead), a retry at 1.5 s";
-  EXPECT_EQ(cmds[0].command, kCmdDoSetMode);
+  EXPECT_EQ(asked_ns, ms(1000)) << "asked once the stream has run its lead";
+  std::vector<CommandLong> cmds;
+  for (const auto& c : ap.all<CommandLong>()) {
+    if (c.command == kCmdDoSetMode) {
+      cmds.push_back(c);
+    }
+  }
+  ASSERT_EQ(cmds.size(), 2u) << "first 40 ms after the fresh HEARTBEAT, a retry 0.5 s later";
   EXPECT_EQ(cmds[0].param1, 1.0f);
   EXPECT_EQ(cmds[0].param2, 6.0f) << "PX4 OFFBOARD main mode";
   EXPECT_EQ(cmds[1].confirmation, 1);
@@ -241,10 +259,45 @@ TEST(AutopilotLink, OffboardSwitchWaitsForTheStreamThenRetriesUntilAcked) {
   CommandAck ack;
   ack.command = kCmdDoSetMode;
   ack.result = kResultAccepted;
-  link.on_frame(ap.frame_of(ack), ms(1800));
+  link.on_frame(ap.frame_of(ack), ms(1900));
   ASSERT_TRUE(link.take_mode_result(r));
   EXPECT_EQ(r.id, 7u);
   EXPECT_TRUE(r.accepted);
+}
+
+// An autopilot that does not answer MAV_CMD_REQUEST_MESSAGE: the switch waits for its next
+// regular HEARTBEAT (1 Hz), asking again every command_retry_s, and is never due in the past.
+TEST(AutopilotLink, WithoutAnAnswerTheSwitchWaitsForTheNextRegularHeartbeat) {
+  AutopilotConfig config;
+  config.offboard_stream_lead_s = 1.0;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  link.request_mode(ModeRequest{9, FlightMode::kOffboard}, 0);
+  uint8_t out[AutopilotLink::kOutputCapacity];
+  int asks = 0, switches = 0;
+  for (int64_t t = 0; t < ms(2200); t += ms(20)) {
+    AttitudeSetpoint sp;
+    sp.t_ns = t;
+    link.set_setpoint(sp);
+    if (t == ms(1900)) {
+      Heartbeat hb;
+      hb.type = kMavTypeQuadrotor;
+      hb.autopilot = kMavAutopilotArdupilotmega;
+      link.on_frame(ap.frame_of(hb), t);
+    }
+    ap.received.clear();
+    ap.take(out, link.produce(t, out));
+    EXPECT_GE(link.next_due_ns(), t) << "never due in the past (a spin at SCHED_FIFO)";
+    for (const auto& c : ap.all<CommandLong>()) {
+      asks += c.command == kCmdRequestMessage;
+      if (c.command == kCmdDoSetMode) {
+        ++switches;
+        EXPECT_GE(t, ms(1940)) << "only after the regular HEARTBEAT, held 40 ms";
+      }
+    }
+  }
+  EXPECT_EQ(asks, 2) << "at 1.0 s and again at 1.5 s";
+  EXPECT_EQ(switches, 1);
 }
 
 // Another companion's COMMAND_ACK (the ACK names the system and component it answers) is not

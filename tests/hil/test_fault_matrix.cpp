@@ -39,15 +39,9 @@ std::vector<MatrixEntry> px4_rows() {
   std::vector<MatrixEntry> rows;
   for (const auto& e : fault_matrix(base_for("px4").autopilot)) {
     const std::string& t = e.fault.type;
-    // Not yet pilot_mode_while_offboard_pending: PX4 sends its HEARTBEAT at 1 Hz only (ArduPilot
-    // sends one at once on a mode change), so a pilot's switch up to a second before homeward's
-    // OFFBOARD command is not seen before the command overrides it (issue 31's note: the switch
-    // is to wait for a HEARTBEAT requested at the end of the stream's lead).
-    const bool px4_race = t == "pilot_mode_while_offboard_pending";
-    if (!px4_race &&
-        (t == "control_kill" || t == "autopilot_failsafe_land" || t == "gps_loss_early" ||
-         is_pilot_fault(t) || t == "attitude_stream_stop" || t == "telemetry_nan" ||
-         t == "foreign_heartbeat" || t == "return_without_map")) {
+    if (t == "control_kill" || t == "autopilot_failsafe_land" || t == "gps_loss_early" ||
+        is_pilot_fault(t) || t == "attitude_stream_stop" || t == "telemetry_nan" ||
+        t == "foreign_heartbeat" || t == "return_without_map") {
       rows.push_back(e);
     }
   }

@@ -95,6 +95,16 @@ TEST_F(MapSessions, ARestartMidLearnGoesOnWithTheMapOnDiskJoinedToItsLastVertex)
   EXPECT_NEAR((T_first_last.inverse().r()).norm(), truth, 0.02 * truth);
 }
 
+// The operator's return on the pad, before any learn: nothing on disk to localize against, so
+// perception stays idle (control denies that return), and the learn that follows maps.
+TEST_F(MapSessions, AReturnWithNoMapOnDiskLeavesPerceptionIdleForTheLearn) {
+  PerceptionCore core(config());
+  core.on_command(ipc::CommandType::kReturn);
+  EXPECT_EQ(core.phase(), ipc::Phase::kIdle);
+  core.on_command(ipc::CommandType::kLearn);
+  EXPECT_EQ(core.phase(), ipc::Phase::kLearn);
+}
+
 TEST_F(MapSessions, ANewRouteKeepsTheEarlierMapAside) {
   {
     PerceptionCore core(config());

@@ -56,6 +56,7 @@ void AutopilotConfig::read(const ConfigNode& n) {
   n.read("offboard_stream_lead_s", offboard_stream_lead_s);
   n.read("command_retry_s", command_retry_s);
   n.read("command_attempts", command_attempts);
+  n.read("heartbeat_hold_s", heartbeat_hold_s);
   n.read("climb_rate_max_up_mps", climb_rate_max_up_mps);
   n.read("climb_rate_max_down_mps", climb_rate_max_down_mps);
   n.read("hover_thrust", hover_thrust);
@@ -76,6 +77,8 @@ void AutopilotConfig::validate(const ConfigNode& n) const {
   n.require(link_timeout_s > 0.0, "link_timeout_s", "must be > 0");
   n.require(setpoint_max_age_s > 0.0, "setpoint_max_age_s", "must be > 0");
   n.require(command_attempts >= 1, "command_attempts", "must be at least 1");
+  n.require(heartbeat_hold_s >= 0.0 && heartbeat_hold_s <= 0.5, "heartbeat_hold_s",
+            "must be in [0, 0.5] s");
   n.require(climb_rate_max_up_mps > 0.0 && climb_rate_max_down_mps > 0.0, "climb_rate_max_up_mps",
             "climb rate limits must be > 0");
   n.require(hover_thrust > 0.0 && hover_thrust < 1.0, "hover_thrust", "must be in (0, 1)");
@@ -488,30 +491,55 @@ std::size_t AutopilotLink::produce(int64_t now_ns, uint8_t* out) {
     n += box.used;
   }
   if (pending_ && now_ns - pending_->last_sent_ns >= 0) {
-    const bool needs_stream = pending_->request.mode == FlightMode::kOffboard;
-    const bool stream_ready =
-        stream_start_ns_ >= 0 &&
-        now_ns - stream_start_ns_ >= seconds_to_ns(config_.offboard_stream_lead_s);
-    if (!needs_stream || stream_ready) {
-      if (pending_->attempts >= config_.command_attempts) {
-        result_ = ModeResult{pending_->request.id, pending_->request.mode, false, 255};
-        pending_.reset();
-      } else {
-        CommandLong cmd;
-        cmd.command = mode_command(config_.profile, pending_->request.mode);
-        cmd.target_system = config_.target_system;
-        cmd.target_component = config_.target_component;
-        cmd.confirmation = pending_->confirmation++;
-        if (cmd.command == kCmdDoSetMode) {
-          cmd.param1 = kModeFlagCustomModeEnabled;
-          set_mode_params(config_.profile, pending_->request.mode, cmd.param2, cmd.param3);
-        }  // MISSION_START: param1 and param2 0, the whole mission
-        n += encoder_.encode(cmd, out + n);
-        ++pending_->attempts;
-        pending_->last_sent_ns = now_ns + seconds_to_ns(config_.command_retry_s);
-      }
-    }
+    n += produce_mode_command(now_ns, out + n);
   }
+  return n;
+}
+
+bool AutopilotLink::fresh_heartbeat_held(int64_t now_ns, uint8_t* out, std::size_t& n) {
+  Pending& p = *pending_;
+  if (p.heartbeat_asked_ns >= 0 && telemetry_.last_heartbeat_ns > p.heartbeat_asked_ns) {
+    return now_ns - telemetry_.last_heartbeat_ns >= seconds_to_ns(config_.heartbeat_hold_s);
+  }
+  if (p.heartbeat_asked_ns < 0 ||
+      now_ns - p.heartbeat_asked_ns >= seconds_to_ns(config_.command_retry_s)) {
+    CommandLong ask;
+    ask.command = kCmdRequestMessage;
+    ask.target_system = config_.target_system;
+    ask.target_component = config_.target_component;
+    ask.param1 = static_cast<float>(Heartbeat::kId);
+    n += encoder_.encode(ask, out + n);
+    p.heartbeat_asked_ns = now_ns;
+  }
+  return false;
+}
+
+std::size_t AutopilotLink::produce_mode_command(int64_t now_ns, uint8_t* out) {
+  std::size_t n = 0;
+  const bool needs_stream = pending_->request.mode == FlightMode::kOffboard;
+  const bool stream_ready =
+      stream_start_ns_ >= 0 &&
+      now_ns - stream_start_ns_ >= seconds_to_ns(config_.offboard_stream_lead_s);
+  if (needs_stream && (!stream_ready || !fresh_heartbeat_held(now_ns, out, n))) {
+    return n;
+  }
+  if (pending_->attempts >= config_.command_attempts) {
+    result_ = ModeResult{pending_->request.id, pending_->request.mode, false, 255};
+    pending_.reset();
+    return n;
+  }
+  CommandLong cmd;
+  cmd.command = mode_command(config_.profile, pending_->request.mode);
+  cmd.target_system = config_.target_system;
+  cmd.target_component = config_.target_component;
+  cmd.confirmation = pending_->confirmation++;
+  if (cmd.command == kCmdDoSetMode) {
+    cmd.param1 = kModeFlagCustomModeEnabled;
+    set_mode_params(config_.profile, pending_->request.mode, cmd.param2, cmd.param3);
+  }  // MISSION_START: param1 and param2 0, the whole mission
+  n += encoder_.encode(cmd, out + n);
+  ++pending_->attempts;
+  pending_->last_sent_ns = now_ns + seconds_to_ns(config_.command_retry_s);
   return n;
 }
 
@@ -530,12 +558,20 @@ int64_t AutopilotLink::next_due_ns() const {
     // An offboard switch waits for the setpoint stream to have run its lead: due when the lead
     // ends, or (no stream yet) when a setpoint arrives, which wakes the I/O thread by itself.
     // Never the past retry time while it waits: that had the I/O thread spin in poll(0).
+    // Then it waits for a fresh HEARTBEAT: due when the one heard has been held, or when the
+    // request for one is to be repeated.
     const bool needs_stream = pending_->request.mode == FlightMode::kOffboard;
+    const Pending& p = *pending_;
     if (!needs_stream) {
-      due = std::min(due, pending_->last_sent_ns);
+      due = std::min(due, p.last_sent_ns);
+    } else if (p.heartbeat_asked_ns >= 0 && telemetry_.last_heartbeat_ns > p.heartbeat_asked_ns) {
+      due = std::min(due, std::max(p.last_sent_ns, telemetry_.last_heartbeat_ns +
+                                                       seconds_to_ns(config_.heartbeat_hold_s)));
+    } else if (p.heartbeat_asked_ns >= 0) {
+      due = std::min(due, p.heartbeat_asked_ns + seconds_to_ns(config_.command_retry_s));
     } else if (stream_start_ns_ >= 0) {
       due =
-          std::min(due, std::max(pending_->last_sent_ns,
+          std::min(due, std::max(p.last_sent_ns,
                                  stream_start_ns_ + seconds_to_ns(config_.offboard_stream_lead_s)));
     }
   }

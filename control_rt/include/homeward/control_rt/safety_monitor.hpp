@@ -46,10 +46,10 @@ struct SafetyConfig {
   double gimbal_status_timeout_s = 0.5;
   double operator_timeout_s = 5.0;  // flagged only: the return must work without the link
   // The mode switch's own bound: longer than the driver's whole schedule (the offboard stream's
-  // lead, then command_attempts tries command_retry_s apart: 1.1 + 4 x 0.5 = 3.1 s), so that
-  // control never releases while the driver's last attempt can still put the vehicle in the
-  // offboard mode (ControlConfig::validate checks it).
-  double ack_timeout_s = 3.5;
+  // lead, a fresh HEARTBEAT held, then command_attempts tries command_retry_s apart: 1.1 + 1.0 +
+  // 0.04 + 4 x 0.5 = 4.14 s), so that control never releases while the driver's last attempt
+  // can still put the vehicle in the offboard mode (ControlConfig::validate checks it).
+  double ack_timeout_s = 4.5;
   // ATTITUDE (50 Hz) older than this: the setpoints' heading and the follower's ENU frame are
   // unknown, and HOLD cannot work without them either: release to the pilot.
   double attitude_timeout_s = 0.3;

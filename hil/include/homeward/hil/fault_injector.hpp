@@ -52,6 +52,8 @@
 //   foreign_heartbeat    component 154 on the vehicle's system id sends generic HEARTBEATs
 //                        (custom_mode 0, which decodes as STABILIZE): ignored, home
 //   return_without_map   the operator's return on the pad (after: bench): denied
+//   roudi_kill           SIGKILL to RouDi (real time only): control is not restarted, nothing
+//                        crashes, and control stays within its snapshot bounds
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -118,6 +120,8 @@ class FaultInjector {
   /// ground_reflect: the companion's own ground frames come back to it (a looped radio).
   bool ground_reflect(int64_t now_ns) const { return active("ground_reflect", now_ns); }
   bool control_down(int64_t now_ns) const;
+  /// roudi_kill has begun (real time: the runner owns RouDi).
+  bool roudi_down(int64_t now_ns) const;
   bool disk_full(int64_t now_ns) const { return active("disk_full", now_ns); }
   /// True once, when map_corrupt should damage the map.
   bool map_corruption_due(int64_t now_ns);

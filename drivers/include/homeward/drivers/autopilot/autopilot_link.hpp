@@ -14,7 +14,9 @@
 //   the tilt's cosine);
 // - mode switches with COMMAND_LONG (MAV_CMD_DO_SET_MODE), retried until COMMAND_ACK; a switch
 //   to offboard waits until the stream has run for the configured lead (PX4 requires > 2 Hz for
-//   > 1 s before OFFBOARD is accepted);
+//   > 1 s before OFFBOARD is accepted), then for a HEARTBEAT newer than that (asked for with
+//   MAV_CMD_REQUEST_MESSAGE), held heartbeat_hold_s so that control judges it first: a pilot's
+//   switch in the meantime withdraws the request instead of being overridden;
 // - telemetry (HEARTBEAT, ATTITUDE, LOCAL_POSITION_NED, VFR_HUD, GPS_RAW_INT, SYS_STATUS) into
 //   AutopilotTelemetry in FLU/ENU, and link loss when heartbeats stop; each message requested
 //   at its rate at link-up and after a reboot, and named when it does not come
@@ -57,6 +59,11 @@ struct AutopilotConfig {
   double offboard_stream_lead_s = 1.1;
   double command_retry_s = 0.5;
   int command_attempts = 4;
+  // An offboard switch goes out only on a HEARTBEAT newer than the stream's lead (asked for
+  // with MAV_CMD_REQUEST_MESSAGE; PX4 sends one only at 1 Hz, not on a mode change), this long
+  // after it: the control loop sees that HEARTBEAT first, and withdraws the switch if it shows
+  // the pilot's mode. Two control periods.
+  double heartbeat_hold_s = 0.04;
   // ArduPilot: the climb rates that thrust 1 and thrust 0 stand for (PILOT_SPEED_UP/DN).
   double climb_rate_max_up_mps = 2.5;
   double climb_rate_max_down_mps = 1.5;
@@ -133,9 +140,14 @@ class AutopilotLink {
     int attempts = 0;
     int64_t last_sent_ns = 0;
     uint8_t confirmation = 0;
+    int64_t heartbeat_asked_ns = -1;  // offboard: when the fresh HEARTBEAT was requested
   };
 
   std::size_t encode_setpoint(int64_t now_ns, uint8_t* out);
+  std::size_t produce_mode_command(int64_t now_ns, uint8_t* out);
+  /// Offboard: true once a HEARTBEAT newer than the stream's lead has been heard, and held for
+  /// heartbeat_hold_s; asks for one (written to out, length in n) until then.
+  bool fresh_heartbeat_held(int64_t now_ns, uint8_t* out, std::size_t& n);
   float thrust_for(double climb_rate_mps, double dt_s, int64_t now_ns);
 
   AutopilotConfig config_;

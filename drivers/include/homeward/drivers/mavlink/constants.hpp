@@ -39,6 +39,7 @@ constexpr uint16_t kCmdDoSetMode = 176;
 constexpr uint16_t kCmdMissionStart = 300;
 constexpr uint16_t kCmdComponentArmDisarm = 400;
 constexpr uint16_t kCmdSetMessageInterval = 511;
+constexpr uint16_t kCmdRequestMessage = 512;
 
 // MAV_RESULT
 constexpr uint8_t kResultAccepted = 0;
