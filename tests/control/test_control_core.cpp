@@ -213,12 +213,14 @@ TEST(ControlCore, AJumpOfTheLeafIsRejected) {
 TEST(ControlCore, UnacknowledgedOffboardSwitchReleasesToThePilot) {
   Harness h{ControlConfig{}};
   h.command_return();
-  for (int i = 0; i < 200 && h.core.state() != State::kManual; ++i) {
+  const int64_t asked = h.now;
+  for (int i = 0; i < 400 && h.core.state() != State::kManual; ++i) {
     auto s = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 50.0, h.now, 10);
     h.step(&s);
   }
   EXPECT_EQ(h.core.state(), State::kManual);
   EXPECT_EQ(h.transitions.back().cause, Cause::kModeRejected);
+  EXPECT_NEAR(ns_to_seconds(h.now - asked), h.config.safety.ack_timeout_s, 0.03);
 }
 
 // The return, flying by vision in the offboard mode the autopilot confirmed.
