@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -50,6 +51,25 @@ std::unique_ptr<drivers::SerialPort> connect_port(int port, ChildProcess& proces
 }  // namespace
 
 std::string homeward_parm_path() { return shipped_file("config/ardupilot/homeward.parm"); }
+
+double sitl_parameter(const FirmwareParams& params, const std::string& name, double given,
+                      double fallback) {
+  for (const auto& k : params.ardupilot_given) {
+    if (k == name) {
+      return given;
+    }
+  }
+  std::ifstream f(homeward_parm_path());
+  std::string key;
+  double value = 0.0;
+  for (std::string line; std::getline(f, line);) {
+    std::istringstream in(line);
+    if (in >> key >> value && key == name) {
+      return value;
+    }
+  }
+  return fallback;
+}
 
 ArduPilotSitl::ArduPilotSitl(const SimAutopilotConfig& config, const VehicleConfig& vehicle,
                              const Site& site, const std::string& work_dir)

@@ -25,6 +25,7 @@
 #include "homeward/drivers/mavlink/signing_key_file.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
 #include "homeward/flightlog/flight_recorder.hpp"
+#include "homeward/hil/ardupilot_sitl.hpp"
 #include "homeward/hil/bench.hpp"
 #include "homeward/hil/fault_injector.hpp"
 #include "homeward/hil/gps_failure_cue.hpp"
@@ -194,9 +195,13 @@ control::ControlConfig LockstepMission::control_config(const Scenario& sc,
                                                        : drivers::AutopilotProfile::kArduPilot;
   // The position-loss failsafe control excuses is the one the bench's firmware is set to (the
   // parameters homeward-control is configured with, as an operator sets them from the
-  // autopilot's).
-  cc.authority.fs_ekf_action = sc.autopilot.params.fs_ekf_action;
-  cc.authority.com_posctl_navl = sc.autopilot.params.posctl_navl;
+  // autopilot's): SITL's from the file it is given, the simulated autopilot's from the scenario.
+  const FirmwareParams& fw = sc.autopilot.params;
+  cc.authority.fs_ekf_action =
+      sc.autopilot.backend == "sitl"
+          ? static_cast<int>(sitl_parameter(fw, "FS_EKF_ACTION", fw.fs_ekf_action, 1))
+          : fw.fs_ekf_action;
+  cc.authority.com_posctl_navl = fw.posctl_navl;
   return cc;
 }
 

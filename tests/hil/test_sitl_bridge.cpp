@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <string>
 
+#include "homeward/hil/ardupilot_sitl.hpp"
 #include "homeward/hil/quad_frame.hpp"
 #include "homeward/hil/sitl_config.hpp"
 #include "homeward/hil/sitl_json.hpp"
@@ -17,6 +18,16 @@
 
 namespace homeward::hil {
 namespace {
+
+// What SITL is given is what control is configured to expect: the scenario's value where it set
+// one, else the shipped homeward.parm's (FS_EKF_ACTION 2), else the firmware's default.
+TEST(SitlParameters, TheScenarioWinsOverTheShippedFile) {
+  FirmwareParams p;
+  EXPECT_EQ(sitl_parameter(p, "FS_EKF_ACTION", 1, 1), 2.0);
+  EXPECT_EQ(sitl_parameter(p, "NO_SUCH_PARAM", 0, 7), 7.0);
+  p.ardupilot_given = {"FS_EKF_ACTION"};
+  EXPECT_EQ(sitl_parameter(p, "FS_EKF_ACTION", 3, 1), 3.0);
+}
 
 TEST(SitlJson, ParsesTheServoPacketAndRejectsOtherDatagrams) {
   SitlServoPacket p;

@@ -36,6 +36,11 @@ namespace homeward::hil {
 
 /// config/ardupilot/homeward.parm of the source tree (or an installed share/ folder).
 std::string homeward_parm_path();
+/// The value a SITL run gives the firmware for `name`: the scenario's (bench.autopilot.params)
+/// where it set one, else config/ardupilot/homeward.parm's, else `fallback` (the firmware's
+/// default).
+double sitl_parameter(const FirmwareParams& params, const std::string& name, double given,
+                      double fallback);
 
 class ArduPilotSitl : public AutopilotBackend {
  public:
