@@ -20,3 +20,9 @@ gimbal:
   io_cpu: 2
 flight_log:
   dir: /var/log/homeward
+authority:
+  # The autopilot's position-loss failsafe as it is set on the vehicle (README, "Deploying":
+  # FS_EKF_ACTION 2, ALT_HOLD): the one mode change, with MAV_STATE_CRITICAL, that is not the
+  # pilot's. Keep it equal to the autopilot's parameter.
+  fs_ekf_action: 2
+  com_posctl_navl: 0

@@ -745,6 +745,7 @@ TEST(ControlConfig, TheJetsonExampleLoadsWithTheDriversOffTheLoopsCore) {
   EXPECT_LT(c.autopilot.io_priority, c.rt.priority);
   EXPECT_EQ(c.gimbal.bus, "socketcan:can0");
   EXPECT_EQ(c.flight_log_dir, "/var/log/homeward");
+  EXPECT_EQ(c.authority.fs_ekf_action, 2) << "as the README sets FS_EKF_ACTION on the vehicle";
   const ConfigNode above = ConfigNode::parse("rt: {priority: 60}\n", "c.yaml");
   ControlConfig cc;
   cc.read(above);
