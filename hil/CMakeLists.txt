@@ -19,6 +19,7 @@ target_sources(homeward_hil_sim PRIVATE
   src/quad_frame.cpp
   src/gimbal_model.cpp
   src/sim_autopilot.cpp
+  src/foreign_component.cpp
   src/sitl_config.cpp
   src/sitl_json.cpp
   src/ardupilot_sitl.cpp

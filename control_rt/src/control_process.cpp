@@ -202,17 +202,24 @@ class ControlProcess::Helper {
   // Frames the autopilot driver would not use, said once when they begin and then whenever
   // their count has grown tenfold: an operator reads a cause, not a flood.
   void log_link_problems(const drivers::AutopilotTelemetry& a) {
-    if (a.frames_foreign > 0 && a.frames_foreign >= 10 * foreign_logged_) {
+    if (grew_tenfold(a.frames_foreign, foreign_logged_)) {
       spdlog::warn(
           "control: {} frames from another component on the autopilot's system id "
           "ignored (only component {} speaks for the autopilot)",
           a.frames_foreign, config_.autopilot.target_component);
-      foreign_logged_ = a.frames_foreign;
     }
-    if (a.frames_nonfinite > 0 && a.frames_nonfinite >= 10 * nonfinite_logged_) {
+    if (grew_tenfold(a.frames_nonfinite, nonfinite_logged_)) {
       spdlog::warn("control: {} autopilot messages with a NaN or Inf dropped", a.frames_nonfinite);
-      nonfinite_logged_ = a.frames_nonfinite;
     }
+  }
+  // True (and `logged` moved on to `count`) when a count first rises above 0 or reaches ten
+  // times the value last logged.
+  static bool grew_tenfold(uint64_t count, uint64_t& logged) {
+    if (count == 0 || count < 10 * logged) {
+      return false;
+    }
+    logged = count;
+    return true;
   }
 
   // A waypoint mission from the ground goes on to the autopilot through its driver (the

@@ -28,17 +28,19 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
-// homeward-control --check: one line per fact, its verdict and the fix.
+// The autopilot's device is there and this user may open it. (Checked with access(2), not by
+// opening it: closing a pty's last slave descriptor would hang up the other end.)
+bool device_usable(const std::string& device) {
+  return homeward::drivers::is_tcp_device(device) || ::access(device.c_str(), R_OK | W_OK) == 0;
+}
+
 // Waits, up to wait_s, until RouDi answers and the autopilot's device can be opened; one line a
 // second says what is still missing. Returns at once when both are there (or wait_s is 0).
 void wait_for_start(const std::string& device, double wait_s) {
   const auto start = std::chrono::steady_clock::now();
-  auto device_ok = [&] {
-    return homeward::drivers::is_tcp_device(device) || ::access(device.c_str(), R_OK | W_OK) == 0;
-  };
   for (int second = 0;; ++second) {
     const bool roudi = homeward::ipc::roudi_reachable();
-    const bool port = device_ok();
+    const bool port = device_usable(device);
     const double waited =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if ((roudi && port) || waited >= wait_s) {
@@ -55,10 +57,9 @@ void wait_for_start(const std::string& device, double wait_s) {
 }
 
 // A device that is not there, or that this user may not open, is an error now rather than a
-// link that silently never comes up. (Checked with access(2), not by opening it: closing a pty's
-// last slave descriptor would hang up the other end.)
+// link that silently never comes up.
 void require_device(const std::string& device) {
-  if (!homeward::drivers::is_tcp_device(device) && ::access(device.c_str(), R_OK | W_OK) != 0) {
+  if (!device_usable(device)) {
     throw std::runtime_error("autopilot device " + device +
                              " cannot be used: " + std::strerror(errno) +
                              (errno == ENOENT ? " (is the autopilot connected? --serial names "
@@ -67,6 +68,7 @@ void require_device(const std::string& device) {
   }
 }
 
+// homeward-control --check: one line per fact, its verdict and the fix.
 int print_rt_check(const std::string& config_path, std::string roudi_config) {
   homeward::control::ControlConfig config;
   if (!config_path.empty()) {

@@ -365,15 +365,7 @@ void ArduPilotSitl::transmit(int64_t now_ns, const VehicleTruth&, std::vector<ui
     out.insert(out.end(), buf, buf + n);
     nan_attitude_pending_ = false;
   }
-  if (foreign_component_ && now_ns >= next_foreign_ns_) {
-    mav::Heartbeat hb;
-    hb.type = 26;  // MAV_TYPE_GIMBAL
-    hb.autopilot = mav::kMavAutopilotGeneric;
-    hb.system_status = mav::kMavStateActive;
-    const std::size_t n = foreign_encoder_.encode(hb, buf);
-    out.insert(out.end(), buf, buf + n);
-    next_foreign_ns_ = now_ns + kNsPerSecond / 2;
-  }
+  foreign_.transmit(now_ns, out);
 }
 
 void ArduPilotSitl::set_attitude_silent(bool silent) {

@@ -218,34 +218,21 @@ bool FaultInjector::perception_restart_due(int64_t now_ns) {
   return false;
 }
 
-bool FaultInjector::control_down(int64_t now_ns) const {
+bool FaultInjector::begun(const std::string& type, int64_t now_ns) const {
   for (std::size_t i = 0; i < faults_.size(); ++i) {
-    if (faults_[i].type == "control_kill" && live_[i].start_ns >= 0 &&
-        now_ns >= live_[i].start_ns) {
-      return true;  // a killed control process does not come back by itself
-    }
-  }
-  return false;
-}
-
-bool FaultInjector::roudi_down(int64_t now_ns) const {
-  for (std::size_t i = 0; i < faults_.size(); ++i) {
-    if (faults_[i].type == "roudi_kill" && live_[i].start_ns >= 0 && now_ns >= live_[i].start_ns) {
+    if (faults_[i].type == type && live_[i].start_ns >= 0 && now_ns >= live_[i].start_ns) {
       return true;
     }
   }
   return false;
 }
 
-bool FaultInjector::gps_lost_early(int64_t now_ns) const {
-  for (std::size_t i = 0; i < faults_.size(); ++i) {
-    if (faults_[i].type == "gps_loss_early" && live_[i].start_ns >= 0 &&
-        now_ns >= live_[i].start_ns) {
-      return true;
-    }
-  }
-  return false;
-}
+// A killed control process does not come back by itself.
+bool FaultInjector::control_down(int64_t now_ns) const { return begun("control_kill", now_ns); }
+
+bool FaultInjector::roudi_down(int64_t now_ns) const { return begun("roudi_kill", now_ns); }
+
+bool FaultInjector::gps_lost_early(int64_t now_ns) const { return begun("gps_loss_early", now_ns); }
 
 ipc::CommandType FaultInjector::operator_command_due(int64_t now_ns) {
   for (std::size_t i = 0; i < faults_.size(); ++i) {

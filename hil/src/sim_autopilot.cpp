@@ -105,7 +105,6 @@ SimAutopilot::SimAutopilot(const SimAutopilotConfig& config, const VehicleConfig
                                        : drivers::AutopilotProfile::kArduPilot),
       rng_(seed * 134775813u + 1),
       encoder_(1, mav::kCompAutopilot),
-      foreign_encoder_(1, mav::kCompGimbal),
       mission_rx_(1, mav::kCompAutopilot) {
   if (profile_ == drivers::AutopilotProfile::kPx4) {
     auto_armed_ = true;  // PX4 takes off on the switch to AUTO.MISSION
@@ -236,8 +235,6 @@ void SimAutopilot::set_gps_available(bool available, int64_t now_ns) {
 }
 
 namespace {
-
-constexpr uint8_t kMavTypeGimbal = 26;  // MAV_TYPE_GIMBAL
 
 bool needs_position(FlightMode m) {
   return m == FlightMode::kLoiter || m == FlightMode::kMission || m == FlightMode::kReturnToLaunch;
@@ -650,16 +647,7 @@ void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vect
     put(encoder_.encode(hb, buf));
     next_heartbeat_ns_ = now_ns + kNsPerSecond;
   }
-  if (foreign_component_ && now_ns >= next_foreign_ns_) {
-    // Another component on the vehicle's system (MAV_COMP_ID_GIMBAL, 154), its frames routed to
-    // the companion's port as the autopilot routes MAVLink: a generic HEARTBEAT, custom_mode 0.
-    mav::Heartbeat hb;
-    hb.type = kMavTypeGimbal;
-    hb.autopilot = mav::kMavAutopilotGeneric;
-    hb.system_status = mav::kMavStateActive;
-    put(foreign_encoder_.encode(hb, buf));
-    next_foreign_ns_ = now_ns + kNsPerSecond / 2;
-  }
+  foreign_.transmit(now_ns, out);
   using drivers::TelemetryStream;
   if (stream_due(TelemetryStream::kAttitude, now_ns, next_attitude_ns_) && !attitude_silent_) {
     mav::Attitude att;

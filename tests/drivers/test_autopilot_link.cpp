@@ -358,7 +358,7 @@ TEST(AutopilotLink, OnlyTheAutopilotsComponentSpeaksForIt) {
   FakeAutopilot gimbal;
   gimbal.encoder = Encoder{1, 154};
   Heartbeat other;
-  other.type = 26;  // MAV_TYPE_GIMBAL
+  other.type = kMavTypeGimbal;
   other.autopilot = kMavAutopilotGeneric;
   link.on_frame(gimbal.frame_of(other), ms(20));
   AutopilotTelemetry t = link.telemetry(ms(30));

@@ -27,6 +27,7 @@
 #include "homeward/drivers/udp/udp_socket.hpp"
 #include "homeward/hil/autopilot_backend.hpp"
 #include "homeward/hil/child_process.hpp"
+#include "homeward/hil/foreign_component.hpp"
 #include "homeward/hil/mission_plan.hpp"
 #include "homeward/hil/quad_frame.hpp"
 #include "homeward/hil/sim_autopilot.hpp"
@@ -65,7 +66,7 @@ class ArduPilotSitl : public AutopilotBackend {
   /// The bench plays the link: one ATTITUDE with a NaN yaw in among the firmware's, and another
   /// component's (MAV_COMP_ID_GIMBAL) HEARTBEATs, go to the companion.
   void send_nan_attitude() override { nan_attitude_pending_ = true; }
-  void set_foreign_component(bool on) override { foreign_component_ = on; }
+  void set_foreign_component(bool on) override { foreign_.set_active(on); }
 
   drivers::FlightMode mode() const override { return mode_; }
   bool armed() const override { return armed_; }
@@ -124,11 +125,9 @@ class ArduPilotSitl : public AutopilotBackend {
   bool levelled_ = false;        // GUID_TIMEOUT has replaced the target
   std::string last_prearm_;
   std::vector<AutopilotEvent> events_;
-  drivers::mavlink::Encoder link_encoder_{1, 1};       // injected as the autopilot's
-  drivers::mavlink::Encoder foreign_encoder_{1, 154};  // another component on the vehicle
+  drivers::mavlink::Encoder link_encoder_{1, 1};  // injected as the autopilot's
   bool nan_attitude_pending_ = false;
-  bool foreign_component_ = false;
-  int64_t next_foreign_ns_ = 0;
+  ForeignComponent foreign_;  // another component on the vehicle
 };
 
 }  // namespace homeward::hil

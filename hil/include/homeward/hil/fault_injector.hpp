@@ -163,6 +163,8 @@ class FaultInjector {
   bool fire_once(const std::string& type, std::size_t i, int64_t now_ns);
   void anchor(const std::string& after, int64_t now_ns);
   bool active(const std::string& type, int64_t now_ns) const;
+  /// A fault of this type has begun (one that lasts: a kill, a loss that does not end).
+  bool begun(const std::string& type, int64_t now_ns) const;
   bool within(std::size_t i, int64_t now_ns) const;
 
   std::vector<FaultSpec> faults_;

@@ -49,6 +49,7 @@
 #include "homeward/drivers/mavlink/frame.hpp"
 #include "homeward/drivers/mission/mission_protocol.hpp"
 #include "homeward/hil/autopilot_backend.hpp"
+#include "homeward/hil/foreign_component.hpp"
 #include "homeward/hil/mission_plan.hpp"
 #include "homeward/hil/sitl_config.hpp"
 #include "homeward/hil/vehicle_model.hpp"
@@ -127,7 +128,7 @@ class SimAutopilot : public AutopilotBackend {
   /// component on the vehicle's system id sends HEARTBEATs (foreign_heartbeat).
   void set_attitude_silent(bool silent) override { attitude_silent_ = silent; }
   void send_nan_attitude() override { nan_attitude_pending_ = true; }
-  void set_foreign_component(bool on) override { foreign_component_ = on; }
+  void set_foreign_component(bool on) override { foreign_.set_active(on); }
   /// The pilot's altitude mode that flies without GPS: ArduPilot ALT_HOLD, PX4 ALTCTL.
   static constexpr drivers::FlightMode kPilotMode = drivers::FlightMode::kAltitude;
   /// The reason its event gives for an RC mode switch (the real-time runner times the
@@ -177,7 +178,6 @@ class SimAutopilot : public AutopilotBackend {
   std::mt19937 rng_;
   drivers::mavlink::Parser parser_;
   drivers::mavlink::Encoder encoder_;
-  drivers::mavlink::Encoder foreign_encoder_;     // the other component (set_foreign_component)
   drivers::mission::MissionReceiver mission_rx_;  // uploads from the companion
   Site site_;
   drivers::FlightMode mode_ = drivers::FlightMode::kLoiter;
@@ -191,8 +191,7 @@ class SimAutopilot : public AutopilotBackend {
   bool status_critical_ = false;  // HEARTBEAT.system_status = MAV_STATE_CRITICAL
   bool attitude_silent_ = false;
   bool nan_attitude_pending_ = false;
-  bool foreign_component_ = false;
-  int64_t next_foreign_ns_ = 0;
+  ForeignComponent foreign_;  // the other component (set_foreign_component)
   int64_t gps_lost_ns_ = -1;
   uint64_t mode_commands_ = 0;
   // Estimator.

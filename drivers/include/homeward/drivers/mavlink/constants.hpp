@@ -15,6 +15,7 @@ constexpr uint8_t kCompMissionPlanner = 190;
 constexpr uint8_t kMavTypeQuadrotor = 2;
 constexpr uint8_t kMavTypeGcs = 6;
 constexpr uint8_t kMavTypeOnboardController = 18;
+constexpr uint8_t kMavTypeGimbal = 26;
 constexpr uint8_t kMavAutopilotGeneric = 0;
 constexpr uint8_t kMavAutopilotArdupilotmega = 3;
 constexpr uint8_t kMavAutopilotInvalid = 8;
