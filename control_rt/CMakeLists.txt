@@ -7,6 +7,7 @@ add_library(homeward_control
   src/safety_monitor.cpp
   src/state_machine.cpp
   src/mode_authority.cpp
+  src/perception_mode_selector.cpp
   src/control_config.cpp
   src/control_core.cpp
   src/vehicle_state_builder.cpp

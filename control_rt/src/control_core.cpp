@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "homeward/common/clock.hpp"
+#include "homeward/control_rt/perception_mode_selector.hpp"
 #include "homeward/ipc/pose_msg.hpp"
 
 namespace homeward::control {
@@ -124,6 +125,12 @@ void ControlCore::on_state_entered(const Transition& t, ControlOutputs& out) {
   if (!was_on_vision && ipc::flying_on_vision(t.to, machine_.resume_state())) {
     vision_since_ns_ = now_ns;  // the bound on flying on learn-phase snapshots starts here
   }
+  if (ipc::flying_on_vision(t.to, machine_.resume_state())) {
+    // The gimbal's commands go on from where it is, not from a command of long ago (or from
+    // zero, the horizon, when the map was learned looking at the ground).
+    gimbal_controller_.forget();
+    take_measured_gimbal();
+  }
   switch (t.to) {
     case State::kReturn:
     case State::kHomeHover:
@@ -228,7 +235,7 @@ ipc::CommandVerdict ControlCore::on_command(CommandType c, int64_t now_ns, Contr
 // A return needs a route to fly (perception's map has vertices) and a vehicle in the air: not
 // from the pad, where homeward has neither mapped nor taken off.
 ipc::CommandVerdict ControlCore::deny_return(int64_t now_ns) const {
-  if (!snapshot_seen_ || snapshot_.map_vertex_count == 0) {
+  if (!snapshot_seen_ || (snapshot_.map_vertex_count == 0 && snapshot_.map_on_disk == 0)) {
     return ipc::CommandVerdict::kDenied;
   }
   if (machine_.state() == State::kIdle && autopilot_ != nullptr) {
@@ -272,6 +279,19 @@ void ControlCore::watch_authority(const drivers::AutopilotTelemetry& ap, int64_t
       out);
 }
 
+void ControlCore::take_measured_gimbal() {
+  if (!gimbal_controller_.initialised() && gimbal_ != nullptr && gimbal_->status_fresh) {
+    gimbal_controller_.reset(GimbalJoints{gimbal_->roll_rad, gimbal_->pitch_rad, gimbal_->yaw_rad});
+  }
+}
+
+// A path to fly: a return snapshot placed on the route. Before the first placement its trunk and
+// T_leaf_trunk are identities, and following them would turn the vehicle (and the view that
+// perception is trying to place) at the yaw-rate limit.
+bool ControlCore::on_route() const {
+  return snapshot_seen_ && snapshot_.phase == ipc::Phase::kReturn && snapshot_.placed != 0;
+}
+
 bool ControlCore::snapshot_fresh(int64_t now_ns) const {
   return snapshot_seen_ && now_ns - snapshot_ns_ <= seconds_to_ns(config_.safety.snapshot_hold_s);
 }
@@ -279,8 +299,7 @@ bool ControlCore::snapshot_fresh(int64_t now_ns) const {
 void ControlCore::set_hold_target(int64_t now_ns) {
   hold_target_valid_ = false;
   FollowInput fin;
-  if (!snapshot_fresh(now_ns) || snapshot_.phase == ipc::Phase::kLearn ||
-      !build_follow_input(now_ns, fin)) {
+  if (!snapshot_fresh(now_ns) || !on_route() || !build_follow_input(now_ns, fin)) {
     return;
   }
   hold_target_valid_ = true;
@@ -306,10 +325,14 @@ void ControlCore::hold(int64_t now_ns, bool have_path, FollowInput& fin, Control
   } else {
     out.setpoint = drivers::AttitudeSetpoint{now_ns, 0.0, 0.0, 0.0, 0.0};
   }
-  // The gimbal stays where it was last commanded.
-  const GimbalJoints& j = gimbal_controller_.last_command();
-  out.send_gimbal = true;
-  out.gimbal = drivers::GimbalCommand{now_ns, j.roll, j.pitch, j.yaw};
+  // The gimbal stays where it was last commanded (or measured on entering HOLD); with its joints
+  // unknown, it is left to its own stabilisation.
+  take_measured_gimbal();
+  if (gimbal_controller_.initialised()) {
+    const GimbalJoints& j = gimbal_controller_.last_command();
+    out.send_gimbal = true;
+    out.gimbal = drivers::GimbalCommand{now_ns, j.roll, j.pitch, j.yaw};
+  }
 }
 
 void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t now_ns) {
@@ -365,8 +388,8 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
   }
   snapshot_ = s;
   snapshot_seen_ = true;
-  // Anchored once a localized return snapshot is taken; VO dead-reckoning keeps the anchor.
-  return_anchored_ = s.phase == ipc::Phase::kReturn && (return_anchored_ || s.localized);
+  // Anchored on the first snapshot placed on the route; VO dead-reckoning keeps the anchor.
+  return_anchored_ = s.phase == ipc::Phase::kReturn && s.placed != 0;
   snapshot_ns_ = now_ns;
   if (s.vo_ok) {
     last_vo_ok_image_ns_ = s.image_t_ns;
@@ -430,6 +453,7 @@ void ControlCore::begin_cycle(const ControlInputs& in, ControlOutputs& out) {
   ++cycles_;
   takeover_this_cycle_ = false;
   autopilot_ = in.autopilot;
+  gimbal_ = in.gimbal;
   if (in.autopilot != nullptr && in.autopilot->link_ok) {
     if (in.autopilot->gps_ok) {
       gps_lost_ns_ = -1;
@@ -570,10 +594,11 @@ void ControlCore::command(const ControlInputs& in, bool have_path, FollowInput& 
     }
     out.send_setpoint = true;
     out.setpoint = setpoint_of(now, out.follow);
+    take_measured_gimbal();
     const GimbalOutput g = gimbal_controller_.step(ipc::from_msg(snapshot_.T_leaf_trunk),
                                                    ipc::from_msg(snapshot_.T_sensor_vehicle_leaf),
                                                    body_roll, body_pitch, dt_s_);
-    out.send_gimbal = true;
+    out.send_gimbal = g.valid;
     out.gimbal = drivers::GimbalCommand{now, g.joints.roll, g.joints.pitch, g.joints.yaw};
   } else if (state == State::kHold && machine_.resume_state() != State::kLearn) {
     hold(now, have_path, fin, out);
@@ -612,6 +637,7 @@ void ControlCore::fill_status(const ControlInputs& in, const SafetyVerdict& verd
   st.state = machine_.state();
   st.previous_state = last_transition_.from;
   st.resume_state = machine_.resume_state();
+  st.perception_mode = perception_mode_;
   st.last_transition_cause = static_cast<uint16_t>(last_transition_.cause);
   st.last_transition_t_ns = last_transition_.t_ns;
   st.safety_flags = verdict.flags;
@@ -643,11 +669,12 @@ void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {
   const SafetyVerdict verdict = monitor_.evaluate(si);
   transition(machine_.on_safety(verdict, in.now_ns), out);
   FollowInput fin;
-  const bool have_path =
-      snapshot_.phase != ipc::Phase::kLearn && build_follow_input(in.now_ns, fin);
+  const bool have_path = on_route() && build_follow_input(in.now_ns, fin);
   watch_arrival(in.now_ns, have_path, fin, out);
   command(in, have_path, fin, out);
   guard_finite(in.now_ns, out);
+  perception_mode_ = next_perception_mode(perception_mode_, machine_.state(),
+                                          machine_.resume_state(), reported_mode_);
   fill_status(in, verdict, si.telemetry_missing, out);
 }
 

@@ -47,8 +47,9 @@ GimbalOutput GimbalController::step(const Transform& T_leaf_trunk,
   want.yaw = std::clamp(want.yaw, -config_.yaw_limit_rad, config_.yaw_limit_rad);
   out.limited = want.roll != r0 || want.pitch != p0 || want.yaw != y0;
   if (!initialised_) {
-    reset(want);
+    return out;  // from where the gimbal is, or not at all: never a snap to the target
   }
+  out.valid = true;
   const double max_step = config_.max_rate_rad_s * std::max(dt_s, 0.0);
   last_.roll = step_towards(last_.roll, want.roll, max_step, out.limited);
   last_.pitch = step_towards(last_.pitch, want.pitch, max_step, out.limited);

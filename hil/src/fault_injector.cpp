@@ -19,6 +19,11 @@ namespace homeward::hil {
 
 using drivers::FlightMode;
 
+// return_denied_in_learn: the return goes 2 s into the cut, past autopilot_timeout_s (1.5 s).
+constexpr int64_t kReturnIntoCut_ns = 2 * kNsPerSecond;
+// ... and the map then covers the route flown in LEARN, up to a keyframe's spacing short.
+constexpr double kWholeRoute = 0.9;
+
 const std::vector<std::string>& fault_kinds() {
   static const std::vector<std::string> kinds = {"perception_kill",
                                                  "perception_kill_learn",
@@ -56,6 +61,7 @@ const std::vector<std::string>& fault_kinds() {
                                                  "telemetry_nan",
                                                  "foreign_heartbeat",
                                                  "return_without_map",
+                                                 "return_denied_in_learn",
                                                  "roudi_kill"};
   return kinds;
 }
@@ -243,6 +249,11 @@ ipc::CommandType FaultInjector::operator_command_due(int64_t now_ns) {
     if (fire_once("return_without_map", i, now_ns)) {
       return ipc::CommandType::kReturn;  // on the pad, before anything was mapped
     }
+    if (faults_[i].type == "return_denied_in_learn" && !l.fired && l.start_ns >= 0 &&
+        now_ns >= l.start_ns + kReturnIntoCut_ns) {
+      l.fired = true;
+      return ipc::CommandType::kReturn;  // the autopilot's link is lost: control denies it
+    }
     if (faults_[i].type == "operator_hold" && l.fired && !l.resumed &&
         now_ns >= l.start_ns + seconds_to_ns(faults_[i].duration_s)) {
       l.resumed = true;
@@ -388,9 +399,11 @@ void FaultInjector::on_tick(int64_t now_ns, uint32_t flags, control::State state
         r.manual_after_ms = after_ms;
       }
     }
-    if (faults_[i].type == "return_without_map" && l.fired && state == control::State::kReturn &&
+    const bool denied_kind =
+        faults_[i].type == "return_without_map" || faults_[i].type == "return_denied_in_learn";
+    if (denied_kind && l.fired && state == control::State::kReturn &&
         now_ns < l.start_ns + seconds_to_ns(faults_[i].duration_s)) {
-      l.accepted = true;  // a return flown from the pad, with no map
+      l.accepted = true;  // a return flown that control should have denied
     }
     if (l.held && !l.manual && last_state_ == control::State::kHold &&
         (state == control::State::kReturn || state == control::State::kHomeHover)) {
@@ -470,13 +483,14 @@ void FaultInjector::on_vehicle(int64_t now_ns, const Eigen::Vector3d& p, const E
   }
 }
 
-void FaultInjector::finish(const std::string& result, bool map_intact) {
+void FaultInjector::finish(const std::string& result, bool map_intact, double map_coverage) {
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     Live& l = live_[i];
     FaultRecord& r = records_[i];
     r.result = result;
     // map_corrupt damages a record on purpose: what counts there is that nothing else was.
     r.map_intact = map_intact;
+    r.map_coverage = map_coverage;
     if (!l.began) {
       r.observed = "not injected";
     } else if (l.accepted) {
@@ -495,7 +509,12 @@ void FaultInjector::finish(const std::string& result, bool map_intact) {
     const bool outcome_ok = expects(r.expected, r.observed) &&
                             (!(r.observed == "continue" || r.observed == "hold_recover") ||
                              result == "home" || !home_expected);
-    r.pass = l.began && outcome_ok && (map_intact || faults_[i].type == "map_corrupt");
+    // A denied return must leave the map growing to the route's end (the handover's drift
+    // makes it a little longer than the path flown in LEARN).
+    const bool whole_route =
+        faults_[i].type != "return_denied_in_learn" || map_coverage >= kWholeRoute;
+    r.pass =
+        l.began && outcome_ok && whole_route && (map_intact || faults_[i].type == "map_corrupt");
   }
 }
 

@@ -91,6 +91,9 @@ std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& firmware) {
       entry("telemetry_nan", "return", 3, 0.0, "continue", -1.0),
       entry("foreign_heartbeat", "return", 1, 10.0, "continue", -1.0),
       entry("return_without_map", "bench", 0.5, 2.0, "continue", -1.0),
+      // The operator's return while the autopilot's link is down mid-learn: denied, and the
+      // map goes on to the route's end, where GPS fails and the vehicle comes home.
+      entry("return_denied_in_learn", "start", 6.5, 3.0, "continue", -1.0),
       entry("roudi_kill", "return", 10, 0.0, "continue|hold_recover|manual", -1.0),
   };
   for (auto& e : m) {
@@ -163,7 +166,7 @@ void write_result_file(const std::string& file, const MatrixResult& r) {
                       << r.detected_in_time << "\n"
                       << r.record.manual_after_ms << " " << r.record.mode_requests_after_takeover
                       << " " << r.record.hold_drift_m << " " << r.record.hold_speed_mps << " "
-                      << r.record.failsafe_drift_m << "\n";
+                      << r.record.failsafe_drift_m << " " << r.record.map_coverage << "\n";
 }
 
 MatrixResult read_result_file(const std::string& file, const MatrixEntry& e) {
@@ -181,7 +184,8 @@ MatrixResult read_result_file(const std::string& file, const MatrixEntry& e) {
   std::getline(in, r.record.result);
   in >> r.record.pass >> r.limit_ms >> r.detected_in_time;  // judged by the child
   in >> r.record.manual_after_ms >> r.record.mode_requests_after_takeover >>
-      r.record.hold_drift_m >> r.record.hold_speed_mps >> r.record.failsafe_drift_m;
+      r.record.hold_drift_m >> r.record.hold_speed_mps >> r.record.failsafe_drift_m >>
+      r.record.map_coverage;
   if (!in) {
     r.record.observed = "the mission process failed";
     r.record.pass = false;
@@ -206,12 +210,12 @@ MatrixResult run_fault_entry_in_child(const Scenario& base, const MatrixEntry& e
 
 void print_result(const MatrixResult& r) {
   std::printf(
-      "    %s: observed %s, detected after %.0f ms, acted after %.0f ms (%s), map %s, "
-      "result %s: %s\n",
+      "    %s: observed %s, detected after %.0f ms, acted after %.0f ms (%s), map %s (%.0f%% of "
+      "the route flown in LEARN), result %s: %s\n",
       r.entry.fault.type.c_str(), r.skipped.empty() ? r.record.observed.c_str() : "-",
       r.record.detected_after_ms, r.record.acted_after_ms, r.record.action.c_str(),
-      r.record.map_intact ? "intact" : "DAMAGED", r.record.result.c_str(),
-      !r.skipped.empty() ? r.skipped.c_str() : (r.pass ? "pass" : "FAIL"));
+      r.record.map_intact ? "intact" : "DAMAGED", 100.0 * r.record.map_coverage,
+      r.record.result.c_str(), !r.skipped.empty() ? r.skipped.c_str() : (r.pass ? "pass" : "FAIL"));
   std::fflush(stdout);
 }
 

@@ -547,7 +547,6 @@ void LockstepMission::start_gps_return(int64_t t) {
         "uploads only to its simulated autopilot (backend: sim)");
   }
   sim->restart_mission(back, sc_.return_speed_mps, yaw, t);
-  perception_->on_command(ipc::CommandType::kReturn);
   faults_.on_return_started(t);
   relight_for_return(bench_, sc_, t);
   returning_gps_ = true;
@@ -570,7 +569,6 @@ std::size_t LockstepMission::take_ground_commands(int64_t t,
   }
   std::size_t count = 0;
   while (count < commands.size() && ground_.take_command(commands[count])) {
-    perception_->on_command(commands[count].type);
     ++count;
   }
   if (ground_.take_mission(*relayed_mission_)) {
@@ -610,6 +608,12 @@ void LockstepMission::step_control(int64_t t, const drivers::AutopilotTelemetry&
     glink_.set_command(out_.gimbal);
   }
   vehicle_state_ = control::make_vehicle_state(out_.status, telemetry, gstate, cc_.mount, t);
+  if (returning_gps_) {
+    // return.control: gps is the paper's experiment, not a mode of homeward's: the autopilot
+    // flies home on a GPS mission while control stays in LEARN, and the experimenter has
+    // perception localize all the way, as control would in RETURN.
+    vehicle_state_.perception_mode = ipc::PerceptionMode::kLocalize;
+  }
 }
 
 void LockstepMission::on_transitions(int64_t t) {

@@ -109,6 +109,7 @@ void fill_snapshot(Perception p, int64_t now, uint64_t sequence, double t,
   s.publish_t_ns = now;
   s.phase = p == Perception::kLearn ? ipc::Phase::kLearn : ipc::Phase::kReturn;
   s.localized = p != Perception::kLearn;
+  s.placed = p != Perception::kLearn ? 1 : 0;
   s.vo_ok = true;
   s.localization_inliers = p == Perception::kWeak ? 5 : 90;
   s.covariance[0] = s.covariance[7] = s.covariance[14] = 0.02;

@@ -25,13 +25,36 @@ void record_localization(TickSample& sample, const ipc::LocalizationSnapshot& sn
   sample.localized = snapshot.localized;
 }
 
+namespace {
+
+// The map's route over the path flown in LEARN (horizontal), < 0 when nothing was learned.
+double map_coverage(const perception::PoseGraph& map, const std::vector<Eigen::Vector3d>& path) {
+  double flown = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    flown += (path[i] - path[i - 1]).head<2>().norm();
+  }
+  if (flown <= 0.0 || map.vertex_count() == 0) {
+    return flown <= 0.0 ? -1.0 : 0.0;
+  }
+  uint64_t id = map.vertices().begin()->first;
+  double along = 0.0;
+  while (const auto next = map.next_privileged(id)) {
+    along += map.transform(*next, id).value_or(Transform()).translation_norm();
+    id = *next;
+  }
+  return along / flown;
+}
+
+}  // namespace
+
 void conclude_mission(const MissionJudge& judge, const std::string& map_dir,
                       double altitude_offset_m, FaultInjector& faults, MissionRecord& record) {
   record.result = judge.result();
   set_home_error(record, judge.hover_positions(), altitude_offset_m);
   perception::PoseGraph check;
   const auto loaded = perception::MapStore::load(map_dir, check, false);
-  faults.finish(record.result, loaded.problems.empty() && check.vertex_count() > 0);
+  faults.finish(record.result, loaded.problems.empty() && check.vertex_count() > 0,
+                map_coverage(check, record.learned_path));
   for (const auto& p : loaded.problems) {
     std::printf("mission: map check: %s\n", p.c_str());
   }

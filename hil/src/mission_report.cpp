@@ -210,6 +210,7 @@ std::string fault_json(const FaultRecord& f) {
     << ", \"detected_after_ms\": " << ms(f.detected_after_ms)
     << ", \"acted_after_ms\": " << ms(f.acted_after_ms) << ", \"action\": " << json_string(f.action)
     << ", \"map_intact\": " << (f.map_intact ? "true" : "false")
+    << ", \"map_coverage\": " << ms(f.map_coverage)
     << ", \"manual_after_ms\": " << ms(f.manual_after_ms) << ", \"mode_requests_after_takeover\": "
     << (f.mode_requests_after_takeover < 0 ? std::string("null")
                                            : std::to_string(f.mode_requests_after_takeover))

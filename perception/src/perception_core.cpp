@@ -42,7 +42,10 @@ void PerceptionConfig::validate(const ConfigNode& n) const {
 }
 
 PerceptionCore::PerceptionCore(const PerceptionConfig& config)
-    : config_(config), vo_(config.vo), learn_memory_(graph_, config.map_dir) {}
+    : config_(config),
+      vo_(config.vo),
+      learn_memory_(graph_, config.map_dir),
+      map_on_disk_(std::filesystem::exists(MapStore::segment_name(config.map_dir, 0))) {}
 
 PerceptionCore::~PerceptionCore() = default;
 
@@ -50,32 +53,29 @@ std::size_t PerceptionCore::unreadable_records() const {
   return tracker_ ? tracker_->memory_problems().size() : 0;
 }
 
-void PerceptionCore::on_command(ipc::CommandType c) {
-  if (c == ipc::CommandType::kLearn && phase_ == ipc::Phase::kIdle) {
-    begin_learn(false);
-  } else if (c == ipc::CommandType::kReturn &&
-             (phase_ != ipc::Phase::kIdle ||
-              std::filesystem::exists(MapStore::segment_name(config_.map_dir, 0)))) {
-    // From IDLE only with a map on disk (a restarted process): with none there is nothing to
-    // localize against, and control denies that return (on the pad, before any learn).
+void PerceptionCore::set_mode(ipc::PerceptionMode mode) {
+  if (mode == ipc::PerceptionMode::kMap) {
+    if (phase_ == ipc::Phase::kReturn) {
+      start_new_route();
+    } else if (phase_ == ipc::Phase::kIdle) {
+      begin_learn(false);
+    }
+  } else if (mode == ipc::PerceptionMode::kLocalize) {
     enter_return();
   }
 }
 
 void PerceptionCore::on_vehicle_state(const ipc::VehicleState& state) {
   history_.push(state);
-  if (state.control_state == ipc::ControlState::kLearn && phase_ == ipc::Phase::kIdle) {
-    // Learning already when this process first hears of the vehicle: it was restarted in the
+  if (!heard_control_ && state.perception_mode == ipc::PerceptionMode::kMap &&
+      phase_ == ipc::Phase::kIdle) {
+    // Mapping already when this process first hears of the vehicle: it was restarted in the
     // middle of the route, and the map on disk is this route's.
-    begin_learn(!saw_other_state_);
-  } else if (ipc::flying_on_vision(state.control_state, state.resume_state) &&
-             (phase_ != ipc::Phase::kLearn || state.autopilot_mode == ipc::FlightMode::kOffboard)) {
-    // A return that begins mid-route (GPS lost at speed) drifts on until homeward has the
-    // controls: the map goes on until then, so the return starts at a vertex where the vehicle
-    // really is rather than tens of metres behind it.
-    enter_return();
+    begin_learn(true);
+  } else {
+    set_mode(state.perception_mode);
   }
-  saw_other_state_ = saw_other_state_ || state.control_state != ipc::ControlState::kLearn;
+  heard_control_ = true;
 }
 
 std::string default_map_dir() {
@@ -92,7 +92,8 @@ std::string default_map_dir() {
 void PerceptionCore::begin_learn(bool resume) {
   phase_ = ipc::Phase::kLearn;
   const std::string& dir = config_.map_dir;
-  if (!std::filesystem::exists(MapStore::segment_name(dir, 0))) {
+  map_on_disk_ = std::filesystem::exists(MapStore::segment_name(dir, 0));
+  if (!map_on_disk_) {
     return;
   }
   if (!resume) {
@@ -111,6 +112,7 @@ void PerceptionCore::begin_learn(bool resume) {
                                aside + ": " + ec.message());
     }
     spdlog::info("perception: a new route; the map already in {} is kept as {}", dir, aside);
+    map_on_disk_ = false;
     return;
   }
   const auto report = MapStore::load(dir, graph_, false);
@@ -174,6 +176,28 @@ Edge PerceptionCore::resume_edge(uint64_t to, const StereoCamera& calibration) {
   spdlog::info("perception: vertex {} joined to vertex {}, {:.1f} m apart, {} ({} inliers)", to,
                from, e.T_to_from.translation_norm(), how, r.inliers);
   return e;
+}
+
+void PerceptionCore::start_new_route() {
+  tracker_.reset();  // its threads joined before the graph they read goes
+  refiner_.reset();
+  graph_ = PoseGraph{};
+  learn_memory_.forget();
+  vo_.restart();
+  previous_vertex_.reset();
+  resume_vertex_.reset();
+  distance_from_start_.clear();
+  last_checkpoint_t_ns_ = 0;
+  if (!unstored_vertices_.empty() || !unstored_edges_.empty()) {
+    spdlog::error(
+        "perception: {} vertices and {} edges of the returned route never reached {} (storage "
+        "failed); that map is incomplete on disk",
+        unstored_vertices_.size(), unstored_edges_.size(), config_.map_dir);
+  }
+  unstored_vertices_.clear();
+  unstored_edges_.clear();
+  spdlog::info("perception: a learn after the return: a new route, with a map of its own");
+  begin_learn(false);
 }
 
 void PerceptionCore::enter_return() {
@@ -377,6 +401,7 @@ void PerceptionCore::fill_return(ipc::LocalizationSnapshot& s) const {
     return;
   }
   const uint64_t trunk = chain.trunk();
+  s.placed = 1;
   s.localized = chain.localized();
   s.trunk_vertex_id = trunk;
   s.T_leaf_trunk = ipc::to_msg(chain.T_leaf_trunk());
@@ -454,6 +479,7 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
   s.image_t_ns = frame.t_ns;
   s.phase = phase_;
   s.map_vertex_count = static_cast<uint32_t>(graph_.vertex_count());
+  s.map_on_disk = map_on_disk_ ? 1 : 0;
   s.vo_ok = r.ok;
   s.vo_inliers = static_cast<uint32_t>(r.inliers);
   s.T_sensor_vehicle_leaf = ipc::to_msg(T_sv);

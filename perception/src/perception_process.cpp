@@ -19,8 +19,6 @@ int PerceptionProcess::run(const std::atomic<bool>& stop) {
                                            ipc::SubscriberOptions{.queue_capacity = 2});
   ipc::Subscriber<ipc::VehicleState> vehicle(ipc::topics::kVehicleState,
                                              ipc::SubscriberOptions{.queue_capacity = 8});
-  ipc::Subscriber<ipc::OperatorCommand> commands(ipc::topics::kOperatorCommand,
-                                                 ipc::SubscriberOptions{.queue_capacity = 16});
   ipc::Publisher<ipc::LocalizationSnapshot> snapshots(ipc::topics::kLocalizationSnapshot);
   ipc::DataWaiter<ipc::StereoFrame> waiter(frames);
   PerceptionCore core(config_);
@@ -33,8 +31,6 @@ int PerceptionProcess::run(const std::atomic<bool>& stop) {
   }
 
   while (!stop.load()) {
-    while (commands.take([&](const ipc::OperatorCommand& c) { core.on_command(c.type); })) {
-    }
     ipc::VehicleState state;
     if (vehicle.take_latest(state)) {
       core.on_vehicle_state(state);

@@ -272,6 +272,12 @@ VoResult VisualOdometry::estimate(const StereoLandmarks& ref, const StereoLandma
   return r;
 }
 
+Transform VisualOdometry::prior_at(int64_t t_ns) const {
+  const double dt_s = last_frame_t_ns_ >= 0 ? ns_to_seconds(t_ns - last_frame_t_ns_) : 0.0;
+  // A clock that went back (a replay restarted) moves nothing.
+  return Transform::exp(velocity_ * std::max(0.0, dt_s)) * last_T_frame_keyframe_;
+}
+
 VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
   VoTiming timing;
   MonoFeatures mono;
@@ -279,6 +285,7 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
   if (!keyframe_) {
     keyframe_ = std::make_unique<Keyframe>(
         Keyframe{next_id_++, frame.t_ns, std::move(current), {}, std::move(mono)});
+    last_frame_t_ns_ = frame.t_ns;
     VoResult r;
     r.ok = true;
     r.new_keyframe = true;
@@ -288,8 +295,9 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
     edge_cov_ = Matrix6d::Identity() * 1e-12;
     return r;
   }
-  // The prior: the last estimate against this keyframe, moved on by the last frame's motion.
-  const Transform prior = velocity_ * last_T_frame_keyframe_;
+  const Transform prior = prior_at(frame.t_ns);
+  const double dt_s = last_frame_t_ns_ >= 0 ? ns_to_seconds(frame.t_ns - last_frame_t_ns_) : 0.0;
+  last_frame_t_ns_ = frame.t_ns;
   if (static_cast<int>(current.size()) < config_.min_inliers) {
     // A blind frame (black, blown out, lens covered): dead-reckon on the prior, and keep the
     // keyframe, so that tracking resumes against it when the view comes back instead of
@@ -317,7 +325,9 @@ VoResult VisualOdometry::process(const ipc::StereoFrame& frame) {
     r.covariance.topLeftCorner<3, 3>() *= 0.25;      // (0.5 m)^2
     r.covariance.bottomRightCorner<3, 3>() *= 0.01;  // (0.1 rad)^2
   }
-  velocity_ = r.T_frame_keyframe * last_T_frame_keyframe_.inverse();
+  if (dt_s > 0.0) {
+    velocity_ = (r.T_frame_keyframe * last_T_frame_keyframe_.inverse()).log() / dt_s;
+  }
   const bool far = r.T_frame_keyframe.translation_norm() > config_.keyframe_translation_m ||
                    r.T_frame_keyframe.rotation_angle() > config_.keyframe_rotation_rad;
   if (!r.ok || r.inliers < config_.keyframe_min_inliers || far) {

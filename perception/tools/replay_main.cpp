@@ -552,7 +552,7 @@ int learn(const LearnOptions& o) {
   if (o.append) {
     core->resume_learn();
   } else {
-    core->on_command(ipc::CommandType::kLearn);
+    core->set_mode(ipc::PerceptionMode::kMap);
   }
   const LearnFrames f = learn_frames(*core, *source, kitti, o.threaded_hz);
   const auto refined_estimate = map_trajectory(core->graph(), f.frame_in_keyframe, f.estimate);
@@ -712,7 +712,7 @@ ReturnCpu fly_return(const std::string& dataset, const std::string& map_dir, uin
   perception::PerceptionCore core(config);
   ReturnCpu out;
   const int64_t t0 = monotonic_now_ns();
-  core.begin_return();  // loads the map: once, before the first frame
+  core.set_mode(ipc::PerceptionMode::kLocalize);  // loads the map: once, before the first frame
   out.load_s = static_cast<double>(monotonic_now_ns() - t0) / 1e9;
   auto frame = std::make_unique<ipc::StereoFrame>();
   ipc::LocalizationSnapshot snapshot;

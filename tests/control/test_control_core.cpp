@@ -37,6 +37,7 @@ ipc::LocalizationSnapshot snapshot_at(const Eigen::Vector3d& p_leaf_v, double di
   s.image_t_ns = t_ns;
   s.publish_t_ns = t_ns;
   s.phase = ipc::Phase::kReturn;
+  s.placed = 1;
   s.localized = true;
   s.vo_ok = true;
   s.localization_inliers = 80;
@@ -74,6 +75,8 @@ struct Harness {
     autopilot.armed = true;
     autopilot.position_enu_m[2] = 12.0;  // in the air
     gimbal.online = true;
+    gimbal.status_received = true;
+    gimbal.status_fresh = true;
   }
   /// A return commanded from IDLE, with perception's map there (control restarted in the air).
   void command_return() {
@@ -122,6 +125,74 @@ ipc::OperatorCommand command(ipc::CommandType t) {
   ipc::OperatorCommand c;
   c.type = t;
   return c;
+}
+
+// The operator's return while the autopilot's link is down mid-learn is not granted; the map
+// must go on growing, or the GPS loss later returns along a route cut short. Perception maps
+// until homeward has the controls, then localizes.
+TEST(ControlCore, ADeniedReturnLeavesPerceptionMappingUntilTheReturnIsFlown) {
+  Harness h{ControlConfig{}};
+  h.step(nullptr, {command(ipc::CommandType::kLearn)});
+  EXPECT_EQ(h.out.status.perception_mode, ipc::PerceptionMode::kMap);
+  h.autopilot.link_ok = false;
+  h.step(nullptr, {command(ipc::CommandType::kReturn)});
+  EXPECT_EQ(h.core.state(), State::kLearn);
+  EXPECT_EQ(h.out.status.perception_mode, ipc::PerceptionMode::kMap) << "a denied return";
+  h.autopilot.link_ok = true;
+  h.autopilot.gps_ok = false;
+  for (int i = 0; i < 30 && h.core.state() == State::kLearn; ++i) {
+    h.step(nullptr);
+  }
+  ASSERT_EQ(h.core.state(), State::kReturn);
+  EXPECT_EQ(h.out.status.perception_mode, ipc::PerceptionMode::kMap)
+      << "the autopilot still flies the mission: the map goes on to where the vehicle is";
+  h.autopilot.mode = FlightMode::kOffboard;
+  h.step(nullptr);
+  EXPECT_EQ(h.out.status.perception_mode, ipc::PerceptionMode::kLocalize);
+}
+
+// The hand-over from learn to return, before perception has placed itself on the route: its
+// snapshots have no trunk yet, and following them would yaw the vehicle at the limit (the
+// camera pitched down makes the identity pose a heading error of -pi/2), turning away the view
+// being placed. Nor does the gimbal swing to the horizon, where the map never looked.
+TEST(ControlCore, NoPathAndNoGimbalSwingBeforeTheFirstPlacement) {
+  Harness h{ControlConfig{}};
+  h.gimbal.pitch_rad = 1.05;  // looking at the ground, as during the learn
+  h.step(nullptr, {command(ipc::CommandType::kLearn)});
+  h.autopilot.gps_ok = false;
+  for (int i = 0; i < 30 && h.core.state() == State::kLearn; ++i) {
+    h.step(nullptr);
+  }
+  ASSERT_EQ(h.core.state(), State::kReturn);
+  drivers::ModeResult ok{h.out.mode.id, drivers::FlightMode::kOffboard, true, 0};
+  h.autopilot.mode = FlightMode::kOffboard;
+  ipc::LocalizationSnapshot searching;  // the return's, not yet placed: identities
+  searching.phase = ipc::Phase::kReturn;
+  searching.vo_ok = true;
+  searching.map_vertex_count = 40;
+  GimbalJoints down;
+  down.pitch = 1.05;
+  searching.T_sensor_vehicle_leaf = ipc::to_msg(T_sensor_vehicle(CameraMount{}, down, 0.0, 0.0));
+  for (int i = 0; i < 10; ++i) {
+    searching.image_t_ns = h.now;
+    h.step(&searching, {}, i == 0 ? &ok : nullptr);
+    ASSERT_EQ(h.core.state(), State::kReturn);
+    ASSERT_TRUE(h.out.send_setpoint);
+    EXPECT_DOUBLE_EQ(h.out.setpoint.yaw_rate_rad_s, 0.0);
+    EXPECT_DOUBLE_EQ(h.out.setpoint.roll_rad, 0.0);
+    EXPECT_DOUBLE_EQ(h.out.setpoint.pitch_rad, 0.0);
+    EXPECT_FALSE(h.out.send_gimbal) << "no path: the gimbal keeps its own stabilisation";
+  }
+  h.step(nullptr, {command(ipc::CommandType::kHold)});
+  ASSERT_EQ(h.core.state(), State::kHold);
+  ASSERT_TRUE(h.out.send_gimbal);
+  EXPECT_NEAR(h.out.gimbal.pitch_rad, 1.05, 1e-9) << "HOLD keeps the camera where it is";
+  // The first placed snapshot: a path, and the gimbal moves from where it was, rate-limited.
+  h.step(nullptr, {command(ipc::CommandType::kResume)});
+  auto placed = snapshot_at(Eigen::Vector3d(0.0, -1.0, 0.0), 20.0, h.now, 100);
+  h.step(&placed);
+  ASSERT_TRUE(h.out.send_gimbal);
+  EXPECT_NEAR(h.out.gimbal.pitch_rad, 1.05 - 1.5 * 0.02, 1e-6) << "max_rate_rad_s from 1.05";
 }
 
 TEST(ControlCore, LearnGpsLossReturnHoldRecoverAndHomeHover) {
@@ -622,6 +693,7 @@ TEST(ControlCore, TheFirstPlacementOnTheRouteIsNotAJump) {
   fresh.command_return();
   auto searching = snapshot_at(Eigen::Vector3d(0.0, 0.0, 0.0), 0.0, fresh.now, 0);
   searching.localized = false;
+  searching.placed = 0;
   searching.window_count = 0;
   fresh.step(&searching);
   auto placed = snapshot_at(Eigen::Vector3d(1.0, 0.3, 0.0), 50.0, fresh.now, 130);
@@ -648,7 +720,9 @@ TEST(GimbalController, CommandsTheOrientationTheTrunkHad) {
   const Transform T_sv_trunk = T_sensor_vehicle(mount, trunk, 0.0, 0.0);
   // Same vehicle pose: T_leaf_trunk = T_sv_leaf T_sv_trunk^-1.
   const Transform T_leaf_trunk = T_sv_leaf * T_sv_trunk.inverse();
+  g.reset(live);
   const auto out = g.step(T_leaf_trunk, T_sv_leaf, 0.0, 0.0, 0.02);
+  EXPECT_TRUE(out.valid);
   EXPECT_NEAR(out.joints.yaw, 0.0, 1e-9);
   EXPECT_NEAR(out.joints.pitch, 0.3, 1e-9);
   EXPECT_NEAR(out.orientation_error_rad, 0.2, 1e-9);
@@ -674,6 +748,26 @@ TEST(GimbalController, RespectsRateAndJointLimits) {
     out = g.step(T_leaf_trunk, T_sv, 0.0, 0.0, 0.02);
   }
   EXPECT_NEAR(out.joints.pitch, 0.5, 1e-9);
+}
+
+// Before the controller knows where the gimbal is it commands nothing (the gimbal keeps its own
+// stabilisation); from the measured joints on, the rate limit holds from the very first step.
+TEST(GimbalController, NothingBeforeTheMeasuredJointsAndNoSnapFromThem) {
+  GimbalControllerConfig c;
+  c.max_rate_rad_s = 1.0;
+  GimbalController g(c);
+  const CameraMount mount;
+  const Transform T_sv = T_sensor_vehicle(mount, GimbalJoints{}, 0.0, 0.0);
+  GimbalJoints down;
+  down.pitch = 1.0;
+  const Transform T_leaf_trunk = T_sv * T_sensor_vehicle(mount, down, 0.0, 0.0).inverse();
+  EXPECT_FALSE(g.step(T_leaf_trunk, T_sv, 0.0, 0.0, 0.02).valid);
+  GimbalJoints measured;
+  measured.pitch = 0.4;
+  g.reset(measured);
+  const auto out = g.step(T_leaf_trunk, T_sv, 0.0, 0.0, 0.02);
+  ASSERT_TRUE(out.valid);
+  EXPECT_NEAR(out.joints.pitch, 0.42, 1e-9) << "0.02 rad per 20 ms step from the measured 0.4";
 }
 
 TEST(ControlConfig, TheShippedDefaultsLoadAndAMisspeltKeyIsRejected) {

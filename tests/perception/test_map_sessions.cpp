@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <memory>
 #include <set>
+#include <vector>
 
 #include "../drivers/shared_data.hpp"
 #include "homeward/camera/frame_from_source.hpp"
@@ -37,7 +38,8 @@ class MapSessions : public ::testing::Test {
 
   // Frames [first, last) through a core, with the vehicle's GPS-aided navigation from the
   // ground truth (the camera is the vehicle here: T_sensor_vehicle is the identity).
-  void fly(PerceptionCore& core, std::size_t first, std::size_t last) {
+  void fly(PerceptionCore& core, std::size_t first, std::size_t last,
+           ipc::PerceptionMode mode = ipc::PerceptionMode::kMap) {
     drivers::SourceOptions options;
     options.frames.first = first;
     options.frames.last = last;
@@ -46,12 +48,29 @@ class MapSessions : public ::testing::Test {
     ipc::LocalizationSnapshot s;
     for (std::size_t i = first; camera::read_frame(source, *frame); ++i) {
       ipc::VehicleState state;
-      state.control_state = ipc::ControlState::kLearn;
+      state.control_state = mode == ipc::PerceptionMode::kMap ? ipc::ControlState::kLearn
+                                                              : ipc::ControlState::kReturn;
+      state.perception_mode = mode;
       state.position_valid = true;
       state.T_local_vehicle = ipc::to_msg(truth_[i]);
       core.on_vehicle_state(state);
       core.process(*frame, s);
     }
+  }
+
+  // The vertex counts of the maps beside each other: the earlier one moved aside, then map_dir.
+  std::vector<std::size_t> stored_maps() const {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_ + "-parent")) {
+      names.insert(e.path().filename().string());
+    }
+    std::vector<std::size_t> counts;
+    for (auto it = names.rbegin(); it != names.rend(); ++it) {
+      PoseGraph g;
+      MapStore::load(dir_ + "-parent/" + *it, g, false);
+      counts.push_back(g.vertex_count());
+    }
+    return counts;
   }
 
   PerceptionConfig config() const {
@@ -75,7 +94,7 @@ TEST_F(MapSessions, ARestartMidLearnGoesOnWithTheMapOnDiskJoinedToItsLastVertex)
     first_session = core.graph().vertex_count();
   }  // killed: nothing is flushed at exit that was not already durable
   PerceptionCore restarted(config());
-  fly(restarted, 23, 40);  // the first state it hears is LEARN: a restart mid-route
+  fly(restarted, 23, 40);  // the first state it hears says map: a restart mid-route
   PoseGraph graph;
   const auto report = MapStore::load(config().map_dir, graph, false);
   EXPECT_TRUE(report.problems.empty());
@@ -95,36 +114,56 @@ TEST_F(MapSessions, ARestartMidLearnGoesOnWithTheMapOnDiskJoinedToItsLastVertex)
   EXPECT_NEAR((T_first_last.inverse().r()).norm(), truth, 0.02 * truth);
 }
 
-// The operator's return on the pad, before any learn: nothing on disk to localize against, so
-// perception stays idle (control denies that return), and the learn that follows maps.
-TEST_F(MapSessions, AReturnWithNoMapOnDiskLeavesPerceptionIdleForTheLearn) {
+// A restarted process has no map in memory until control decides to return; its snapshots say
+// whether one is stored, so that control can grant a return from IDLE with a map on disk and
+// deny one on the pad before any learn.
+TEST_F(MapSessions, SnapshotsSayWhetherAMapIsStoredBeforeAnyIsLoaded) {
+  auto frame = std::make_unique<ipc::StereoFrame>();
+  ipc::LocalizationSnapshot s;
+  {
+    PerceptionCore core(config());
+    drivers::KittiSource source(test::kitti_seq1_dir(), drivers::SourceOptions{});
+    ASSERT_TRUE(camera::read_frame(source, *frame));
+    core.process(*frame, s);
+    EXPECT_EQ(s.map_vertex_count, 0u);
+    EXPECT_EQ(s.map_on_disk, 0) << "no map was ever learned here";
+    fly(core, 0, 6);
+  }
+  PerceptionCore restarted(config());
+  restarted.on_vehicle_state(ipc::VehicleState{});  // control just started: idle
+  restarted.process(*frame, s);
+  EXPECT_EQ(restarted.phase(), ipc::Phase::kIdle);
+  EXPECT_EQ(s.map_vertex_count, 0u);
+  EXPECT_EQ(s.map_on_disk, 1) << "the learned map is on disk";
+}
+
+// Return and then learn again: the second route is a map of its own, the first kept aside
+// whole (a return that control granted ends that route's map; a new learn does not append to
+// it, nor lose it).
+TEST_F(MapSessions, ALearnAfterAReturnBuildsItsOwnMap) {
   PerceptionCore core(config());
-  core.on_command(ipc::CommandType::kReturn);
-  EXPECT_EQ(core.phase(), ipc::Phase::kIdle);
-  core.on_command(ipc::CommandType::kLearn);
+  core.on_vehicle_state(ipc::VehicleState{});
+  fly(core, 0, 8);
+  const std::size_t first_route = core.graph().vertex_count();
+  fly(core, 8, 12, ipc::PerceptionMode::kLocalize);
+  EXPECT_EQ(core.phase(), ipc::Phase::kReturn);
+  fly(core, 14, 20);
   EXPECT_EQ(core.phase(), ipc::Phase::kLearn);
+  EXPECT_EQ(core.graph().vertex_count(), 6u) << "the new route's map starts empty";
+  EXPECT_EQ(stored_maps(), (std::vector<std::size_t>{first_route, 6u}));
 }
 
 TEST_F(MapSessions, ANewRouteKeepsTheEarlierMapAside) {
   {
     PerceptionCore core(config());
-    core.on_command(ipc::CommandType::kLearn);
+    core.set_mode(ipc::PerceptionMode::kMap);
     fly(core, 0, 6);
   }
   PerceptionCore next(config());
   ipc::VehicleState idle;
   next.on_vehicle_state(idle);
   fly(next, 10, 16);
-  std::set<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir_ + "-parent")) {
-    names.insert(e.path().filename().string());
-  }
-  ASSERT_EQ(names.size(), 2u);
-  PoseGraph earlier, now;
-  MapStore::load(dir_ + "-parent/" + *std::next(names.begin()), earlier, false);
-  MapStore::load(config().map_dir, now, false);
-  EXPECT_EQ(earlier.vertex_count(), 6u);
-  EXPECT_EQ(now.vertex_count(), 6u);
+  EXPECT_EQ(stored_maps(), (std::vector<std::size_t>{6u, 6u}));
 }
 
 }  // namespace

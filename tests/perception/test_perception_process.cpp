@@ -1,7 +1,7 @@
 // homeward-perception as a process, with homeward-camera feeding it real KITTI frames through
-// RouDi: it builds a map while told to learn, and after a restart (a new process, the map only
-// on disk) it finds its place on the route again and publishes localized snapshots while the
-// frames come back in reverse.
+// RouDi: it builds a map while control's VehicleState says map, and after a restart (a new
+// process, the map only on disk) it finds its place on the route again when told to localize,
+// and publishes localized snapshots while the frames come back in reverse.
 
 #include <gtest/gtest.h>
 
@@ -62,15 +62,20 @@ void learn_restart_return(const std::string& dataset_dir) {
   const std::string kitti = "kitti:" + dataset_dir;
   ipc::Subscriber<ipc::LocalizationSnapshot> sub(ipc::topics::kLocalizationSnapshot,
                                                  ipc::SubscriberOptions{.queue_capacity = 64});
-  ipc::Publisher<ipc::OperatorCommand> operator_pub(ipc::topics::kOperatorCommand);
+  // Control's side: what perception is to do, in VehicleState (as homeward-control publishes).
+  ipc::Publisher<ipc::VehicleState> control_pub(ipc::topics::kVehicleState);
+  ipc::VehicleState state;
 
   // Learn on frames 0-29.
   pid_t perception = test::spawn_process({HOMEWARD_PERCEPTION_BIN, "--map", map});
   ASSERT_GT(perception, 0);
-  ASSERT_TRUE(operator_pub.wait_for_subscribers(20 * kNsPerSecond));
-  ipc::OperatorCommand learn;
-  learn.type = ipc::CommandType::kLearn;
-  operator_pub.publish_copy(learn);
+  ASSERT_TRUE(control_pub.wait_for_subscribers(20 * kNsPerSecond));
+  state.control_state = ipc::ControlState::kIdle;
+  control_pub.publish_copy(state);  // control was up before the learn: a new route
+  usleep(100000);
+  state.control_state = ipc::ControlState::kLearn;
+  state.perception_mode = ipc::PerceptionMode::kMap;
+  control_pub.publish_copy(state);
   ASSERT_TRUE(sub.wait_for_subscription(20 * kNsPerSecond));
   usleep(300000);
   pid_t camera = test::spawn_process(
@@ -88,11 +93,11 @@ void learn_restart_return(const std::string& dataset_dir) {
 
   // A new process: the map only on disk; the frames come back the other way.
   perception = test::spawn_process({HOMEWARD_PERCEPTION_BIN, "--map", map});
-  ASSERT_TRUE(wait_until([&] { return operator_pub.has_subscribers(); }, 20 * kNsPerSecond));
+  ASSERT_TRUE(wait_until([&] { return control_pub.has_subscribers(); }, 20 * kNsPerSecond));
   usleep(300000);
-  ipc::OperatorCommand ret;
-  ret.type = ipc::CommandType::kReturn;
-  operator_pub.publish_copy(ret);
+  state.control_state = ipc::ControlState::kReturn;
+  state.perception_mode = ipc::PerceptionMode::kLocalize;
+  control_pub.publish_copy(state);
   usleep(300000);
   camera = test::spawn_process({HOMEWARD_CAMERA_BIN, "--source", kitti, "--frames", "1:29:2",
                                 "--reverse", "--speed", "0.5"});
@@ -129,10 +134,10 @@ TEST_F(PerceptionProcess, RenderedLearnsAMapThenAfterARestartLocalizesTheWayBack
 // exits 1; it used to reach iceoryx's error handler and abort (exit 134). The first one goes on.
 TEST_F(PerceptionProcess, ASecondInstanceSaysAnotherRunsInsteadOfAborting) {
   const std::string map = ::testing::TempDir() + "homeward_second_" + std::to_string(getpid());
-  ipc::Publisher<ipc::OperatorCommand> operator_pub(ipc::topics::kOperatorCommand);
+  ipc::Publisher<ipc::VehicleState> control_pub(ipc::topics::kVehicleState);
   const pid_t first = test::spawn_process({HOMEWARD_PERCEPTION_BIN, "--map", map + "-1"});
   ASSERT_GT(first, 0);
-  ASSERT_TRUE(operator_pub.wait_for_subscribers(20 * kNsPerSecond)) << "the first one is up";
+  ASSERT_TRUE(control_pub.wait_for_subscribers(20 * kNsPerSecond)) << "the first one is up";
   const pid_t second = test::spawn_process({HOMEWARD_PERCEPTION_BIN, "--map", map + "-2"});
   EXPECT_EQ(test::wait_process(second, 20 * kNsPerSecond), 1);
   EXPECT_EQ(waitpid(first, nullptr, WNOHANG), 0) << "the first one still runs";

@@ -70,5 +70,35 @@ TEST(RenderedVo, ATurningFlightDriftsUnderTwoPercent) {
   EXPECT_LT(run.drift.end_drift_percent, 2.0);
 }
 
+// A camera that drops out for a second (a USB reset, a stalled driver): the motion prior of the
+// first frame after it is a second's motion on, not one frame's, so the guided search looks
+// where the features are. At 5 m/s a one-frame prior would be 4.5 m short.
+TEST(RenderedVo, TheMotionPriorAfterASecondsDropIsASecondsMotion) {
+  test::RenderedSequence sequence(31, 0.5, 0.0);  // 5 m/s at the renderer's 10 Hz
+  VisualOdometry vo{VoConfig{}};
+  auto frame = std::make_unique<ipc::StereoFrame>();
+  int keyframe_index = 0;
+  for (int k = 0; k < 20; ++k) {
+    sequence.render(k, *frame);
+    const VoResult r = vo.process(*frame);
+    ASSERT_TRUE(r.ok) << "frame " << k;
+    keyframe_index = r.new_keyframe ? k : keyframe_index;
+  }
+  for (int k = 20; k < 30; ++k) {
+    sequence.render(k, *frame);  // rendered (the exposure model runs on) but never delivered
+  }
+  sequence.render(30, *frame);
+  const Transform T_frame_keyframe_truth =
+      sequence.T_world_sensor(30).inverse() * sequence.T_world_sensor(keyframe_index);
+  const Transform prior = vo.prior_at(frame->t_ns);
+  const double prior_error_m = (prior.r() - T_frame_keyframe_truth.r()).norm();
+  std::printf("prior after a 1 s drop: %.2f m from the truth (%.1f m travelled)\n", prior_error_m,
+              (sequence.T_world_sensor(30).r() - sequence.T_world_sensor(19).r()).norm());
+  EXPECT_LT(prior_error_m, 0.5);
+  const VoResult r = vo.process(*frame);
+  EXPECT_TRUE(r.ok);
+  EXPECT_LT((r.T_frame_keyframe.r() - T_frame_keyframe_truth.r()).norm(), 0.3);
+}
+
 }  // namespace
 }  // namespace homeward::perception

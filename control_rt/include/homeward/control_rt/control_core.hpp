@@ -84,6 +84,11 @@ class ControlCore {
   ipc::CommandVerdict deny_return(int64_t now_ns) const;
   void guard_finite(int64_t now_ns, ControlOutputs& out);
   void on_state_entered(const Transition& t, ControlOutputs& out);
+  /// The gimbal controller starts from the gimbal's measured joints, once a current Status has
+  /// them (forgotten on entering each vision state).
+  void take_measured_gimbal();
+  /// The last accepted snapshot is the return's, placed on the route: a path to follow.
+  bool on_route() const;
   /// An accepted snapshot within snapshot_hold_s: an estimate HOLD can hold on.
   bool snapshot_fresh(int64_t now_ns) const;
   void set_hold_target(int64_t now_ns);
@@ -111,7 +116,9 @@ class ControlCore {
   bool takeover_this_cycle_ = false;  // no hand-back in the cycle the pilot took over
   int64_t gps_lost_ns_ = -1;          // when the autopilot last reported GPS lost; -1: it has GPS
   int64_t vision_since_ns_ = 0;       // when the vehicle last began to fly on vision
-  const drivers::AutopilotTelemetry* autopilot_ = nullptr;  // this cycle's, or null
+  ipc::PerceptionMode perception_mode_ = ipc::PerceptionMode::kIdle;  // what perception is to do
+  const drivers::AutopilotTelemetry* autopilot_ = nullptr;            // this cycle's, or null
+  const drivers::GimbalState* gimbal_ = nullptr;                      // this cycle's, or null
   // HOLD's target: the point where the vehicle was when HOLD began, in the sensor frame of
   // the trunk it was then (re-expressed whenever the trunk moves on, accept_snapshot()).
   bool hold_target_valid_ = false;

@@ -8,7 +8,9 @@
 //   C_vehicle_sensor_desired = C_vehicle_sensor(leaf) C_leaf_trunk,
 // which is the rotation part of the paper's T~ = T_sv(leaf) T_leaf_trunk T_sv(trunk)^-1 carried
 // to the leaf. It becomes joint angles for the body's current tilt, is clamped to the joint
-// limits and moves at most max_rate per second from the last command. Pure logic.
+// limits and moves at most max_rate per second from the last command, from the first step on:
+// the controller starts from the gimbal's measured joints (reset()), and until it has them it
+// commands nothing (the gimbal keeps its own stabilisation). Pure logic.
 
 #include "homeward/common/camera_mount.hpp"
 #include "homeward/common/config.hpp"
@@ -28,6 +30,7 @@ struct GimbalControllerConfig {
 };
 
 struct GimbalOutput {
+  bool valid = false;  // a command to send: the controller has been reset() to measured joints
   GimbalJoints joints;
   double orientation_error_rad = 0.0;  // angle of the camera's error before this command
   bool limited = false;                // the desired orientation was beyond a limit or rate
@@ -37,14 +40,18 @@ class GimbalController {
  public:
   explicit GimbalController(const GimbalControllerConfig& config) : config_(config) {}
 
-  /// One control step of dt_s seconds.
+  /// One control step of dt_s seconds; no command (valid false) before reset().
   GimbalOutput step(const Transform& T_leaf_trunk, const Transform& T_sensor_vehicle_leaf,
                     double body_roll, double body_pitch, double dt_s);
-  /// Starts rate limiting from the gimbal's measured joints (on entering the return).
+  /// Starts rate limiting from the gimbal's measured joints (entering RETURN, HOLD, HOME_HOVER).
   void reset(const GimbalJoints& measured) {
     last_ = measured;
     initialised_ = true;
   }
+  /// The joints are not known (no current Status from the gimbal): command nothing until reset.
+  void forget() { initialised_ = false; }
+  bool initialised() const { return initialised_; }
+  /// The last command, or the measured joints it was reset to; only when initialised().
   const GimbalJoints& last_command() const { return last_; }
 
  private:

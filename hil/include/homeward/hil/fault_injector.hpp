@@ -52,6 +52,9 @@
 //   foreign_heartbeat    component 154 on the vehicle's system id sends generic HEARTBEATs
 //                        (custom_mode 0, which decodes as STABILIZE): ignored, home
 //   return_without_map   the operator's return on the pad (after: bench): denied
+//   return_denied_in_learn  the autopilot's link is cut for duration_s mid-learn and the
+//                        operator's return, 2 s into the cut (past autopilot_timeout_s), is
+//                        denied; the map goes on, and the GPS loss later comes home
 //   roudi_kill           SIGKILL to RouDi (real time only): control is not restarted, nothing
 //                        crashes, and control stays within its snapshot bounds
 
@@ -108,7 +111,9 @@ class FaultInjector {
   bool camera_drop(int64_t now_ns) const { return active("camera_drop", now_ns); }
   bool camera_freeze(int64_t now_ns) const { return active("camera_freeze", now_ns); }
   bool camera_black(int64_t now_ns) const { return active("camera_black", now_ns); }
-  bool serial_cut(int64_t now_ns) const { return active("serial_cut", now_ns); }
+  bool serial_cut(int64_t now_ns) const {
+    return active("serial_cut", now_ns) || active("return_denied_in_learn", now_ns);
+  }
   /// Noise bytes (serial_garbage) or a lost chunk (serial_loss) on bytes about to be delivered.
   void disturb_serial(int64_t now_ns, std::vector<uint8_t>& bytes);
   bool can_silent(int64_t now_ns) const { return active("can_silent", now_ns); }
@@ -141,7 +146,8 @@ class FaultInjector {
   void on_vehicle(int64_t now_ns, const Eigen::Vector3d& p_enu, const Eigen::Vector3d& v_enu,
                   uint64_t mode_commands);
   /// Settles each fault's observed outcome and pass against the run's result.
-  void finish(const std::string& result, bool map_intact);
+  /// map_coverage: the stored map's route over the path flown in LEARN (< 0: unknown).
+  void finish(const std::string& result, bool map_intact, double map_coverage);
 
   std::vector<FaultRecord> records() const { return records_; }
 
@@ -155,7 +161,7 @@ class FaultInjector {
     bool held = false, manual = false, failsafe = false, recovered = false;
     bool fired = false;  // a one-shot fault (pilot_takeover...) has been injected
     bool resumed = false;
-    bool accepted = false;  // return_without_map: the return was flown
+    bool accepted = false;  // return_without_map, return_denied_in_learn: the return was flown
     int64_t mode_commands_at_start = -1;
     bool hold_started = false, hold_done = false, failsafe_anchored = false;
     Eigen::Vector3d p_hold{0.0, 0.0, 0.0}, p_failsafe{0.0, 0.0, 0.0};

@@ -55,6 +55,9 @@ struct FaultRecord {
   double acted_after_ms = -1.0;     // < 0: no action
   std::string action = "none";      // the state (or autopilot failsafe) it led to
   bool map_intact = true;
+  // The stored map's route (its privileged chain) over the path flown in LEARN; < 0: unknown.
+  // A map cut short (perception stopped mapping on a return that control denied) is below 1.
+  double map_coverage = -1.0;
   std::string result;  // the run's
   bool pass = false;
   // After a pilot takeover or the autopilot's own failsafe: how soon control went MANUAL, and

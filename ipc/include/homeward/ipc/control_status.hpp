@@ -3,6 +3,8 @@
 
 #include <cstdint>
 
+#include "homeward/ipc/perception_mode.hpp"
+
 namespace homeward::ipc {
 
 enum class ControlState : uint8_t { kIdle = 0, kLearn, kReturn, kHold, kHomeHover, kManual };
@@ -37,8 +39,8 @@ constexpr bool flying_on_vision(ControlState state, ControlState resume) {
 }
 
 struct ControlStatus {
-  // 2: capture_to_command_ms; 3: verdicts; 4: telemetry_missing
-  static constexpr uint16_t kVersion = 6;
+  // 2: capture_to_command_ms; 3: verdicts; 4: telemetry_missing; 7: perception_mode
+  static constexpr uint16_t kVersion = 7;
   static constexpr uint32_t kVerdicts = 4;
 
   /// Control's verdict on one operator command (ipc::CommandVerdict), by the command's source
@@ -53,10 +55,10 @@ struct ControlStatus {
   uint16_t version = kVersion;
   ControlState state = ControlState::kIdle;
   ControlState previous_state = ControlState::kIdle;
-  uint16_t last_transition_cause = 0;                 // control's TransitionCause
-  ControlState resume_state = ControlState::kReturn;  // the state a HOLD goes back to
-  uint8_t reserved = 0;
-  uint32_t safety_flags = 0;  // control's SafetyFlag bits
+  uint16_t last_transition_cause = 0;                      // control's TransitionCause
+  ControlState resume_state = ControlState::kReturn;       // the state a HOLD goes back to
+  PerceptionMode perception_mode = PerceptionMode::kIdle;  // what perception is to do
+  uint32_t safety_flags = 0;                               // control's SafetyFlag bits
   int64_t t_ns = 0;
   int64_t last_transition_t_ns = 0;
   double cross_track_m = 0.0;

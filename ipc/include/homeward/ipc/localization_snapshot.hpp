@@ -18,7 +18,7 @@ struct WindowVertex {
 };
 
 struct LocalizationSnapshot {
-  static constexpr uint16_t kVersion = 2;  // v2: map_vertex_count
+  static constexpr uint16_t kVersion = 3;  // v2: map_vertex_count; v3: map_on_disk, placed
   static constexpr uint32_t kMaxWindow = 16;
 
   uint16_t version = kVersion;
@@ -28,7 +28,12 @@ struct LocalizationSnapshot {
   // The keyframe localization this frame triggered: 0 none, 1 succeeded, 2 failed. (It was
   // the first reserved byte, always 0, so readers built before it see "none".)
   uint8_t localization_attempt = 0;
-  uint8_t reserved[2] = {};
+  // 1: map_dir holds a stored map (perception idle in a restarted process has none in memory
+  // yet, and loads it when control decides to return).
+  uint8_t map_on_disk = 0;
+  // 1: the return's chain is placed on the route (its first localization succeeded): trunk,
+  // T_leaf_trunk and the window mean something. Before it, control flies no path (level, no yaw).
+  uint8_t placed = 0;
   uint32_t window_count = 0;
   uint64_t sequence = 0;
   int64_t image_t_ns = 0;    // capture time of the frame this snapshot describes

@@ -123,6 +123,11 @@ class MemoryManager {
   /// resident are considered for eviction (a vertex added with its landmarks is taken over
   /// the first time it is wanted).
   std::size_t keep_only(const std::set<uint64_t>& wanted);
+  /// The graph was emptied (a new map): nothing of it is resident any more.
+  void forget() {
+    resident_.clear();
+    problems_.clear();
+  }
   const std::vector<std::string>& problems() const { return problems_; }
 
  private:

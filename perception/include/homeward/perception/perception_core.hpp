@@ -1,9 +1,9 @@
 #pragma once
 // homeward-perception's per-frame logic, without I/O: a stereo frame and the newest vehicle
-// state in, a LocalizationSnapshot out. The map is built while control says LEARN and the live
-// view is localized against it while control says RETURN, HOLD or HOME_HOVER. The process shell
-// (perception_process.cpp) feeds it from iceoryx; the bench's lockstep mode calls it directly on
-// simulated time, so both fly the same code.
+// state in, a LocalizationSnapshot out. The map is built or the live view localized against it
+// as control decided (VehicleState.perception_mode), never on what the operator merely asked.
+// The process shell (perception_process.cpp) feeds it from iceoryx; the bench's lockstep mode
+// calls it directly on simulated time, so both fly the same code.
 
 #include <functional>
 #include <map>
@@ -15,7 +15,6 @@
 #include "homeward/common/config.hpp"
 #include "homeward/common/stereo_camera.hpp"
 #include "homeward/ipc/localization_snapshot.hpp"
-#include "homeward/ipc/operator_command.hpp"
 #include "homeward/ipc/stereo_frame.hpp"
 #include "homeward/ipc/vehicle_state.hpp"
 #include "homeward/perception/map_store.hpp"
@@ -72,10 +71,11 @@ class PerceptionCore {
   explicit PerceptionCore(const PerceptionConfig& config);
   ~PerceptionCore();
 
-  void on_command(ipc::CommandType command);
-  /// Loads the map and localizes from the next frame on (what a vision state in VehicleState
-  /// does; homeward-replay calls it before its first frame).
-  void begin_return() { enter_return(); }
+  /// What control decided perception is to do (VehicleState.perception_mode; the tools call it
+  /// directly): map starts a new route (the map already in map_dir is moved aside), or goes on
+  /// with the one in progress; map after a return starts a route of its own; localize loads
+  /// the map (from disk when none is in memory) and localizes from the next frame on.
+  void set_mode(ipc::PerceptionMode mode);
   /// Goes on learning the route already in map_dir (a new session joined to its last vertex),
   /// as after a restart mid-learn; for tools that append to a map on purpose.
   void resume_learn() {
@@ -83,6 +83,7 @@ class PerceptionCore {
       begin_learn(true);
     }
   }
+  /// The vehicle's state, and the mode control wants: perception follows it and nothing else.
   void on_vehicle_state(const ipc::VehicleState& state);
 
   /// One frame. Fills every field of the snapshot but publish_t_ns.
@@ -107,6 +108,9 @@ class PerceptionCore {
 
  private:
   void enter_return();
+  // A learn after a return: this map is put away (it stays on disk, moved aside by the new
+  // route's begin_learn) and the new route's map begins empty.
+  void start_new_route();
   // A learn phase begins: a new route (the map already in map_dir is moved aside, never
   // deleted), or, when perception (re)started in the middle of one, the map on disk goes on.
   void begin_learn(bool resume);
@@ -140,7 +144,8 @@ class PerceptionCore {
   ipc::Phase phase_ = ipc::Phase::kIdle;
   std::optional<uint64_t> previous_vertex_;
   std::optional<uint64_t> resume_vertex_;  // the stored map's last vertex after a restart
-  bool saw_other_state_ = false;           // a control state other than LEARN was seen
+  bool heard_control_ = false;             // a VehicleState has arrived
+  bool map_on_disk_ = false;               // map_dir holds a map (checked on each phase change)
   uint64_t sequence_ = 0;
   uint64_t storage_failures_ = 0;
   std::vector<uint64_t> unstored_vertices_;  // written when the disk takes writes again

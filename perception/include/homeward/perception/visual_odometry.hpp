@@ -106,6 +106,18 @@ class VisualOdometry {
   /// The id the next keyframe gets: a map that continues after a restart goes on from the
   /// stored map's last id + 1, so that ids never repeat within a map.
   void set_next_keyframe_id(uint64_t id) { next_id_ = id; }
+  /// A new map begins: the next frame becomes a keyframe with no edge to the last one, and the
+  /// motion prior starts from rest. Keyframe ids go on (they never repeat in a process).
+  void restart() {
+    keyframe_.reset();
+    last_T_frame_keyframe_ = Transform();
+    velocity_ = Vector6d::Zero();
+    last_frame_t_ns_ = -1;
+  }
+  /// The motion prior for a frame taken at t_ns: the last estimate against the keyframe, moved
+  /// on at the last measured velocity for the time since the last frame (not one frame's worth:
+  /// after a camera drop or skipped duplicates the features are that much further on).
+  Transform prior_at(int64_t t_ns) const;
   /// When process() made a new keyframe: the edge from the previous keyframe, as
   /// T_new_previous, and its covariance.
   const Transform& last_keyframe_edge() const { return edge_T_new_prev_; }
@@ -134,7 +146,10 @@ class VisualOdometry {
   std::unique_ptr<Keyframe> keyframe_;
   uint64_t next_id_ = 0;
   Transform last_T_frame_keyframe_;
-  Transform velocity_;  // the last frame-to-frame motion, for the prior after a failure
+  // The last frame-to-frame motion per second, xi = log(T_now_last) / dt ([rho; phi]), for the
+  // prior of the next frame and the dead-reckoning after a failure.
+  Vector6d velocity_ = Vector6d::Zero();
+  int64_t last_frame_t_ns_ = -1;
   Transform edge_T_new_prev_;
   Matrix6d edge_cov_ = Matrix6d::Identity();
   std::mt19937 rng_{42};
