@@ -15,6 +15,7 @@ add_library(homeward_control
   src/signing_timestamp_file.cpp
   src/rt_loop.cpp
   src/control_loop_body.cpp
+  src/loop_sources.cpp
   src/control_log.cpp
   src/rt_readiness.cpp
   src/syscall_counter.cpp

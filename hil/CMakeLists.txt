@@ -41,6 +41,7 @@ add_library(homeward_hil_mission
   src/mission_report.cpp
   src/report_plots.cpp
   src/lockstep_mission.cpp
+  src/lockstep_ports.cpp
   src/realtime_bench.cpp
   src/realtime_mission.cpp
   src/fault_matrix.cpp

@@ -2,23 +2,25 @@
 
 namespace homeward::control {
 
-ControlLoopBody::ControlLoopBody(const ControlConfig& config, drivers::AutopilotDriver& autopilot,
-                                 drivers::GimbalDriver* gimbal)
-    : autopilot_(autopilot),
-      gimbal_(gimbal),
-      snapshots_(ipc::topics::kLocalizationSnapshot, ipc::SubscriberOptions{.queue_capacity = 4}),
-      commands_(ipc::topics::kOperatorCommand, ipc::SubscriberOptions{.queue_capacity = 32}),
+ControlLoopBody::ControlLoopBody(const ControlConfig& config, drivers::AutopilotPort& autopilot,
+                                 drivers::GimbalPort* gimbal)
+    : own_snapshots_(std::make_unique<IpcSnapshotSource>()),
+      own_commands_(std::make_unique<IpcCommandSource>()),
+      ports_{own_snapshots_.get(), own_commands_.get(), &autopilot, gimbal, false},
       core_(config),
       snapshot_(std::make_unique<ipc::LocalizationSnapshot>()) {}
 
+ControlLoopBody::ControlLoopBody(const ControlConfig& config, const LoopPorts& ports)
+    : ports_(ports), core_(config), snapshot_(std::make_unique<ipc::LocalizationSnapshot>()) {}
+
 void ControlLoopBody::read_inputs(int64_t now_ns, ControlInputs& in) {
   in.now_ns = now_ns;
-  in.snapshot_new = snapshots_.take_latest(*snapshot_);
+  in.snapshot_new = ports_.snapshots->take_latest(*snapshot_);
   have_snapshot_ = have_snapshot_ || in.snapshot_new;
   in.snapshot = have_snapshot_ ? snapshot_.get() : nullptr;
   std::size_t n = 0;
-  while (n < command_buffer_.size() &&
-         commands_.take([&](const ipc::OperatorCommand& c) { command_buffer_[n++] = c; })) {
+  while (n < command_buffer_.size() && ports_.commands->take(command_buffer_[n])) {
+    ++n;
   }
   if (n > 0) {
     operator_heard_ns_ = now_ns;
@@ -26,26 +28,27 @@ void ControlLoopBody::read_inputs(int64_t now_ns, ControlInputs& in) {
   in.commands = command_buffer_.data();
   in.command_count = n;
   in.operator_heard_ns = operator_heard_ns_;
-  autopilot_.latest_telemetry(telemetry_);
+  ports_.autopilot->latest_telemetry(telemetry_);
   in.autopilot = &telemetry_;
-  if (gimbal_ != nullptr) {
-    gimbal_->latest_state(gimbal_state_);
+  if (ports_.gimbal != nullptr) {
+    ports_.gimbal->latest_state(gimbal_state_);
     in.gimbal = &gimbal_state_;
   }
-  in.mode_result = autopilot_.take_mode_result(mode_result_) ? &mode_result_ : nullptr;
+  in.mode_result = ports_.autopilot->take_mode_result(mode_result_) ? &mode_result_ : nullptr;
   // Read on the loop thread, which wrote them before its first cycle.
-  in.rt_granted = loop_ != nullptr && loop_->stats().realtime && loop_->stats().memory_locked;
+  in.rt_granted = ports_.simulated_time ||
+                  (loop_ != nullptr && loop_->stats().realtime && loop_->stats().memory_locked);
 }
 
 void ControlLoopBody::write_outputs() {
   if (out_.send_setpoint) {
-    autopilot_.push_setpoint(out_.setpoint);
+    ports_.autopilot->push_setpoint(out_.setpoint);
   }
   if (out_.request_mode) {
-    autopilot_.push_mode_request(out_.mode);
+    ports_.autopilot->push_mode_request(out_.mode);
   }
-  if (out_.send_gimbal && gimbal_ != nullptr) {
-    gimbal_->push_command(out_.gimbal);
+  if (out_.send_gimbal && ports_.gimbal != nullptr) {
+    ports_.gimbal->push_command(out_.gimbal);
   }
   for (std::size_t i = 0; i < out_.transition_count; ++i) {
     if (!transitions_.try_push(out_.transitions[i])) {

@@ -11,6 +11,7 @@
 #include "homeward/common/latest_value.hpp"
 #include "homeward/common/spsc_ring.hpp"
 #include "homeward/control_rt/control_loop_body.hpp"
+#include "homeward/control_rt/ground_command_relay.hpp"
 #include "homeward/control_rt/ground_link.hpp"
 #include "homeward/control_rt/signing_timestamp_file.hpp"
 #include "homeward/control_rt/vehicle_state_builder.hpp"
@@ -156,19 +157,13 @@ class ControlProcess::Helper {
     for (std::size_t n; (n = socket_->receive(ground_in_, sizeof(ground_in_))) > 0;) {
       ground_->on_bytes(ground_in_, n, now);
     }
-    ipc::OperatorCommand c;
-    while (ground_->take_command(c)) {
+    relay_ground_commands(*ground_, now, ground_heard_ns_, [&](const ipc::OperatorCommand& c) {
       command_pub_.publish_copy(c);
-      spdlog::info("control: ground command {}", static_cast<int>(c.type));
-    }
+      if (c.type != ipc::CommandType::kNone) {
+        spdlog::info("control: ground command {}", static_cast<int>(c.type));
+      }
+    });
     relay_mission();
-    if (ground_->stats().last_heard_ns != ground_heard_ns_) {
-      ground_heard_ns_ = ground_->stats().last_heard_ns;
-      ipc::OperatorCommand hb;
-      hb.type = ipc::CommandType::kNone;
-      hb.t_ns = now;
-      command_pub_.publish_copy(hb);
-    }
     if (have_report_) {
       ground_->set_status(
           GroundStatus{latest_.status, latest_.phase, latest_.localized, latest_.inliers});

@@ -16,8 +16,9 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/control_rt/control_config.hpp"
-#include "homeward/control_rt/control_core.hpp"
 #include "homeward/control_rt/control_log.hpp"
+#include "homeward/control_rt/control_loop_body.hpp"
+#include "homeward/control_rt/ground_command_relay.hpp"
 #include "homeward/control_rt/ground_link.hpp"
 #include "homeward/control_rt/vehicle_state_builder.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
@@ -29,6 +30,7 @@
 #include "homeward/hil/bench.hpp"
 #include "homeward/hil/fault_injector.hpp"
 #include "homeward/hil/gps_failure_cue.hpp"
+#include "homeward/hil/lockstep_ports.hpp"
 #include "homeward/hil/mission_judge.hpp"
 #include "homeward/hil/mission_recording.hpp"
 #include "homeward/hil/operator_script.hpp"
@@ -76,11 +78,12 @@ void blacken(ipc::StereoFrame& frame) {
 
 namespace {
 
-// One lockstep mission: the bench, perception's core and control's core with the drivers'
-// protocol halves, all on one simulated clock. Each physics step moves the world and the bytes
-// between the devices and the companion; a camera frame goes through perception when one is
-// due; a control tick runs the operator's script, the ground link, ControlCore and the
-// records when one is due. The order of the steps is the mission's: it is deterministic.
+// One lockstep mission: the bench, perception's core and homeward-control's loop body
+// (ControlLoopBody, with the drivers' protocol halves behind its ports), all on one simulated
+// clock. Each physics step moves the world and the bytes between the devices and the
+// companion; a camera frame goes through perception when one is due; a control tick runs the
+// operator's script, the ground link, one loop cycle and the records when one is due. The
+// order of the steps is the mission's: it is deterministic.
 class LockstepMission {
  public:
   LockstepMission(const Scenario& sc, const MissionOptions& options);
@@ -98,14 +101,12 @@ class LockstepMission {
   void record_frame(int64_t t, const perception::FrameReport& fr);
   void watch_dead_control(int64_t t);
   void control_tick(int64_t t);
-  void take_snapshots(int64_t t);
   void play_operator(int64_t t, const drivers::AutopilotTelemetry& telemetry);
   void play_gps_cues(int64_t t);
   void start_gps_return(int64_t t);
   void fail_gps(int64_t t);
-  std::size_t take_ground_commands(int64_t t, std::array<ipc::OperatorCommand, 8>& commands);
-  void step_control(int64_t t, const drivers::AutopilotTelemetry& telemetry,
-                    const std::array<ipc::OperatorCommand, 8>& commands, std::size_t count);
+  void relay_ground(int64_t t);
+  void step_control(int64_t t);
   void on_transitions(int64_t t);
   void send_ground_status(int64_t t);
   void watch_autopilot_events(int64_t t);
@@ -122,10 +123,13 @@ class LockstepMission {
   control::ControlConfig cc_;
   perception::PerceptionConfig pc_;
   Bench bench_;
-  control::ControlCore core_;
   drivers::AutopilotLink link_;
   drivers::mavlink::Parser parser_;
   drivers::GimbalLink glink_;
+  LockstepPorts ports_;
+  control::ControlLoopBody body_;
+  control::LoopReport report_;
+  std::vector<control::Transition> transitions_;  // this tick's, from the body's ring
   std::unique_ptr<perception::PerceptionCore> perception_;
   // The flight logs the two processes write, here on the simulated clock.
   flightlog::FlightRecorder control_recorder_;
@@ -136,13 +140,7 @@ class LockstepMission {
   bool fsize_limited_ = false;
 
   std::unique_ptr<ipc::StereoFrame> frame_ = std::make_unique<ipc::StereoFrame>();
-  std::deque<ipc::LocalizationSnapshot> in_flight_;
-  std::unique_ptr<ipc::LocalizationSnapshot> snapshot_ =
-      std::make_unique<ipc::LocalizationSnapshot>();
-  bool have_snapshot_ = false;
-  bool snapshot_new_ = false;
   ipc::VehicleState vehicle_state_;
-  control::ControlOutputs out_;
   std::vector<uint8_t> bytes_;
   std::vector<can_frame> can_in_;
   std::array<uint8_t, drivers::AutopilotLink::kOutputCapacity> link_out_{};
@@ -156,6 +154,7 @@ class LockstepMission {
   control::GroundLink ground_;
   drivers::UdpSocket vehicle_socket_;
   std::vector<uint8_t> ground_out_;
+  int64_t ground_heard_ns_ = 0;
   std::vector<uint8_t> udp_in_ = std::vector<uint8_t>(4096);
   std::unique_ptr<drivers::mission::Mission> relayed_mission_ =
       std::make_unique<drivers::mission::Mission>();
@@ -231,9 +230,10 @@ LockstepMission::LockstepMission(const Scenario& sc, const MissionOptions& optio
       cc_(control_config(sc, options)),
       pc_(perception_config(map_dir_)),
       bench_(sc, cc_.mount, false, options.out_dir + "/sitl"),
-      core_(cc_),
       link_(cc_.autopilot),
       glink_(cc_.gimbal),
+      ports_(link_, glink_),
+      body_(cc_, ports_.ports()),
       perception_(std::make_unique<perception::PerceptionCore>(pc_)),
       control_recorder_(options.out_dir + "/control.ulg", "homeward-control",
                         control::ControlLog::topics(), 0),
@@ -256,6 +256,7 @@ LockstepMission::LockstepMission(const Scenario& sc, const MissionOptions& optio
       gps_failure_cue_(sc),
       judge_(MissionJudge::Config{sc.hover_s, timeout_, 10 * kNsPerSecond}) {
   bench_.set_parallel_rendering(true);
+  body_.set_log(&control_log_);
   control_recorder_.start();
   perception_recorder_.start();
   faults_.count_start_from_mission();
@@ -404,7 +405,7 @@ void LockstepMission::take_camera_frame(int64_t t) {
   perception_log_.on_frame(fr, s, s.publish_t_ns);
   faults_.corrupt(t, s);
   if (!fr.duplicate) {
-    in_flight_.push_back(s);
+    ports_.publish_snapshot(s);
   }
   record_frame(t, fr);
 }
@@ -436,7 +437,7 @@ void LockstepMission::record_frame(int64_t t, const perception::FrameReport& fr)
 // Nothing runs in a dead control process; the bench still watches how the flight ends.
 void LockstepMission::watch_dead_control(int64_t t) {
   const VehicleTruth& truth = bench_.vehicle().truth();
-  faults_.on_tick(t, out_.status.safety_flags, core_.state());
+  faults_.on_tick(t, report_.status.safety_flags, body_.state());
   faults_.on_vehicle(t, truth.p_enu, truth.v_enu, bench_.autopilot().mode_commands());
   const auto& events = bench_.autopilot().events();
   for (; events_seen_ < events.size(); ++events_seen_) {
@@ -457,30 +458,16 @@ void LockstepMission::watch_dead_control(int64_t t) {
 }
 
 void LockstepMission::control_tick(int64_t t) {
-  take_snapshots(t);
-  const drivers::AutopilotTelemetry telemetry = link_.telemetry(t);
-  play_operator(t, telemetry);
+  play_operator(t, link_.telemetry(t));
   play_gps_cues(t);
-  std::array<ipc::OperatorCommand, 8> commands{};
-  const std::size_t command_count = take_ground_commands(t, commands);
-  step_control(t, telemetry, commands, command_count);
+  relay_ground(t);
+  step_control(t);
   on_transitions(t);
   send_ground_status(t);
   watch_autopilot_events(t);
   record_tick(t);
   judge_tick(t);
   print_progress(t);
-}
-
-// Snapshots reach control after perception's latency.
-void LockstepMission::take_snapshots(int64_t t) {
-  snapshot_new_ = false;
-  while (!in_flight_.empty() && in_flight_.front().publish_t_ns <= t) {
-    *snapshot_ = in_flight_.front();
-    in_flight_.pop_front();
-    snapshot_new_ = true;
-    have_snapshot_ = true;
-  }
 }
 
 // The scripted operator, at the ground station: every command goes over the signed MAVLink
@@ -554,10 +541,9 @@ void LockstepMission::start_gps_return(int64_t t) {
 }
 
 // The ground station's tick (what the vehicle sent, its heartbeat and upload replies), then the
-// companion's end as homeward-control's helper thread would see it: the commands that arrived,
-// the mission relayed on to the autopilot and the autopilot's answer back.
-std::size_t LockstepMission::take_ground_commands(int64_t t,
-                                                  std::array<ipc::OperatorCommand, 8>& commands) {
+// companion's end as homeward-control's helper thread does it: the commands that arrived go to
+// the loop (relay_ground_commands), the mission on to the autopilot and its answer back.
+void LockstepMission::relay_ground(int64_t t) {
   if (const ipc::CommandType c = faults_.operator_command_due(t); c != ipc::CommandType::kNone) {
     op_.say(c);
   }
@@ -567,47 +553,28 @@ std::size_t LockstepMission::take_ground_commands(int64_t t,
       ground_.on_bytes(udp_in_.data(), nb, t);
     }
   }
-  std::size_t count = 0;
-  while (count < commands.size() && ground_.take_command(commands[count])) {
-    ++count;
-  }
+  relay_ground_commands(ground_, t, ground_heard_ns_,
+                        [&](const ipc::OperatorCommand& c) { ports_.push_command(c); });
   if (ground_.take_mission(*relayed_mission_)) {
     link_.upload_mission(*relayed_mission_, t);
   }
   if (const auto mission_result = link_.take_mission_result()) {
     ground_.on_mission_result(*mission_result, relayed_mission_->count);
   }
-  return count;
 }
 
-void LockstepMission::step_control(int64_t t, const drivers::AutopilotTelemetry& telemetry,
-                                   const std::array<ipc::OperatorCommand, 8>& commands,
-                                   std::size_t count) {
-  const drivers::GimbalState gstate = glink_.state(t);
-  drivers::ModeResult result;
-  const bool have_result = link_.take_mode_result(result);
-  control::ControlInputs in;
-  in.now_ns = t;
-  in.snapshot = have_snapshot_ ? snapshot_.get() : nullptr;
-  in.snapshot_new = snapshot_new_;
-  in.autopilot = &telemetry;
-  in.gimbal = &gstate;
-  in.commands = commands.data();
-  in.command_count = count;
-  in.operator_heard_ns = ground_.stats().last_heard_ns;
-  in.mode_result = have_result ? &result : nullptr;
-  core_.step(in, out_);
-  control_log_.on_cycle(in, out_, 0);
-  if (out_.send_setpoint) {
-    link_.set_setpoint(out_.setpoint);
+// One cycle of homeward-control's loop body; what the helper thread then publishes
+// (VehicleState from the loop's report) goes to perception.
+void LockstepMission::step_control(int64_t t) {
+  ports_.set_time(t);
+  body_.cycle(t, t);
+  body_.take_report(report_);
+  transitions_.clear();
+  for (control::Transition tr; body_.take_transition(tr);) {
+    transitions_.push_back(tr);
   }
-  if (out_.request_mode) {
-    link_.request_mode(out_.mode, t);
-  }
-  if (out_.send_gimbal) {
-    glink_.set_command(out_.gimbal);
-  }
-  vehicle_state_ = control::make_vehicle_state(out_.status, telemetry, gstate, cc_.mount, t);
+  vehicle_state_ =
+      control::make_vehicle_state(report_.status, report_.autopilot, report_.gimbal, cc_.mount, t);
   if (returning_gps_) {
     // return.control: gps is the paper's experiment, not a mode of homeward's: the autopilot
     // flies home on a GPS mission while control stays in LEARN, and the experimenter has
@@ -617,8 +584,7 @@ void LockstepMission::step_control(int64_t t, const drivers::AutopilotTelemetry&
 }
 
 void LockstepMission::on_transitions(int64_t t) {
-  for (std::size_t i = 0; i < out_.transition_count; ++i) {
-    const auto& tr = out_.transitions[i];
+  for (const auto& tr : transitions_) {
     record_transition(rec_, ns_to_seconds(tr.t_ns), tr.from, tr.to, tr.cause);
     if (tr.to == control::State::kReturn && tr.from == control::State::kLearn) {
       faults_.on_return_started(t);
@@ -628,12 +594,11 @@ void LockstepMission::on_transitions(int64_t t) {
 }
 
 void LockstepMission::send_ground_status(int64_t t) {
-  for (std::size_t i = 0; i < out_.transition_count; ++i) {
-    ground_.on_transition(out_.transitions[i], t);
+  for (const auto& tr : transitions_) {
+    ground_.on_transition(tr, t);
   }
-  ground_.set_status(control::GroundStatus{out_.status, snapshot_->phase,
-                                           have_snapshot_ && snapshot_->localized,
-                                           have_snapshot_ ? snapshot_->localization_inliers : 0});
+  ground_.set_status(
+      control::GroundStatus{report_.status, report_.phase, report_.localized, report_.inliers});
   ground_out_.clear();
   ground_.produce(t, ground_out_);
   if (!faults_.operator_link_down(t)) {
@@ -653,7 +618,7 @@ void LockstepMission::watch_autopilot_events(int64_t t) {
     std::printf("[%7.2f s] autopilot: %s\n", ns_to_seconds(e.t_ns), e.text.c_str());
     if (e.failsafe && e.text.find("EKF") == std::string::npos) {
       faults_.on_autopilot_failsafe(t);
-      if (gps_failed_ && core_.state() != control::State::kManual) {
+      if (gps_failed_ && body_.state() != control::State::kManual) {
         judge_.finish("failsafe", t, 3 * kNsPerSecond);
       }
     }
@@ -669,22 +634,22 @@ void LockstepMission::record_tick(int64_t t) {
   s.pitch = truth.pitch;
   s.yaw = truth.yaw;
   s.C_world_sensor = bench_.T_world_sensor().C();
-  if (have_snapshot_) {
-    record_localization(s, *snapshot_);
+  if (ports_.have_snapshot()) {
+    record_localization(s, ports_.snapshot());
   }
-  s.cmd_roll = out_.status.cmd_roll_rad;
-  s.cmd_pitch = out_.status.cmd_pitch_rad;
-  s.cmd_yaw_rate = out_.status.cmd_yaw_rate_rad_s;
-  s.cmd_climb = out_.status.cmd_climb_rate_mps;
+  s.cmd_roll = report_.status.cmd_roll_rad;
+  s.cmd_pitch = report_.status.cmd_pitch_rad;
+  s.cmd_yaw_rate = report_.status.cmd_yaw_rate_rad_s;
+  s.cmd_climb = report_.status.cmd_climb_rate_mps;
   s.gimbal_roll = bench_.gimbal().joints().roll;
   s.gimbal_pitch = bench_.gimbal().joints().pitch;
   s.gimbal_yaw = bench_.gimbal().joints().yaw;
-  s.cross_track_estimated_m = out_.status.cross_track_m;
-  s.state = control::to_string(core_.state());
+  s.cross_track_estimated_m = report_.status.cross_track_m;
+  s.state = control::to_string(body_.state());
   s.autopilot_mode = drivers::to_string(bench_.autopilot().mode());
-  s.snapshot_age_ms = out_.status.snapshot_age_ms;
-  const control::State state = core_.state();
-  faults_.on_tick(t, out_.status.safety_flags, state);
+  s.snapshot_age_ms = report_.status.snapshot_age_ms;
+  const control::State state = body_.state();
+  faults_.on_tick(t, report_.status.safety_flags, state);
   faults_.on_vehicle(t, truth.p_enu, truth.v_enu, bench_.autopilot().mode_commands());
   // The climb (or descent) to the return's altitude offset is not path following: the
   // cross-track error counts from when the vehicle first reaches that altitude.
@@ -699,9 +664,9 @@ void LockstepMission::record_tick(int64_t t) {
     rec_.learned_ticks.push_back(s);
   }
   if (state == control::State::kReturn || state == control::State::kHomeHover) {
-    rec_.snapshot_age_ms.push_back(out_.status.snapshot_age_ms);
-    if (snapshot_new_) {
-      rec_.capture_to_command_ms.push_back(out_.status.capture_to_command_ms);
+    rec_.snapshot_age_ms.push_back(report_.status.snapshot_age_ms);
+    if (ports_.snapshot_new()) {
+      rec_.capture_to_command_ms.push_back(report_.status.capture_to_command_ms);
     }
   }
   rec_.ticks.push_back(std::move(s));
@@ -709,7 +674,7 @@ void LockstepMission::record_tick(int64_t t) {
 
 void LockstepMission::judge_tick(int64_t t) {
   const VehicleTruth& truth = bench_.vehicle().truth();
-  const control::State state = core_.state();
+  const control::State state = body_.state();
   MissionJudge::Tick tick;
   tick.t_ns = t;
   tick.at_home = state == control::State::kHomeHover ||
@@ -733,8 +698,8 @@ void LockstepMission::print_progress(int64_t t) {
   std::printf(
       "[%7.2f s] %-10s at (%6.1f, %6.1f, %5.1f) m, %4.0f m to home on the route, "
       "%zu keyframes mapped, %.1f s wall\n",
-      ns_to_seconds(t), control::to_string(core_.state()), truth.p_enu.x(), truth.p_enu.y(),
-      truth.p_enu.z(), out_.status.distance_to_home_m, perception_->graph().vertex_count(),
+      ns_to_seconds(t), control::to_string(body_.state()), truth.p_enu.x(), truth.p_enu.y(),
+      truth.p_enu.z(), report_.status.distance_to_home_m, perception_->graph().vertex_count(),
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count());
   std::fflush(stdout);
 }

@@ -11,6 +11,8 @@
 #include "homeward/control_rt/control_loop_body.hpp"
 #include "homeward/control_rt/rt_loop.hpp"
 #include "homeward/control_rt/syscall_counter.hpp"
+#include "homeward/drivers/autopilot/autopilot_driver.hpp"
+#include "homeward/drivers/gimbal/gimbal_driver.hpp"
 #include "homeward/flightlog/flight_recorder.hpp"
 #include "homeward/hil/loop_script.hpp"
 

@@ -3,7 +3,9 @@
 #   - homeward-gcs links no control code and no iceoryx; homeward-control no ground-station code;
 #   - no product code (everything outside tests/) includes anything under tests/;
 #   - the drivers include nothing from ipc/ (they know nothing of homeward's messages), and
-#     perception's estimators take the StereoCamera model, not the message's calibration.
+#     perception's estimators take the StereoCamera model, not the message's calibration;
+#   - the bench builds no ControlCore inputs of its own: it runs homeward-control's loop body
+#     (ControlLoopBody), so the wiring it tests is the wiring that flies.
 # Usage: check_boundaries.sh SOURCE_DIR BIN_DIR
 set -euo pipefail
 src="$1"
@@ -34,6 +36,11 @@ if hits=$(grep -rn 'StereoCalibration' perception/include perception/src); then
   echo "$hits"
   fail=1
 fi
+if hits=$(grep -rnE 'ControlInputs|ControlCore[^a-zA-Z]' hil --include='*.cpp' --include='*.hpp'); then
+  echo "the bench builds ControlCore's inputs itself instead of running ControlLoopBody:"
+  echo "$hits"
+  fail=1
+fi
 [ "$fail" -eq 0 ] && echo "boundaries hold: gcs and control apart, no product code includes tests/," \
-  "drivers free of ipc, the estimators on StereoCamera"
+  "drivers free of ipc, the estimators on StereoCamera, the bench on homeward-control's loop body"
 exit "$fail"

@@ -1,10 +1,11 @@
 #pragma once
 // The control loop's body: one cycle of homeward-control, the class that homeward-control,
-// homeward-rtbench and the allocation test all run. It takes the newest LocalizationSnapshot
-// and the operator's commands through iceoryx (take(), no copy until the core's own), reads the
-// drivers' wait-free channels, steps ControlCore, and hands its commands to the drivers and its
-// report and transitions to the process's helper thread. Everything it touches is allocated in
-// the constructor: a cycle never allocates, locks, blocks or logs.
+// homeward-rtbench, the lockstep bench and the allocation test all run. It takes the newest
+// LocalizationSnapshot and the operator's commands from their sources (iceoryx in the
+// processes, the bench's simulated processes in lockstep), reads the drivers' ports, steps
+// ControlCore, and hands its commands to the drivers and its report and transitions to the
+// process's helper thread (or the bench). Everything it touches is allocated in the
+// constructor: a cycle never allocates, locks, blocks or logs.
 //
 // Threads: cycle() on the RT loop's thread only; take_report() and take_transition() on one
 // other thread (the helper that publishes and logs).
@@ -18,12 +19,12 @@
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/control_rt/control_core.hpp"
 #include "homeward/control_rt/control_log.hpp"
+#include "homeward/control_rt/loop_sources.hpp"
 #include "homeward/control_rt/rt_loop.hpp"
 #include "homeward/control_rt/transition.hpp"
-#include "homeward/drivers/autopilot/autopilot_driver.hpp"
-#include "homeward/drivers/gimbal/gimbal_driver.hpp"
+#include "homeward/drivers/autopilot/autopilot_port.hpp"
+#include "homeward/drivers/gimbal/gimbal_port.hpp"
 #include "homeward/ipc/messages.hpp"
-#include "homeward/ipc/subscriber.hpp"
 
 namespace homeward::control {
 
@@ -37,12 +38,25 @@ struct LoopReport {
   drivers::GimbalState gimbal;
 };
 
+/// What one loop body reads and drives. gimbal may be null (the bus could not be opened: the
+/// safety monitor sees it offline).
+struct LoopPorts {
+  SnapshotSource* snapshots = nullptr;
+  CommandSource* commands = nullptr;
+  drivers::AutopilotPort* autopilot = nullptr;
+  drivers::GimbalPort* gimbal = nullptr;
+  /// Simulated time (the lockstep bench): there is no wall-clock deadline to miss, so the
+  /// loop counts as real time (ControlInputs::rt_granted) without an RtLoop attached.
+  bool simulated_time = false;
+};
+
 class ControlLoopBody final : public LoopBody {
  public:
   /// Subscribes to the snapshot and command topics (iceoryx's runtime must be initialised).
-  /// gimbal may be null (the bus could not be opened: the safety monitor sees it offline).
-  ControlLoopBody(const ControlConfig& config, drivers::AutopilotDriver& autopilot,
-                  drivers::GimbalDriver* gimbal);
+  ControlLoopBody(const ControlConfig& config, drivers::AutopilotPort& autopilot,
+                  drivers::GimbalPort* gimbal);
+  /// Reads the given sources (they outlive the body).
+  ControlLoopBody(const ControlConfig& config, const LoopPorts& ports);
 
   /// The loop whose wake-up statistics go into ControlStatus (read once a second, on the loop
   /// thread that writes them). Set before the loop starts.
@@ -65,12 +79,11 @@ class ControlLoopBody final : public LoopBody {
   void write_outputs();
   void write_report();
 
-  drivers::AutopilotDriver& autopilot_;
-  drivers::GimbalDriver* gimbal_;
+  std::unique_ptr<IpcSnapshotSource> own_snapshots_;  // the iceoryx sources, when it made them
+  std::unique_ptr<IpcCommandSource> own_commands_;
+  LoopPorts ports_;
   const RtLoop* loop_ = nullptr;
   ControlLog* log_ = nullptr;
-  ipc::Subscriber<ipc::LocalizationSnapshot> snapshots_;
-  ipc::Subscriber<ipc::OperatorCommand> commands_;
   ControlCore core_;
   LatestValue<LoopReport> reports_;
   SpscRing<Transition, 64> transitions_;

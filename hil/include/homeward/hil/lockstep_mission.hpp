@@ -1,9 +1,10 @@
 #pragma once
 // The lockstep mission: bench, perception and control in one process on simulated time,
-// deterministic and as fast as the CPU allows. The same PerceptionCore and ControlCore as the
-// real processes run here, and the protocols still go through their codecs (AutopilotLink's
-// MAVLink frames into the simulated autopilot's parser, GimbalLink's DroneCAN transfers into
-// the simulated gimbal's receiver); only the processes' shells differ. A scripted operator
+// deterministic and as fast as the CPU allows. The same PerceptionCore and control loop body
+// (ControlLoopBody) as the real processes run here, and the protocols still go through their
+// codecs (AutopilotLink's MAVLink frames into the simulated autopilot's parser, GimbalLink's
+// DroneCAN transfers into the simulated gimbal's receiver); only the ports differ
+// (lockstep_ports.hpp: simulated time instead of threads and iceoryx). A scripted operator
 // starts the mission, starts the learn phase at altitude, and GPS fails on the scenario's cue.
 
 #include <functional>

@@ -18,6 +18,7 @@
 #include "homeward/ipc/messages.hpp"
 #include "homeward/ipc/service_description.hpp"
 #include "homeward/ipc/topics.hpp"
+#include "homeward/ipc/tsan_handover.hpp"
 
 namespace homeward::ipc {
 
@@ -55,6 +56,7 @@ class Publisher {
       return false;
     }
     auto& sample = loaned.value();
+    tsan_acquire(sample.get());  // the last reader of this chunk is done with it
     if constexpr (std::is_same_v<decltype(fill(*sample)), bool>) {
       if (!fill(*sample)) {
         return false;
@@ -63,6 +65,7 @@ class Publisher {
       fill(*sample);
     }
     sample->version = T::kVersion;
+    tsan_release(sample.get());
     sample.publish();
     published_.fetch_add(1, std::memory_order_relaxed);
     return true;

@@ -17,6 +17,7 @@
 #include "homeward/ipc/messages.hpp"
 #include "homeward/ipc/service_description.hpp"
 #include "homeward/ipc/topics.hpp"
+#include "homeward/ipc/tsan_handover.hpp"
 
 namespace homeward::ipc {
 
@@ -54,12 +55,15 @@ class Subscriber {
         return false;
       }
       const auto& sample = taken.value();
+      tsan_acquire(sample.get());
       if (sample->version != T::kVersion) {
         rejected_.fetch_add(1, std::memory_order_relaxed);
+        tsan_release(sample.get());
         continue;
       }
       received_.fetch_add(1, std::memory_order_relaxed);
       visit(*sample);
+      tsan_release(sample.get());  // before the chunk goes back to the pool
       return true;
     }
   }
@@ -73,6 +77,8 @@ class Subscriber {
       if (taken.has_error()) {
         break;
       }
+      tsan_acquire(taken.value().get());
+      tsan_release(taken.value().get());  // whether kept or dropped, read no more after this
       if (taken.value()->version != T::kVersion) {
         rejected_.fetch_add(1, std::memory_order_relaxed);
         continue;
@@ -85,6 +91,7 @@ class Subscriber {
       return false;
     }
     out = **newest;
+    tsan_release(newest->get());
     return true;
   }
 

@@ -17,6 +17,7 @@
 #include "homeward/common/spsc_ring.hpp"
 #include "homeward/common/wake_signal.hpp"
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
+#include "homeward/drivers/autopilot/autopilot_port.hpp"
 #include "homeward/drivers/mavlink/frame.hpp"
 #include "homeward/drivers/serial/serial_port.hpp"
 
@@ -39,10 +40,10 @@ struct DriverIoTiming {
   bool fifo = false;  // the thread got SCHED_FIFO at its io_priority
 };
 
-class AutopilotDriver {
+class AutopilotDriver final : public AutopilotPort {
  public:
   explicit AutopilotDriver(const AutopilotConfig& config);
-  ~AutopilotDriver();
+  ~AutopilotDriver() override;
   AutopilotDriver(const AutopilotDriver&) = delete;
   AutopilotDriver& operator=(const AutopilotDriver&) = delete;
 
@@ -52,17 +53,17 @@ class AutopilotDriver {
 
   // Control-loop side: wait-free, allocation-free. A setpoint or a mode request wakes the I/O
   // thread (one eventfd write), so that it goes out now rather than at the next poll timeout.
-  void push_setpoint(const AttitudeSetpoint& sp) noexcept {
+  void push_setpoint(const AttitudeSetpoint& sp) noexcept override {
     setpoints_.write(StampedSetpoint{sp, monotonic_now_ns()});
     wake_.notify();
   }
-  bool push_mode_request(const ModeRequest& r) noexcept {
+  bool push_mode_request(const ModeRequest& r) noexcept override {
     const bool pushed = mode_requests_.try_push(r);
     wake_.notify();
     return pushed;
   }
-  bool latest_telemetry(AutopilotTelemetry& out) noexcept { return telemetry_.read(out); }
-  bool take_mode_result(ModeResult& out) noexcept { return mode_results_.try_pop(out); }
+  bool latest_telemetry(AutopilotTelemetry& out) noexcept override { return telemetry_.read(out); }
+  bool take_mode_result(ModeResult& out) noexcept override { return mode_results_.try_pop(out); }
 
   // Ground-link side: a waypoint mission to upload, and the upload's MAV_MISSION_RESULT.
   bool push_mission(const mission::Mission& m) noexcept { return missions_.try_push(m); }

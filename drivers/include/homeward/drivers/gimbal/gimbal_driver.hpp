@@ -10,14 +10,15 @@
 #include "homeward/common/latest_value.hpp"
 #include "homeward/drivers/can/can_transport.hpp"
 #include "homeward/drivers/gimbal/gimbal_link.hpp"
+#include "homeward/drivers/gimbal/gimbal_port.hpp"
 
 namespace homeward::drivers {
 
-class GimbalDriver {
+class GimbalDriver final : public GimbalPort {
  public:
   /// Opens the bus named in config.bus. Throws std::runtime_error when it cannot.
   explicit GimbalDriver(const GimbalConfig& config);
-  ~GimbalDriver();
+  ~GimbalDriver() override;
   GimbalDriver(const GimbalDriver&) = delete;
   GimbalDriver& operator=(const GimbalDriver&) = delete;
 
@@ -25,8 +26,8 @@ class GimbalDriver {
   void stop();
 
   // Control-loop side.
-  void push_command(const GimbalCommand& command) noexcept { commands_.write(command); }
-  bool latest_state(GimbalState& out) noexcept { return states_.read(out); }
+  void push_command(const GimbalCommand& command) noexcept override { commands_.write(command); }
+  bool latest_state(GimbalState& out) noexcept override { return states_.read(out); }
 
   /// The lateness of the I/O thread's timed wake-ups (a receive timeout's end past the time
   /// asked): read after stop().
