@@ -8,6 +8,8 @@ add_library(homeward_control
   src/state_machine.cpp
   src/mode_authority.cpp
   src/perception_mode_selector.cpp
+  src/snapshot_gate.cpp
+  src/position_uncertainty.cpp
   src/control_config.cpp
   src/control_core.cpp
   src/vehicle_state_builder.cpp

@@ -17,6 +17,7 @@ add_library(homeward_perception
   src/return_tracker.cpp
   src/return_memory.cpp
   src/return_checkpoint.cpp
+  src/checkpoint_writer.cpp
   src/localization_worker.cpp
   src/perception_core.cpp
   src/perception_log.cpp

@@ -96,7 +96,7 @@ homeward_test(test_control
   SOURCES control/test_path_follower.cpp control/test_state_machine.cpp
     control/test_safety_monitor.cpp control/test_control_core.cpp control/test_ground_link.cpp
     control/test_mode_authority.cpp control/test_rt_readiness.cpp
-    control/test_perception_mode_selector.cpp
+    control/test_perception_mode_selector.cpp control/test_snapshot_gate.cpp
   LIBS homeward::control homeward::gcs)
 target_compile_definitions(test_control PRIVATE HOMEWARD_CONFIG_DIR="${HOMEWARD_CONFIG_DIR}")
 

@@ -5,6 +5,7 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/control_rt/perception_mode_selector.hpp"
+#include "homeward/control_rt/position_uncertainty.hpp"
 #include "homeward/ipc/pose_msg.hpp"
 
 namespace homeward::control {
@@ -44,34 +45,6 @@ bool finite(const ipc::LocalizationSnapshot& s) {
   return true;
 }
 
-// The leaf's position in the trunk *sensor* frame, p = T_trunk_leaf origin.
-Eigen::Vector3d leaf_in_trunk(const ipc::LocalizationSnapshot& s) {
-  return ipc::from_msg(s.T_leaf_trunk).inverse().r();
-}
-
-// T_newtrunk_oldtrunk from the two snapshots' windows: the same trunk, the new trunk ahead in
-// the old window, or the old trunk ahead in the new one (the vehicle went back along the route).
-bool trunk_to_trunk(const ipc::LocalizationSnapshot& old_s, const ipc::LocalizationSnapshot& new_s,
-                    Transform& T_new_old) {
-  if (new_s.trunk_vertex_id == old_s.trunk_vertex_id) {
-    T_new_old = Transform();
-    return true;
-  }
-  for (uint32_t i = 0; i < old_s.window_count; ++i) {
-    if (old_s.window[i].id == new_s.trunk_vertex_id) {
-      T_new_old = ipc::from_msg(old_s.window[i].T_trunk_vertex).inverse();
-      return true;
-    }
-  }
-  for (uint32_t i = 0; i < new_s.window_count; ++i) {
-    if (new_s.window[i].id == old_s.trunk_vertex_id) {
-      T_new_old = ipc::from_msg(new_s.window[i].T_trunk_vertex);
-      return true;
-    }
-  }
-  return false;
-}
-
 drivers::AttitudeSetpoint setpoint_of(int64_t now_ns, const FollowOutput& f) {
   return drivers::AttitudeSetpoint{now_ns, f.roll_rad, f.pitch_rad, f.yaw_rate_rad_s,
                                    f.climb_rate_mps};
@@ -82,6 +55,7 @@ drivers::AttitudeSetpoint setpoint_of(int64_t now_ns, const FollowOutput& f) {
 ControlCore::ControlCore(const ControlConfig& config)
     : config_(config),
       authority_(position_loss_failsafe_mode(config.autopilot.profile, config.authority)),
+      gate_(config.safety.max_jump_m),
       follower_(config.follower),
       gimbal_controller_(config.gimbal_controller),
       monitor_(config.safety) {}
@@ -297,14 +271,13 @@ bool ControlCore::snapshot_fresh(int64_t now_ns) const {
 }
 
 void ControlCore::set_hold_target(int64_t now_ns) {
-  hold_target_valid_ = false;
+  hold_target_.clear();
   FollowInput fin;
   if (!snapshot_fresh(now_ns) || !on_route() || !build_follow_input(now_ns, fin)) {
     return;
   }
-  hold_target_valid_ = true;
-  hold_trunk_id_ = snapshot_.trunk_vertex_id;
-  p_hold_in_strunk_ = ipc::from_msg(snapshot_.T_sensor_vehicle_trunk) * fin.p_leaf;
+  hold_target_.set(snapshot_.trunk_vertex_id,
+                   ipc::from_msg(snapshot_.T_sensor_vehicle_trunk) * fin.p_leaf);
 }
 
 void ControlCore::hold(int64_t now_ns, bool have_path, FollowInput& fin, ControlOutputs& out) {
@@ -313,14 +286,14 @@ void ControlCore::hold(int64_t now_ns, bool have_path, FollowInput& fin, Control
   // level attitude and zero climb only when they have stopped too (the monitor then releases
   // to the pilot after snapshot_manual_s).
   const bool fresh = have_path && snapshot_fresh(now_ns);
-  if (fresh && !hold_target_valid_) {
+  if (fresh && !hold_target_.valid()) {
     set_hold_target(now_ns);  // the estimate came back: hold where it finds the vehicle
   }
   out.send_setpoint = true;
-  if (fresh && hold_target_valid_ && hold_trunk_id_ == snapshot_.trunk_vertex_id) {
-    const Eigen::Vector3d target =
-        ipc::from_msg(snapshot_.T_sensor_vehicle_trunk).inverse() * p_hold_in_strunk_;
-    out.follow = follower_.hold_position(fin, target);
+  const auto target = hold_target_.in_trunk_vehicle(
+      snapshot_.trunk_vertex_id, ipc::from_msg(snapshot_.T_sensor_vehicle_trunk));
+  if (fresh && target) {
+    out.follow = follower_.hold_position(fin, *target);
     out.setpoint = setpoint_of(now_ns, out.follow);
   } else {
     out.setpoint = drivers::AttitudeSetpoint{now_ns, 0.0, 0.0, 0.0, 0.0};
@@ -341,59 +314,18 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
     return;  // never used, and its arrival does not refresh the watchdog
   }
   snapshot_invalid_ = false;
-  const int64_t previous_received_ns =
-      last_received_image_ns_ > 0 ? last_received_image_ns_ : s.image_t_ns;
-  last_received_image_ns_ = s.image_t_ns;
-  // A jump: the leaf moved, in the previous trunk's frame, further than its velocity explains.
-  snapshot_jump_ = false;
-  // Only the return's snapshots are in the map's frames and gated: the learn phase's trunk is
-  // the newest vertex, a frame the next snapshot need not share; and before the first placement
-  // on the route (perception still searching) there is no leaf on the map to compare with.
-  if (snapshot_seen_ && s.phase == ipc::Phase::kReturn && snapshot_.phase == ipc::Phase::kReturn &&
-      return_anchored_) {
-    const Eigen::Vector3d p_new = leaf_in_trunk(s);
-    Transform T_new_old;
-    const bool comparable = trunk_to_trunk(snapshot_, s, T_new_old);
-    const Eigen::Vector3d p_new_in_old = T_new_old.inverse() * p_new;
-    if (comparable) {
-      const double dt = std::max(0.0, ns_to_seconds(s.image_t_ns - snapshot_.image_t_ns));
-      const Eigen::Vector3d v(snapshot_.leaf_velocity_in_trunk_mps[0],
-                              snapshot_.leaf_velocity_in_trunk_mps[1],
-                              snapshot_.leaf_velocity_in_trunk_mps[2]);
-      const Eigen::Vector3d predicted = leaf_in_trunk(snapshot_) + v * dt;
-      // While VO dead-reckons (a blind camera), the prediction drifts: the gate widens by
-      // 1.5 m/s of the blind time, so that the correction when the view returns is taken, while
-      // a jump out of a seeing estimate still is not.
-      // A gap in the snapshots themselves (frames dropped, perception stalled) is blind time
-      // too; rejected snapshots that keep arriving are not, so a persistent bogus jump stays
-      // rejected.
-      const double vo_blind_s =
-          snapshot_.vo_ok ? 0.0 : std::max(0.0, ns_to_seconds(s.image_t_ns - last_vo_ok_image_ns_));
-      const double gap_s = std::max(0.0, ns_to_seconds(s.image_t_ns - previous_received_ns) - 0.1);
-      const double blind_s = std::max(vo_blind_s, gap_s);
-      if ((p_new_in_old - predicted).norm() > config_.safety.max_jump_m + 1.5 * blind_s) {
-        snapshot_jump_ = true;
-        return;
-      }
-    } else {
-      // A trunk neither in the old window nor holding the old trunk in its own: the leaf went
-      // further along (or back along) the route than a frame allows.
-      snapshot_jump_ = true;
-      return;
-    }
-    if (hold_target_valid_ && hold_trunk_id_ == snapshot_.trunk_vertex_id) {
-      p_hold_in_strunk_ = T_new_old * p_hold_in_strunk_;  // HOLD's point, in the new trunk
-      hold_trunk_id_ = s.trunk_vertex_id;
-    }
+  const GateVerdict gate = gate_.judge(s, snapshot_seen_ ? &snapshot_ : nullptr);
+  snapshot_jump_ = gate.jump;
+  if (gate.jump) {
+    return;
+  }
+  if (gate.gated) {
+    hold_target_.on_trunk_change(snapshot_.trunk_vertex_id, s.trunk_vertex_id, gate.T_new_old);
   }
   snapshot_ = s;
   snapshot_seen_ = true;
-  // Anchored on the first snapshot placed on the route; VO dead-reckoning keeps the anchor.
-  return_anchored_ = s.phase == ipc::Phase::kReturn && s.placed != 0;
+  gate_.accepted(s);
   snapshot_ns_ = now_ns;
-  if (s.vo_ok) {
-    last_vo_ok_image_ns_ = s.image_t_ns;
-  }
   if (s.phase == ipc::Phase::kLearn &&
       ipc::flying_on_vision(machine_.state(), machine_.resume_state())) {
     // The return has begun but perception still maps: it goes on until the autopilot hands
@@ -403,7 +335,7 @@ void ControlCore::accept_snapshot(const ipc::LocalizationSnapshot& s, int64_t no
     localization_good_ns_ = now_ns;
     return;
   }
-  const double sigma = std::sqrt(std::max({s.covariance[0], s.covariance[7], s.covariance[14]}));
+  const double sigma = position_sigma_m(s);
   localization_good_ = s.localized && s.localization_inliers >= config_.safety.min_inliers &&
                        sigma <= config_.safety.max_position_sigma_m;
   if (localization_good_) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "homeward/control_rt/position_uncertainty.hpp"
 #include "homeward/flightlog/ulog_writer.hpp"
 
 namespace homeward::control {
@@ -57,7 +58,7 @@ void ControlLog::on_cycle(const ControlInputs& in, const ControlOutputs& out,
 
   if (in.snapshot != nullptr && in.snapshot_new) {
     const ipc::LocalizationSnapshot& s = *in.snapshot;
-    const double sigma = std::sqrt(std::max({s.covariance[0], s.covariance[7], s.covariance[14]}));
+    const double sigma = position_sigma_m(s);  // the figure the safety monitor judges
     flightlog::UlogPacker p(buf, sizeof(buf));
     p.put(to_us(in.now_ns))
         .put(s.sequence)

@@ -170,7 +170,8 @@ class LockstepMission {
   int64_t next_control_;
   uint64_t sequence_ = 0;
   bool gps_failed_ = false;
-  bool mission_flying_ = false;  // the autopilot reported the mission mode
+  int64_t return_started_ns_ = -1;  // the first entry into RETURN
+  bool mission_flying_ = false;     // the autopilot reported the mission mode
   // return.control: gps, the paper's first experiment: the autopilot flies the route back under
   // GPS with the taught headings, while perception localizes against the map all the way.
   const bool gps_return_;
@@ -415,6 +416,9 @@ void LockstepMission::record_frame(int64_t t, const perception::FrameReport& fr)
   ++rec_.vo_frames;
   rec_.vo_failures += fr.vo.ok ? 0 : 1;
   rec_.perception_frame_ms.push_back(fr.frame_ms);
+  if (return_started_ns_ >= 0 && t - return_started_ns_ <= 10 * kNsPerSecond) {
+    rec_.handover_frame_ms.push_back(fr.frame_ms);
+  }
   if (!fr.duplicate) {
     rec_.stage_extraction_ms.push_back(fr.vo.timing.extraction_ms());
     rec_.stage_stereo_ms.push_back(fr.vo.timing.stereo_ms);
@@ -586,6 +590,9 @@ void LockstepMission::step_control(int64_t t) {
 void LockstepMission::on_transitions(int64_t t) {
   for (const auto& tr : transitions_) {
     record_transition(rec_, ns_to_seconds(tr.t_ns), tr.from, tr.to, tr.cause);
+    if (tr.to == control::State::kReturn && return_started_ns_ < 0) {
+      return_started_ns_ = t;
+    }
     if (tr.to == control::State::kReturn && tr.from == control::State::kLearn) {
       faults_.on_return_started(t);
       relight_for_return(bench_, sc_, t);

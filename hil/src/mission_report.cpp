@@ -301,13 +301,17 @@ void return_json(std::ostream& j, const MissionRecord& r, const Stats& ct, const
 
 void timing_json(std::ostream& j, const MissionRecord& r) {
   const Stats pf = stats_of(r.perception_frame_ms);
+  const Stats handover = stats_of(r.handover_frame_ms);
   const Stats age = stats_of(r.snapshot_age_ms);
   const Stats e2e = stats_of(r.capture_to_command_ms);
   j << "  \"timing\": {\"perception_frame_ms\": {\"p50\": " << num(pf.p50)
-    << ", \"p99\": " << num(pf.p99) << "}, \"snapshot_age_ms\": {\"p50\": " << num(age.p50)
-    << ", \"p99\": " << num(age.p99) << "}, \"capture_to_command_ms\": {\"p50\": " << num(e2e.p50)
-    << ", \"p99\": " << num(e2e.p99) << ", \"max\": " << num(e2e.max)
-    << "}, \"perception_stage_ms\": {";
+    << ", \"p99\": " << num(pf.p99)
+    << "}, \"handover_frame_ms\": {\"p50\": " << (handover.count ? num(handover.p50) : "null")
+    << ", \"p99\": " << (handover.count ? num(handover.p99) : "null")
+    << ", \"max\": " << (handover.count ? num(handover.max) : "null")
+    << "}, \"snapshot_age_ms\": {\"p50\": " << num(age.p50) << ", \"p99\": " << num(age.p99)
+    << "}, \"capture_to_command_ms\": {\"p50\": " << num(e2e.p50) << ", \"p99\": " << num(e2e.p99)
+    << ", \"max\": " << num(e2e.max) << "}, \"perception_stage_ms\": {";
   const std::pair<const char*, const std::vector<double>*> stages[] = {
       {"extraction", &r.stage_extraction_ms},
       {"stereo", &r.stage_stereo_ms},

@@ -46,6 +46,13 @@ void print_summary(const homeward::hil::Scenario& sc, const homeward::hil::Missi
               r.home_error_horizontal_m, sc.pass.home_error_max_m);
   std::printf("localization: %d of %zu return keyframes; VO failures %d of %d frames\n", localized,
               r.keyframes.size(), r.vo_failures, r.vo_frames);
+  if (!r.handover_frame_ms.empty()) {
+    const auto h = homeward::hil::stats_of(r.handover_frame_ms);
+    std::printf(
+        "perception over the hand-over (the return's first 10 s): frame p50 %.1f ms, "
+        "p99 %.1f ms, max %.1f ms (%zu frames)\n",
+        h.p50, h.p99, h.max, h.count);
+  }
   std::printf("flight %.0f s simulated in %.0f s wall\n", r.duration_s, r.wall_s);
   std::printf(
       "report: %s/report.json (plots: map.png, cross_track.png, inliers.png, "

@@ -47,7 +47,16 @@ PerceptionCore::PerceptionCore(const PerceptionConfig& config)
       learn_memory_(graph_, config.map_dir),
       map_on_disk_(std::filesystem::exists(MapStore::segment_name(config.map_dir, 0))) {}
 
-PerceptionCore::~PerceptionCore() = default;
+PerceptionCore::~PerceptionCore() {
+  checkpoints_.reset();  // the last checkpoint posted is written
+  join_store_closer();
+}
+
+void PerceptionCore::join_store_closer() {
+  if (store_closer_.joinable()) {
+    store_closer_.join();
+  }
+}
 
 std::size_t PerceptionCore::unreadable_records() const {
   return tracker_ ? tracker_->memory_problems().size() : 0;
@@ -180,6 +189,8 @@ Edge PerceptionCore::resume_edge(uint64_t to, const StereoCamera& calibration) {
 
 void PerceptionCore::start_new_route() {
   tracker_.reset();  // its threads joined before the graph they read goes
+  checkpoints_.reset();
+  join_store_closer();  // the returned route's map is whole on disk before it is moved aside
   refiner_.reset();
   graph_ = PoseGraph{};
   learn_memory_.forget();
@@ -206,7 +217,12 @@ void PerceptionCore::enter_return() {
   }
   finish_refinement();
   flush_backlog();
-  store_.reset();  // every record is on disk
+  if (store_) {
+    // Every record is written; the store's last fdatasync (50-500 ms on eMMC) is joined by a
+    // thread of its own, not by the frame thread at the moment the return needs it most.
+    join_store_closer();
+    store_closer_ = std::thread([closing = std::move(store_)]() mutable { closing.reset(); });
+  }
   std::optional<uint64_t> checkpoint;
   if (graph_.vertex_count() == 0) {
     // A restart in the middle of a return: the map is on disk, and where the return had got
@@ -240,6 +256,7 @@ void PerceptionCore::enter_return() {
   ReturnTrackerConfig tc;
   tc.background = config_.localization_thread;
   tracker_ = std::make_unique<ReturnTracker>(graph_, config_.map_dir, config_.vo, tc);
+  checkpoints_ = std::make_unique<CheckpointWriter>(config_.map_dir);
   if (previous_vertex_) {
     // The return starts where the learn phase ended: the last vertices learned.
     tracker_->set_hint(*previous_vertex_, 4, 0);
@@ -258,6 +275,7 @@ template <class Write>
 bool PerceptionCore::stored(const char* what, Write&& write) {
   try {
     if (!store_) {
+      join_store_closer();
       store_ = std::make_unique<MapStore>(config_.map_dir, durable_listener_);
     }
     const int64_t t0 = monotonic_now_ns();
@@ -505,7 +523,7 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
     if (tracker_->chain().localized() &&
         frame.t_ns - last_checkpoint_t_ns_ >=
             static_cast<int64_t>(config_.checkpoint_period_s * 1e9)) {
-      write_return_checkpoint(config_.map_dir, tracker_->chain().trunk());
+      checkpoints_->post(tracker_->chain().trunk());
       last_checkpoint_t_ns_ = frame.t_ns;
     }
     // A dead-reckoned frame is not a localized one: control's watchdog starts counting.

@@ -119,11 +119,15 @@ void ReturnTracker::apply(const LocalizationResult& result, const Transform& T_l
   }
   applied_.inliers = result.inliers;
   last_inliers_ = result.inliers;
+  // A late result is composed across VO's motion since its keyframe, and so is its
+  // uncertainty: cov = cov_current_twig + Ad(T_current_twig) cov_twig_vertex Ad^T.
   const Transform T_current_vertex = T_current_twig * result.T_twig_vertex;
+  const Matrix6d Ad = T_current_twig.adjoint();
+  const Matrix6d cov_current_vertex = it->cov_current_kf + Ad * result.covariance * Ad.transpose();
   if (!chain_.initialised()) {
-    chain_.initialise(result.vertex, T_current_vertex, result.covariance, t_ns);
+    chain_.initialise(result.vertex, T_current_vertex, cov_current_vertex, t_ns);
   } else {
-    chain_.localized(result.vertex, T_current_vertex, result.covariance);
+    chain_.localized(result.vertex, T_current_vertex, cov_current_vertex);
   }
   chain_.update_leaf(T_leaf_keyframe, leaf_covariance_, t_ns);
 }
@@ -163,14 +167,20 @@ void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
   const Keyframe& kf = vo.keyframe();
   if (r.new_keyframe || keyframes_.empty()) {
     if (r.new_keyframe) {
+      // T_new_kf = T_new_current T_current_kf: on left perturbations (Barfoot eq. 7.300),
+      // cov_new = cov_edge + Ad(T_edge) cov_current Ad(T_edge)^T.
+      const Transform& T_edge = vo.last_keyframe_edge();
+      const Matrix6d Ad = T_edge.adjoint();
       for (RecentKeyframe& k : keyframes_) {
-        k.T_current_kf = vo.last_keyframe_edge() * k.T_current_kf;
+        k.T_current_kf = T_edge * k.T_current_kf;
+        k.cov_current_kf =
+            vo.last_keyframe_edge_covariance() + Ad * k.cov_current_kf * Ad.transpose();
       }
       if (chain_.initialised()) {
         chain_.new_twig(vo.last_keyframe_edge(), vo.last_keyframe_edge_covariance());
       }
     }
-    keyframes_.push_back(RecentKeyframe{kf.id, Transform(), frames_});
+    keyframes_.push_back(RecentKeyframe{kf.id, Transform(), Matrix6d::Zero(), frames_});
     while (keyframes_.size() > kKeyframeMemory) {
       keyframes_.pop_front();
     }

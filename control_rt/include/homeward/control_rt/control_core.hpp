@@ -10,9 +10,11 @@
 
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/control_rt/gimbal_controller.hpp"
+#include "homeward/control_rt/hold_target.hpp"
 #include "homeward/control_rt/mode_authority.hpp"
 #include "homeward/control_rt/path_follower.hpp"
 #include "homeward/control_rt/safety_monitor.hpp"
+#include "homeward/control_rt/snapshot_gate.hpp"
 #include "homeward/control_rt/state_machine.hpp"
 #include "homeward/drivers/autopilot/autopilot_types.hpp"
 #include "homeward/drivers/gimbal/gimbal_link.hpp"
@@ -119,11 +121,8 @@ class ControlCore {
   ipc::PerceptionMode perception_mode_ = ipc::PerceptionMode::kIdle;  // what perception is to do
   const drivers::AutopilotTelemetry* autopilot_ = nullptr;            // this cycle's, or null
   const drivers::GimbalState* gimbal_ = nullptr;                      // this cycle's, or null
-  // HOLD's target: the point where the vehicle was when HOLD began, in the sensor frame of
-  // the trunk it was then (re-expressed whenever the trunk moves on, accept_snapshot()).
-  bool hold_target_valid_ = false;
-  uint64_t hold_trunk_id_ = 0;
-  Eigen::Vector3d p_hold_in_strunk_{0.0, 0.0, 0.0};
+  HoldTarget hold_target_;
+  SnapshotGate gate_;
   PathFollower follower_;
   GimbalController gimbal_controller_;
   SafetyMonitor monitor_;
@@ -134,9 +133,6 @@ class ControlCore {
   int64_t snapshot_ns_ = 0;
   bool snapshot_invalid_ = false;
   bool snapshot_jump_ = false;
-  bool return_anchored_ = false;  // a localized return snapshot accepted: the jump gate's anchor
-  int64_t last_vo_ok_image_ns_ = 0;
-  int64_t last_received_image_ns_ = 0;  // any finite snapshot, accepted or rejected
   double capture_to_command_ms_ = 0.0;
   bool localization_good_ = false;
   int64_t localization_good_ns_ = 0;

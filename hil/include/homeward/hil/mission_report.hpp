@@ -86,6 +86,9 @@ struct MissionRecord {
   std::vector<FaultRecord> faults;
   std::vector<std::string> autopilot_events;
   std::vector<double> perception_frame_ms;
+  // Perception's frame time over the hand-over, from the start of the return to 10 s after it
+  // (the learn store's close, the map's hand-over, the placement search, the first checkpoints).
+  std::vector<double> handover_frame_ms;
   std::vector<double> snapshot_age_ms;        // at control, during the return
   std::vector<double> capture_to_command_ms;  // per snapshot, at its first use
   // Perception's stages per frame (lockstep, where the runner sees inside perception).

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "homeward/common/config.hpp"
@@ -17,6 +18,7 @@
 #include "homeward/ipc/localization_snapshot.hpp"
 #include "homeward/ipc/stereo_frame.hpp"
 #include "homeward/ipc/vehicle_state.hpp"
+#include "homeward/perception/checkpoint_writer.hpp"
 #include "homeward/perception/map_store.hpp"
 #include "homeward/perception/pose_graph.hpp"
 #include "homeward/perception/return_tracker.hpp"
@@ -125,6 +127,7 @@ class PerceptionCore {
   bool stored(const char* what, Write&& write);
   void fill_return(ipc::LocalizationSnapshot& s) const;
   void flush_backlog();
+  void join_store_closer();
 
   PerceptionConfig config_;
   VisualOdometry vo_;
@@ -132,7 +135,10 @@ class PerceptionCore {
   MemoryManager learn_memory_;  // the newest vertices' landmarks in RAM while learning
   std::map<uint64_t, double> distance_from_start_;  // along the route, made when the return starts
   std::unique_ptr<MapStore> store_;
-  double store_ms_ = 0.0;           // this frame's time in store_'s appends
+  // The learn's store, closed (its last flush joined) off the frame thread at the hand-over.
+  std::thread store_closer_;
+  std::unique_ptr<CheckpointWriter> checkpoints_;  // the return's, off the frame thread
+  double store_ms_ = 0.0;                          // this frame's time in store_'s appends
   double refinement_cpu_ms_ = 0.0;  // the refinement thread's CPU, refinements applied so far
   std::function<void(const MapDurability&)> durable_listener_;
   std::unique_ptr<ReturnTracker> tracker_;

@@ -88,12 +88,14 @@ class ReturnTracker {
   std::optional<uint64_t> hint_;
   int hint_before_ = 0;
   int hint_after_ = 0;
-  // Recent live keyframes, each with its pose relative to the current keyframe: a result for
-  // an earlier keyframe is carried over through it.
+  // Recent live keyframes, each with its pose relative to the current keyframe and that pose's
+  // covariance (VO's keyframe edges since, composed): a result for an earlier keyframe is
+  // carried over through it, uncertainty included.
   struct RecentKeyframe {
     uint64_t id = 0;
     Transform T_current_kf;
-    uint64_t frame = 0;  // the frame count when it was made
+    Matrix6d cov_current_kf = Matrix6d::Zero();  // left perturbation of T_current_kf
+    uint64_t frame = 0;                          // the frame count when it was made
   };
   std::deque<RecentKeyframe> keyframes_;
   uint64_t frames_ = 0;
