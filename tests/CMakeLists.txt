@@ -126,9 +126,13 @@ homeward_test(test_replay_return
   SOURCES perception/test_replay_return.cpp perception/test_map_crash.cpp
     perception/test_replay_bad_input.cpp
   LIBS homeward::perception homeward::hil_sim opencv_imgcodecs opencv_imgproc)
+# The power cut's witness (tests/perception/power_cut_shim.cpp), preloaded into homeward-replay.
+add_library(homeward_power_cut_shim MODULE perception/power_cut_shim.cpp)
+target_link_libraries(homeward_power_cut_shim PRIVATE ${CMAKE_DL_LIBS})
 target_compile_definitions(test_replay_return PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  HOMEWARD_REPLAY_BIN="$<TARGET_FILE:homeward-replay>")
-add_dependencies(test_replay_return homeward-replay)
+  HOMEWARD_REPLAY_BIN="$<TARGET_FILE:homeward-replay>"
+  HOMEWARD_POWER_CUT_SHIM="$<TARGET_FILE:homeward_power_cut_shim>")
+add_dependencies(test_replay_return homeward-replay homeward_power_cut_shim)
 
 homeward_test(test_perception_process
   SOURCES perception/test_perception_process.cpp

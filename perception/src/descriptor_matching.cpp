@@ -80,7 +80,9 @@ std::vector<std::pair<int, int>> match_float(const cv::Mat& reference, const cv:
 
 // x86-64's baseline has no popcount instruction (std::popcount becomes a libgcc call there):
 // the matching loops are cloned for CPUs with it and chosen at load time (GCC's target_clones).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// Not under ThreadSanitizer: the clones' resolver runs during relocation, before TSan's runtime
+// is up, and its instrumented code crashes the process at load.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
 #define HOMEWARD_POPCOUNT_CLONES __attribute__((target_clones("popcnt", "default")))
 #else
 #define HOMEWARD_POPCOUNT_CLONES

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <limits>
 #include <stdexcept>
+#include <string_view>
 
 #include "map.pb.h"
 
@@ -174,20 +175,32 @@ bool read_record(std::ifstream& in, uint64_t offset, uint64_t file_size, map::Re
 }
 
 // The offset of the first whole, checksummed record at or after from; size if there is none.
+// The segment is read in fixed windows (a damaged segment of a long route is hundreds of MB;
+// reading the rest of it into one string would hold all of it in RAM), each overlapping the
+// last by the marker's length, so that a marker across a window's edge is found.
 uint64_t scan_for_record(std::ifstream& in, uint64_t from, uint64_t size) {
-  std::string data(size - std::min(from, size), '\0');
-  in.clear();
-  in.seekg(static_cast<std::streamoff>(from));
-  in.read(data.data(), static_cast<std::streamsize>(data.size()));
-  for (std::size_t i = data.find(kMagic, 0, 4); i != std::string::npos;
-       i = data.find(kMagic, i + 1, 4)) {
-    map::Record record;
-    uint64_t next = 0;
-    std::string problem;
-    bool torn = false;
+  constexpr std::size_t kWindow = 1 << 20;
+  constexpr std::size_t kOverlap = sizeof(kMagic) - 1;
+  std::string data(kWindow, '\0');
+  for (uint64_t start = from; start < size; start += kWindow - kOverlap) {
+    const std::size_t n = static_cast<std::size_t>(std::min<uint64_t>(kWindow, size - start));
     in.clear();
-    if (read_record(in, from + i, size, record, next, problem, torn)) {
-      return from + i;
+    in.seekg(static_cast<std::streamoff>(start));
+    in.read(data.data(), static_cast<std::streamsize>(n));
+    const std::string_view window(data.data(), n);
+    for (std::size_t i = window.find(std::string_view(kMagic, 4)); i != std::string_view::npos;
+         i = window.find(std::string_view(kMagic, 4), i + 1)) {
+      map::Record record;
+      uint64_t next = 0;
+      std::string problem;
+      bool torn = false;
+      in.clear();
+      if (read_record(in, start + i, size, record, next, problem, torn)) {
+        return start + i;
+      }
+    }
+    if (n < kWindow) {
+      break;
     }
   }
   return size;
@@ -523,13 +536,21 @@ std::shared_ptr<const StereoLandmarks> MapStore::load_landmarks(const std::strin
   return lm;
 }
 
-std::size_t MemoryManager::keep_only(const std::set<uint64_t>& wanted) {
+std::size_t MemoryManager::keep_only(const std::set<uint64_t>& wanted,
+                                     const MapDurability* durable) {
   std::size_t loaded = 0;
   for (auto it = resident_.begin(); it != resident_.end();) {
     if (wanted.count(*it) == 0 && graph_.has_vertex(*it)) {
       Vertex& vertex = graph_.vertex(*it);
-      if (vertex.location.valid) {
-        vertex.landmarks.reset();  // safely on disk
+      // Evicted only once its record is durable: written to the page cache is not enough, since
+      // a failed fdatasync means the record may never reach the disk, and then the RAM copy is
+      // the only one. Records of earlier segments (closed, or loaded from disk) are durable.
+      const RecordLocation& at = vertex.location;
+      const bool on_disk =
+          at.valid && (durable == nullptr || at.segment < durable->segment ||
+                       (at.segment == durable->segment && at.offset < durable->bytes));
+      if (on_disk) {
+        vertex.landmarks.reset();
         it = resident_.erase(it);
         continue;
       }

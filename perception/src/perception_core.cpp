@@ -334,7 +334,10 @@ void PerceptionCore::learn(const VoResult& r, const StateAtImage& vehicle,
     }
     previous_vertex_ = kf.id;
     const auto ids = graph_.window(kf.id, config_.resident_keyframes - 1, 0);
-    learn_memory_.keep_only(std::set<uint64_t>(ids.begin(), ids.end()));
+    // Nothing is evicted that the store writing it has not reported durable.
+    const MapDurability durable = store_ ? store_->durability() : MapDurability{};
+    learn_memory_.keep_only(std::set<uint64_t>(ids.begin(), ids.end()),
+                            store_ ? &durable : nullptr);
   }
   apply_refinements();
   s.trunk_vertex_id = kf.id;

@@ -165,6 +165,35 @@ TEST(MapStore, ADamagedHeaderIsScannedPastToTheNextWholeRecord) {
   EXPECT_EQ(report.vertices, 3u) << "every record after the damaged header";
 }
 
+// The scan past damage reads fixed windows (a long route's damaged segment is hundreds of MB):
+// a record whose marker straddles a window's edge is still found.
+TEST(MapStore, TheScanFindsARecordAcrossItsReadWindowsEdge) {
+  const std::string dir = fresh_dir("window");
+  write_chain(dir, 2);
+  const std::string seg = MapStore::segment_name(dir, 0);
+  std::string bytes;
+  {
+    std::ifstream in(seg, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  // Damage the first record's marker and put noise before the second record (vertex 1): the
+  // scan starts one byte past the damaged header, and its first window (1 MiB) ends two bytes
+  // into vertex 1's marker.
+  const std::size_t second = bytes.find("HWM1", 4);
+  ASSERT_NE(second, std::string::npos);
+  bytes.replace(0, 4, "XXXX");
+  const std::string noise((1u << 20) - 1 - second, static_cast<char>(0xAB));
+  const std::string damaged = bytes.substr(0, second) + noise + bytes.substr(second);
+  {
+    std::ofstream out(seg, std::ios::binary | std::ios::trunc);
+    out.write(damaged.data(), static_cast<std::streamsize>(damaged.size()));
+  }
+  PoseGraph g;
+  const auto report = MapStore::load(dir, g, true);
+  ASSERT_FALSE(report.problems.empty());
+  EXPECT_EQ(report.vertices, 1u) << "vertex 1, whose marker straddles the window's edge";
+}
+
 TEST(MapStore, AMissingSegmentIsReportedAndTheNextLoaded) {
   const std::string dir = fresh_dir("missing");
   write_chain(dir, 2);  // segment 0
@@ -276,6 +305,29 @@ TEST(MemoryManager, EvictsAndReloadsLandmarks) {
   EXPECT_EQ(mm.keep_only({5, 6}), 1u);
   EXPECT_EQ(g.resident_landmark_vertices(), 2u);
   EXPECT_FALSE(g.vertex(3).landmarks);
+}
+
+// Eviction only of what the store reports durable: after a failed fdatasync the RAM copy may
+// be the only one.
+TEST(MemoryManager, KeepsLandmarksWhoseRecordsAreNotYetDurable) {
+  const std::string dir = fresh_dir("durable");
+  write_chain(dir, 6);
+  PoseGraph g;
+  MapStore::load(dir, g, true);
+  MemoryManager mm(g, dir);
+  mm.keep_only({0, 1, 2, 3, 4, 5});
+  // The store has made its segment durable up to vertex 3's record (not including it).
+  MapDurability durable;
+  durable.segment = 0;
+  durable.bytes = g.vertex(3).location.offset;
+  mm.keep_only({5}, &durable);
+  EXPECT_FALSE(g.vertex(0).landmarks) << "durable: evicted";
+  EXPECT_FALSE(g.vertex(2).landmarks);
+  EXPECT_TRUE(g.vertex(3).landmarks) << "not yet durable: kept";
+  EXPECT_TRUE(g.vertex(4).landmarks);
+  durable.bytes = ~0ull;
+  mm.keep_only({5}, &durable);
+  EXPECT_FALSE(g.vertex(3).landmarks) << "durable now";
 }
 
 }  // namespace

@@ -121,8 +121,10 @@ class MemoryManager {
   /// failing, and the file is never rewritten.
   /// O(wanted + resident) per call, not O(route): only the vertices it has made or kept
   /// resident are considered for eviction (a vertex added with its landmarks is taken over
-  /// the first time it is wanted).
-  std::size_t keep_only(const std::set<uint64_t>& wanted);
+  /// the first time it is wanted). durable: what the store writing the map has made durable
+  /// (MapStore::durability()); a vertex whose record is not yet durable keeps its landmarks.
+  /// Null: every stored record counts as durable (a map loaded from disk).
+  std::size_t keep_only(const std::set<uint64_t>& wanted, const MapDurability* durable = nullptr);
   /// The graph was emptied (a new map): nothing of it is resident any more.
   void forget() {
     resident_.clear();
