@@ -25,7 +25,7 @@ std::vector<flightlog::Topic> ControlLog::topics() {
        "float snapshot_age_ms;float wakeup_us;"},
       {"localization_snapshot",
        "uint64_t timestamp;uint64_t sequence;uint64_t image_timestamp;uint8_t phase;"
-       "uint8_t localized;uint8_t vo_ok;uint32_t inliers;uint64_t trunk_vertex_id;"
+       "uint8_t localized;uint8_t vo_ok;uint8_t placed;uint32_t inliers;uint64_t trunk_vertex_id;"
        "float sigma_m;float distance_to_start_m;float capture_to_control_ms;"},
       {"state_transition", "uint64_t timestamp;uint8_t from;uint8_t to;uint16_t cause;"},
   };
@@ -66,6 +66,7 @@ void ControlLog::on_cycle(const ControlInputs& in, const ControlOutputs& out,
         .put(static_cast<uint8_t>(s.phase))
         .put(static_cast<uint8_t>(s.localized))
         .put(static_cast<uint8_t>(s.vo_ok))
+        .put(static_cast<uint8_t>(s.placed))
         .put(s.localization_inliers)
         .put(s.trunk_vertex_id)
         .put(as_float(sigma))

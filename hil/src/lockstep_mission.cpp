@@ -91,7 +91,8 @@ class LockstepMission {
 
  private:
   static control::ControlConfig control_config(const Scenario& sc, const MissionOptions& options);
-  static perception::PerceptionConfig perception_config(const std::string& map_dir);
+  static perception::PerceptionConfig perception_config(const Scenario& sc,
+                                                        const std::string& map_dir);
   static std::string fresh_map_dir(const std::string& out_dir);
 
   void step_world(int64_t t);
@@ -213,12 +214,16 @@ std::string LockstepMission::fresh_map_dir(const std::string& out_dir) {
   return map_dir;
 }
 
-perception::PerceptionConfig LockstepMission::perception_config(const std::string& map_dir) {
+perception::PerceptionConfig LockstepMission::perception_config(const Scenario& sc,
+                                                                const std::string& map_dir) {
   perception::PerceptionConfig pc;
   pc.map_dir = map_dir;
-  // Simulated time: localization on the frame's thread keeps the mission deterministic (the
-  // real-time mode runs the perception process with its localization thread).
-  pc.localization_thread = false;
+  // Simulated time, deterministic either way: inline, localization, loading and refinement run
+  // on the frame's thread; threaded, on their own threads as in homeward-perception, with each
+  // localization applied a fixed number of frames after its keyframe and the loader and the
+  // refinement waited on (the real-time mode runs the process, free-running).
+  pc.localization_thread = sc.perception == "threaded";
+  pc.result_latency_frames = pc.localization_thread ? sc.perception_result_latency_frames : -1;
   return pc;
 }
 
@@ -229,7 +234,7 @@ LockstepMission::LockstepMission(const Scenario& sc, const MissionOptions& optio
       options_(options),
       map_dir_(fresh_map_dir(options.out_dir)),
       cc_(control_config(sc, options)),
-      pc_(perception_config(map_dir_)),
+      pc_(perception_config(sc, map_dir_)),
       bench_(sc, cc_.mount, false, options.out_dir + "/sitl"),
       link_(cc_.autopilot),
       glink_(cc_.gimbal),
@@ -258,6 +263,7 @@ LockstepMission::LockstepMission(const Scenario& sc, const MissionOptions& optio
       judge_(MissionJudge::Config{sc.hover_s, timeout_, 10 * kNsPerSecond}) {
   bench_.set_parallel_rendering(true);
   body_.set_log(&control_log_);
+  rec_.mode = pc_.localization_thread ? "lockstep, threaded perception" : "lockstep";
   control_recorder_.start();
   perception_recorder_.start();
   faults_.count_start_from_mission();

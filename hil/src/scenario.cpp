@@ -109,11 +109,17 @@ void Scenario::read(const ConfigNode& n) {
   return_lighting = learn_lighting;  // the same light both ways unless the return says otherwise
   return_lighting.read(light.section("return"));
   const ConfigNode bench = n.section("bench");
+  bench.require(perception == "inline" || perception == "threaded", "perception",
+                "must be inline or threaded");
+  bench.require(perception_result_latency_frames >= 0 && perception_result_latency_frames <= 30,
+                "perception_result_latency_frames", "must be in [0, 30] frames");
   world.read(bench.section("world"));
   camera.read(bench.section("camera"));
   vehicle.read(bench.section("vehicle"));
   gimbal.read(bench.section("gimbal"));
   autopilot.read(bench.section("autopilot"));
+  bench.read("perception", perception);
+  bench.read("perception_result_latency_frames", perception_result_latency_frames);
 }
 
 void Scenario::validate(const ConfigNode& n) const {
@@ -138,6 +144,10 @@ void Scenario::validate(const ConfigNode& n) const {
   learn_lighting.validate(light.section("learn"));
   return_lighting.validate(light.section("return"));
   const ConfigNode bench = n.section("bench");
+  bench.require(perception == "inline" || perception == "threaded", "perception",
+                "must be inline or threaded");
+  bench.require(perception_result_latency_frames >= 0 && perception_result_latency_frames <= 30,
+                "perception_result_latency_frames", "must be in [0, 30] frames");
   world.validate(bench.section("world"));
   camera.validate(bench.section("camera"));
   vehicle.validate(bench.section("vehicle"));

@@ -166,6 +166,7 @@ struct Arguments {
   std::string sweep_dir;
   std::string fault_list;
   std::string autopilot_backend;
+  std::string perception;
   std::string log_level = "info";
 };
 
@@ -194,18 +195,31 @@ void add_options(CLI::App& app, Arguments& a) {
                  "the bench's autopilot: sim (written here) or sitl (ArduPilot's firmware, "
                  "found by HOMEWARD_ARDUPILOT_SITL); default: the scenario's")
       ->check(CLI::IsMember({"sim", "sitl"}));
+  app.add_option("--perception", a.perception,
+                 "lockstep: perception's worker, loader and refinement inline on the frame's "
+                 "thread or on their own threads as in homeward-perception (deterministic "
+                 "either way); default: the scenario's bench.perception (inline)")
+      ->check(CLI::IsMember({"inline", "threaded"}));
   app.add_option("--log-level", a.log_level,
                  "the log of the software under test (lockstep): trace, debug, info, warn, "
                  "error, critical or off")
       ->check(CLI::IsMember(homeward::log_level_names()));
 }
 
-// The scenario with --autopilot's backend (overriding bench.autopilot.backend), checked as the
-// scenario's own is.
+// The scenario with --autopilot's backend and --perception's mode (overriding the scenario's
+// bench.autopilot.backend and bench.perception), checked as the scenario's own are.
 homeward::hil::Scenario load_with_backend(const std::string& path, const Arguments& a) {
   homeward::hil::Scenario sc = homeward::hil::load_scenario(path);
   if (!a.autopilot_backend.empty()) {
     sc.autopilot.backend = a.autopilot_backend;
+  }
+  if (!a.perception.empty()) {
+    if (a.realtime) {
+      throw std::runtime_error(
+          "--perception is the lockstep bench's: in real time homeward-perception runs its own "
+          "threads");
+    }
+    sc.perception = a.perception;
   }
   if (sc.autopilot.backend == "sitl") {
     if (sc.autopilot.profile != "ardupilot") {

@@ -255,6 +255,7 @@ void PerceptionCore::enter_return() {
   }
   ReturnTrackerConfig tc;
   tc.background = config_.localization_thread;
+  tc.result_latency_frames = config_.result_latency_frames;
   tracker_ = std::make_unique<ReturnTracker>(graph_, config_.map_dir, config_.vo, tc);
   checkpoints_ = std::make_unique<CheckpointWriter>(config_.map_dir);
   if (previous_vertex_) {
@@ -350,7 +351,7 @@ void PerceptionCore::refine(const std::shared_ptr<const StereoLandmarks>& landma
   if (!refiner_) {
     refiner_ = std::make_unique<WindowedRefiner>(config_.refinement, calibration);
   }
-  if (!config_.localization_thread) {
+  if (!config_.localization_thread || config_.result_latency_frames >= 0) {
     // Deterministic: the window before this keyframe is finished and applied first (it ran
     // while the frames between the two keyframes were processed).
     refiner_->drain();

@@ -90,6 +90,18 @@ void ReturnTracker::submit(const VisualOdometry& vo, const VoResult& r,
     placing_ = true;
   }
   worker_.submit(std::move(job));
+  submitted_frame_ = frames_;
+}
+
+std::optional<LocalizationResult> ReturnTracker::take_result() {
+  const int latency = config_.result_latency_frames;
+  if (config_.background && latency >= 0 && !worker_.idle()) {
+    if (frames_ < submitted_frame_ + static_cast<uint64_t>(latency)) {
+      return std::nullopt;  // not yet: it arrives exactly `latency` frames on
+    }
+    worker_.wait();
+  }
+  return worker_.take();
 }
 
 void ReturnTracker::apply(const LocalizationResult& result, const Transform& T_leaf_keyframe,
@@ -158,6 +170,9 @@ void ReturnTracker::prefetch() {
   const int ahead = (towards_start_ ? w.window_before : w.window_after) + config_.prefetch_ahead;
   const int behind = (towards_start_ ? w.window_after : w.window_before) + config_.keep_behind;
   memory_.want(prefetch_order(graph_, trunk, towards_start_, ahead, behind));
+  if (config_.background && config_.result_latency_frames >= 0) {
+    memory_.wait_idle();  // deterministic: what is resident never depends on the loader's pace
+  }
 }
 
 void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
@@ -197,7 +212,7 @@ void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
   // A result that arrived since the last frame first, so that the worker is free for this
   // frame's keyframe; then (inline) the result of the job submitted now.
   for (int pass = 0; pass < 2; ++pass) {
-    if (const auto result = worker_.take()) {
+    if (const auto result = take_result()) {
       apply(*result, T_leaf_kf, t_ns);
       if (chain_.initialised()) {
         prefetch();  // around the new trunk, before the next job needs it

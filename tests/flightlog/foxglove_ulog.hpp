@@ -76,4 +76,46 @@ inline bool read_with_foxglove(const std::string& path, ForeignUlog& out, std::s
   return true;
 }
 
+/// Every record of the given topics (comma-separated), as @foxglove/ulog reads them: per topic,
+/// one map of field to value per record, in file order. False with why when the reader is
+/// unavailable or failed.
+using ForeignRows = std::map<std::string, std::vector<std::map<std::string, double>>>;
+inline bool read_rows_with_foxglove(const std::string& path, const std::string& topics,
+                                    ForeignRows& out, std::string& why) {
+  ForeignUlog probe;
+  if (!read_with_foxglove(path, probe, why) || probe.dropouts < 0) {
+    return false;
+  }
+  const std::string cmd = "node " + std::string(HOMEWARD_INTEROP_DIR) + "/ulog_reader.js '" + path +
+                          "' --rows " + topics;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string line;
+  char buf[8192];
+  while (p != nullptr && std::fgets(buf, sizeof(buf), p) != nullptr) {
+    line += buf;
+    if (line.empty() || line.back() != '\n') {
+      continue;  // a longer line than the buffer: read on
+    }
+    std::istringstream in(line);
+    std::string kind, topic, pair;
+    in >> kind >> topic;
+    if (kind == "row") {
+      std::map<std::string, double> row;
+      while (in >> pair) {
+        const auto eq = pair.find('=');
+        if (eq != std::string::npos) {
+          row[pair.substr(0, eq)] = std::strtod(pair.c_str() + eq + 1, nullptr);
+        }
+      }
+      out[topic].push_back(std::move(row));
+    }
+    line.clear();
+  }
+  if (p == nullptr || pclose(p) != 0) {
+    why = "the reader failed";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace homeward::test

@@ -63,23 +63,43 @@ std::vector<MatrixEntry> sitl_rows() {
   return rows;
 }
 
+// The rows that touch the hand-over from learn to return, with perception's worker, loader and
+// refinement on their own threads as homeward-perception runs them (bench.perception: threaded;
+// each localization applied a fixed number of frames late, deterministically). The whole matrix
+// threaded: homeward-mission --faults all --perception threaded.
+std::vector<MatrixEntry> threaded_rows() {
+  std::vector<MatrixEntry> rows;
+  for (const auto& e : fault_matrix(base_for("ardupilot").autopilot)) {
+    const std::string& t = e.fault.type;
+    if (t == "gps_loss_early" || t == "perception_kill" || t == "perception_kill_learn" ||
+        t == "camera_drop" || t == "snapshot_jump" || t == "snapshot_jump_behind" ||
+        t == "operator_hold" || t == "return_denied_in_learn" || is_pilot_fault(t)) {
+      rows.push_back(e);
+    }
+  }
+  return rows;
+}
+
 class FaultMatrix : public ::testing::TestWithParam<MatrixEntry> {};
+class FaultMatrixThreaded : public ::testing::TestWithParam<MatrixEntry> {};
 class FaultMatrixPx4 : public ::testing::TestWithParam<MatrixEntry> {};
 class FaultMatrixSitl : public ::testing::TestWithParam<MatrixEntry> {};
 
-void fly(const MatrixEntry& e, const std::string& profile, const std::string& backend = "sim") {
+void fly(const MatrixEntry& e, const std::string& profile, const std::string& backend = "sim",
+         const std::string& perception = "inline") {
   if (e.realtime_only) {
     GTEST_SKIP() << e.fault.type << " needs the real-time bench (homeward-mission --realtime)";
   }
   Scenario base = base_for(profile);
   base.autopilot.backend = backend;
+  base.perception = perception;
   if (backend == "sitl" && find_ardupilot_sitl(base.autopilot.sitl).empty()) {
     GTEST_SKIP() << "ArduPilot SITL not found: set HOMEWARD_ARDUPILOT_SITL to the arducopter "
                     "binary (or place it at ../shared/tools/ardupilot-sitl/)";
   }
   MissionOptions options;
   options.out_dir = (std::filesystem::temp_directory_path() /
-                     ("homeward-fault-matrix-" + profile + "-" + backend))
+                     ("homeward-fault-matrix-" + profile + "-" + backend + "-" + perception))
                         .string();
   options.progress = false;
   const MatrixResult r = run_fault_entry(base, e, options, false);
@@ -102,6 +122,9 @@ void fly(const MatrixEntry& e, const std::string& profile, const std::string& ba
 
 TEST_P(FaultMatrix, IsDetectedInTimeAndHandledAsExpected) { fly(GetParam(), "ardupilot"); }
 TEST_P(FaultMatrixPx4, IsDetectedInTimeAndHandledAsExpected) { fly(GetParam(), "px4"); }
+TEST_P(FaultMatrixThreaded, IsDetectedInTimeAndHandledAsExpected) {
+  fly(GetParam(), "ardupilot", "sim", "threaded");
+}
 TEST_P(FaultMatrixSitl, IsDetectedInTimeAndHandledAsExpected) {
   fly(GetParam(), "ardupilot", "sitl");
 }
@@ -113,6 +136,8 @@ std::string name(const ::testing::TestParamInfo<MatrixEntry>& info) {
 INSTANTIATE_TEST_SUITE_P(Lockstep, FaultMatrix,
                          ::testing::ValuesIn(fault_matrix(base_for("ardupilot").autopilot)), name);
 INSTANTIATE_TEST_SUITE_P(LockstepPx4, FaultMatrixPx4, ::testing::ValuesIn(px4_rows()), name);
+INSTANTIATE_TEST_SUITE_P(LockstepThreaded, FaultMatrixThreaded,
+                         ::testing::ValuesIn(threaded_rows()), name);
 INSTANTIATE_TEST_SUITE_P(LockstepSitl, FaultMatrixSitl, ::testing::ValuesIn(sitl_rows()), name);
 
 TEST(FaultInjector, RejectsUnknownKindsAndExpectations) {

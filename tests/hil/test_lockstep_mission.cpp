@@ -16,6 +16,7 @@
 #include "homeward/hil/lockstep_mission.hpp"
 #include "homeward/hil/scenario.hpp"
 #include "homeward/hil/sitl_config.hpp"
+#include "homeward/ipc/control_status.hpp"
 
 #ifndef HOMEWARD_SOURCE_DIR
 #error "HOMEWARD_SOURCE_DIR must be defined"
@@ -147,6 +148,52 @@ void expect_flight_logs(const std::string& dir, const MissionRecord& r) {
       << control.logs[1].message;
 }
 
+// The hand-over in the flight log (control.ulg, as @foxglove/ulog reads it): from the GPS loss
+// to the first snapshot placed on the route, control commands no yaw rate (it would turn the
+// view perception is placing) and never the gimbal to (0, 0, 0), the horizon.
+void expect_clean_hand_over(const std::string& dir) {
+  test::ForeignRows rows;
+  std::string why;
+  if (!test::read_rows_with_foxglove(dir + "/control.ulg",
+                                     "control_cycle,localization_snapshot,state_transition", rows,
+                                     why)) {
+    std::printf("hand-over not checked in the flight log: %s\n", why.c_str());
+    return;
+  }
+  double gps_lost_us = -1.0, placed_us = -1.0;
+  for (const auto& t : rows["state_transition"]) {
+    if (gps_lost_us < 0.0 && t.at("to") == static_cast<double>(ipc::ControlState::kReturn)) {
+      gps_lost_us = t.at("timestamp");
+    }
+  }
+  ASSERT_GE(gps_lost_us, 0.0) << "no return in the log";
+  for (const auto& s : rows["localization_snapshot"]) {
+    if (s.at("timestamp") >= gps_lost_us && s.at("placed") == 1.0) {
+      placed_us = s.at("timestamp");
+      break;
+    }
+  }
+  ASSERT_GT(placed_us, gps_lost_us) << "never placed on the route";
+  int cycles = 0, yawing = 0, to_zero = 0;
+  for (const auto& c : rows["control_cycle"]) {
+    const double t = c.at("timestamp");
+    if (t < gps_lost_us || t >= placed_us) {
+      continue;
+    }
+    ++cycles;
+    yawing += c.at("send_setpoint") == 1.0 && c.at("cmd_yaw_rate") != 0.0 ? 1 : 0;
+    to_zero += c.at("send_gimbal") == 1.0 && c.at("gimbal_roll") == 0.0 &&
+                       c.at("gimbal_pitch") == 0.0 && c.at("gimbal_yaw") == 0.0
+                   ? 1
+                   : 0;
+  }
+  std::printf("hand-over: %d cycles from GPS loss to the first placement (%.2f s)\n", cycles,
+              (placed_us - gps_lost_us) / 1e6);
+  EXPECT_GT(cycles, 10);
+  EXPECT_EQ(yawing, 0) << "cycles commanding a yaw rate before the placement";
+  EXPECT_EQ(to_zero, 0) << "gimbal commands of (0, 0, 0) before the placement";
+}
+
 TEST(LockstepMission, FliesTheCiRouteHomeByVisionWithinItsBounds) {
   const Scenario sc = load_scenario(scenario_path("ci-short.yaml"));
   MissionOptions options;
@@ -186,6 +233,35 @@ TEST(LockstepMission, FliesTheCiRouteHomeByVisionWithinItsBounds) {
     EXPECT_NE(o.report_json.find(key), std::string::npos) << key;
   }
   expect_flight_logs(options.out_dir, r);
+  expect_clean_hand_over(options.out_dir);
+}
+
+// The hand-over with perception's worker, loader and refinement on their own threads, as
+// homeward-perception runs them (bench.perception: threaded): home, a clean hand-over in the
+// flight log, and the same flight bit for bit on a second run.
+TEST(LockstepMission, ThreadedPerceptionFliesHomeAndRepeatsBitForBit) {
+  Scenario sc = load_scenario(scenario_path("faults-base.yaml"));
+  sc.perception = "threaded";
+  std::string trajectories[2];
+  for (int run = 0; run < 2; ++run) {
+    MissionOptions options;
+    options.out_dir =
+        (fs::temp_directory_path() / ("homeward-threaded-mission-" + std::to_string(run))).string();
+    options.progress = false;
+    const MissionOutcome o = run_lockstep_mission(sc, options);
+    EXPECT_EQ(o.record.result, "home");
+    EXPECT_TRUE(o.pass) << o.report_json;
+    EXPECT_EQ(o.record.mode, "lockstep, threaded perception");
+    std::ifstream in(fs::path(options.out_dir) / "trajectory.csv");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    trajectories[run] = ss.str();
+    if (run == 0) {
+      expect_clean_hand_over(options.out_dir);
+    }
+  }
+  EXPECT_GT(trajectories[0].size(), 10000u);
+  EXPECT_TRUE(trajectories[0] == trajectories[1]) << "the two threaded runs differ";
 }
 
 // ArduPilot's own firmware (ArduCopter 4.5.7 SITL) in the loop: it arms once its pre-arm

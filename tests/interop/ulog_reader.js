@@ -10,6 +10,8 @@
 //     last NAME FIELD VALUE       (its last)
 //     log LEVEL TIMESTAMP MESSAGE
 //     dropouts N
+//   node ulog_reader.js FILE.ulg --rows TOPIC[,TOPIC...]
+//     row NAME FIELD=VALUE FIELD=VALUE ...   (every record of those topics, in file order)
 'use strict';
 const { MessageType, ULog } = require('@foxglove/ulog');
 const { FileReader } = require('@foxglove/ulog/node');
@@ -34,10 +36,16 @@ async function main() {
   for (const sub of ulog.subscriptions.values()) {
     out.topics[sub.name] = { count: 0, fields: sub.fields.map((f) => f.name) };
   }
+  const rowTopics = process.argv[3] === '--rows' ? new Set(process.argv[4].split(',')) : null;
+  const rows = [];
   for await (const msg of ulog.readMessages()) {
     if (msg.type === MessageType.Data) {
-      const topic = out.topics[ulog.subscriptions.get(msg.msgId).name];
+      const name = ulog.subscriptions.get(msg.msgId).name;
+      const topic = out.topics[name];
       const value = plain(msg.value);
+      if (rowTopics && rowTopics.has(name)) {
+        rows.push(`row ${name} ` + topic.fields.map((f) => `${f}=${[].concat(value[f]).join(',')}`).join(' '));
+      }
       if (topic.count === 0) topic.first = value;
       topic.last = value;
       topic.count += 1;
@@ -47,6 +55,10 @@ async function main() {
     } else if (msg.type === MessageType.Dropout) {
       out.dropouts += 1;
     }
+  }
+  if (rowTopics) {
+    process.stdout.write(rows.join('\n') + '\n');
+    return;
   }
   const lines = [`version ${out.version}`];
   for (const [k, v] of Object.entries(out.info)) lines.push(`info ${k} ${v}`);

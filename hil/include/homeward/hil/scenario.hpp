@@ -14,7 +14,8 @@
 //   world: {kind: grassland, seed: 3}     # village (default) | grassland; seed: the scenario's
 //   lighting: {learn: {sun_azimuth_deg: 135, sun_elevation_deg: 50, exposure_ev: 0},
 //              return: {sun_azimuth_deg: 180}}  # the return's light; unset keys as the learn's
-//   bench: {world: {...}, camera: {...}, vehicle: {...}, gimbal: {...}, autopilot: {...}}
+//   bench: {world: {...}, camera: {...}, vehicle: {...}, gimbal: {...}, autopilot: {...},
+//           perception: threaded, perception_result_latency_frames: 2}
 
 #include <Eigen/Core>
 #include <string>
@@ -67,6 +68,11 @@ struct Scenario {
   double hover_s = 8.0;                 // hover at home this long before the run ends
   double timeout_s = 0.0;               // 0: from the route's length and the speeds
   double perception_latency_ms = 40.0;  // lockstep: when a snapshot reaches control
+  // lockstep: perception's localization worker, loader and refinement inline on the frame's
+  // thread, or on their own threads as in homeward-perception (each localization applied a
+  // fixed number of frames after its keyframe, so that a run still repeats bit for bit).
+  std::string perception = "inline";
+  int perception_result_latency_frames = 2;
   WorldConfig world;
   int64_t world_seed = -1;  // world.seed; < 0: the scenario's seed
   Lighting learn_lighting;

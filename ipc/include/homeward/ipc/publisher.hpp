@@ -50,13 +50,13 @@ class Publisher {
   /// Returns false when nothing was published; a pool with no free chunk is also counted.
   template <class Fill>
   bool publish(Fill&& fill) {
+    tsan_acquire(&tsan_pool_sync<T>);  // the chunk's last reader is done with it
     auto loaned = publisher_->loan();
     if (loaned.has_error()) {
       loan_failures_.fetch_add(1, std::memory_order_relaxed);
       return false;
     }
     auto& sample = loaned.value();
-    tsan_acquire(sample.get());  // the last reader of this chunk is done with it
     if constexpr (std::is_same_v<decltype(fill(*sample)), bool>) {
       if (!fill(*sample)) {
         return false;

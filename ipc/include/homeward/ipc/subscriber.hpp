@@ -58,12 +58,12 @@ class Subscriber {
       tsan_acquire(sample.get());
       if (sample->version != T::kVersion) {
         rejected_.fetch_add(1, std::memory_order_relaxed);
-        tsan_release(sample.get());
+        tsan_release(&tsan_pool_sync<T>);
         continue;
       }
       received_.fetch_add(1, std::memory_order_relaxed);
       visit(*sample);
-      tsan_release(sample.get());  // before the chunk goes back to the pool
+      tsan_release(&tsan_pool_sync<T>);  // before the chunk goes back to the pool
       return true;
     }
   }
@@ -78,12 +78,13 @@ class Subscriber {
         break;
       }
       tsan_acquire(taken.value().get());
-      tsan_release(taken.value().get());  // whether kept or dropped, read no more after this
       if (taken.value()->version != T::kVersion) {
         rejected_.fetch_add(1, std::memory_order_relaxed);
+        tsan_release(&tsan_pool_sync<T>);
         continue;
       }
       received_.fetch_add(1, std::memory_order_relaxed);
+      tsan_release(&tsan_pool_sync<T>);  // the one dropped by the next line is read no more
       newest.reset();
       newest.emplace(std::move(taken.value()));
     }
@@ -91,7 +92,7 @@ class Subscriber {
       return false;
     }
     out = **newest;
-    tsan_release(newest->get());
+    tsan_release(&tsan_pool_sync<T>);
     return true;
   }
 

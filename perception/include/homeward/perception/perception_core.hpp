@@ -41,6 +41,10 @@ struct PerceptionConfig {
   // Localization and map loading in their own threads (the process); off, they run inline on
   // the frame's thread (the bench's deterministic lockstep mode).
   bool localization_thread = true;
+  // The bench's deterministic threaded mode (with localization_thread): each localization applied
+  // exactly this many frames after its keyframe, the loader and each refinement waited on.
+  // -1 (the process): as they come. Not a setting of perception.yaml: the bench sets it.
+  int result_latency_frames = -1;
   double checkpoint_period_s = 1.0;  // how often the return's progress is saved beside the map
   std::string flight_log_dir;        // a ULog file per run goes here; empty: none
   // The windowed bundle adjustment of the learn phase (its own thread; with

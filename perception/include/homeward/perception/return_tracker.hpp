@@ -32,8 +32,13 @@ struct ReturnTrackerConfig {
   LocalizerConfig localizer;
   ChainConfig chain;
   bool background = false;  // localization and loading in their own threads
-  int prefetch_ahead = 6;   // vertices beyond the localization window, in the direction of travel
-  int keep_behind = 2;      // ... and behind it, against a trunk that steps back
+  // With background: -1, results are applied as they arrive (the process). N >= 0, the bench's
+  // deterministic threaded mode: each result is applied exactly N frames after its job was
+  // submitted (waiting for the worker if it is not done), and each wish to the loader is
+  // waited on, so that a run repeats bit for bit while the threads still do the work.
+  int result_latency_frames = -1;
+  int prefetch_ahead = 6;  // vertices beyond the localization window, in the direction of travel
+  int keep_behind = 2;     // ... and behind it, against a trunk that steps back
 };
 
 /// What the last frame's localization result was, if one arrived with it.
@@ -78,6 +83,8 @@ class ReturnTracker {
   void submit(const VisualOdometry& vo, const VoResult& r, const StereoCamera& calibration);
   void apply(const LocalizationResult& result, const Transform& T_leaf_keyframe, int64_t t_ns);
   void prefetch();
+  // The worker's result, if there is one to apply this frame (result_latency_frames).
+  std::optional<LocalizationResult> take_result();
   std::vector<uint64_t> placement_candidates(std::size_t& near) const;
 
   PoseGraph& graph_;
@@ -99,8 +106,9 @@ class ReturnTracker {
   };
   std::deque<RecentKeyframe> keyframes_;
   uint64_t frames_ = 0;
-  bool pending_ = false;  // the current keyframe still wants localizing
-  bool placing_ = false;  // a placement search is in flight
+  bool pending_ = false;          // the current keyframe still wants localizing
+  uint64_t submitted_frame_ = 0;  // the frame count when the job in flight was submitted
+  bool placing_ = false;          // a placement search is in flight
   std::optional<uint64_t> prefetched_trunk_;
   bool towards_start_ = true;               // the return flies the route back to its first vertex
   std::optional<uint64_t> travel_extreme_;  // the furthest trunk in the direction of travel
