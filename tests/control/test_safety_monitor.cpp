@@ -38,7 +38,7 @@ struct Row {
   void (*mutate)(SafetyInputs&);
   Action action;
   Cause cause;
-  uint32_t flags;  // flags that must be set
+  uint32_t flags;  // the whole flag word (every input the row does not make stale is fresh)
 };
 
 class SafetyTable : public ::testing::TestWithParam<Row> {};
@@ -51,7 +51,7 @@ TEST_P(SafetyTable, Verdict) {
   const SafetyVerdict v = m.evaluate(in);
   EXPECT_EQ(static_cast<int>(v.action), static_cast<int>(row.action)) << row.name;
   EXPECT_EQ(v.cause, row.cause) << row.name << ": " << to_string(v.cause);
-  EXPECT_EQ(v.flags & row.flags, row.flags) << row.name;
+  EXPECT_EQ(v.flags, row.flags) << row.name << ": the whole flag word, every other input fresh";
 }
 
 // Defaults: snapshot hold 0.5 s, manual 2 s; localization hold 0.6 s, manual 2 s; autopilot
@@ -66,7 +66,7 @@ INSTANTIATE_TEST_SUITE_P(Rules, SafetyTable,
                                          [](SafetyInputs& in) {
                                            in.now_ns += 500 * kNsPerMs;
                                            in.autopilot_ns = in.gimbal_ns = in.attitude_ns =
-                                               in.now_ns;
+                                               in.gimbal_status_ns = in.operator_ns = in.now_ns;
                                            in.localization_good_ns = in.now_ns;
                                          },
                                          Action::kContinue, Cause::kNone, 0},
@@ -74,7 +74,7 @@ INSTANTIATE_TEST_SUITE_P(Rules, SafetyTable,
                                          [](SafetyInputs& in) {
                                            in.now_ns += 500 * kNsPerMs + 1;
                                            in.autopilot_ns = in.gimbal_ns = in.attitude_ns =
-                                               in.now_ns;
+                                               in.gimbal_status_ns = in.operator_ns = in.now_ns;
                                            in.localization_good_ns = in.now_ns;
                                          },
                                          Action::kHold, Cause::kSnapshotStale, kFlagSnapshotStale},
@@ -82,7 +82,7 @@ INSTANTIATE_TEST_SUITE_P(Rules, SafetyTable,
                                          [](SafetyInputs& in) {
                                            in.now_ns += 2 * kNsPerSecond;
                                            in.autopilot_ns = in.gimbal_ns = in.attitude_ns =
-                                               in.now_ns;
+                                               in.gimbal_status_ns = in.operator_ns = in.now_ns;
                                            in.localization_good_ns = in.now_ns;
                                          },
                                          Action::kHold, Cause::kSnapshotStale, kFlagSnapshotStale},
@@ -90,29 +90,31 @@ INSTANTIATE_TEST_SUITE_P(Rules, SafetyTable,
                                          [](SafetyInputs& in) {
                                            in.now_ns += 2 * kNsPerSecond + 1;
                                            in.autopilot_ns = in.gimbal_ns = in.attitude_ns =
-                                               in.now_ns;
+                                               in.gimbal_status_ns = in.operator_ns = in.now_ns;
                                            in.localization_good_ns = in.now_ns;
                                          },
-                                         Action::kManual, Cause::kSnapshotLost, kFlagSnapshotLost},
+                                         Action::kManual, Cause::kSnapshotLost,
+                                         kFlagSnapshotStale | kFlagSnapshotLost},
                                      Row{"stale because the newest was NaN",
                                          [](SafetyInputs& in) {
                                            in.now_ns += 600 * kNsPerMs;
                                            in.autopilot_ns = in.gimbal_ns = in.attitude_ns =
-                                               in.now_ns;
+                                               in.gimbal_status_ns = in.operator_ns = in.now_ns;
                                            in.localization_good_ns = in.now_ns;
                                            in.snapshot_invalid = true;
                                          },
                                          Action::kHold, Cause::kSnapshotInvalid,
-                                         kFlagSnapshotInvalid},
+                                         kFlagSnapshotStale | kFlagSnapshotInvalid},
                                      Row{"stale because the newest jumped",
                                          [](SafetyInputs& in) {
                                            in.now_ns += 600 * kNsPerMs;
                                            in.autopilot_ns = in.gimbal_ns = in.attitude_ns =
-                                               in.now_ns;
+                                               in.gimbal_status_ns = in.operator_ns = in.now_ns;
                                            in.localization_good_ns = in.now_ns;
                                            in.snapshot_jump = true;
                                          },
-                                         Action::kHold, Cause::kSnapshotJump, kFlagSnapshotJump},
+                                         Action::kHold, Cause::kSnapshotJump,
+                                         kFlagSnapshotStale | kFlagSnapshotJump},
                                      Row{"weak localization for exactly 0.6 s",
                                          [](SafetyInputs& in) {
                                            in.localization_good = false;
@@ -139,7 +141,7 @@ INSTANTIATE_TEST_SUITE_P(Rules, SafetyTable,
                                            in.localization_good_ns = kT0 - 2 * kNsPerSecond - 1;
                                          },
                                          Action::kManual, Cause::kLocalizationLost,
-                                         kFlagLocalizationLost},
+                                         kFlagLocalizationWeak | kFlagLocalizationLost},
                                      Row{"autopilot heartbeat exactly 1.5 s old",
                                          [](SafetyInputs& in) {
                                            in.autopilot_ns = kT0 - 1500 * kNsPerMs;

@@ -16,16 +16,21 @@
 namespace homeward::perception {
 namespace {
 
+// The means measured (mean_over_villages; the same with VO's prior perturbed by 1e-12).
+constexpr double kStraightDriftPercent = 1.70, kStraightAteM = 0.273;
+constexpr double kTurningDriftPercent = 1.64, kTurningAteM = 0.272;
+
 struct RenderedRun {
   DriftStats drift;
   int frames = 0;
   int failures = 0;
 };
 
-// Flies the camera along an arc of the given turn rate at 3 m/s, rendered at 15 Hz, through VO.
-RenderedRun fly(double turn_rate_rad_s, int frames) {
+// Flies the camera along an arc of the given turn rate at 3 m/s, rendered at 15 Hz, through VO,
+// over the village of the given seed.
+RenderedRun fly(double turn_rate_rad_s, int frames, uint32_t seed = 21) {
   const double dt = 1.0 / 15.0;
-  test::RenderedSequence sequence(frames, 3.0 * dt, turn_rate_rad_s * dt);
+  test::RenderedSequence sequence(frames, 3.0 * dt, turn_rate_rad_s * dt, seed);
   VisualOdometry vo{VoConfig{}};
   auto frame = std::make_unique<ipc::StereoFrame>();
   std::vector<Transform> estimate, truth;
@@ -46,28 +51,50 @@ RenderedRun fly(double turn_rate_rad_s, int frames) {
   run.frames = frames;
   run.drift = drift(estimate, truth);
   std::printf(
-      "rendered flight, turn %.2f rad/s: path %.1f m, end error %.3f m (%.2f%%), ATE %.3f m, "
-      "%d of %d frames dead-reckoned\n",
-      turn_rate_rad_s, run.drift.path_length_m, run.drift.end_error_m, run.drift.end_drift_percent,
-      run.drift.ate_rmse_m, run.failures, frames);
+      "rendered flight, village %u, turn %.2f rad/s: path %.1f m, end error %.3f m (%.2f%%), "
+      "ATE %.3f m, %d of %d frames dead-reckoned\n",
+      seed, turn_rate_rad_s, run.drift.path_length_m, run.drift.end_error_m,
+      run.drift.end_drift_percent, run.drift.ate_rmse_m, run.failures, frames);
   return run;
 }
 
 // From 12 m up, 60 degrees down, the ground lies 14-30 m away: 1.4-3 pixels of disparity over
 // the bench camera's 0.12 m baseline, so depth is weak and the drift is higher than on KITTI's
-// 0.54 m (1.46% and 1.18% today; stereo by descriptor matching gave 2.25% on the straight).
-// The renderer and VO are seeded: the figures repeat exactly, and the bounds catch a
-// regression, not noise.
-TEST(RenderedVo, AStraightFlightOverTheVillageDriftsUnderTwoPercent) {
-  const RenderedRun run = fly(0.0, 150);  // 30 m
-  EXPECT_EQ(run.failures, 0);
-  EXPECT_LT(run.drift.end_drift_percent, 2.0);
+// 0.54 m. One flight's figure is chaotic: a 1e-12 change to VO's motion prior moved the
+// straight flight's drift from 1.46% to 1.27% and the turning one's from 1.18% to 1.82% (the
+// matching and MLESAC decisions at their thresholds flip, and everything after follows). So the
+// bounds hold the mean over three villages, at the figure measured plus 10% (drift and ATE):
+// a regression moves the mean, a rounding does not.
+struct Mean {
+  double drift_percent = 0.0, ate_m = 0.0;
+  int failures = 0;
+};
+Mean mean_over_villages(double turn_rate_rad_s) {
+  Mean m;
+  const uint32_t seeds[] = {21, 22, 23};
+  for (uint32_t seed : seeds) {
+    const RenderedRun run = fly(turn_rate_rad_s, 150, seed);  // 30 m
+    m.drift_percent += run.drift.end_drift_percent / 3.0;
+    m.ate_m += run.drift.ate_rmse_m / 3.0;
+    m.failures += run.failures;
+  }
+  std::printf("mean over 3 villages, turn %.2f rad/s: drift %.2f%%, ATE %.3f m\n", turn_rate_rad_s,
+              m.drift_percent, m.ate_m);
+  return m;
 }
 
-TEST(RenderedVo, ATurningFlightDriftsUnderTwoPercent) {
-  const RenderedRun run = fly(0.1, 150);  // 30 m, 86 degrees of turn
-  EXPECT_EQ(run.failures, 0);
-  EXPECT_LT(run.drift.end_drift_percent, 2.0);
+TEST(RenderedVo, AStraightFlightOverTheVillageDriftsWithinItsMeasuredBound) {
+  const Mean m = mean_over_villages(0.0);
+  EXPECT_EQ(m.failures, 0);
+  EXPECT_LT(m.drift_percent, kStraightDriftPercent * 1.1);
+  EXPECT_LT(m.ate_m, kStraightAteM * 1.1);
+}
+
+TEST(RenderedVo, ATurningFlightDriftsWithinItsMeasuredBound) {
+  const Mean m = mean_over_villages(0.1);  // 86 degrees of turn
+  EXPECT_EQ(m.failures, 0);
+  EXPECT_LT(m.drift_percent, kTurningDriftPercent * 1.1);
+  EXPECT_LT(m.ate_m, kTurningAteM * 1.1);
 }
 
 // A camera that drops out for a second (a USB reset, a stalled driver): the motion prior of the
