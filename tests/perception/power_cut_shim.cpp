@@ -3,6 +3,10 @@
 // $HOMEWARD_POWER_CUT_LOG, SIZE being the file's size before the call (bytes written while the
 // call runs may not be covered by it). After killing the process, the test truncates each file to
 // its last logged size: what a disk holds after the power goes, at worst.
+//
+// $HOMEWARD_SYNC_DELAY_MS, if set, makes each flush take that long first: a companion's eMMC
+// (50-500 ms), to measure what a flush on the frame thread costs (homeward-mission preloaded
+// with it: report.json's timing.handover_frame_ms).
 
 #include <dlfcn.h>
 #include <fcntl.h>
@@ -12,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 
 namespace {
 
@@ -43,6 +48,11 @@ void note(int fd, off_t size) {
 int witnessed(const char* name, int fd) {
   static thread_local bool inside = false;
   const auto real = reinterpret_cast<SyncFn>(::dlsym(RTLD_NEXT, name));
+  if (const char* delay = std::getenv("HOMEWARD_SYNC_DELAY_MS"); delay != nullptr && !inside) {
+    const long ms = std::strtol(delay, nullptr, 10);
+    const timespec ts{ms / 1000, (ms % 1000) * 1000000L};
+    ::nanosleep(&ts, nullptr);
+  }
   struct stat st {};
   const bool regular = !inside && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
   const int rc = real(fd);
