@@ -220,7 +220,7 @@ void print_result(const MatrixResult& r) {
 }
 
 void write_matrix_json(const std::string& path, const std::vector<MatrixResult>& results,
-                       const Scenario& base) {
+                       bool realtime, const Scenario& base) {
   std::ofstream json(path);
   json << "[\n";
   for (std::size_t i = 0; i < results.size(); ++i) {
@@ -232,7 +232,9 @@ void write_matrix_json(const std::string& path, const std::vector<MatrixResult>&
          << ", \"detected_in_time\": " << (r.detected_in_time ? "true" : "false")
          << ", \"skipped\": " << (r.skipped.empty() ? "null" : "\"" + r.skipped + "\"")
          << ", \"matrix_pass\": " << (r.pass ? "true" : "false") << ", \"backend\": \""
-         << base.autopilot.backend << "\"}" << (i + 1 < results.size() ? ",\n" : "\n");
+         << base.autopilot.backend << "\", \"perception\": \""
+         << (realtime ? "process" : base.perception) << "\"}"
+         << (i + 1 < results.size() ? ",\n" : "\n");
   }
   json << "]\n";
 }
@@ -273,8 +275,9 @@ std::string markdown_row(const MatrixResult& r) {
 void write_matrix_markdown(const std::string& path, const std::vector<MatrixResult>& results,
                            const Scenario& base, bool realtime) {
   std::ofstream md(path);
-  md << "# Fault matrix (" << (realtime ? "real time" : "lockstep") << ", " << base.name << ", "
-     << base.autopilot.profile << ", autopilot " << base.autopilot.backend << ")\n\n"
+  md << "# Fault matrix (" << (realtime ? "real time" : "lockstep, perception " + base.perception)
+     << ", " << base.name << ", " << base.autopilot.profile << ", autopilot "
+     << base.autopilot.backend << ")\n\n"
      << "| fault | expected | observed | detected after | limit | acted after | action | "
         "MANUAL after | mode requests after | HOLD drift | failsafe drift | map intact | result "
         "| pass |\n"
@@ -304,7 +307,7 @@ std::vector<MatrixResult> run_fault_matrix(const Scenario& base, const MissionOp
                                                    : run_fault_entry(base, e, options, realtime));
     print_result(results.back());
   }
-  write_matrix_json(options.out_dir + "/faults.json", results, base);
+  write_matrix_json(options.out_dir + "/faults.json", results, realtime, base);
   write_matrix_markdown(options.out_dir + "/faults.md", results, base, realtime);
   return results;
 }
