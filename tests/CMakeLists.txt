@@ -99,7 +99,9 @@ homeward_test(test_control
     control/test_perception_mode_selector.cpp control/test_snapshot_gate.cpp
     control/test_vehicle_state_builder.cpp
   LIBS homeward::control homeward::gcs)
-target_compile_definitions(test_control PRIVATE HOMEWARD_CONFIG_DIR="${HOMEWARD_CONFIG_DIR}")
+target_compile_definitions(test_control PRIVATE HOMEWARD_CONFIG_DIR="${HOMEWARD_CONFIG_DIR}"
+  HOMEWARD_CONTROL_BIN="$<TARGET_FILE:homeward-control>")
+add_dependencies(test_control homeward-control)
 
 homeward_test(test_gcs
   SOURCES gcs/test_waypoint_file.cpp
@@ -165,7 +167,7 @@ homeward_test(test_hil_mission
 target_compile_definitions(test_hil_mission PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HOMEWARD_INTEROP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/interop"
   HOMEWARD_MISSION_BIN="$<TARGET_FILE:homeward-mission>")
-add_dependencies(test_hil_mission homeward-mission)
+add_dependencies(test_hil_mission homeward-mission homeward-render-bench)
 homeward_test(test_fault_matrix
   SOURCES hil/test_fault_matrix.cpp
   LIBS homeward::hil_mission

@@ -150,7 +150,14 @@ int main(int argc, char** argv) {
   // The log is for the operator and the service manager: stderr, as every homeward process.
   homeward::init_logging("homeward-control", log_level);
   if (check) {
-    return print_rt_check(config_path, roudi_config);
+    // The unit runs --check before the loop: a missing or bad file must be a line naming it and
+    // exit 1, not an abort.
+    try {
+      return print_rt_check(config_path, roudi_config);
+    } catch (const std::exception& e) {
+      spdlog::error("homeward-control --check: {}", e.what());
+      return 1;
+    }
   }
   if (config_path.empty()) {
     spdlog::error("homeward-control: --config is required");

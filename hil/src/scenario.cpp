@@ -1,5 +1,9 @@
 #include "homeward/hil/scenario.hpp"
 
+#include <cmath>
+#include <string>
+#include <utility>
+
 namespace homeward::hil {
 
 double Scenario::route_length_m() const {
@@ -122,9 +126,56 @@ void Scenario::read(const ConfigNode& n) {
   bench.read("perception_result_latency_frames", perception_result_latency_frames);
 }
 
-void Scenario::validate(const ConfigNode& n) const {
+namespace {
+
+// The bench builds its world along the route: beyond these it would take gigabytes (a 10 km
+// route took 2.8 GB and half a minute before it flew).
+constexpr double kMaxWaypoint_m = 2000.0;
+constexpr double kMaxRoute_m = 5000.0;
+
+// Every number of the route finite and on the bench's ground: a NaN or infinite waypoint hung
+// the world's placement of the village, a repeated one made a route of nothing.
+void validate_route(const Scenario& sc, const ConfigNode& n) {
   const ConfigNode route = n.section("route");
-  route.require(waypoints.size() >= 2, "waypoints", "the route needs at least two waypoints");
+  route.require(sc.waypoints.size() >= 2, "waypoints", "the route needs at least two waypoints");
+  for (std::size_t i = 0; i < sc.waypoints.size(); ++i) {
+    const Eigen::Vector2d& w = sc.waypoints[i];
+    route.require(w.allFinite() && w.cwiseAbs().maxCoeff() <= kMaxWaypoint_m, "waypoints",
+                  "waypoint " + std::to_string(i) + " must be finite and within " +
+                      std::to_string(static_cast<int>(kMaxWaypoint_m)) + " m of the start");
+    route.require(i == 0 || (w - sc.waypoints[i - 1]).norm() >= 1.0, "waypoints",
+                  "waypoint " + std::to_string(i) + " repeats the one before it (under 1 m)");
+  }
+  route.require(sc.route_length_m() <= kMaxRoute_m, "waypoints",
+                "the route is longer than the bench's " +
+                    std::to_string(static_cast<int>(kMaxRoute_m)) + " m");
+}
+
+// The mission's times and the pass criteria: finite, and a GPS failure or a fault that can
+// happen at all (a NaN criterion used to disable itself, a negative time to count as 0).
+void validate_mission(const Scenario& sc, const ConfigNode& n) {
+  const ConfigNode gps = n.section("gps_failure");
+  gps.require(sc.gps_failure_at_s < 0.0 || std::isfinite(sc.gps_failure_at_s), "at_s",
+              "must be a time in seconds");
+  gps.require(!gps.has("at_s") || sc.gps_failure_at_s >= 0.0, "at_s", "must be >= 0 s");
+  n.require(std::isfinite(sc.timeout_s) && sc.timeout_s >= 0.0, "timeout_s", "must be >= 0 s");
+  const ConfigNode p = n.section("pass");
+  for (const auto& [key, value] :
+       {std::pair<const char*, double>{"cross_track_max_m", sc.pass.cross_track_max_m},
+        {"cross_track_rms_m", sc.pass.cross_track_rms_m},
+        {"home_error_max_m", sc.pass.home_error_max_m}}) {
+    p.require(std::isfinite(value) && value > 0.0, key, "must be a positive distance in metres");
+  }
+  p.require(sc.pass.min_localization_rate >= 0.0 && sc.pass.min_localization_rate <= 1.0,
+            "min_localization_rate", "must be in [0, 1]");
+}
+
+}  // namespace
+
+void Scenario::validate(const ConfigNode& n) const {
+  validate_route(*this, n);
+  validate_mission(*this, n);
+  const ConfigNode route = n.section("route");
   route.require(altitude_m >= 3.0 && altitude_m <= 60.0, "altitude_m", "must be in [3, 60] m");
   n.section("learn").require(learn_speed_mps > 0.5 && learn_speed_mps <= 20.0, "speed_mps",
                              "must be in (0.5, 20] m/s");
@@ -135,6 +186,8 @@ void Scenario::validate(const ConfigNode& n) const {
               "must be visual or gps");
   ret.require(altitude_m + return_altitude_offset_m >= 3.0, "altitude_offset_m",
               "would bring the return below 3 m");
+  ret.require(altitude_m + return_altitude_offset_m <= 60.0, "altitude_offset_m",
+              "would take the return above 60 m");
   wind.validate(n.section("wind"));
   n.require(hover_s >= 1.0, "hover_s", "must be at least 1 s");
   n.require(perception_latency_ms >= 0.0 && perception_latency_ms < 500.0, "perception_latency_ms",

@@ -37,6 +37,9 @@ void WindConfig::read(const ConfigNode& n) {
 }
 
 void WindConfig::validate(const ConfigNode& n) const {
+  const Eigen::Vector3d mean(mean_mps[0], mean_mps[1], mean_mps[2]);
+  n.require(mean.allFinite() && mean.norm() <= 20.0, "mean_mps",
+            "must be finite and at most 20 m/s (no multirotor of this class flies in more)");
   n.require(gust_mps >= 0.0 && gust_mps <= 8.0, "gust_mps", "must be in [0, 8]");
   n.require(gust_tau_s > 0.0, "gust_tau_s", "must be > 0");
 }

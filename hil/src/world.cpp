@@ -41,6 +41,8 @@ void Lighting::read(const ConfigNode& n) {
 }
 
 void Lighting::validate(const ConfigNode& n) const {
+  n.require(std::isfinite(sun_azimuth_deg) && std::abs(sun_azimuth_deg) <= 360.0, "sun_azimuth_deg",
+            "must be in [-360, 360] degrees");
   n.require(sun_elevation_deg > 5.0 && sun_elevation_deg <= 90.0, "sun_elevation_deg",
             "must be in (5, 90]");
   n.require(std::abs(exposure_ev) <= 4.0, "exposure_ev", "must be in [-4, 4] stops");

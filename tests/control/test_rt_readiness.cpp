@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../tool_run.hpp"
+
 #include <fstream>
 #include <sstream>
 
@@ -93,4 +95,14 @@ TEST(RtReadiness, RouDisPoolsAreSummedFromTheShippedConfiguration) {
 }
 
 }  // namespace
+// The control unit runs --check before the loop: a configuration it cannot read is a line that
+// names the file and exit 1 (it used to abort, rc 134).
+TEST(RtCheck, AMissingConfigurationIsNamedNotAnAbort) {
+  const std::string missing = ::testing::TempDir() + "homeward-no-such-control.yaml";
+  const test::ToolRun r =
+      test::run_tool(std::string(HOMEWARD_CONTROL_BIN) + " --check --config " + missing);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find(missing), std::string::npos) << r.output;
+}
+
 }  // namespace homeward::control

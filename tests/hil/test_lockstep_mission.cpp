@@ -56,6 +56,37 @@ TEST(Scenarios, AMisspeltKeyIsAnErrorNamingItsPath) {
   }
 }
 
+// Numbers that crashed, hung or flew nonsense (a NaN wind segfaulted the renderer, an infinite
+// waypoint hung the village's placement, a NaN sun azimuth hung the ground's shading): each is
+// refused at load, naming its key.
+TEST(Scenarios, NonFiniteAndOutOfRangeNumbersAreRefusedNamingTheirKey) {
+  const std::string route = "route: {altitude_m: 12, waypoints: [[0, 0], [40, 0]]}\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {"wind: {mean_mps: [.nan, 0, 0]}\n" + route, "wind.mean_mps"},
+      {"wind: {mean_mps: [1000, 0, 0]}\n" + route, "wind.mean_mps"},
+      {"route: {altitude_m: 12, waypoints: [[0, 0], [.inf, 0]]}\n", "route.waypoints"},
+      {"route: {altitude_m: 12, waypoints: [[0, 0], [.nan, 3]]}\n", "route.waypoints"},
+      {"route: {altitude_m: 12, waypoints: [[5, 5], [5, 5]]}\n", "route.waypoints"},
+      {"route: {altitude_m: 12, waypoints: [[0, 0], [1900, 0], [-1900, 0], [1900, 0]]}\n",
+       "route.waypoints"},
+      {"lighting: {learn: {sun_azimuth_deg: .nan}}\n" + route, "lighting.learn.sun_azimuth_deg"},
+      {"gps_failure: {at_s: -10}\n" + route, "gps_failure.at_s"},
+      {"return: {altitude_offset_m: 5000}\n" + route, "return.altitude_offset_m"},
+      {"pass: {cross_track_max_m: .nan}\n" + route, "pass.cross_track_max_m"},
+      {"timeout_s: .nan\n" + route, "timeout_s"},
+  };
+  const fs::path p = fs::temp_directory_path() / "homeward-nonfinite-scenario.yaml";
+  for (const auto& [yaml, key] : cases) {
+    std::ofstream(p) << "name: x\n" << yaml;
+    try {
+      load_scenario(p.string());
+      ADD_FAILURE() << "accepted: " << yaml;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.key(), key) << yaml << ": " << e.what();
+    }
+  }
+}
+
 TEST(Scenarios, TheWorldAndTheLightOfEachPhaseAreTheScenariosToChoose) {
   const fs::path p = fs::temp_directory_path() / "homeward-light-scenario.yaml";
   std::ofstream(p) << "name: x\nseed: 9\nroute: {altitude_m: 12, waypoints: [[0, 0], [10, 0]]}\n"

@@ -58,4 +58,28 @@ TEST(MissionCli, AnUnknownFaultKindIsRefusedWithTheKnownOnes) {
 }
 
 }  // namespace
+// homeward-render-bench, beside homeward-mission in the same bin/: --frames 0 segfaulted, and
+// --kitti into an existing dataset replaced its calib.txt and poses.txt.
+std::string render_bench() {
+  const std::string mission = HOMEWARD_MISSION_BIN;
+  return mission.substr(0, mission.rfind('/') + 1) + "homeward-render-bench";
+}
+
+TEST(RenderBenchCli, NoFramesIsRefusedAndAnExistingDatasetIsLeftAsItWas) {
+  const test::ToolRun none = test::run_tool(render_bench() + " --frames 0");
+  EXPECT_NE(none.status, 0);
+  EXPECT_NE(none.output.find("--frames"), std::string::npos) << none.output;
+  const fs::path dir = fs::temp_directory_path() / "homeward-render-bench-existing";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "calib.txt") << "P0: the user's own calibration\n";
+  const std::string before = test::file_contents((dir / "calib.txt").string());
+  const test::ToolRun over = test::run_tool(render_bench() + " --frames 2 --kitti " + dir.string());
+  EXPECT_EQ(over.status, 2) << over.output;
+  EXPECT_NE(over.output.find("not empty"), std::string::npos) << over.output;
+  EXPECT_EQ(test::file_contents((dir / "calib.txt").string()), before);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 1);
+  fs::remove_all(dir);
+}
+
 }  // namespace homeward::hil
