@@ -309,6 +309,45 @@ TEST(GroundLink, RefusesAKeyFileOthersCanRead) {
   fs::remove(p);
 }
 
+// A FIFO hung both homeward-gcs and homeward-control in read (it passed the mode check), and a
+// link to /dev/zero was answered "chmod 600 it": neither is a key file, and each says so at once.
+TEST(GroundLink, AKeyFileThatIsNotARegularFileIsRefusedWithoutBlocking) {
+  const fs::path fifo = fs::temp_directory_path() / "homeward-test-ground.fifo";
+  fs::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    read_signing_key_file(fifo.string());
+    ADD_FAILURE() << "a FIFO was taken for a key";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
+  fs::remove(fifo);
+  const fs::path link = fs::temp_directory_path() / "homeward-test-ground-zero.key";
+  fs::remove(link);
+  fs::create_symlink("/dev/zero", link);
+  try {
+    read_signing_key_file(link.string());
+    ADD_FAILURE() << "/dev/zero was taken for a key";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).find("chmod"), std::string::npos) << e.what();
+  }
+  fs::remove(link);
+  // And the mode of a file others can read is said the way chmod takes it.
+  const fs::path p = fs::temp_directory_path() / "homeward-test-ground-mode.key";
+  std::ofstream(p) << std::string(64, 'a') << "\n";
+  fs::permissions(p,
+                  fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                      fs::perms::others_read,
+                  fs::perm_options::replace);
+  try {
+    read_signing_key_file(p.string());
+    ADD_FAILURE() << "a key others can read was taken";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("mode 644"), std::string::npos) << e.what();
+  }
+  fs::remove(p);
+}
+
 TEST(GroundLink, WorksOverRealUdpSockets) {
   const auto key = key_of(4);
   GroundLink link(GroundLinkConfig{}, key);
