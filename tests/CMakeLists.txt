@@ -167,7 +167,7 @@ homeward_test(test_hil_mission
 target_compile_definitions(test_hil_mission PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HOMEWARD_INTEROP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/interop"
   HOMEWARD_MISSION_BIN="$<TARGET_FILE:homeward-mission>")
-add_dependencies(test_hil_mission homeward-mission homeward-render-bench)
+add_dependencies(test_hil_mission homeward-mission homeward-render-bench homeward-log)
 homeward_test(test_fault_matrix
   SOURCES hil/test_fault_matrix.cpp
   LIBS homeward::hil_mission

@@ -1,8 +1,13 @@
 #include "homeward/flightlog/ulog_reader.hpp"
 
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <stdexcept>
 
 namespace homeward::flightlog {
@@ -44,6 +49,7 @@ std::pair<std::string, std::vector<Field>> parse_format(const std::string& f,
                                                         const std::string& path) {
   const auto colon = f.find(':');
   std::vector<Field> fields;
+  std::size_t row_bytes = 0;
   std::size_t at = colon + 1;
   while (colon != std::string::npos && at < f.size()) {
     const auto end = f.find(';', at);
@@ -52,13 +58,27 @@ std::pair<std::string, std::vector<Field>> parse_format(const std::string& f,
     const auto space = item.find(' ');
     Field field{item.substr(0, space), item.substr(space + 1), 1};
     if (const auto bracket = field.type.find('['); bracket != std::string::npos) {
-      field.count = std::stoi(field.type.substr(bracket + 1));
+      // A data message is at most 65535 bytes: an array that could not fit in one is not one
+      // (a 91-byte file declaring float[2000000000] made the reader allocate without bound).
+      const std::string digits = field.type.substr(bracket + 1, field.type.find(']') - bracket - 1);
+      char* digits_end = nullptr;
+      const long count = std::strtol(digits.c_str(), &digits_end, 10);
+      if (digits.empty() || *digits_end != '\0' || count < 1 || count > 65535) {
+        throw std::runtime_error(path + ": format of " + f.substr(0, colon) + ": field " +
+                                 field.name + " has an impossible array length '" + digits + "'");
+      }
+      field.count = static_cast<int>(count);
       field.type = field.type.substr(0, bracket);
     }
     if (size_of(field.type) == 0) {
       throw std::runtime_error(path + ": nested ULog type " + field.type + " is not supported");
     }
     fields.push_back(field);
+    row_bytes += size_of(field.type) * static_cast<std::size_t>(field.count);
+    if (row_bytes > 65535) {
+      throw std::runtime_error(path + ": format of " + f.substr(0, colon) +
+                               " is larger than a ULog message can hold");
+    }
   }
   return {f.substr(0, colon), fields};
 }
@@ -71,7 +91,9 @@ std::vector<double> UlogTopic::column(const std::string& field) const {
     if (fields[i] == field) {
       out.reserve(rows.size());
       for (const auto& r : rows) {
-        out.push_back(r[i]);
+        // A row shorter than the subscription's fields (a format redefined after it, a message
+        // cut short) has no value there.
+        out.push_back(i < r.size() ? r[i] : std::numeric_limits<double>::quiet_NaN());
       }
     }
   }
@@ -79,6 +101,14 @@ std::vector<double> UlogTopic::column(const std::string& field) const {
 }
 
 UlogLog read_ulog(const std::string& path) {
+  // Checked as what it is first: a FIFO would block the read for good, a directory reads empty.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    throw std::runtime_error(path + ": cannot be read (" + std::strerror(errno) + ")");
+  }
+  if (!S_ISREG(st.st_mode)) {
+    throw std::runtime_error(path + ": not a regular file (a flight log is a .ulg file)");
+  }
   std::ifstream in(path, std::ios::binary);
   const std::vector<uint8_t> b((std::istreambuf_iterator<char>(in)), {});
   static const uint8_t kMagic[7] = {0x55, 0x4c, 0x6f, 0x67, 0x01, 0x12, 0x35};

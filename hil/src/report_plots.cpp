@@ -94,8 +94,16 @@ void write_line_plot(const std::string& path, const std::string& title, const st
                      const std::string& y_label, const std::vector<Series>& series, double y_min) {
   cv::Mat img(520, 960, CV_8UC3, cv::Scalar(255, 255, 255));
   Axes a{cv::Rect(70, 50, 860, 420), 1e18, -1e18, y_min, -1e18};
+  // Only points with both coordinates, and finite ones (a malformed flight log gives columns of
+  // different lengths, or NaN where a field is missing).
+  auto usable = [](const Series& s, std::size_t i) {
+    return i < s.y.size() && std::isfinite(s.x[i]) && std::isfinite(s.y[i]);
+  };
   for (const auto& s : series) {
     for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (!usable(s, i)) {
+        continue;
+      }
       a.x0 = std::min(a.x0, s.x[i]);
       a.x1 = std::max(a.x1, s.x[i]);
       a.y0 = std::min(a.y0, s.y[i]);
@@ -114,10 +122,13 @@ void write_line_plot(const std::string& path, const std::string& title, const st
   for (const auto& s : series) {
     const cv::Scalar c(s.b, s.g, s.r);
     for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (!usable(s, i)) {
+        continue;
+      }
       const cv::Point p = a.to_px(s.x[i], s.y[i]);
       if (s.points) {
         cv::circle(img, p, 2, c, cv::FILLED, cv::LINE_AA);
-      } else if (i > 0) {
+      } else if (i > 0 && usable(s, i - 1)) {
         cv::line(img, a.to_px(s.x[i - 1], s.y[i - 1]), p, c, 2, cv::LINE_AA);
       }
     }

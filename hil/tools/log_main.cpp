@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,8 @@ hil::Series where(const std::vector<double>& x, const std::vector<double>& y,
                   const std::vector<bool>& keep, const std::string& label) {
   hil::Series s;
   s.label = label;
-  for (std::size_t i = 0; i < std::min(x.size(), y.size()); ++i) {
+  // Columns of different lengths (a malformed log) are read as far as all of them go.
+  for (std::size_t i = 0; i < std::min({x.size(), y.size(), keep.size()}); ++i) {
     if (keep[i]) {
       s.x.push_back(x[i]);
       s.y.push_back(y[i]);
@@ -62,8 +64,21 @@ hil::Series cdf(std::vector<double> v, const std::string& label, unsigned char b
   return s;
 }
 
+// A field the plots need that the log's format lacks (another writer, a malformed file): said
+// once, and its plot left empty rather than guessed.
+void say_missing(const flightlog::UlogTopic& topic, const std::string& name,
+                 std::initializer_list<const char*> fields) {
+  for (const char* f : fields) {
+    if (std::find(topic.fields.begin(), topic.fields.end(), f) == topic.fields.end()) {
+      std::fprintf(stderr, "homeward-log: %s has no field %s; what needs it is left empty\n",
+                   name.c_str(), f);
+    }
+  }
+}
+
 int plot_control(const flightlog::UlogLog& log, const std::string& dir) {
   const auto& cycle = log.topics.at("control_cycle");
+  say_missing(cycle, "control_cycle", {"timestamp", "state", "cross_track_m", "wakeup_us"});
   const auto t = seconds_since(cycle.column("timestamp"), static_cast<double>(log.start_us));
   const auto state = cycle.column("state");
   std::vector<bool> returning(state.size());

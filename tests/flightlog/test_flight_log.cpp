@@ -7,7 +7,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
+#include "crafted_ulog.hpp"
 #include "foxglove_ulog.hpp"
 #include "homeward/flightlog/flight_recorder.hpp"
 #include "homeward/flightlog/ulog_reader.hpp"
@@ -132,6 +136,39 @@ TEST(FlightLog, ANonLogFileIsRefusedWithItsPath) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
   }
+}
+
+// Logs a hostile or broken writer could leave: each is refused with its path, or read as far as
+// it makes sense, never a crash or an allocation without bound.
+TEST(FlightLog, MalformedLogsAreRefusedOrReadAsFarAsTheyGo) {
+  const std::string path = temp_path("homeward-test-malformed.ulg");
+  // An array no message could hold (91 bytes declaring float[2000000000]).
+  std::ofstream(path, std::ios::binary)
+      << test::craft_ulog({{'F', "big:uint64_t timestamp;float[2000000000] x;"}});
+  EXPECT_THROW(read_ulog(path), std::runtime_error);
+  std::ofstream(path, std::ios::binary) << test::craft_ulog({{'F', "bad:float[abc] x;"}});
+  EXPECT_THROW(read_ulog(path), std::runtime_error);
+  // A format redefined after its subscription: rows shorter than the fields read as NaN there.
+  const uint64_t t = 5;
+  const float v = 2.5f;
+  std::ofstream(path, std::ios::binary) << test::craft_ulog(
+      {{'F', "topic:uint64_t timestamp;float a;float b;"},
+       {'A', test::subscription(1, "topic")},
+       {'F', "topic:uint64_t timestamp;"},
+       {'D', test::data(1, std::string(reinterpret_cast<const char*>(&t), 8) +
+                               std::string(reinterpret_cast<const char*>(&v), 4))}});
+  const UlogLog log = read_ulog(path);
+  ASSERT_EQ(log.topics.at("topic").rows.size(), 1u);
+  EXPECT_TRUE(std::isnan(log.topics.at("topic").column("b").at(0)));
+  // Not a file at all, or not there.
+  EXPECT_THROW(read_ulog(::testing::TempDir()), std::runtime_error);
+  try {
+    read_ulog(path + ".missing");
+    FAIL() << "read a file that is not there";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot be read"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -10,7 +10,10 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "../flightlog/crafted_ulog.hpp"
 #include "../tool_run.hpp"
 
 namespace homeward::hil {
@@ -79,6 +82,28 @@ TEST(RenderBenchCli, NoFramesIsRefusedAndAnExistingDatasetIsLeftAsItWas) {
   EXPECT_NE(over.output.find("not empty"), std::string::npos) << over.output;
   EXPECT_EQ(test::file_contents((dir / "calib.txt").string()), before);
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 1);
+  fs::remove_all(dir);
+}
+
+// homeward-log plot on a control_cycle format without the fields the plots read segfaulted: it
+// now says which are missing and draws what it can.
+TEST(LogCli, APlotOfALogWithoutTheFieldsItReadsSaysSoAndDoesNotCrash) {
+  const fs::path dir = fs::temp_directory_path() / "homeward-log-malformed";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::vector<std::pair<char, std::string>> messages = {
+      {'F', "control_cycle:uint64_t timestamp;"}, {'A', test::subscription(1, "control_cycle")}};
+  for (uint64_t t = 0; t < 5; ++t) {
+    const uint64_t us = t * 20000;
+    messages.push_back({'D', test::data(1, std::string(reinterpret_cast<const char*>(&us), 8))});
+  }
+  std::ofstream(dir / "control.ulg", std::ios::binary) << test::craft_ulog(messages);
+  const std::string mission = HOMEWARD_MISSION_BIN;
+  const std::string log_tool = mission.substr(0, mission.rfind('/') + 1) + "homeward-log";
+  const test::ToolRun r = test::run_tool(log_tool + " plot " + (dir / "control.ulg").string() +
+                                         " --out " + (dir / "plots").string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("no field state"), std::string::npos) << r.output;
   fs::remove_all(dir);
 }
 
