@@ -483,11 +483,31 @@ void print_learn_figures(const LearnOptions& o, const LearnFrames& f,
     std::printf("windowed refinement: %zu runs, median %.1f ms, p99 %.1f ms\n", ms.size(),
                 percentile(ms, 0.5), percentile(ms, 0.99));
   }
-  if (!o.map.empty()) {
+  if (!o.map.empty() && core.storage_failures() == 0) {
     const perception::PoseGraph& graph = core.graph();
     std::printf("map %s: %zu vertices, %zu edges, %zu vertices' landmarks in RAM\n", o.map.c_str(),
                 graph.vertex_count(), graph.edge_count(), graph.resident_landmark_vertices());
   }
+}
+
+// A map that could not be stored whole (a full disk, a read-only mount) is not a success: what
+// is on disk is counted and said, nothing is put in place under the final names (the trajectory
+// too is left as it was), and the run exits 1. An append has written into the map itself: what
+// it holds is the earlier map and the vertices that reached the disk.
+int refuse_incomplete_map(const LearnOptions& o, const std::string& stored_dir,
+                          std::size_t vertices_made, uint64_t failures) {
+  perception::PoseGraph stored;
+  perception::MapStore::load(stored_dir, stored, false);
+  const std::string where = o.map.empty() ? "the scratch map" : o.map;
+  std::fprintf(stderr,
+               "homeward-replay learn: the map could not be stored whole (%llu writes failed): "
+               "%zu of the %zu vertices made are on disk; %s\n",
+               static_cast<unsigned long long>(failures), stored.vertex_count(), vertices_made,
+               o.append ? (where + " holds the earlier map and those").c_str()
+                        : ("nothing was put in place as " + where +
+                           ", and the trajectory was left as it was")
+                              .c_str());
+  return 1;
 }
 
 // Drift against the ground truth of the frames taken (skipped ones left out), in the first
@@ -568,7 +588,12 @@ int learn(const LearnOptions& o) {
   }
   print_learn_figures(o, f, *core);
   print_learn_drift(o, f, all_truth, refined_estimate);
+  const uint64_t failures = core->storage_failures();
+  const std::size_t vertices_made = core->graph().vertex_count();
   core.reset();  // every record durable, the segment closed
+  if (failures > 0) {
+    return refuse_incomplete_map(o, map_dir.path(), vertices_made, failures);
+  }
   trajectory_file.commit();
   map_dir.commit();
   return 0;

@@ -147,6 +147,22 @@ TEST_F(ReplayBadInput, ACorruptImageMidRunLeavesNoPartialMapAndThePreviousTrajec
   EXPECT_NE(contents(root_ / "previous.tum"), "a trajectory from an earlier run\n");
 }
 
+// A disk that fills during the learn (here a 2 KiB file-size limit, with SIGXFSZ ignored so that
+// the writes fail as on a full disk): the run said one line, exited 0 and put the partial map in
+// place as if whole. Now it says how much reached the disk, exits 1, and puts nothing in place.
+TEST_F(ReplayBadInput, AMapThatCannotBeStoredWholeIsAFailureAndNothingIsPutInPlace) {
+  const fs::path map = root_ / "map";
+  const ToolRun r = test::run_tool("bash -c \"trap '' XFSZ; ulimit -f 2; exec " +
+                                   std::string(HOMEWARD_REPLAY_BIN) + " " +
+                                   learn("--map " + map.string()) + "\"");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("could not be stored whole"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("vertices made are on disk"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(map)) << "a partial map put in place as if whole";
+  EXPECT_FALSE(leftovers());
+  EXPECT_EQ(contents(root_ / "previous.tum"), "a trajectory from an earlier run\n");
+}
+
 TEST_F(ReplayBadInput, ArgumentsOutsideTheirRangeSayWhatWasExpected) {
   const ToolRun range = replay(learn("--frames 100:200"));
   EXPECT_NE(range.status, 0);
