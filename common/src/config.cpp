@@ -1,6 +1,7 @@
 #include "homeward/common/config.hpp"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -93,6 +94,39 @@ struct ConfigNode::Impl {
 
 ConfigNode::ConfigNode(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
+namespace {
+
+// A key given twice in one mapping: yaml-cpp keeps both and lookups see the first, so the second
+// was neither used nor validated (a repeated `rate_hz: 5000` went through). Refused, with both
+// lines, at any depth.
+void refuse_duplicate_keys(const YAML::Node& node, const std::string& source,
+                           const std::string& prefix) {
+  if (node.IsSequence()) {
+    for (const auto& item : node) {
+      refuse_duplicate_keys(item, source, prefix);
+    }
+    return;
+  }
+  if (!node.IsMap()) {
+    return;
+  }
+  std::map<std::string, int> seen;  // key -> line (1-based)
+  for (const auto& kv : node) {
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+    const std::string path = prefix.empty() ? key : prefix + "." + key;
+    const int line = kv.first.Mark().line + 1;
+    if (const auto it = seen.find(key); it != seen.end()) {
+      throw ConfigError(source, path,
+                        "given twice (lines " + std::to_string(it->second) + " and " +
+                            std::to_string(line) + "): say it once");
+    }
+    seen[key] = line;
+    refuse_duplicate_keys(kv.second, source, path);
+  }
+}
+
+}  // namespace
+
 ConfigNode ConfigNode::parse(const std::string& text, const std::string& source) {
   auto impl = std::make_shared<Impl>();
   impl->source = source;
@@ -109,10 +143,16 @@ ConfigNode ConfigNode::parse(const std::string& text, const std::string& source)
   if (!impl->node.IsNull() && !impl->node.IsMap()) {
     throw ConfigError(source, "", "the top level must be a mapping of keys to values");
   }
+  refuse_duplicate_keys(impl->node, source, "");
   return ConfigNode(std::move(impl));
 }
 
 ConfigNode ConfigNode::load_file(const std::string& path) {
+  // A directory opens as an empty file (every default silently used), a FIFO blocks.
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
+    throw ConfigError(path, "", "not a regular file (a configuration is a YAML file)");
+  }
   std::ifstream in(path);
   if (!in) {
     throw ConfigError(path, "", "cannot open the file for reading");

@@ -138,6 +138,25 @@ TEST(Config, MissingFileIsReportedWithItsPath) {
   }
 }
 
+// A key given twice kept the first value and never validated the second; a directory given as
+// the file read as an empty one, every default silently used.
+TEST(Config, AKeyGivenTwiceOrADirectoryIsRefused) {
+  try {
+    ConfigNode::parse("rt:\n  rate_hz: 50\n  rate_hz: 5000\n", "twice.yaml");
+    FAIL() << "a duplicated key was taken";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "rt.rate_hz");
+    EXPECT_NE(e.problem().find("lines 2 and 3"), std::string::npos) << e.problem();
+  }
+  EXPECT_NO_THROW(ConfigNode::parse("a: {x: 1}\nb: {x: 2}\n", "fine.yaml"));
+  try {
+    ConfigNode::load_file(::testing::TempDir());
+    FAIL() << "a directory was read as a configuration";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(e.problem().find("not a regular file"), std::string::npos) << e.problem();
+  }
+}
+
 TEST(Config, LoadsASectionOfAFile) {
   const std::string path = ::testing::TempDir() + "homeward_config_test.yaml";
   {

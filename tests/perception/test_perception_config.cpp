@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "homeward/common/config.hpp"
 #include "homeward/perception/perception_core.hpp"
 
@@ -42,8 +44,10 @@ TEST(PerceptionConfig, TheJetsonExampleLoads) {
 }
 
 TEST(PerceptionConfig, AMisspeltOrInvalidKeyIsRefusedWithItsPath) {
+  const std::string empty = ::testing::TempDir() + "homeward-empty-perception.yaml";
+  std::ofstream{empty};
   try {
-    load_config<PerceptionConfig>("/dev/null");  // an empty file: every default
+    load_config<PerceptionConfig>(empty);  // an empty file: every default
   } catch (const ConfigError& e) {
     FAIL() << e.what();
   }
