@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <filesystem>
 
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
@@ -40,6 +41,14 @@ int main(int argc, char** argv) {
     }
     if (!flight_log.empty()) {
       config.flight_log_dir = flight_log;
+    }
+    // The map directory is checked before anything connects: a file there would fail every
+    // write in flight, silently as far as the operator could tell before the learn.
+    std::error_code ec;
+    if (std::filesystem::exists(config.map_dir, ec) &&
+        !std::filesystem::is_directory(config.map_dir, ec)) {
+      spdlog::error("perception: map directory {} is not a directory", config.map_dir);
+      return 2;
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);

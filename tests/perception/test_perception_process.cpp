@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "../drivers/shared_data.hpp"
 #include "../ipc/roudi_fixture.hpp"
@@ -145,6 +146,17 @@ TEST_F(PerceptionProcess, ASecondInstanceSaysAnotherRunsInsteadOfAborting) {
   EXPECT_EQ(test::wait_process(first, 20 * kNsPerSecond), 0);
   std::filesystem::remove_all(map + "-1");
   std::filesystem::remove_all(map + "-2");
+}
+
+// A file where the map directory should be started without a word, and every write in flight
+// then failed: refused at start, before connecting to anything (no RouDi needed to say so).
+TEST(PerceptionStart, AMapPathThatIsAFileIsRefusedAtStart) {
+  const std::string file = ::testing::TempDir() + "homeward-perception-map-file";
+  std::ofstream(file) << "not a map\n";
+  const pid_t pid = test::spawn_process({HOMEWARD_PERCEPTION_BIN, "--map", file});
+  ASSERT_GT(pid, 0);
+  EXPECT_EQ(test::wait_process(pid, 20 * kNsPerSecond), 2);
+  std::filesystem::remove(file);
 }
 
 }  // namespace
