@@ -17,6 +17,7 @@
 #include <CLI/CLI.hpp>
 
 #include "homeward/camera/frame_from_source.hpp"
+#include "homeward/common/cli_checks.hpp"
 #include "homeward/common/clock.hpp"
 #include "homeward/common/logging.hpp"
 #include "homeward/drivers/camera/stereo_source.hpp"
@@ -44,7 +45,8 @@ int main(int argc, char** argv) {
                  "live camera's calibration: the ZED's SN<serial>.conf or an OpenCV stereo YAML")
       ->check(CLI::ExistingFile);
   app.add_option("--resize", resize, "WIDTHxHEIGHT for every image");
-  app.add_option("--speed", speed, "playback speed for datasets")->check(CLI::PositiveNumber);
+  app.add_option("--speed", speed, "playback speed for datasets")
+      ->check(homeward::finite_range(0.001, 1000.0));
   app.add_flag("--loop", loop, "start a dataset again at its end");
   app.add_flag("--reverse", reverse, "play a dataset's frames last first");
   std::string log_level = "info";

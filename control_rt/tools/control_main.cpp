@@ -17,6 +17,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "homeward/common/cli_checks.hpp"
 #include "homeward/common/logging.hpp"
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/control_rt/control_process.hpp"
@@ -143,7 +144,7 @@ int main(int argc, char** argv) {
   app.add_option("--wait", startup_wait_s,
                  "at start, wait up to this many seconds for RouDi and the autopilot's device "
                  "(the systemd unit: 60)")
-      ->check(CLI::Range(0.0, 600.0));
+      ->check(homeward::finite_range(0.0, 600.0));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
       ->check(CLI::IsMember(homeward::log_level_names()));
   CLI11_PARSE(app, argc, argv);

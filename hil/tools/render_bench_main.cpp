@@ -13,8 +13,31 @@
 #include <vector>
 
 #include "homeward/common/camera_mount.hpp"
+#include "homeward/common/cli_checks.hpp"
 #include "homeward/hil/stereo_renderer.hpp"
 #include "homeward/hil/world.hpp"
+
+namespace {
+
+// A dataset is written only into a new or empty directory: an existing sequence's calib.txt,
+// poses.txt and images are the user's, and this tool did not make them.
+bool kitti_directory_usable(const std::string& kitti) {
+  std::error_code ec;
+  const bool exists = std::filesystem::exists(kitti, ec);
+  if (!exists ||
+      (std::filesystem::is_directory(kitti, ec) && std::filesystem::is_empty(kitti, ec))) {
+    return true;
+  }
+  std::fprintf(
+      stderr,
+      "homeward-render-bench: --kitti %s: %s; the sequence is written only into a new or "
+      "empty directory\n",
+      kitti.c_str(),
+      std::filesystem::is_directory(kitti, ec) ? "the directory is not empty" : "not a directory");
+  return false;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Benchmark the HIL stereo renderer (one core)"};
@@ -26,33 +49,20 @@ int main(int argc, char** argv) {
   std::string kitti;
   uint32_t seed = 7;
   app.add_option("--frames", frames, "pairs to render")->check(CLI::Range(1, 1000000));
-  app.add_option("--altitude", altitude, "metres above ground")->check(CLI::Range(3.0, 60.0));
+  app.add_option("--altitude", altitude, "metres above ground")
+      ->check(homeward::finite_range(3.0, 60.0));
   app.add_option("--pitch", pitch_deg, "camera pitch below the horizon, degrees")
-      ->check(CLI::Range(0.0, 90.0));
-  app.add_option("--speed", speed, "m/s along the route")->check(CLI::Range(0.1, 20.0));
+      ->check(homeward::finite_range(0.0, 90.0));
+  app.add_option("--speed", speed, "m/s along the route")->check(homeward::finite_range(0.1, 20.0));
   app.add_option("--png", png, "write the first pair as PREFIX-left.png / -right.png");
   app.add_option("--seed", seed, "world seed");
   app.add_option("--kitti", kitti,
                  "also write the frames as a KITTI odometry sequence (images, calib.txt, "
                  "times.txt, poses.txt) to run homeward-replay on");
   CLI11_PARSE(app, argc, argv);
-  // A dataset is written only into a new or empty directory: an existing sequence's calib.txt,
-  // poses.txt and images are the user's, and this tool did not make them.
-  if (!kitti.empty()) {
-    std::error_code ec;
-    const bool exists = std::filesystem::exists(kitti, ec);
-    if (exists &&
-        (!std::filesystem::is_directory(kitti, ec) || !std::filesystem::is_empty(kitti, ec))) {
-      std::fprintf(stderr,
-                   "homeward-render-bench: --kitti %s: %s; the sequence is written only into a new "
-                   "or empty directory\n",
-                   kitti.c_str(),
-                   std::filesystem::is_directory(kitti, ec) ? "the directory is not empty"
-                                                            : "not a directory");
-      return 2;
-    }
+  if (!kitti.empty() && !kitti_directory_usable(kitti)) {
+    return 2;
   }
-
   using namespace homeward;
   const std::vector<Eigen::Vector2d> route = {{0, 0}, {150, 0}, {150, 80}, {0, 80}, {0, 10}};
   const auto t_world0 = std::chrono::steady_clock::now();

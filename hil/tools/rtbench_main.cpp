@@ -29,6 +29,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "homeward/common/cli_checks.hpp"
 #include "homeward/common/logging.hpp"
 #include "homeward/hil/rt_loop_bench.hpp"
 #include "homeward/ipc/roudi_process.hpp"
@@ -267,9 +268,10 @@ int main(int argc, char** argv) {
   bool json = false;
   bool no_cyclictest = false;
   std::string log_level = "warn";
-  app.add_option("--rate", options.rate_hz, "loop rate, Hz")->check(CLI::Range(1.0, 10000.0));
+  app.add_option("--rate", options.rate_hz, "loop rate, Hz")
+      ->check(homeward::finite_range(1.0, 10000.0));
   app.add_option("--duration", options.duration_s, "seconds of steady state")
-      ->check(CLI::Range(0.1, 3600.0));
+      ->check(homeward::finite_range(0.1, 3600.0));
   app.add_flag("--load", load, "run under stress-ng on every CPU");
   app.add_flag("--json", json, "print one JSON object");
   app.add_flag("--no-cyclictest", no_cyclictest, "skip the cyclictest baseline");

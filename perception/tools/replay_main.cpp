@@ -30,6 +30,7 @@
 #include <CLI/CLI.hpp>
 
 #include "homeward/camera/frame_from_source.hpp"
+#include "homeward/common/cli_checks.hpp"
 #include "homeward/common/clock.hpp"
 #include "homeward/drivers/camera/kitti_source.hpp"
 #include "homeward/drivers/camera/stereo_source.hpp"
@@ -1053,7 +1054,7 @@ int main(int argc, char** argv) {
       ->add_option("--threaded", lo.threaded_hz,
                    "frames paced at this rate (Hz), the refinement in its thread beside them; "
                    "counts the frames not done within their period")
-      ->check(CLI::Range(1.0, 100.0));
+      ->check(homeward::finite_range(1.0, 100.0));
   learn_cmd->add_option("--durable-log", lo.durable_log,
                         "append 'segment records bytes' each time the map store's fdatasync "
                         "returns (crash tests)");
@@ -1096,7 +1097,7 @@ int main(int argc, char** argv) {
   return_cmd
       ->add_option("--threaded", r_threaded_hz,
                    "localize in the worker thread, frames paced at this rate (Hz)")
-      ->check(CLI::Range(1.0, 100.0));
+      ->check(homeward::finite_range(1.0, 100.0));
   CLI11_PARSE(app, argc, argv);
   // Perception's frame pipeline is one thread by design (the refinement has its own): keep
   // OpenCV from spreading it over the cores, so that the timings are one core's.

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "homeward/common/cli_checks.hpp"
 #include "homeward/common/config.hpp"
 
 namespace homeward {
@@ -170,4 +171,22 @@ TEST(Config, LoadsASectionOfAFile) {
 }
 
 }  // namespace
+// Command-line numbers: CLI11's own Range let NaN through ("--speed nan" played a dataset
+// unpaced); finite_range refuses it, and text that is not all a number.
+TEST(CommandLine, ANumberOptionRefusesNanInfinityAndTrailingText) {
+  for (const char* bad : {"nan", "inf", "-inf", "2x", "", "0.0009", "1001"}) {
+    CLI::App app;
+    double speed = 1.0;
+    app.add_option("--speed", speed)->check(finite_range(0.001, 1000.0));
+    const char* argv[] = {"tool", "--speed", bad};
+    EXPECT_THROW(app.parse(3, const_cast<char**>(argv)), CLI::ValidationError) << bad;
+  }
+  CLI::App app;
+  double speed = 1.0;
+  app.add_option("--speed", speed)->check(finite_range(0.001, 1000.0));
+  const char* argv[] = {"tool", "--speed", "0.5"};
+  EXPECT_NO_THROW(app.parse(3, const_cast<char**>(argv)));
+  EXPECT_EQ(speed, 0.5);
+}
+
 }  // namespace homeward
