@@ -52,6 +52,7 @@ TEST(AutopilotDriverEndToEnd, FiftyHertzForTenSecondsWithGarbageOnTheLine) {
   std::atomic<bool> stop{false};
   std::map<int, double> received_roll;  // setpoint index (from pitch) -> roll received
   std::vector<int> received_order;      // the indices in the order they arrived
+  std::atomic<int> newest_index{-1};    // the last index received, for the control side
   uint64_t telemetry_sent = 0;
   uint64_t garbage_bytes = 0;
   std::thread autopilot([&] {
@@ -100,6 +101,7 @@ TEST(AutopilotDriverEndToEnd, FiftyHertzForTenSecondsWithGarbageOnTheLine) {
             const int index = static_cast<int>(std::lround(-e.pitch / 1e-4));
             received_roll[index] = e.roll;
             received_order.push_back(index);
+            newest_index.store(index);
           }
         }
       } else {
@@ -127,7 +129,12 @@ TEST(AutopilotDriverEndToEnd, FiftyHertzForTenSecondsWithGarbageOnTheLine) {
     timespec ts{static_cast<time_t>(next / kNsPerSecond), static_cast<long>(next % kNsPerSecond)};
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
   }
-  usleep(100000);
+  // The newest setpoint is never superseded: it arrives, however loaded the machine (a
+  // generous deadline, not a latency claim).
+  const int64_t deadline = monotonic_now_ns() + 10 * kNsPerSecond;
+  while (newest_index.load() != kSetpoints - 1 && monotonic_now_ns() < deadline) {
+    usleep(1000);
+  }
   stop = true;
   autopilot.join();
   const auto stats = driver.stats();
@@ -146,11 +153,13 @@ TEST(AutopilotDriverEndToEnd, FiftyHertzForTenSecondsWithGarbageOnTheLine) {
     }
   }
   // The driver sends the newest setpoint (LatestValue): one pushed while the last is still
-  // unsent supersedes it, never reorders or corrupts it. A test thread that oversleeps a period
-  // (a loaded machine: this thread is not real time) pushes two back to back.
+  // unsent supersedes it, never reorders or corrupts it. How many are superseded depends on the
+  // machine's load (this thread is not real time) and is printed, not asserted: the latency
+  // claim is homeward-rtbench's. What load cannot change: the newest one always arrives.
   std::printf("note: %d of %d setpoints superseded (I/O thread at SCHED_FIFO: %s)\n", missing,
               kSetpoints, driver.io_realtime() > 0 ? "yes" : "no");
-  EXPECT_LE(missing, kSetpoints / 2);
+  EXPECT_EQ(newest_index.load(), kSetpoints - 1) << "the newest setpoint never arrived";
+  EXPECT_FALSE(received_roll.empty());
   EXPECT_EQ(wrong, 0);
   for (std::size_t k = 1; k < received_order.size(); ++k) {
     EXPECT_LE(received_order[k - 1], received_order[k]) << "setpoints out of order";
