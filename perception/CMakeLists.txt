@@ -25,6 +25,7 @@ add_library(homeward_perception
   src/trajectory_eval.cpp
   src/pose_graph.cpp
   src/map_store.cpp
+  src/map_writer_lock.cpp
   src/stereo_reprojection.cpp
   src/bundle_adjustment.cpp
   src/windowed_refinement.cpp

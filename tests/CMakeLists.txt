@@ -116,6 +116,7 @@ add_dependencies(test_gcs_tool homeward-gcs)
 
 homeward_test(test_perception
   SOURCES perception/test_estimation.cpp perception/test_vo_kitti.cpp perception/test_map_store.cpp
+    perception/test_map_writer_lock.cpp
     perception/test_windowed_refinement.cpp perception/test_bundle_adjustment.cpp
     perception/test_motion_triangulation.cpp
     perception/test_localization_chain.cpp perception/test_return_memory.cpp

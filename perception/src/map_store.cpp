@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string_view>
 
@@ -227,16 +228,38 @@ bool fsync_directory(const std::string& dir) {
   return ok;
 }
 
+// A segment's number from its file name: "graph-" decimal digits ".log", at least four digits
+// (zero-padded below 10000, as segment_name writes them), with no ceiling but uint32's. A name
+// segment_name would not write ("graph-00001.log") is not a segment, so that no number has two
+// files.
+std::optional<uint32_t> segment_number(const std::string& name) {
+  constexpr std::string_view kPrefix = "graph-";
+  constexpr std::string_view kSuffix = ".log";
+  if (name.size() < kPrefix.size() + 4 + kSuffix.size() ||
+      name.compare(0, kPrefix.size(), kPrefix) != 0 ||
+      name.compare(name.size() - kSuffix.size(), kSuffix.size(), kSuffix) != 0) {
+    return std::nullopt;
+  }
+  const std::string digits =
+      name.substr(kPrefix.size(), name.size() - kPrefix.size() - kSuffix.size());
+  if (digits.size() > 10 ||
+      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    return std::nullopt;
+  }
+  const uint64_t n = std::stoull(digits);
+  if (n > std::numeric_limits<uint32_t>::max() ||
+      fs::path(MapStore::segment_name("", static_cast<uint32_t>(n))).filename() != name) {
+    return std::nullopt;
+  }
+  return static_cast<uint32_t>(n);
+}
+
 std::vector<uint32_t> segment_numbers(const std::string& dir) {
   std::vector<uint32_t> out;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
-    const std::string name = e.path().filename().string();
-    unsigned n = 0;
-    char tail = 0;
-    if (name.size() == 14 && std::sscanf(name.c_str(), "graph-%4u.lo%c", &n, &tail) == 2 &&
-        tail == 'g') {
-      out.push_back(n);
+    if (const auto n = segment_number(e.path().filename().string())) {
+      out.push_back(*n);
     }
   }
   std::sort(out.begin(), out.end());
@@ -258,6 +281,10 @@ MapStore::MapStore(const std::string& dir, std::function<void(const MapDurabilit
   }
   // After the last segment, even when an earlier one is missing: a number is never reused.
   const auto existing = segment_numbers(dir);
+  if (!existing.empty() && existing.back() == std::numeric_limits<uint32_t>::max()) {
+    throw std::runtime_error(dir + ": the map has used every segment number (its last is " +
+                             segment_name(dir, existing.back()) + "); copy it into a new map");
+  }
   segment_ = existing.empty() ? 0 : existing.back() + 1;
   path_ = segment_name(dir, segment_);
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
@@ -423,16 +450,31 @@ MapLoadReport MapStore::load(const std::string& dir, PoseGraph& graph, bool keep
   std::vector<map::Edge> edges;
   uint32_t expected = 0;
   for (const uint32_t segment : segment_numbers(dir)) {
-    for (; expected < segment; ++expected) {
-      report.problems.push_back(segment_name(dir, expected) +
-                                " is missing; the later segments are loaded");
+    if (expected < segment) {
+      report.problems.push_back(
+          segment == expected + 1
+              ? segment_name(dir, expected) + " is missing; the later segments are loaded"
+              : segment_name(dir, expected) + " to " + segment_name(dir, segment - 1) + " (" +
+                    std::to_string(segment - expected) +
+                    " segments) are missing; the later segments are loaded");
     }
     expected = segment + 1;
     const std::string path = segment_name(dir, segment);
-    ++report.segments;
-    report.records_by_segment.resize(segment + 1, 0);
+    std::error_code ec;
+    // A FIFO would block the read, a directory cannot be read: either is reported and skipped.
+    if (!fs::is_regular_file(path, ec)) {
+      report.problems.push_back(path + " is not a regular file; skipped");
+      continue;
+    }
+    const uint64_t size = fs::file_size(path, ec);
     std::ifstream in(path, std::ios::binary);
-    const uint64_t size = fs::file_size(path);
+    if (ec || !in) {
+      report.problems.push_back(path + " cannot be read" + (ec ? ": " + ec.message() : "") +
+                                "; skipped");
+      continue;
+    }
+    ++report.segments;
+    report.records_by_segment[segment] = 0;
     uint64_t offset = 0;
     while (offset < size) {
       map::Record record;

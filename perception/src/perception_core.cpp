@@ -52,6 +52,26 @@ PerceptionCore::~PerceptionCore() {
   join_store_closer();
 }
 
+void PerceptionCore::claim_map() {
+  if (!map_lock_) {
+    map_lock_ = std::make_shared<MapWriterLock>(config_.map_dir);
+    map_lock_error_.clear();
+  }
+}
+
+bool PerceptionCore::try_claim_map() {
+  try {
+    claim_map();
+    return true;
+  } catch (const MapLockError& e) {
+    if (map_lock_error_.empty()) {
+      spdlog::error("perception: {}; nothing of this map is written", e.what());
+    }
+    map_lock_error_ = e.what();
+    return false;
+  }
+}
+
 void PerceptionCore::join_store_closer() {
   if (store_closer_.joinable()) {
     store_closer_.join();
@@ -101,6 +121,9 @@ std::string default_map_dir() {
 void PerceptionCore::begin_learn(bool resume) {
   phase_ = ipc::Phase::kLearn;
   const std::string& dir = config_.map_dir;
+  if (!try_claim_map()) {
+    return;  // another's map is neither moved aside nor appended to
+  }
   map_on_disk_ = std::filesystem::exists(MapStore::segment_name(dir, 0));
   if (!map_on_disk_) {
     return;
@@ -257,7 +280,9 @@ void PerceptionCore::enter_return() {
   tc.background = config_.localization_thread;
   tc.result_latency_frames = config_.result_latency_frames;
   tracker_ = std::make_unique<ReturnTracker>(graph_, config_.map_dir, config_.vo, tc);
-  checkpoints_ = std::make_unique<CheckpointWriter>(config_.map_dir);
+  if (try_claim_map()) {
+    checkpoints_ = std::make_unique<CheckpointWriter>(config_.map_dir);
+  }
   if (previous_vertex_) {
     // The return starts where the learn phase ended: the last vertices learned.
     tracker_->set_hint(*previous_vertex_, 4, 0);
@@ -275,6 +300,9 @@ void PerceptionCore::enter_return() {
 template <class Write>
 bool PerceptionCore::stored(const char* what, Write&& write) {
   try {
+    if (!map_lock_ && !try_claim_map()) {
+      throw std::runtime_error(map_lock_error_);
+    }
     if (!store_) {
       join_store_closer();
       store_ = std::make_unique<MapStore>(config_.map_dir, durable_listener_);
@@ -524,7 +552,7 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
                    tracker_->chain().trunk(), a.inliers, a.ms);
     }
     fill_return(s);
-    if (tracker_->chain().localized() &&
+    if (checkpoints_ && tracker_->chain().localized() &&
         frame.t_ns - last_checkpoint_t_ns_ >=
             static_cast<int64_t>(config_.checkpoint_period_s * 1e9)) {
       checkpoints_->post(tracker_->chain().trunk());

@@ -14,6 +14,18 @@
 
 namespace homeward::perception {
 
+PerceptionProcess::PerceptionProcess(const PerceptionConfig& config)
+    : config_(config), core_(config) {
+  try {
+    core_.claim_map();
+  } catch (const MapLockError& e) {
+    if (e.busy()) {
+      throw;
+    }
+    spdlog::warn("perception: {}; the map is read, and nothing of it can be written", e.what());
+  }
+}
+
 int PerceptionProcess::run(const std::atomic<bool>& stop) {
   ipc::Subscriber<ipc::StereoFrame> frames(ipc::topics::kStereoFrame,
                                            ipc::SubscriberOptions{.queue_capacity = 2});
@@ -21,7 +33,7 @@ int PerceptionProcess::run(const std::atomic<bool>& stop) {
                                              ipc::SubscriberOptions{.queue_capacity = 8});
   ipc::Publisher<ipc::LocalizationSnapshot> snapshots(ipc::topics::kLocalizationSnapshot);
   ipc::DataWaiter<ipc::StereoFrame> waiter(frames);
-  PerceptionCore core(config_);
+  PerceptionCore& core = core_;
   const auto recorder = flightlog::FlightRecorder::start_in(
       config_.flight_log_dir, "homeward-perception", PerceptionLog::topics());
   std::unique_ptr<PerceptionLog> log;

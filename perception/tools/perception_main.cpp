@@ -55,9 +55,12 @@ int main(int argc, char** argv) {
     // A file-size limit (RLIMIT_FSIZE) must fail the map's write with EFBIG, which the store
     // handles like a full disk, rather than kill the process.
     std::signal(SIGXFSZ, SIG_IGN);
+    homeward::perception::PerceptionProcess process(config);  // the map's lock, before RouDi
     homeward::ipc::init_runtime("homeward-perception");
-    homeward::perception::PerceptionProcess process(config);
     return process.run(g_stop);
+  } catch (const homeward::perception::MapLockError& e) {
+    spdlog::error("perception: {}", e.what());
+    return 2;
   } catch (const std::exception& e) {
     spdlog::error("perception: {}", e.what());
     return 1;

@@ -553,7 +553,11 @@ int learn(const LearnOptions& o) {
   auto source = drivers::open_stereo_source(o.dataset, options);
   const auto* kitti = dynamic_cast<const drivers::KittiSource*>(source.get());
   const std::vector<Transform> all_truth = read_learn_ground_truth(o, options, kitti);
+  // One writer per map: the lock is taken before the map is looked at, so that two runs on one
+  // map cannot both find it as it was and number their vertices from the same last one.
+  std::shared_ptr<perception::MapWriterLock> map_lock;
   if (!o.map.empty()) {
+    map_lock = std::make_shared<perception::MapWriterLock>(o.map);
     check_learn_map(o.map, o.append);
   }
   LearnMapDir map_dir(o);
@@ -566,6 +570,9 @@ int learn(const LearnOptions& o) {
   }
   std::unique_ptr<DurableLog> durable_log;
   auto core = std::make_unique<perception::PerceptionCore>(config);
+  if (map_lock) {
+    core->hold_map_lock(map_lock);  // and kept here until the map is in place
+  }
   if (!o.durable_log.empty()) {
     durable_log = std::make_unique<DurableLog>(o.durable_log);
     core->set_durable_listener([&log = *durable_log](const auto& d) { log(d); });

@@ -137,8 +137,8 @@ void kill_at_random_moments(bool power_cut) {
     PoseGraph graph;
     const MapLoadReport report = MapStore::load(map, graph, true);
     for (const auto& [segment, d] : durable) {
-      const std::size_t loaded =
-          segment < report.records_by_segment.size() ? report.records_by_segment[segment] : 0;
+      const auto it = report.records_by_segment.find(segment);
+      const std::size_t loaded = it == report.records_by_segment.end() ? 0 : it->second;
       durable_total += d.records;
       lost += loaded < d.records ? d.records - loaded : 0;
       EXPECT_GE(loaded, d.records) << "kill " << k << " at " << at_s << " s: segment " << segment

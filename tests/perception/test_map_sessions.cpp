@@ -58,11 +58,14 @@ class MapSessions : public ::testing::Test {
     }
   }
 
-  // The vertex counts of the maps beside each other: the earlier one moved aside, then map_dir.
+  // The vertex counts of the maps beside each other: the earlier one moved aside, then map_dir
+  // (the maps' writer lock, .map.lock, is beside them too).
   std::vector<std::size_t> stored_maps() const {
     std::set<std::string> names;
     for (const auto& e : fs::directory_iterator(dir_ + "-parent")) {
-      names.insert(e.path().filename().string());
+      if (e.is_directory()) {
+        names.insert(e.path().filename().string());
+      }
     }
     std::vector<std::size_t> counts;
     for (auto it = names.rbegin(); it != names.rend(); ++it) {
@@ -164,6 +167,25 @@ TEST_F(MapSessions, ANewRouteKeepsTheEarlierMapAside) {
   next.on_vehicle_state(idle);
   fly(next, 10, 16);
   EXPECT_EQ(stored_maps(), (std::vector<std::size_t>{6u, 6u}));
+}
+
+// One writer per map: a second perception on the same map_dir (a second process started by
+// mistake) neither moves the first's map aside nor writes into it; its records are counted as
+// storage failures and the first's map loads whole.
+TEST_F(MapSessions, ASecondWriterOfTheSameMapWritesNothingOfIt) {
+  PerceptionCore first(config());
+  first.set_mode(ipc::PerceptionMode::kMap);
+  fly(first, 0, 6);
+  {
+    PerceptionCore second(config());
+    EXPECT_THROW(second.claim_map(), MapLockError);
+    second.set_mode(ipc::PerceptionMode::kMap);
+    fly(second, 10, 16);
+    EXPECT_GT(second.storage_failures(), 0u);
+  }
+  fly(first, 6, 8);
+  EXPECT_EQ(stored_maps(), (std::vector<std::size_t>{first.graph().vertex_count()}))
+      << "one map, the first's, nothing moved aside";
 }
 
 }  // namespace

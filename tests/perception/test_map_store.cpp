@@ -83,7 +83,7 @@ TEST(MapStore, TheWriterThreadReportsEveryRecordDurableInOrder) {
   PoseGraph g;
   const auto report = MapStore::load(dir, g, true);
   ASSERT_EQ(report.records_by_segment.size(), 1u);
-  EXPECT_EQ(report.records_by_segment[0], 20u);
+  EXPECT_EQ(report.records_by_segment.at(0), 20u);
 }
 
 // A record can pass its CRC and still be impossible (a writer's bug, memory corrupted before

@@ -13,6 +13,7 @@
 #include "homeward/ipc/publisher.hpp"
 #include "homeward/ipc/subscriber.hpp"
 #include "homeward/perception/map_store.hpp"
+#include "homeward/perception/map_writer_lock.hpp"
 #include "rendered_sequence.hpp"
 
 namespace homeward::perception {
@@ -157,6 +158,21 @@ TEST(PerceptionStart, AMapPathThatIsAFileIsRefusedAtStart) {
   ASSERT_GT(pid, 0);
   EXPECT_EQ(test::wait_process(pid, 20 * kNsPerSecond), 2);
   std::filesystem::remove(file);
+}
+
+// One writer per map: a second homeward-perception on a map another process writes (this test
+// holds its lock) is refused at start, before connecting, and writes nothing into it.
+TEST(PerceptionStart, AMapAnotherProcessWritesIsRefusedAtStart) {
+  const std::string map = ::testing::TempDir() + "homeward-perception-locked-map";
+  std::filesystem::remove_all(map);
+  {
+    MapWriterLock held(map);
+    const pid_t pid = test::spawn_process({HOMEWARD_PERCEPTION_BIN, "--map", map});
+    ASSERT_GT(pid, 0);
+    EXPECT_EQ(test::wait_process(pid, 20 * kNsPerSecond), 2);
+  }
+  EXPECT_FALSE(std::filesystem::exists(map)) << "the refused process made nothing there";
+  std::filesystem::remove(MapWriterLock::lock_path(map));
 }
 
 }  // namespace

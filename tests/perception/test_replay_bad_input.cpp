@@ -19,6 +19,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "../tool_run.hpp"
+#include "homeward/perception/map_store.hpp"
+#include "homeward/perception/map_writer_lock.hpp"
 
 namespace homeward {
 namespace {
@@ -118,6 +120,79 @@ TEST_F(ReplayBadInput, LearnRefusesAMapThatIsThereUnlessAppending) {
   EXPECT_EQ(contents(map / "graph-0000.log"), segment) << "an earlier segment is never written";
   EXPECT_TRUE(fs::exists(map / "graph-0001.log"));
   EXPECT_FALSE(leftovers());
+}
+
+// One writer per map: a map another process writes (here this test holds its lock) is refused
+// at once, naming the holder's pid, and not a byte of it changes; then it is free again.
+TEST_F(ReplayBadInput, AMapAnotherProcessWritesIsRefusedNamingItsPid) {
+  const fs::path map = root_ / "map";
+  ASSERT_EQ(replay(learn("--map " + map.string())).status, 0);
+  const std::string segment = contents(map / "graph-0000.log");
+  {
+    perception::MapWriterLock held(map.string());
+    const ToolRun r = replay(learn("--map " + map.string() + " --append"));
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_NE(
+        r.output.find("is being written by another process (pid " + std::to_string(getpid()) + ","),
+        std::string::npos)
+        << r.output;
+    EXPECT_EQ(contents(map / "graph-0000.log"), segment);
+    EXPECT_FALSE(fs::exists(map / "graph-0001.log"));
+    const ToolRun fresh = replay(learn("--map " + (root_ / "other").string()));
+    EXPECT_EQ(fresh.status, 0) << "another map is not locked: " << fresh.output;
+  }
+  EXPECT_EQ(replay(learn("--map " + map.string() + " --append")).status, 0);
+  EXPECT_FALSE(leftovers());
+}
+
+// The number after "N vertices loaded from" in a run's log (0 if it loaded none), and the
+// total of its summary line "map M: T vertices".
+std::size_t number_before(const std::string& text, const std::string& what) {
+  const auto at = text.find(what);
+  if (at == std::string::npos) {
+    return 0;
+  }
+  const auto start = text.find_last_of(' ', at - 1) + 1;
+  return std::stoul(text.substr(start, at - start));
+}
+
+// Two appends at once both exited 0, numbered their vertices from the same last vertex, and the
+// map loaded with a third of its vertices missing. Now one of two overlapping appends is
+// refused, and the map holds every vertex of every run that exited 0.
+TEST_F(ReplayBadInput, TwoAppendsAtOnceLeaveEveryVertexOfEveryRunThatSucceeded) {
+  const fs::path map = root_ / "map";
+  ASSERT_EQ(replay(learn("--map " + map.string())).status, 0);
+  perception::PoseGraph before;
+  const std::size_t v0 = perception::MapStore::load(map.string(), before, false).vertices;
+  // Paced at 4 Hz, each run lasts about a second: the two overlap.
+  std::string both;
+  for (const char* run : {"a", "b"}) {
+    both += "( " + std::string(HOMEWARD_REPLAY_BIN) +
+            " learn --dataset kitti:" + (root_ / "data").string() + " --trajectory " +
+            (root_ / run).string() + ".tum --threaded 4 --map " + map.string() + " --append > " +
+            (root_ / run).string() + ".txt 2>&1; echo $? > " + (root_ / run).string() + ".rc ) & ";
+  }
+  ASSERT_EQ(std::system(("bash -c '" + both + "wait'").c_str()), 0);
+  std::size_t expected = v0;
+  int succeeded = 0;
+  for (const char* run : {"a", "b"}) {
+    const std::string output = contents(root_ / (std::string(run) + ".txt"));
+    const int rc = std::stoi(contents(root_ / (std::string(run) + ".rc")));
+    if (rc == 0) {
+      ++succeeded;
+      expected += number_before(output, " vertices, ") - number_before(output, " vertices loaded");
+    } else {
+      EXPECT_NE(output.find("is being written by another process (pid"), std::string::npos)
+          << output;
+    }
+  }
+  EXPECT_GE(succeeded, 1);
+  std::printf("%d of 2 overlapping appends exited 0\n", succeeded);
+  perception::PoseGraph after;
+  const auto report = perception::MapStore::load(map.string(), after, false);
+  EXPECT_TRUE(report.problems.empty()) << report.problems.front();
+  EXPECT_EQ(report.vertices, expected) << succeeded << " runs exited 0";
+  EXPECT_GT(report.vertices, v0);
 }
 
 TEST_F(ReplayBadInput, AFailedRunLeavesThePreviousTrajectoryUntouched) {

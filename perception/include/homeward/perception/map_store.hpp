@@ -1,6 +1,6 @@
 #pragma once
 // The map on disk: an append-only log of protobuf records (proto/map.proto), one segment file
-// per writing session (MAPDIR/graph-0000.log, graph-0001.log, ...). A record is
+// per writing session (MAPDIR/graph-0000.log, graph-0001.log, ..., graph-10000.log, ...). A record is
 //   "HWM1" | u32 payload length | u32 CRC-32C of the payload | payload
 // and is written on the caller's thread (into the page cache, which a killed process does not
 // lose) and fdatasync'ed by the store's writer thread, so the frame thread never waits for the
@@ -18,6 +18,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -34,7 +35,7 @@ uint32_t crc32c(const uint8_t* data, std::size_t n, uint32_t crc = 0);
 /// fsync(2) on a directory, so that a file created or renamed in it survives a power cut
 /// (the entry is in the directory, not only the file's data on disk). False on an error.
 bool fsync_directory(const std::string& dir);
-/// The segment numbers present in MAPDIR (graph-NNNN.log), in order.
+/// The segment numbers present in MAPDIR (graph-NNNN.log, graph-NNNNN.log past 9999), in order.
 std::vector<uint32_t> segment_numbers(const std::string& dir);
 
 struct MapLoadReport {
@@ -43,7 +44,7 @@ struct MapLoadReport {
   std::size_t segments = 0;
   bool torn_tail = false;             // a record cut short at the end of a segment (a crash)
   std::vector<std::string> problems;  // one line per bad record: path, offset, what is wrong
-  std::vector<std::size_t> records_by_segment;  // whole, checksummed records read, per segment
+  std::map<uint32_t, std::size_t> records_by_segment;  // whole, checksummed records read
 };
 
 /// How much of a segment is on the disk (fdatasync returned): its first `records` records,

@@ -20,6 +20,7 @@
 #include "homeward/ipc/vehicle_state.hpp"
 #include "homeward/perception/checkpoint_writer.hpp"
 #include "homeward/perception/map_store.hpp"
+#include "homeward/perception/map_writer_lock.hpp"
 #include "homeward/perception/pose_graph.hpp"
 #include "homeward/perception/return_tracker.hpp"
 #include "homeward/perception/vehicle_state_history.hpp"
@@ -89,6 +90,19 @@ class PerceptionCore {
       begin_learn(true);
     }
   }
+  /// Takes map_dir's writer lock (MapWriterLock) now, if not yet held: a tool or the process
+  /// calls it at start, so that a second writer is refused before it connects or reads a frame.
+  /// Throws MapLockError. Without the lock (another process holds it, or the disk is
+  /// read-only) no record is written: the map goes on in memory, counted as storage failures,
+  /// and the return writes no checkpoints.
+  void claim_map();
+  /// Holds this lock instead of map_dir's own: a tool that writes a new map under a temporary
+  /// name and renames it into place holds the final name's lock, taken before its checks and
+  /// kept (shared) until the rename.
+  void hold_map_lock(std::shared_ptr<MapWriterLock> lock) {
+    map_lock_ = std::move(lock);
+    map_lock_error_.clear();
+  }
   /// The vehicle's state, and the mode control wants: perception follows it and nothing else.
   void on_vehicle_state(const ipc::VehicleState& state);
 
@@ -132,8 +146,12 @@ class PerceptionCore {
   void fill_return(ipc::LocalizationSnapshot& s) const;
   void flush_backlog();
   void join_store_closer();
+  // claim_map, reporting a failure once instead of throwing: true if the lock is held.
+  bool try_claim_map();
 
   PerceptionConfig config_;
+  std::shared_ptr<MapWriterLock> map_lock_;  // released last: after the store's last flush
+  std::string map_lock_error_;               // why it is not held
   VisualOdometry vo_;
   PoseGraph graph_;
   MemoryManager learn_memory_;  // the newest vertices' landmarks in RAM while learning

@@ -6,6 +6,7 @@
 // route.
 
 #include <atomic>
+#include <memory>
 #include <string>
 
 #include "homeward/perception/perception_core.hpp"
@@ -14,12 +15,16 @@ namespace homeward::perception {
 
 class PerceptionProcess {
  public:
-  explicit PerceptionProcess(const PerceptionConfig& config) : config_(config) {}
+  /// Takes the map's writer lock at once (PerceptionCore::claim_map), before anything
+  /// connects: throws MapLockError when another process writes the map, and goes on without
+  /// the lock (warned) when it cannot be made, a read-only disk.
+  explicit PerceptionProcess(const PerceptionConfig& config);
   /// Runs until stop becomes true. iceoryx's runtime must be initialised.
   int run(const std::atomic<bool>& stop);
 
  private:
   PerceptionConfig config_;
+  PerceptionCore core_;
 };
 
 }  // namespace homeward::perception
