@@ -10,6 +10,7 @@ add_library(homeward_common
   src/euler.cpp
   src/flight_mode.cpp
   src/logging.cpp
+  src/output_paths.cpp
   src/realtime_thread.cpp
   src/wake_signal.cpp
 )

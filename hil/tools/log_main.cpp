@@ -1,5 +1,5 @@
 // homeward-log info FILE.ulg
-// homeward-log plot FILE.ulg [--out DIR]
+// homeward-log plot FILE.ulg [--out DIR] [--force]
 //
 // Reads a flight log that homeward-control or homeward-perception wrote (ULog) and prints what
 // it holds (topics, records, dropouts, the logged lines: every state transition with its cause)
@@ -12,11 +12,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <initializer_list>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "homeward/common/output_paths.hpp"
 #include "homeward/flightlog/ulog_reader.hpp"
 #include "homeward/hil/report_plots.hpp"
 
@@ -135,6 +137,36 @@ int plot_perception(const flightlog::UlogLog& log, const std::string& dir) {
   return 0;
 }
 
+// The figures plot writes, by the log's kind: checked before any is drawn, since a mission
+// report's figures of the same names were drawn from ground truth a flight log cannot redraw.
+const std::vector<std::string> kControlPlots = {"cross_track.png", "states.png", "inliers.png",
+                                                "latency.png"};
+const std::vector<std::string> kPerceptionPlots = {"inliers.png", "latency.png"};
+
+void check_plots_are_new(const std::string& dir, const std::vector<std::string>& names,
+                         bool force) {
+  check_output_directory(dir, "--out", true);  // a directory, writable, its disk not full
+  if (force) {
+    return;
+  }
+  std::vector<std::string> there;
+  for (const auto& name : names) {
+    std::error_code ec;
+    if (std::filesystem::exists(std::filesystem::path(dir) / name, ec)) {
+      there.push_back(name);
+    }
+  }
+  if (!there.empty()) {
+    std::string list;
+    for (const auto& name : there) {
+      list += (list.empty() ? "" : ", ") + name;
+    }
+    throw std::runtime_error("--out " + dir + " already holds " + list +
+                             " (a mission report's?); give --force to replace them, or another "
+                             "directory");
+  }
+}
+
 void print_info(const flightlog::UlogLog& log) {
   for (const auto& [key, value] : log.info) {
     std::printf("%s: %s\n", key.c_str(), value.c_str());
@@ -164,6 +196,8 @@ int main(int argc, char** argv) {
   auto* plot = app.add_subcommand("plot", "the report's figures from a flight log");
   plot->add_option("file", file, "the .ulg file")->required();
   plot->add_option("--out", out, "where the PNG files go");
+  bool force = false;
+  plot->add_flag("--force", force, "replace figures of the same names in --out");
   CLI11_PARSE(app, argc, argv);
   try {
     const flightlog::UlogLog log = flightlog::read_ulog(file);
@@ -171,10 +205,13 @@ int main(int argc, char** argv) {
       print_info(log);
       return 0;
     }
-    std::filesystem::create_directories(out);
     if (log.topics.count("control_cycle") != 0) {
+      check_plots_are_new(out, kControlPlots, force);
+      std::filesystem::create_directories(out);
       plot_control(log, out);
     } else if (log.topics.count("perception_frame") != 0) {
+      check_plots_are_new(out, kPerceptionPlots, force);
+      std::filesystem::create_directories(out);
       plot_perception(log, out);
     } else {
       std::fprintf(stderr, "homeward-log: %s has neither control's nor perception's topics\n",

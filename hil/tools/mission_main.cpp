@@ -12,6 +12,7 @@
 
 #include "homeward/common/config.hpp"
 #include "homeward/common/logging.hpp"
+#include "homeward/common/output_paths.hpp"
 #include "homeward/hil/child_process.hpp"
 #include "homeward/hil/fault_injector.hpp"
 #include "homeward/hil/fault_matrix.hpp"
@@ -114,21 +115,6 @@ int sweep(const std::string& folder, const std::string& out, const std::string& 
   std::printf("\nsweep: %zu scenarios, %s; %s/sweep.json, inliers_box.png, cross_track_box.png\n",
               files.size(), all_pass ? "all passed" : "some failed", out.c_str());
   return all_pass ? 0 : 1;
-}
-
-// --out must be new or empty: a mission's files (report, plots, map, logs) would replace a
-// previous run's or mix with someone else's. --force replaces the mission's own files there.
-void check_out_dir(const std::string& out, bool force) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) {
-    throw std::runtime_error("--out " + out + ": is a file, not a directory");
-  }
-  if (!force && fs::is_directory(out, ec) && !fs::is_empty(out, ec)) {
-    throw std::runtime_error("--out " + out +
-                             ": the directory holds files (an earlier run's?); give --force to "
-                             "replace the mission's own files in it, or another directory");
-  }
 }
 
 // Each kind named in --faults must be one the injector knows.
@@ -279,7 +265,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   homeward::init_logging("homeward-mission", a.log_level);
   try {
-    check_out_dir(a.out, a.force);
+    // --out must be new or empty: a mission's files (report, plots, map, logs) would replace
+    // a previous run's or mix with someone else's. --force replaces the mission's own there.
+    homeward::check_output_directory(a.out, "--out", a.force);
     if (!a.sweep_dir.empty()) {
       return sweep(a.sweep_dir, a.out, a.control_config, a.quiet);
     }

@@ -6,13 +6,16 @@
 // frame's coordinates (TUM: t tx ty tz qx qy qz qw, t in seconds), and ends with a summary.
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -32,6 +35,7 @@
 #include "homeward/camera/frame_from_source.hpp"
 #include "homeward/common/cli_checks.hpp"
 #include "homeward/common/clock.hpp"
+#include "homeward/common/output_paths.hpp"
 #include "homeward/drivers/camera/kitti_source.hpp"
 #include "homeward/drivers/camera/stereo_source.hpp"
 #include "homeward/ipc/stereo_camera_msg.hpp"
@@ -45,6 +49,25 @@
 using namespace homeward;
 
 namespace {
+
+// SIGINT or SIGTERM during a learn: the frame loop stops at the next frame and the map as far
+// as it got is finished (refinement applied, every record durable), put in place and reported.
+// The handler then gives way to the default action, so that a second signal ends the process
+// at once (the map's durable records survive that too).
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void on_stop_signal(int signal_number) {
+  g_stop_signal = signal_number;
+  ::signal(signal_number, SIG_DFL);
+}
+
+void stop_learn_on_signals() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) {
@@ -101,7 +124,10 @@ class FramePacer {
     due_ = start_ + frames_ * period_ns_;
     const int64_t wait = due_ - monotonic_now_ns();
     if (wait > 0) {
-      std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+      // nanosleep, not sleep_for (which sleeps on after EINTR): a stop signal cuts the wait.
+      const timespec ts{static_cast<time_t>(wait / 1'000'000'000),
+                        static_cast<long>(wait % 1'000'000'000)};
+      ::nanosleep(&ts, nullptr);
     }
   }
   void frame_done() {
@@ -190,6 +216,7 @@ struct LearnOptions {
   bool refine = true;
   bool append = false;
   bool skip_bad_frames = false;
+  bool force = false;        // replace an existing --trajectory
   double threaded_hz = 0.0;  // > 0: frames paced at this rate, as a camera delivers them
 };
 
@@ -398,6 +425,7 @@ struct LearnFrames {
   std::vector<double> frame_times, vo_ms, frame_ms;
   StageProfile profile;
   int n = 0, keyframes = 0, failures = 0;
+  long total = 0;  // the frames the source had
   long motion_landmarks = 0, mono_inliers = 0;
   double cpu_per_frame_ms = 0.0, wall_per_frame_ms = 0.0, decode_per_frame_ms = 0.0;
   int late = 0;
@@ -410,10 +438,11 @@ LearnFrames learn_frames(perception::PerceptionCore& core, drivers::StereoSource
   ipc::LocalizationSnapshot snapshot;
   Transform T_first_keyframe;
   const long total = source.remaining();
+  f.total = total;
   const double cpu0 = cpu_seconds();
   const int64_t wall0 = monotonic_now_ns();
   FramePacer pacer(threaded_hz);
-  while (pacer.next(source, *frame)) {
+  while (g_stop_signal == 0 && pacer.next(source, *frame)) {
     const int64_t t0 = monotonic_now_ns();
     const perception::FrameReport report = core.process(*frame, snapshot);
     f.frame_ms.push_back(static_cast<double>(monotonic_now_ns() - t0) / 1e6);
@@ -511,6 +540,37 @@ int refuse_incomplete_map(const LearnOptions& o, const std::string& stored_dir,
   return 1;
 }
 
+// SIGINT or SIGTERM mid-learn: the map as far as it got is kept (a learned route is flight
+// time; its every record is durable once the core is closed), the trajectory is not written (it
+// would evaluate part of the frames as if all), and the exit status is the shell's for the
+// signal, 128 + its number.
+int finish_interrupted(const LearnOptions& o, const LearnFrames& f,
+                       std::unique_ptr<perception::PerceptionCore> core, LearnMapDir& map_dir) {
+  const uint64_t failures = core->storage_failures();
+  const std::size_t vertices_made = core->graph().vertex_count();
+  core.reset();  // the refinement applied, every record durable, the segment closed
+  const int signal_number = g_stop_signal;
+  std::fprintf(stderr, "\nhomeward-replay learn: interrupted by %s after %d of %ld frames; ",
+               signal_number == SIGINT ? "SIGINT" : "SIGTERM", f.n, f.total);
+  if (failures > 0) {
+    std::fprintf(stderr, "\n");
+    refuse_incomplete_map(o, map_dir.path(), vertices_made, failures);
+  } else if (o.map.empty()) {
+    std::fprintf(stderr, "no --map, so nothing is kept\n");
+  } else if (vertices_made == 0) {
+    std::fprintf(stderr, "no vertex was made, so nothing was put in place as %s\n", o.map.c_str());
+  } else {
+    map_dir.commit();
+    perception::PoseGraph stored;
+    perception::MapStore::load(o.map, stored, false);
+    std::fprintf(stderr,
+                 "the map as far as it got is in place at %s (%zu vertices, durable); the "
+                 "trajectory was not written (%s is as it was)\n",
+                 o.map.c_str(), stored.vertex_count(), o.trajectory.c_str());
+  }
+  return 128 + signal_number;
+}
+
 // Drift against the ground truth of the frames taken (skipped ones left out), in the first
 // one's coordinates: VO's online estimate, and the refined map's where refining.
 void print_learn_drift(const LearnOptions& o, const LearnFrames& f,
@@ -540,6 +600,8 @@ void print_learn_drift(const LearnOptions& o, const LearnFrames& f,
 // The learn phase of homeward-perception's own PerceptionCore over a dataset: the same VO,
 // windowed refinement, map store and memory manager as in flight.
 int learn(const LearnOptions& o) {
+  stop_learn_on_signals();  // before anything is made that a signal would leave behind
+  check_output_file(o.trajectory, "--trajectory", o.force);
   drivers::SourceOptions options = source_options(o.frames, o.resize, o.calibration);
   perception::PerceptionConfig config;
   if (!o.config.empty()) {
@@ -583,6 +645,9 @@ int learn(const LearnOptions& o) {
     core->set_mode(ipc::PerceptionMode::kMap);
   }
   const LearnFrames f = learn_frames(*core, *source, kitti, o.threaded_hz);
+  if (g_stop_signal != 0) {
+    return finish_interrupted(o, f, std::move(core), map_dir);
+  }
   const auto refined_estimate = map_trajectory(core->graph(), f.frame_in_keyframe, f.estimate);
   // The trajectory written is what the stored map says: refined when refining, else VO's.
   perception::write_tum(trajectory, f.frame_times, o.refine ? refined_estimate : f.estimate);
@@ -1052,6 +1117,7 @@ int main(int argc, char** argv) {
   learn_cmd->add_flag("--no-refine", no_refine, "VO only, without the windowed refinement");
   learn_cmd->add_option("--ground-truth", lo.ground_truth,
                         "KITTI poses.txt to report drift against");
+  learn_cmd->add_flag("--force", lo.force, "replace an existing --trajectory file");
   learn_cmd->add_flag("--append", lo.append,
                       "go on with the map already in --map, as a new session joined to its "
                       "last vertex (without it, a --map that holds anything is refused)");
@@ -1093,6 +1159,8 @@ int main(int argc, char** argv) {
   return_cmd->add_option("--dataset", r_dataset, "kitti:DIR or euroc:DIR")->required();
   return_cmd->add_option("--map", r_map, "map directory from homeward-replay learn")->required();
   return_cmd->add_option("--out", r_out, "per-frame CSV to write")->required();
+  bool r_force = false;
+  return_cmd->add_flag("--force", r_force, "replace an existing --out file");
   return_cmd->add_option("--frames", r_frames, "frames A:B[:STRIDE]");
   return_cmd->add_flag("--reverse", r_reverse, "play the frames last first");
   std::string r_resize;
@@ -1111,6 +1179,7 @@ int main(int argc, char** argv) {
   cv::setNumThreads(1);
   try {
     if (return_cmd->parsed()) {
+      check_output_file(r_out, "--out", r_force);
       return return_pass(r_dataset, r_map, r_out, r_frames, r_resize, r_reverse, r_window,
                          r_threaded_hz);
     }

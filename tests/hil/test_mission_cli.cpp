@@ -107,4 +107,33 @@ TEST(LogCli, APlotOfALogWithoutTheFieldsItReadsSaysSoAndDoesNotCrash) {
   fs::remove_all(dir);
 }
 
+// homeward-log plot (default --out .) replaced a mission report's figures, drawn from ground
+// truth a flight log cannot redraw: now the figures it would write are checked first, and one
+// that is there is replaced only with --force.
+TEST(LogCli, APlotNeverReplacesFiguresWithoutForce) {
+  const fs::path dir = fs::temp_directory_path() / "homeward-log-no-overwrite";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "report");
+  std::vector<std::pair<char, std::string>> messages = {
+      {'F', "control_cycle:uint64_t timestamp;"}, {'A', test::subscription(1, "control_cycle")}};
+  const uint64_t us = 0;
+  messages.push_back({'D', test::data(1, std::string(reinterpret_cast<const char*>(&us), 8))});
+  std::ofstream(dir / "control.ulg", std::ios::binary) << test::craft_ulog(messages);
+  std::ofstream(dir / "report" / "cross_track.png") << "the report's figure";
+  const std::string mission = HOMEWARD_MISSION_BIN;
+  const std::string plot = mission.substr(0, mission.rfind('/') + 1) + "homeward-log plot " +
+                           (dir / "control.ulg").string() + " --out " + (dir / "report").string();
+  const test::ToolRun refused = test::run_tool(plot);
+  EXPECT_EQ(refused.status, 1) << refused.output;
+  EXPECT_NE(refused.output.find("already holds cross_track.png"), std::string::npos)
+      << refused.output;
+  EXPECT_EQ(contents(dir / "report" / "cross_track.png"), "the report's figure");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir / "report"), fs::directory_iterator{}), 1)
+      << "no figure drawn beside it either";
+  const test::ToolRun forced = test::run_tool(plot + " --force");
+  EXPECT_EQ(forced.status, 0) << forced.output;
+  EXPECT_NE(contents(dir / "report" / "cross_track.png"), "the report's figure");
+  fs::remove_all(dir);
+}
+
 }  // namespace homeward::hil

@@ -63,9 +63,10 @@ class ReplayBadInput : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(root_); }
 
+  // A learn whose trajectory replaces previous.tum if it succeeds (--force: it is there).
   std::string learn(const std::string& extra) const {
     return "learn --dataset kitti:" + (root_ / "data").string() + " --trajectory " +
-           (root_ / "previous.tum").string() + " " + extra;
+           (root_ / "previous.tum").string() + " --force " + extra;
   }
   bool leftovers() const {
     for (const auto& e : fs::recursive_directory_iterator(root_)) {
@@ -193,6 +194,73 @@ TEST_F(ReplayBadInput, TwoAppendsAtOnceLeaveEveryVertexOfEveryRunThatSucceeded) 
   EXPECT_TRUE(report.problems.empty()) << report.problems.front();
   EXPECT_EQ(report.vertices, expected) << succeeded << " runs exited 0";
   EXPECT_GT(report.vertices, v0);
+}
+
+// SIGTERM mid-learn left NAME.partial-PID files behind without a word. Now SIGTERM and SIGINT
+// end the learn at the next frame: the map as far as it got is put in place, durable and
+// loadable, and said; no temporary is left; the trajectory is as it was; exit 128 + signal.
+TEST_F(ReplayBadInput, ASignalMidLearnKeepsTheMapAsFarAsItGotAndLeavesNoTemporaries) {
+  for (const char* signal_name : {"TERM", "INT"}) {
+    const fs::path map = root_ / (std::string("map-") + signal_name);
+    // Paced at 1 Hz, the 4 frames take 4 s; the signal comes once the first vertex is on disk.
+    const std::string script = std::string(HOMEWARD_REPLAY_BIN) + " " +
+                               learn("--threaded 1 --map " + map.string()) + " & p=$!; until ls " +
+                               map.string() + ".partial-*/graph-0000.log >/dev/null 2>&1; do " +
+                               "sleep 0.02; done; t0=$(date +%s%N); kill -" + signal_name +
+                               " $p; wait $p; rc=$?; echo \"exited $rc after $(( ($(date +%s%N) - "
+                               "t0) / 1000000 )) ms\"; " +
+                               "exit $rc";
+    const ToolRun r = test::run_tool("bash -c '" + script + "'");
+    const int signal_number = std::string(signal_name) == "TERM" ? 15 : 2;
+    EXPECT_EQ(r.status, 128 + signal_number) << r.output;
+    EXPECT_NE(r.output.find(std::string("interrupted by SIG") + signal_name), std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("the map as far as it got is in place at " + map.string()),
+              std::string::npos)
+        << r.output;
+    std::printf("SIG%s: %s", signal_name, r.output.substr(r.output.rfind("exited")).c_str());
+    perception::PoseGraph graph;
+    const auto report = perception::MapStore::load(map.string(), graph, true);
+    EXPECT_TRUE(report.problems.empty()) << report.problems.front();
+    EXPECT_GE(report.vertices, 1u);
+    EXPECT_FALSE(leftovers()) << "a temporary was left behind";
+    EXPECT_EQ(contents(root_ / "previous.tum"), "a trajectory from an earlier run\n");
+  }
+}
+
+// Outputs are checked before the work: a directory named as the trajectory or the return's
+// CSV failed only after the whole run (the learned map thrown away), and an existing file was
+// replaced without a word (a --trajectory that is KITTI's poses.txt).
+TEST_F(ReplayBadInput, OutputsAreCheckedBeforeTheRunAndNothingIsReplacedWithoutForce) {
+  const std::string data = "--dataset kitti:" + (root_ / "data").string();
+  const ToolRun existing =
+      replay("learn " + data + " --trajectory " + (root_ / "previous.tum").string() + " --map " +
+             (root_ / "map").string());
+  EXPECT_EQ(existing.status, 1);
+  EXPECT_NE(existing.output.find("previous.tum: exists (an earlier run's?); give --force"),
+            std::string::npos)
+      << existing.output;
+  fs::create_directory(root_ / "a-dir");
+  const ToolRun dir = replay("learn " + data + " --trajectory " + (root_ / "a-dir").string());
+  EXPECT_EQ(dir.status, 1);
+  EXPECT_NE(dir.output.find("a-dir: is a directory; a file to write is expected"),
+            std::string::npos)
+      << dir.output;
+  const ToolRun no_parent =
+      replay("learn " + data + " --trajectory " + (root_ / "nowhere" / "t.tum").string());
+  EXPECT_NE(no_parent.output.find("nowhere is not a directory"), std::string::npos)
+      << no_parent.output;
+  EXPECT_FALSE(fs::exists(root_ / "map")) << "nothing was learned before the refusal";
+  ASSERT_EQ(replay(learn("--map " + (root_ / "map").string())).status, 0);
+  const ToolRun out_dir = replay("return " + data + " --map " + (root_ / "map").string() +
+                                 " --out " + (root_ / "a-dir").string());
+  EXPECT_EQ(out_dir.status, 1);
+  EXPECT_NE(out_dir.output.find("--out " + (root_ / "a-dir").string() + ": is a directory"),
+            std::string::npos)
+      << out_dir.output;
+  EXPECT_EQ(out_dir.output.find("frames"), std::string::npos) << "refused before the pass";
+  EXPECT_TRUE(fs::is_empty(root_ / "a-dir"));
+  EXPECT_FALSE(leftovers());
 }
 
 TEST_F(ReplayBadInput, AFailedRunLeavesThePreviousTrajectoryUntouched) {
