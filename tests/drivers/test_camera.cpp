@@ -245,7 +245,19 @@ TEST(EurocSource, PairsByTimestampNotByPosition) {
   fs::remove_all(dir);
   write_euroc_camera(dir / "mav0" / "cam0", kIdentity, 1, 4, 1);  // left misses image 1
   write_euroc_camera(dir / "mav0" / "cam1", "1,0,0,0.11, 0,1,0,0, 0,0,1,0, 0,0,0,1", 7, 4, 2);
-  EurocSource source(dir.string(), {});
+  // Refused unless asked, as KITTI's unpaired images are: a camera that lost frames is said.
+  try {
+    EurocSource refused(dir.string(), {});
+    ADD_FAILURE() << "unpaired images dropped without a word";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("2 images without a partner"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("cam1/data/1403636579813555584.png"), std::string::npos)
+        << e.what();
+  }
+  SourceOptions skip;
+  skip.skip_bad_frames = true;
+  EurocSource source(dir.string(), skip);
   EXPECT_EQ(source.remaining(), 2);  // images 0 and 3 have both eyes
   EXPECT_EQ(source.unpaired(), 2u);
   EXPECT_NE(source.describe().find("2 images without a partner"), std::string::npos);
@@ -299,6 +311,29 @@ TEST(EurocSource, BrokenFilesSayWhatAndWhere) {
   reset();
   std::ofstream(dir / "mav0" / "cam0" / "data.csv", std::ios::app) << "12x,foo.png\r\n";
   expect_error("cam0/data.csv line 5", "expected timestamp_ns,filename");
+  // Numbers that parse but no camera has: each refused saying what is expected.
+  auto with = [&](const std::string& from, const std::string& to) {
+    reset();
+    std::ifstream in(yaml);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_NE(text.find(from), std::string::npos) << from;
+    text.replace(text.find(from), from.size(), to);
+    std::ofstream(yaml) << text;
+  };
+  with("rate_hz: 20", "rate_hz: twenty");
+  expect_error("cam1/sensor.yaml (line 12)", "rate_hz 'twenty' is not a number");
+  with("rate_hz: 20", "rate_hz: .nan");
+  expect_error("cam1/sensor.yaml", "rate_hz must be in (0, 1000] Hz");
+  with("[0.0, 0.0, 0.0, 0.0]", "[1e6, 0.0, 0.0, 0.0]");
+  expect_error("cam1/sensor.yaml", "distortion_coefficients are not a real lens's");
+  with("1,0,0,0.11, 0,1,0,0, 0,0,1,0, 0,0,0,1", "2,0,0,0.11, 0,1,0,0, 0,0,1,0, 0,0,0,1");
+  expect_error("cam1/sensor.yaml", "T_BS is not a rigid transform");
+  with("1,0,0,0.11, 0,1,0,0, 0,0,1,0, 0,0,0,1", "-1,0,0,0.11, 0,1,0,0, 0,0,1,0, 0,0,0,1");
+  expect_error("cam1/sensor.yaml", "determinant +1");
+  with("resolution: [160, 120]", "resolution: [1, 1]");
+  expect_error("cam1/sensor.yaml", "resolution must be whole pixels from 64x48");
+  with("[100.0, 100.0, 79.5, 59.5]", "[-100.0, 100.0, 79.5, 59.5]");
+  expect_error("cam1/sensor.yaml", "fu, fv must be positive");
   fs::remove_all(dir / "mav0");
   expect_error(dir.string(), "not a EuRoC MAV sequence");
 }

@@ -76,6 +76,21 @@ TEST(KittiBadInput, ImagesWithoutAPartnerAreNamedNotPairedByPosition) {
   EXPECT_SAYS(e, "image_1/000008.png");
 }
 
+// 1x1 images ended in a raw OpenCV assertion inside the feature extractor; now the first
+// frame's source says the size and the smallest the pipeline works on.
+TEST(KittiBadInput, ImagesTooSmallToFindFeaturesInAreRefusedNamingTheirSize) {
+  const fs::path dir = write_kitti("tiny", {0, 1}, {0, 1});
+  for (const char* eye : {"image_0", "image_1"}) {
+    for (const char* file : {"000000.png", "000001.png"}) {
+      cv::imwrite((dir / eye / file).string(), cv::Mat(1, 1, CV_8UC1, cv::Scalar(7)));
+    }
+  }
+  KittiSource source(dir.string(), {});
+  auto frame = std::make_unique<ipc::StereoFrame>();
+  EXPECT_FALSE(camera::read_frame(source, *frame));
+  EXPECT_SAYS(source.error(), "000000.png: 1x1 is smaller than the 64x48 the pipeline works on");
+}
+
 TEST(KittiBadInput, AGapInTheNumberingIsReportedWithItsNumbers) {
   const auto dir = write_kitti("gap", {0, 1, 2, 5, 6}, {0, 1, 2, 5, 6});
   const std::string e = error_of(dir);
@@ -119,7 +134,7 @@ TEST(KittiBadInput, FrameRangesAndImageSizesAreParsedStrictly) {
   EXPECT_EQ(w, 672);
   EXPECT_EQ(h, 376);
   for (const char* bad :
-       {"672", "0x0", "abc", "672x-376", "672x", "x376", "99999x376", "6 72x376"}) {
+       {"672", "0x0", "abc", "672x-376", "672x", "x376", "99999x376", "6 72x376", "32x24"}) {
     try {
       parse_image_size(bad, w, h);
       ADD_FAILURE() << bad << " was accepted";

@@ -67,6 +67,69 @@ std::vector<double> numbers(const YAML::Node& root, const std::string& key, std:
   return v;
 }
 
+// A sensor larger than a StereoFrame holds is played with --resize; beyond this it is a typo.
+constexpr double kMaxSensorSide = 8192;
+
+// rate_hz: a number in (0, 1000] Hz; 20 (EuRoC's) when absent. "twenty" was read as 20.
+double rate_hz(const YAML::Node& root, const std::string& path) {
+  const YAML::Node node = root["rate_hz"];
+  if (!node) {
+    return 20.0;
+  }
+  double hz = 0.0;
+  try {
+    hz = node.as<double>();
+  } catch (const YAML::Exception&) {
+    throw std::runtime_error(path + where(node.Mark()) + ": rate_hz '" + node.as<std::string>("") +
+                             "' is not a number (Hz)");
+  }
+  if (!(std::isfinite(hz) && hz > 0.0 && hz <= 1000.0)) {
+    throw std::runtime_error(path + where(node.Mark()) + ": rate_hz must be in (0, 1000] Hz");
+  }
+  return hz;
+}
+
+// Intrinsics a camera can have: a positive focal length, the principal point on the image,
+// a resolution the pipeline can work on, and radial-tangential coefficients of a real lens
+// (|k1|, |k2| <= 10, |p1|, |p2| <= 1: a distortion of 1e6 folds the image onto itself and the
+// rectification maps would be garbage).
+void check_calibration(const std::vector<double>& intrinsics, const std::vector<double>& distortion,
+                       const std::vector<double>& resolution, const std::string& path) {
+  const double w = resolution[0];
+  const double h = resolution[1];
+  if (w != std::floor(w) || h != std::floor(h) || w < kMinImageWidth || h < kMinImageHeight ||
+      w > kMaxSensorSide || h > kMaxSensorSide) {
+    throw std::runtime_error(
+        path + ": resolution must be whole pixels from " + std::to_string(kMinImageWidth) + "x" +
+        std::to_string(kMinImageHeight) + " to " + std::to_string(kMaxSensorSide) + " a side");
+  }
+  if (!(intrinsics[0] > 0.0 && intrinsics[1] > 0.0)) {
+    throw std::runtime_error(path + ": intrinsics fu, fv must be positive");
+  }
+  if (intrinsics[2] < 0.0 || intrinsics[2] > w || intrinsics[3] < 0.0 || intrinsics[3] > h) {
+    throw std::runtime_error(path + ": intrinsics cu, cv must lie on the image");
+  }
+  if (std::abs(distortion[0]) > 10.0 || std::abs(distortion[1]) > 10.0 ||
+      std::abs(distortion[2]) > 1.0 || std::abs(distortion[3]) > 1.0) {
+    throw std::runtime_error(path +
+                             ": distortion_coefficients are not a real lens's (expected |k1|, "
+                             "|k2| <= 10 and |p1|, |p2| <= 1)");
+  }
+}
+
+// T_BS must be a rigid transform: a rotation (orthonormal, determinant +1) and a translation,
+// with the last row 0 0 0 1. A non-rigid one would shear every landmark.
+void check_rigid(const std::vector<double>& T, const std::string& path) {
+  const cv::Matx33d C(T[0], T[1], T[2], T[4], T[5], T[6], T[8], T[9], T[10]);
+  const double orthonormality = cv::norm(C.t() * C - cv::Matx33d::eye(), cv::NORM_INF);
+  const bool last_row = T[12] == 0.0 && T[13] == 0.0 && T[14] == 0.0 && T[15] == 1.0;
+  if (orthonormality > 1e-4 || cv::determinant(C) < 0.0 || !last_row) {
+    throw std::runtime_error(path +
+                             ": T_BS is not a rigid transform (its rotation must be orthonormal "
+                             "with determinant +1, its last row 0 0 0 1)");
+  }
+}
+
 // sensor.yaml as ETH distributes it: plain YAML (no OpenCV directive), comments, T_BS as
 // {cols, rows, data}. An OpenCV-written copy with "%YAML:1.0" is read too.
 void read_sensor_yaml(const fs::path& file, Camera& cam) {
@@ -87,10 +150,9 @@ void read_sensor_yaml(const fs::path& file, Camera& cam) {
     throw std::runtime_error(path + ": distortion_model '" + model +
                              "' is not supported (expected radial-tangential)");
   }
-  cam.rate_hz = root["rate_hz"].as<double>(20.0);
-  if (!(cam.rate_hz > 0.0)) {
-    throw std::runtime_error(path + ": rate_hz must be positive");
-  }
+  cam.rate_hz = rate_hz(root, path);
+  check_calibration(intrinsics, distortion, resolution, path);
+  check_rigid(T, path);
   cam.intrinsics.K =
       cv::Matx33d(intrinsics[0], 0, intrinsics[2], 0, intrinsics[1], intrinsics[3], 0, 0, 1);
   cam.intrinsics.distortion = distortion;
@@ -148,6 +210,20 @@ Camera read_camera(const fs::path& dir) {
   return cam;
 }
 
+// The first image (in time) whose timestamp the other camera has not.
+std::string first_unpaired(const Camera& L, const Camera& R) {
+  std::size_t i = 0;
+  std::size_t j = 0;
+  while (i < L.t_ns.size() && j < R.t_ns.size() && L.t_ns[i] == R.t_ns[j]) {
+    ++i;
+    ++j;
+  }
+  if (i < L.t_ns.size() && (j >= R.t_ns.size() || L.t_ns[i] < R.t_ns[j])) {
+    return L.files[i];
+  }
+  return j < R.t_ns.size() ? R.files[j] : std::string("(none)");
+}
+
 }  // namespace
 
 struct EurocSource::Impl {
@@ -191,6 +267,14 @@ EurocSource::EurocSource(const std::string& dir, const SourceOptions& options)
   impl_->unpaired = L.t_ns.size() + R.t_ns.size() - 2 * impl_->pairs.size();
   if (impl_->pairs.empty()) {
     throw std::runtime_error(dir + ": no cam0 image has a cam1 image of the same timestamp");
+  }
+  if (impl_->unpaired > 0 && !options.skip_bad_frames) {
+    // As KITTI's unpaired names are: said, not silently dropped (a camera that lost frames).
+    throw std::runtime_error(dir + ": " + std::to_string(impl_->unpaired) +
+                             " images without a partner of the same timestamp in the other "
+                             "camera, the first " +
+                             first_unpaired(L, R) +
+                             "; --skip-bad-frames plays the pairs there are and counts the rest");
   }
   // T_right_left = T_BS(right)^-1 T_BS(left): maps points of the left camera into the right.
   const cv::Matx44d T_rl = R.T_body_sensor.inv() * L.T_body_sensor;

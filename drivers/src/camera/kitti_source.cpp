@@ -252,6 +252,13 @@ bool KittiSource::next(const StereoImageBuffer& out, StereoCapture& capture) {
                         : ": its pair differs in size");
     return false;
   }
+  if (left.cols < static_cast<int>(kMinImageWidth) ||
+      left.rows < static_cast<int>(kMinImageHeight)) {
+    error_ = sequence_.left[index] + ": " + std::to_string(left.cols) + "x" +
+             std::to_string(left.rows) + " is smaller than the " + std::to_string(kMinImageWidth) +
+             "x" + std::to_string(kMinImageHeight) + " the pipeline works on";
+    return false;
+  }
   const int w = options_.width > 0 ? options_.width : left.cols;
   const int h = options_.height > 0 ? options_.height : left.rows;
   if (!detail::fits(out, w, h, sequence_.left[index], error_)) {

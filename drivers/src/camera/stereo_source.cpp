@@ -82,10 +82,11 @@ void parse_image_size(const std::string& text, uint16_t& width, uint16_t& height
   }
   const unsigned long wv = std::stoul(w);
   const unsigned long hv = std::stoul(h);
-  if (wv == 0 || hv == 0 || wv > kMaxImageWidth || hv > kMaxImageHeight) {
-    throw std::invalid_argument("image size '" + text + "': each side must be from 1 to " +
-                                std::to_string(kMaxImageWidth) + "x" +
-                                std::to_string(kMaxImageHeight) + " (what a StereoFrame holds)");
+  if (wv < kMinImageWidth || hv < kMinImageHeight || wv > kMaxImageWidth || hv > kMaxImageHeight) {
+    throw std::invalid_argument(
+        "image size '" + text + "': must be from " + std::to_string(kMinImageWidth) + "x" +
+        std::to_string(kMinImageHeight) + " to " + std::to_string(kMaxImageWidth) + "x" +
+        std::to_string(kMaxImageHeight) + " (what a StereoFrame holds)");
   }
   width = static_cast<uint16_t>(wv);
   height = static_cast<uint16_t>(hv);

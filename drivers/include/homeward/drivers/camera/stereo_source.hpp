@@ -18,6 +18,10 @@ namespace homeward::drivers {
 /// The largest image a source writes (the camera process's StereoFrame holds as much).
 inline constexpr uint32_t kMaxImageWidth = 1280;
 inline constexpr uint32_t kMaxImageHeight = 720;
+/// The smallest image a source writes: below it no feature survives ORB's 31-pixel border at
+/// the pyramid's first levels, and OpenCV's extractor asserts rather than finding none.
+inline constexpr uint32_t kMinImageWidth = 64;
+inline constexpr uint32_t kMinImageHeight = 48;
 
 /// Where a source writes one pair: two caller-owned 8-bit images of max_width * max_height
 /// bytes each, rows packed at the pair's width.
@@ -49,7 +53,8 @@ struct FrameRange {
 /// Parses "A:B[:STRIDE]" (either bound may be empty; B > A, STRIDE >= 1). Throws
 /// std::invalid_argument saying what was expected.
 FrameRange parse_frame_range(const std::string& text);
-/// Parses "WIDTHxHEIGHT", each side from 1 to kMaxImageWidth x kMaxImageHeight. Throws
+/// Parses "WIDTHxHEIGHT", from kMinImageWidth x kMinImageHeight to kMaxImageWidth x
+/// kMaxImageHeight. Throws
 /// std::invalid_argument.
 void parse_image_size(const std::string& text, uint16_t& width, uint16_t& height);
 
