@@ -97,7 +97,7 @@ homeward_test(test_control
     control/test_safety_monitor.cpp control/test_control_core.cpp control/test_ground_link.cpp
     control/test_mode_authority.cpp control/test_rt_readiness.cpp
     control/test_perception_mode_selector.cpp control/test_snapshot_gate.cpp
-    control/test_vehicle_state_builder.cpp
+    control/test_vehicle_state_builder.cpp control/test_control_cli.cpp
   LIBS homeward::control homeward::gcs)
 target_compile_definitions(test_control PRIVATE HOMEWARD_CONFIG_DIR="${HOMEWARD_CONFIG_DIR}"
   HOMEWARD_CONTROL_BIN="$<TARGET_FILE:homeward-control>")

@@ -33,6 +33,11 @@ void PathFollowerConfig::read(const ConfigNode& n) {
 void PathFollowerConfig::validate(const ConfigNode& n) const {
   n.require(mode == "paper" || mode == "curvature", "mode", "must be paper or curvature");
   n.require(speed_mps > 0.0 && speed_mps <= 20.0, "speed_mps", "must be in (0, 20] m/s");
+  // Far from the taught height the map's landmarks are seen at another scale and localization
+  // fails; below it, the ground and what stands on it are nearer than the route cleared.
+  n.require(
+      std::isfinite(altitude_offset_m) && altitude_offset_m >= -10.0 && altitude_offset_m <= 50.0,
+      "altitude_offset_m", "must be in [-10, 50] m from the taught path");
   n.require(zeta_theta > 0.0 && tau_theta > 0.0, "tau_theta", "gains must be > 0");
   n.require(zeta_z > 0.0 && tau_z > 0.0, "tau_z", "gains must be > 0");
   n.require(tau_psi > 0.0, "tau_psi", "must be > 0");

@@ -3,18 +3,18 @@
 // homeward-control --check [--config FILE] [--roudi-config FILE]
 // The hard-real-time control process. RouDi must be running.
 
-#include <spdlog/spdlog.h>
-
 #include <unistd.h>
-#include <atomic>
 
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <thread>
 
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
 #include "homeward/common/cli_checks.hpp"
@@ -111,18 +111,16 @@ int main(int argc, char** argv) {
                  "with --check: RouDi's pool configuration, to size the memlock limit");
   app.add_option("--serial", serial, "autopilot serial device (overrides autopilot.device)");
   app.add_option("--can", can, "gimbal CAN bus: socketcan:IFACE or ucan:PATH");
-  double return_speed = 0.0;
-  double altitude_offset = 0.0;
-  bool have_offset = false;
+  // Optional values, applied over the file's and then validated with them: -5 was ignored
+  // (a "> 0 means given" test) and nan passed.
+  std::optional<double> return_speed;
+  std::optional<double> altitude_offset;
   std::string profile;
-  app.add_option("--return-speed", return_speed,
-                 "speed along the route on the way home, m/s (overrides follower.speed_mps)");
   app.add_option_function<double>(
-      "--altitude-offset",
-      [&](double v) {
-        altitude_offset = v;
-        have_offset = true;
-      },
+      "--return-speed", [&](double v) { return_speed = v; },
+      "speed along the route on the way home, m/s (overrides follower.speed_mps)");
+  app.add_option_function<double>(
+      "--altitude-offset", [&](double v) { altitude_offset = v; },
       "fly the return this many metres above the taught path (overrides "
       "follower.altitude_offset_m)");
   app.add_option("--profile", profile, "autopilot profile: ardupilot | px4")
@@ -185,11 +183,11 @@ int main(int argc, char** argv) {
     if (!can.empty()) {
       config.gimbal.bus = can;
     }
-    if (return_speed > 0.0) {
-      config.follower.speed_mps = return_speed;
+    if (return_speed) {
+      config.follower.speed_mps = *return_speed;
     }
-    if (have_offset) {
-      config.follower.altitude_offset_m = altitude_offset;
+    if (altitude_offset) {
+      config.follower.altitude_offset_m = *altitude_offset;
     }
     if (!profile.empty()) {
       config.autopilot.profile = profile == "px4" ? homeward::drivers::AutopilotProfile::kPx4
