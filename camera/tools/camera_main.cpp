@@ -67,12 +67,17 @@ int main(int argc, char** argv) {
     options.calibration_file = calibration;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    // The source is opened (and every argument checked) before RouDi is asked for anything: a
+    // bad source is said as such, not as "RouDi is not running".
+    auto source = drivers::open_stereo_source(source_spec, options);
     ipc::init_runtime("homeward-camera");
     ipc::Publisher<ipc::StereoFrame> publisher(ipc::topics::kStereoFrame);
     uint64_t published = 0;
     uint64_t sequence = 0;
     do {
-      auto source = drivers::open_stereo_source(source_spec, options);
+      if (!source) {
+        source = drivers::open_stereo_source(source_spec, options);  // --loop: from the start
+      }
       spdlog::info("{} at {:.1f} Hz", source->describe(), source->rate_hz() * speed);
       const bool live = source->remaining() < 0;
       const int64_t start = monotonic_now_ns();
@@ -110,6 +115,7 @@ int main(int argc, char** argv) {
           ++published;
         }
       }
+      source.reset();
     } while (loop && !g_stop);
     spdlog::info("published {} frames", published);
     return 0;

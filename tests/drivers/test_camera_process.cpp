@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "../ipc/roudi_fixture.hpp"
+#include "../tool_run.hpp"
 #include "homeward/ipc/subscriber.hpp"
 #include "shared_data.hpp"
 
@@ -41,6 +42,18 @@ TEST_F(CameraProcess, PublishesTheDatasetFramesInOrder) {
   EXPECT_EQ(expected, 12u);
   EXPECT_TRUE(monotonic);
   EXPECT_EQ(test::wait_process(camera, 20 * kNsPerSecond), 0);
+}
+
+// A bad source was answered "RouDi is not running" when RouDi was not there: the source is
+// opened before connecting, so what is wrong with it is what is said (no RouDi needed).
+TEST(CameraStart, ABadSourceIsSaidBeforeConnecting) {
+  for (const std::string source : {"kitti:/nonexistent-dataset", "nosuch:thing"}) {
+    const test::ToolRun r =
+        test::run_tool(std::string(HOMEWARD_CAMERA_BIN) + " --source " + source);
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_NE(r.output.find(source.substr(source.find(':') + 1)), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("RouDi"), std::string::npos) << r.output;
+  }
 }
 
 }  // namespace
