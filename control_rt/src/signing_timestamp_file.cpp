@@ -25,7 +25,12 @@ std::optional<uint64_t> read_signing_timestamp(const std::string& path) {
       text.find_first_not_of("0123456789") != std::string::npos) {
     throw std::runtime_error(path + ": not a signing timestamp (expected one decimal number)");
   }
-  return std::stoull(text);
+  try {
+    return std::stoull(text);
+  } catch (const std::out_of_range&) {
+    throw std::runtime_error(path + ": the stored signing timestamp " + text +
+                             " is beyond 64 bits (a corrupt file)");
+  }
 }
 
 void write_signing_timestamp(const std::string& path, uint64_t timestamp) {

@@ -204,7 +204,7 @@ std::string failed_stretches_json(const std::vector<KeyframeSample>& keyframes) 
 std::string fault_json(const FaultRecord& f) {
   auto ms = [](double v) { return v < 0.0 ? std::string("null") : num(v); };
   std::ostringstream j;
-  j << "{\"type\": " << json_string(f.type) << ", \"at_s\": " << num(f.at_s)
+  j << "{\"type\": " << json_string(f.type) << ", \"at_s\": " << ms(f.at_s)
     << ", \"expected\": " << json_string(f.expected)
     << ", \"observed\": " << json_string(f.observed)
     << ", \"detected_after_ms\": " << ms(f.detected_after_ms)
@@ -246,6 +246,12 @@ std::vector<std::string> failed_criteria(const Scenario& sc, const MissionRecord
   if (success < sc.pass.min_localization_rate) {
     failures.push_back("localization success " + num(success) + " < " +
                        num(sc.pass.min_localization_rate));
+  }
+  // A fault the mission ended before is a case not flown: never a pass.
+  for (const FaultRecord& f : r.faults) {
+    if (f.at_s < 0.0) {
+      failures.push_back("fault " + f.type + " was never injected (the mission ended first)");
+    }
   }
   return failures;
 }

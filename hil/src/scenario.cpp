@@ -168,6 +168,17 @@ void validate_mission(const Scenario& sc, const ConfigNode& n) {
   }
   p.require(sc.pass.min_localization_rate >= 0.0 && sc.pass.min_localization_rate <= 1.0,
             "min_localization_rate", "must be in [0, 1]");
+  // A fault later than the mission can last is never injected (it was reported at 0 s and the
+  // mission passed): its time must fall within the mission's timeout, whatever it counts from.
+  const double timeout = sc.effective_timeout_s();
+  const auto nodes = n.sections("faults");
+  for (std::size_t i = 0; i < sc.faults.size() && i < nodes.size(); ++i) {
+    nodes[i].require(std::isfinite(sc.faults[i].at_s) && sc.faults[i].at_s < timeout, "at_s",
+                     "is past the mission's end (its timeout is " +
+                         std::to_string(static_cast<int>(timeout)) + " s)");
+    nodes[i].require(std::isfinite(sc.faults[i].duration_s), "duration_s",
+                     "must be a time in seconds");
+  }
 }
 
 }  // namespace

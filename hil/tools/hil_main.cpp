@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <sstream>
@@ -23,6 +24,22 @@
 namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
+
+// A number of --fault TYPE,AFTER,AT_S,DURATION_S[,MAGNITUDE]: finite, >= 0, all of the text.
+double fault_number(const std::string& fault, const char* what, const std::string& text) {
+  std::size_t used = 0;
+  double v = -1.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v) || v < 0.0) {
+    throw std::invalid_argument("--fault " + fault + ": " + what + " '" + text +
+                                "' is not a number >= 0");
+  }
+  return v;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -68,9 +85,9 @@ int main(int argc, char** argv) {
       homeward::hil::FaultSpec spec;
       spec.type = f[0];
       spec.after = f[1];
-      spec.at_s = std::stod(f[2]);
-      spec.duration_s = std::stod(f[3]);
-      spec.magnitude = f.size() > 4 ? std::stod(f[4]) : 0.0;
+      spec.at_s = fault_number(text, "AT_S", f[2]);
+      spec.duration_s = fault_number(text, "DURATION_S", f[3]);
+      spec.magnitude = f.size() > 4 ? fault_number(text, "MAGNITUDE", f[4]) : 0.0;
       scenario.faults.push_back(spec);
     }
     if (!control_config.empty()) {

@@ -74,6 +74,9 @@ TEST(Scenarios, NonFiniteAndOutOfRangeNumbersAreRefusedNamingTheirKey) {
       {"return: {altitude_offset_m: 5000}\n" + route, "return.altitude_offset_m"},
       {"pass: {cross_track_max_m: .nan}\n" + route, "pass.cross_track_max_m"},
       {"timeout_s: .nan\n" + route, "timeout_s"},
+      // Never injected, yet reported at 0 s in a mission that passed.
+      {"timeout_s: 200\nfaults: [{type: gps_jump, at_s: 100000}]\n" + route, "faults[0].at_s"},
+      {"faults: [{type: gps_jump, at_s: 5, duration_s: .inf}]\n" + route, "faults[0].duration_s"},
   };
   const fs::path p = fs::temp_directory_path() / "homeward-nonfinite-scenario.yaml";
   for (const auto& [yaml, key] : cases) {

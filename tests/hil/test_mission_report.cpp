@@ -3,7 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
+
 #include "homeward/hil/mission_report.hpp"
+#include "homeward/hil/scenario.hpp"
 
 namespace homeward::hil {
 namespace {
@@ -64,6 +69,33 @@ TEST(MissionReport, UnlocalizedKeyframesAreReportedAsTheStretchesTheyMake) {
     s.localized = true;
   }
   EXPECT_EQ(failed_stretches_json(k), "[]");
+}
+
+// A fault the mission ended before was reported at 0 s and the mission passed: now its time is
+// null and the report fails it as a case not flown.
+TEST(MissionReport, AFaultThatWasNeverInjectedFailsTheMissionAndHasNoTime) {
+  const std::string dir =
+      ::testing::TempDir() + "homeward_report_fault_" + std::to_string(static_cast<long>(getpid()));
+  std::filesystem::create_directories(dir);
+  MissionRecord r = l_shaped_return();
+  r.result = "home";
+  FaultRecord injected;
+  injected.type = "gps_jump";
+  injected.at_s = 3.0;
+  r.faults = {injected};
+  bool pass = false;
+  const std::string flown = write_report(Scenario{}, r, {}, dir, pass);
+  EXPECT_EQ(flown.find("never injected"), std::string::npos) << flown;
+  FaultRecord never;
+  never.type = "gps_jump";
+  r.faults = {never};
+  const std::string not_flown = write_report(Scenario{}, r, {}, dir, pass);
+  EXPECT_FALSE(pass);
+  EXPECT_NE(not_flown.find("fault gps_jump was never injected (the mission ended first)"),
+            std::string::npos)
+      << not_flown;
+  EXPECT_NE(fault_json(never).find("\"at_s\": null"), std::string::npos) << fault_json(never);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -111,13 +111,11 @@ std::unique_ptr<StereoSource> open_stereo_source(const std::string& spec,
     const auto size_colon = rest.rfind(':');
     if (size_colon != std::string::npos) {
       device = rest.substr(0, size_colon);
-      const std::string size = rest.substr(size_colon + 1);
-      const auto x = size.find('x');
-      if (x == std::string::npos) {
-        throw std::runtime_error("camera '" + spec + "': size must be WIDTHxHEIGHT");
+      try {
+        parse_image_size(rest.substr(size_colon + 1), w, h);
+      } catch (const std::invalid_argument& e) {
+        throw std::runtime_error("camera '" + spec + "': " + e.what());
       }
-      w = static_cast<uint16_t>(std::stoi(size.substr(0, x)));
-      h = static_cast<uint16_t>(std::stoi(size.substr(x + 1)));
     }
     // A raw stream is useless without its rig's calibration: never a made-up one.
     if (options.calibration_file.empty()) {

@@ -48,7 +48,7 @@ struct TransitionRecord {
 
 struct FaultRecord {
   std::string type;
-  double at_s = 0.0;  // when it began, on the bench's clock
+  double at_s = -1.0;  // when it began, on the bench's clock; < 0: it never began
   std::string expected;
   std::string observed;             // continue | hold_recover | hold | manual | autopilot_failsafe
   double detected_after_ms = -1.0;  // < 0: not detected
