@@ -591,6 +591,9 @@ void ControlCore::fill_status(const ControlInputs& in, const SafetyVerdict& verd
     st.verdicts[i] = verdicts_[i];
   }
   st.verdict_count = verdict_count_;
+  st.map_storage_failed = snapshot_seen_ ? snapshot_.map_storage_failed : 0;
+  st.map_vertices = snapshot_seen_ ? snapshot_.map_vertex_count : 0;
+  st.map_vertices_durable = snapshot_seen_ ? snapshot_.map_vertices_durable : 0;
 }
 
 void ControlCore::step(const ControlInputs& in, ControlOutputs& out) {

@@ -181,6 +181,7 @@ class ControlProcess::Helper {
     if (body.take_report(latest_)) {
       have_report_ = true;
       log_link_problems(latest_.autopilot);
+      log_map_storage(latest_.status);
       vehicle_pub_.publish_copy(make_vehicle_state(
           latest_.status, latest_.autopilot, latest_.gimbal, config_.mount, monotonic_now_ns()));
     }
@@ -205,6 +206,17 @@ class ControlProcess::Helper {
     }
     if (grew_tenfold(a.frames_nonfinite, nonfinite_logged_)) {
       spdlog::warn("control: {} autopilot messages with a NaN or Inf dropped", a.frames_nonfinite);
+    }
+  }
+  // Once, when perception's map stops reaching the disk: in flight it goes on in memory, and
+  // what is durable is what a power cut would leave.
+  void log_map_storage(const ipc::ControlStatus& st) {
+    if (st.map_storage_failed != 0 && !storage_failure_logged_) {
+      spdlog::warn(
+          "control: perception's map storage failed: {} of {} vertices on disk; the map goes "
+          "on in memory",
+          st.map_vertices_durable, st.map_vertices);
+      storage_failure_logged_ = true;
     }
   }
   // True (and `logged` moved on to `count`) when a count first rises above 0 or reaches ten
@@ -256,6 +268,7 @@ class ControlProcess::Helper {
   LoopReport latest_;
   bool have_report_ = false;
   uint64_t foreign_logged_ = 0, nonfinite_logged_ = 0;
+  bool storage_failure_logged_ = false;
   uint64_t transitions_dropped_ = 0;
   const int64_t start_ns_;
 };

@@ -177,6 +177,15 @@ void GroundLink::set_status(const GroundStatus& status) {
     text(st.telemetry_missing != 0 ? mav::kSeverityWarning : mav::kSeverityInfo, line);
     reported_missing_ = st.telemetry_missing;
   }
+  if (st.map_storage_failed != 0 && !reported_storage_failed_) {
+    // Once: the map no longer reaches the disk; how much of it would survive a power cut
+    // (within STATUSTEXT's 50 characters for routes of up to a million vertices).
+    char line[64];
+    std::snprintf(line, sizeof(line), "map storage failed: %u/%u vertices on disk",
+                  st.map_vertices_durable, st.map_vertices);
+    text(mav::kSeverityWarning, line);
+    reported_storage_failed_ = true;
+  }
   const uint32_t held = std::min(st.verdict_count, ipc::ControlStatus::kVerdicts);
   for (uint32_t k = st.verdict_count - held; k < st.verdict_count; ++k) {
     const auto& v = st.verdicts[k % ipc::ControlStatus::kVerdicts];

@@ -151,6 +151,7 @@ void PerceptionCore::begin_learn(bool resume) {
   for (const auto& p : report.problems) {
     spdlog::warn("perception: map: {}", p);
   }
+  durable_vertices_.add_loaded(graph_.vertex_count());
   if (graph_.vertex_count() == 0) {
     return;
   }
@@ -216,6 +217,7 @@ void PerceptionCore::start_new_route() {
   join_store_closer();  // the returned route's map is whole on disk before it is moved aside
   refiner_.reset();
   graph_ = PoseGraph{};
+  durable_vertices_.reset();
   learn_memory_.forget();
   vo_.restart();
   previous_vertex_.reset();
@@ -254,6 +256,7 @@ void PerceptionCore::enter_return() {
     for (const auto& p : report.problems) {
       spdlog::warn("perception: map: {}", p);
     }
+    durable_vertices_.add_loaded(graph_.vertex_count());
     checkpoint = read_return_checkpoint(config_.map_dir);
     spdlog::info("perception: loaded {} vertices from {}; {}", graph_.vertex_count(),
                  config_.map_dir,
@@ -305,7 +308,12 @@ bool PerceptionCore::stored(const char* what, Write&& write) {
     }
     if (!store_) {
       join_store_closer();
-      store_ = std::make_unique<MapStore>(config_.map_dir, durable_listener_);
+      store_ = std::make_unique<MapStore>(config_.map_dir, [this](const MapDurability& d) {
+        durable_vertices_.on_durable(d);
+        if (durable_listener_) {
+          durable_listener_(d);
+        }
+      });
     }
     const int64_t t0 = monotonic_now_ns();
     write();
@@ -337,6 +345,9 @@ void PerceptionCore::learn(const VoResult& r, const StateAtImage& vehicle,
     flush_backlog();
     const bool vertex_stored =
         stored("vertex", [&] { v.location = store_->append_vertex(v, kf.landmarks); });
+    if (vertex_stored) {
+      durable_vertices_.on_stored(v.location);
+    }
     auto landmarks = std::make_shared<const StereoLandmarks>(kf.landmarks);
     v.landmarks = landmarks;
     graph_.add_vertex(std::move(v));
@@ -430,6 +441,7 @@ void PerceptionCore::flush_backlog() {
         !stored("vertex", [&] { v.location = store_->append_vertex(v, *v.landmarks); })) {
       return;
     }
+    durable_vertices_.on_stored(v.location);
     unstored_vertices_.erase(unstored_vertices_.begin());
   }
   while (!unstored_edges_.empty()) {
@@ -530,6 +542,8 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
   s.phase = phase_;
   s.map_vertex_count = static_cast<uint32_t>(graph_.vertex_count());
   s.map_on_disk = map_on_disk_ ? 1 : 0;
+  s.map_vertices_durable = static_cast<uint32_t>(durable_vertices_.count());
+  s.map_storage_failed = storage_failures_ > 0 ? 1 : 0;
   s.vo_ok = r.ok;
   s.vo_inliers = static_cast<uint32_t>(r.inliers);
   s.T_sensor_vehicle_leaf = ipc::to_msg(T_sv);

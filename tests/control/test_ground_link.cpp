@@ -123,6 +123,44 @@ TEST(GroundLink, TheGroundIsToldWhichAutopilotTelemetryIsMissingAndWhenItIsBack)
   EXPECT_EQ(rig.gs.vehicle().texts.back(), "telemetry restored");
 }
 
+// Perception's map stopped reaching the disk in flight: control's status carries it from the
+// snapshot, and the ground is told once, with how much of the map is on the disk.
+TEST(GroundLink, AMapStorageFailureIsToldToTheGroundOnceWithWhatIsOnDisk) {
+  CompanionRig rig(key_of(6));
+  ipc::LocalizationSnapshot s;
+  s.phase = ipc::Phase::kLearn;
+  s.image_t_ns = rig.t;
+  s.map_vertex_count = 120;
+  s.map_vertices_durable = 101;
+  s.map_storage_failed = 1;
+  auto tell = [&] {
+    ControlInputs in;
+    in.now_ns = rig.t;
+    in.autopilot = &rig.autopilot;
+    in.snapshot = &s;
+    in.snapshot_new = true;
+    in.operator_heard_ns = rig.t;
+    rig.core.step(in, rig.out);
+    rig.link.set_status(GroundStatus{rig.out.status, s.phase, false, 0});
+    std::vector<uint8_t> back;
+    rig.link.produce(rig.t, back);
+    rig.gs.on_bytes(back.data(), back.size(), rig.t);
+    rig.t += kNsPerSecond / 10;
+  };
+  tell();
+  EXPECT_EQ(rig.out.status.map_storage_failed, 1);
+  EXPECT_EQ(rig.out.status.map_vertices, 120u);
+  EXPECT_EQ(rig.out.status.map_vertices_durable, 101u);
+  const auto& texts = rig.gs.vehicle().texts;
+  ASSERT_FALSE(texts.empty());
+  EXPECT_EQ(texts.back(), "map storage failed: 101/120 vertices on disk");
+  const std::size_t lines = texts.size();
+  s.map_vertex_count = 130;
+  tell();
+  tell();
+  EXPECT_EQ(rig.gs.vehicle().texts.size(), lines) << "told once, not every status";
+}
+
 // A serial port where no autopilot answers: the ground station is told so in words, and learn
 // is "try again" rather than "accepted" until the autopilot is heard.
 TEST(GroundLink, AnAutopilotThatWasNeverHeardIsNamedAndLearnWaitsForIt) {

@@ -38,8 +38,9 @@ class MapSessions : public ::testing::Test {
 
   // Frames [first, last) through a core, with the vehicle's GPS-aided navigation from the
   // ground truth (the camera is the vehicle here: T_sensor_vehicle is the identity).
-  void fly(PerceptionCore& core, std::size_t first, std::size_t last,
-           ipc::PerceptionMode mode = ipc::PerceptionMode::kMap) {
+  // The last frame's snapshot.
+  ipc::LocalizationSnapshot fly(PerceptionCore& core, std::size_t first, std::size_t last,
+                                ipc::PerceptionMode mode = ipc::PerceptionMode::kMap) {
     drivers::SourceOptions options;
     options.frames.first = first;
     options.frames.last = last;
@@ -56,6 +57,7 @@ class MapSessions : public ::testing::Test {
       core.on_vehicle_state(state);
       core.process(*frame, s);
     }
+    return s;
   }
 
   // The vertex counts of the maps beside each other: the earlier one moved aside, then map_dir
@@ -180,10 +182,15 @@ TEST_F(MapSessions, ASecondWriterOfTheSameMapWritesNothingOfIt) {
     PerceptionCore second(config());
     EXPECT_THROW(second.claim_map(), MapLockError);
     second.set_mode(ipc::PerceptionMode::kMap);
-    fly(second, 10, 16);
+    const ipc::LocalizationSnapshot s = fly(second, 10, 16);
     EXPECT_GT(second.storage_failures(), 0u);
+    EXPECT_EQ(s.map_storage_failed, 1) << "said to control";
+    EXPECT_GT(s.map_vertex_count, 0u);
+    EXPECT_EQ(s.map_vertices_durable, 0u) << "nothing of its map is on the disk";
   }
-  fly(first, 6, 8);
+  const ipc::LocalizationSnapshot s = fly(first, 6, 8);
+  EXPECT_EQ(s.map_storage_failed, 0);
+  EXPECT_LE(s.map_vertices_durable, s.map_vertex_count);
   EXPECT_EQ(stored_maps(), (std::vector<std::size_t>{first.graph().vertex_count()}))
       << "one map, the first's, nothing moved aside";
 }

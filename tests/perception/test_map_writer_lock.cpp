@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "homeward/perception/durable_vertex_count.hpp"
 #include "homeward/perception/map_store.hpp"
 #include "homeward/perception/map_writer_lock.hpp"
 #include "map_fixtures.hpp"
@@ -142,6 +143,27 @@ TEST(MapStore, OnlySegmentNamesAreSegmentsAndOnlyRegularFilesAreRead) {
   ASSERT_EQ(report.problems.size(), 2u);
   EXPECT_NE(report.problems[0].find("graph-0001.log is not a regular file"), std::string::npos);
   EXPECT_NE(report.problems[1].find("graph-0002.log is not a regular file"), std::string::npos);
+}
+
+// What control and the ground are told is on the disk: loaded vertices, and each stored one
+// once the store reports its record durable, in its segment's order.
+TEST(DurableVertexCount, CountsARecordOnlyOnceTheStoreReportsItDurable) {
+  DurableVertexCount c;
+  c.add_loaded(10);
+  c.on_stored({3, 100, true});
+  c.on_stored({3, 400, true});
+  EXPECT_EQ(c.count(), 10u) << "nothing reported durable yet";
+  c.on_durable({3, 2, 400});
+  EXPECT_EQ(c.count(), 11u) << "the record at 400 ends after the durable 400 bytes";
+  c.on_durable({3, 3, 900});
+  EXPECT_EQ(c.count(), 12u);
+  c.on_stored({4, 0, true});
+  c.on_durable({3, 3, 800});  // an older report arriving late changes nothing
+  EXPECT_EQ(c.count(), 12u);
+  c.on_durable({4, 1, 300});
+  EXPECT_EQ(c.count(), 13u);
+  c.reset();
+  EXPECT_EQ(c.count(), 0u);
 }
 
 }  // namespace

@@ -110,6 +110,7 @@ class GroundLink {
   int64_t window_start_ns_ = 0;
   uint64_t reported_rejected_ = 0;
   uint8_t reported_missing_ = 0;          // the telemetry_missing last told to the ground
+  bool reported_storage_failed_ = false;  // the map's storage failure told (once)
   bool reported_autopilot_lost_ = false;  // the autopilot-lost flag last told to the ground
   mutable GroundLinkStats stats_;
 };

@@ -39,8 +39,9 @@ constexpr bool flying_on_vision(ControlState state, ControlState resume) {
 }
 
 struct ControlStatus {
-  // 2: capture_to_command_ms; 3: verdicts; 4: telemetry_missing; 7: perception_mode
-  static constexpr uint16_t kVersion = 7;
+  // 2: capture_to_command_ms; 3: verdicts; 4: telemetry_missing; 7: perception_mode;
+  // 8: map_storage_failed, map_vertices, map_vertices_durable
+  static constexpr uint16_t kVersion = 8;
   static constexpr uint32_t kVerdicts = 4;
 
   /// Control's verdict on one operator command (ipc::CommandVerdict), by the command's source
@@ -86,7 +87,12 @@ struct ControlStatus {
   uint8_t telemetry_missing = 0;
   /// 1 when the loop runs at SCHED_FIFO with locked memory (control's rt_granted).
   uint8_t rt_granted = 0;
-  uint8_t reserved2[2] = {};
+  /// Perception's map (from the newest snapshot): 1 once a record could not be stored (the map
+  /// goes on in memory), its vertices and how many of them are on the disk.
+  uint8_t map_storage_failed = 0;
+  uint8_t reserved2 = 0;
+  uint32_t map_vertices = 0;
+  uint32_t map_vertices_durable = 0;
 };
 
 }  // namespace homeward::ipc

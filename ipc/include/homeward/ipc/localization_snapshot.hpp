@@ -18,7 +18,8 @@ struct WindowVertex {
 };
 
 struct LocalizationSnapshot {
-  static constexpr uint16_t kVersion = 3;  // v2: map_vertex_count; v3: map_on_disk, placed
+  // v2: map_vertex_count; v3: map_on_disk, placed; v4: map_vertices_durable, map_storage_failed
+  static constexpr uint16_t kVersion = 4;
   static constexpr uint32_t kMaxWindow = 16;
 
   uint16_t version = kVersion;
@@ -51,6 +52,11 @@ struct LocalizationSnapshot {
   PoseMsg T_sensor_vehicle_leaf;
   PoseMsg T_sensor_vehicle_trunk;
   double distance_to_start_m = 0.0;  // along the route, from the trunk to its first vertex
+  // Of map_vertex_count, those on the disk (would survive a power cut); and 1 once a map record
+  // could not be written (a full disk, an I/O error): the map goes on in memory.
+  uint32_t map_vertices_durable = 0;
+  uint8_t map_storage_failed = 0;
+  uint8_t reserved[3] = {};
 };
 
 }  // namespace homeward::ipc

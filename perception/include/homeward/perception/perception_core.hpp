@@ -19,6 +19,7 @@
 #include "homeward/ipc/stereo_frame.hpp"
 #include "homeward/ipc/vehicle_state.hpp"
 #include "homeward/perception/checkpoint_writer.hpp"
+#include "homeward/perception/durable_vertex_count.hpp"
 #include "homeward/perception/map_store.hpp"
 #include "homeward/perception/map_writer_lock.hpp"
 #include "homeward/perception/pose_graph.hpp"
@@ -163,6 +164,7 @@ class PerceptionCore {
   double store_ms_ = 0.0;                          // this frame's time in store_'s appends
   double refinement_cpu_ms_ = 0.0;  // the refinement thread's CPU, refinements applied so far
   std::function<void(const MapDurability&)> durable_listener_;
+  DurableVertexCount durable_vertices_;  // for the snapshot: what of the map is on the disk
   std::unique_ptr<ReturnTracker> tracker_;
   std::unique_ptr<WindowedRefiner> refiner_;
   std::vector<double> refinement_ms_;
