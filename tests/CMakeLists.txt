@@ -196,3 +196,16 @@ add_test(NAME deploy_units_verify
          COMMAND ${PROJECT_SOURCE_DIR}/tests/deploy/verify_units.sh ${PROJECT_SOURCE_DIR}
                  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 set_tests_properties(deploy_units_verify PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+
+# Every shipped tool against hostile input, as a user runs it: a timeout against hangs, an
+# address-space limit against runaway allocation, every pre-existing file compared byte for byte.
+# It holds the RouDi lock: a tool that wrongly got as far as connecting must not find one.
+homeward_test(test_bad_input_suite
+  SOURCES bad_input/test_bad_input_suite.cpp
+  LIBS opencv_core opencv_imgcodecs opencv_imgproc
+  PROPERTIES RESOURCE_LOCK roudi TIMEOUT 900)
+target_compile_definitions(test_bad_input_suite PRIVATE
+  HOMEWARD_BIN_DIR="$<TARGET_FILE_DIR:homeward-mission>"
+  HOMEWARD_CONFIG_DIR="${HOMEWARD_CONFIG_DIR}")
+add_dependencies(test_bad_input_suite homeward-mission homeward-render-bench homeward-log
+  homeward-replay homeward-control homeward-gcs homeward-camera homeward-perception)

@@ -22,6 +22,7 @@
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/control_rt/control_process.hpp"
 #include "homeward/control_rt/rt_readiness.hpp"
+#include "homeward/drivers/mavlink/signing_key_file.hpp"
 #include "homeward/drivers/serial/tcp_stream.hpp"
 #include "homeward/ipc/runtime.hpp"
 
@@ -196,6 +197,11 @@ int main(int argc, char** argv) {
     // The command line's values are judged as the file's are: after they are applied.
     config.apply_safety_timeouts();
     config.validate(homeward::ConfigNode::parse("", config_path + " with the command line"));
+    if (!config.ground.key_file.empty()) {
+      // The key is checked (a regular file, 0600, 64 hex digits) before waiting on anything,
+      // so that a wrong one is said at once; the process reads it again when it serves the link.
+      homeward::drivers::mavlink::read_signing_key_file(config.ground.key_file);
+    }
     // At boot the autopilot's port and RouDi may come up after this unit: wait for both, a
     // bounded time and said each second, rather than exit and stay down.
     wait_for_start(config.autopilot.device, startup_wait_s);

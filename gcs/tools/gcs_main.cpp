@@ -165,6 +165,19 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   homeward::init_logging("homeward-gcs", log_level);
   try {
+    // Every argument is checked before the socket is opened: the waypoint file read, the
+    // command known.
+    homeward::drivers::mission::Mission mission;
+    if (word == "upload") {
+      if (file.empty()) {
+        spdlog::error("upload needs a waypoint file");
+        return 2;
+      }
+      mission = homeward::gcs::read_waypoint_file(file);
+    } else if (!word.empty() && word != "status" && !GroundStation::parse_command(word)) {
+      spdlog::error("unknown command '{}'", word);
+      return 2;
+    }
     GroundStation gs(homeward::drivers::mavlink::read_signing_key_file(key_file));
     homeward::drivers::UdpSocket sock(bind);
     sock.set_peer(vehicle);
@@ -205,11 +218,6 @@ int main(int argc, char** argv) {
       return gs.vehicle().heard ? 0 : 1;
     }
     if (word == "upload") {
-      if (file.empty()) {
-        spdlog::error("upload needs a waypoint file");
-        return 2;
-      }
-      const auto mission = homeward::gcs::read_waypoint_file(file);
       send_heartbeat();
       const std::size_t texts_before = gs.vehicle().texts.size();
       gs.upload_mission(mission, homeward::monotonic_now_ns());
@@ -252,10 +260,6 @@ int main(int argc, char** argv) {
     }
     if (!word.empty()) {
       const auto c = GroundStation::parse_command(word);
-      if (!c) {
-        spdlog::error("unknown command '{}'", word);
-        return 2;
-      }
       send_heartbeat();
       const int r = command(*c);
       if (r < 0) {

@@ -19,7 +19,8 @@ class DurableVertexCount {
   /// The store made its segment durable this far (MapStore's on_durable).
   void on_durable(const MapDurability& d) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (d.segment > durable_.segment || d.bytes > durable_.bytes) {
+    if (d.segment > durable_.segment ||
+        (d.segment == durable_.segment && d.bytes > durable_.bytes)) {
       durable_ = d;
     }
     any_durable_ = true;
