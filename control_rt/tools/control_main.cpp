@@ -95,13 +95,56 @@ int print_rt_check(const std::string& config_path, std::string roudi_config) {
                             : "not ready: fix the FAIL lines first");
   return ready ? 0 : 1;
 }
+// What the command line sets over the configuration file (empty: the file's).
+struct Overrides {
+  std::string serial, can, ground_key, ground_bind, ground_peer, flight_log, profile;
+  // Optional values, applied over the file's and then validated with them: -5 was ignored
+  // (a "> 0 means given" test) and nan passed.
+  std::optional<double> return_speed, altitude_offset;
+  bool allow_non_rt = false;
+};
+
+void set_if_given(const std::string& value, std::string& setting) {
+  if (!value.empty()) {
+    setting = value;
+  }
+}
+
+// The configuration file with the command line's values applied, validated together, and the
+// ground key checked (a regular file, 0600, 64 hex digits) before anything is waited on, so
+// that a wrong one is said at once; the process reads it again when it serves the link.
+homeward::control::ControlConfig configured(const std::string& path, const Overrides& o) {
+  auto config = homeward::control::load_control_config(path);
+  config.rt.allow_non_rt = config.rt.allow_non_rt || o.allow_non_rt;
+  set_if_given(o.flight_log, config.flight_log_dir);
+  set_if_given(o.serial, config.autopilot.device);
+  set_if_given(o.ground_key, config.ground.key_file);
+  set_if_given(o.ground_bind, config.ground.bind);
+  set_if_given(o.ground_peer, config.ground.ground);
+  set_if_given(o.can, config.gimbal.bus);
+  if (o.return_speed) {
+    config.follower.speed_mps = *o.return_speed;
+  }
+  if (o.altitude_offset) {
+    config.follower.altitude_offset_m = *o.altitude_offset;
+  }
+  if (!o.profile.empty()) {
+    config.autopilot.profile = o.profile == "px4" ? homeward::drivers::AutopilotProfile::kPx4
+                                                  : homeward::drivers::AutopilotProfile::kArduPilot;
+  }
+  config.apply_safety_timeouts();
+  config.validate(homeward::ConfigNode::parse("", path + " with the command line"));
+  if (!config.ground.key_file.empty()) {
+    homeward::drivers::mavlink::read_signing_key_file(config.ground.key_file);
+  }
+  return config;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"homeward-control: path following, gimbal control and safety at 50 Hz"};
   std::string config_path;
-  std::string serial;
-  std::string can;
+  Overrides o;
   app.add_option("--config", config_path, "control configuration (YAML)");
   bool check = false;
   app.add_flag("--check", check,
@@ -110,34 +153,26 @@ int main(int argc, char** argv) {
   std::string roudi_config = "/etc/homeward/roudi.toml";
   app.add_option("--roudi-config", roudi_config,
                  "with --check: RouDi's pool configuration, to size the memlock limit");
-  app.add_option("--serial", serial, "autopilot serial device (overrides autopilot.device)");
-  app.add_option("--can", can, "gimbal CAN bus: socketcan:IFACE or ucan:PATH");
-  // Optional values, applied over the file's and then validated with them: -5 was ignored
-  // (a "> 0 means given" test) and nan passed.
-  std::optional<double> return_speed;
-  std::optional<double> altitude_offset;
-  std::string profile;
+  app.add_option("--serial", o.serial, "autopilot serial device (overrides autopilot.device)");
+  app.add_option("--can", o.can, "gimbal CAN bus: socketcan:IFACE or ucan:PATH");
   app.add_option_function<double>(
-      "--return-speed", [&](double v) { return_speed = v; },
+      "--return-speed", [&](double v) { o.return_speed = v; },
       "speed along the route on the way home, m/s (overrides follower.speed_mps)");
   app.add_option_function<double>(
-      "--altitude-offset", [&](double v) { altitude_offset = v; },
+      "--altitude-offset", [&](double v) { o.altitude_offset = v; },
       "fly the return this many metres above the taught path (overrides "
       "follower.altitude_offset_m)");
-  app.add_option("--profile", profile, "autopilot profile: ardupilot | px4")
+  app.add_option("--profile", o.profile, "autopilot profile: ardupilot | px4")
       ->check(CLI::IsMember({"ardupilot", "px4"}));
-  std::string ground_key, ground_bind, ground_peer;
-  app.add_option("--ground-key", ground_key,
+  app.add_option("--ground-key", o.ground_key,
                  "serve the ground link with this signing key file (overrides ground.key_file)");
-  app.add_option("--ground-bind", ground_bind, "the ground link's address, host:port");
-  app.add_option("--ground-peer", ground_peer,
+  app.add_option("--ground-bind", o.ground_bind, "the ground link's address, host:port");
+  app.add_option("--ground-peer", o.ground_peer,
                  "where the ground link's status goes, host:port (default: whoever sent last)");
   std::string log_level = "info";
-  std::string flight_log;
-  app.add_option("--flight-log", flight_log,
+  app.add_option("--flight-log", o.flight_log,
                  "write the flight log (ULog) in this directory (overrides flight_log.dir)");
-  bool allow_non_rt = false;
-  app.add_flag("--allow-non-rt", allow_non_rt,
+  app.add_flag("--allow-non-rt", o.allow_non_rt,
                "fly even without SCHED_FIFO and locked memory (a bench, never a vehicle)");
   double startup_wait_s = 0.0;
   app.add_option("--wait", startup_wait_s,
@@ -164,44 +199,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    auto config = homeward::control::load_control_config(config_path);
-    config.rt.allow_non_rt = config.rt.allow_non_rt || allow_non_rt;
-    if (!flight_log.empty()) {
-      config.flight_log_dir = flight_log;
-    }
-    if (!serial.empty()) {
-      config.autopilot.device = serial;
-    }
-    if (!ground_key.empty()) {
-      config.ground.key_file = ground_key;
-    }
-    if (!ground_bind.empty()) {
-      config.ground.bind = ground_bind;
-    }
-    if (!ground_peer.empty()) {
-      config.ground.ground = ground_peer;
-    }
-    if (!can.empty()) {
-      config.gimbal.bus = can;
-    }
-    if (return_speed) {
-      config.follower.speed_mps = *return_speed;
-    }
-    if (altitude_offset) {
-      config.follower.altitude_offset_m = *altitude_offset;
-    }
-    if (!profile.empty()) {
-      config.autopilot.profile = profile == "px4" ? homeward::drivers::AutopilotProfile::kPx4
-                                                  : homeward::drivers::AutopilotProfile::kArduPilot;
-    }
-    // The command line's values are judged as the file's are: after they are applied.
-    config.apply_safety_timeouts();
-    config.validate(homeward::ConfigNode::parse("", config_path + " with the command line"));
-    if (!config.ground.key_file.empty()) {
-      // The key is checked (a regular file, 0600, 64 hex digits) before waiting on anything,
-      // so that a wrong one is said at once; the process reads it again when it serves the link.
-      homeward::drivers::mavlink::read_signing_key_file(config.ground.key_file);
-    }
+    const auto config = configured(config_path, o);
     // At boot the autopilot's port and RouDi may come up after this unit: wait for both, a
     // bounded time and said each second, rather than exit and stay down.
     wait_for_start(config.autopilot.device, startup_wait_s);
