@@ -116,7 +116,7 @@ add_dependencies(test_gcs_tool homeward-gcs)
 
 homeward_test(test_perception
   SOURCES perception/test_estimation.cpp perception/test_vo_kitti.cpp perception/test_map_store.cpp
-    perception/test_map_writer_lock.cpp
+    perception/test_map_writer_lock.cpp perception/test_trajectory_eval.cpp
     perception/test_windowed_refinement.cpp perception/test_bundle_adjustment.cpp
     perception/test_motion_triangulation.cpp
     perception/test_localization_chain.cpp perception/test_return_memory.cpp
@@ -129,7 +129,7 @@ target_compile_definitions(test_perception PRIVATE HOMEWARD_SOURCE_DIR="${PROJEC
 homeward_test(test_replay_return
   SOURCES perception/test_replay_return.cpp perception/test_map_crash.cpp
     perception/test_replay_bad_input.cpp
-  LIBS homeward::perception homeward::hil_sim opencv_imgcodecs opencv_imgproc)
+  LIBS homeward::perception homeward::camera homeward::hil_sim opencv_imgcodecs opencv_imgproc)
 # The power cut's witness (tests/perception/power_cut_shim.cpp), preloaded into homeward-replay.
 add_library(homeward_power_cut_shim MODULE perception/power_cut_shim.cpp)
 target_link_libraries(homeward_power_cut_shim PRIVATE ${CMAKE_DL_LIBS})

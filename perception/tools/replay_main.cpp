@@ -36,6 +36,7 @@
 #include "homeward/common/cli_checks.hpp"
 #include "homeward/common/clock.hpp"
 #include "homeward/common/output_paths.hpp"
+#include "homeward/drivers/camera/euroc_source.hpp"
 #include "homeward/drivers/camera/kitti_source.hpp"
 #include "homeward/drivers/camera/stereo_source.hpp"
 #include "homeward/ipc/stereo_camera_msg.hpp"
@@ -352,26 +353,49 @@ void check_learn_map(const std::string& map, bool append) {
   }
 }
 
-// --ground-truth for learn: KITTI's poses, as many as the frames taken need.
-std::vector<Transform> read_learn_ground_truth(const LearnOptions& o,
-                                               const drivers::SourceOptions& options,
-                                               const drivers::KittiSource* kitti) {
+// --ground-truth for learn: KITTI's poses (as many as the frames taken need), or EuRoC's
+// state_groundtruth_estimate0/data.csv with the rectified left camera's T_body_camera.
+struct LearnTruth {
+  std::vector<Transform> kitti;                      // by the dataset's frame index
+  std::vector<std::pair<int64_t, Transform>> euroc;  // (t_ns, T_world_body)
+  Transform T_body_camera;
+  bool empty() const { return kitti.empty() && euroc.empty(); }
+};
+
+LearnTruth read_learn_ground_truth(const LearnOptions& o, const drivers::SourceOptions& options,
+                                   const drivers::StereoSource& source) {
+  LearnTruth truth;
   if (o.ground_truth.empty()) {
-    return {};
+    return truth;
   }
+  if (const auto* euroc = dynamic_cast<const drivers::EurocSource*>(&source)) {
+    truth.euroc = perception::read_euroc_ground_truth(o.ground_truth);
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    const cv::Matx44d T_bc = euroc->T_body_camera();
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) {
+        T(r, c) = T_bc(r, c);
+      }
+    }
+    truth.T_body_camera = Transform(T);
+    return truth;
+  }
+  const auto* kitti = dynamic_cast<const drivers::KittiSource*>(&source);
   if (kitti == nullptr) {
     throw std::runtime_error("--ground-truth " + o.ground_truth +
-                             ": KITTI poses go with a kitti: dataset, not " + o.dataset);
+                             ": ground truth goes with a kitti: or euroc: dataset, not " +
+                             o.dataset);
   }
-  std::vector<Transform> all_truth = perception::read_kitti_poses(o.ground_truth);
+  truth.kitti = perception::read_kitti_poses(o.ground_truth);
   const std::size_t needed = std::min(options.frames.last, kitti->sequence().left.size());
-  if (all_truth.size() < needed) {
-    throw std::runtime_error(o.ground_truth + ": " + std::to_string(all_truth.size()) +
+  if (truth.kitti.size() < needed) {
+    throw std::runtime_error(o.ground_truth + ": " + std::to_string(truth.kitti.size()) +
                              " poses, fewer than the frames taken need (" + std::to_string(needed) +
                              ")");
   }
-  return all_truth;
+  return truth;
 }
+
 
 // Where a learn run's map goes: without --map, a directory of this run's own, removed at the
 // end; a new --map is written under a temporary name and put in place when the run succeeds
@@ -571,42 +595,81 @@ int finish_interrupted(const LearnOptions& o, const LearnFrames& f,
   return 128 + signal_number;
 }
 
-// Drift against the ground truth of the frames taken (skipped ones left out), in the first
-// one's coordinates: VO's online estimate, and the refined map's where refining.
-void print_learn_drift(const LearnOptions& o, const LearnFrames& f,
-                       const std::vector<Transform>& all_truth,
+// The ground truth of each frame taken, in the first one's camera coordinates (T_first_current
+// of the rectified left camera). Throws where a EuRoC frame has no ground-truth row near it.
+std::vector<Transform> truth_of_frames(const LearnOptions& o, const LearnFrames& f,
+                                       const LearnTruth& truth) {
+  std::vector<Transform> T_world_camera;
+  if (!truth.euroc.empty()) {
+    for (const double t_s : f.frame_times) {
+      const int64_t t_ns = std::llround(t_s * 1e9);
+      const auto T_world_body = perception::ground_truth_at(truth.euroc, t_ns, kNsPerMs / 2);
+      if (!T_world_body) {
+        throw std::runtime_error(o.ground_truth +
+                                 ": no ground truth within 0.5 ms of the frame at " +
+                                 std::to_string(t_ns) + " ns");
+      }
+      T_world_camera.push_back(*T_world_body * truth.T_body_camera);
+    }
+  } else {
+    for (const std::size_t i : f.frame_index) {
+      T_world_camera.push_back(truth.kitti.at(i));
+    }
+  }
+  const Transform T_first_world = T_world_camera.front().inverse();
+  for (auto& T : T_world_camera) {
+    T = T_first_world * T;
+  }
+  return T_world_camera;
+}
+
+// Drift against the ground truth of the frames taken (skipped ones left out): VO's online
+// estimate, and the refined map's where refining. KITTI's in the first frame's coordinates (the
+// benchmark's drift); EuRoC's after Horn alignment (the benchmark's ATE, no scale).
+void print_learn_drift(const LearnOptions& o, const LearnFrames& f, const LearnTruth& truth,
                        const std::vector<Transform>& refined_estimate) {
-  if (o.ground_truth.empty() || f.n == 0) {
+  if (truth.empty() || f.n == 0) {
     return;
   }
-  std::vector<Transform> truth;
-  for (const std::size_t i : f.frame_index) {
-    truth.push_back(all_truth.at(i));
-  }
-  const Transform T_first = truth.front().inverse();
-  for (auto& T : truth) {
-    T = T_first * T;
-  }
-  const auto d = perception::drift(f.estimate, truth);
-  std::printf("drift (VO, online): path %.1f m, end-point error %.3f m (%.2f%%), ATE RMSE %.3f m\n",
-              d.path_length_m, d.end_error_m, d.end_drift_percent, d.ate_rmse_m);
+  const std::vector<Transform> gt = truth_of_frames(o, f, truth);
+  const bool aligned = !truth.euroc.empty();
+  auto figures = [&](const std::vector<Transform>& estimate) {
+    return aligned ? perception::aligned_drift(estimate, gt) : perception::drift(estimate, gt);
+  };
+  const char* how = aligned ? ", Horn-aligned" : "";
+  const auto d = figures(f.estimate);
+  std::printf(
+      "drift (VO, online%s): path %.2f m, end-point error %.3f m (%.2f%%), ATE RMSE %.4f m\n", how,
+      d.path_length_m, d.end_error_m, d.end_drift_percent, d.ate_rmse_m);
   if (o.refine) {
-    const auto dr = perception::drift(refined_estimate, truth);
-    std::printf("drift (refined map): end-point error %.3f m (%.2f%%), ATE RMSE %.3f m\n",
+    const auto dr = figures(refined_estimate);
+    std::printf("drift (refined map%s): end-point error %.3f m (%.2f%%), ATE RMSE %.4f m\n", how,
                 dr.end_error_m, dr.end_drift_percent, dr.ate_rmse_m);
+  }
+  if (aligned) {
+    // The same without alignment, from the first frame (as KITTI's drift is counted).
+    const auto dr = perception::drift(o.refine ? refined_estimate : f.estimate, gt);
+    std::printf("drift (%s, from the first frame): end-point error %.3f m (%.2f%%), ATE RMSE "
+                "%.4f m\n",
+                o.refine ? "refined map" : "VO", dr.end_error_m, dr.end_drift_percent,
+                dr.ate_rmse_m);
   }
 }
 
 // The learn phase of homeward-perception's own PerceptionCore over a dataset: the same VO,
 // windowed refinement, map store and memory manager as in flight.
-int learn(const LearnOptions& o) {
+int learn(const LearnOptions& given) {
   stop_learn_on_signals();  // before anything is made that a signal would leave behind
-  check_output_file(o.trajectory, "--trajectory", o.force);
+  check_output_file(given.trajectory, "--trajectory", given.force);
+  LearnOptions o = given;
   drivers::SourceOptions options = source_options(o.frames, o.resize, o.calibration);
   perception::PerceptionConfig config;
   if (!o.config.empty()) {
     config = load_config<perception::PerceptionConfig>(o.config);
   }
+  // The configuration's refine: false is honoured (it was overridden by the flag's default);
+  // --no-refine turns it off either way.
+  o.refine = o.refine && config.refine;
   config.refine = o.refine;
   config.localization_thread = true;  // the refinement in its own thread, as in flight
   // Every input is checked before anything is written: the dataset, the ground truth, the
@@ -614,7 +677,7 @@ int learn(const LearnOptions& o) {
   options.skip_bad_frames = o.skip_bad_frames;
   auto source = drivers::open_stereo_source(o.dataset, options);
   const auto* kitti = dynamic_cast<const drivers::KittiSource*>(source.get());
-  const std::vector<Transform> all_truth = read_learn_ground_truth(o, options, kitti);
+  const LearnTruth truth = read_learn_ground_truth(o, options, *source);
   // One writer per map: the lock is taken before the map is looked at, so that two runs on one
   // map cannot both find it as it was and number their vertices from the same last one.
   std::shared_ptr<perception::MapWriterLock> map_lock;
@@ -660,7 +723,7 @@ int learn(const LearnOptions& o) {
     std::printf("%zu undecodable frames skipped\n", source->skipped_frames());
   }
   print_learn_figures(o, f, *core);
-  print_learn_drift(o, f, all_truth, refined_estimate);
+  print_learn_drift(o, f, truth, refined_estimate);
   const uint64_t failures = core->storage_failures();
   const std::size_t vertices_made = core->graph().vertex_count();
   core.reset();  // every record durable, the segment closed
@@ -1116,7 +1179,8 @@ int main(int argc, char** argv) {
   bool no_refine = false;
   learn_cmd->add_flag("--no-refine", no_refine, "VO only, without the windowed refinement");
   learn_cmd->add_option("--ground-truth", lo.ground_truth,
-                        "KITTI poses.txt to report drift against");
+                        "ground truth to report drift against: KITTI's poses.txt, or EuRoC's "
+                        "mav0/state_groundtruth_estimate0/data.csv");
   learn_cmd->add_flag("--force", lo.force, "replace an existing --trajectory file");
   learn_cmd->add_flag("--append", lo.append,
                       "go on with the map already in --map, as a new session joined to its "

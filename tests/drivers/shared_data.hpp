@@ -21,4 +21,11 @@ inline bool have_kitti_seq1() {
   return std::filesystem::is_directory(kitti_seq1_dir() + "/image_l");
 }
 
+inline std::string euroc_slice_dir() { return shared_data_dir() + "/euroc_MH_01_easy_150_299"; }
+
+inline bool have_euroc_slice() {
+  return std::filesystem::is_regular_file(euroc_slice_dir() +
+                                          "/mav0/state_groundtruth_estimate0/data.csv");
+}
+
 }  // namespace homeward::test

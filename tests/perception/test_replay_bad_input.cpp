@@ -263,6 +263,16 @@ TEST_F(ReplayBadInput, OutputsAreCheckedBeforeTheRunAndNothingIsReplacedWithoutF
   EXPECT_FALSE(leftovers());
 }
 
+// "refine: false" in a --config file changed nothing: the flag's default overrode it.
+TEST_F(ReplayBadInput, RefineFalseInTheConfigurationIsHonoured) {
+  std::ofstream(root_ / "perception.yaml") << "refine: false\n";
+  const ToolRun r = replay(learn("--config " + (root_ / "perception.yaml").string()));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("windowed refinement:"), std::string::npos) << r.output;
+  const ToolRun on = replay(learn(""));
+  EXPECT_NE(on.output.find("windowed refinement:"), std::string::npos) << on.output;
+}
+
 TEST_F(ReplayBadInput, AFailedRunLeavesThePreviousTrajectoryUntouched) {
   std::ofstream(root_ / "a-file") << "not a directory";
   const ToolRun r = replay(learn("--map " + (root_ / "a-file").string()));

@@ -19,6 +19,8 @@
 #include <vector>
 
 #include "../drivers/shared_data.hpp"
+#include "../tool_run.hpp"
+#include "homeward/drivers/camera/euroc_source.hpp"
 #include "homeward/perception/trajectory_eval.hpp"
 #include "rendered_sequence.hpp"
 
@@ -156,6 +158,62 @@ INSTANTIATE_TEST_SUITE_P(Localization, ReplayReturn, ::testing::Values(false, tr
                          [](const ::testing::TestParamInfo<bool>& p) {
                            return p.param ? "Threaded" : "Inline";
                          });
+
+// EuRoC MAV (../shared/data/euroc_MH_01_easy_150_299: 150 pairs, 3.4 m of hand-held 6-DoF
+// motion) through the flying pipeline, PerceptionCore with the windowed refinement: the
+// trajectory written, against the ground truth composed with the rectified left camera's
+// T_body_camera and aligned by Horn's method, as the EuRoC benchmark's ATE is. The bounds are
+// the figures measured here (ATE RMSE 5.6 mm, aligned end point 0.18% of the path, from the
+// first frame 0.37%) with 10% added.
+TEST(ReplayLearn, TheEurocSlicesRefinedTrajectoryStaysWithinItsMeasuredAte) {
+  if (!test::have_euroc_slice()) {
+    GTEST_SKIP() << "skipped: no shared data at " << test::euroc_slice_dir();
+  }
+  const std::string tmp = ::testing::TempDir() + "homeward_euroc_" + std::to_string(getpid());
+  std::filesystem::remove_all(tmp);
+  std::filesystem::create_directories(tmp);
+  const std::string data = test::euroc_slice_dir();
+  const std::string truth_csv = data + "/mav0/state_groundtruth_estimate0/data.csv";
+  ASSERT_EQ(std::system((std::string(HOMEWARD_REPLAY_BIN) + " learn --dataset euroc:" + data +
+                         " --trajectory " + tmp + "/t.tum --ground-truth " + truth_csv + " > " +
+                         tmp + "/out.txt 2>&1")
+                            .c_str()),
+            0)
+      << test::file_contents(tmp + "/out.txt");
+  const auto estimate = read_tum(tmp + "/t.tum");
+  const auto rows = read_euroc_ground_truth(truth_csv);
+  drivers::EurocSource source(data, {});
+  Eigen::Matrix4d T_bc = Eigen::Matrix4d::Identity();
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      T_bc(r, c) = source.T_body_camera()(r, c);
+    }
+  }
+  const Transform T_body_camera(T_bc);
+  std::vector<Transform> est, truth;
+  for (const auto& p : estimate) {
+    const auto T_world_body = ground_truth_at(rows, std::llround(p.t_s * 1e9), 500000);
+    ASSERT_TRUE(T_world_body) << "no ground truth at " << p.t_s;
+    truth.push_back(*T_world_body * T_body_camera);
+    est.push_back(p.T_first_current);
+  }
+  ASSERT_EQ(est.size(), 150u);
+  const Transform T_first_world = truth.front().inverse();
+  for (auto& T : truth) {
+    T = T_first_world * T;
+  }
+  const DriftStats aligned = aligned_drift(est, truth);
+  const DriftStats from_first = drift(est, truth);
+  std::printf(
+      "EuRoC slice, refined: path %.2f m, ATE RMSE %.1f mm (Horn), end point %.2f%% "
+      "(aligned), %.2f%% (from the first frame)\n",
+      aligned.path_length_m, 1e3 * aligned.ate_rmse_m, aligned.end_drift_percent,
+      from_first.end_drift_percent);
+  EXPECT_LE(aligned.ate_rmse_m, 0.0062);
+  EXPECT_LE(aligned.end_drift_percent, 0.20);
+  EXPECT_LE(from_first.end_drift_percent, 0.41);
+  std::filesystem::remove_all(tmp);
+}
 
 }  // namespace
 }  // namespace homeward::perception
