@@ -1,6 +1,7 @@
 // homeward-replay: perception offline over a recorded dataset.
 //   homeward-replay learn --dataset kitti:DIR|euroc:DIR --trajectory OUT.tum [--map MAPDIR]
 //                         [--frames A:B[:STRIDE]] [--resize WxH] [--config FILE]
+//   homeward-replay evaluate --dataset kitti:DIR|euroc:DIR --trajectory T.tum --ground-truth F
 // Runs homeward-perception's learn pipeline (PerceptionCore: VO, windowed refinement, the map
 // store) over the frames, writes the per-frame trajectory of the left camera in the first
 // frame's coordinates (TUM: t tx ty tz qx qy qz qw, t in seconds), and ends with a summary.
@@ -396,7 +397,6 @@ LearnTruth read_learn_ground_truth(const LearnOptions& o, const drivers::SourceO
   return truth;
 }
 
-
 // Where a learn run's map goes: without --map, a directory of this run's own, removed at the
 // end; a new --map is written under a temporary name and put in place when the run succeeds
 // (rename(2) puts it in place of an empty directory, if one is there); --append writes into
@@ -649,10 +649,10 @@ void print_learn_drift(const LearnOptions& o, const LearnFrames& f, const LearnT
   if (aligned) {
     // The same without alignment, from the first frame (as KITTI's drift is counted).
     const auto dr = perception::drift(o.refine ? refined_estimate : f.estimate, gt);
-    std::printf("drift (%s, from the first frame): end-point error %.3f m (%.2f%%), ATE RMSE "
-                "%.4f m\n",
-                o.refine ? "refined map" : "VO", dr.end_error_m, dr.end_drift_percent,
-                dr.ate_rmse_m);
+    std::printf(
+        "drift (%s, from the first frame): end-point error %.3f m (%.2f%%), ATE RMSE "
+        "%.4f m\n",
+        o.refine ? "refined map" : "VO", dr.end_error_m, dr.end_drift_percent, dr.ate_rmse_m);
   }
 }
 
@@ -1160,6 +1160,52 @@ int return_pass(const std::string& dataset, const std::string& map_dir, const st
   return 0;
 }
 
+// A trajectory written by any build or tool (TUM, the left camera in the first frame's
+// coordinates) against a dataset's ground truth, with the figures learn prints: the way to
+// compare builds on the same data in one run.
+int evaluate(const std::string& dataset, const std::string& trajectory_path,
+             const std::string& ground_truth) {
+  LearnOptions o;
+  o.dataset = dataset;
+  o.ground_truth = ground_truth;
+  o.refine = false;
+  drivers::SourceOptions options;
+  const auto source = drivers::open_stereo_source(dataset, options);
+  const LearnTruth truth = read_learn_ground_truth(o, options, *source);
+  LearnFrames f;
+  const auto* kitti = dynamic_cast<const drivers::KittiSource*>(source.get());
+  for (const auto& p : perception::read_tum(trajectory_path)) {
+    if (kitti != nullptr) {
+      // KITTI's poses go by frame index: the frame whose time is this pose's.
+      const auto& times = kitti->sequence().times_s;
+      const auto at = std::min_element(times.begin(), times.end(), [&](double a, double b) {
+        return std::abs(a - p.t_s) < std::abs(b - p.t_s);
+      });
+      if (at == times.end() || std::abs(*at - p.t_s) > 1e-3) {
+        throw std::runtime_error(trajectory_path + ": no frame of " + dataset + " at " +
+                                 std::to_string(p.t_s) + " s");
+      }
+      f.frame_index.push_back(static_cast<std::size_t>(at - times.begin()));
+    }
+    f.frame_times.push_back(p.t_s);
+    f.estimate.push_back(p.T_first_current);
+    ++f.n;
+  }
+  if (f.n == 0) {
+    throw std::runtime_error(trajectory_path + ": no poses");
+  }
+  const std::vector<Transform> gt = truth_of_frames(o, f, truth);
+  const auto aligned = perception::aligned_drift(f.estimate, gt);
+  const auto from_first = perception::drift(f.estimate, gt);
+  std::printf(
+      "%s: %d poses, path %.2f m; Horn-aligned: ATE RMSE %.4f m, end-point error %.3f m "
+      "(%.2f%%); from the first frame: ATE RMSE %.4f m, end-point error %.3f m (%.2f%%)\n",
+      trajectory_path.c_str(), f.n, aligned.path_length_m, aligned.ate_rmse_m, aligned.end_error_m,
+      aligned.end_drift_percent, from_first.ate_rmse_m, from_first.end_error_m,
+      from_first.end_drift_percent);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -1237,6 +1283,15 @@ int main(int argc, char** argv) {
       ->add_option("--threaded", r_threaded_hz,
                    "localize in the worker thread, frames paced at this rate (Hz)")
       ->check(homeward::finite_range(1.0, 100.0));
+  auto* evaluate_cmd = app.add_subcommand(
+      "evaluate", "a TUM trajectory (any build's) against the dataset's ground truth");
+  std::string e_dataset, e_trajectory, e_truth;
+  evaluate_cmd->add_option("--dataset", e_dataset, "kitti:DIR or euroc:DIR")->required();
+  evaluate_cmd->add_option("--trajectory", e_trajectory, "TUM trajectory")->required();
+  evaluate_cmd
+      ->add_option("--ground-truth", e_truth,
+                   "KITTI's poses.txt, or EuRoC's mav0/state_groundtruth_estimate0/data.csv")
+      ->required();
   CLI11_PARSE(app, argc, argv);
   // Perception's frame pipeline is one thread by design (the refinement has its own): keep
   // OpenCV from spreading it over the cores, so that the timings are one core's.
@@ -1257,6 +1312,9 @@ int main(int argc, char** argv) {
     if (learn_cmd->parsed()) {
       lo.refine = !no_refine;
       return learn(lo);
+    }
+    if (evaluate_cmd->parsed()) {
+      return evaluate(e_dataset, e_trajectory, e_truth);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "homeward-replay: %s\n", e.what());
