@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "homeward/common/parse_number.hpp"
 #include "homeward/drivers/mavlink/constants.hpp"
 
 namespace homeward::gcs {
@@ -92,38 +93,26 @@ struct ItemLine {
 
 template <class Fail>
 long integer_field(const std::string& text, int field, Fail&& fail) {
-  std::size_t used = 0;
-  long v = 0;
-  try {
-    v = std::stol(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size()) {
+  const auto v = parse_long(text);
+  if (!v) {
     fail(std::string("field ") + std::to_string(field + 1) + " (" + kFieldNames[field] + ") '" +
          text + "' is not a whole number");
   }
-  return v;
+  return *v;
 }
 
 // A float field: finite and within float's range (it is sent as a float); NaN only where
 // allow_nan, as MAVLink lets a command's parameter mean "unchanged" by NaN.
 template <class Fail>
 double real_field(const std::string& text, int field, bool allow_nan, Fail&& fail) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;  // out of double's range too
-  }
-  const bool nan_ok = allow_nan && std::isnan(v);
-  if (used == 0 || used != text.size() ||
-      (!nan_ok && !(std::isfinite(v) && std::abs(v) <= std::numeric_limits<float>::max()))) {
+  const auto v = parse_double(text);
+  const bool nan_ok = v && allow_nan && std::isnan(*v);
+  if (!v ||
+      (!nan_ok && !(std::isfinite(*v) && std::abs(*v) <= std::numeric_limits<float>::max()))) {
     fail(std::string("field ") + std::to_string(field + 1) + " (" + kFieldNames[field] + ") '" +
          text + "' is not a finite number" + (allow_nan ? " (or nan)" : ""));
   }
-  return v;
+  return *v;
 }
 
 template <class Fail>

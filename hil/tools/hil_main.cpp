@@ -16,6 +16,7 @@
 #include <spdlog/spdlog.h>
 
 #include "homeward/common/logging.hpp"
+#include "homeward/common/parse_number.hpp"
 #include "homeward/control_rt/control_config.hpp"
 #include "homeward/hil/realtime_bench.hpp"
 #include "homeward/hil/scenario.hpp"
@@ -27,18 +28,12 @@ void on_signal(int) { g_stop = true; }
 
 // A number of --fault TYPE,AFTER,AT_S,DURATION_S[,MAGNITUDE]: finite, >= 0, all of the text.
 double fault_number(const std::string& fault, const char* what, const std::string& text) {
-  std::size_t used = 0;
-  double v = -1.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v) || v < 0.0) {
+  const auto v = homeward::parse_double(text);
+  if (!v || !std::isfinite(*v) || *v < 0.0) {
     throw std::invalid_argument("--fault " + fault + ": " + what + " '" + text +
                                 "' is not a number >= 0");
   }
-  return v;
+  return *v;
 }
 }  // namespace
 

@@ -9,6 +9,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "homeward/common/parse_number.hpp"
+
 namespace homeward {
 
 inline CLI::Validator finite_range(double min, double max) {
@@ -17,14 +19,8 @@ inline CLI::Validator finite_range(double min, double max) {
   const std::string expected = range;
   return CLI::Validator(
       [min, max, expected](std::string& text) -> std::string {
-        std::size_t used = 0;
-        double v = 0.0;
-        try {
-          v = std::stod(text, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != text.size() || !std::isfinite(v) || v < min || v > max) {
+        const auto v = parse_double(text);
+        if (!v || !std::isfinite(*v) || *v < min || *v > max) {
           return "'" + text + "' is not a number in " + expected;
         }
         return std::string();
