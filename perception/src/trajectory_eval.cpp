@@ -181,4 +181,26 @@ std::optional<Transform> ground_truth_at(const std::vector<std::pair<int64_t, Tr
   return best->second;
 }
 
+std::vector<Transform> euroc_camera_truth(const std::vector<std::pair<int64_t, Transform>>& rows,
+                                          const std::vector<double>& times_s,
+                                          const Transform& T_body_camera, int64_t tolerance_ns) {
+  std::vector<Transform> T_first_camera;
+  for (const double t_s : times_s) {
+    const int64_t t_ns = std::llround(t_s * 1e9);
+    const auto T_world_body = ground_truth_at(rows, t_ns, tolerance_ns);
+    if (!T_world_body) {
+      throw std::runtime_error("no ground truth within " + std::to_string(tolerance_ns / 1000) +
+                               " us of the frame at " + std::to_string(t_ns) + " ns");
+    }
+    T_first_camera.push_back(*T_world_body * T_body_camera);
+  }
+  if (!T_first_camera.empty()) {
+    const Transform T_first_world = T_first_camera.front().inverse();
+    for (auto& T : T_first_camera) {
+      T = T_first_world * T;
+    }
+  }
+  return T_first_camera;
+}
+
 }  // namespace homeward::perception

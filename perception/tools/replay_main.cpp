@@ -47,6 +47,9 @@
 #include "homeward/perception/trajectory_eval.hpp"
 #include "homeward/perception/visual_odometry.hpp"
 
+// After Eigen (OpenCV's bridge needs it declared first).
+#include <opencv2/core/eigen.hpp>
+
 using namespace homeward;
 
 namespace {
@@ -370,13 +373,8 @@ LearnTruth read_learn_ground_truth(const LearnOptions& o, const drivers::SourceO
   }
   if (const auto* euroc = dynamic_cast<const drivers::EurocSource*>(&source)) {
     truth.euroc = perception::read_euroc_ground_truth(o.ground_truth);
-    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-    const cv::Matx44d T_bc = euroc->T_body_camera();
-    for (int r = 0; r < 4; ++r) {
-      for (int c = 0; c < 4; ++c) {
-        T(r, c) = T_bc(r, c);
-      }
-    }
+    Eigen::Matrix4d T;
+    cv::cv2eigen(euroc->T_body_camera(), T);
     truth.T_body_camera = Transform(T);
     return truth;
   }
@@ -598,28 +596,23 @@ int finish_interrupted(const LearnOptions& o, const LearnFrames& f,
 // of the rectified left camera). Throws where a EuRoC frame has no ground-truth row near it.
 std::vector<Transform> truth_of_frames(const LearnOptions& o, const LearnFrames& f,
                                        const LearnTruth& truth) {
-  std::vector<Transform> T_world_camera;
   if (!truth.euroc.empty()) {
-    for (const double t_s : f.frame_times) {
-      const int64_t t_ns = std::llround(t_s * 1e9);
-      const auto T_world_body = perception::ground_truth_at(truth.euroc, t_ns, kNsPerMs / 2);
-      if (!T_world_body) {
-        throw std::runtime_error(o.ground_truth +
-                                 ": no ground truth within 0.5 ms of the frame at " +
-                                 std::to_string(t_ns) + " ns");
-      }
-      T_world_camera.push_back(*T_world_body * truth.T_body_camera);
-    }
-  } else {
-    for (const std::size_t i : f.frame_index) {
-      T_world_camera.push_back(truth.kitti.at(i));
+    try {
+      return perception::euroc_camera_truth(truth.euroc, f.frame_times, truth.T_body_camera,
+                                            kNsPerMs / 2);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(o.ground_truth + ": " + e.what());
     }
   }
-  const Transform T_first_world = T_world_camera.front().inverse();
-  for (auto& T : T_world_camera) {
+  std::vector<Transform> T_first_camera;
+  for (const std::size_t i : f.frame_index) {
+    T_first_camera.push_back(truth.kitti.at(i));
+  }
+  const Transform T_first_world = T_first_camera.front().inverse();
+  for (auto& T : T_first_camera) {
     T = T_first_world * T;
   }
-  return T_world_camera;
+  return T_first_camera;
 }
 
 // Drift against the ground truth of the frames taken (skipped ones left out): VO's online

@@ -24,6 +24,9 @@
 #include "homeward/perception/trajectory_eval.hpp"
 #include "rendered_sequence.hpp"
 
+// After Eigen (OpenCV's bridge needs it declared first).
+#include <opencv2/core/eigen.hpp>
+
 namespace homeward::perception {
 namespace {
 
@@ -183,25 +186,16 @@ TEST(ReplayLearn, TheEurocSlicesRefinedTrajectoryStaysWithinItsMeasuredAte) {
   const auto estimate = read_tum(tmp + "/t.tum");
   const auto rows = read_euroc_ground_truth(truth_csv);
   drivers::EurocSource source(data, {});
-  Eigen::Matrix4d T_bc = Eigen::Matrix4d::Identity();
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) {
-      T_bc(r, c) = source.T_body_camera()(r, c);
-    }
-  }
-  const Transform T_body_camera(T_bc);
-  std::vector<Transform> est, truth;
+  Eigen::Matrix4d T_bc;
+  cv::cv2eigen(source.T_body_camera(), T_bc);
+  std::vector<double> times;
+  std::vector<Transform> est;
   for (const auto& p : estimate) {
-    const auto T_world_body = ground_truth_at(rows, std::llround(p.t_s * 1e9), 500000);
-    ASSERT_TRUE(T_world_body) << "no ground truth at " << p.t_s;
-    truth.push_back(*T_world_body * T_body_camera);
+    times.push_back(p.t_s);
     est.push_back(p.T_first_current);
   }
   ASSERT_EQ(est.size(), 150u);
-  const Transform T_first_world = truth.front().inverse();
-  for (auto& T : truth) {
-    T = T_first_world * T;
-  }
+  const std::vector<Transform> truth = euroc_camera_truth(rows, times, Transform(T_bc), 500000);
   const DriftStats aligned = aligned_drift(est, truth);
   const DriftStats from_first = drift(est, truth);
   std::printf(

@@ -49,5 +49,11 @@ std::vector<std::pair<int64_t, Transform>> read_euroc_ground_truth(const std::st
 /// apart, and an image's time is within 5 us of one).
 std::optional<Transform> ground_truth_at(const std::vector<std::pair<int64_t, Transform>>& rows,
                                          int64_t t_ns, int64_t tolerance_ns);
+/// A camera's ground truth at each of times_s from EuRoC's rows (T_world_body) and the camera's
+/// mounting (T_body_camera), in the first time's camera coordinates (T_first_current). Throws
+/// std::runtime_error naming the time where no row is within tolerance_ns.
+std::vector<Transform> euroc_camera_truth(const std::vector<std::pair<int64_t, Transform>>& rows,
+                                          const std::vector<double>& times_s,
+                                          const Transform& T_body_camera, int64_t tolerance_ns);
 
 }  // namespace homeward::perception
