@@ -35,6 +35,15 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3
 find_package(Protobuf REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(spdlog REQUIRED)
+# Ceres, the reference the hand-written estimators are held to and the alternative solver
+# (refinement.solver: ceres): built where Debian's libceres-dev is present (./homeward installs
+# it), left out with a notice elsewhere.
+find_package(Ceres 2.0 QUIET)
+if(Ceres_FOUND)
+  message(STATUS "homeward: Ceres ${Ceres_VERSION} found: the Ceres reference solvers are built")
+else()
+  message(STATUS "homeward: Ceres not found (libceres-dev): solver: ceres is refused")
+endif()
 if(HOMEWARD_BUILD_TESTS)
   find_package(GTest REQUIRED)
   find_package(benchmark QUIET)

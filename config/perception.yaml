@@ -33,9 +33,11 @@ vo:
     outlier_extent: 60.0     # side of the whitened box outliers spread over
     em_iterations: 4         # for the inlier fraction
     min_sample_spread_m: 0.1 # a minimal set closer than this is degenerate
-  refine:                    # Gauss-Newton on the inliers, Cauchy loss
+  refine:                    # Levenberg-Marquardt on the inliers, Cauchy loss
+    solver: analytic         # analytic (hand-written, the default) or ceres (the reference)
     cauchy_scale: 2.0        # in sigmas
     max_iterations: 10
+    function_tolerance: 1.0e-6 # stop when a step lowers the cost by less than this share
     inlier_threshold: 3.0    # whitened reprojection error that counts as an inlier
   motion:                    # far landmarks triangulated across keyframes
     min_parallax_rad: 0.01   # about 0.6 degrees between the rays
@@ -60,6 +62,7 @@ flight_log:
   dir: ""                    # a ULog file per run (homeward-log plot FILE); empty: none
 refine: true                 # windowed bundle adjustment during learn
 refinement:
+  solver: schur              # schur (hand-written, about 4x faster) or ceres (the reference)
   window: 8                  # keyframes (the paper's 5-10)
   max_iterations: 8
   cauchy_scale: 2.0          # in sigmas

@@ -32,6 +32,13 @@ add_library(homeward_perception
   ${HOMEWARD_MAP_PROTO_SRCS}
 )
 add_library(homeward::perception ALIAS homeward_perception)
+if(Ceres_FOUND)
+  target_sources(homeward_perception PRIVATE src/ceres/ceres_bundle_adjustment.cpp
+                                             src/ceres/ceres_pose_refiner.cpp)
+  target_link_libraries(homeward_perception PRIVATE Ceres::ceres)
+else()
+  target_sources(homeward_perception PRIVATE src/ceres_unavailable.cpp)
+endif()
 target_include_directories(homeward_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(homeward_perception
   PUBLIC homeward::common homeward::ipc homeward::flightlog opencv_core

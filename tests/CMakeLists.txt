@@ -126,6 +126,12 @@ homeward_test(test_perception
   LIBS homeward::perception homeward::camera_frames homeward::hil_sim opencv_imgcodecs)
 target_compile_definitions(test_perception PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The hand-written estimators against Ceres (skips where the build has no Ceres).
+homeward_test(test_ceres_reference
+  SOURCES perception/test_ceres_reference.cpp
+  LIBS homeward::perception homeward::camera_frames homeward::hil_sim opencv_imgcodecs)
+target_compile_definitions(test_ceres_reference PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 homeward_test(test_replay_return
   SOURCES perception/test_replay_return.cpp perception/test_map_crash.cpp
     perception/test_replay_bad_input.cpp

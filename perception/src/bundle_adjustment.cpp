@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 
 #include "homeward/common/so3.hpp"
+#include "homeward/perception/ceres_reference.hpp"
 
 namespace homeward::perception {
 
@@ -180,43 +181,57 @@ ByPoint group_by_point(const BundleProblem& problem) {
   return g;
 }
 
-// One damped step (Marquardt's scaling, diag *= 1 + lambda): the reduced camera system solved
-// by Cholesky, then each landmark by back-substitution. False when the system is not positive
-// definite at this damping.
-bool solve_step(const NormalEquations& n, const BundleProblem& problem, const ByPoint& by_point,
-                double lambda, Eigen::VectorXd& d_c, std::vector<Eigen::Vector3d>& d_p) {
-  Eigen::MatrixXd S = n.U;
-  S.diagonal() *= 1.0 + lambda;
-  S.diagonal().array() += 1e-9;
-  Eigen::VectorXd b = -n.g_c;
-  std::vector<Eigen::Matrix3d> V_inv(n.V.size());
+// The reduced camera system at damping lambda (Marquardt's scaling, diag *= 1 + lambda):
+// S = U - W V^-1 W^T and b = -(g_c - W V^-1 g_p), with each landmark's damped V^-1 kept for the
+// back-substitution.
+struct ReducedSystem {
+  Eigen::MatrixXd S;
+  Eigen::VectorXd b;
+  std::vector<Eigen::Matrix3d> V_inv;
+};
+
+void reduce_to_poses(const NormalEquations& n, const BundleProblem& problem,
+                     const ByPoint& by_point, double lambda, ReducedSystem& r) {
+  r.S = n.U;
+  r.S.diagonal() *= 1.0 + lambda;
+  r.S.diagonal().array() += 1e-9;
+  r.b = -n.g_c;
+  r.V_inv.resize(n.V.size());
   for (std::size_t j = 0; j < n.V.size(); ++j) {
     Eigen::Matrix3d V = n.V[j];
     V.diagonal() *= 1.0 + lambda;
     V.diagonal().array() += 1e-9;
-    V_inv[j] = V.inverse();
+    r.V_inv[j] = V.inverse();
     for (int a = by_point.start[j]; a < by_point.start[j + 1]; ++a) {
       const auto oa = static_cast<std::size_t>(by_point.order[static_cast<std::size_t>(a)]);
       const int pa = problem.observations[oa].pose;
       if (pa == 0) {
         continue;
       }
-      const Matrix63 Y = n.W[oa] * V_inv[j];
-      b.segment<6>(6 * (pa - 1)).noalias() += Y * n.g_p[j];
+      const Matrix63 Y = n.W[oa] * r.V_inv[j];
+      r.b.segment<6>(6 * (pa - 1)).noalias() += Y * n.g_p[j];
       for (int c = by_point.start[j]; c < by_point.start[j + 1]; ++c) {
         const auto oc = static_cast<std::size_t>(by_point.order[static_cast<std::size_t>(c)]);
         const int pc = problem.observations[oc].pose;
         if (pc != 0) {
-          S.block<6, 6>(6 * (pa - 1), 6 * (pc - 1)).noalias() -= Y * n.W[oc].transpose();
+          r.S.block<6, 6>(6 * (pa - 1), 6 * (pc - 1)).noalias() -= Y * n.W[oc].transpose();
         }
       }
     }
   }
-  const Eigen::LLT<Eigen::MatrixXd> llt(S);
+}
+
+// One damped step: the reduced camera system solved by Cholesky, then each landmark by
+// back-substitution. False when the system is not positive definite at this damping.
+bool solve_step(const NormalEquations& n, const BundleProblem& problem, const ByPoint& by_point,
+                double lambda, Eigen::VectorXd& d_c, std::vector<Eigen::Vector3d>& d_p) {
+  ReducedSystem r;
+  reduce_to_poses(n, problem, by_point, lambda, r);
+  const Eigen::LLT<Eigen::MatrixXd> llt(r.S);
   if (llt.info() != Eigen::Success) {
     return false;
   }
-  d_c = llt.solve(b);
+  d_c = llt.solve(r.b);
   d_p.resize(n.V.size());
   for (std::size_t j = 0; j < n.V.size(); ++j) {
     Eigen::Vector3d rhs = -n.g_p[j];
@@ -227,12 +242,14 @@ bool solve_step(const NormalEquations& n, const BundleProblem& problem, const By
         rhs.noalias() -= n.W[oa].transpose() * d_c.segment<6>(6 * (pa - 1));
       }
     }
-    d_p[j] = V_inv[j] * rhs;
+    d_p[j] = r.V_inv[j] * rhs;
   }
   return d_c.allFinite();
 }
 
-bool well_formed(const BundleProblem& problem) {
+}  // namespace
+
+bool bundle_problem_well_formed(const BundleProblem& problem) {
   if (problem.T_k_0.size() < 2) {
     return false;
   }
@@ -251,18 +268,40 @@ bool well_formed(const BundleProblem& problem) {
   return true;
 }
 
-}  // namespace
-
 double bundle_cost(const BundleProblem& problem, const StereoCamera& calibration,
                    double cauchy_scale) {
   return total_cost(problem.T_k_0, problem.points, problem, calibration,
                     cauchy_scale * cauchy_scale);
 }
 
+Eigen::MatrixXd bundle_pose_covariance(const BundleProblem& problem,
+                                       const StereoCamera& calibration, double cauchy_scale) {
+  if (!bundle_problem_well_formed(problem)) {
+    return {};
+  }
+  NormalEquations n;
+  linearise(problem.T_k_0, problem.points, problem, calibration, cauchy_scale * cauchy_scale, n);
+  ReducedSystem r;
+  reduce_to_poses(n, problem, group_by_point(problem), 0.0, r);
+  const Eigen::LLT<Eigen::MatrixXd> llt(r.S);
+  if (llt.info() != Eigen::Success) {
+    return {};
+  }
+  return llt.solve(Eigen::MatrixXd::Identity(r.S.rows(), r.S.cols()));
+}
+
 BundleSummary solve_bundle_adjustment(BundleProblem& problem, const StereoCamera& calibration,
                                       const BundleOptions& options) {
+  if (options.solver == BundleSolver::kCeres) {
+    return solve_bundle_adjustment_ceres(problem, calibration, options);
+  }
+  return solve_bundle_adjustment_schur(problem, calibration, options);
+}
+
+BundleSummary solve_bundle_adjustment_schur(BundleProblem& problem, const StereoCamera& calibration,
+                                            const BundleOptions& options) {
   BundleSummary summary;
-  if (!well_formed(problem)) {
+  if (!bundle_problem_well_formed(problem)) {
     return summary;
   }
   const double c2 = options.cauchy_scale * options.cauchy_scale;

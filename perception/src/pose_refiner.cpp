@@ -5,19 +5,27 @@
 #include <Eigen/Dense>
 
 #include "homeward/common/so3.hpp"
+#include "homeward/perception/ceres_reference.hpp"
 #include "homeward/perception/stereo_reprojection.hpp"
 
 namespace homeward::perception {
 
 void RefineConfig::read(const ConfigNode& n) {
+  n.read("solver", solver);
   n.read("cauchy_scale", cauchy_scale);
   n.read("max_iterations", max_iterations);
+  n.read("function_tolerance", function_tolerance);
   n.read("inlier_threshold", inlier_threshold);
 }
 
 void RefineConfig::validate(const ConfigNode& n) const {
+  n.require(solver == "analytic" || solver == "ceres", "solver", "must be analytic or ceres");
+  n.require(solver != "ceres" || ceres_available(), "solver",
+            "ceres: this build has no Ceres (install libceres-dev and rebuild)");
   n.require(cauchy_scale > 0.0, "cauchy_scale", "must be > 0");
   n.require(max_iterations >= 1, "max_iterations", "must be at least 1");
+  n.require(function_tolerance > 0.0 && function_tolerance < 1.0, "function_tolerance",
+            "must be in (0, 1)");
   n.require(inlier_threshold > 0.0, "inlier_threshold", "must be > 0");
 }
 
@@ -100,6 +108,16 @@ double reprojection_error(const Transform& T, const StereoObservation& o, const 
 
 RefineResult refine_pose(const Transform& initial, const std::vector<StereoObservation>& obs,
                          const StereoCamera& cal, const RefineConfig& cfg, bool want_covariance) {
+  if (cfg.solver == "ceres") {
+    return refine_pose_ceres(initial, obs, cal, cfg, want_covariance);
+  }
+  return refine_pose_analytic(initial, obs, cal, cfg, want_covariance);
+}
+
+RefineResult refine_pose_analytic(const Transform& initial,
+                                  const std::vector<StereoObservation>& obs,
+                                  const StereoCamera& cal, const RefineConfig& cfg,
+                                  bool want_covariance) {
   RefineResult out;
   if (obs.size() < 3) {
     return out;
@@ -125,7 +143,7 @@ RefineResult refine_pose(const Transform& initial, const std::vector<StereoObser
       const double decrease = (n.cost - cost) / std::max(n.cost, 1e-12);
       n = linearise(T, obs, cal, c2);
       lambda = std::max(lambda / 10.0, 1e-7);
-      if (decrease < 1e-6 || delta.norm() < 1e-10) {
+      if (decrease < cfg.function_tolerance || delta.norm() < 1e-10) {
         break;  // converged, as Ceres's function tolerance
       }
     } else {

@@ -4,10 +4,12 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/perception/bundle_adjustment.hpp"
+#include "homeward/perception/ceres_reference.hpp"
 
 namespace homeward::perception {
 
 void WindowConfig::read(const ConfigNode& n) {
+  n.read("solver", solver);
   n.read("window", window);
   n.read("max_iterations", max_iterations);
   n.read("cauchy_scale", cauchy_scale);
@@ -17,6 +19,9 @@ void WindowConfig::read(const ConfigNode& n) {
 }
 
 void WindowConfig::validate(const ConfigNode& n) const {
+  n.require(solver == "schur" || solver == "ceres", "solver", "must be schur or ceres");
+  n.require(solver != "ceres" || ceres_available(), "solver",
+            "ceres: this build has no Ceres (install libceres-dev and rebuild)");
   n.require(window >= 2 && window <= 30, "window", "must be in [2, 30] keyframes");
   n.require(max_iterations >= 1, "max_iterations", "must be at least 1");
   n.require(cauchy_scale > 0.0, "cauchy_scale", "must be > 0");
@@ -36,56 +41,70 @@ int find(std::vector<int>& parent, int x) {
   return x;
 }
 
-}  // namespace
+// T_k_0 by chaining the VO edges, and the tracks: union-find over (keyframe, landmark) through
+// the VO matches. shared[k] counts the matches of step k - 1 -> k.
+struct Tracks {
+  std::vector<Transform> T_k_0;
+  std::vector<std::size_t> base;  // (keyframe k, landmark i) is element base[k] + i
+  std::vector<int> parent;
+  std::vector<int> members;  // per root: how many (keyframe, landmark) elements it joins
+  std::vector<int> shared;
+};
 
-WindowResult refine_window(const std::vector<WindowKeyframe>& w, const StereoCamera& cal,
-                           const WindowConfig& cfg) {
-  WindowResult result;
-  const int64_t t0 = monotonic_now_ns();
-  const double cpu0 = thread_cpu_ms();
+Tracks join_tracks(const std::vector<WindowKeyframe>& w) {
   const std::size_t K = w.size();
-  if (K < 2) {
-    return result;
-  }
-  // Initial poses T_k_0 by chaining the VO edges.
-  std::vector<Transform> T_k_0(K);
+  Tracks t;
+  t.T_k_0.resize(K);
   for (std::size_t k = 1; k < K; ++k) {
-    T_k_0[k] = w[k].T_this_previous * T_k_0[k - 1];
+    t.T_k_0[k] = w[k].T_this_previous * t.T_k_0[k - 1];
   }
-  // Tracks: union-find over (keyframe, landmark) through the VO matches.
-  std::vector<std::size_t> base(K + 1, 0);
+  t.base.assign(K + 1, 0);
   for (std::size_t k = 0; k < K; ++k) {
-    base[k + 1] = base[k] + w[k].landmarks->size();
+    t.base[k + 1] = t.base[k] + w[k].landmarks->size();
   }
-  std::vector<int> parent(base[K]);
-  std::iota(parent.begin(), parent.end(), 0);
-  std::vector<int> shared(K, 0);
+  t.parent.resize(t.base[K]);
+  std::iota(t.parent.begin(), t.parent.end(), 0);
+  t.shared.assign(K, 0);
   for (std::size_t k = 1; k < K; ++k) {
     for (const auto& [i_prev, i_this] : w[k].matches_to_previous) {
-      const int a = find(parent, static_cast<int>(base[k - 1]) + i_prev);
-      const int b = find(parent, static_cast<int>(base[k]) + i_this);
-      parent[static_cast<std::size_t>(b)] = a;
-      ++shared[k];
+      const int a = find(t.parent, static_cast<int>(t.base[k - 1]) + i_prev);
+      const int b = find(t.parent, static_cast<int>(t.base[k]) + i_this);
+      t.parent[static_cast<std::size_t>(b)] = a;
+      ++t.shared[k];
     }
   }
-  std::vector<int> members(base[K], 0);
-  for (std::size_t g = 0; g < base[K]; ++g) {
-    ++members[static_cast<std::size_t>(find(parent, static_cast<int>(g)))];
+  t.members.assign(t.base[K], 0);
+  for (std::size_t g = 0; g < t.base[K]; ++g) {
+    ++t.members[static_cast<std::size_t>(find(t.parent, static_cast<int>(g)))];
   }
+  return t;
+}
+
+BundleSolver bundle_solver(const std::string& name) {
+  return name == "ceres" ? BundleSolver::kCeres : BundleSolver::kSchur;
+}
+
+}  // namespace
+
+BundleProblem window_problem(const std::vector<WindowKeyframe>& w, const WindowConfig& cfg) {
   BundleProblem problem;
-  problem.T_k_0 = T_k_0;
-  std::vector<int> point_of_root(base[K], -1);
+  const std::size_t K = w.size();
+  if (K < 2) {
+    return problem;
+  }
+  Tracks t = join_tracks(w);
+  problem.T_k_0 = t.T_k_0;
+  std::vector<int> point_of_root(t.base[K], -1);
   for (std::size_t k = 0; k < K; ++k) {
     const auto& lm = *w[k].landmarks;
     for (std::size_t i = 0; i < lm.size(); ++i) {
-      const std::size_t g = base[k] + i;
-      const auto root = static_cast<std::size_t>(find(parent, static_cast<int>(g)));
-      if (members[root] < 2) {
+      const auto root = static_cast<std::size_t>(find(t.parent, static_cast<int>(t.base[k] + i)));
+      if (t.members[root] < 2) {
         continue;  // seen once: constrains nothing
       }
       if (point_of_root[root] < 0) {
         point_of_root[root] = static_cast<int>(problem.points.size());
-        problem.points.push_back(T_k_0[k].inverse() * lm.points[i]);
+        problem.points.push_back(t.T_k_0[k].inverse() * lm.points[i]);
       }
       const StereoMeasurement m{lm.left_px[i].x(), lm.left_px[i].y(), lm.right_u[i],
                                 cfg.pixel_sigma_px * std::pow(1.2, lm.octave[i]), lm.stereo(i)};
@@ -93,7 +112,7 @@ WindowResult refine_window(const std::vector<WindowKeyframe>& w, const StereoCam
     }
   }
   for (std::size_t k = 1; k < K; ++k) {
-    if (shared[k] < cfg.min_shared_landmarks) {
+    if (t.shared[k] < cfg.min_shared_landmarks) {
       const double st =
           std::sqrt(std::max(1e-6, w[k].covariance.topLeftCorner<3, 3>().trace() / 3));
       const double sr =
@@ -102,19 +121,32 @@ WindowResult refine_window(const std::vector<WindowKeyframe>& w, const StereoCam
           {static_cast<int>(k - 1), static_cast<int>(k), w[k].T_this_previous, st, sr});
     }
   }
+  return problem;
+}
+
+WindowResult refine_window(const std::vector<WindowKeyframe>& w, const StereoCamera& cal,
+                           const WindowConfig& cfg) {
+  WindowResult result;
+  const int64_t t0 = monotonic_now_ns();
+  const double cpu0 = thread_cpu_ms();
+  if (w.size() < 2) {
+    return result;
+  }
+  BundleProblem problem = window_problem(w, cfg);
   result.tracks = static_cast<int>(problem.points.size());
   result.observations = static_cast<int>(problem.observations.size());
   if (problem.observations.empty() && problem.priors.empty()) {
     return result;
   }
   BundleOptions options;
+  options.solver = bundle_solver(cfg.solver);
   options.max_iterations = cfg.max_iterations;
   options.cauchy_scale = cfg.cauchy_scale;
   const BundleSummary summary = solve_bundle_adjustment(problem, cal, options);
   result.initial_cost = summary.initial_cost;
   result.final_cost = summary.final_cost;
   if (summary.usable) {
-    for (std::size_t k = 1; k < K; ++k) {
+    for (std::size_t k = 1; k < w.size(); ++k) {
       result.edges.push_back(
           RefinedEdge{w[k - 1].id, w[k].id, problem.T_k_0[k] * problem.T_k_0[k - 1].inverse()});
     }

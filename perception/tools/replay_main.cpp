@@ -529,10 +529,15 @@ void print_learn_figures(const LearnOptions& o, const LearnFrames& f,
       "%.1f per frame\n",
       f.keyframes > 0 ? static_cast<double>(f.motion_landmarks) / f.keyframes : 0.0,
       n > 0 ? static_cast<double>(f.mono_inliers) / n : 0.0);
+  std::printf("pose refiner: %s\n", core.config().vo.refine.solver.c_str());
   if (o.refine) {
     const auto& ms = core.refinement_ms();
-    std::printf("windowed refinement: %zu runs, median %.1f ms, p99 %.1f ms\n", ms.size(),
-                percentile(ms, 0.5), percentile(ms, 0.99));
+    std::printf(
+        "windowed refinement by the %s solver: %zu runs, median %.1f ms, p99 %.1f ms, CPU %.1f ms "
+        "per window\n",
+        core.config().refinement.solver.c_str(), ms.size(), percentile(ms, 0.5),
+        percentile(ms, 0.99),
+        core.refinement_cpu_ms() / static_cast<double>(std::max<std::size_t>(1, ms.size())));
   }
   if (!o.map.empty() && core.storage_failures() == 0) {
     const perception::PoseGraph& graph = core.graph();

@@ -48,7 +48,13 @@ struct BundleProblem {
   std::vector<RelativePosePrior> priors;
 };
 
+/// Which solver minimises the window: the hand-written Schur-complement Levenberg-Marquardt
+/// below (the default: several times faster on homeward's windows) or Ceres, the reference
+/// (ceres_reference.hpp; present where the build found Ceres).
+enum class BundleSolver { kSchur, kCeres };
+
 struct BundleOptions {
+  BundleSolver solver = BundleSolver::kSchur;
   int max_iterations = 8;            // linear solves, accepted or not (as Ceres counts them)
   double cauchy_scale = 2.0;         // in whitened units (sigmas)
   double function_tolerance = 1e-6;  // stop when a step lowers the cost by less than this share
@@ -62,9 +68,26 @@ struct BundleSummary {
   bool usable = false;  // the problem was well formed and the final state is finite
 };
 
-/// Refines problem.T_k_0[1..] and problem.points in place. Pure: no threads, no I/O.
+/// At least two poses, and every index of an observation or a prior in range (a prior between
+/// two different poses). The solvers refuse any other problem.
+bool bundle_problem_well_formed(const BundleProblem& problem);
+
+/// Refines problem.T_k_0[1..] and problem.points in place with options.solver. Pure: no
+/// threads, no I/O.
 BundleSummary solve_bundle_adjustment(BundleProblem& problem, const StereoCamera& calibration,
                                       const BundleOptions& options);
+
+/// The hand-written solver, whichever options.solver names.
+BundleSummary solve_bundle_adjustment_schur(BundleProblem& problem, const StereoCamera& calibration,
+                                            const BundleOptions& options);
+
+/// The marginal covariance of the free poses T_k_0[1..] (6 (K - 1) square, on the left
+/// perturbations, in the order of the poses) at the problem's current state: the inverse of the
+/// reduced camera system U - W V^-1 W^T of the reweighted Gauss-Newton Hessian, which is the
+/// pose block of the full inverse (Triggs et al. 2000, section 6.1). Empty when the problem is
+/// malformed or the system is not positive definite (a pose its observations do not fix).
+Eigen::MatrixXd bundle_pose_covariance(const BundleProblem& problem,
+                                       const StereoCamera& calibration, double cauchy_scale);
 
 /// The robust cost that solve_bundle_adjustment minimises, for tests and diagnostics.
 double bundle_cost(const BundleProblem& problem, const StereoCamera& calibration,

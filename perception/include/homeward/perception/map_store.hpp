@@ -1,6 +1,7 @@
 #pragma once
 // The map on disk: an append-only log of protobuf records (proto/map.proto), one segment file
-// per writing session (MAPDIR/graph-0000.log, graph-0001.log, ..., graph-10000.log, ...). A record is
+// per writing session (MAPDIR/graph-0000.log, graph-0001.log, ..., graph-10000.log, ...).
+// A record is
 //   "HWM1" | u32 payload length | u32 CRC-32C of the payload | payload
 // and is written on the caller's thread (into the page cache, which a killed process does not
 // lose) and fdatasync'ed by the store's writer thread, so the frame thread never waits for the

@@ -79,6 +79,8 @@ class PerceptionCore {
   explicit PerceptionCore(const PerceptionConfig& config);
   ~PerceptionCore();
 
+  const PerceptionConfig& config() const { return config_; }
+
   /// What control decided perception is to do (VehicleState.perception_mode; the tools call it
   /// directly): map starts a new route (the map already in map_dir is moved aside), or goes on
   /// with the one in progress; map after a return starts a route of its own; localize loads

@@ -5,6 +5,7 @@
 // the pose and its covariance on a left perturbation xi = [rho; phi] of T_cur_ref (homeward's
 // convention, se3.hpp).
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -25,9 +26,13 @@ struct StereoObservation {
 };
 
 struct RefineConfig {
+  // analytic: the Levenberg-Marquardt here (analytic Jacobians, a 6x6 solve); ceres: Ceres, the
+  // reference (ceres_reference.hpp), where the build has it.
+  std::string solver = "analytic";
   double cauchy_scale = 2.0;  // in units of sigma
   int max_iterations = 10;
-  double inlier_threshold = 3.0;  // whitened reprojection error for counting inliers
+  double function_tolerance = 1e-6;  // stop when a step lowers the cost by less than this share
+  double inlier_threshold = 3.0;     // whitened reprojection error for counting inliers
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
@@ -45,11 +50,17 @@ struct RefineResult {
 double reprojection_error(const Transform& T_cur_ref, const StereoObservation& o,
                           const StereoCamera& calibration);
 
-/// With want_covariance false the covariance is left at identity (it costs as much as the
-/// solve): intermediate passes skip it.
+/// By config.solver. With want_covariance false the covariance is left at identity (it costs as
+/// much as the solve): intermediate passes skip it.
 RefineResult refine_pose(const Transform& T_cur_ref_initial,
                          const std::vector<StereoObservation>& observations,
                          const StereoCamera& calibration, const RefineConfig& config,
                          bool want_covariance = true);
+
+/// The hand-written refiner, whichever config.solver names.
+RefineResult refine_pose_analytic(const Transform& T_cur_ref_initial,
+                                  const std::vector<StereoObservation>& observations,
+                                  const StereoCamera& calibration, const RefineConfig& config,
+                                  bool want_covariance = true);
 
 }  // namespace homeward::perception

@@ -12,6 +12,7 @@
 #include <deque>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -19,11 +20,15 @@
 #include "homeward/common/config.hpp"
 #include "homeward/common/se3.hpp"
 #include "homeward/common/stereo_camera.hpp"
+#include "homeward/perception/bundle_adjustment.hpp"
 #include "homeward/perception/stereo_landmarks.hpp"
 
 namespace homeward::perception {
 
 struct WindowConfig {
+  // schur: the hand-written Levenberg-Marquardt (bundle_adjustment.hpp); ceres: Ceres, the
+  // reference (ceres_reference.hpp), where the build has it.
+  std::string solver = "schur";
   int window = 8;  // keyframes, the paper's 5-10
   int max_iterations = 8;
   double cauchy_scale = 2.0;
@@ -63,7 +68,12 @@ struct WindowResult {
   double cpu_ms = 0.0;  // the refinement thread's CPU time for it
 };
 
-/// One bundle adjustment over the window (oldest first). Pure: no threads.
+/// The bundle adjustment problem of a window (oldest first): the poses chained from the VO
+/// edges, the landmarks seen by at least two keyframes as tracks, and a prior on each step with
+/// fewer than min_shared_landmarks shared landmarks.
+BundleProblem window_problem(const std::vector<WindowKeyframe>& window, const WindowConfig& config);
+
+/// One bundle adjustment over the window (oldest first) by config.solver. Pure: no threads.
 WindowResult refine_window(const std::vector<WindowKeyframe>& window,
                            const StereoCamera& calibration, const WindowConfig& config);
 
