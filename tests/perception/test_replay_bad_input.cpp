@@ -268,9 +268,9 @@ TEST_F(ReplayBadInput, RefineFalseInTheConfigurationIsHonoured) {
   std::ofstream(root_ / "perception.yaml") << "refine: false\n";
   const ToolRun r = replay(learn("--config " + (root_ / "perception.yaml").string()));
   EXPECT_EQ(r.status, 0) << r.output;
-  EXPECT_EQ(r.output.find("windowed refinement:"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("windowed refinement by"), std::string::npos) << r.output;
   const ToolRun on = replay(learn(""));
-  EXPECT_NE(on.output.find("windowed refinement:"), std::string::npos) << on.output;
+  EXPECT_NE(on.output.find("windowed refinement by"), std::string::npos) << on.output;
 }
 
 TEST_F(ReplayBadInput, AFailedRunLeavesThePreviousTrajectoryUntouched) {
