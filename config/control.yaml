@@ -56,9 +56,12 @@ safety:
 authority:
   # The autopilot's own position-loss failsafe, the one mode change homeward does not take for
   # the pilot's (corroborated by MAV_STATE_CRITICAL, within the window after the GPS loss).
+  # The firmware's values, read at link-up, replace these; they stand in where one never comes.
   fs_ekf_action: 1          # ArduPilot FS_EKF_ACTION: 1 LAND, 2 ALT_HOLD, 3 LAND always
   com_posctl_navl: 0        # PX4 COM_POSCTL_NAVL: 0 Altitude, 1 Land
   failsafe_window_s: 15.0
+firmware_check:             # the firmware's parameters, read at link-up, that refuse a flight
+  guid_timeout_max_s: 3.0   # a longer GUID_TIMEOUT flies a dead companion's last target longer
 autopilot:
   device: /dev/ttyUSB0
   baud: 921600

@@ -7,6 +7,7 @@ add_library(homeward_control
   src/safety_monitor.cpp
   src/state_machine.cpp
   src/mode_authority.cpp
+  src/firmware_parameter_check.cpp
   src/perception_mode_selector.cpp
   src/snapshot_gate.cpp
   src/position_uncertainty.cpp

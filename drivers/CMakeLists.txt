@@ -10,6 +10,7 @@ add_library(homeward_drivers
   src/autopilot/frame_conversion.cpp
   src/autopilot/autopilot_link.cpp
   src/autopilot/telemetry_streams.cpp
+  src/autopilot/firmware_parameters.cpp
   src/autopilot/autopilot_driver.cpp
   src/can/can_transport.cpp
   src/can/socketcan_transport.cpp

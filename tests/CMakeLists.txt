@@ -50,7 +50,7 @@ set_source_files_properties(ipc/test_messages.cpp PROPERTIES COMPILE_OPTIONS -fn
 homeward_test(test_drivers
   SOURCES drivers/test_sha256.cpp drivers/test_mavlink.cpp drivers/test_serial.cpp
     drivers/test_frame_conversion.cpp drivers/test_autopilot_link.cpp drivers/test_autopilot_e2e.cpp
-    drivers/test_telemetry_streams.cpp
+    drivers/test_telemetry_streams.cpp drivers/test_firmware_parameters.cpp
     drivers/test_dronecan.cpp drivers/test_can.cpp drivers/test_gimbal.cpp
     drivers/test_mission_protocol.cpp
   LIBS homeward::drivers)

@@ -42,6 +42,7 @@ void ControlConfig::read(const ConfigNode& n) {
   gimbal_controller.read(n.section("gimbal_controller"));
   safety.read(n.section("safety"));
   authority.read(n.section("authority"));
+  firmware_check.read(n.section("firmware_check"));
   autopilot.read(n.section("autopilot"));
   gimbal.read(n.section("gimbal"));
   apply_safety_timeouts();
@@ -64,6 +65,7 @@ void ControlConfig::validate(const ConfigNode& n) const {
   gimbal_controller.validate(n.section("gimbal_controller"));
   safety.validate(n.section("safety"));
   authority.validate(n.section("authority"));
+  firmware_check.validate(n.section("firmware_check"));
   autopilot.validate(n.section("autopilot"));
   gimbal.validate(n.section("gimbal"));
   ground.validate(n.section("ground"));

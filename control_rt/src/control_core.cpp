@@ -165,6 +165,9 @@ ipc::CommandVerdict ControlCore::on_command(CommandType c, int64_t now_ns, Contr
   if (c == CommandType::kReturn && deny_return(now_ns) != CommandVerdict::kAccepted) {
     return deny_return(now_ns);
   }
+  if (CommandVerdict v{}; firmware_verdict(c, v)) {
+    return v;
+  }
   if (c == CommandType::kStartMission) {
     if (!machine_.accepts_start_mission()) {
       return CommandVerdict::kDenied;
@@ -204,6 +207,38 @@ ipc::CommandVerdict ControlCore::on_command(CommandType c, int64_t now_ns, Contr
                        (c == CommandType::kTakeAuthority && before != State::kIdle &&
                         before != State::kManual && before != State::kLearn);
   return already ? CommandVerdict::kAccepted : CommandVerdict::kDenied;
+}
+
+void ControlCore::take_firmware_parameters(const drivers::AutopilotTelemetry& ap) {
+  const drivers::FirmwareParameterTable& t = ap.parameters;
+  if (!t.complete || t.generation == firmware_generation_) {
+    return;
+  }
+  firmware_generation_ = t.generation;
+  firmware_ = check_firmware_parameters(t, config_.autopilot.profile, config_.authority,
+                                        config_.follower.max_tilt_rad, config_.firmware_check);
+  authority_.set_failsafe_mode(
+      position_loss_failsafe_mode(config_.autopilot.profile, firmware_.authority));
+  follower_.set_max_tilt(firmware_.max_tilt_rad);
+}
+
+// Flying the route (start-mission, learn) on a firmware whose parameters homeward has not read
+// would fly it on assumptions: the operator is asked to wait (the reading ends within
+// command_attempts * command_retry_s of link-up). One that makes the return unsafe is refused;
+// the ground station and the log say which parameter (firmware_parameter_check.hpp).
+bool ControlCore::firmware_verdict(CommandType c, ipc::CommandVerdict& verdict) const {
+  if (c != CommandType::kStartMission && c != CommandType::kLearn) {
+    return false;
+  }
+  if (firmware_.verdict == FirmwareVerdict::kUnfit) {
+    verdict = ipc::CommandVerdict::kDenied;
+    return true;
+  }
+  if (firmware_.verdict == FirmwareVerdict::kPending) {
+    verdict = ipc::CommandVerdict::kTemporarilyRejected;
+    return true;
+  }
+  return false;
 }
 
 // A return needs a route to fly (perception's map has vertices) and a vehicle in the air: not
@@ -386,6 +421,9 @@ void ControlCore::begin_cycle(const ControlInputs& in, ControlOutputs& out) {
   takeover_this_cycle_ = false;
   autopilot_ = in.autopilot;
   gimbal_ = in.gimbal;
+  if (in.autopilot != nullptr) {
+    take_firmware_parameters(*in.autopilot);
+  }
   if (in.autopilot != nullptr && in.autopilot->link_ok) {
     if (in.autopilot->gps_ok) {
       gps_lost_ns_ = -1;

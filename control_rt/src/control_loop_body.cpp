@@ -81,6 +81,7 @@ void ControlLoopBody::write_report() {
   report_.status.deadline_misses = loop_ != nullptr ? loop_->stats().deadline_misses : 0;
   report_.autopilot = telemetry_;
   report_.gimbal = gimbal_state_;
+  report_.firmware = core_.firmware();
   reports_.write(report_);
 }
 

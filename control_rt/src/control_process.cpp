@@ -165,8 +165,9 @@ class ControlProcess::Helper {
     });
     relay_mission();
     if (have_report_) {
-      ground_->set_status(
-          GroundStatus{latest_.status, latest_.phase, latest_.localized, latest_.inliers});
+      ground_->set_status(GroundStatus{latest_.status, latest_.phase, latest_.localized,
+                                       latest_.inliers, latest_.autopilot.parameters,
+                                       latest_.firmware});
     }
     ground_out_.clear();
     ground_->produce(now, ground_out_);
@@ -182,6 +183,7 @@ class ControlProcess::Helper {
       have_report_ = true;
       log_link_problems(latest_.autopilot);
       log_map_storage(latest_.status);
+      log_firmware_parameters(latest_);
       vehicle_pub_.publish_copy(make_vehicle_state(
           latest_.status, latest_.autopilot, latest_.gimbal, config_.mount, monotonic_now_ns()));
     }
@@ -217,6 +219,25 @@ class ControlProcess::Helper {
           "on in memory",
           st.map_vertices_durable, st.map_vertices);
       storage_failure_logged_ = true;
+    }
+  }
+  // Once per reading of the firmware's parameters: the values and where each came from, and
+  // what refuses a flight.
+  void log_firmware_parameters(const LoopReport& r) {
+    if (r.firmware.verdict == FirmwareVerdict::kPending || r.autopilot.parameters.count == 0 ||
+        r.autopilot.parameters.generation == parameters_logged_) {
+      return;
+    }
+    parameters_logged_ = r.autopilot.parameters.generation;
+    char values[256];
+    describe_parameters(r.autopilot.parameters, values, sizeof(values));
+    spdlog::info("control: firmware parameters read from the autopilot: {}", values);
+    if (r.firmware.missing[0] != '\0') {
+      spdlog::warn("control: firmware parameters never answered, configured values used: {}",
+                   r.firmware.missing);
+    }
+    if (r.firmware.verdict == FirmwareVerdict::kUnfit) {
+      spdlog::error("control: start-mission and learn refused: {}", r.firmware.problem);
     }
   }
   // True (and `logged` moved on to `count`) when a count first rises above 0 or reaches ten
@@ -269,6 +290,7 @@ class ControlProcess::Helper {
   bool have_report_ = false;
   uint64_t foreign_logged_ = 0, nonfinite_logged_ = 0;
   bool storage_failure_logged_ = false;
+  uint32_t parameters_logged_ = 0;  // the generation of the firmware parameters last logged
   uint64_t transitions_dropped_ = 0;
   const int64_t start_ns_;
 };

@@ -91,6 +91,45 @@ void GroundLink::text(uint8_t severity, const std::string& s) {
   pending_.insert(pending_.end(), buf, buf + len);
 }
 
+void GroundLink::text_lines(uint8_t severity, const std::string& s) {
+  constexpr std::size_t kWidth = sizeof(mav::StatusText{}.text);
+  std::size_t begin = 0;
+  while (begin < s.size()) {
+    std::size_t end = std::min(s.size(), begin + kWidth);
+    if (end < s.size()) {
+      const std::size_t space = s.rfind(' ', end);
+      end = space != std::string::npos && space > begin ? space : end;
+    }
+    text(severity, s.substr(begin, end - begin));
+    begin = end;
+    while (begin < s.size() && s[begin] == ' ') {
+      ++begin;
+    }
+  }
+}
+
+// Once per reading (link-up, each reboot of the autopilot): the values read, those that never
+// came, and the refusal an unfit one brings, so that the operator sees why start-mission is
+// refused before asking for it.
+void GroundLink::report_parameters(const GroundStatus& st) {
+  if (st.firmware.verdict == FirmwareVerdict::kPending || st.parameters.count == 0 ||
+      st.parameters.generation == reported_parameters_) {
+    return;
+  }
+  reported_parameters_ = st.parameters.generation;
+  char values[256];
+  describe_parameters(st.parameters, values, sizeof(values));
+  text_lines(mav::kSeverityInfo, std::string("firmware: ") + values);
+  if (st.firmware.missing[0] != '\0') {
+    text_lines(mav::kSeverityWarning,
+               std::string("not read (configured values used): ") + st.firmware.missing);
+  }
+  if (st.firmware.verdict == FirmwareVerdict::kUnfit) {
+    text_lines(mav::kSeverityCritical,
+               std::string("start-mission refused: ") + st.firmware.problem);
+  }
+}
+
 void GroundLink::handle(const mav::Frame& f, int64_t now_ns) {
   if (f.sysid == config_.system_id) {
     // The companion's own frames played back (a looped radio, a reflecting router): validly
@@ -155,6 +194,7 @@ void GroundLink::handle(const mav::Frame& f, int64_t now_ns) {
 
 void GroundLink::set_status(const GroundStatus& status) {
   status_ = status;
+  report_parameters(status);
   const auto& st = status.control;
   const bool autopilot_lost = (st.safety_flags & kFlagAutopilotLost) != 0;
   if (autopilot_lost != reported_autopilot_lost_) {

@@ -133,13 +133,12 @@ void ArduPilotSitl::write_bench_parm(const std::string& path) const {
   f << "# Written by the bench for this run: its physics rate and the scenario's firmware\n"
        "# parameters (bench.autopilot.params).\n";
   f << "SIM_RATE_HZ " << config_.sitl.rate_hz << "\n";
+  const auto values = config_.params.values(false);
   for (const auto& k : config_.params.ardupilot_given) {
-    if (k == "GUID_TIMEOUT") {
-      f << "GUID_TIMEOUT " << config_.params.guid_timeout_s << "\n";
-    } else if (k == "FS_EKF_ACTION") {
-      f << "FS_EKF_ACTION " << config_.params.fs_ekf_action << "\n";
-    } else if (k == "PILOT_ACCEL_Z") {
-      f << "PILOT_ACCEL_Z " << config_.params.pilot_accel_z_cmss << "\n";
+    for (const auto& [name, value] : values) {
+      if (name == k) {
+        f << name << " " << value << "\n";
+      }
     }
   }
   if (!f) {

@@ -109,6 +109,7 @@ class LockstepMission {
   void relay_ground(int64_t t);
   void step_control(int64_t t);
   void on_transitions(int64_t t);
+  uint32_t parameters_told_ = 0;  // the generation of the firmware parameters printed
   void send_ground_status(int64_t t);
   void watch_autopilot_events(int64_t t);
   void record_tick(int64_t t);
@@ -607,11 +608,29 @@ void LockstepMission::on_transitions(int64_t t) {
 }
 
 void LockstepMission::send_ground_status(int64_t t) {
+  const auto& parameters = report_.autopilot.parameters;
+  if (report_.firmware.verdict != control::FirmwareVerdict::kPending && parameters.count > 0 &&
+      parameters.generation != parameters_told_) {
+    parameters_told_ = parameters.generation;
+    char values[256];
+    control::describe_parameters(parameters, values, sizeof(values));
+    rec_.firmware_parameters = values;
+    rec_.firmware_problem = report_.firmware.problem;
+    std::printf("[%7.2f s] control: firmware parameters read: %s\n", ns_to_seconds(t), values);
+    if (rec_.firmware_problem.size() > 0) {
+      std::printf("[%7.2f s] control: start-mission and learn refused: %s\n", ns_to_seconds(t),
+                  report_.firmware.problem);
+      // Nothing can be flown on this firmware: the run ends once the operator's start-mission
+      // (sent when the vehicle is ready: SITL's pre-arm checks take 20-25 s) has been refused.
+      judge_.finish("refused", t, 30 * kNsPerSecond);
+    }
+  }
   for (const auto& tr : transitions_) {
     ground_.on_transition(tr, t);
   }
-  ground_.set_status(
-      control::GroundStatus{report_.status, report_.phase, report_.localized, report_.inliers});
+  ground_.set_status(control::GroundStatus{report_.status, report_.phase, report_.localized,
+                                           report_.inliers, report_.autopilot.parameters,
+                                           report_.firmware});
   ground_out_.clear();
   ground_.produce(t, ground_out_);
   if (!faults_.operator_link_down(t)) {

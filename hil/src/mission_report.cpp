@@ -356,7 +356,9 @@ void safety_json(std::ostream& j, const Scenario& sc, const MissionRecord& r) {
   }
   j << "]},\n";
   j << "  \"autopilot\": {\"profile\": " << json_string(sc.autopilot.profile)
-    << ", \"backend\": " << json_string(sc.autopilot.backend) << "},\n";
+    << ", \"backend\": " << json_string(sc.autopilot.backend)
+    << ", \"parameters_read\": " << json_string(r.firmware_parameters)
+    << ", \"parameters_refuse\": " << json_string(r.firmware_problem) << "},\n";
   j << "  \"autopilot_events\": [";
   for (std::size_t i = 0; i < r.autopilot_events.size(); ++i) {
     j << (i ? ", " : "") << json_string(r.autopilot_events[i]);

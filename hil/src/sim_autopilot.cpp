@@ -1,6 +1,7 @@
 #include "homeward/hil/sim_autopilot.hpp"
 
 #include <cstdio>
+#include <cstring>
 
 #include <algorithm>
 #include <cmath>
@@ -17,27 +18,66 @@ namespace homeward::hil {
 using drivers::FlightMode;
 namespace mav = drivers::mavlink;
 
+namespace {
+
+// The ArduPilot parameters a scenario may set, each as SITL's parameter file spells it.
+constexpr const char* kArduPilotKeys[] = {"GUID_TIMEOUT",   "GUID_OPTIONS", "FS_EKF_ACTION",
+                                          "FS_EKF_THRESH",  "ANGLE_MAX",    "WPNAV_SPEED_UP",
+                                          "WPNAV_SPEED_DN", "WPNAV_ACCEL_Z"};
+
+}  // namespace
+
+std::vector<std::pair<std::string, double>> FirmwareParams::values(bool px4) const {
+  if (px4) {
+    return {{"COM_OF_LOSS_T", of_loss_timeout_s},  {"COM_OBL_RC_ACT", obl_rc_action},
+            {"COM_POS_FS_DELAY", pos_fs_delay_s},  {"COM_POSCTL_NAVL", posctl_navl},
+            {"MPC_THR_HOVER", thr_hover},          {"MPC_Z_VEL_MAX_UP", z_vel_max_up_mps},
+            {"MPC_Z_VEL_MAX_DN", z_vel_max_dn_mps}};
+  }
+  return {{"GUID_TIMEOUT", guid_timeout_s},       {"GUID_OPTIONS", guid_options},
+          {"FS_EKF_ACTION", fs_ekf_action},       {"FS_EKF_THRESH", fs_ekf_thresh},
+          {"ANGLE_MAX", angle_max_cdeg},          {"WPNAV_SPEED_UP", wpnav_speed_up_cms},
+          {"WPNAV_SPEED_DN", wpnav_speed_dn_cms}, {"WPNAV_ACCEL_Z", wpnav_accel_z_cmss}};
+}
+
 void FirmwareParams::read(const ConfigNode& n) {
-  for (const char* k : {"GUID_TIMEOUT", "FS_EKF_ACTION", "PILOT_ACCEL_Z"}) {
+  for (const char* k : kArduPilotKeys) {
     if (n.has(k)) {
       ardupilot_given.emplace_back(k);
     }
   }
   n.read("GUID_TIMEOUT", guid_timeout_s);
+  n.read("GUID_OPTIONS", guid_options);
   n.read("FS_EKF_ACTION", fs_ekf_action);
-  n.read("PILOT_ACCEL_Z", pilot_accel_z_cmss);
+  n.read("FS_EKF_THRESH", fs_ekf_thresh);
+  n.read("ANGLE_MAX", angle_max_cdeg);
+  n.read("WPNAV_SPEED_UP", wpnav_speed_up_cms);
+  n.read("WPNAV_SPEED_DN", wpnav_speed_dn_cms);
+  n.read("WPNAV_ACCEL_Z", wpnav_accel_z_cmss);
   n.read("COM_OF_LOSS_T", of_loss_timeout_s);
   n.read("COM_OBL_RC_ACT", obl_rc_action);
   n.read("COM_POS_FS_DELAY", pos_fs_delay_s);
   n.read("COM_POSCTL_NAVL", posctl_navl);
+  n.read("MPC_THR_HOVER", thr_hover);
+  n.read("MPC_Z_VEL_MAX_UP", z_vel_max_up_mps);
+  n.read("MPC_Z_VEL_MAX_DN", z_vel_max_dn_mps);
 }
 
+// The firmware's own ranges (its @Range): a value outside it is a typo, not a test.
 void FirmwareParams::validate(const ConfigNode& n) const {
   n.require(guid_timeout_s > 0.1 && guid_timeout_s <= 5.0, "GUID_TIMEOUT",
             "must be in (0.1, 5] s (ArduPilot's range)");
+  n.require(guid_options >= 0 && guid_options <= 1023, "GUID_OPTIONS", "must be a bitmask 0..1023");
   n.require(fs_ekf_action >= 1 && fs_ekf_action <= 3, "FS_EKF_ACTION",
             "must be 1 (LAND), 2 (ALT_HOLD) or 3 (LAND even in STABILIZE)");
-  n.require(pilot_accel_z_cmss >= 50.0 && pilot_accel_z_cmss <= 500.0, "PILOT_ACCEL_Z",
+  n.require(fs_ekf_thresh >= 0.6 && fs_ekf_thresh <= 1.0, "FS_EKF_THRESH", "must be in [0.6, 1]");
+  n.require(angle_max_cdeg >= 1000.0 && angle_max_cdeg <= 8000.0, "ANGLE_MAX",
+            "must be in [1000, 8000] cdeg");
+  n.require(wpnav_speed_up_cms >= 10.0 && wpnav_speed_up_cms <= 1000.0, "WPNAV_SPEED_UP",
+            "must be in [10, 1000] cm/s");
+  n.require(wpnav_speed_dn_cms >= 10.0 && wpnav_speed_dn_cms <= 500.0, "WPNAV_SPEED_DN",
+            "must be in [10, 500] cm/s");
+  n.require(wpnav_accel_z_cmss >= 50.0 && wpnav_accel_z_cmss <= 500.0, "WPNAV_ACCEL_Z",
             "must be in [50, 500] cm/s/s (ArduPilot's range)");
   n.require(of_loss_timeout_s > 0.0 && of_loss_timeout_s <= 60.0, "COM_OF_LOSS_T",
             "must be in (0, 60] s");
@@ -48,6 +88,10 @@ void FirmwareParams::validate(const ConfigNode& n) const {
             "must be in [0, 100] s");
   n.require(posctl_navl == 0 || posctl_navl == 1, "COM_POSCTL_NAVL",
             "must be 0 (Altitude) or 1 (Land)");
+  n.require(thr_hover > 0.05 && thr_hover < 0.95, "MPC_THR_HOVER", "must be in (0.05, 0.95)");
+  n.require(z_vel_max_up_mps >= 0.5 && z_vel_max_up_mps <= 8.0 && z_vel_max_dn_mps >= 0.5 &&
+                z_vel_max_dn_mps <= 4.0,
+            "MPC_Z_VEL_MAX_UP", "must be in [0.5, 8] m/s (MPC_Z_VEL_MAX_DN in [0.5, 4])");
 }
 
 void SimAutopilotConfig::read(const ConfigNode& n) {
@@ -70,9 +114,6 @@ void SimAutopilotConfig::read(const ConfigNode& n) {
   n.read("climb_gain", climb_gain);
   n.read("max_tilt_rad", max_tilt_rad);
   n.read("max_accel_mps2", max_accel_mps2);
-  n.read("climb_rate_max_up_mps", climb_rate_max_up_mps);
-  n.read("climb_rate_max_down_mps", climb_rate_max_down_mps);
-  n.read("hover_thrust", hover_thrust);
   n.read("waypoint_radius_m", waypoint_radius_m);
   n.read("corner_speed_mps", corner_speed_mps);
   n.read("lookahead_m", lookahead_m);
@@ -93,7 +134,6 @@ void SimAutopilotConfig::validate(const ConfigNode& n) const {
             "rates must be > 0");
   params.validate(n.section("params"));
   n.require(max_tilt_rad > 0.05 && max_tilt_rad < 1.0, "max_tilt_rad", "must be in (0.05, 1)");
-  n.require(hover_thrust > 0.05 && hover_thrust < 0.95, "hover_thrust", "must be in (0.05, 0.95)");
   n.require(waypoint_radius_m > 0.0 && lookahead_m > 0.0, "waypoint_radius_m", "must be > 0");
 }
 
@@ -302,6 +342,40 @@ void SimAutopilot::receive(const uint8_t* data, std::size_t n, int64_t now_ns) {
   }
 }
 
+// PARAM_REQUEST_READ by name, answered from the modelled parameters as the firmware does:
+// ArduPilot casts every value to PARAM_VALUE's float, PX4 sends an integer's bytes; a name the
+// model does not have is not answered (the firmware's answer to an unknown name is silence).
+void SimAutopilot::answer_parameter(const mav::ParamRequestRead& r) {
+  const std::string name(r.param_id, strnlen(r.param_id, sizeof(r.param_id)));
+  const bool px4 = profile_ == drivers::AutopilotProfile::kPx4;
+  const auto values = config_.params.values(px4);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (values[i].first != name) {
+      continue;
+    }
+    mav::ParamValue v;
+    std::memcpy(v.param_id, r.param_id, sizeof(v.param_id));
+    v.param_count = static_cast<uint16_t>(values.size());
+    v.param_index = static_cast<uint16_t>(i);
+    const double x = values[i].second;
+    const bool integer = px4 && x == std::floor(x) && name != "MPC_THR_HOVER" &&
+                         name.rfind("MPC_Z_VEL", 0) != 0 && name != "COM_OF_LOSS_T" &&
+                         name != "COM_POS_FS_DELAY";
+    if (integer) {
+      v.param_type = 6;  // MAV_PARAM_TYPE_INT32, PARAM_ENCODE_BYTEWISE
+      const auto bits = static_cast<int32_t>(x);
+      std::memcpy(&v.param_value, &bits, sizeof(bits));
+    } else {
+      v.param_type = 9;  // REAL32 (ArduPilot: every type cast to float)
+      v.param_value = static_cast<float>(x);
+    }
+    uint8_t buf[mav::kMaxFrameLength];
+    const std::size_t len = encoder_.encode(v, buf);
+    pending_out_.insert(pending_out_.end(), buf, buf + len);
+    return;
+  }
+}
+
 void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
   mav::SetAttitudeTarget sp;
   mav::CommandLong cmd;
@@ -310,6 +384,11 @@ void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
       mission_rx_.on_frame(f, now_ns, box);
     });
     accept_uploaded_mission(now_ns);
+    return;
+  }
+  mav::ParamRequestRead param;
+  if (mav::decode(f, param)) {
+    answer_parameter(param);
     return;
   }
   mav::RequestDataStream rds;
@@ -449,8 +528,20 @@ ActuatorCommand SimAutopilot::position_control(const Eigen::Vector3d& p_target,
                           -config_.max_yaw_rate_rad_s, config_.max_yaw_rate_rad_s);
   }
   const double climb = std::clamp(config_.altitude_gain * (p_target.z() - p_est_.z()) + v_ff.z(),
-                                  -config_.climb_rate_max_down_mps, config_.climb_rate_max_up_mps);
+                                  -climb_down_mps(), climb_up_mps());
   return vertical(roll, pitch, yaw_rate, climb, truth);
+}
+
+// The firmware's vertical speed limits: ArduPilot's WPNAV_SPEED_UP / DN (the climb rates
+// thrust 1 and 0 stand for, and AUTO's), PX4's MPC_Z_VEL_MAX_UP / DN.
+double SimAutopilot::climb_up_mps() const {
+  return profile_ == drivers::AutopilotProfile::kPx4 ? config_.params.z_vel_max_up_mps
+                                                     : config_.params.wpnav_speed_up_cms / 100.0;
+}
+
+double SimAutopilot::climb_down_mps() const {
+  return profile_ == drivers::AutopilotProfile::kPx4 ? config_.params.z_vel_max_dn_mps
+                                                     : config_.params.wpnav_speed_dn_cms / 100.0;
 }
 
 ActuatorCommand SimAutopilot::control(int64_t now_ns, const VehicleTruth& truth, double dt) {
@@ -536,7 +627,7 @@ ActuatorCommand SimAutopilot::fly(int64_t now_ns, const VehicleTruth& truth) {
     case FlightMode::kAltitude:
       return vertical(0.0, 0.0, 0.0,
                       std::clamp(config_.altitude_gain * (hold_target_.z() - p_est_.z()),
-                                 -config_.climb_rate_max_down_mps, config_.climb_rate_max_up_mps),
+                                 -climb_down_mps(), climb_up_mps()),
                       truth);
     case FlightMode::kLand:
       if (truth.landed) {
@@ -600,14 +691,14 @@ ActuatorCommand SimAutopilot::offboard(int64_t now_ns, const VehicleTruth& truth
   if (profile_ == drivers::AutopilotProfile::kArduPilot) {
     // GUID_OPTIONS bit 3 clear: thrust is a climb rate, 0.5 holding altitude.
     const double t = setpoint_thrust_ - 0.5;
-    const double climb = t >= 0.0 ? 2.0 * t * config_.climb_rate_max_up_mps
-                                  : 2.0 * t * config_.climb_rate_max_down_mps;
+    const double climb = t >= 0.0 ? 2.0 * t * climb_up_mps() : 2.0 * t * climb_down_mps();
     // The firmware's position controller shapes the climb rate it is given: at most
-    // PILOT_ACCEL_Z of change per second (input_vel_accel_z). In SITL a reversal from +1.5 to
+    // WPNAV_ACCEL_Z of change per second (input_vel_accel_z, with the limits
+    // ModeGuided::angle_control_start sets from AC_WPNav). In SITL a reversal from +1.5 to
     // -1.5 m/s took over a second, which the simulation must show too.
     const double dt = last_offboard_ns_ < 0 ? 0.0 : ns_to_seconds(now_ns - last_offboard_ns_);
     last_offboard_ns_ = now_ns;
-    const double step = config_.params.pilot_accel_z_cmss / 100.0 * dt;
+    const double step = config_.params.wpnav_accel_z_cmss / 100.0 * dt;
     climb_target_ += std::clamp(climb - climb_target_, -step, step);
     return vertical(setpoint_.roll_rad, setpoint_.pitch_rad, setpoint_.yaw_rate_rad_s,
                     climb_target_, truth);
@@ -616,7 +707,8 @@ ActuatorCommand SimAutopilot::offboard(int64_t now_ns, const VehicleTruth& truth
   c.roll_rad = setpoint_.roll_rad;
   c.pitch_rad = setpoint_.pitch_rad;
   c.yaw_rate_rad_s = setpoint_.yaw_rate_rad_s;
-  c.thrust_n = setpoint_thrust_ / config_.hover_thrust * vehicle_.mass_kg * VehicleModel::kGravity;
+  c.thrust_n =
+      setpoint_thrust_ / config_.params.thr_hover * vehicle_.mass_kg * VehicleModel::kGravity;
   return c;
 }
 

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <cmath>
 #include <vector>
 
@@ -74,6 +76,9 @@ struct Harness {
     autopilot.gps_ok = true;
     autopilot.armed = true;
     autopilot.position_enu_m[2] = 12.0;  // in the air
+    // The firmware's parameters read (none held: the configured values stand in).
+    autopilot.parameters.complete = true;
+    autopilot.parameters.generation = 1;
     gimbal.online = true;
     gimbal.status_received = true;
     gimbal.status_fresh = true;
@@ -615,6 +620,71 @@ TEST(ControlCore, StartMissionWaitsForTheTelemetryItAskedFor) {
   h.step(nullptr, {command(ipc::CommandType::kStartMission)});
   EXPECT_TRUE(h.out.request_mode);
   EXPECT_EQ(h.out.mode.mode, drivers::FlightMode::kMission);
+}
+
+// The firmware's parameters in the telemetry, as the autopilot driver reads them.
+void set_parameters(drivers::AutopilotTelemetry& ap,
+                    std::vector<std::pair<const char*, float>> values, uint32_t generation) {
+  const drivers::FirmwareParameterTable none;
+  ap.parameters = none;
+  for (const auto& [name, value] : values) {
+    auto& e = ap.parameters.entries[ap.parameters.count++];
+    std::strncpy(e.name, name, sizeof(e.name) - 1);
+    e.value = value;
+    e.state = drivers::ParameterState::kReceived;
+  }
+  ap.parameters.complete = true;
+  ap.parameters.generation = generation;
+}
+
+uint8_t last_verdict(const Harness& h) {
+  return h.out.status.verdicts[(h.out.status.verdict_count - 1) % ipc::ControlStatus::kVerdicts]
+      .result;
+}
+
+TEST(ControlCore, StartMissionWaitsUntilTheFirmwaresParametersAreRead) {
+  Harness h{ControlConfig{}};
+  const drivers::FirmwareParameterTable reading;  // link up, reading under way
+  h.autopilot.parameters = reading;
+  h.step(nullptr, {command(ipc::CommandType::kStartMission)});
+  EXPECT_FALSE(h.out.request_mode);
+  EXPECT_EQ(last_verdict(h), static_cast<uint8_t>(ipc::CommandVerdict::kTemporarilyRejected));
+  set_parameters(h.autopilot, {{"GUID_OPTIONS", 0.0f}}, 1);
+  h.step(nullptr, {command(ipc::CommandType::kStartMission)});
+  EXPECT_TRUE(h.out.request_mode);
+}
+
+TEST(ControlCore, ThrustAsThrustInGuidOptionsRefusesStartMissionAndLearn) {
+  // GUID_OPTIONS bit 3: the firmware would fly homeward's climb rate (0.5 = hold) as a thrust.
+  Harness h{ControlConfig{}};
+  set_parameters(h.autopilot, {{"GUID_OPTIONS", 8.0f}, {"GUID_TIMEOUT", 3.0f}}, 1);
+  h.step(nullptr, {command(ipc::CommandType::kStartMission)});
+  EXPECT_FALSE(h.out.request_mode);
+  EXPECT_EQ(last_verdict(h), static_cast<uint8_t>(ipc::CommandVerdict::kDenied));
+  h.step(nullptr, {command(ipc::CommandType::kLearn)});
+  EXPECT_EQ(h.core.state(), State::kIdle);
+  EXPECT_EQ(last_verdict(h), static_cast<uint8_t>(ipc::CommandVerdict::kDenied));
+  EXPECT_NE(std::string(h.core.firmware().problem).find("GUID_OPTIONS 8"), std::string::npos)
+      << h.core.firmware().problem;
+  // The user clears the bit and the autopilot reboots: read again, flown.
+  set_parameters(h.autopilot, {{"GUID_OPTIONS", 0.0f}, {"GUID_TIMEOUT", 3.0f}}, 2);
+  h.step(nullptr, {command(ipc::CommandType::kLearn)});
+  EXPECT_EQ(h.core.state(), State::kLearn);
+}
+
+TEST(ControlCore, TheFailsafeModeExcusedAndTheTiltLimitComeFromTheFirmware) {
+  ControlConfig c;
+  c.authority.fs_ekf_action = 1;  // configured LAND, but the firmware is set to ALT_HOLD
+  Harness h{c};
+  set_parameters(h.autopilot, {{"FS_EKF_ACTION", 2.0f}, {"ANGLE_MAX", 1500.0f}}, 1);
+  h.step(nullptr);
+  EXPECT_EQ(h.core.authority().failsafe_mode(), drivers::FlightMode::kAltitude);
+  EXPECT_NEAR(h.core.firmware().max_tilt_rad, 15.0 * M_PI / 180.0, 1e-9)
+      << "ANGLE_MAX 15 degrees is below homeward's own 0.30 rad";
+  set_parameters(h.autopilot, {{"FS_EKF_ACTION", 3.0f}}, 2);
+  h.step(nullptr, {command(ipc::CommandType::kStartMission)});
+  EXPECT_EQ(last_verdict(h), static_cast<uint8_t>(ipc::CommandVerdict::kDenied))
+      << "FS_EKF_ACTION 3 lands in GUIDED_NOGPS: the return would be landed";
 }
 
 TEST(ControlCore, GpsLossInAnOperatorHoldOfTheLearnPhaseStartsTheReturn) {

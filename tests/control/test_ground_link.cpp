@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <sys/stat.h>
 #include "../gcs/route_fixture.hpp"
 
@@ -56,6 +58,8 @@ struct CompanionRig {
     autopilot.link_ok = true;
     autopilot.gps_ok = true;
     autopilot.mode = drivers::FlightMode::kLoiter;
+    autopilot.parameters.complete = true;  // read, none held: the configured values stand in
+    autopilot.parameters.generation = 1;
   }
   uint8_t say(ipc::CommandType c) {
     std::vector<uint8_t> bytes;
@@ -73,7 +77,8 @@ struct CompanionRig {
     in.command_count = cmds.size();
     in.operator_heard_ns = t;
     core.step(in, out);
-    link.set_status(GroundStatus{out.status, ipc::Phase::kIdle, false, 0});
+    link.set_status(GroundStatus{out.status, ipc::Phase::kIdle, false, 0, autopilot.parameters,
+                                 core.firmware()});
     std::vector<uint8_t> back;
     link.produce(t, back);
     gs.on_bytes(back.data(), back.size(), t);
@@ -141,7 +146,8 @@ TEST(GroundLink, AMapStorageFailureIsToldToTheGroundOnceWithWhatIsOnDisk) {
     in.snapshot_new = true;
     in.operator_heard_ns = rig.t;
     rig.core.step(in, rig.out);
-    rig.link.set_status(GroundStatus{rig.out.status, s.phase, false, 0});
+    rig.link.set_status(GroundStatus{rig.out.status, s.phase, false, 0, rig.autopilot.parameters,
+                                     rig.core.firmware()});
     std::vector<uint8_t> back;
     rig.link.produce(rig.t, back);
     rig.gs.on_bytes(back.data(), back.size(), rig.t);
@@ -159,6 +165,39 @@ TEST(GroundLink, AMapStorageFailureIsToldToTheGroundOnceWithWhatIsOnDisk) {
   tell();
   tell();
   EXPECT_EQ(rig.gs.vehicle().texts.size(), lines) << "told once, not every status";
+}
+
+// The firmware's parameters are told to the ground once per reading, and a value that makes the
+// return unsafe is named in the refusal the operator sees before the mission is refused.
+TEST(GroundLink, TheFirmwaresParametersAndAnUnfitOneAreToldOnce) {
+  CompanionRig rig(key_of(7));
+  auto& t = rig.autopilot.parameters;
+  const drivers::FirmwareParameterTable none;
+  t = none;
+  for (const auto& [name, value] :
+       std::vector<std::pair<const char*, float>>{{"WPNAV_SPEED_UP", 250}, {"GUID_OPTIONS", 8}}) {
+    auto& e = t.entries[t.count++];
+    std::strncpy(e.name, name, sizeof(e.name) - 1);
+    e.value = value;
+    e.state = drivers::ParameterState::kReceived;
+  }
+  std::strncpy(t.entries[t.count++].name, "ANGLE_MAX", 16);
+  t.entries[t.count - 1].state = drivers::ParameterState::kMissing;
+  t.complete = true;
+  t.generation = 3;
+  EXPECT_EQ(rig.say(ipc::CommandType::kStartMission), mav::kResultDenied);
+  std::string all;
+  for (const auto& line : rig.gs.vehicle().texts) {
+    EXPECT_LE(line.size(), 50u) << line;
+    all += line + "|";
+  }
+  EXPECT_NE(all.find("firmware: WPNAV_SPEED_UP=250 GUID_OPTIONS=8|ANGLE_MAX=?|"), std::string::npos)
+      << all;
+  EXPECT_NE(all.find("not read (configured values used): ANGLE_MAX|"), std::string::npos) << all;
+  EXPECT_NE(all.find("start-mission refused: GUID_OPTIONS 8: bit 3"), std::string::npos) << all;
+  const std::size_t lines = rig.gs.vehicle().texts.size();
+  rig.say(ipc::CommandType::kStartMission);
+  EXPECT_EQ(rig.gs.vehicle().texts.size(), lines) << "told once per reading";
 }
 
 // A serial port where no autopilot answers: the ground station is told so in words, and learn

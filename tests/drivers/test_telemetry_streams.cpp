@@ -13,6 +13,7 @@
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/mavlink/constants.hpp"
 #include "homeward/drivers/mavlink/messages.hpp"
+#include "link_wire.hpp"
 
 namespace homeward {
 namespace {
@@ -113,27 +114,7 @@ struct AskedAutopilot {
   }
 };
 
-struct Wire {
-  AutopilotLink link{AutopilotConfig{}};
-  AskedAutopilot ap;
-  Parser parser;
-  int64_t t = 0;
-
-  void run_until(int64_t until_ns) {
-    uint8_t out[AutopilotLink::kOutputCapacity];
-    std::vector<uint8_t> back;
-    for (; t < until_ns; t += ms(2)) {
-      back.clear();
-      ap.stream(t, back);
-      const std::size_t n = link.produce(t, out);
-      ap.take(out, n, back);
-      parser.push(back.data(), back.size());
-      Frame f;
-      while (parser.next(f)) {
-        link.on_frame(f, t);
-      }
-    }
-  }
+struct Wire : test::LinkWire<AskedAutopilot> {
   uint8_t missing() const { return link.telemetry(t).telemetry_missing; }
 };
 

@@ -298,14 +298,17 @@ TEST(LockstepMission, ThreadedPerceptionFliesHomeAndRepeatsBitForBit) {
   EXPECT_TRUE(trajectories[0] == trajectories[1]) << "the two threaded runs differ";
 }
 
+#define SKIP_WITHOUT_SITL()                                                                    \
+  if (find_ardupilot_sitl(SitlConfig{}).empty()) {                                             \
+    GTEST_SKIP() << "ArduPilot SITL not found: set HOMEWARD_ARDUPILOT_SITL to the arducopter " \
+                    "binary (or place it at ../shared/tools/ardupilot-sitl/)";                 \
+  }
+
 // ArduPilot's own firmware (ArduCopter 4.5.7 SITL) in the loop: it arms once its pre-arm
 // checks pass, takes the mission homeward relays, flies it in AUTO, loses GPS by
 // SIM_GPS_DISABLE, and flies homeward's attitude targets home in GUIDED_NOGPS.
 TEST(LockstepMission, ArduPilotsOwnFirmwareFliesTheCiRouteHomeByVision) {
-  if (find_ardupilot_sitl(SitlConfig{}).empty()) {
-    GTEST_SKIP() << "ArduPilot SITL not found: set HOMEWARD_ARDUPILOT_SITL to the arducopter "
-                    "binary (or place it at ../shared/tools/ardupilot-sitl/)";
-  }
+  SKIP_WITHOUT_SITL();
   const Scenario sc = load_scenario(scenario_path("sitl-short.yaml"));
   ASSERT_EQ(sc.autopilot.backend, "sitl");
   MissionOptions options;
@@ -330,6 +333,71 @@ TEST(LockstepMission, ArduPilotsOwnFirmwareFliesTheCiRouteHomeByVision) {
   EXPECT_TRUE(has("SIM_GPS_DISABLE 1"));
   EXPECT_FALSE(has("-> LAND")) << "homeward took over before the EKF failsafe";
   EXPECT_NE(o.report_json.find("\"backend\": \"sitl\""), std::string::npos);
+  // The firmware's own climb rates, read (airsim-quadX.parm sets them), not assumed.
+  EXPECT_NE(r.firmware_parameters.find("WPNAV_SPEED_UP=400 WPNAV_SPEED_DN=300"), std::string::npos)
+      << r.firmware_parameters;
+}
+
+// The largest altitude error over the return (true altitude against the route's), m.
+double return_altitude_error_m(const MissionRecord& r, const Scenario& sc) {
+  double worst = 0.0;
+  for (const auto& k : r.ticks) {
+    if (k.returning && k.state == "RETURN") {
+      worst = std::max(worst, std::abs(k.p.z() - (sc.altitude_m + sc.return_altitude_offset_m)));
+    }
+  }
+  return worst;
+}
+
+// A user who raised the firmware's climb and descent rates for faster missions
+// (WPNAV_SPEED_UP 500, WPNAV_SPEED_DN 300 cm/s): homeward reads them at link-up and maps its
+// climb rate by them, and the return holds its altitude.
+TEST(LockstepMission, ArduPilotsFirmwareWithFasterClimbRatesIsFlownByTheRatesItReports) {
+  SKIP_WITHOUT_SITL();
+  Scenario sc = load_scenario(scenario_path("sitl-short.yaml"));
+  sc.autopilot.params.wpnav_speed_up_cms = 500.0;
+  sc.autopilot.params.wpnav_speed_dn_cms = 300.0;
+  sc.autopilot.params.ardupilot_given = {"WPNAV_SPEED_UP", "WPNAV_SPEED_DN"};
+  MissionOptions options;
+  options.out_dir = (fs::temp_directory_path() / "homeward-sitl-wpnav").string();
+  options.progress = false;
+  const MissionOutcome o = run_lockstep_mission(sc, options);
+  const MissionRecord& r = o.record;
+  EXPECT_EQ(r.result, "home") << o.report_json;
+  EXPECT_NE(r.firmware_parameters.find("WPNAV_SPEED_UP=500 WPNAV_SPEED_DN=300"), std::string::npos)
+      << r.firmware_parameters;
+  const double altitude_error = return_altitude_error_m(r, sc);
+  EXPECT_LT(altitude_error, 1.0);
+  std::printf(
+      "SITL with WPNAV_SPEED_UP 500, WPNAV_SPEED_DN 300: %s, altitude within %.2f m "
+      "over the return\n",
+      r.result.c_str(), altitude_error);
+}
+
+// GUID_OPTIONS bit 3 makes the firmware fly homeward's climb rate as a thrust: start-mission
+// is refused, and the refusal names the parameter.
+void expect_thrust_as_thrust_refused(Scenario sc, const std::string& out) {
+  sc.autopilot.params.guid_options = 8;
+  sc.autopilot.params.ardupilot_given = {"GUID_OPTIONS"};
+  MissionOptions options;
+  options.out_dir = (fs::temp_directory_path() / out).string();
+  options.progress = false;
+  const MissionOutcome o = run_lockstep_mission(sc, options);
+  EXPECT_EQ(o.record.result, "refused") << o.report_json;
+  EXPECT_NE(o.record.firmware_problem.find("GUID_OPTIONS 8"), std::string::npos)
+      << o.record.firmware_problem;
+  EXPECT_TRUE(o.record.transitions.empty()) << "nothing flown";
+}
+
+TEST(LockstepMission, ThrustAsThrustInGuidOptionsRefusesTheMission) {
+  expect_thrust_as_thrust_refused(load_scenario(scenario_path("ci-short.yaml")),
+                                  "homeward-thrust-as-thrust");
+}
+
+TEST(LockstepMission, ThrustAsThrustInArduPilotsFirmwareRefusesTheMission) {
+  SKIP_WITHOUT_SITL();
+  expect_thrust_as_thrust_refused(load_scenario(scenario_path("sitl-short.yaml")),
+                                  "homeward-sitl-thrust-as-thrust");
 }
 
 TEST(LockstepMission, ADriveOnlyFromTheGroundStationGetsHome) {

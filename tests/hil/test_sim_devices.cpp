@@ -233,9 +233,11 @@ TEST(SimAutopilot, GpsLossInAutoIsTheEkfFailsafeOfFsEkfAction) {
 }
 
 // GUIDED_NOGPS's climb rate goes through the firmware's position controller, which slews it by
-// PILOT_ACCEL_Z (2.5 m/s^2): a reversal from +1.5 to -1.5 m/s takes over a second, as in SITL,
-// where homeward's vertical loop tuned on an instant response oscillated.
-TEST(SimAutopilot, ArduPilotSlewsTheClimbRateItIsGivenByPilotAccelZ) {
+// WPNAV_ACCEL_Z (ModeGuided::angle_control_start; 1 m/s^2 by default): a reversal from +1.5 to
+// -1.5 m/s takes three seconds. (The bench's SITL runs with airsim-quadX.parm's 2 m/s^2: there
+// it took over a second, where homeward's vertical loop tuned on an instant response
+// oscillated.)
+TEST(SimAutopilot, ArduPilotSlewsTheClimbRateItIsGivenByWpnavAccelZ) {
   AutopilotRig rig("ardupilot");
   rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
   rig.run(6.0);
@@ -248,9 +250,35 @@ TEST(SimAutopilot, ArduPilotSlewsTheClimbRateItIsGivenByPilotAccelZ) {
   drivers::AttitudeSetpoint down;
   down.climb_rate_mps = -1.5;
   rig.run(0.3, true, down);
-  EXPECT_GT(rig.vehicle_.truth().v_enu.z(), 0.3) << "still climbing 0.3 s after the reversal";
+  EXPECT_GT(rig.vehicle_.truth().v_enu.z(), 1.0) << "still climbing 0.3 s after the reversal";
   rig.run(1.2, true, down);
-  EXPECT_LT(rig.vehicle_.truth().v_enu.z(), -1.0);
+  // Half way after 1.5 s (the vehicle lags the shaped target by a few tenths of a second); at
+  // 2.5 m/s^2 it would be descending at the full 1.5 m/s by now.
+  EXPECT_LT(rig.vehicle_.truth().v_enu.z(), 0.6);
+  EXPECT_GT(rig.vehicle_.truth().v_enu.z(), -0.5);
+  rig.run(2.0, true, down);
+  EXPECT_LT(rig.vehicle_.truth().v_enu.z(), -1.3);
+}
+
+// A user who raised WPNAV_SPEED_UP to 500 cm/s: homeward reads it from the (simulated) firmware
+// at link-up and maps its climb rate by it, so the vehicle climbs at the 2 m/s asked for, not at
+// the 4 m/s that the default's mapping would give.
+TEST(SimAutopilot, AnswersParameterRequestsAndTheClimbFollowsWpnavSpeedUp) {
+  FirmwareParams params;
+  params.wpnav_speed_up_cms = 500.0;
+  AutopilotRig rig("ardupilot", params);
+  rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
+  rig.run(6.0);
+  const auto table = rig.link_.telemetry(rig.t_).parameters;
+  ASSERT_TRUE(table.complete);
+  EXPECT_EQ(drivers::parameter_value(table, "WPNAV_SPEED_UP"), 500.0f);
+  EXPECT_EQ(drivers::parameter_value(table, "WPNAV_ACCEL_Z"), 100.0f);
+  rig.link_.request_mode(drivers::ModeRequest{2, FlightMode::kOffboard}, rig.t_);
+  drivers::AttitudeSetpoint up;
+  up.climb_rate_mps = 2.0;
+  rig.run(5.0, true, up);
+  ASSERT_EQ(rig.sim_.mode(), FlightMode::kOffboard);
+  EXPECT_NEAR(rig.vehicle_.truth().v_enu.z(), 2.0, 0.2);
 }
 
 TEST(SimAutopilot, ArduPilotGuidTimeoutLevelsAndStaysInGuidedNoGps) {

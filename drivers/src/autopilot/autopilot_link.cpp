@@ -251,7 +251,12 @@ AutopilotLink::AutopilotLink(const AutopilotConfig& config)
     : config_(config),
       encoder_(config.system_id, config.component_id),
       mission_(config.target_system, config.target_component),
-      streams_(config.telemetry, config.target_system, config.target_component) {
+      streams_(config.telemetry, config.target_system, config.target_component),
+      parameters_(config.profile, config.target_system, config.target_component,
+                  config.command_retry_s, config.command_attempts),
+      climb_up_mps_(config.climb_rate_max_up_mps),
+      climb_down_mps_(config.climb_rate_max_down_mps),
+      hover_thrust_(config.hover_thrust) {
   SecretKey key{};
   if (!config.signing_key_hex.empty() && parse_signing_key(config.signing_key_hex, key)) {
     encoder_.enable_signing(key, 0);
@@ -284,6 +289,13 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     return;
   }
   streams_.on_frame(f, now_ns);
+  ParamValue param;
+  if (decode(f, param)) {
+    if (parameters_.on_value(param)) {
+      apply_parameters();
+    }
+    return;
+  }
   Heartbeat hb;
   Attitude att;
   LocalPositionNed pos;
@@ -389,9 +401,8 @@ void AutopilotLink::request_mode(const ModeRequest& request, int64_t now_ns) {
 float AutopilotLink::thrust_for(double climb_rate_mps, double dt_s, int64_t now_ns) {
   if (config_.profile == AutopilotProfile::kArduPilot) {
     // 0.5 holds altitude; 1 and 0 stand for the maximum climb and descent rates.
-    const double t = climb_rate_mps >= 0.0
-                         ? 0.5 + 0.5 * climb_rate_mps / config_.climb_rate_max_up_mps
-                         : 0.5 + 0.5 * climb_rate_mps / config_.climb_rate_max_down_mps;
+    const double t = climb_rate_mps >= 0.0 ? 0.5 + 0.5 * climb_rate_mps / climb_up_mps_
+                                           : 0.5 + 0.5 * climb_rate_mps / climb_down_mps_;
     return static_cast<float>(std::clamp(t, 0.0, 1.0));
   }
   // PX4: normalised thrust. PI on the vertical-speed error around the hover thrust, with the
@@ -417,7 +428,7 @@ float AutopilotLink::thrust_for(double climb_rate_mps, double dt_s, int64_t now_
   climb_loop_fresh_ = fresh;
   const double tilt = std::cos(telemetry_.roll_rad) * std::cos(telemetry_.pitch_rad);
   const double raw =
-      (config_.hover_thrust + config_.climb_kp * error + config_.climb_ki * climb_integral_) /
+      (hover_thrust_ + config_.climb_kp * error + config_.climb_ki * climb_integral_) /
       std::max(tilt, 0.5);
   return static_cast<float>(std::clamp(raw, config_.thrust_min, config_.thrust_max));
 }
@@ -480,6 +491,12 @@ std::size_t AutopilotLink::produce(int64_t now_ns, uint8_t* out) {
     next_setpoint_ns_ = now_ns + static_cast<int64_t>(1e9 / config_.setpoint_rate_hz);
   }
   n += streams_.produce(now_ns, encoder_, out + n);
+  if (streams_.restarts() != parameter_restarts_) {
+    parameter_restarts_ = streams_.restarts();  // link-up or a reboot: read them again
+    parameters_.restart(now_ns);
+    apply_parameters();
+  }
+  n += parameters_.produce(now_ns, encoder_, out + n);
   if (mission_out_len_ > 0) {
     std::memcpy(out + n, mission_out_.data(), mission_out_len_);
     n += mission_out_len_;
@@ -575,6 +592,10 @@ int64_t AutopilotLink::next_due_ns() const {
                                  stream_start_ns_ + seconds_to_ns(config_.offboard_stream_lead_s)));
     }
   }
+  due = std::min(due, parameters_.next_due_ns());
+  if (streams_.restarts() != parameter_restarts_) {
+    due = 0;
+  }
   if (mission_out_len_ > 0) {
     due = 0;
   } else if (mission_.active()) {
@@ -589,7 +610,21 @@ AutopilotTelemetry AutopilotLink::telemetry(int64_t now_ns) const {
   t.link_ok =
       heard_heartbeat_ && now_ns - t.last_heartbeat_ns <= seconds_to_ns(config_.link_timeout_s);
   t.telemetry_missing = t.link_ok ? streams_.missing_mask() : 0;
+  t.parameters = parameters_.table();
   return t;
+}
+
+void AutopilotLink::apply_parameters() {
+  // cm/s in ArduPilot; a value of 0 would make the mapping divide by zero and is not one the
+  // firmware accepts (its range is 10-1000), so it is not used.
+  const auto positive = [this](const char* name, double scale, double fallback) {
+    const auto v = parameters_.value(name);
+    return v && *v > 0.0f ? static_cast<double>(*v) * scale : fallback;
+  };
+  climb_up_mps_ = positive("WPNAV_SPEED_UP", 0.01, config_.climb_rate_max_up_mps);
+  climb_down_mps_ = positive("WPNAV_SPEED_DN", 0.01, config_.climb_rate_max_down_mps);
+  const auto hover = parameters_.value("MPC_THR_HOVER");
+  hover_thrust_ = hover && *hover > 0.0f && *hover < 1.0f ? *hover : config_.hover_thrust;
 }
 
 bool AutopilotLink::take_mode_result(ModeResult& out) {

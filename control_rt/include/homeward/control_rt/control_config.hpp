@@ -5,6 +5,7 @@
 
 #include "homeward/common/camera_mount.hpp"
 #include "homeward/common/config.hpp"
+#include "homeward/control_rt/firmware_parameter_check.hpp"
 #include "homeward/control_rt/gimbal_controller.hpp"
 #include "homeward/control_rt/ground_link.hpp"
 #include "homeward/control_rt/mode_authority.hpp"
@@ -48,6 +49,7 @@ struct ControlConfig {
   GimbalControllerConfig gimbal_controller;
   SafetyConfig safety;
   AuthorityConfig authority;
+  FirmwareCheckConfig firmware_check;
   drivers::AutopilotConfig autopilot;
   drivers::GimbalConfig gimbal;
   GroundLinkConfig ground;

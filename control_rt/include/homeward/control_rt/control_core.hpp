@@ -74,6 +74,8 @@ class ControlCore {
   /// Setpoints or gimbal commands that came out of the follower non-finite and were replaced
   /// by a level hover (and the follower's integral reset).
   uint64_t nonfinite_commands() const { return nonfinite_commands_; }
+  /// The firmware's parameters as last read, and what they mean (kPending until read).
+  const FirmwareCheck& firmware() const { return firmware_; }
 
  private:
   void transition(std::optional<Transition> t, ControlOutputs& out);
@@ -105,8 +107,15 @@ class ControlCore {
   void fill_status(const ControlInputs& in, const SafetyVerdict& verdict, uint8_t telemetry_missing,
                    ControlOutputs& out) const;
 
+  /// Once per reading of the firmware's parameters: what homeward flies by and may fly.
+  void take_firmware_parameters(const drivers::AutopilotTelemetry& autopilot);
+  /// start-mission and learn wait for the firmware's parameters and are refused by an unfit one.
+  bool firmware_verdict(ipc::CommandType command, ipc::CommandVerdict& verdict) const;
+
   ControlConfig config_;
   ModeAuthority authority_;
+  FirmwareCheck firmware_;
+  uint32_t firmware_generation_ = 0;
   drivers::FlightMode reported_mode_ = drivers::FlightMode::kUnknown;
   uint8_t telemetry_missing_ = 0;   // the autopilot messages below their rate, this cycle
   bool autopilot_link_ok_ = false;  // the autopilot's heartbeat heard within its timeout

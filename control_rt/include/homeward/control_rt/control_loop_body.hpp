@@ -36,6 +36,7 @@ struct LoopReport {
   uint32_t inliers = 0;
   drivers::AutopilotTelemetry autopilot;
   drivers::GimbalState gimbal;
+  FirmwareCheck firmware;  // what the firmware's parameters, as read, mean (ControlCore)
 };
 
 /// What one loop body reads and drives. gimbal may be null (the bus could not be opened: the

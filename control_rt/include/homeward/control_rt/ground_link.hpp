@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "homeward/common/config.hpp"
+#include "homeward/control_rt/firmware_parameter_check.hpp"
 #include "homeward/control_rt/transition.hpp"
 #include "homeward/drivers/mavlink/frame.hpp"
 #include "homeward/drivers/mission/mission_protocol.hpp"
@@ -55,6 +56,9 @@ struct GroundStatus {
   ipc::Phase phase = ipc::Phase::kIdle;
   bool localized = false;
   uint32_t inliers = 0;
+  // The firmware's parameters as read, and what they mean: told once per reading.
+  drivers::FirmwareParameterTable parameters;
+  FirmwareCheck firmware;
 };
 
 class GroundLink {
@@ -90,6 +94,9 @@ class GroundLink {
   };
   void queue_ack(uint16_t command, uint8_t result, uint8_t sysid, uint8_t compid);
   void text(uint8_t severity, const std::string& s);
+  /// A text longer than one STATUSTEXT (50 characters) as several, split between words.
+  void text_lines(uint8_t severity, const std::string& s);
+  void report_parameters(const GroundStatus& status);
   /// The end of an upload from the ground: counted, or its failure reported to the ground.
   void report_ground_mission();
 
@@ -111,6 +118,7 @@ class GroundLink {
   uint64_t reported_rejected_ = 0;
   uint8_t reported_missing_ = 0;          // the telemetry_missing last told to the ground
   bool reported_storage_failed_ = false;  // the map's storage failure told (once)
+  uint32_t reported_parameters_ = 0;      // the generation of the parameters last told
   bool reported_autopilot_lost_ = false;  // the autopilot-lost flag last told to the ground
   mutable GroundLinkStats stats_;
 };

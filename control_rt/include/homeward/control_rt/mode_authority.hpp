@@ -31,7 +31,8 @@ enum class Takeover : uint8_t {
 };
 
 /// The autopilot's position-loss failsafe, as its parameters set it. Named as the firmware
-/// names them; until homeward reads the parameters from the firmware, from configuration.
+/// names them; the values read from the firmware at link-up replace these
+/// (firmware_parameter_check.hpp), which stand in where a parameter never arrives.
 struct AuthorityConfig {
   int fs_ekf_action = 1;            // ArduPilot FS_EKF_ACTION: 1 LAND, 2 ALT_HOLD, 3 LAND always
   int com_posctl_navl = 0;          // PX4 COM_POSCTL_NAVL: 0 Altitude, 1 Land
@@ -67,6 +68,8 @@ class ModeAuthority {
   void on_rejected();
   /// Once a cycle, before the operator's commands.
   Takeover update(const AuthorityInputs& in);
+  /// The firmware's position-loss failsafe as its parameters were read.
+  void set_failsafe_mode(FlightMode mode) { failsafe_mode_ = mode; }
   /// The operator hands authority back (take-authority, return, start mission).
   void hand_back() { locked_out_ = false; }
 

@@ -117,6 +117,8 @@ class PathFollower {
   /// Forgets the integral (a new return, or after flying on anything but vision).
   void reset() { integral_enu_.setZero(); }
   const PathFollowerConfig& config() const { return config_; }
+  /// The tilt limit in use: the configured one, or the firmware's ANGLE_MAX where smaller.
+  void set_max_tilt(double max_tilt_rad) { config_.max_tilt_rad = max_tilt_rad; }
 
  private:
   FollowOutput commands(const FollowInput& in, const Eigen::Vector3d& p_ref,

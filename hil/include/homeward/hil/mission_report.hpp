@@ -85,6 +85,10 @@ struct MissionRecord {
   std::vector<TransitionRecord> transitions;
   std::vector<FaultRecord> faults;
   std::vector<std::string> autopilot_events;
+  // The firmware's parameters as homeward read them at link-up ("WPNAV_SPEED_UP=250 ...", a
+  // "?" for one that never came), and what refused the flight if one did.
+  std::string firmware_parameters;
+  std::string firmware_problem;
   std::vector<double> perception_frame_ms;
   // Perception's frame time over the hand-over, from the start of the return to 10 s after it
   // (the learn store's close, the map's hand-over, the placement search, the first checkpoints).

@@ -41,6 +41,7 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "homeward/common/config.hpp"
@@ -57,19 +58,35 @@
 namespace homeward::hil {
 
 /// The firmware parameters the simulated autopilot models, with the firmware's defaults
-/// (ArduCopter 4.5.7, PX4 v1.14). YAML keys are the firmware's own names.
+/// (ArduCopter 4.5.7, PX4 v1.15). YAML keys are the firmware's own names; the simulated
+/// autopilot answers PARAM_REQUEST_READ with them as the firmware does.
 struct FirmwareParams {
-  double guid_timeout_s = 3.0;        // ArduPilot GUID_TIMEOUT
-  int fs_ekf_action = 1;              // ArduPilot FS_EKF_ACTION: 1 LAND, 2 ALT_HOLD, 3 LAND always
-  double pilot_accel_z_cmss = 250.0;  // ArduPilot PILOT_ACCEL_Z: the climb rate's slew
-  double of_loss_timeout_s = 1.0;     // PX4 COM_OF_LOSS_T
-  int obl_rc_action = 0;              // PX4 COM_OBL_RC_ACT: 0 Position .. 5 Hold
-  double pos_fs_delay_s = 1.0;        // PX4 COM_POS_FS_DELAY
-  int posctl_navl = 0;                // PX4 COM_POSCTL_NAVL: 0 Altitude, 1 Land
+  // ArduPilot.
+  double guid_timeout_s = 3.0;     // GUID_TIMEOUT
+  int guid_options = 0;            // GUID_OPTIONS: bit 3 thrust as thrust (not flown here)
+  int fs_ekf_action = 1;           // FS_EKF_ACTION: 1 LAND, 2 ALT_HOLD, 3 LAND always
+  double fs_ekf_thresh = 0.8;      // FS_EKF_THRESH
+  double angle_max_cdeg = 3000.0;  // ANGLE_MAX
+  // The climb rates SET_ATTITUDE_TARGET's thrust 1 and 0 stand for in GUIDED_NOGPS, and the
+  // climb rate's slew (ModeGuided::angle_control_start takes them from AC_WPNav): WPNAV_SPEED_UP,
+  // WPNAV_SPEED_DN, WPNAV_ACCEL_Z, cm/s and cm/s/s.
+  double wpnav_speed_up_cms = 250.0;
+  double wpnav_speed_dn_cms = 150.0;
+  double wpnav_accel_z_cmss = 100.0;
+  // PX4.
+  double of_loss_timeout_s = 1.0;  // COM_OF_LOSS_T
+  int obl_rc_action = 0;           // COM_OBL_RC_ACT: 0 Position .. 5 Hold
+  double pos_fs_delay_s = 1.0;     // COM_POS_FS_DELAY
+  int posctl_navl = 0;             // COM_POSCTL_NAVL: 0 Altitude, 1 Land
+  double thr_hover = 0.5;          // MPC_THR_HOVER, normalised
+  double z_vel_max_up_mps = 3.0;   // MPC_Z_VEL_MAX_UP
+  double z_vel_max_dn_mps = 1.5;   // MPC_Z_VEL_MAX_DN
   // The ArduPilot parameters the scenario set (a SITL run sets only these over
   // config/ardupilot/homeward.parm).
   std::vector<std::string> ardupilot_given;
 
+  /// Every modelled parameter of a profile, by the firmware's name, with its value.
+  std::vector<std::pair<std::string, double>> values(bool px4) const;
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
 };
@@ -96,9 +113,6 @@ struct SimAutopilotConfig {
   double climb_gain = 3.0;
   double max_tilt_rad = 0.45;
   double max_accel_mps2 = 3.0;
-  double climb_rate_max_up_mps = 2.5;  // as homeward's AutopilotConfig (PILOT_SPEED_UP/DN)
-  double climb_rate_max_down_mps = 1.5;
-  double hover_thrust = 0.5;  // PX4's normalised hover thrust
   double waypoint_radius_m = 2.0;
   double corner_speed_mps = 1.5;
   double lookahead_m = 5.0;
@@ -160,6 +174,9 @@ class SimAutopilot : public AutopilotBackend {
   // ArduPilot's AP_Mission: item 0 of an upload is home, not flown.
   bool item0_is_home() const { return profile_ == drivers::AutopilotProfile::kArduPilot; }
   void set_mode(drivers::FlightMode mode, int64_t now_ns, const std::string& why, bool failsafe);
+  void answer_parameter(const drivers::mavlink::ParamRequestRead& request);
+  double climb_up_mps() const;
+  double climb_down_mps() const;
   void handle(const drivers::mavlink::Frame& f, int64_t now_ns);
   void accept_uploaded_mission(int64_t now_ns);
   void estimate(const VehicleTruth& truth, double dt);

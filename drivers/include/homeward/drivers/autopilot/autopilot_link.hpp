@@ -21,6 +21,8 @@
 //   AutopilotTelemetry in FLU/ENU, and link loss when heartbeats stop; each message requested
 //   at its rate at link-up and after a reboot, and named when it does not come
 //   (telemetry_streams.hpp);
+// - the firmware parameters homeward's thrust mapping and safety rules depend on, read at
+//   link-up and after a reboot (firmware_parameters.hpp); the thrust mapping uses them;
 // - a waypoint mission from the ground station uploaded with the MAVLink mission protocol
 //   (mission_protocol.hpp), its items answered as the autopilot requests them.
 
@@ -32,13 +34,12 @@
 
 #include "homeward/common/config.hpp"
 #include "homeward/drivers/autopilot/autopilot_types.hpp"
+#include "homeward/drivers/autopilot/firmware_parameters.hpp"
 #include "homeward/drivers/autopilot/telemetry_streams.hpp"
 #include "homeward/drivers/mavlink/frame.hpp"
 #include "homeward/drivers/mission/mission_protocol.hpp"
 
 namespace homeward::drivers {
-
-enum class AutopilotProfile : uint8_t { kPx4, kArduPilot };
 
 struct AutopilotConfig {
   std::string device = "/dev/ttyUSB0";
@@ -64,10 +65,12 @@ struct AutopilotConfig {
   // after it: the control loop sees that HEARTBEAT first, and withdraws the switch if it shows
   // the pilot's mode. Two control periods.
   double heartbeat_hold_s = 0.04;
-  // ArduPilot: the climb rates that thrust 1 and thrust 0 stand for (PILOT_SPEED_UP/DN).
+  // ArduPilot: the climb rates that thrust 1 and thrust 0 stand for. The firmware's
+  // WPNAV_SPEED_UP / WPNAV_SPEED_DN replace these once read (firmware_parameters.hpp); these
+  // are its defaults, used only where the parameters never arrive.
   double climb_rate_max_up_mps = 2.5;
   double climb_rate_max_down_mps = 1.5;
-  // PX4: vertical-speed loop around the hover thrust.
+  // PX4: vertical-speed loop around the hover thrust (MPC_THR_HOVER once read).
   double hover_thrust = 0.5;
   double climb_kp = 0.08;
   double climb_ki = 0.03;
@@ -98,10 +101,10 @@ void set_mode_params(AutopilotProfile profile, FlightMode mode, float& param2, f
 
 class AutopilotLink {
  public:
-  // Heartbeat, setpoint, mode command, a telemetry request and up to kMissionFrames mission
-  // frames in one produce().
   static constexpr std::size_t kMissionFrames = 2;
-  static constexpr std::size_t kOutputCapacity = (5 + kMissionFrames) * mavlink::kMaxFrameLength;
+  // Heartbeat, setpoint, mode command, a telemetry request, a parameter request and up to
+  // kMissionFrames mission frames in one produce().
+  static constexpr std::size_t kOutputCapacity = (6 + kMissionFrames) * mavlink::kMaxFrameLength;
 
   explicit AutopilotLink(const AutopilotConfig& config);
 
@@ -149,6 +152,8 @@ class AutopilotLink {
   /// heartbeat_hold_s; asks for one (written to out, length in n) until then.
   bool fresh_heartbeat_held(int64_t now_ns, uint8_t* out, std::size_t& n);
   float thrust_for(double climb_rate_mps, double dt_s, int64_t now_ns);
+  /// The thrust mapping from the firmware's parameters where read, else from the configuration.
+  void apply_parameters();
 
   AutopilotConfig config_;
   mavlink::Encoder encoder_;
@@ -168,6 +173,11 @@ class AutopilotLink {
   bool heard_heartbeat_ = false;
   mission::MissionSender mission_;
   TelemetryStreams streams_;
+  FirmwareParameters parameters_;
+  uint32_t parameter_restarts_ = 0;  // streams_.restarts() when the parameters were last asked
+  double climb_up_mps_;              // the thrust mapping in use (apply_parameters)
+  double climb_down_mps_;
+  double hover_thrust_;
   // Mission items answering requests that on_frame() received, sent by the next produce().
   std::array<uint8_t, kMissionFrames * mavlink::kMaxFrameLength> mission_out_{};
   std::size_t mission_out_len_ = 0;

@@ -2,6 +2,7 @@
 // What the control loop and the autopilot driver exchange, in homeward's frames (FLU body,
 // ENU local). Fixed-size and trivially copyable, so they travel through SpscRings.
 
+#include <cstddef>
 #include <cstdint>
 
 #include "homeward/common/flight_mode.hpp"
@@ -35,6 +36,31 @@ struct ModeResult {
   FlightMode mode = FlightMode::kUnknown;
   bool accepted = false;
   uint8_t mav_result = 0;  // MAV_RESULT, 255 when no COMMAND_ACK came
+};
+
+enum class AutopilotProfile : uint8_t { kPx4, kArduPilot };
+
+/// Where a firmware parameter's value stands (firmware_parameters.hpp).
+enum class ParameterState : uint8_t {
+  kPending,   // asked for, no answer yet
+  kReceived,  // the firmware's PARAM_VALUE came
+  kMissing,   // no answer after every attempt: the configured value stands in
+};
+
+/// The firmware parameters homeward depends on, as read from the autopilot.
+struct FirmwareParameterTable {
+  static constexpr std::size_t kCapacity = 8;
+  struct Entry {
+    char name[17] = {};  // MAVLink param_id, NUL-terminated
+    float value = 0.0f;
+    ParameterState state = ParameterState::kPending;
+  };
+  Entry entries[kCapacity] = {};
+  uint8_t count = 0;
+  // Every entry received or missing; generation counts the readings (link-up, each reboot), so
+  // that a reader applies each once.
+  bool complete = false;
+  uint32_t generation = 0;
 };
 
 struct AutopilotTelemetry {
@@ -86,6 +112,7 @@ struct AutopilotTelemetry {
   uint64_t frames_nonfinite = 0;
   uint64_t frames_foreign = 0;
   uint64_t setpoints_out = 0;
+  FirmwareParameterTable parameters;
 };
 
 }  // namespace homeward::drivers

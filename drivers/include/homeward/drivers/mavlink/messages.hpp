@@ -204,6 +204,53 @@ struct VfrHud {
 };
 static_assert(message_definition_ok<VfrHud>());
 
+/// PARAM_REQUEST_READ (20): asks for one parameter's value, by name (param_index -1) or by
+/// index; answered by PARAM_VALUE.
+struct ParamRequestRead {
+  static constexpr uint32_t kId = 20;
+  static constexpr std::string_view kName = "PARAM_REQUEST_READ";
+  static constexpr uint8_t kCrcExtra = 214;
+  static constexpr FieldSpec kFields[] = {
+      {"int16_t", "param_index", 0, false},
+      {"uint8_t", "target_system", 0, false},
+      {"uint8_t", "target_component", 0, false},
+      {"char", "param_id", 16, false},
+  };
+  int16_t param_index = -1;  // -1: look the parameter up by param_id
+  uint8_t target_system = 0;
+  uint8_t target_component = 0;
+  char param_id[16] = {};  // NUL-terminated only when shorter than 16
+  template <class S>
+  static auto tie(S& s) {
+    return std::tie(s.param_index, s.target_system, s.target_component, s.param_id);
+  }
+};
+static_assert(message_definition_ok<ParamRequestRead>());
+
+/// PARAM_VALUE (22): one parameter's value, sent on request, on a change and in a list.
+struct ParamValue {
+  static constexpr uint32_t kId = 22;
+  static constexpr std::string_view kName = "PARAM_VALUE";
+  static constexpr uint8_t kCrcExtra = 220;
+  static constexpr FieldSpec kFields[] = {
+      {"float", "param_value", 0, false},    {"uint16_t", "param_count", 0, false},
+      {"uint16_t", "param_index", 0, false}, {"char", "param_id", 16, false},
+      {"uint8_t", "param_type", 0, false},
+  };
+  // ArduPilot casts every type to this float (MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST);
+  // PX4 puts an integer parameter's bytes in it (PARAM_ENCODE_BYTEWISE).
+  float param_value = 0;
+  uint16_t param_count = 0;
+  uint16_t param_index = 0;
+  char param_id[16] = {};
+  uint8_t param_type = 0;  // MAV_PARAM_TYPE: 6 INT32, 9 REAL32
+  template <class S>
+  static auto tie(S& s) {
+    return std::tie(s.param_value, s.param_count, s.param_index, s.param_id, s.param_type);
+  }
+};
+static_assert(message_definition_ok<ParamValue>());
+
 /// PARAM_SET (23): sets an onboard parameter (the bench sets SITL's SIM_* parameters with it).
 struct ParamSet {
   static constexpr uint32_t kId = 23;
@@ -705,6 +752,6 @@ using AllMessages =
                RequestDataStream, CommandLong, CommandAck, SetAttitudeTarget, AttitudeTarget,
                SetPositionTargetLocalNed, GimbalDeviceSetAttitude, GimbalDeviceAttitudeStatus,
                MissionCurrent, MissionCount, MissionAck, MissionRequest, MissionRequestInt,
-               MissionItemInt, StatusText, NamedValueFloat>;
+               MissionItemInt, StatusText, NamedValueFloat, ParamRequestRead, ParamValue>;
 
 }  // namespace homeward::drivers::mavlink
