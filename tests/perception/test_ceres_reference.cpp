@@ -6,10 +6,12 @@
 // The problems: random windows, well posed and ill-conditioned (far landmarks, left-only
 // observations, a step held by its prior alone, a fifth of the matches wrong), the windows the
 // flying pipeline builds from the bench's rendered flight, and from the shared KITTI sequence
-// where it is present.
+// where it is present; for the pose refiner, random problems and the real steps between those
+// keyframes.
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <random>
 
@@ -220,35 +222,70 @@ TEST(CeresReference, BothRefuseAMalformedWindow) {
 // The flying pipeline's windows: VisualOdometry's keyframes over a sequence, made into windows
 // of eight keyframes (every fourth keyframe ends one) and into BundleProblems by window_problem,
 // exactly what WindowedRefiner hands its solver.
+struct PipelineRun {
+  std::vector<WindowKeyframe> keyframes;
+  std::vector<BundleProblem> windows;
+  StereoCamera calibration;
+};
+
 template <class NextFrame>
-std::vector<std::pair<BundleProblem, StereoCamera>> pipeline_windows(NextFrame next_frame,
-                                                                     std::size_t most) {
+PipelineRun run_pipeline(NextFrame next_frame, std::size_t most_windows) {
   VisualOdometry vo{VoConfig{}};
   auto frame = std::make_unique<ipc::StereoFrame>();
-  std::vector<WindowKeyframe> keyframes;
-  std::vector<std::pair<BundleProblem, StereoCamera>> windows;
-  while (windows.size() < most && next_frame(*frame)) {
+  PipelineRun run;
+  while (run.windows.size() < most_windows && next_frame(*frame)) {
     if (!vo.process(*frame).new_keyframe) {
       continue;
     }
+    run.calibration = ipc::stereo_camera(*frame);
     const Keyframe& kf = vo.keyframe();
-    keyframes.push_back(WindowKeyframe{kf.id, std::make_shared<StereoLandmarks>(kf.landmarks),
-                                       kf.matches_to_previous, vo.last_keyframe_edge(),
-                                       vo.last_keyframe_edge_covariance()});
-    if (keyframes.size() >= 8 && keyframes.size() % 4 == 0) {
-      const std::vector<WindowKeyframe> window(keyframes.end() - 8, keyframes.end());
-      windows.emplace_back(window_problem(window, WindowConfig{}), ipc::stereo_camera(*frame));
+    run.keyframes.push_back(WindowKeyframe{kf.id, std::make_shared<StereoLandmarks>(kf.landmarks),
+                                           kf.matches_to_previous, vo.last_keyframe_edge(),
+                                           vo.last_keyframe_edge_covariance()});
+    if (run.keyframes.size() >= 8 && run.keyframes.size() % 4 == 0) {
+      const std::vector<WindowKeyframe> window(run.keyframes.end() - 8, run.keyframes.end());
+      run.windows.push_back(window_problem(window, WindowConfig{}));
     }
   }
-  return windows;
+  return run;
 }
 
-TEST(CeresReference, TheRenderedFlightsWindowsStopAtCeresMinimum) {
+// The pose refiner's problem on a real step between two keyframes: the previous keyframe's
+// stereo landmarks against where VO matched them in this one, from VO's estimate.
+std::vector<StereoObservation> step_observations(const WindowKeyframe& previous,
+                                                 const WindowKeyframe& current) {
+  std::vector<StereoObservation> obs;
+  for (const auto& [i_prev, i_this] : current.matches_to_previous) {
+    const auto p = static_cast<std::size_t>(i_prev), c = static_cast<std::size_t>(i_this);
+    const StereoLandmarks& lm = *current.landmarks;
+    obs.push_back(StereoObservation{previous.landmarks->points[p], lm.left_px[c].x(),
+                                    lm.left_px[c].y(), lm.right_u[c],
+                                    0.7 * std::pow(1.2, lm.octave[c]), lm.stereo(c)});
+  }
+  return obs;
+}
+
+void expect_same_refined_pose(const Transform& start, const std::vector<StereoObservation>& obs,
+                              const StereoCamera& cal, const std::string& what);
+
+void expect_pipeline_agrees(const PipelineRun& run, const std::string& what) {
+  for (std::size_t i = 0; i < run.windows.size(); ++i) {
+    EXPECT_GT(run.windows[i].observations.size(), 200u);
+    expect_same_minimum(run.windows[i], run.calibration, what + " window " + std::to_string(i));
+  }
+  for (std::size_t k = 1; k < std::min<std::size_t>(run.keyframes.size(), 6); ++k) {
+    expect_same_refined_pose(run.keyframes[k].T_this_previous,
+                             step_observations(run.keyframes[k - 1], run.keyframes[k]),
+                             run.calibration, what + " step " + std::to_string(k));
+  }
+}
+
+TEST(CeresReference, TheRenderedFlightsWindowsAndStepsStopAtCeresMinimum) {
   SKIP_WITHOUT_CERES();
   // 3 m/s at the renderer's 10 Hz, turning 3 degrees a frame: keyframes every few frames.
   test::RenderedSequence sequence(60, 0.3, 0.05);
   int k = 0;
-  const auto windows = pipeline_windows(
+  const PipelineRun run = run_pipeline(
       [&](ipc::StereoFrame& f) {
         if (k >= sequence.size()) {
           return false;
@@ -257,26 +294,20 @@ TEST(CeresReference, TheRenderedFlightsWindowsStopAtCeresMinimum) {
         return true;
       },
       2);
-  ASSERT_FALSE(windows.empty()) << "the rendered flight made fewer than 8 keyframes";
-  for (std::size_t i = 0; i < windows.size(); ++i) {
-    EXPECT_GT(windows[i].first.observations.size(), 200u);
-    expect_same_minimum(windows[i].first, windows[i].second,
-                        "rendered window " + std::to_string(i));
-  }
+  ASSERT_FALSE(run.windows.empty()) << "the rendered flight made fewer than 8 keyframes";
+  expect_pipeline_agrees(run, "rendered");
 }
 
-TEST(CeresReference, TheSharedKittiWindowsStopAtCeresMinimum) {
+TEST(CeresReference, TheSharedKittiWindowsAndStepsStopAtCeresMinimum) {
   SKIP_WITHOUT_CERES();
   if (!test::have_kitti_seq1()) {
     GTEST_SKIP() << "skipped: no shared data at " << test::kitti_seq1_dir();
   }
   drivers::KittiSource source(test::kitti_seq1_dir(), {});
-  const auto windows =
-      pipeline_windows([&](ipc::StereoFrame& f) { return camera::read_frame(source, f); }, 3);
-  ASSERT_EQ(windows.size(), 3u);
-  for (std::size_t i = 0; i < windows.size(); ++i) {
-    expect_same_minimum(windows[i].first, windows[i].second, "KITTI window " + std::to_string(i));
-  }
+  const PipelineRun run =
+      run_pipeline([&](ipc::StereoFrame& f) { return camera::read_frame(source, f); }, 3);
+  ASSERT_EQ(run.windows.size(), 3u);
+  expect_pipeline_agrees(run, "KITTI");
 }
 
 // Landmarks 4-30 m ahead seen from T_cur_ref, with noise, a share of gross outliers and a share
@@ -300,28 +331,37 @@ std::vector<StereoObservation> random_observations(const Transform& T_cur_ref, d
   return obs;
 }
 
-TEST(CeresReference, ThePoseRefinerStopsAtCeresMinimumWithItsCovariance) {
-  SKIP_WITHOUT_CERES();
-  std::mt19937 rng(14);
+// Both refiners from the same start to convergence: the same pose, cost, inliers and
+// covariance.
+void expect_same_refined_pose(const Transform& start, const std::vector<StereoObservation>& obs,
+                              const StereoCamera& cal, const std::string& what) {
   RefineConfig config;
   config.max_iterations = 200;
   config.function_tolerance = 1e-15;
+  const RefineResult a = refine_pose_analytic(start, obs, cal, config);
+  const RefineResult c = refine_pose_ceres(start, obs, cal, config, true);
+  ASSERT_TRUE(a.ok && c.ok) << what;
+  EXPECT_NEAR(a.final_cost, c.final_cost, kCostTolerance * c.final_cost) << what;
+  const auto [m, rad] = expect_same_pose(a.T_cur_ref, c.T_cur_ref, what);
+  EXPECT_EQ(a.inliers, c.inliers) << what;
+  expect_same_covariance(a.covariance, c.covariance, what);
+  std::printf("%s: %zu observations; cost %.6f and %.6f; poses apart by %.1e m, %.1e rad\n",
+              what.c_str(), obs.size(), a.final_cost, c.final_cost, m, rad);
+}
+
+TEST(CeresReference, ThePoseRefinerStopsAtCeresMinimumWithItsCovariance) {
+  SKIP_WITHOUT_CERES();
+  std::mt19937 rng(14);
   const Transform T_cur_ref =
       Transform::exp((Vector6d() << 0.1, -0.05, -1.2, 0.02, -0.04, 0.01).finished());
   const Transform start =
       Transform::exp((Vector6d() << 0.15, 0.1, -0.2, 0.03, 0.02, -0.03).finished()) * T_cur_ref;
   const std::vector<std::pair<double, double>> shares{{0.0, 0.0}, {0.1, 0.0}, {0.2, 0.5}};
   for (const auto& [outliers, left_only] : shares) {
-    const std::string what =
-        "outliers " + std::to_string(outliers) + ", left only " + std::to_string(left_only);
-    const auto obs = random_observations(T_cur_ref, outliers, left_only, rng);
-    const RefineResult a = refine_pose_analytic(start, obs, kCal, config);
-    const RefineResult c = refine_pose_ceres(start, obs, kCal, config, true);
-    ASSERT_TRUE(a.ok && c.ok) << what;
-    EXPECT_NEAR(a.final_cost, c.final_cost, kCostTolerance * c.final_cost) << what;
-    expect_same_pose(a.T_cur_ref, c.T_cur_ref, what);
-    EXPECT_EQ(a.inliers, c.inliers) << what;
-    expect_same_covariance(a.covariance, c.covariance, what);
+    const std::string what = "refiner, outliers " + std::to_string(outliers) + ", left only " +
+                             std::to_string(left_only);
+    expect_same_refined_pose(start, random_observations(T_cur_ref, outliers, left_only, rng), kCal,
+                             what);
   }
 }
 
