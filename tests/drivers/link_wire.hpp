@@ -12,6 +12,14 @@
 
 namespace homeward::test {
 
+/// One message framed by a fake autopilot's encoder, appended to what it sends back.
+template <class M>
+void append_frame(drivers::mavlink::Encoder& encoder, const M& m, std::vector<uint8_t>& out) {
+  uint8_t buf[drivers::mavlink::kMaxFrameLength];
+  const std::size_t n = encoder.encode(m, buf);
+  out.insert(out.end(), buf, buf + n);
+}
+
 template <class FakeAutopilot>
 struct LinkWire {
   explicit LinkWire(const drivers::AutopilotConfig& config = {}) : link(config) {}

@@ -69,9 +69,7 @@ struct AskedAutopilot {
   }
   template <class M>
   void put(const M& m, std::vector<uint8_t>& out) {
-    uint8_t buf[kMaxFrameLength];
-    const std::size_t n = encoder.encode(m, buf);
-    out.insert(out.end(), buf, buf + n);
+    test::append_frame(encoder, m, out);
   }
   void stream(int64_t now_ns, std::vector<uint8_t>& out) {
     if (heartbeats && now_ns >= next_heartbeat_ns) {
