@@ -22,6 +22,7 @@ target_sources(homeward_hil_sim PRIVATE
   src/foreign_component.cpp
   src/sitl_config.cpp
   src/sitl_json.cpp
+  src/sitl_companion_port.cpp
   src/ardupilot_sitl.cpp
   src/child_process.cpp
   src/shipped_file.cpp

@@ -72,7 +72,7 @@ double sitl_parameter(const FirmwareParams& params, const std::string& name, dou
 }
 
 ArduPilotSitl::ArduPilotSitl(const SimAutopilotConfig& config, const VehicleConfig& vehicle,
-                             const Site& site, const std::string& work_dir)
+                             const Site& site, const std::string& work_dir, BenchClock clock)
     : config_(config), work_dir_(work_dir), frame_(config.sitl.frame, vehicle.mass_kg) {
   const std::string binary = find_ardupilot_sitl(config.sitl);
   if (binary.empty()) {
@@ -109,17 +109,24 @@ ArduPilotSitl::ArduPilotSitl(const SimAutopilotConfig& config, const VehicleConf
   // The bench's vehicle starts at the site's origin facing east (yaw 0 in ENU: heading 90).
   std::snprintf(home, sizeof(home), "%.7f,%.7f,%.2f,90", site.lat0_deg, site.lon0_deg, site.alt0_m);
   const std::string log = work_dir + "/arducopter.log";
-  // --speedup: SITL sleeps to keep at most this many times real time; lockstep sets the pace.
-  process_ = std::make_unique<ChildProcess>(
-      std::vector<std::string>{binary, "--model", "JSON:127.0.0.1", "--speedup", "100",
-                               "--defaults", defaults, "-I", std::to_string(instance_), "--wipe",
-                               "--home", home},
-      log, work_dir);
-  // SERIAL0 first: the firmware does not start until a client is there. SERIAL1 opens once
-  // the firmware has booted, which takes physics steps: step() connects it.
+  const bool wall_clock = clock == BenchClock::kWallClock;
+  companion_ =
+      wall_clock ? SitlCompanionPort::pty() : SitlCompanionPort::tcp(5762 + 10 * instance_);
+  // --speedup: SITL sleeps to keep at most this many times real time (SIM_Aircraft's
+  // time_advance). The bench owns the clock either way (SITL steps only when it answers, and on
+  // the wall clock it answers as its ticks come due), so SITL must never sleep on its own: a
+  // second pacer out of phase with the bench's makes steps late and trips the firmware's
+  // flow-of-control check ("Internal errors 0x100000"), seen here with --speedup 1.
+  std::vector<std::string> args = {
+      binary,   "--model", "JSON:127.0.0.1",          "--speedup", "100",    "--defaults",
+      defaults, "-I",      std::to_string(instance_), "--wipe",    "--home", home};
+  for (const auto& a : companion_->sitl_arguments()) {
+    args.push_back(a);
+  }
+  process_ = std::make_unique<ChildProcess>(args, log, work_dir);
+  // SERIAL0 first: the firmware does not start until a client is there. SERIAL1's TCP port
+  // opens once the firmware has booted, which takes physics steps: step() connects it.
   pilot_ = connect_port(5760 + 10 * instance_, *process_, log);
-  companion_ = std::make_unique<drivers::SerialPort>(
-      "tcp:127.0.0.1:" + std::to_string(5762 + 10 * instance_), 921600);
 }
 
 ArduPilotSitl::~ArduPilotSitl() {
@@ -147,10 +154,16 @@ void ArduPilotSitl::write_bench_parm(const std::string& path) const {
 }
 
 void ArduPilotSitl::step(int64_t now_ns, double dt_s, VehicleModel& vehicle) {
+  if (first_step_ns_ < 0) {
+    first_step_ns_ = now_ns;
+    if (companion_->connected()) {
+      event(now_ns, "companion wired to SERIAL1 (pseudo-terminal)", false);
+    }
+  }
   pilot_io(now_ns);
   watch_guided_timeout(now_ns);
-  // The companion's cable: plugged in as soon as the firmware listens (retried every 0.2 s).
-  if (!companion_->is_open() && companion_->ensure_open(now_ns, kNsPerSecond / 5)) {
+  // The companion's cable: plugged in as soon as the firmware listens.
+  if (companion_->connect(now_ns)) {
     event(now_ns, "companion connected to SERIAL1", false);
   }
   step_debt_s_ += dt_s;
@@ -239,7 +252,7 @@ void ArduPilotSitl::pilot_io(int64_t now_ns) {
   }
   // The pilot arms on the pad as soon as the pre-arm checks let them (the EKF must settle with
   // GPS first; the firmware says what it waits for in STATUSTEXT).
-  if (!armed_ && gps_ok_ && now_ns >= next_arm_ns_ && now_ns >= 5 * kNsPerSecond) {
+  if (!armed_ && gps_ok_ && now_ns >= next_arm_ns_ && now_ns - first_step_ns_ >= 5 * kNsPerSecond) {
     pilot_command(mav::kCmdComponentArmDisarm, 1.0f, 0.0f);
     next_arm_ns_ = now_ns + 2 * kNsPerSecond;
   }
@@ -344,16 +357,16 @@ void ArduPilotSitl::watch_companion(const uint8_t* data, std::size_t n, int64_t 
 }
 
 void ArduPilotSitl::receive(const uint8_t* data, std::size_t n, int64_t now_ns) {
-  if (n == 0 || !companion_->is_open()) {
+  if (n == 0 || !companion_->connected()) {
     return;
   }
   watch_companion(data, n, now_ns);
-  companion_->write(data, n, 5);
+  companion_->write(data, n);
 }
 
 void ArduPilotSitl::transmit(int64_t now_ns, const VehicleTruth&, std::vector<uint8_t>& out) {
   uint8_t in[4096];
-  for (ssize_t got; companion_->is_open() && (got = companion_->read(in, sizeof(in), 0)) > 0;) {
+  for (ssize_t got; (got = companion_->read(in, sizeof(in))) > 0;) {
     out.insert(out.end(), in, in + got);
   }
   uint8_t buf[mav::kMaxFrameLength];
@@ -368,7 +381,7 @@ void ArduPilotSitl::transmit(int64_t now_ns, const VehicleTruth&, std::vector<ui
 }
 
 void ArduPilotSitl::set_attitude_silent(bool silent) {
-  if (!companion_->is_open()) {
+  if (!companion_->connected()) {
     return;
   }
   mav::CommandLong c;
@@ -379,7 +392,7 @@ void ArduPilotSitl::set_attitude_silent(bool silent) {
   c.param2 = silent ? -1.0f : 20000.0f;  // -1: stop; else 50 Hz, as homeward asks for it
   uint8_t buf[mav::kMaxFrameLength];
   const std::size_t n = pilot_encoder_.encode(c, buf);
-  companion_->write(buf, n, 5);
+  companion_->write(buf, n);
 }
 
 void ArduPilotSitl::set_gps_available(bool available, int64_t now_ns) {

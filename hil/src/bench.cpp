@@ -12,11 +12,12 @@ namespace homeward::hil {
 
 namespace {
 
-std::unique_ptr<AutopilotBackend> make_autopilot(const Scenario& sc, const std::string& work_dir) {
+std::unique_ptr<AutopilotBackend> make_autopilot(const Scenario& sc, const std::string& work_dir,
+                                                 BenchClock clock) {
   if (sc.autopilot.backend == "sitl") {
     const std::string dir =
         work_dir.empty() ? "/tmp/homeward-sitl-" + std::to_string(getpid()) : work_dir;
-    return std::make_unique<ArduPilotSitl>(sc.autopilot, sc.vehicle, Site{}, dir);
+    return std::make_unique<ArduPilotSitl>(sc.autopilot, sc.vehicle, Site{}, dir, clock);
   }
   return std::make_unique<SimAutopilot>(sc.autopilot, sc.vehicle, sc.seed);
 }
@@ -24,13 +25,13 @@ std::unique_ptr<AutopilotBackend> make_autopilot(const Scenario& sc, const std::
 }  // namespace
 
 Bench::Bench(const Scenario& scenario, const CameraMount& mount, bool preload_mission,
-             const std::string& work_dir)
+             const std::string& work_dir, BenchClock clock)
     : world_(std::make_unique<World>(scenario.world, scenario.learn_lighting,
                                      scenario.world_seed_value(), scenario.route_with_home())),
       mount_(mount),
       vehicle_(scenario.vehicle, scenario.wind, scenario.seed),
       gimbal_(scenario.gimbal),
-      autopilot_(make_autopilot(scenario, work_dir)),
+      autopilot_(make_autopilot(scenario, work_dir, clock)),
       gimbal_node_(gimbal_),
       renderer_(std::make_unique<StereoRenderer>(*world_, scenario.camera, scenario.seed)),
       route_mission_(mission_for_scenario(scenario)) {

@@ -105,7 +105,7 @@ RealtimeBench::RealtimeBench(const Scenario& sc, const RealtimeBenchOptions& opt
     : sc_(sc),
       opt_(opt),
       stats_(stats),
-      bench_(sc, opt.mount, !opt.mission_from_operator),
+      bench_(sc, opt.mount, !opt.mission_from_operator, opt.autopilot_dir, BenchClock::kWallClock),
       faults_(sc.faults),
       pty_(drivers::open_pseudo_terminal()),
       gps_failure_cue_(sc) {
@@ -124,8 +124,9 @@ RealtimeBench::RealtimeBench(const Scenario& sc, const RealtimeBenchOptions& opt
     hub_ = std::make_unique<drivers::UserspaceCanHub>(opt.can_bus.substr(5));
   }
   can_ = drivers::open_can_transport(opt.can_bus);
-  spdlog::info("autopilot on {} ({}), gimbal on {}, camera {}x{} at {:.0f} Hz", opt.pty_link,
-               pty_.slave_path, opt.can_bus, sc.camera.width, sc.camera.height, sc.camera.rate_hz);
+  spdlog::info("autopilot ({}) on {} ({}), gimbal on {}, camera {}x{} at {:.0f} Hz",
+               bench_.autopilot().backend(), opt.pty_link, pty_.slave_path, opt.can_bus,
+               sc.camera.width, sc.camera.height, sc.camera.rate_hz);
 }
 
 RealtimeBench::~RealtimeBench() {

@@ -211,7 +211,11 @@ std::vector<std::string> RealtimeMission::bench_arguments() const {
                                    "--control-config",
                                    control_config_,
                                    "--mission-from-operator",
-                                   "--no-file-faults"};
+                                   "--no-file-faults",
+                                   "--autopilot",
+                                   sc_.autopilot.backend,
+                                   "--autopilot-dir",
+                                   options_.out_dir + "/sitl"};
   // The scenario's faults as the runner has them (the fault matrix adds its entry to the base
   // file's), so that the bench injects the same ones.
   for (const auto& f : sc_.faults) {
@@ -507,7 +511,9 @@ void RealtimeMission::play_operator(int64_t now, int64_t t) {
   op_->tick(t, have_truth_ && faults_.operator_link_down(now - truth_.start_ns));
   OperatorScript::Vehicle vehicle;
   vehicle.ready_for_route = op_->station().vehicle().heard && t >= 2 * kNsPerSecond;
-  vehicle.ready_to_start = have_truth_;
+  // The pilot has armed it on the pad (ArduPilot SITL: once its pre-arm checks passed, which
+  // takes the EKF's settling; MISSION_START before that would start AUTO disarmed).
+  vehicle.ready_to_start = have_truth_ && truth_.armed;
   vehicle.flying_mission =
       have_truth_ && truth_.autopilot_mode == static_cast<uint8_t>(drivers::FlightMode::kMission);
   vehicle.altitude_m = truth_.p_enu[2];

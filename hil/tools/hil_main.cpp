@@ -50,6 +50,13 @@ int main(int argc, char** argv) {
   app.add_flag("--mission-from-operator", options.mission_from_operator,
                "start the autopilot without a mission (the operator uploads one through the "
                "companion); default: the scenario's route is already on it");
+  std::string autopilot_backend;
+  app.add_option("--autopilot", autopilot_backend,
+                 "the autopilot: sim (written here) or sitl (ArduPilot's firmware on the wall "
+                 "clock); default: the scenario's bench.autopilot.backend")
+      ->check(CLI::IsMember({"sim", "sitl"}));
+  app.add_option("--autopilot-dir", options.autopilot_dir,
+                 "SITL's working directory (its eeprom, parameters and arducopter.log)");
   std::vector<std::string> extra_faults;
   bool no_file_faults = false;
   app.add_flag("--no-file-faults", no_file_faults,
@@ -64,6 +71,9 @@ int main(int argc, char** argv) {
   homeward::init_logging("homeward-hil", log_level);
   try {
     auto scenario = homeward::hil::load_scenario(scenario_path);
+    if (!autopilot_backend.empty()) {
+      scenario.autopilot.backend = autopilot_backend;
+    }
     if (no_file_faults) {
       scenario.faults.clear();
     }

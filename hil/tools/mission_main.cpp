@@ -212,10 +212,6 @@ homeward::hil::Scenario load_with_backend(const std::string& path, const Argumen
       throw std::runtime_error("--autopilot sitl is ArduPilot's firmware: scenario " + sc.name +
                                " has profile " + sc.autopilot.profile);
     }
-    if (a.realtime) {
-      throw std::runtime_error(
-          "--autopilot sitl runs in lockstep only (SITL's clock follows the bench's)");
-    }
   }
   return sc;
 }

@@ -6,8 +6,9 @@
 // its renderer; SITL's clock advances only when the bench answers a step, so a run is as
 // repeatable as SITL's own sensor noise allows and runs as fast as both can go.
 //
-// Wiring, as on a vehicle: homeward's MAVLink goes to SITL's SERIAL1 (TCP 5762 + 10 N, a
-// companion on TELEM2); the bench plays the pilot and the ground station on SERIAL0 (TCP 5760
+// Wiring, as on a vehicle: homeward's MAVLink goes to SITL's SERIAL1 (a companion on TELEM2:
+// TCP 5762 + 10 N in lockstep, a pseudo-terminal on the wall clock, sitl_companion_port.hpp); the
+// bench plays the pilot and the ground station on SERIAL0 (TCP 5760
 // + 10 N): it arms the vehicle on the pad once the pre-arm checks pass, flips the "RC mode
 // switch" (a mode change from the pilot's side), and fails the GPS with SIM_GPS_DISABLE 1. It
 // reads the firmware's own account of the flight from that port: HEARTBEAT mode changes,
@@ -17,6 +18,11 @@
 // defaults), config/ardupilot/homeward.parm (what a user sets on a real vehicle for
 // homeward), and a bench.parm written per run (the scenario's firmware parameters and
 // SIM_RATE_HZ).
+//
+// On the wall clock (homeward-hil, BenchClock::kWallClock) the same exchange runs at SITL's
+// real-time rate (`--speedup 1`): the bench answers each step as its 500 Hz physics tick comes
+// due, so SITL's clock is the wall clock as long as both keep up (a late tick is counted by the
+// bench as a physics overrun).
 
 #include <memory>
 #include <string>
@@ -31,6 +37,7 @@
 #include "homeward/hil/mission_plan.hpp"
 #include "homeward/hil/quad_frame.hpp"
 #include "homeward/hil/sim_autopilot.hpp"
+#include "homeward/hil/sitl_companion_port.hpp"
 #include "homeward/hil/sitl_json.hpp"
 
 namespace homeward::hil {
@@ -49,7 +56,7 @@ class ArduPilotSitl : public AutopilotBackend {
   /// companion's port. Throws std::runtime_error naming what failed (binary missing, SITL
   /// exited, a port that never opened).
   ArduPilotSitl(const SimAutopilotConfig& config, const VehicleConfig& vehicle, const Site& site,
-                const std::string& work_dir);
+                const std::string& work_dir, BenchClock clock = BenchClock::kLockstep);
   ~ArduPilotSitl() override;
 
   void step(int64_t now_ns, double dt_s, VehicleModel& vehicle) override;
@@ -100,7 +107,7 @@ class ArduPilotSitl : public AutopilotBackend {
   std::unique_ptr<ChildProcess> process_;
   std::unique_ptr<drivers::UdpSocket> physics_;
   std::unique_ptr<drivers::SerialPort> pilot_;         // SERIAL0
-  std::unique_ptr<drivers::SerialPort> companion_;     // SERIAL1
+  std::unique_ptr<SitlCompanionPort> companion_;       // SERIAL1
   drivers::mavlink::Encoder pilot_encoder_{255, 190};  // a ground station's ids
   drivers::mavlink::Parser pilot_parser_;
   drivers::mavlink::Parser companion_parser_;  // watches homeward's bytes on the way in
@@ -109,6 +116,7 @@ class ArduPilotSitl : public AutopilotBackend {
   uint32_t last_frame_count_ = 0;
   bool have_frame_ = false;
   uint64_t steps_ = 0;
+  int64_t first_step_ns_ = -1;
   double sim_time_s_ = 0.0;
   double step_debt_s_ = 0.0;  // bench time not yet covered by SITL steps
   // What the firmware reported on the pilot's port.

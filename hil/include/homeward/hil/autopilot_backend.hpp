@@ -15,6 +15,10 @@
 
 namespace homeward::hil {
 
+/// Whose clock the bench runs on: lockstep (the bench's simulated time, as fast as the CPU
+/// allows; the lockstep mission) or the wall clock (homeward-hil beside the deployed processes).
+enum class BenchClock { kLockstep, kWallClock };
+
 struct AutopilotEvent {
   int64_t t_ns = 0;
   std::string text;

@@ -29,9 +29,10 @@ class Bench {
   /// preload_mission: the autopilot starts with the scenario's route as its mission, as if a
   /// ground station had uploaded it before the bench started; otherwise the operator uploads
   /// route_mission() over the ground link and the mission protocol.
-  /// work_dir: where a SITL autopilot (bench.autopilot.backend: sitl) keeps its files.
+  /// work_dir: where a SITL autopilot (bench.autopilot.backend: sitl) keeps its files; clock:
+  /// whether SITL follows the bench's steps as fast as they come or keeps the wall clock.
   Bench(const Scenario& scenario, const CameraMount& mount, bool preload_mission = true,
-        const std::string& work_dir = "");
+        const std::string& work_dir = "", BenchClock clock = BenchClock::kLockstep);
   /// The scenario's learn route as the waypoint mission the operator uploads.
   drivers::mission::Mission route_mission() const { return route_mission_; }
 

@@ -22,6 +22,9 @@ struct RealtimeBenchOptions {
   // The autopilot starts without a mission: the operator uploads it through the companion
   // (else it starts with the scenario's route, as if uploaded before the bench started).
   bool mission_from_operator = false;
+  // Where ArduPilot SITL keeps its files (bench.autopilot.backend: sitl): its eeprom, its log
+  // (arducopter.log) and the bench.parm written for the run. Empty: a folder in /tmp.
+  std::string autopilot_dir;
 };
 
 struct RealtimeBenchStats {
