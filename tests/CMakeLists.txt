@@ -104,7 +104,7 @@ target_compile_definitions(test_control PRIVATE HOMEWARD_CONFIG_DIR="${HOMEWARD_
 add_dependencies(test_control homeward-control)
 
 homeward_test(test_gcs
-  SOURCES gcs/test_waypoint_file.cpp
+  SOURCES gcs/test_waypoint_file.cpp gcs/test_ground_station_text.cpp
   LIBS homeward::gcs)
 
 homeward_test(test_gcs_tool
@@ -175,6 +175,16 @@ target_compile_definitions(test_hil_mission PRIVATE HOMEWARD_SOURCE_DIR="${PROJE
   HOMEWARD_INTEROP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/interop"
   HOMEWARD_MISSION_BIN="$<TARGET_FILE:homeward-mission>")
 add_dependencies(test_hil_mission homeward-mission homeward-render-bench homeward-log)
+# ArduPilot SITL on the wall clock beside the deployed processes (homeward-mission --realtime
+# --autopilot sitl): the CI route and one fault row. Skips without the firmware binary.
+homeward_test(test_realtime_sitl
+  SOURCES hil/test_realtime_sitl.cpp
+  LIBS homeward::hil_sim
+  PROPERTIES RESOURCE_LOCK roudi TIMEOUT 900)
+target_compile_definitions(test_realtime_sitl PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HOMEWARD_MISSION_BIN="$<TARGET_FILE:homeward-mission>")
+add_dependencies(test_realtime_sitl homeward-mission homeward-hil homeward-perception
+  homeward-control)
 homeward_test(test_fault_matrix
   SOURCES hil/test_fault_matrix.cpp
   LIBS homeward::hil_mission

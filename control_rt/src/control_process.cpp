@@ -182,6 +182,7 @@ class ControlProcess::Helper {
     if (body.take_report(latest_)) {
       have_report_ = true;
       log_link_problems(latest_.autopilot);
+      log_serial_port();
       log_map_storage(latest_.status);
       log_firmware_parameters(latest_);
       vehicle_pub_.publish_copy(make_vehicle_state(
@@ -209,6 +210,20 @@ class ControlProcess::Helper {
     if (grew_tenfold(a.frames_nonfinite, nonfinite_logged_)) {
       spdlog::warn("control: {} autopilot messages with a NaN or Inf dropped", a.frames_nonfinite);
     }
+  }
+  // The autopilot's serial device lost (a pulled cable: the I/O thread's read failed) and
+  // opened again, once each time: the I/O thread cannot log, its counts say it.
+  void log_serial_port() {
+    const drivers::SerialStats s = autopilot_.stats().serial;
+    if (s.disconnects > serial_disconnects_logged_) {
+      spdlog::warn("control: autopilot serial port {} lost; reopening it every 0.5 s",
+                   config_.autopilot.device);
+    }
+    if (s.opens > serial_opens_logged_ && serial_opens_logged_ > 0) {
+      spdlog::info("control: autopilot serial port {} open again", config_.autopilot.device);
+    }
+    serial_disconnects_logged_ = s.disconnects;
+    serial_opens_logged_ = s.opens;
   }
   // Once, when perception's map stops reaching the disk: in flight it goes on in memory, and
   // what is durable is what a power cut would leave.
@@ -289,6 +304,7 @@ class ControlProcess::Helper {
   LoopReport latest_;
   bool have_report_ = false;
   uint64_t foreign_logged_ = 0, nonfinite_logged_ = 0;
+  uint64_t serial_disconnects_logged_ = 0, serial_opens_logged_ = 0;
   bool storage_failure_logged_ = false;
   uint32_t parameters_logged_ = 0;  // the generation of the firmware parameters last logged
   uint64_t transitions_dropped_ = 0;

@@ -91,20 +91,26 @@ void GroundLink::text(uint8_t severity, const std::string& s) {
   pending_.insert(pending_.end(), buf, buf + len);
 }
 
+// MAVLink's long STATUSTEXT (common.xml, STATUSTEXT's id and chunk_seq): chunks of 50
+// characters under one non-zero id, numbered from 0; the chunk with a NUL in its text is the
+// last (one of 50 characters then needs an empty chunk after it). A station that reassembles
+// (QGroundControl, MAVProxy, gcs::GroundStation) shows one line; one that does not, the pieces.
 void GroundLink::text_lines(uint8_t severity, const std::string& s) {
   constexpr std::size_t kWidth = sizeof(mav::StatusText{}.text);
-  std::size_t begin = 0;
-  while (begin < s.size()) {
-    std::size_t end = std::min(s.size(), begin + kWidth);
-    if (end < s.size()) {
-      const std::size_t space = s.rfind(' ', end);
-      end = space != std::string::npos && space > begin ? space : end;
-    }
-    text(severity, s.substr(begin, end - begin));
-    begin = end;
-    while (begin < s.size() && s[begin] == ' ') {
-      ++begin;
-    }
+  if (s.size() < kWidth) {
+    text(severity, s);
+    return;
+  }
+  next_text_id_ = static_cast<uint16_t>(next_text_id_ == 0xFFFF ? 1 : next_text_id_ + 1);
+  for (std::size_t begin = 0, seq = 0; begin <= s.size(); begin += kWidth, ++seq) {
+    mav::StatusText t;
+    t.severity = severity;
+    t.id = next_text_id_;
+    t.chunk_seq = static_cast<uint8_t>(seq);
+    std::memcpy(t.text, s.data() + begin, std::min(kWidth, s.size() - begin));
+    uint8_t buf[mav::kMaxFrameLength];
+    const std::size_t len = encoder_.encode(t, buf);
+    pending_.insert(pending_.end(), buf, buf + len);
   }
 }
 
@@ -119,14 +125,14 @@ void GroundLink::report_parameters(const GroundStatus& st) {
   reported_parameters_ = st.parameters.generation;
   char values[256];
   describe_parameters(st.parameters, values, sizeof(values));
-  text_lines(mav::kSeverityInfo, std::string("firmware: ") + values);
+  text_lines(mav::kSeverityInfo, std::string(ground::kFirmwareValuesText) + values);
   if (st.firmware.missing[0] != '\0') {
     text_lines(mav::kSeverityWarning,
                std::string("not read (configured values used): ") + st.firmware.missing);
   }
   if (st.firmware.verdict == FirmwareVerdict::kUnfit) {
     text_lines(mav::kSeverityCritical,
-               std::string("start-mission refused: ") + st.firmware.problem);
+               std::string(ground::kFirmwareRefusedText) + st.firmware.problem);
   }
 }
 

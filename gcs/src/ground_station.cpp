@@ -72,6 +72,40 @@ void GroundStation::heartbeat(std::vector<uint8_t>& out) {
   out.insert(out.end(), buf, buf + len);
 }
 
+// STATUSTEXT, reassembled where it comes in chunks (id non-zero; the chunk with a NUL ends it).
+// A lost chunk loses its line, never shows a wrong one: chunks after the gap are dropped until
+// the next line begins.
+void GroundStation::on_text(const mav::StatusText& t) {
+  const std::size_t n = strnlen(t.text, sizeof(t.text));
+  std::string line;
+  if (t.id == 0) {
+    line.assign(t.text, n);
+  } else {
+    if (t.id != chunked_id_ || t.chunk_seq != next_chunk_) {
+      chunked_.clear();
+      if (t.chunk_seq != 0) {
+        chunked_id_ = 0;
+        next_chunk_ = 0;
+        return;
+      }
+    }
+    chunked_id_ = t.id;
+    next_chunk_ = static_cast<uint8_t>(t.chunk_seq + 1);
+    chunked_.append(t.text, n);
+    if (n == sizeof(t.text)) {
+      return;  // more to come
+    }
+    line.swap(chunked_);
+    chunked_id_ = 0;
+    next_chunk_ = 0;
+  }
+  view_.texts.push_back(std::move(line));
+  ++view_.texts_total;
+  if (view_.texts.size() > 50) {
+    view_.texts.erase(view_.texts.begin());
+  }
+}
+
 void GroundStation::on_bytes(const uint8_t* data, std::size_t n, int64_t now_ns) {
   view_.bytes_in += n;
   mav::Frame f;
@@ -93,10 +127,7 @@ void GroundStation::on_bytes(const uint8_t* data, std::size_t n, int64_t now_ns)
       } else if (mav::decode(f, v)) {
         view_.values[std::string(v.name, strnlen(v.name, sizeof(v.name)))] = v.value;
       } else if (mav::decode(f, t)) {
-        view_.texts.emplace_back(t.text, strnlen(t.text, sizeof(t.text)));
-        if (view_.texts.size() > 50) {
-          view_.texts.erase(view_.texts.begin());
-        }
+        on_text(t);
       } else if (mav::decode(f, ack)) {
         acks_.push_back(CommandResult{ack.command, ack.result});
       } else if (f.msgid == mav::MissionRequestInt::kId || f.msgid == mav::MissionAck::kId) {

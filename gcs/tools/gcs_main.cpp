@@ -219,7 +219,7 @@ int main(int argc, char** argv) {
     }
     if (word == "upload") {
       send_heartbeat();
-      const std::size_t texts_before = gs.vehicle().texts.size();
+      const uint64_t texts_before = gs.vehicle().texts_total;
       gs.upload_mission(mission, homeward::monotonic_now_ns());
       const int64_t until = homeward::monotonic_now_ns() + 20'000'000'000;
       bool companion_has_it = false;
@@ -245,7 +245,9 @@ int main(int argc, char** argv) {
                       static_cast<unsigned>(mission.count));
         }
         const auto& texts = gs.vehicle().texts;
-        for (std::size_t i = std::min(texts_before, texts.size()); i < texts.size(); ++i) {
+        const auto fresh = static_cast<std::size_t>(
+            std::min<uint64_t>(gs.vehicle().texts_total - texts_before, texts.size()));
+        for (std::size_t i = texts.size() - fresh; i < texts.size(); ++i) {
           namespace ground = homeward::drivers::mavlink::ground;
           const bool accepted = texts[i].rfind(ground::kMissionAcceptedText, 0) == 0;
           if (accepted || texts[i].rfind(ground::kMissionRefusedText, 0) == 0) {

@@ -16,7 +16,7 @@ void OperatorScript::tick(int64_t t, const Vehicle& vehicle, ScriptedOperator& o
     upload_started_ = true;
   }
   // Asked every tick once the upload began: it prints the companion's mission lines as they come.
-  const bool accepted = upload_started_ && op.autopilot_accepted(t);
+  const bool accepted = upload_started_ && op.autopilot_accepted();
   if (!mission_started_ && accepted && vehicle.ready_to_start) {
     op.say(ipc::CommandType::kStartMission);
     mission_started_ = true;

@@ -67,6 +67,8 @@ class RealtimeBench {
   void publish_frame(int64_t t, const Transform& T, const Eigen::Vector3d& v);
   void physics_step(int64_t next, uint64_t step);
   void exchange_serial(int64_t t, int64_t next);
+  void plug_serial();
+  void unplug_serial();
   void exchange_can(int64_t t, int64_t next);
   void publish_truth(int64_t t, int64_t next);
 
@@ -94,7 +96,9 @@ class RealtimeBench {
   std::vector<uint8_t> out_;
   std::vector<uint8_t> incoming_;
   std::vector<can_frame> can_out_;
+  bool unplugged_ = false;  // serial_cut: the autopilot's pseudo-terminal is gone
   bool return_seen_ = false;
+  bool mission_seen_ = false;
   bool gps_failed_ = false;
   GpsFailureCue gps_failure_cue_;
   std::size_t events_seen_ = 0;
@@ -107,19 +111,15 @@ RealtimeBench::RealtimeBench(const Scenario& sc, const RealtimeBenchOptions& opt
       stats_(stats),
       bench_(sc, opt.mount, !opt.mission_from_operator, opt.autopilot_dir, BenchClock::kWallClock),
       faults_(sc.faults),
-      pty_(drivers::open_pseudo_terminal()),
       gps_failure_cue_(sc) {
-  fcntl(pty_.master_fd, F_SETFL, fcntl(pty_.master_fd, F_GETFL) | O_NONBLOCK);
+  faults_.count_start_from_mission();  // as in lockstep: SITL settles its EKF first
   if (!is_pty_link(opt.pty_link) &&
       std::filesystem::exists(std::filesystem::symlink_status(opt.pty_link))) {
-    drivers::close_pseudo_terminal(pty_);
     throw std::runtime_error(opt.pty_link +
                              ": is there and is not a link to a pseudo-terminal; the bench "
                              "replaces only its own stale link (give --pty-link another path)");
   }
-  std::error_code ec;
-  std::filesystem::remove(opt.pty_link, ec);  // an earlier bench's link, if any
-  std::filesystem::create_symlink(pty_.slave_path, opt.pty_link);
+  plug_serial();
   if (opt.host_can_hub && opt.can_bus.rfind("ucan:", 0) == 0) {
     hub_ = std::make_unique<drivers::UserspaceCanHub>(opt.can_bus.substr(5));
   }
@@ -129,7 +129,21 @@ RealtimeBench::RealtimeBench(const Scenario& sc, const RealtimeBenchOptions& opt
                sc.camera.width, sc.camera.height, sc.camera.rate_hz);
 }
 
-RealtimeBench::~RealtimeBench() {
+RealtimeBench::~RealtimeBench() { unplug_serial(); }
+
+// The autopilot's cable plugged in: a fresh pseudo-terminal, its slave linked at --pty-link
+// (replacing an earlier bench's stale link) for homeward-control to open as its serial device.
+void RealtimeBench::plug_serial() {
+  pty_ = drivers::open_pseudo_terminal();
+  fcntl(pty_.master_fd, F_SETFL, fcntl(pty_.master_fd, F_GETFL) | O_NONBLOCK);
+  std::error_code ec;
+  std::filesystem::remove(opt_.pty_link, ec);
+  std::filesystem::create_symlink(pty_.slave_path, opt_.pty_link);
+}
+
+// ... and pulled out, as a USB adapter is: both ends closed, so that the driver's next read
+// fails (EIO) and its reopen finds no device until the cable is back.
+void RealtimeBench::unplug_serial() {
   std::error_code ec;
   if (std::filesystem::read_symlink(opt_.pty_link, ec) == pty_.slave_path) {
     std::filesystem::remove(opt_.pty_link, ec);  // ours, and still pointing at our terminal
@@ -210,6 +224,10 @@ void RealtimeBench::publish_frame(int64_t t, const Transform& T, const Eigen::Ve
 void RealtimeBench::physics_step(int64_t next, uint64_t step) {
   const int64_t t = next - start_;  // the scenario's clock: 0 at the bench's start
   std::lock_guard<std::mutex> lock(mutex_);
+  if (!mission_seen_ && bench_.autopilot().mode() == drivers::FlightMode::kMission) {
+    mission_seen_ = true;
+    faults_.on_mission_started(t);
+  }
   faults_.apply(t, bench_);
   bench_.step(next, ns_to_seconds(kStepNs));
   while (statuses_.take([&](const ipc::ControlStatus& st) {
@@ -239,19 +257,23 @@ void RealtimeBench::physics_step(int64_t next, uint64_t step) {
 }
 
 void RealtimeBench::exchange_serial(int64_t t, int64_t next) {
-  const bool link_down = faults_.serial_cut(t);
+  if (faults_.serial_cut(t) != unplugged_) {
+    unplugged_ = !unplugged_;
+    unplugged_ ? unplug_serial() : plug_serial();
+    spdlog::info("[{:7.2f} s] bench: autopilot cable {}", ns_to_seconds(t),
+                 unplugged_ ? "pulled out (pseudo-terminal closed)" : "plugged back in");
+  }
   uint8_t in[4096];
-  for (ssize_t n; (n = ::read(pty_.master_fd, in, sizeof(in))) > 0;) {
+  for (ssize_t n; !unplugged_ && (n = ::read(pty_.master_fd, in, sizeof(in))) > 0;) {
     incoming_.assign(in, in + n);
     faults_.disturb_serial(t, incoming_);
-    if (!link_down) {
-      bench_.autopilot().receive(incoming_.data(), incoming_.size(), next);
-    }
+    bench_.autopilot().receive(incoming_.data(), incoming_.size(), next);
   }
+  // The autopilot talks on whether or not anyone listens (SITL's bytes are drained either way).
   out_.clear();
   bench_.autopilot().transmit(next, bench_.vehicle().truth(), out_);
   faults_.disturb_serial(t, out_);
-  if (!link_down && !out_.empty() && ::write(pty_.master_fd, out_.data(), out_.size()) < 0 &&
+  if (!unplugged_ && !out_.empty() && ::write(pty_.master_fd, out_.data(), out_.size()) < 0 &&
       errno != EAGAIN) {
     spdlog::warn("pty write: {}", std::strerror(errno));
   }

@@ -129,6 +129,7 @@ class RealtimeMission {
   bool roudi_killed_ = false;
   ipc::RoudiProcess* roudi_ = nullptr;
   bool return_seen_ = false;
+  bool mission_seen_ = false;
   double last_e2e_ = -1.0;
   MissionOutcome outcome_;
   MissionRecord& rec_ = outcome_.record;
@@ -181,6 +182,7 @@ RealtimeMission::RealtimeMission(const Scenario& sc, const MissionOptions& optio
                                   12 * kNsPerSecond}) {
   fs::create_directories(options.out_dir + "/logs");
   fs::remove_all(map_dir_);
+  faults_.count_start_from_mission();  // the bench's copy counts the same way
   rec_.mode = "realtime";
   roudi_ = &start_roudi_and_runtime(logs_ + "roudi.log");
   op_ = std::make_unique<ScriptedOperator>(options.out_dir + "/ground.key");
@@ -414,6 +416,11 @@ void RealtimeMission::time_faults(int64_t tb) {
 
 // Process-level faults, on the bench's clock (tb); t is the runner's, for the log lines.
 void RealtimeMission::inject_process_faults(int64_t tb, int64_t t) {
+  if (!mission_seen_ &&
+      truth_.autopilot_mode == static_cast<uint8_t>(drivers::FlightMode::kMission)) {
+    mission_seen_ = true;
+    faults_.on_mission_started(tb);
+  }
   if (have_status_) {
     time_faults(tb);
   }
@@ -509,6 +516,10 @@ void RealtimeMission::play_operator(int64_t now, int64_t t) {
     }
   }
   op_->tick(t, have_truth_ && faults_.operator_link_down(now - truth_.start_ns));
+  if (!op_->firmware_problem().empty() && !judge_.decided()) {
+    // The companion named a firmware parameter that makes the return unsafe: nothing is flown.
+    judge_.finish("refused", t, 30 * kNsPerSecond);  // as lockstep: the start-mission is refused
+  }
   OperatorScript::Vehicle vehicle;
   vehicle.ready_for_route = op_->station().vehicle().heard && t >= 2 * kNsPerSecond;
   // The pilot has armed it on the pad (ArduPilot SITL: once its pre-arm checks passed, which
@@ -556,6 +567,8 @@ MissionOutcome RealtimeMission::conclude() {
   rec_.ground_bytes_out = op_->station().vehicle().bytes_in;
   rec_.ground_commands = op_->commands_accepted();
   rec_.ground_rejected = op_->station().vehicle().rejected;
+  rec_.firmware_parameters = op_->firmware_parameters();
+  rec_.firmware_problem = op_->firmware_problem();
   conclude_mission(judge_, map_dir_, sc_.return_altitude_offset_m, faults_, rec_);
   rec_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
   outcome_.report_json =

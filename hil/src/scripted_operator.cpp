@@ -1,6 +1,8 @@
 #include "homeward/hil/scripted_operator.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -44,6 +46,7 @@ void ScriptedOperator::tick(int64_t t, bool link_down) {
       station_.on_bytes(in_.data(), n, t);
     }
   }
+  read_texts(t);
   gcs::CommandResult ack;
   while (station_.take_ack(ack)) {
     if (ack.result == 0) {  // MAV_RESULT_ACCEPTED
@@ -87,16 +90,28 @@ void ScriptedOperator::upload_route(const drivers::mission::Mission& route,
   station_.upload_mission(gcs::read_waypoint_file(plan_path), t);
 }
 
-bool ScriptedOperator::autopilot_accepted(int64_t t) {
-  const auto& texts = station_.vehicle().texts;
-  for (; texts_seen_ < texts.size(); ++texts_seen_) {
-    const std::string& line = texts[texts_seen_];
-    if (line.rfind("mission:", 0) == 0 || line.rfind("telemetry", 0) == 0) {
+// The companion's STATUSTEXT lines as they come: the mission's, the telemetry's and the
+// firmware's are printed, as an operator reads them off the station's screen.
+void ScriptedOperator::read_texts(int64_t t) {
+  const auto& v = station_.vehicle();
+  const auto fresh =
+      static_cast<std::size_t>(std::min<uint64_t>(v.texts_total - texts_seen_, v.texts.size()));
+  texts_seen_ = v.texts_total;
+  for (std::size_t i = v.texts.size() - fresh; i < v.texts.size(); ++i) {
+    namespace ground = drivers::mavlink::ground;
+    const std::string& line = v.texts[i];
+    const auto starts = [&](const char* prefix) { return line.rfind(prefix, 0) == 0; };
+    if (starts("mission:") || starts("telemetry") || starts(ground::kFirmwareValuesText) ||
+        starts("not read") || starts(ground::kFirmwareRefusedText)) {
       std::printf("[%7.2f s] operator: %s\n", ns_to_seconds(t), line.c_str());
     }
-    accepted_ = accepted_ || line.rfind(drivers::mavlink::ground::kMissionAcceptedText, 0) == 0;
+    accepted_ = accepted_ || starts(ground::kMissionAcceptedText);
+    if (starts(ground::kFirmwareValuesText)) {
+      firmware_parameters_ = line.substr(std::strlen(ground::kFirmwareValuesText));
+    } else if (starts(ground::kFirmwareRefusedText)) {
+      firmware_problem_ = line.substr(std::strlen(ground::kFirmwareRefusedText));
+    }
   }
-  return accepted_;
 }
 
 }  // namespace homeward::hil

@@ -186,15 +186,20 @@ TEST(GroundLink, TheFirmwaresParametersAndAnUnfitOneAreToldOnce) {
   t.complete = true;
   t.generation = 3;
   EXPECT_EQ(rig.say(ipc::CommandType::kStartMission), mav::kResultDenied);
-  std::string all;
+  std::string all = "|";
   for (const auto& line : rig.gs.vehicle().texts) {
-    EXPECT_LE(line.size(), 50u) << line;
     all += line + "|";
   }
-  EXPECT_NE(all.find("firmware: WPNAV_SPEED_UP=250 GUID_OPTIONS=8|ANGLE_MAX=?|"), std::string::npos)
+  // Longer than one STATUSTEXT's 50 characters: chunked (id, chunk_seq) and put back together
+  // at the station, whole.
+  EXPECT_NE(all.find("|firmware: WPNAV_SPEED_UP=250 GUID_OPTIONS=8 ANGLE_MAX=?|"),
+            std::string::npos)
       << all;
-  EXPECT_NE(all.find("not read (configured values used): ANGLE_MAX|"), std::string::npos) << all;
-  EXPECT_NE(all.find("start-mission refused: GUID_OPTIONS 8: bit 3"), std::string::npos) << all;
+  EXPECT_NE(all.find("|not read (configured values used): ANGLE_MAX|"), std::string::npos) << all;
+  EXPECT_NE(all.find("|start-mission refused: GUID_OPTIONS 8: bit 3 (thrust as thrust) must be "
+                     "clear: homeward sends a climb rate|"),
+            std::string::npos)
+      << all;
   const std::size_t lines = rig.gs.vehicle().texts.size();
   rig.say(ipc::CommandType::kStartMission);
   EXPECT_EQ(rig.gs.vehicle().texts.size(), lines) << "told once per reading";

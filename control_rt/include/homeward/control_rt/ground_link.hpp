@@ -94,7 +94,7 @@ class GroundLink {
   };
   void queue_ack(uint16_t command, uint8_t result, uint8_t sysid, uint8_t compid);
   void text(uint8_t severity, const std::string& s);
-  /// A text longer than one STATUSTEXT (50 characters) as several, split between words.
+  /// A text of 50 characters or more as one chunked STATUSTEXT (id, chunk_seq).
   void text_lines(uint8_t severity, const std::string& s);
   void report_parameters(const GroundStatus& status);
   /// The end of an upload from the ground: counted, or its failure reported to the ground.
@@ -108,6 +108,7 @@ class GroundLink {
   std::deque<ipc::OperatorCommand> commands_;
   std::deque<AwaitingVerdict> awaiting_;  // commands passed on, acknowledged on their verdict
   uint32_t next_sequence_ = 1;
+  uint16_t next_text_id_ = 0;     // the last chunked STATUSTEXT's id
   std::vector<uint8_t> pending_;  // acks and texts, sent at the next produce()
   int64_t next_heartbeat_ns_ = 0;
   int64_t next_status_ns_ = 0;

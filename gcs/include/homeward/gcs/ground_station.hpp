@@ -23,6 +23,7 @@ struct VehicleView {
   ipc::ControlState state = ipc::ControlState::kIdle;
   std::map<std::string, float> values;  // NAMED_VALUE_FLOAT by name
   std::vector<std::string> texts;       // STATUSTEXT lines, oldest first (the last 50)
+  uint64_t texts_total = 0;             // lines received in all (texts holds the last 50)
   uint64_t frames = 0;
   uint64_t rejected = 0;  // frames from the vehicle that failed signing
   uint64_t bytes_in = 0;
@@ -70,6 +71,11 @@ class GroundStation {
   std::vector<CommandResult> acks_;
   drivers::mission::MissionSender mission_;
   std::vector<uint8_t> replies_;
+  // A long STATUSTEXT being put together: its id and the text of its chunks so far.
+  uint16_t chunked_id_ = 0;
+  uint8_t next_chunk_ = 0;
+  std::string chunked_;
+  void on_text(const drivers::mavlink::StatusText& t);
 };
 
 }  // namespace homeward::gcs

@@ -20,7 +20,8 @@
 //   camera_drop          no frames
 //   camera_freeze        the last frame again and again (new timestamps, same pixels)
 //   camera_black         all-black frames
-//   serial_cut           the autopilot link drops every byte both ways
+//   serial_cut           the autopilot link drops every byte both ways (real time: the
+//                        pseudo-terminal closed under homeward-control, as a pulled cable)
 //   serial_garbage       noise bytes injected into both directions
 //   serial_loss          half of the link's traffic lost
 //   can_silent           the gimbal bus carries nothing either way

@@ -37,9 +37,12 @@ class ScriptedOperator {
   /// The route, through a waypoint file at plan_path (as an operator plans it), uploaded.
   void upload_route(const drivers::mission::Mission& route, const std::string& plan_path,
                     int64_t t);
-  /// The companion has reported that the autopilot accepted the upload (its STATUSTEXT);
-  /// prints the mission lines as they come.
-  bool autopilot_accepted(int64_t t);
+  /// The companion has reported that the autopilot accepted the upload (its STATUSTEXT).
+  bool autopilot_accepted() const { return accepted_; }
+  /// What the companion said of the firmware's parameters (its STATUSTEXT lines): the values
+  /// read ("firmware: NAME=VALUE ..."), and why start-mission is refused, if it is.
+  const std::string& firmware_parameters() const { return firmware_parameters_; }
+  const std::string& firmware_problem() const { return firmware_problem_; }
 
   const gcs::GroundStation& station() const { return station_; }
   /// Commands the companion acknowledged as accepted, and refused.
@@ -54,8 +57,12 @@ class ScriptedOperator {
   std::vector<uint8_t> out_;
   std::vector<uint8_t> in_;
   int64_t next_heartbeat_ = 0;
-  std::size_t texts_seen_ = 0;
+  void read_texts(int64_t t);
+
+  uint64_t texts_seen_ = 0;
   bool accepted_ = false;
+  std::string firmware_parameters_;
+  std::string firmware_problem_;
   int64_t start_retry_ns_ = -1;  // a start-mission the vehicle asked to hear again
   uint64_t accepted_commands_ = 0;
   uint64_t refused_commands_ = 0;

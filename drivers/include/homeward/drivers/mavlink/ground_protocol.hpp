@@ -61,5 +61,9 @@ constexpr const char* kLinkRx = "hw_rx";        // ground frames accepted in the
 // "<refused> REASON"; the ground's tools wait for one of them.
 constexpr const char* kMissionAcceptedText = "mission: autopilot accepted";
 constexpr const char* kMissionRefusedText = "mission: autopilot refused it:";
+// Its STATUSTEXT once per reading of the autopilot's parameters: "<values> NAME=VALUE ...", and
+// "<refused> PROBLEM" where a value makes the return unsafe.
+constexpr const char* kFirmwareValuesText = "firmware: ";
+constexpr const char* kFirmwareRefusedText = "start-mission refused: ";
 
 }  // namespace homeward::drivers::mavlink::ground

@@ -1,0 +1,85 @@
+// ArduPilot's own firmware on the wall clock, as a user bench-tests a companion computer against
+// their flight controller: homeward-mission --realtime --autopilot sitl starts RouDi,
+// homeward-hil (the world, and ArduCopter SITL answered on the wall clock), homeward-perception
+// and homeward-control (SCHED_FIFO where granted) on a pseudo-terminal bridged to SITL's
+// SERIAL1. What the user would see go wrong: the vehicle not home, the firmware's modes not
+// the ones homeward asked for, the parameters not read, no latency figures, or a fault row
+// whose failsafe does not happen.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "../tool_run.hpp"
+#include "homeward/hil/sitl_config.hpp"
+
+namespace homeward::hil {
+namespace {
+
+namespace fs = std::filesystem;
+
+#define SKIP_WITHOUT_SITL()                                                                    \
+  if (find_ardupilot_sitl(SitlConfig{}).empty()) {                                             \
+    GTEST_SKIP() << "ArduPilot SITL not found: set HOMEWARD_ARDUPILOT_SITL to the arducopter " \
+                    "binary (or place it at ../shared/tools/ardupilot-sitl/)";                 \
+  }
+
+std::string fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / name;
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+std::string mission(const std::string& arguments) {
+  return std::string(HOMEWARD_MISSION_BIN) + " --realtime --autopilot sitl --quiet " + arguments;
+}
+
+bool has(const std::string& text, const std::string& what) {
+  return text.find(what) != std::string::npos;
+}
+
+TEST(RealtimeSitl, TheDeployedProcessesFlyArduPilotsFirmwareHomeOnTheWallClock) {
+  SKIP_WITHOUT_SITL();
+  const std::string out = fresh_dir("homeward-realtime-sitl");
+  const auto run = test::run_tool(mission("--scenario " + std::string(HOMEWARD_SOURCE_DIR) +
+                                          "/config/scenarios/sitl-short.yaml --out " + out));
+  const std::string report = test::file_contents(out + "/report.json");
+  ASSERT_FALSE(report.empty()) << run.output;
+  EXPECT_EQ(run.status, 0) << run.output;
+  EXPECT_TRUE(has(report, "\"mode\": \"realtime\"")) << report;
+  EXPECT_TRUE(has(report, "\"result\": \"home\"")) << run.output;
+  // SITL's SERIAL1 on a serial device, and its own mode changes: AUTO for the learn,
+  // GUIDED_NOGPS for the return, no EKF failsafe LAND.
+  EXPECT_TRUE(has(report, "companion wired to SERIAL1 (pseudo-terminal)")) << report;
+  EXPECT_TRUE(has(report, "-> AUTO\"")) << report;
+  EXPECT_TRUE(has(report, "AUTO -> GUIDED_NOGPS\"")) << report;
+  EXPECT_FALSE(has(report, "-> LAND\"")) << report;
+  // The firmware's parameters as the ground station was told them (airsim-quadX.parm's climb
+  // rates), and the latency from capture to command measured.
+  EXPECT_TRUE(has(report, "\"parameters_read\": \"WPNAV_SPEED_UP=400 WPNAV_SPEED_DN=300"))
+      << report;
+  EXPECT_FALSE(has(report, "\"capture_to_command_ms\": {\"p50\": null")) << report;
+  EXPECT_TRUE(fs::exists(out + "/sitl/arducopter.log"));
+  EXPECT_TRUE(fs::exists(out + "/logs/control.log"));
+}
+
+// A SIGKILL to homeward-control mid-return: the firmware's GUID_TIMEOUT levels the vehicle in
+// GUIDED_NOGPS (the bench reports it from the attitude targets it stopped seeing) and the row
+// passes with the drift that cost.
+TEST(RealtimeSitl, AControlKillIsCaughtByTheFirmwaresGuidedTimeout) {
+  SKIP_WITHOUT_SITL();
+  const std::string out = fresh_dir("homeward-realtime-sitl-faults");
+  const auto run = test::run_tool(mission("--faults control_kill --out " + out));
+  const std::string faults = test::file_contents(out + "/faults.json");
+  ASSERT_FALSE(faults.empty()) << run.output;
+  EXPECT_EQ(run.status, 0) << run.output << faults;
+  EXPECT_TRUE(has(faults, "\"type\": \"control_kill\"")) << faults;
+  EXPECT_TRUE(has(faults, "\"matrix_pass\": true")) << faults;
+  EXPECT_TRUE(has(faults, "\"backend\": \"sitl\", \"perception\": \"process\"")) << faults;
+  const std::string report = test::file_contents(out + "/control_kill/report.json");
+  EXPECT_TRUE(has(report, "GUID_TIMEOUT: no attitude target")) << report;
+}
+
+}  // namespace
+}  // namespace homeward::hil
