@@ -41,6 +41,7 @@ struct ParameterAutopilot {
   std::map<std::string, StoredParameter> store;
   int ignore = 0;
   int64_t next_heartbeat_ns = 0;
+  bool level_flight = false;  // VFR_HUD at 50 Hz, climb 0: a fresh vertical speed
   std::vector<std::string> requests;
 
   void take(const uint8_t* data, std::size_t n, std::vector<uint8_t>& reply) {
@@ -79,6 +80,9 @@ struct ParameterAutopilot {
     test::append_frame(encoder, m, out);
   }
   void stream(int64_t now_ns, std::vector<uint8_t>& out) {
+    if (level_flight && now_ns % ms(20) == 0) {
+      put(VfrHud{}, out);
+    }
     if (now_ns < next_heartbeat_ns) {
       return;
     }
@@ -184,6 +188,23 @@ TEST(FirmwareParameters, Px4IntegersArriveByteForByteAndItsHoverThrustIsUsed) {
   EXPECT_EQ(parameter_value(t, "MPC_THR_HOVER"), 0.38f);
   // Level, no vertical speed known: the thrust is the hover thrust read, not the configured 0.5.
   EXPECT_NEAR(w.thrust_for_climb(0.0), 0.38, 1e-6);
+}
+
+// A PX4 airframe tuned to climb at most 1 m/s (MPC_Z_VEL_MAX_UP): homeward's vertical loop
+// asks for no faster a climb in offboard, whatever its follower wants.
+TEST(FirmwareParameters, Px4sVerticalSpeedLimitsBoundTheClimbHomewardFlies) {
+  const auto thrust_for = [](float max_up, double climb_mps) {
+    Wire w(AutopilotProfile::kPx4);
+    w.ap.level_flight = true;
+    w.ap.store = {
+        {"MPC_THR_HOVER", {0.5f}}, {"MPC_Z_VEL_MAX_UP", {max_up}}, {"MPC_Z_VEL_MAX_DN", {1.0f}}};
+    w.run_until(ms(1000));
+    EXPECT_EQ(parameter_value(w.table(), "MPC_Z_VEL_MAX_UP"), max_up);
+    return w.thrust_for_climb(climb_mps);
+  };
+  EXPECT_NEAR(thrust_for(1.0f, 5.0), thrust_for(1.0f, 1.0), 1e-6) << "5 m/s flown as 1 m/s";
+  EXPECT_GT(thrust_for(3.0f, 5.0), thrust_for(1.0f, 5.0) + 0.1) << "a faster airframe climbs";
+  EXPECT_GT(thrust_for(1.0f, 1.0), 0.5) << "within the limit the loop still climbs";
 }
 
 TEST(FirmwareParameters, AreReadAgainAfterTheAutopilotReboots) {

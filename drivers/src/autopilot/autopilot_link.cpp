@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <limits>
 
 #include "homeward/common/clock.hpp"
 #include "homeward/drivers/autopilot/frame_conversion.hpp"
@@ -411,6 +412,10 @@ float AutopilotLink::thrust_for(double climb_rate_mps, double dt_s, int64_t now_
   // horizontal estimate goes (after GPS loss), and then VFR_HUD's climb, the baro-aided EKF's
   // vertical speed, which stays valid. With neither fresh, the loop does not run on an old
   // error: the integrator is frozen and the thrust is the hover thrust it had learned.
+  // The vehicle's own vertical speed limits (MPC_Z_VEL_MAX_UP/DN, those of PX4's position
+  // modes) bound the climb rate the loop tracks: a climb the user's airframe is tuned never to
+  // fly is not asked for in offboard either.
+  climb_rate_mps = std::clamp(climb_rate_mps, -z_vel_max_dn_mps_, z_vel_max_up_mps_);
   double vz = 0.0;
   bool fresh = false;
   const int64_t max_age = seconds_to_ns(config_.climb_max_age_s);
@@ -625,6 +630,10 @@ void AutopilotLink::apply_parameters() {
   climb_down_mps_ = positive("WPNAV_SPEED_DN", 0.01, config_.climb_rate_max_down_mps);
   const auto hover = parameters_.value("MPC_THR_HOVER");
   hover_thrust_ = hover && *hover > 0.0f && *hover < 1.0f ? *hover : config_.hover_thrust;
+  // m/s; unread, the loop is not limited beyond homeward's own follower.
+  const double unlimited = std::numeric_limits<double>::infinity();
+  z_vel_max_up_mps_ = positive("MPC_Z_VEL_MAX_UP", 1.0, unlimited);
+  z_vel_max_dn_mps_ = positive("MPC_Z_VEL_MAX_DN", 1.0, unlimited);
 }
 
 bool AutopilotLink::take_mode_result(ModeResult& out) {

@@ -29,6 +29,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -178,6 +179,9 @@ class AutopilotLink {
   double climb_up_mps_;              // the thrust mapping in use (apply_parameters)
   double climb_down_mps_;
   double hover_thrust_;
+  // PX4: MPC_Z_VEL_MAX_UP / MPC_Z_VEL_MAX_DN once read (infinite until then).
+  double z_vel_max_up_mps_ = std::numeric_limits<double>::infinity();
+  double z_vel_max_dn_mps_ = std::numeric_limits<double>::infinity();
   // Mission items answering requests that on_frame() received, sent by the next produce().
   std::array<uint8_t, kMissionFrames * mavlink::kMaxFrameLength> mission_out_{};
   std::size_t mission_out_len_ = 0;
