@@ -61,9 +61,10 @@ int main(int argc, char** argv) {
   bool no_file_faults = false;
   app.add_flag("--no-file-faults", no_file_faults,
                "ignore the scenario file's faults (use only those given with --fault)");
-  app.add_option("--fault", extra_faults,
-                 "add a fault to the scenario's: TYPE,AFTER(start|return),AT_S,DURATION_S"
-                 "[,MAGNITUDE] (the runner's fault matrix passes its entry this way)");
+  app.add_option(
+      "--fault", extra_faults,
+      "add a fault to the scenario's: TYPE,AFTER(start|return|gps_loss|bench),AT_S,DURATION_S"
+      "[,MAGNITUDE] (the runner's fault matrix passes its entry this way)");
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
       ->check(CLI::IsMember(homeward::log_level_names()));
@@ -83,9 +84,10 @@ int main(int argc, char** argv) {
       for (std::string part; std::getline(ss, part, ',');) {
         f.push_back(part);
       }
-      if (f.size() < 4 || (f[1] != "start" && f[1] != "return")) {
-        throw std::invalid_argument("--fault " + text +
-                                    ": expected TYPE,start|return,AT_S,DURATION_S[,MAGNITUDE]");
+      if (f.size() < 4 || !homeward::hil::FaultSpec::is_anchor(f[1])) {
+        throw std::invalid_argument(
+            "--fault " + text +
+            ": expected TYPE,start|return|gps_loss|bench,AT_S,DURATION_S[,MAGNITUDE]");
       }
       homeward::hil::FaultSpec spec;
       spec.type = f[0];

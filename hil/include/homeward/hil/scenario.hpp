@@ -40,6 +40,11 @@ struct FaultSpec {
   // What the system must do: continue | hold_recover | hold | manual | autopilot_failsafe, or
   // several separated by '|'.
   std::string expect = "continue";
+
+  /// One of the four anchors above.
+  static bool is_anchor(const std::string& after) {
+    return after == "start" || after == "return" || after == "gps_loss" || after == "bench";
+  }
 };
 
 struct PassCriteria {
