@@ -181,6 +181,10 @@ class ControlProcess::Helper {
   void publish(ControlLoopBody& body) {
     if (body.take_report(latest_)) {
       have_report_ = true;
+      const drivers::AutopilotDriverStats io = autopilot_.stats();
+      latest_.status.command_to_wire_p50_us = static_cast<uint32_t>(io.command_to_wire_p50_us);
+      latest_.status.command_to_wire_p99_us = static_cast<uint32_t>(io.command_to_wire_p99_us);
+      latest_.status.command_to_wire_max_us = static_cast<uint32_t>(io.command_to_wire_max_us);
       log_link_problems(latest_.autopilot);
       log_serial_port();
       log_map_storage(latest_.status);

@@ -330,15 +330,19 @@ void timing_json(std::ostream& j, const MissionRecord& r) {
       << "\": {\"p50\": " << (st.count ? num(st.p50) : "null")
       << ", \"p99\": " << (st.count ? num(st.p99) : "null") << "}";
   }
+  // Lockstep runs on simulated time, with no I/O threads: there is no wake-up and no wire.
+  const auto triple = [&j](const std::optional<std::array<double, 3>>& w) {
+    if (!w) {
+      j << "{\"p50\": null, \"p99\": null, \"max\": null}";
+    } else {
+      j << "{\"p50\": " << num((*w)[0]) << ", \"p99\": " << num((*w)[1])
+        << ", \"max\": " << num((*w)[2]) << "}";
+    }
+  };
   j << "}, \"control_wakeup_us\": ";
-  if (!r.control_wakeup_us) {
-    // Lockstep runs on simulated time: there is no wake-up to measure.
-    j << "{\"p50\": null, \"p99\": null, \"max\": null}";
-  } else {
-    const auto& w = *r.control_wakeup_us;
-    j << "{\"p50\": " << num(w[0]) << ", \"p99\": " << num(w[1]) << ", \"max\": " << num(w[2])
-      << "}";
-  }
+  triple(r.control_wakeup_us);
+  j << ", \"command_to_wire_us\": ";
+  triple(r.command_to_wire_us);
   j << ", \"control_rt_granted\": "
     << (!r.control_rt_granted   ? "null"
         : *r.control_rt_granted ? "true"

@@ -313,6 +313,12 @@ void RealtimeMission::take_statuses() {
                         static_cast<control::Cause>(status_.last_transition_cause));
     }
     rec_.control_rt_granted = status_.rt_granted != 0;
+    if (status_.command_to_wire_max_us > 0) {
+      rec_.command_to_wire_us =
+          std::array<double, 3>{static_cast<double>(status_.command_to_wire_p50_us),
+                                static_cast<double>(status_.command_to_wire_p99_us),
+                                static_cast<double>(status_.command_to_wire_max_us)};
+    }
     if (status_.wakeup_max_us > 0) {
       rec_.control_wakeup_us = std::array<double, 3>{static_cast<double>(status_.wakeup_p50_us),
                                                      static_cast<double>(status_.wakeup_p99_us),

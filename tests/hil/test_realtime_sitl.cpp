@@ -56,10 +56,11 @@ TEST(RealtimeSitl, TheDeployedProcessesFlyArduPilotsFirmwareHomeOnTheWallClock) 
   EXPECT_TRUE(has(report, "AUTO -> GUIDED_NOGPS\"")) << report;
   EXPECT_FALSE(has(report, "-> LAND\"")) << report;
   // The firmware's parameters as the ground station was told them (airsim-quadX.parm's climb
-  // rates), and the latency from capture to command measured.
+  // rates), and the latencies from capture to command and from command to wire measured.
   EXPECT_TRUE(has(report, "\"parameters_read\": \"WPNAV_SPEED_UP=400 WPNAV_SPEED_DN=300"))
       << report;
   EXPECT_FALSE(has(report, "\"capture_to_command_ms\": {\"p50\": null")) << report;
+  EXPECT_FALSE(has(report, "\"command_to_wire_us\": {\"p50\": null")) << report;
   EXPECT_TRUE(fs::exists(out + "/sitl/arducopter.log"));
   EXPECT_TRUE(fs::exists(out + "/logs/control.log"));
 }

@@ -100,6 +100,8 @@ struct MissionRecord {
       stage_localization_ms;
   // Real time only: control loop wake-up latency over the run (p50, p99, max), microseconds.
   std::optional<std::array<double, 3>> control_wakeup_us;
+  // Real time only: the autopilot driver's command to wire (p50, p99, max), microseconds.
+  std::optional<std::array<double, 3>> command_to_wire_us;
   // Real time only: whether the control loop got SCHED_FIFO and locked memory.
   std::optional<bool> control_rt_granted;
   int vo_frames = 0;

@@ -40,8 +40,8 @@ constexpr bool flying_on_vision(ControlState state, ControlState resume) {
 
 struct ControlStatus {
   // 2: capture_to_command_ms; 3: verdicts; 4: telemetry_missing; 7: perception_mode;
-  // 8: map_storage_failed, map_vertices, map_vertices_durable
-  static constexpr uint16_t kVersion = 8;
+  // 8: map_storage_failed, map_vertices, map_vertices_durable; 9: command_to_wire_*
+  static constexpr uint16_t kVersion = 9;
   static constexpr uint32_t kVerdicts = 4;
 
   /// Control's verdict on one operator command (ipc::CommandVerdict), by the command's source
@@ -93,6 +93,11 @@ struct ControlStatus {
   uint8_t reserved2 = 0;
   uint32_t map_vertices = 0;
   uint32_t map_vertices_durable = 0;
+  /// The autopilot driver's command to wire (the loop's setpoint to the write(2) that carries
+  /// it), p50, p99 and max over the run, us; 0 where no I/O thread runs (lockstep).
+  uint32_t command_to_wire_p50_us = 0;
+  uint32_t command_to_wire_p99_us = 0;
+  uint32_t command_to_wire_max_us = 0;
 };
 
 }  // namespace homeward::ipc
