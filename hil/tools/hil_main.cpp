@@ -3,6 +3,8 @@
 //   homeward-hil --scenario config/scenarios/ci-short.yaml
 //   homeward-control --config config/control.yaml --serial /tmp/homeward-hil-autopilot
 //                    --can ucan:/tmp/homeward-hil-can.sock
+// With ArduPilot's firmware on the wall clock instead of the simulated autopilot, add
+//   --autopilot sitl --autopilot-dir /tmp/homeward-hil-sitl --mission-from-operator
 
 #include <CLI/CLI.hpp>
 #include <atomic>
