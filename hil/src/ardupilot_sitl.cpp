@@ -115,8 +115,8 @@ ArduPilotSitl::ArduPilotSitl(const SimAutopilotConfig& config, const VehicleConf
   // --speedup: SITL sleeps to keep at most this many times real time (SIM_Aircraft's
   // time_advance). The bench owns the clock either way (SITL steps only when it answers, and on
   // the wall clock it answers as its ticks come due), so SITL must never sleep on its own: a
-  // second pacer out of phase with the bench's makes steps late and trips the firmware's
-  // flow-of-control check ("Internal errors 0x100000"), seen here with --speedup 1.
+  // second pacer out of phase with the bench's makes the steps late: with --speedup 1, 91,428
+  // of a 234 s run's 117,000 bench steps were late, 148 without it.
   std::vector<std::string> args = {
       binary,   "--model", "JSON:127.0.0.1",          "--speedup", "100",    "--defaults",
       defaults, "-I",      std::to_string(instance_), "--wipe",    "--home", home};
