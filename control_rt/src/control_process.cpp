@@ -186,7 +186,7 @@ class ControlProcess::Helper {
       latest_.status.command_to_wire_p99_us = static_cast<uint32_t>(io.command_to_wire_p99_us);
       latest_.status.command_to_wire_max_us = static_cast<uint32_t>(io.command_to_wire_max_us);
       log_link_problems(latest_.autopilot);
-      log_serial_port();
+      log_serial_port(io.serial);
       log_map_storage(latest_.status);
       log_firmware_parameters(latest_);
       vehicle_pub_.publish_copy(make_vehicle_state(
@@ -217,8 +217,7 @@ class ControlProcess::Helper {
   }
   // The autopilot's serial device lost (a pulled cable: the I/O thread's read failed) and
   // opened again, once each time: the I/O thread cannot log, its counts say it.
-  void log_serial_port() {
-    const drivers::SerialStats s = autopilot_.stats().serial;
+  void log_serial_port(const drivers::SerialStats& s) {
     if (s.disconnects > serial_disconnects_logged_) {
       spdlog::warn("control: autopilot serial port {} lost; reopening it every 0.5 s",
                    config_.autopilot.device);

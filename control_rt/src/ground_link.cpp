@@ -81,9 +81,11 @@ void GroundLink::queue_ack(uint16_t command, uint8_t result, uint8_t sysid, uint
   pending_.insert(pending_.end(), buf, buf + len);
 }
 
-void GroundLink::text(uint8_t severity, const std::string& s) {
+void GroundLink::text(uint8_t severity, const std::string& s, uint16_t id, uint8_t chunk_seq) {
   mav::StatusText t;
   t.severity = severity;
+  t.id = id;
+  t.chunk_seq = chunk_seq;
   // STATUSTEXT carries up to 50 characters, NUL-terminated only when shorter.
   std::memcpy(t.text, s.data(), std::min(s.size(), sizeof(t.text)));
   uint8_t buf[mav::kMaxFrameLength];
@@ -103,14 +105,7 @@ void GroundLink::text_lines(uint8_t severity, const std::string& s) {
   }
   next_text_id_ = static_cast<uint16_t>(next_text_id_ == 0xFFFF ? 1 : next_text_id_ + 1);
   for (std::size_t begin = 0, seq = 0; begin <= s.size(); begin += kWidth, ++seq) {
-    mav::StatusText t;
-    t.severity = severity;
-    t.id = next_text_id_;
-    t.chunk_seq = static_cast<uint8_t>(seq);
-    std::memcpy(t.text, s.data() + begin, std::min(kWidth, s.size() - begin));
-    uint8_t buf[mav::kMaxFrameLength];
-    const std::size_t len = encoder_.encode(t, buf);
-    pending_.insert(pending_.end(), buf, buf + len);
+    text(severity, s.substr(begin, kWidth), next_text_id_, static_cast<uint8_t>(seq));
   }
 }
 

@@ -245,9 +245,7 @@ int main(int argc, char** argv) {
                       static_cast<unsigned>(mission.count));
         }
         const auto& texts = gs.vehicle().texts;
-        const auto fresh = static_cast<std::size_t>(
-            std::min<uint64_t>(gs.vehicle().texts_total - texts_before, texts.size()));
-        for (std::size_t i = texts.size() - fresh; i < texts.size(); ++i) {
+        for (std::size_t i = gs.vehicle().first_text_after(texts_before); i < texts.size(); ++i) {
           namespace ground = homeward::drivers::mavlink::ground;
           const bool accepted = texts[i].rfind(ground::kMissionAcceptedText, 0) == 0;
           if (accepted || texts[i].rfind(ground::kMissionRefusedText, 0) == 0) {

@@ -1,6 +1,5 @@
 #include "homeward/hil/realtime_bench.hpp"
 
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <Eigen/Geometry>
@@ -119,6 +118,8 @@ RealtimeBench::RealtimeBench(const Scenario& sc, const RealtimeBenchOptions& opt
                              ": is there and is not a link to a pseudo-terminal; the bench "
                              "replaces only its own stale link (give --pty-link another path)");
   }
+  std::error_code ec;
+  std::filesystem::remove(opt.pty_link, ec);  // an earlier bench's link (checked above), if any
   plug_serial();
   if (opt.host_can_hub && opt.can_bus.rfind("ucan:", 0) == 0) {
     hub_ = std::make_unique<drivers::UserspaceCanHub>(opt.can_bus.substr(5));
@@ -131,13 +132,10 @@ RealtimeBench::RealtimeBench(const Scenario& sc, const RealtimeBenchOptions& opt
 
 RealtimeBench::~RealtimeBench() { unplug_serial(); }
 
-// The autopilot's cable plugged in: a fresh pseudo-terminal, its slave linked at --pty-link
-// (replacing an earlier bench's stale link) for homeward-control to open as its serial device.
+// The autopilot's cable plugged in: a fresh pseudo-terminal (its master non-blocking), its slave
+// linked at --pty-link for homeward-control to open as its serial device.
 void RealtimeBench::plug_serial() {
   pty_ = drivers::open_pseudo_terminal();
-  fcntl(pty_.master_fd, F_SETFL, fcntl(pty_.master_fd, F_GETFL) | O_NONBLOCK);
-  std::error_code ec;
-  std::filesystem::remove(opt_.pty_link, ec);
   std::filesystem::create_symlink(pty_.slave_path, opt_.pty_link);
 }
 

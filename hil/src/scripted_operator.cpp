@@ -1,6 +1,5 @@
 #include "homeward/hil/scripted_operator.hpp"
 
-#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -94,10 +93,9 @@ void ScriptedOperator::upload_route(const drivers::mission::Mission& route,
 // firmware's are printed, as an operator reads them off the station's screen.
 void ScriptedOperator::read_texts(int64_t t) {
   const auto& v = station_.vehicle();
-  const auto fresh =
-      static_cast<std::size_t>(std::min<uint64_t>(v.texts_total - texts_seen_, v.texts.size()));
+  const std::size_t first = v.first_text_after(texts_seen_);
   texts_seen_ = v.texts_total;
-  for (std::size_t i = v.texts.size() - fresh; i < v.texts.size(); ++i) {
+  for (std::size_t i = first; i < v.texts.size(); ++i) {
     namespace ground = drivers::mavlink::ground;
     const std::string& line = v.texts[i];
     const auto starts = [&](const char* prefix) { return line.rfind(prefix, 0) == 0; };

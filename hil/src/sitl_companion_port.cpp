@@ -20,14 +20,13 @@ std::unique_ptr<SitlCompanionPort> SitlCompanionPort::tcp(int tcp_port) {
 std::unique_ptr<SitlCompanionPort> SitlCompanionPort::pty() {
   std::unique_ptr<SitlCompanionPort> p(new SitlCompanionPort());
   p->pty_ = drivers::open_pseudo_terminal();  // raw, master non-blocking
-  p->is_pty_ = true;
   return p;
 }
 
 SitlCompanionPort::~SitlCompanionPort() { drivers::close_pseudo_terminal(pty_); }
 
 std::vector<std::string> SitlCompanionPort::sitl_arguments() const {
-  if (!is_pty_) {
+  if (!is_pty()) {
     return {};
   }
   // SERIAL1_BAUD 921 in homeward.parm; a pseudo-terminal carries any rate.
@@ -35,13 +34,13 @@ std::vector<std::string> SitlCompanionPort::sitl_arguments() const {
 }
 
 bool SitlCompanionPort::connect(int64_t now_ns) {
-  return !is_pty_ && !tcp_->is_open() && tcp_->ensure_open(now_ns, kNsPerSecond / 5);
+  return !is_pty() && !tcp_->is_open() && tcp_->ensure_open(now_ns, kNsPerSecond / 5);
 }
 
-bool SitlCompanionPort::connected() const { return is_pty_ || tcp_->is_open(); }
+bool SitlCompanionPort::connected() const { return is_pty() || tcp_->is_open(); }
 
 ssize_t SitlCompanionPort::read(uint8_t* buffer, std::size_t n) {
-  if (!is_pty_) {
+  if (!is_pty()) {
     return tcp_->is_open() ? std::max<ssize_t>(0, tcp_->read(buffer, n, 0)) : 0;
   }
   const ssize_t got = ::read(pty_.master_fd, buffer, n);
@@ -49,7 +48,7 @@ ssize_t SitlCompanionPort::read(uint8_t* buffer, std::size_t n) {
 }
 
 void SitlCompanionPort::write(const uint8_t* data, std::size_t n) {
-  if (!is_pty_) {
+  if (!is_pty()) {
     if (tcp_->is_open()) {
       tcp_->write(data, n, 5);
     }

@@ -93,7 +93,8 @@ class GroundLink {
     int64_t t_ns = 0;
   };
   void queue_ack(uint16_t command, uint8_t result, uint8_t sysid, uint8_t compid);
-  void text(uint8_t severity, const std::string& s);
+  /// One STATUSTEXT (id 0: the whole line; else one chunk of a long one).
+  void text(uint8_t severity, const std::string& s, uint16_t id = 0, uint8_t chunk_seq = 0);
   /// A text of 50 characters or more as one chunked STATUSTEXT (id, chunk_seq).
   void text_lines(uint8_t severity, const std::string& s);
   void report_parameters(const GroundStatus& status);

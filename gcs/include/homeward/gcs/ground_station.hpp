@@ -24,6 +24,12 @@ struct VehicleView {
   std::map<std::string, float> values;  // NAMED_VALUE_FLOAT by name
   std::vector<std::string> texts;       // STATUSTEXT lines, oldest first (the last 50)
   uint64_t texts_total = 0;             // lines received in all (texts holds the last 50)
+  /// The index in texts of the first line after the first `seen` of all received (texts.size()
+  /// when none is new; 0 when more came than texts holds).
+  std::size_t first_text_after(uint64_t seen) const {
+    const uint64_t fresh = texts_total - seen;
+    return fresh >= texts.size() ? 0 : texts.size() - static_cast<std::size_t>(fresh);
+  }
   uint64_t frames = 0;
   uint64_t rejected = 0;  // frames from the vehicle that failed signing
   uint64_t bytes_in = 0;

@@ -42,10 +42,10 @@ class SitlCompanionPort {
 
  private:
   SitlCompanionPort() = default;
+  bool is_pty() const { return tcp_ == nullptr; }
 
   std::unique_ptr<drivers::SerialPort> tcp_;
-  drivers::PseudoTerminal pty_;
-  bool is_pty_ = false;
+  drivers::PseudoTerminal pty_;  // when there is no TCP port
 };
 
 }  // namespace homeward::hil
