@@ -178,6 +178,8 @@ void FaultInjector::on_mission_started(int64_t now_ns) {
   start_from_mission_ = false;
 }
 
+void FaultInjector::on_learn_started(int64_t now_ns) { anchor("learn", now_ns); }
+
 void FaultInjector::on_return_started(int64_t now_ns) { anchor("return", now_ns); }
 
 void FaultInjector::on_gps_lost(int64_t now_ns) { anchor("gps_loss", now_ns); }

@@ -67,7 +67,9 @@ std::vector<MatrixEntry> fault_matrix(const SimAutopilotConfig& firmware) {
       entry("can_garbage", "return", 3, 5.0, "continue", -1.0),
       entry("gimbal_offline", "return", 3, 4.0, "hold_recover", gimbal),
       entry("operator_link_loss", "return", 1, 6.0, "continue", op),
-      entry("gps_loss_early", "start", 10, 0.0, "continue", -1.0),
+      // From the learn's start, so that every autopilot's return has the same 4.5 s of map
+      // (ArduPilot's takeoff takes 6 s more of a mission's first seconds than the simulation's).
+      entry("gps_loss_early", "learn", 4.5, 0.0, "continue", -1.0),
       entry("disk_full", "start", 8.5, 2.0, "continue", -1.0),
       // Killed mid-route under GPS: the new process joins its map to the one on disk.
       entry("perception_kill_learn", "start", 8.0, 2.0, "continue", -1.0),

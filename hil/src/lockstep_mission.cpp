@@ -597,6 +597,9 @@ void LockstepMission::step_control(int64_t t) {
 void LockstepMission::on_transitions(int64_t t) {
   for (const auto& tr : transitions_) {
     record_transition(rec_, ns_to_seconds(tr.t_ns), tr.from, tr.to, tr.cause);
+    if (tr.to == control::State::kLearn) {
+      faults_.on_learn_started(t);  // the first LEARN only: an anchor is set once
+    }
     if (tr.to == control::State::kReturn && return_started_ns_ < 0) {
       return_started_ns_ = t;
     }

@@ -229,6 +229,9 @@ void RealtimeBench::physics_step(int64_t next, uint64_t step) {
   faults_.apply(t, bench_);
   bench_.step(next, ns_to_seconds(kStepNs));
   while (statuses_.take([&](const ipc::ControlStatus& st) {
+    if (st.state == ipc::ControlState::kLearn) {
+      faults_.on_learn_started(t);  // at 10 Hz: up to 100 ms after control's transition
+    }
     if (st.state == ipc::ControlState::kReturn && !return_seen_) {
       return_seen_ = true;
       faults_.on_return_started(t);

@@ -406,6 +406,9 @@ void RealtimeMission::on_truth(const BenchTruth& b) {
 // a transition exactly); also on the runner's clock, which goes on when control's status stops
 // (control_kill).
 void RealtimeMission::time_faults(int64_t tb) {
+  if (status_.state == ipc::ControlState::kLearn) {
+    faults_.on_learn_started(tb);  // as the bench's copy does, from the same status
+  }
   if (status_.state == ipc::ControlState::kReturn && !return_seen_) {
     return_seen_ = true;
     faults_.on_return_started(tb);

@@ -89,7 +89,7 @@ void Scenario::read(const ConfigNode& n) {
     f.read("after", spec.after);
     f.read("expect", spec.expect);
     f.require(FaultSpec::is_anchor(spec.after), "after",
-              "must be start, return, gps_loss or bench");
+              "must be start, learn, return, gps_loss or bench");
     f.require(!spec.type.empty(), "type", "every fault needs a type");
     f.require(spec.at_s >= 0.0 && spec.duration_s >= 0.0, "at_s", "times must be >= 0");
     faults.push_back(spec);

@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
                "ignore the scenario file's faults (use only those given with --fault)");
   app.add_option(
       "--fault", extra_faults,
-      "add a fault to the scenario's: TYPE,AFTER(start|return|gps_loss|bench),AT_S,DURATION_S"
+      "add a fault to the scenario's: TYPE,AFTER(start|learn|return|gps_loss|bench),AT_S,DURATION_S"
       "[,MAGNITUDE] (the runner's fault matrix passes its entry this way)");
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
       if (f.size() < 4 || !homeward::hil::FaultSpec::is_anchor(f[1])) {
         throw std::invalid_argument(
             "--fault " + text +
-            ": expected TYPE,start|return|gps_loss|bench,AT_S,DURATION_S[,MAGNITUDE]");
+            ": expected TYPE,start|learn|return|gps_loss|bench,AT_S,DURATION_S[,MAGNITUDE]");
       }
       homeward::hil::FaultSpec spec;
       spec.type = f[0];

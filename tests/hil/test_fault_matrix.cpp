@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <ostream>
 
+#include "homeward/common/clock.hpp"
 #include "homeward/hil/fault_injector.hpp"
 #include "homeward/hil/fault_matrix.hpp"
 #include "homeward/hil/sitl_config.hpp"
@@ -149,6 +150,23 @@ TEST(FaultInjector, RejectsUnknownKindsAndExpectations) {
   EXPECT_THROW(FaultInjector({f}), std::invalid_argument);
   f.expect = "hold_recover|manual";
   EXPECT_NO_THROW(FaultInjector({f}));
+}
+
+// A fault after the learn's start waits for it however long the autopilot's takeoff takes, and a
+// second LEARN (a HOLD resumed into it) does not move it.
+TEST(FaultInjector, LearnAnchoredFaultCountsFromTheFirstLearn) {
+  FaultSpec f;
+  f.type = "gps_loss_early";
+  f.after = "learn";
+  f.at_s = 4.5;
+  FaultInjector faults({f});
+  faults.count_start_from_mission();
+  faults.on_mission_started(seconds_to_ns(1.0));
+  EXPECT_FALSE(faults.gps_lost_early(seconds_to_ns(30.0))) << "started without a learn";
+  faults.on_learn_started(seconds_to_ns(40.0));
+  EXPECT_FALSE(faults.gps_lost_early(seconds_to_ns(44.4)));
+  faults.on_learn_started(seconds_to_ns(44.0));
+  EXPECT_TRUE(faults.gps_lost_early(seconds_to_ns(44.5)));
 }
 
 }  // namespace

@@ -1,11 +1,11 @@
 #pragma once
 // Faults on cue, from the scenario's `faults` list, and what the system did about each.
 //
-// A fault starts at_s seconds after the bench's start, or after the return's start when
-// `after: return`, and lasts duration_s. The first new safety flag, safety transition or
-// autopilot failsafe after it starts is its detection; the first safety transition (HOLD,
-// MANUAL) or autopilot failsafe is the action; what the run then did (continue, HOLD and
-// recover, MANUAL, the autopilot's failsafe) is compared with `expect`.
+// A fault starts at_s seconds after its anchor (`after`: the mission's start, the learn's, the
+// return's, the GPS loss or the bench's start; see FaultSpec), and lasts duration_s. The first new
+// safety flag, safety transition or autopilot failsafe after it starts is its detection; the first
+// safety transition (HOLD, MANUAL) or autopilot failsafe is the action; what the run then did
+// (continue, HOLD and recover, MANUAL, the autopilot's failsafe) is compared with `expect`.
 //
 // Kinds (the lockstep bench injects them into the same code the processes run):
 //   perception_kill      perception dies; a new one (map from disk) starts after duration_s
@@ -100,6 +100,8 @@ class FaultInjector {
   void count_start_from_mission();
   void on_mission_started(int64_t now_ns);
 
+  /// Control's LEARN began (faults with `after: learn` count from here).
+  void on_learn_started(int64_t now_ns);
   /// The return began (faults with `after: return` count from here).
   void on_return_started(int64_t now_ns);
   /// The bench failed GPS (faults with `after: gps_loss` count from here).

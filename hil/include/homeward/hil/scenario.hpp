@@ -32,8 +32,10 @@ namespace homeward::hil {
 struct FaultSpec {
   std::string type;  // see fault_injector.hpp for the kinds
   double at_s = 0.0;
-  // What at_s counts from: start (the autopilot's mission start), return (the return's start),
-  // gps_loss (the bench's GPS failure), bench (the bench's own start, on the pad).
+  // What at_s counts from: start (the autopilot's mission start), learn (control's LEARN
+  // begins: the map's first keyframe, after the autopilot's takeoff, which takes the simulated
+  // autopilot 6 s less than ArduPilot's), return (the return's start), gps_loss (the bench's
+  // GPS failure), bench (the bench's own start, on the pad).
   std::string after = "start";
   double duration_s = 0.0;
   double magnitude = 0.0;  // kind-specific (a jump in metres, a gust in m/s); 0: the default
@@ -41,9 +43,10 @@ struct FaultSpec {
   // several separated by '|'.
   std::string expect = "continue";
 
-  /// One of the four anchors above.
+  /// One of the five anchors above.
   static bool is_anchor(const std::string& after) {
-    return after == "start" || after == "return" || after == "gps_loss" || after == "bench";
+    return after == "start" || after == "learn" || after == "return" || after == "gps_loss" ||
+           after == "bench";
   }
 };
 
