@@ -51,7 +51,7 @@ safety:
   gimbal_offline_action: hold
   gimbal_status_timeout_s: 0.5
   operator_timeout_s: 5.0
-  ack_timeout_s: 4.5        # > the driver's mode-switch schedule (1.1 + 1 + 0.04 + 4 x 0.5 s)
+  ack_timeout_s: 4.5        # > the driver's mode-switch schedule (PX4: 1.1 + 1 + 0.04 + 4 x 0.5 s)
   attitude_timeout_s: 0.3   # ATTITUDE older: release to the pilot (no heading to fly on)
 authority:
   # The autopilot's own position-loss failsafe, the one mode change homeward does not take for

@@ -85,7 +85,7 @@ void ControlConfig::validate(const ConfigNode& n) const {
   // the offboard mode: its bound outlasts the driver's whole schedule.
   n.section("safety").require(
       safety.ack_timeout_s > mode_switch_schedule_s(autopilot), "ack_timeout_s",
-      "must be longer than the driver's mode-switch schedule (offboard_stream_lead_s + a "
+      "must be longer than the driver's mode-switch schedule (PX4's offboard_stream_lead_s + a "
       "HEARTBEAT period + heartbeat_hold_s + command_attempts x command_retry_s = " +
           std::to_string(mode_switch_schedule_s(autopilot)) + " s)");
 }
@@ -100,7 +100,7 @@ double mode_switch_schedule_s(const drivers::AutopilotConfig& a) {
   // The autopilot's own HEARTBEAT period (1 Hz on both firmwares): the longest the driver waits
   // for a fresh one where MAV_CMD_REQUEST_MESSAGE goes unanswered.
   constexpr double kAutopilotHeartbeatPeriodS = 1.0;
-  return a.offboard_stream_lead_s + kAutopilotHeartbeatPeriodS + a.heartbeat_hold_s +
+  return a.stream_lead_s() + kAutopilotHeartbeatPeriodS + a.heartbeat_hold_s +
          a.command_attempts * a.command_retry_s;
 }
 

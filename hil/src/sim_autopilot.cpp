@@ -250,6 +250,12 @@ void SimAutopilot::set_mode(FlightMode mode, int64_t now_ns, const std::string& 
   }
   if (mode != FlightMode::kOffboard) {
     failsafe_ = mode == FlightMode::kLand && failsafe ? Failsafe::kLand : Failsafe::kNone;
+  } else if (profile_ == drivers::AutopilotProfile::kArduPilot) {
+    // ModeGuided::angle_control_start: the target starts level at the current heading with zero
+    // climb, timed now (GUID_TIMEOUT counts from here); a target sent before the switch is gone.
+    setpoint_ = drivers::AttitudeSetpoint{};
+    setpoint_thrust_ = 0.5;
+    setpoint_ns_ = now_ns;
   }
   if (failsafe) {
     status_critical_ = true;
@@ -423,8 +429,10 @@ void SimAutopilot::handle(const mav::Frame& f, int64_t now_ns) {
       }
       const FlightMode wanted = drivers::decode_custom_mode(profile_, custom);
       const bool needs_gps = needs_position(wanted);
+      // PX4 refuses OFFBOARD without a live setpoint stream; ArduPilot's GUIDED_NOGPS needs
+      // none (ModeGuidedNoGPS::init always succeeds).
       const bool offboard_ready =
-          wanted != FlightMode::kOffboard ||
+          wanted != FlightMode::kOffboard || profile_ == drivers::AutopilotProfile::kArduPilot ||
           (setpoint_ns_ >= 0 && now_ns - setpoint_ns_ <= seconds_to_ns(offboard_loss_timeout_s()));
       if (wanted == FlightMode::kUnknown || wanted == FlightMode::kOther) {
         result = mav::kResultUnsupported;

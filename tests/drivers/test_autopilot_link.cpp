@@ -265,10 +265,51 @@ TEST(AutopilotLink, OffboardSwitchWaitsForTheStreamAndAFreshHeartbeatThenRetries
   EXPECT_TRUE(r.accepted);
 }
 
+// ArduPilot needs no stream ahead of GUIDED_NOGPS (it starts level at zero climb and drops any
+// earlier target), so a return handed over from AUTO at cruise speed loses no second to a lead
+// (about 6 m past the map's end at 6 m/s): the fresh HEARTBEAT is asked for at once, and the
+// switch goes 40 ms after it, whatever offboard_stream_lead_s says.
+TEST(AutopilotLink, ArduPilotsSwitchNeedsNoStreamLead) {
+  AutopilotConfig config;
+  config.profile = AutopilotProfile::kArduPilot;
+  config.offboard_stream_lead_s = 1.1;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  Heartbeat hb;
+  hb.type = kMavTypeQuadrotor;
+  hb.autopilot = kMavAutopilotArdupilotmega;
+  hb.custom_mode = 3;  // AUTO
+  link.on_frame(ap.frame_of(hb), 0);
+  link.request_mode(ModeRequest{3, FlightMode::kOffboard}, 0);
+  uint8_t out[AutopilotLink::kOutputCapacity];
+  int64_t asked_ns = -1, switched_ns = -1;
+  for (int64_t t = 0; t < ms(400) && switched_ns < 0; t += ms(20)) {
+    AttitudeSetpoint sp;
+    sp.t_ns = t;
+    link.set_setpoint(sp);
+    ap.received.clear();
+    ap.take(out, link.produce(t, out));
+    for (const auto& c : ap.all<CommandLong>()) {
+      if (c.command == kCmdRequestMessage && asked_ns < 0) {
+        asked_ns = t;
+        link.on_frame(ap.frame_of(hb), t + ms(5));  // answered at once
+      }
+      if (c.command == kCmdDoSetMode) {
+        switched_ns = t;
+        EXPECT_EQ(c.param2, 20.0f) << "GUIDED_NOGPS";
+      }
+    }
+  }
+  EXPECT_EQ(asked_ns, 0) << "no lead: the HEARTBEAT is asked for with the first setpoint";
+  EXPECT_GE(switched_ns, ms(45)) << "the fresh HEARTBEAT held 40 ms for control to judge first";
+  EXPECT_LE(switched_ns, ms(60));
+}
+
 // An autopilot that does not answer MAV_CMD_REQUEST_MESSAGE: the switch waits for its next
 // regular HEARTBEAT (1 Hz), asking again every command_retry_s, and is never due in the past.
 TEST(AutopilotLink, WithoutAnAnswerTheSwitchWaitsForTheNextRegularHeartbeat) {
   AutopilotConfig config;
+  config.profile = AutopilotProfile::kPx4;
   config.offboard_stream_lead_s = 1.0;
   AutopilotLink link(config);
   FakeAutopilot ap;
@@ -282,7 +323,7 @@ TEST(AutopilotLink, WithoutAnAnswerTheSwitchWaitsForTheNextRegularHeartbeat) {
     if (t == ms(1900)) {
       Heartbeat hb;
       hb.type = kMavTypeQuadrotor;
-      hb.autopilot = kMavAutopilotArdupilotmega;
+      hb.autopilot = kMavAutopilotPx4;
       link.on_frame(ap.frame_of(hb), t);
     }
     ap.received.clear();
@@ -393,6 +434,7 @@ TEST(AutopilotLink, ThePilotsModesAreDecodedByName) {
 // stream (none yet, or its lead not run) must not make the link due before it can act.
 TEST(AutopilotLink, AnOffboardSwitchWaitingForTheStreamIsNeverDueInThePast) {
   AutopilotConfig config;
+  config.profile = AutopilotProfile::kPx4;
   config.offboard_stream_lead_s = 1.0;
   AutopilotLink link(config);
   uint8_t out[AutopilotLink::kOutputCapacity];

@@ -540,8 +540,7 @@ std::size_t AutopilotLink::produce_mode_command(int64_t now_ns, uint8_t* out) {
   std::size_t n = 0;
   const bool needs_stream = pending_->request.mode == FlightMode::kOffboard;
   const bool stream_ready =
-      stream_start_ns_ >= 0 &&
-      now_ns - stream_start_ns_ >= seconds_to_ns(config_.offboard_stream_lead_s);
+      stream_start_ns_ >= 0 && now_ns - stream_start_ns_ >= seconds_to_ns(config_.stream_lead_s());
   if (needs_stream && (!stream_ready || !fresh_heartbeat_held(now_ns, out, n))) {
     return n;
   }
@@ -592,9 +591,8 @@ int64_t AutopilotLink::next_due_ns() const {
     } else if (p.heartbeat_asked_ns >= 0) {
       due = std::min(due, p.heartbeat_asked_ns + seconds_to_ns(config_.command_retry_s));
     } else if (stream_start_ns_ >= 0) {
-      due =
-          std::min(due, std::max(p.last_sent_ns,
-                                 stream_start_ns_ + seconds_to_ns(config_.offboard_stream_lead_s)));
+      due = std::min(
+          due, std::max(p.last_sent_ns, stream_start_ns_ + seconds_to_ns(config_.stream_lead_s())));
     }
   }
   due = std::min(due, parameters_.next_due_ns());

@@ -65,8 +65,9 @@ struct ControlConfig {
 };
 
 /// When the autopilot driver reports a mode switch failed at the latest: the offboard stream's
-/// lead, a fresh HEARTBEAT (at worst the autopilot's own period) held heartbeat_hold_s, then
-/// command_attempts tries command_retry_s apart, the last one's answer awaited as long again.
+/// lead (PX4's; stream_lead_s), a fresh HEARTBEAT (at worst the autopilot's own period) held
+/// heartbeat_hold_s, then command_attempts tries command_retry_s apart, the last one's answer
+/// awaited as long again.
 double mode_switch_schedule_s(const drivers::AutopilotConfig& autopilot);
 
 /// Loads and validates a control configuration file; errors name file, key and problem.

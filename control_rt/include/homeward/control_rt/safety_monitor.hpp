@@ -45,9 +45,10 @@ struct SafetyConfig {
   // treated as the gimbal offline (gimbal_offline_action).
   double gimbal_status_timeout_s = 0.5;
   double operator_timeout_s = 5.0;  // flagged only: the return must work without the link
-  // The mode switch's own bound: longer than the driver's whole schedule (the offboard stream's
-  // lead, a fresh HEARTBEAT held, then command_attempts tries command_retry_s apart: 1.1 + 1.0 +
-  // 0.04 + 4 x 0.5 = 4.14 s), so that control never releases while the driver's last attempt
+  // The mode switch's own bound: longer than the driver's whole schedule (PX4's offboard
+  // stream lead, a fresh HEARTBEAT held, then command_attempts tries command_retry_s apart:
+  // 1.1 + 1.0 + 0.04 + 4 x 0.5 = 4.14 s on PX4, 3.04 s on ArduPilot, which needs no lead), so
+  // that control never releases while the driver's last attempt
   // can still put the vehicle in the offboard mode (ControlConfig::validate checks it).
   double ack_timeout_s = 4.5;
   // ATTITUDE (50 Hz) older than this: the setpoints' heading and the follower's ENU frame are

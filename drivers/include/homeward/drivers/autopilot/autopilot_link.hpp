@@ -13,8 +13,9 @@
 //   PX4 profile closes the vertical-speed loop itself (PI around the hover thrust, divided by
 //   the tilt's cosine);
 // - mode switches with COMMAND_LONG (MAV_CMD_DO_SET_MODE), retried until COMMAND_ACK; a switch
-//   to offboard waits until the stream has run for the configured lead (PX4 requires > 2 Hz for
-//   > 1 s before OFFBOARD is accepted), then for a HEARTBEAT newer than that (asked for with
+//   to offboard waits, on PX4, until the stream has run for the configured lead (PX4 requires
+//   > 2 Hz for > 1 s before OFFBOARD is accepted; ArduPilot needs none, see stream_lead_s), then
+//   for a HEARTBEAT newer than that (asked for with
 //   MAV_CMD_REQUEST_MESSAGE), held heartbeat_hold_s so that control judges it first: a pilot's
 //   switch in the meantime withdraws the request instead of being overridden;
 // - telemetry (HEARTBEAT, ATTITUDE, LOCAL_POSITION_NED, VFR_HUD, GPS_RAW_INT, SYS_STATUS) into
@@ -58,6 +59,7 @@ struct AutopilotConfig {
   double heartbeat_rate_hz = 1.0;
   double link_timeout_s = 1.5;
   double setpoint_max_age_s = 0.2;
+  // PX4 only (stream_lead_s()): how long the setpoint stream runs before OFFBOARD is asked for.
   double offboard_stream_lead_s = 1.1;
   double command_retry_s = 0.5;
   int command_attempts = 4;
@@ -87,6 +89,14 @@ struct AutopilotConfig {
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
+  /// How long the stream must lead the offboard switch. PX4: offboard_stream_lead_s (its
+  /// commander refuses OFFBOARD without a setpoint stream already flowing). ArduPilot: none.
+  /// Its GUIDED_NOGPS starts level at zero climb (ModeGuided::angle_control_start) and drops
+  /// any target sent before the switch, and SET_ATTITUDE_TARGET is ignored outside the guided
+  /// modes. A lead would only let AUTO fly on at cruise speed past the map's end.
+  double stream_lead_s() const {
+    return profile == AutopilotProfile::kPx4 ? offboard_stream_lead_s : 0.0;
+  }
 };
 
 /// The autopilot's custom_mode for a FlightMode, and back.
