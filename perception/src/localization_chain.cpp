@@ -15,11 +15,11 @@ Matrix6d compose(const Transform& T_ab, const Matrix6d& cov_ab, const Matrix6d& 
 }  // namespace
 
 void LocalizationChain::initialise(uint64_t vertex, const Transform& T_leaf_vertex,
-                                   const Matrix6d& covariance, int64_t t_ns) {
+                                   const Matrix6d& covariance, int64_t t_ns, bool localized) {
   cov_leaf_twig_ = Matrix6d::Zero();
   cov_twig_branch_ = covariance;
   initialised_ = true;
-  localized_ = true;
+  localized_ = localized;
   consecutive_failures_ = 0;
   trunk_ = branch_ = vertex;
   T_leaf_twig_ = Transform();

@@ -287,8 +287,12 @@ void PerceptionCore::enter_return() {
     checkpoints_ = std::make_unique<CheckpointWriter>(config_.map_dir);
   }
   if (previous_vertex_) {
-    // The return starts where the learn phase ended: the last vertices learned.
+    // The return starts where the learn phase ended: the last vertices learned, and VO's
+    // keyframe is the last of them unless a new route or a restart came between.
     tracker_->set_hint(*previous_vertex_, 4, 0);
+    if (vo_.has_keyframe() && vo_.keyframe().id == *previous_vertex_) {
+      tracker_->start_at(*previous_vertex_);
+    }
   } else if (checkpoint) {
     // Since the checkpoint the vehicle has flown on for up to a period, in either direction
     // if it was holding.
@@ -561,7 +565,12 @@ FrameReport PerceptionCore::process(const ipc::StereoFrame& frame, ipc::Localiza
       report.localization_frames_late = a.frames_late;
       s.localization_attempt = a.ok ? 1 : 2;
     }
-    if (!was_initialised && tracker_->chain().initialised()) {
+    if (!was_initialised && tracker_->chain().initialised() && !a.arrived) {
+      spdlog::info(
+          "perception: the return starts at the route's last vertex {}, on VO until the "
+          "first localization",
+          tracker_->chain().trunk());
+    } else if (!was_initialised && tracker_->chain().initialised()) {
       spdlog::info("perception: placed on the route at vertex {} ({} inliers, search {:.0f} ms)",
                    tracker_->chain().trunk(), a.inliers, a.ms);
     }

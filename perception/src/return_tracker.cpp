@@ -180,6 +180,12 @@ void ReturnTracker::on_frame(const VoResult& r, const VisualOdometry& vo,
   applied_ = AppliedLocalization{};
   ++frames_;
   const Keyframe& kf = vo.keyframe();
+  if (start_ && !chain_.initialised() && graph_.has_vertex(*start_)) {
+    // This frame was tracked against the start vertex's keyframe, or became a keyframe with
+    // VO's edge from it: the twig is the start vertex until new_twig below moves it on.
+    chain_.initialise(*start_, Transform(), Matrix6d::Zero(), t_ns, false);
+  }
+  start_.reset();
   if (r.new_keyframe || keyframes_.empty()) {
     if (r.new_keyframe) {
       // T_new_kf = T_new_current T_current_kf: on left perturbations (Barfoot eq. 7.300),

@@ -223,7 +223,10 @@ void expect_clean_hand_over(const std::string& dir) {
   }
   std::printf("hand-over: %d cycles from GPS loss to the first placement (%.2f s)\n", cycles,
               (placed_us - gps_lost_us) / 1e6);
-  EXPECT_GT(cycles, 10);
+  // At least the offboard switch's cycles (the fresh HEARTBEAT held 40 ms, the mode reported),
+  // so that the checks below look at something: the hand-over is short now that ArduPilot's
+  // switch waits for no stream lead and the return starts on the learn's last vertex.
+  EXPECT_GE(cycles, 3);
   EXPECT_EQ(yawing, 0) << "cycles commanding a yaw rate before the placement";
   EXPECT_EQ(to_zero, 0) << "gimbal commands of (0, 0, 0) before the placement";
 }

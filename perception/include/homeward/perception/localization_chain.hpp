@@ -44,9 +44,10 @@ class LocalizationChain {
       : graph_(graph), config_(config) {}
 
   /// Starts the chain: the leaf is at T_leaf_vertex from a privileged vertex (a first
-  /// localization, or the end of the learned route at the start of the return).
+  /// localization, or the end of the learned route at the start of the return, where VO knows
+  /// the leaf's pose but nothing has localized it yet: localized false).
   void initialise(uint64_t vertex, const Transform& T_leaf_vertex, const Matrix6d& covariance,
-                  int64_t t_ns);
+                  int64_t t_ns, bool localized = true);
 
   /// Every frame: the leaf relative to the current twig, from VO, with VO's covariance.
   void update_leaf(const Transform& T_leaf_twig, const Matrix6d& covariance, int64_t t_ns);

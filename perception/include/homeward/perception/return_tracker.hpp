@@ -66,6 +66,12 @@ class ReturnTracker {
   /// Where the live view probably is: the placement search tries the privileged vertices from
   /// `before` back to `after` ahead of it first, then the rest of the route outwards from it.
   void set_hint(uint64_t vertex, int before, int after);
+  /// The return starts where the learn ended: VO's keyframe is the route's last vertex, so the
+  /// next frame's pose relative to it is VO's. The chain starts there, dead-reckoned and not
+  /// localized, instead of waiting for a placement search. Control gets a path to fly at once:
+  /// a GPS loss at cruise speed is braked from the first frame, not after the search (0.2 s, over
+  /// a metre, on the bench in real time). The first keyframe's localization then tracks from it.
+  void start_at(uint64_t vertex) { start_ = vertex; }
 
   const LocalizationChain& chain() const { return chain_; }
   const AppliedLocalization& applied() const { return applied_; }
@@ -93,6 +99,7 @@ class ReturnTracker {
   LocalizationWorker worker_;
   LocalizationChain chain_;
   std::optional<uint64_t> hint_;
+  std::optional<uint64_t> start_;  // start_at's vertex, until the first frame uses it
   int hint_before_ = 0;
   int hint_after_ = 0;
   // Recent live keyframes, each with its pose relative to the current keyframe and that pose's

@@ -101,8 +101,9 @@ class VisualOdometry {
   /// Processes one rectified pair. The first frame becomes the first keyframe.
   VoResult process(const ipc::StereoFrame& frame);
 
-  /// The keyframe the last frame was tracked against (or that it became).
+  /// The keyframe the last frame was tracked against (or that it became); has_keyframe first.
   const Keyframe& keyframe() const { return *keyframe_; }
+  bool has_keyframe() const { return keyframe_ != nullptr; }
   /// The id the next keyframe gets: a map that continues after a restart goes on from the
   /// stored map's last id + 1, so that ids never repeat within a map.
   void set_next_keyframe_id(uint64_t id) { next_id_ = id; }
