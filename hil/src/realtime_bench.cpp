@@ -229,12 +229,15 @@ void RealtimeBench::physics_step(int64_t next, uint64_t step) {
   faults_.apply(t, bench_);
   bench_.step(next, ns_to_seconds(kStepNs));
   while (statuses_.take([&](const ipc::ControlStatus& st) {
+    // Anchored on control's own transition time, not on when this 10 Hz status came: the
+    // runner's copy of the faults anchors on the same time, so both agree on when a fault is due.
+    const int64_t entered = st.last_transition_t_ns != 0 ? st.last_transition_t_ns - start_ : t;
     if (st.state == ipc::ControlState::kLearn) {
-      faults_.on_learn_started(t);  // at 10 Hz: up to 100 ms after control's transition
+      faults_.on_learn_started(entered);
     }
     if (st.state == ipc::ControlState::kReturn && !return_seen_) {
       return_seen_ = true;
-      faults_.on_return_started(t);
+      faults_.on_return_started(entered);
     }
   })) {
   }

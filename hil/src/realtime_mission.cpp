@@ -406,12 +406,17 @@ void RealtimeMission::on_truth(const BenchTruth& b) {
 // a transition exactly); also on the runner's clock, which goes on when control's status stops
 // (control_kill).
 void RealtimeMission::time_faults(int64_t tb) {
+  // On control's transition time, as the bench's copy does: anchored on when each copy saw the
+  // status, the two disagreed by up to a status period (10 Hz), and a pilot's switch the bench
+  // made 100 ms before the runner's start of the fault went unattributed.
+  const int64_t entered =
+      status_.last_transition_t_ns != 0 ? status_.last_transition_t_ns - truth_.start_ns : tb;
   if (status_.state == ipc::ControlState::kLearn) {
-    faults_.on_learn_started(tb);  // as the bench's copy does, from the same status
+    faults_.on_learn_started(entered);
   }
   if (status_.state == ipc::ControlState::kReturn && !return_seen_) {
     return_seen_ = true;
-    faults_.on_return_started(tb);
+    faults_.on_return_started(entered);
   }
   if (last_transition_ns_ != timed_transition_ns_) {
     timed_transition_ns_ = last_transition_ns_;
