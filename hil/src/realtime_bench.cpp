@@ -119,7 +119,14 @@ RealtimeBench::RealtimeBench(const Scenario& sc, const RealtimeBenchOptions& opt
                              "replaces only its own stale link (give --pty-link another path)");
   }
   std::error_code ec;
-  std::filesystem::remove(opt.pty_link, ec);  // an earlier bench's link (checked above), if any
+  if (is_pty_link(opt.pty_link) &&
+      std::filesystem::exists(std::filesystem::read_symlink(opt.pty_link, ec))) {
+    throw std::runtime_error(opt.pty_link +
+                             ": points at a pseudo-terminal that is open (another bench's?); the "
+                             "bench replaces only a stale link (give --pty-link another path)");
+  }
+  // A stale link an earlier bench left (its pseudo-terminal gone with it), if any.
+  std::filesystem::remove(opt.pty_link, ec);
   plug_serial();
   if (opt.host_can_hub && opt.can_bus.rfind("ucan:", 0) == 0) {
     hub_ = std::make_unique<drivers::UserspaceCanHub>(opt.can_bus.substr(5));
