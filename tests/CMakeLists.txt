@@ -177,10 +177,11 @@ target_compile_definitions(test_hil_mission PRIVATE HOMEWARD_SOURCE_DIR="${PROJE
 add_dependencies(test_hil_mission homeward-mission homeward-render-bench homeward-log)
 # ArduPilot SITL on the wall clock beside the deployed processes (homeward-mission --realtime
 # --autopilot sitl): the CI route and one fault row. Skips without the firmware binary.
+# RUN_SERIAL: the wall-clock runs get the whole machine while ctest -j runs the rest in parallel.
 homeward_test(test_realtime_sitl
   SOURCES hil/test_realtime_sitl.cpp
   LIBS homeward::hil_sim
-  PROPERTIES RESOURCE_LOCK roudi TIMEOUT 900)
+  PROPERTIES RESOURCE_LOCK roudi TIMEOUT 900 RUN_SERIAL TRUE)
 target_compile_definitions(test_realtime_sitl PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HOMEWARD_MISSION_BIN="$<TARGET_FILE:homeward-mission>")
 add_dependencies(test_realtime_sitl homeward-mission homeward-hil homeward-perception
