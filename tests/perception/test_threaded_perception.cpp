@@ -28,7 +28,10 @@ TEST(ThreadedPerception, LearnsThenLocalizesTheWayBackWithItsThreads) {
   test::RenderedSequence sequence(40, 0.6, 0.0);
   auto frame = std::make_unique<ipc::StereoFrame>();
   ipc::LocalizationSnapshot s;
-  PerceptionCore core(config);
+  // The core's checkpoint writer renames its files until the core is gone: the map directory is
+  // removed after it.
+  auto core_owner = std::make_unique<PerceptionCore>(config);
+  PerceptionCore& core = *core_owner;
   ipc::VehicleState state;
   core.on_vehicle_state(state);  // control up before the learn: a new route
   state.perception_mode = ipc::PerceptionMode::kMap;
@@ -56,6 +59,7 @@ TEST(ThreadedPerception, LearnsThenLocalizesTheWayBackWithItsThreads) {
   // that they localize does not.
   EXPECT_GE(successes, 1) << "the return localized against the map its threads built";
   EXPECT_GE(2 * successes, attempts) << successes << " of " << attempts << " localizations";
+  core_owner.reset();
   std::filesystem::remove_all(dir);
 }
 
@@ -74,7 +78,10 @@ TEST(ThreadedPerception, TheReturnStartsAtTheLearnsLastVertexBeforeAnyLocalizati
   test::RenderedSequence sequence(20, 0.6, 0.0);
   auto frame = std::make_unique<ipc::StereoFrame>();
   ipc::LocalizationSnapshot s;
-  PerceptionCore core(config);
+  // The core's checkpoint writer renames its files until the core is gone: the map directory is
+  // removed after it.
+  auto core_owner = std::make_unique<PerceptionCore>(config);
+  PerceptionCore& core = *core_owner;
   ipc::VehicleState state;
   core.on_vehicle_state(state);
   state.perception_mode = ipc::PerceptionMode::kMap;
@@ -110,6 +117,7 @@ TEST(ThreadedPerception, TheReturnStartsAtTheLearnsLastVertexBeforeAnyLocalizati
   EXPECT_EQ(s.localized, 1) << "the first keyframe's localization tracks from the start ("
                             << s.localization_inliers << " inliers, attempt "
                             << int(s.localization_attempt) << ")";
+  core_owner.reset();
   std::filesystem::remove_all(dir);
 }
 
