@@ -123,6 +123,7 @@ homeward_test(test_perception
     perception/test_map_sessions.cpp perception/test_vehicle_state_history.cpp
     perception/test_perception_config.cpp perception/test_feature_matching.cpp
     perception/test_rendered_vo.cpp perception/test_threaded_perception.cpp
+    perception/test_features.cpp
   LIBS homeward::perception homeward::camera_frames homeward::hil_sim opencv_imgcodecs)
 target_compile_definitions(test_perception PRIVATE HOMEWARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -88,6 +88,9 @@ class BucketedExtractor final : public FeatureExtractor {
       detector_ =
           cv::ORB::create(c.max_features * 3, static_cast<float>(c.scale_factor), c.levels,
                           kEdgeThreshold, 0, 2, cv::ORB::FAST_SCORE, kPatchSize, c.fast_threshold);
+      level_describer_ =
+          cv::ORB::create(c.max_features * 3, static_cast<float>(c.scale_factor), 1, kEdgeThreshold,
+                          0, 2, cv::ORB::FAST_SCORE, kPatchSize, c.fast_threshold);
       norm_ = cv::NORM_HAMMING;
     }
   }
@@ -156,25 +159,82 @@ class BucketedExtractor final : public FeatureExtractor {
     for (int l = 1; l < config_.levels; ++l) {
       const double scale = std::pow(config_.scale_factor, l);
       const cv::Size size(cvRound(gray.cols / scale), cvRound(gray.rows / scale));
+      // Chained and bit-exact, as cv::ORB builds its own: rBRIEF is then computed on the very
+      // levels FAST ran on (describe), without ORB building the pyramid a second time.
       cv::resize(pyramid_[static_cast<std::size_t>(l - 1)], pyramid_[static_cast<std::size_t>(l)],
-                 size, 0, 0, cv::INTER_LINEAR);
+                 size, 0, 0, cv::INTER_LINEAR_EXACT);
     }
   }
 
   // Orientation (for the keypoints kept only) and rBRIEF descriptors.
   void describe(const cv::Mat& gray, Features& f) {
-    if (norm_ == cv::NORM_HAMMING) {
-      for (cv::KeyPoint& k : f.keypoints) {
-        const float scale = static_cast<float>(std::pow(config_.scale_factor, k.octave));
-        k.angle = intensity_centroid_angle(pyramid_[static_cast<std::size_t>(k.octave)],
-                                           k.pt * (1.0f / scale));
+    if (norm_ != cv::NORM_HAMMING) {
+      detector_->compute(gray, f.keypoints, f.descriptors);
+      return;
+    }
+    for (cv::KeyPoint& k : f.keypoints) {
+      const float scale = static_cast<float>(std::pow(config_.scale_factor, k.octave));
+      k.angle = intensity_centroid_angle(pyramid_[static_cast<std::size_t>(k.octave)],
+                                         k.pt * (1.0f / scale));
+    }
+    describe_by_level(f);
+  }
+
+  // rBRIEF level by level on the pyramid FAST ran on, by a one-level ORB: bit for bit what
+  // cv::ORB::compute gives over the whole image, whose own pyramid (the same resizes) cost 0.6 ms
+  // of a 1226x370 frame. Each keypoint is taken to its level's pixels and back by its index.
+  void describe_by_level(Features& f) {
+    const int n = static_cast<int>(f.keypoints.size());
+    f.descriptors.create(n, 32, CV_8U);
+    std::vector<uint8_t> described(static_cast<std::size_t>(n), 0);
+    std::vector<cv::KeyPoint> level_points;
+    cv::Mat level_descriptors;
+    for (int l = 0; l < static_cast<int>(pyramid_.size()); ++l) {
+      const float to_level = static_cast<float>(1.0 / std::pow(config_.scale_factor, l));
+      level_points.clear();
+      for (int i = 0; i < n; ++i) {
+        cv::KeyPoint k = f.keypoints[static_cast<std::size_t>(i)];
+        if (k.octave == l) {
+          k.pt *= to_level;
+          k.octave = 0;
+          k.size = kPatchSize;
+          k.class_id = i;
+          level_points.push_back(k);
+        }
+      }
+      if (level_points.empty()) {
+        continue;
+      }
+      level_describer_->compute(pyramid_[static_cast<std::size_t>(l)], level_points,
+                                level_descriptors);
+      for (int j = 0; j < static_cast<int>(level_points.size()); ++j) {
+        const int i = level_points[static_cast<std::size_t>(j)].class_id;
+        level_descriptors.row(j).copyTo(f.descriptors.row(i));
+        described[static_cast<std::size_t>(i)] = 1;
       }
     }
-    detector_->compute(gray, f.keypoints, f.descriptors);
+    keep_described(f, described);
+  }
+
+  // ORB drops a keypoint it cannot describe (none here: FAST's were kept inside the same border
+  // of their level); the keypoints and rows then stay paired.
+  static void keep_described(Features& f, const std::vector<uint8_t>& described) {
+    if (std::all_of(described.begin(), described.end(), [](uint8_t d) { return d != 0; })) {
+      return;
+    }
+    Features kept;
+    for (std::size_t i = 0; i < described.size(); ++i) {
+      if (described[i] != 0) {
+        kept.keypoints.push_back(f.keypoints[i]);
+        kept.descriptors.push_back(f.descriptors.row(static_cast<int>(i)));
+      }
+    }
+    f = std::move(kept);
   }
 
   FeatureConfig config_;
   cv::Ptr<cv::Feature2D> detector_;
+  cv::Ptr<cv::Feature2D> level_describer_;  // ORB on one level: rBRIEF for describe_by_level
   int norm_ = cv::NORM_HAMMING;
   std::vector<cv::Mat> pyramid_;
 };

@@ -17,8 +17,8 @@ namespace homeward::perception {
 namespace {
 
 // The means measured (mean_over_villages; the same with VO's prior perturbed by 1e-12).
-constexpr double kStraightDriftPercent = 1.70, kStraightAteM = 0.273;
-constexpr double kTurningDriftPercent = 1.64, kTurningAteM = 0.272;
+constexpr double kStraightDriftPercent = 1.69, kStraightAteM = 0.269;
+constexpr double kTurningDriftPercent = 1.65, kTurningAteM = 0.273;
 
 struct RenderedRun {
   DriftStats drift;

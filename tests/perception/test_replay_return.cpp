@@ -166,8 +166,8 @@ INSTANTIATE_TEST_SUITE_P(Localization, ReplayReturn, ::testing::Values(false, tr
 // motion) through the flying pipeline, PerceptionCore with the windowed refinement: the
 // trajectory written, against the ground truth composed with the rectified left camera's
 // T_body_camera and aligned by Horn's method, as the EuRoC benchmark's ATE is. The bounds are
-// the figures measured here (ATE RMSE 5.6 mm, aligned end point 0.18% of the path, from the
-// first frame 0.37%) with 10% added.
+// the figures measured here (ATE RMSE 4.9 mm, aligned end point 0.16% of the path, from the
+// first frame 0.29%) with 10% added.
 TEST(ReplayLearn, TheEurocSlicesRefinedTrajectoryStaysWithinItsMeasuredAte) {
   if (!test::have_euroc_slice()) {
     GTEST_SKIP() << "skipped: no shared data at " << test::euroc_slice_dir();
@@ -203,9 +203,9 @@ TEST(ReplayLearn, TheEurocSlicesRefinedTrajectoryStaysWithinItsMeasuredAte) {
       "(aligned), %.2f%% (from the first frame)\n",
       aligned.path_length_m, 1e3 * aligned.ate_rmse_m, aligned.end_drift_percent,
       from_first.end_drift_percent);
-  EXPECT_LE(aligned.ate_rmse_m, 0.0062);
-  EXPECT_LE(aligned.end_drift_percent, 0.20);
-  EXPECT_LE(from_first.end_drift_percent, 0.41);
+  EXPECT_LE(aligned.ate_rmse_m, 0.0054);
+  EXPECT_LE(aligned.end_drift_percent, 0.18);
+  EXPECT_LE(from_first.end_drift_percent, 0.32);
   std::filesystem::remove_all(tmp);
 }
 
