@@ -17,6 +17,11 @@ target_link_libraries(homeward-render-bench PRIVATE homeward::hil_sim opencv_img
 target_sources(homeward_hil_sim PRIVATE
   src/vehicle_model.cpp
   src/quad_frame.cpp
+  src/px4_airframe.cpp
+  src/px4_sitl_config.cpp
+  src/px4_sensors.cpp
+  src/px4_simulator_link.cpp
+  src/px4_sitl_physics.cpp
   src/gimbal_model.cpp
   src/sim_autopilot.cpp
   src/foreign_component.cpp

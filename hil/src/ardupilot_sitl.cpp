@@ -18,6 +18,7 @@
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/mavlink/constants.hpp"
 #include "homeward/drivers/mavlink/messages.hpp"
+#include "homeward/hil/free_instance.hpp"
 #include "homeward/hil/shipped_file.hpp"
 
 namespace homeward::hil {
@@ -91,20 +92,10 @@ ArduPilotSitl::ArduPilotSitl(const SimAutopilotConfig& config, const VehicleConf
   const std::string defaults = (dir / "copter.parm").string() + "," +
                                (dir / "airsim-quadX.parm").string() + "," + homeward_parm_path() +
                                "," + work_dir + "/bench.parm";
-  // An instance whose physics port is free: parallel runs (ctest -j) take different ones.
-  instance_ = config.sitl.instance >= 0 ? config.sitl.instance : 1 + getpid() % 150;
-  for (int tries = 0;; ++tries) {
-    try {
-      physics_ = std::make_unique<drivers::UdpSocket>("127.0.0.1:" +
-                                                      std::to_string(9002 + 10 * instance_));
-      break;
-    } catch (const std::exception&) {
-      if (config.sitl.instance >= 0 || tries > 20) {
-        throw;
-      }
-      instance_ = 1 + (instance_ + 7) % 150;
-    }
-  }
+  instance_ = claim_free_instance(config.sitl.instance, [this](int instance) {
+    physics_ =
+        std::make_unique<drivers::UdpSocket>("127.0.0.1:" + std::to_string(9002 + 10 * instance));
+  });
   char home[96];
   // The bench's vehicle starts at the site's origin facing east (yaw 0 in ENU: heading 90).
   std::snprintf(home, sizeof(home), "%.7f,%.7f,%.2f,90", site.lat0_deg, site.lon0_deg, site.alt0_m);

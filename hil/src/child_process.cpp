@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <stdexcept>
 #include <thread>
@@ -14,15 +15,44 @@
 
 namespace homeward::hil {
 
+namespace {
+
+// This process's environment with `extra` laid over it, built before fork: the child of a
+// threaded parent may only make async-signal-safe calls, which setenv is not.
+std::vector<std::string> merged_environment(const std::vector<std::string>& extra) {
+  std::vector<std::string> env(extra);
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string entry(*e);
+    const std::string name = entry.substr(0, entry.find('='));
+    const bool replaced = std::any_of(extra.begin(), extra.end(), [&name](const std::string& x) {
+      return x.compare(0, name.size() + 1, name + "=") == 0;
+    });
+    if (!replaced) {
+      env.push_back(entry);
+    }
+  }
+  return env;
+}
+
+std::vector<char*> pointers(std::vector<std::string>& strings) {
+  std::vector<char*> p;
+  for (auto& s : strings) {
+    p.push_back(s.data());
+  }
+  p.push_back(nullptr);
+  return p;
+}
+
+}  // namespace
+
 ChildProcess::ChildProcess(const std::vector<std::string>& args, const std::string& log_file,
-                           const std::string& working_dir)
+                           const std::string& working_dir,
+                           const std::vector<std::string>& environment)
     : name_(std::filesystem::path(args.at(0)).filename().string()) {
   std::vector<std::string> copy = args;
-  std::vector<char*> argv;
-  for (auto& a : copy) {
-    argv.push_back(a.data());
-  }
-  argv.push_back(nullptr);
+  std::vector<char*> argv = pointers(copy);
+  std::vector<std::string> env = merged_environment(environment);
+  std::vector<char*> envp = pointers(env);
   const pid_t parent = getpid();
   pid_ = fork();
   if (pid_ < 0) {
@@ -42,7 +72,7 @@ ChildProcess::ChildProcess(const std::vector<std::string>& args, const std::stri
     if (!working_dir.empty() && chdir(working_dir.c_str()) != 0) {
       _exit(126);
     }
-    execv(argv[0], argv.data());
+    execve(argv[0], argv.data(), envp.data());
     _exit(127);
   }
 }

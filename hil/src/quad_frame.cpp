@@ -9,21 +9,20 @@ namespace {
 
 constexpr double kGravity = 9.80665;
 
-// Motor positions in the body FLU frame (x forward, y left), unit arm, and the sign of each
-// motor's reaction torque about z up: a CCW propeller (seen from above) turns the body CW,
-// which is negative about FLU z. ArduPilot QUAD_X: angles 45, -135, -45, 135 degrees from the
-// nose, clockwise positive (to the right), so y_left = -sin(angle).
-struct Motor {
-  double x, y, yaw_sign;
-};
-const std::array<Motor, 4> kMotors = {{
-    {M_SQRT1_2, -M_SQRT1_2, -1.0},  // 1 front-right, CCW
-    {-M_SQRT1_2, M_SQRT1_2, -1.0},  // 2 back-left, CCW
-    {M_SQRT1_2, M_SQRT1_2, 1.0},    // 3 front-left, CW
-    {-M_SQRT1_2, -M_SQRT1_2, 1.0},  // 4 back-right, CW
-}};
-
 }  // namespace
+
+// ArduPilot QUAD_X: angles 45, -135, -45, 135 degrees from the nose, clockwise positive (to the
+// right), so y_left = -sin(angle); a CCW propeller turns the body CW, negative about FLU z.
+RotorLayout ardupilot_quad_x(const QuadFrameConfig& c) {
+  const double a = c.arm_m;
+  const double k = c.yaw_torque_per_thrust_m;
+  return {{
+      {Eigen::Vector2d(a * M_SQRT1_2, a * -M_SQRT1_2), -1.0 * k},  // 1 front-right, CCW
+      {Eigen::Vector2d(a * -M_SQRT1_2, a * M_SQRT1_2), -1.0 * k},  // 2 back-left, CCW
+      {Eigen::Vector2d(a * M_SQRT1_2, a * M_SQRT1_2), 1.0 * k},    // 3 front-left, CW
+      {Eigen::Vector2d(a * -M_SQRT1_2, a * -M_SQRT1_2), 1.0 * k},  // 4 back-right, CW
+  }};
+}
 
 void QuadFrameConfig::read(const ConfigNode& n) {
   n.read("arm_m", arm_m);
@@ -49,7 +48,11 @@ void QuadFrameConfig::validate(const ConfigNode& n) const {
 }
 
 QuadFrame::QuadFrame(const QuadFrameConfig& config, double mass_kg)
+    : QuadFrame(config, mass_kg, ardupilot_quad_x(config)) {}
+
+QuadFrame::QuadFrame(const QuadFrameConfig& config, double mass_kg, const RotorLayout& layout)
     : config_(config),
+      rotors_(layout),
       max_thrust_n_(mass_kg * kGravity / (4.0 * config.hover_command)),
       inertia_(mass_kg * Eigen::Vector3d(config.inertia_per_kg[0], config.inertia_per_kg[1],
                                          config.inertia_per_kg[2])) {}
@@ -67,12 +70,12 @@ std::array<double, 4> QuadFrame::commands_from_pwm(const uint16_t* pwm_us,
 QuadWrench QuadFrame::wrench(const std::array<double, 4>& thrusts_n) const {
   QuadWrench w;
   for (std::size_t i = 0; i < 4; ++i) {
-    const Motor& m = kMotors[i];
+    const Rotor& r = rotors_[i];
     const double t = thrusts_n[i];
     w.thrust_n += t;
-    // r x F with F = (0, 0, t) at r = arm (x, y, 0): (y t, -x t, 0).
-    w.torque_flu += Eigen::Vector3d(config_.arm_m * m.y * t, -config_.arm_m * m.x * t,
-                                    m.yaw_sign * config_.yaw_torque_per_thrust_m * t);
+    // r x F with F = (0, 0, t) at r = (x, y, 0): (y t, -x t, 0).
+    w.torque_flu +=
+        Eigen::Vector3d(r.p_flu_m.y() * t, -r.p_flu_m.x() * t, r.yaw_torque_per_thrust_m * t);
   }
   return w;
 }

@@ -13,10 +13,12 @@ namespace homeward::hil {
 
 class ChildProcess {
  public:
-  /// Starts args[0] (a path) with its arguments, in working_dir if one is given. Throws
-  /// std::runtime_error if fork fails.
+  /// Starts args[0] (a path) with its arguments, in working_dir if one is given, with this
+  /// process's environment plus `environment` ("NAME=value", replacing a variable of that
+  /// name). Throws std::runtime_error if fork fails.
   ChildProcess(const std::vector<std::string>& args, const std::string& log_file,
-               const std::string& working_dir = "");
+               const std::string& working_dir = "",
+               const std::vector<std::string>& environment = {});
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;

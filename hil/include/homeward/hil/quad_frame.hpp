@@ -1,8 +1,8 @@
 #pragma once
-// A motor-level X quadrotor, for flying the bench's airframe on a real autopilot's motor
-// outputs (ArduPilot SITL's JSON interface sends PWM, not attitude). Four motors on arms at
-// 45 degrees in ArduPilot's QUAD_X order (AP_MotorsMatrix: 1 front-right CCW, 2 back-left
-// CCW, 3 front-left CW, 4 back-right CW), each with a first-order lag from its command to its
+// A motor-level quadrotor, for flying the bench's airframe on a real autopilot's motor outputs
+// (ArduPilot SITL's JSON interface sends PWM, PX4's HIL_ACTUATOR_CONTROLS motor commands, not
+// attitude). Four rotors where the autopilot's mixer expects them (ArduPilot's QUAD_X, or PX4's
+// CA_ROTOR* geometry: px4_airframe.hpp), each with a first-order lag from its command to its
 // thrust, thrust linear in the command (MOT_THST_EXPO 0 in airsim-quadX.parm) and a reaction
 // torque proportional to the thrust. The proportions are those of AirSim's generic quad that
 // airsim-quadX.parm's gains were tuned for, scaled with the mass so that the angular
@@ -31,6 +31,20 @@ struct QuadFrameConfig {
   void validate(const ConfigNode& node) const;
 };
 
+/// One rotor: where it pushes from (body FLU, metres from the centre of gravity) and its
+/// reaction torque about FLU z per newton of its thrust (negative for a propeller turning
+/// counter-clockwise seen from above, whose drag turns the body clockwise).
+struct Rotor {
+  Eigen::Vector2d p_flu_m{0.0, 0.0};
+  double yaw_torque_per_thrust_m = 0.0;
+};
+/// The rotors in the order of the autopilot's first four motor outputs.
+using RotorLayout = std::array<Rotor, 4>;
+
+/// ArduPilot's QUAD_X (AP_MotorsMatrix: 1 front-right CCW, 2 back-left CCW, 3 front-left CW,
+/// 4 back-right CW) on arms of config.arm_m at 45 degrees, config's torque per thrust.
+RotorLayout ardupilot_quad_x(const QuadFrameConfig& config);
+
 struct QuadWrench {
   double thrust_n = 0.0;                      // along body z (FLU), up
   Eigen::Vector3d torque_flu{0.0, 0.0, 0.0};  // N m
@@ -38,7 +52,9 @@ struct QuadWrench {
 
 class QuadFrame {
  public:
+  /// The rotors at `layout` (ArduPilot's QUAD_X unless given).
   QuadFrame(const QuadFrameConfig& config, double mass_kg);
+  QuadFrame(const QuadFrameConfig& config, double mass_kg, const RotorLayout& layout);
 
   /// The motor commands from the autopilot's PWM outputs (the first four channels).
   static std::array<double, 4> commands_from_pwm(const uint16_t* pwm_us,
@@ -55,6 +71,7 @@ class QuadFrame {
 
  private:
   QuadFrameConfig config_;
+  RotorLayout rotors_;
   double max_thrust_n_;
   Eigen::Vector3d inertia_;
   std::array<double, 4> thrusts_n_{};

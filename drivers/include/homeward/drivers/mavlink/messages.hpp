@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "homeward/drivers/mavlink/message_codec.hpp"
+#include "homeward/drivers/mavlink/simulator_messages.hpp"
 
 namespace homeward::drivers::mavlink {
 
@@ -752,6 +753,7 @@ using AllMessages =
                RequestDataStream, CommandLong, CommandAck, SetAttitudeTarget, AttitudeTarget,
                SetPositionTargetLocalNed, GimbalDeviceSetAttitude, GimbalDeviceAttitudeStatus,
                MissionCurrent, MissionCount, MissionAck, MissionRequest, MissionRequestInt,
-               MissionItemInt, StatusText, NamedValueFloat, ParamRequestRead, ParamValue>;
+               MissionItemInt, StatusText, NamedValueFloat, ParamRequestRead, ParamValue,
+               HilActuatorControls, HilSensor, HilGps>;
 
 }  // namespace homeward::drivers::mavlink
