@@ -116,7 +116,11 @@ TEST(Px4Sitl, BootsOnTheBenchsSensorsArmsAndTakesOffOnItsMotors) {
     }
     return result;
   };
-  run_for(10.0, 0);
+  // PX4's MAVLink threads answer on the wall clock, not in lockstep: on a busy machine the first
+  // HEARTBEAT back can come many simulated seconds after PX4's boot.
+  for (int second = 0; second < 60 && !gcs.heard(); ++second) {
+    run_for(1.0, 0);
+  }
   ASSERT_TRUE(px4.in_lockstep()) << "PX4 never answered in lockstep (" << px4.log_path() << ")";
   ASSERT_TRUE(gcs.heard()) << "no HEARTBEAT on the companion port";
   // Arm once the pre-arm checks pass (the EKF aligned on the bench's sensors and GPS).
