@@ -124,16 +124,18 @@ TEST(Px4Sitl, BootsOnTheBenchsSensorsArmsAndTakesOffOnItsMotors) {
   ASSERT_TRUE(px4.in_lockstep()) << "PX4 never answered in lockstep (" << px4.log_path() << ")";
   ASSERT_TRUE(gcs.heard()) << "no HEARTBEAT on the companion port";
   // Arm once the pre-arm checks pass (the EKF aligned on the bench's sensors and GPS).
-  int armed = -1;
-  for (int tries = 0; tries < 30 && armed != 0; ++tries) {
+  // Armed is what PX4's outputs say (HIL_ACTUATOR_CONTROLS' mode), not an ACK that its
+  // wall-clock MAVLink thread may deliver late.
+  int last_ack = -1;
+  for (int tries = 0; tries < 30 && !px4.armed(); ++tries) {
     gcs.command(kCmdArm, 1.0f, 0.0f);
-    armed = run_for(1.0, kCmdArm);
-    run_for(1.0, 0);
+    last_ack = run_for(2.0, kCmdArm);
   }
-  ASSERT_EQ(armed, 0) << "PX4 refused to arm after 60 s on the bench's sensors (" << px4.log_path()
-                      << ")";
+  ASSERT_TRUE(px4.armed()) << "PX4 refused to arm for 60 s on the bench's sensors (last ACK "
+                           << last_ack << "; " << px4.log_path() << ")";
   gcs.command(kCmdTakeoff, 0.0f);  // NaN altitude: MIS_TAKEOFF_ALT
-  EXPECT_EQ(run_for(2.0, kCmdTakeoff), 0) << "takeoff refused";
+  // Its ACK comes from the wall-clock MAVLink thread too: waited for up to 10 simulated seconds.
+  EXPECT_EQ(run_for(10.0, kCmdTakeoff), 0) << "takeoff refused";
   run_for(15.0, 0);
   const VehicleTruth& t = vehicle.truth();
   std::printf("after takeoff: up %.2f m, %.2f m from the pad, tilt %.3f rad, %.1f s simulated\n",
