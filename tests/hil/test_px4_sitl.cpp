@@ -11,7 +11,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <memory>
 
+#include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/mavlink/frame.hpp"
 #include "homeward/drivers/mavlink/messages.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
@@ -63,8 +66,12 @@ class GroundStation {
         mav::Frame f;
         while (parser_.next(f)) {
           if (f.msgid == mav::Heartbeat::kId && f.compid == 1) {
+            mav::Heartbeat h;
+            mav::unpack(f.payload.data(), f.len, h);
             heard_ = true;
             sysid_ = f.sysid;
+            mode_ = drivers::decode_custom_mode(drivers::AutopilotProfile::kPx4, h.custom_mode);
+            custom_mode_ = h.custom_mode;
           } else if (f.msgid == mav::CommandAck::kId) {
             mav::CommandAck a;
             mav::unpack(f.payload.data(), f.len, a);
@@ -82,6 +89,8 @@ class GroundStation {
     return result;
   }
   bool heard() const { return heard_; }
+  drivers::FlightMode mode() const { return mode_; }
+  uint32_t custom_mode() const { return custom_mode_; }
 
  private:
   drivers::UdpSocket socket_;
@@ -89,64 +98,111 @@ class GroundStation {
   mav::Parser parser_;
   uint8_t sysid_ = 1;
   bool heard_ = false;
+  drivers::FlightMode mode_ = drivers::FlightMode::kUnknown;
+  uint32_t custom_mode_ = 0;
 };
 
-TEST(Px4Sitl, BootsOnTheBenchsSensorsArmsAndTakesOffOnItsMotors) {
-  Px4SitlConfig config;
-  if (find_px4_sitl(config).empty()) {
-    GTEST_SKIP() << "PX4 SITL not found: set HOMEWARD_PX4_SITL to the px4 binary (or place it at "
-                    "../shared/tools/px4-sitl/bin/px4)";
-  }
-  const std::string dir = ::testing::TempDir() + "homeward-px4-boot-" + std::to_string(getpid());
-  std::filesystem::remove_all(dir);
-  VehicleConfig vc;
-  VehicleModel vehicle(vc, WindConfig{}, 1);
-  vehicle.reset(Eigen::Vector3d::Zero(), 0.0);
-  Px4SitlPhysics px4(config, vc, Site{}, dir);
-  GroundStation gcs(px4.companion_port());
-  auto run_for = [&](double seconds, uint16_t command) {
-    int result = -1;
-    for (const uint64_t end = px4.steps() + static_cast<uint64_t>(seconds / px4.kStepS);
-         px4.steps() < end && result < 0;) {
-      if (px4.steps() % 250 == 0) {
-        gcs.heartbeat();
-      }
-      px4.step(vehicle);
-      result = gcs.poll(command);
+// PX4 booted against the bench, the test as its ground station on the companion port.
+class Px4Sitl : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (find_px4_sitl(Px4SitlConfig{}).empty()) {
+      GTEST_SKIP() << "PX4 SITL not found: set HOMEWARD_PX4_SITL to the px4 binary (or place it "
+                      "at ../shared/tools/px4-sitl/bin/px4)";
     }
-    return result;
-  };
-  // PX4's MAVLink threads answer on the wall clock, not in lockstep: on a busy machine the first
-  // HEARTBEAT back can come many simulated seconds after PX4's boot.
-  for (int second = 0; second < 60 && !gcs.heard(); ++second) {
-    run_for(1.0, 0);
+    dir_ = ::testing::TempDir() + "homeward-px4-" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name() + "-" +
+           std::to_string(getpid());
+    std::filesystem::remove_all(dir_);
+    vehicle_.reset(Eigen::Vector3d::Zero(), 0.0);
+    px4_ = std::make_unique<Px4SitlPhysics>(Px4SitlConfig{}, VehicleConfig{}, Site{}, dir_);
+    gcs_ = std::make_unique<GroundStation>(px4_->companion_port());
   }
-  ASSERT_TRUE(px4.in_lockstep()) << "PX4 never answered in lockstep (" << px4.log_path() << ")";
-  ASSERT_TRUE(gcs.heard()) << "no HEARTBEAT on the companion port";
-  // Arm once the pre-arm checks pass (the EKF aligned on the bench's sensors and GPS).
-  // Armed is what PX4's outputs say (HIL_ACTUATOR_CONTROLS' mode), not an ACK that its
-  // wall-clock MAVLink thread may deliver late.
-  int last_ack = -1;
-  for (int tries = 0; tries < 30 && !px4.armed(); ++tries) {
-    gcs.command(kCmdArm, 1.0f, 0.0f);
-    last_ack = run_for(2.0, kCmdArm);
+  void TearDown() override {
+    px4_.reset();
+    if (!HasFailure()) {
+      std::filesystem::remove_all(dir_);  // kept otherwise: PX4's log and ULog say why
+    }
   }
-  ASSERT_TRUE(px4.armed()) << "PX4 refused to arm for 60 s on the bench's sensors (last ACK "
-                           << last_ack << "; " << px4.log_path() << ")";
-  gcs.command(kCmdTakeoff, 0.0f);  // NaN altitude: MIS_TAKEOFF_ALT
-  // Its ACK comes from the wall-clock MAVLink thread too: waited for up to 10 simulated seconds.
-  EXPECT_EQ(run_for(10.0, kCmdTakeoff), 0) << "takeoff refused";
-  run_for(15.0, 0);
-  const VehicleTruth& t = vehicle.truth();
+  // Steps for up to `seconds` of simulated time, until an ACK of `command` (its result) or
+  // `until` holds (0), else -1.
+  int run_for(double seconds, uint16_t command, const std::function<bool()>& until = nullptr) {
+    const uint64_t end = px4_->steps() + static_cast<uint64_t>(seconds / px4_->kStepS);
+    while (px4_->steps() < end) {
+      if (px4_->steps() % 250 == 0) {
+        gcs_->heartbeat();
+      }
+      px4_->step(vehicle_);
+      const int result = gcs_->poll(command);
+      if (result >= 0) {
+        return result;
+      }
+      if (until && until()) {
+        return 0;
+      }
+    }
+    return -1;
+  }
+  // Boots, arms once the pre-arm checks pass and takes off to MIS_TAKEOFF_ALT.
+  void take_off() {
+    // PX4's MAVLink threads answer on the wall clock, not in lockstep: on a busy machine the
+    // first HEARTBEAT back can come many simulated seconds after PX4's boot.
+    run_for(60.0, 0, [this] { return gcs_->heard(); });
+    ASSERT_TRUE(px4_->in_lockstep())
+        << "PX4 never answered in lockstep (" << px4_->log_path() << ")";
+    ASSERT_TRUE(gcs_->heard()) << "no HEARTBEAT on the companion port";
+    // Armed is what PX4's outputs say (HIL_ACTUATOR_CONTROLS' mode), not an ACK that its
+    // wall-clock MAVLink thread may deliver late.
+    int last_ack = -1;
+    for (int tries = 0; tries < 30 && !px4_->armed(); ++tries) {
+      gcs_->command(kCmdArm, 1.0f, 0.0f);
+      last_ack = run_for(2.0, kCmdArm);
+      run_for(1.0, 0, [this] { return px4_->armed(); });  // a refusal comes at once
+    }
+    ASSERT_TRUE(px4_->armed()) << "PX4 refused to arm for 60 s on the bench's sensors (last ACK "
+                               << last_ack << "; " << px4_->log_path() << ")";
+    gcs_->command(kCmdTakeoff, 0.0f);  // NaN altitude: MIS_TAKEOFF_ALT
+    // Its ACK comes from the wall-clock MAVLink thread too.
+    EXPECT_EQ(run_for(10.0, kCmdTakeoff), 0) << "takeoff refused";
+    run_for(15.0, 0);
+  }
+
+  std::string dir_;
+  VehicleModel vehicle_{VehicleConfig{}, WindConfig{}, 1};
+  std::unique_ptr<Px4SitlPhysics> px4_;
+  std::unique_ptr<GroundStation> gcs_;
+};
+
+TEST_F(Px4Sitl, BootsOnTheBenchsSensorsArmsAndTakesOffOnItsMotors) {
+  take_off();
+  const VehicleTruth& t = vehicle_.truth();
   std::printf("after takeoff: up %.2f m, %.2f m from the pad, tilt %.3f rad, %.1f s simulated\n",
-              t.p_enu.z(), t.p_enu.head<2>().norm(), std::hypot(t.roll, t.pitch), px4.sim_time_s());
-  EXPECT_TRUE(px4.armed());
+              t.p_enu.z(), t.p_enu.head<2>().norm(), std::hypot(t.roll, t.pitch),
+              px4_->sim_time_s());
+  EXPECT_TRUE(px4_->armed());
   EXPECT_NEAR(t.p_enu.z(), kTakeoffAltM, 0.5) << "the climb to MIS_TAKEOFF_ALT";
   EXPECT_LT(t.p_enu.head<2>().norm(), 1.0) << "a takeoff in place";
   EXPECT_LT(std::hypot(t.roll, t.pitch), 0.1) << "level in the hover";
-  if (!::testing::Test::HasFailure()) {
-    std::filesystem::remove_all(dir);  // kept otherwise: PX4's log and ULog say why
-  }
+}
+
+// How long homeward has, on PX4, between the GPS failing (HIL_GPS fix 0) and the firmware's
+// own position-loss failsafe taking the vehicle (COM_POS_FS_DELAY after the EKF gives up its
+// position, with COM_POSCTL_NAVL's action and no RC: a descent), measured with the firmware.
+TEST_F(Px4Sitl, ItsOwnPositionLossFailsafeTakesTheVehicleSecondsAfterTheGpsFails) {
+  take_off();
+  ASSERT_FALSE(HasFatalFailure());
+  run_for(5.0, 0);
+  const drivers::FlightMode hover = gcs_->mode();
+  const uint32_t hover_custom = gcs_->custom_mode();
+  ASSERT_EQ(hover, drivers::FlightMode::kLoiter) << "AUTO.LOITER after the takeoff";
+  const double lost_s = px4_->sim_time_s();
+  px4_->set_gps(false);
+  run_for(30.0, 0, [&] { return gcs_->custom_mode() != hover_custom; });
+  const double acted_s = px4_->sim_time_s() - lost_s;
+  std::printf("GPS lost in AUTO.LOITER: PX4 left it %.2f s later for custom mode 0x%08x\n", acted_s,
+              gcs_->custom_mode());
+  EXPECT_NE(gcs_->custom_mode(), hover_custom) << "PX4 flew on without a position for 30 s";
+  EXPECT_GT(acted_s, 1.0) << "not before COM_POS_FS_DELAY (1 s)";
 }
 
 }  // namespace
