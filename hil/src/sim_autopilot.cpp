@@ -29,10 +29,10 @@ constexpr const char* kArduPilotKeys[] = {"GUID_TIMEOUT",   "GUID_OPTIONS", "FS_
 
 std::vector<std::pair<std::string, double>> FirmwareParams::values(bool px4) const {
   if (px4) {
-    return {{"COM_OF_LOSS_T", of_loss_timeout_s},  {"COM_OBL_RC_ACT", obl_rc_action},
-            {"COM_POS_FS_DELAY", pos_fs_delay_s},  {"COM_POSCTL_NAVL", posctl_navl},
-            {"MPC_THR_HOVER", thr_hover},          {"MPC_Z_VEL_MAX_UP", z_vel_max_up_mps},
-            {"MPC_Z_VEL_MAX_DN", z_vel_max_dn_mps}};
+    return {{"COM_OF_LOSS_T", of_loss_timeout_s},   {"COM_OBL_RC_ACT", obl_rc_action},
+            {"COM_POS_FS_DELAY", pos_fs_delay_s},   {"COM_POSCTL_NAVL", posctl_navl},
+            {"EKF2_NOAID_TOUT", noaid_timeout_us},  {"MPC_THR_HOVER", thr_hover},
+            {"MPC_Z_VEL_MAX_UP", z_vel_max_up_mps}, {"MPC_Z_VEL_MAX_DN", z_vel_max_dn_mps}};
   }
   return {{"GUID_TIMEOUT", guid_timeout_s},       {"GUID_OPTIONS", guid_options},
           {"FS_EKF_ACTION", fs_ekf_action},       {"FS_EKF_THRESH", fs_ekf_thresh},
@@ -58,6 +58,7 @@ void FirmwareParams::read(const ConfigNode& n) {
   n.read("COM_OBL_RC_ACT", obl_rc_action);
   n.read("COM_POS_FS_DELAY", pos_fs_delay_s);
   n.read("COM_POSCTL_NAVL", posctl_navl);
+  n.read("EKF2_NOAID_TOUT", noaid_timeout_us);
   n.read("MPC_THR_HOVER", thr_hover);
   n.read("MPC_Z_VEL_MAX_UP", z_vel_max_up_mps);
   n.read("MPC_Z_VEL_MAX_DN", z_vel_max_dn_mps);
@@ -86,6 +87,8 @@ void FirmwareParams::validate(const ConfigNode& n) const {
             "are not modelled)");
   n.require(pos_fs_delay_s >= 0.0 && pos_fs_delay_s <= 100.0, "COM_POS_FS_DELAY",
             "must be in [0, 100] s");
+  n.require(noaid_timeout_us >= 5e5 && noaid_timeout_us <= 1e7, "EKF2_NOAID_TOUT",
+            "must be in [500000, 10000000] us (PX4's range)");
   n.require(posctl_navl == 0 || posctl_navl == 1, "COM_POSCTL_NAVL",
             "must be 0 (Altitude) or 1 (Land)");
   n.require(thr_hover > 0.05 && thr_hover < 0.95, "MPC_THR_HOVER", "must be in (0.05, 0.95)");
@@ -298,7 +301,9 @@ void SimAutopilot::check_position_failsafe(int64_t now_ns) {
     return;
   }
   const bool px4 = profile_ == drivers::AutopilotProfile::kPx4;
-  const double delay = px4 ? config_.params.pos_fs_delay_s : config_.ekf_failsafe_after_s;
+  // PX4: the EKF's dead reckoning, then the failsafe's own delay; ArduPilot: as measured.
+  const double delay = px4 ? config_.params.noaid_timeout_us * 1e-6 + config_.params.pos_fs_delay_s
+                           : config_.ekf_failsafe_after_s;
   if (now_ns - gps_lost_ns_ < seconds_to_ns(delay)) {
     return;
   }

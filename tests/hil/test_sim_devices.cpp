@@ -232,6 +232,28 @@ TEST(SimAutopilot, GpsLossInAutoIsTheEkfFailsafeOfFsEkfAction) {
   }
 }
 
+// PX4's EKF dead-reckons for EKF2_NOAID_TOUT (5 s) before its position is invalid, and the
+// failsafe acts COM_POS_FS_DELAY (1 s) later: PX4 v1.15.4 SITL on the bench left AUTO.LOITER
+// 5.92-5.96 s after its GPS lost the fix (tests/hil/test_px4_sitl.cpp); the simulation acted
+// after COM_POS_FS_DELAY alone until that was measured.
+TEST(SimAutopilot, Px4sPositionFailsafeWaitsForTheEkfsDeadReckoningToEnd) {
+  for (const auto& [navl, expected] :
+       {std::pair{0, FlightMode::kAltitude}, std::pair{1, FlightMode::kLand}}) {
+    SCOPED_TRACE(navl);
+    FirmwareParams params;
+    params.posctl_navl = navl;
+    AutopilotRig rig("px4", params);
+    rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
+    rig.run(8.0);
+    ASSERT_EQ(rig.sim_.mode(), FlightMode::kMission);
+    rig.sim_.set_gps_available(false, rig.t_);
+    rig.run(5.8);
+    EXPECT_EQ(rig.sim_.mode(), FlightMode::kMission) << "EKF2_NOAID_TOUT + COM_POS_FS_DELAY";
+    rig.run(0.4);
+    EXPECT_EQ(rig.sim_.mode(), expected) << "COM_POSCTL_NAVL";
+  }
+}
+
 // GUIDED_NOGPS's climb rate goes through the firmware's position controller, which slews it by
 // WPNAV_ACCEL_Z (ModeGuided::angle_control_start; 1 m/s^2 by default): a reversal from +1.5 to
 // -1.5 m/s takes three seconds. (The bench's SITL runs with airsim-quadX.parm's 2 m/s^2: there

@@ -21,8 +21,10 @@
 //   - PX4 OFFBOARD, COM_OF_LOSS_T [1 s] then COM_OBL_RC_ACT [0 = Position; 1 Altitude,
 //     2 Manual, 3 Return, 4 Land, 5 Hold]: Position and Hold fall back to Altitude, Return
 //     to Land, when there is no position estimate (PX4's mode fallback);
-//   - PX4 position loss in AUTO after COM_POS_FS_DELAY [1 s], COM_POSCTL_NAVL [0 = Altitude
-//     with RC; 1 = Land];
+//   - PX4 position loss in AUTO: EKF2 dead-reckons for EKF2_NOAID_TOUT [5 s] before it calls
+//     its position invalid, and the failsafe acts COM_POS_FS_DELAY [1 s] after that, with
+//     COM_POSCTL_NAVL [0 = Altitude with RC; 1 = Land] (PX4 v1.15.4 SITL on the bench: AUTO.LAND
+//     5.92-5.96 s after HIL_GPS lost its fix, in AUTO.LOITER with no RC);
 //   - the pilot's RC mode switch (pilot_mode_switch), refused for a mode that needs a position
 //     the vehicle does not have, as both firmwares refuse it;
 //   - the autopilot's own LAND (failsafe_land: a battery or RC failsafe, BATT_FS_LOW_ACT /
@@ -77,6 +79,7 @@ struct FirmwareParams {
   double of_loss_timeout_s = 1.0;  // COM_OF_LOSS_T
   int obl_rc_action = 0;           // COM_OBL_RC_ACT: 0 Position .. 5 Hold
   double pos_fs_delay_s = 1.0;     // COM_POS_FS_DELAY
+  double noaid_timeout_us = 5e6;   // EKF2_NOAID_TOUT: dead reckoning before "no position"
   int posctl_navl = 0;             // COM_POSCTL_NAVL: 0 Altitude, 1 Land
   double thr_hover = 0.5;          // MPC_THR_HOVER, normalised
   double z_vel_max_up_mps = 3.0;   // MPC_Z_VEL_MAX_UP
