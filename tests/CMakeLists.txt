@@ -52,7 +52,7 @@ homeward_test(test_drivers
     drivers/test_frame_conversion.cpp drivers/test_autopilot_link.cpp drivers/test_autopilot_e2e.cpp
     drivers/test_telemetry_streams.cpp drivers/test_firmware_parameters.cpp
     drivers/test_dronecan.cpp drivers/test_can.cpp drivers/test_gimbal.cpp
-    drivers/test_mission_protocol.cpp
+    drivers/test_mission_protocol.cpp drivers/test_udp_socket.cpp
   LIBS homeward::drivers)
 
 # Interoperability with node-mavlink, where node is installed (skips cleanly otherwise).

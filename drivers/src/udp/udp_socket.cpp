@@ -36,8 +36,9 @@ UdpSocket::UdpSocket(const std::string& bind_address) {
   if (fd_ < 0) {
     throw std::runtime_error(std::string("udp socket: ") + std::strerror(errno));
   }
-  const int one = 1;
-  setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
+  // No SO_REUSEADDR: UDP has no TIME_WAIT to wait out on a restart, and with it Linux lets a
+  // second socket bind a port already taken, and even hands out a taken one for port 0 (two
+  // missions of a parallel ctest then read each other's ground link). Taken is an error.
   if (::bind(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof(a)) != 0) {
     const int err = errno;
     ::close(fd_);
