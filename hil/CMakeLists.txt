@@ -18,6 +18,8 @@ target_sources(homeward_hil_sim PRIVATE
   src/vehicle_model.cpp
   src/quad_frame.cpp
   src/px4_airframe.cpp
+  src/px4_parameter_file.cpp
+  src/px4_sitl.cpp
   src/px4_sitl_config.cpp
   src/px4_sensors.cpp
   src/px4_simulator_link.cpp
@@ -25,6 +27,7 @@ target_sources(homeward_hil_sim PRIVATE
   src/gimbal_model.cpp
   src/sim_autopilot.cpp
   src/foreign_component.cpp
+  src/link_faults.cpp
   src/sitl_config.cpp
   src/sitl_json.cpp
   src/sitl_companion_port.cpp

@@ -54,7 +54,8 @@ drivers::AttitudeSetpoint setpoint_of(int64_t now_ns, const FollowOutput& f) {
 
 ControlCore::ControlCore(const ControlConfig& config)
     : config_(config),
-      authority_(position_loss_failsafe_mode(config.autopilot.profile, config.authority)),
+      authority_(position_loss_failsafe_mode(config.autopilot.profile, config.authority),
+                 mission_end_mode(config.autopilot.profile)),
       gate_(config.safety.max_jump_m),
       follower_(config.follower),
       gimbal_controller_(config.gimbal_controller),
@@ -269,6 +270,8 @@ void ControlCore::watch_authority(const drivers::AutopilotTelemetry& ap, int64_t
   ai.gps_loss_recent = gps_lost_ns_ >= 0 &&
                        now_ns - gps_lost_ns_ <= seconds_to_ns(config_.authority.failsafe_window_s);
   ai.learning = machine_.learning();
+  ai.at_last_item = ap.mission_total > 0 && ap.mission_total != UINT16_MAX &&
+                    ap.mission_seq + 1 == ap.mission_total;
   const Takeover takeover = authority_.update(ai);
   if (takeover == Takeover::kNone) {
     return;
@@ -530,9 +533,10 @@ SafetyInputs ControlCore::safety_inputs(const ControlInputs& in) const {
 void ControlCore::watch_arrival(int64_t now, bool have_path, const FollowInput& fin,
                                 ControlOutputs& out) {
   // The trunk's distance along the route to its start, plus the leaf's own offset from the
-  // trunk: with one vertex left in the window the leaf can still be metres short of it.
+  // trunk (the leaf can be metres short of the trunk). Not the vertices left in the window: a
+  // route can start with several at one place (PX4 turns to its first waypoint over the
+  // take-off point), and the distance left is what says home.
   if (machine_.state() == State::kReturn && have_path && localization_good_ &&
-      fin.window_count <= 1 &&
       std::max(0.0, fin.distance_to_start_m) + fin.p_leaf.head<2>().norm() <=
           config_.mission.arrival_radius_m) {
     transition(machine_.on_arrived_home(now), out);

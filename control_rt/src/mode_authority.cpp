@@ -24,6 +24,10 @@ FlightMode position_loss_failsafe_mode(drivers::AutopilotProfile profile,
   return c.fs_ekf_action == 2 ? FlightMode::kAltitude : FlightMode::kLand;
 }
 
+FlightMode mission_end_mode(drivers::AutopilotProfile profile) {
+  return profile == drivers::AutopilotProfile::kPx4 ? FlightMode::kLoiter : FlightMode::kUnknown;
+}
+
 void ModeAuthority::on_request(FlightMode mode, FlightMode reported, bool release) {
   if (release) {
     clear();  // released to the pilot
@@ -39,6 +43,11 @@ void ModeAuthority::on_rejected() { clear(); }
 bool ModeAuthority::is_position_loss_failsafe(const AuthorityInputs& in) const {
   return in.reported == failsafe_mode_ && in.failsafe_active && in.gps_loss_recent &&
          (in.learning || state_ == State::kPending);
+}
+
+bool ModeAuthority::is_mission_end(const AuthorityInputs& in) const {
+  return mission_end_mode_ != FlightMode::kUnknown && in.reported == mission_end_mode_ &&
+         mode_ == FlightMode::kMission && state_ == State::kHeld && in.learning && in.at_last_item;
 }
 
 Takeover ModeAuthority::update(const AuthorityInputs& in) {
@@ -62,6 +71,13 @@ Takeover ModeAuthority::update(const AuthorityInputs& in) {
     } else {
       clear();  // the learn's mission is over; homeward may ask for the return's mode
     }
+    return Takeover::kNone;
+  }
+  if (is_mission_end(in)) {
+    // The mission homeward started goes on as the firmware's hold: still homeward's, so that
+    // the pilot's next switch is a takeover, and the return may ask for its mode.
+    ++missions_ended_;
+    mode_ = in.reported;
     return Takeover::kNone;
   }
   clear();

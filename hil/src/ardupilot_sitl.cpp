@@ -360,27 +360,14 @@ void ArduPilotSitl::transmit(int64_t now_ns, const VehicleTruth&, std::vector<ui
   for (ssize_t got; (got = companion_->read(in, sizeof(in))) > 0;) {
     out.insert(out.end(), in, in + got);
   }
-  uint8_t buf[mav::kMaxFrameLength];
-  if (nan_attitude_pending_) {
-    mav::Attitude att;
-    att.yaw = std::numeric_limits<float>::quiet_NaN();
-    const std::size_t n = link_encoder_.encode(att, buf);
-    out.insert(out.end(), buf, buf + n);
-    nan_attitude_pending_ = false;
-  }
-  foreign_.transmit(now_ns, out);
+  link_faults_.append(now_ns, out);
 }
 
 void ArduPilotSitl::set_attitude_silent(bool silent) {
   if (!companion_->connected()) {
     return;
   }
-  mav::CommandLong c;
-  c.command = mav::kCmdSetMessageInterval;
-  c.target_system = 1;
-  c.target_component = 1;
-  c.param1 = static_cast<float>(mav::Attitude::kId);
-  c.param2 = silent ? -1.0f : 20000.0f;  // -1: stop; else 50 Hz, as homeward asks for it
+  const mav::CommandLong c = attitude_interval_command(silent);
   uint8_t buf[mav::kMaxFrameLength];
   const std::size_t n = pilot_encoder_.encode(c, buf);
   companion_->write(buf, n);

@@ -6,6 +6,7 @@
 
 #include "homeward/common/clock.hpp"
 #include "homeward/hil/ardupilot_sitl.hpp"
+#include "homeward/hil/px4_sitl.hpp"
 #include "homeward/ipc/stereo_camera_msg.hpp"
 
 namespace homeward::hil {
@@ -17,6 +18,14 @@ std::unique_ptr<AutopilotBackend> make_autopilot(const Scenario& sc, const std::
   if (sc.autopilot.backend == "sitl") {
     const std::string dir =
         work_dir.empty() ? "/tmp/homeward-sitl-" + std::to_string(getpid()) : work_dir;
+    if (sc.autopilot.profile == "px4") {
+      if (clock != BenchClock::kLockstep) {
+        throw std::runtime_error(
+            "PX4 SITL flies on the lockstep bench only so far (homeward-mission without "
+            "--realtime)");
+      }
+      return std::make_unique<Px4Sitl>(sc.autopilot, sc.vehicle, Site{}, dir);
+    }
     return std::make_unique<ArduPilotSitl>(sc.autopilot, sc.vehicle, Site{}, dir, clock);
   }
   return std::make_unique<SimAutopilot>(sc.autopilot, sc.vehicle, sc.seed);

@@ -12,6 +12,7 @@ void Px4SitlConfig::read(const ConfigNode& n) {
   n.read("model", model);
   n.read("instance", instance);
   n.read("step_timeout_s", step_timeout_s);
+  n.read("real_time_factor", real_time_factor);
   frame.read(n.section("frame"));
 }
 
@@ -21,6 +22,8 @@ void Px4SitlConfig::validate(const ConfigNode& n) const {
   // px4-rc.mavlink's ports are 14580 + N etc. and MAV_SYS_ID N + 1: N < 254 keeps them apart.
   n.require(instance >= -1 && instance < 200, "instance", "must be in [-1, 200)");
   n.require(step_timeout_s > 0.0, "step_timeout_s", "must be > 0");
+  n.require(real_time_factor >= 0.0 && real_time_factor <= 100.0, "real_time_factor",
+            "must be in [0, 100] (0: unpaced)");
   frame.validate(n.section("frame"));
 }
 

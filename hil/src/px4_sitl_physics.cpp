@@ -3,9 +3,11 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <thread>
 
 #include "homeward/hil/free_instance.hpp"
 #include "homeward/hil/px4_airframe.hpp"
@@ -66,10 +68,29 @@ std::string private_bin(const std::string& binary, const std::string& work_dir) 
   return (bin / "px4").string();
 }
 
+// rcS sources px4-rc.params from PATH after the airframe's defaults ("user defined params for
+// instances can be in PATH"), and px4 puts the folder it was started from first in PATH: the
+// bench's parameters go there, `param set` lines that override the airframe's and rcS's.
+void write_rc_params(const std::string& bin, const std::vector<Px4Parameter>& parameters) {
+  const std::string path = bin + "/px4-rc.params";
+  std::ofstream f(path);
+  f << "#!/bin/sh\n# Written by the bench for this run: config/px4/homeward.params, the "
+       "scenario's\n# bench.autopilot.params and the bench's wiring.\n";
+  for (const auto& p : parameters) {
+    char value[32];
+    std::snprintf(value, sizeof(value), "%.9g", p.value);  // an integer parameter gets "4"
+    f << "param set " << p.name << " " << value << "\n";
+  }
+  if (!f) {
+    throw std::runtime_error("cannot write " + path);
+  }
+}
+
 }  // namespace
 
 Px4SitlPhysics::Px4SitlPhysics(const Px4SitlConfig& config, const VehicleConfig& vehicle,
-                               const Site& site, const std::string& work_dir)
+                               const Site& site, const std::string& work_dir,
+                               const std::vector<Px4Parameter>& parameters)
     : config_(config),
       site_(site),
       work_dir_(work_dir),
@@ -80,9 +101,11 @@ Px4SitlPhysics::Px4SitlPhysics(const Px4SitlConfig& config, const VehicleConfig&
   instance_ = claim_free_instance(config.instance, [this](int instance) {
     link_ = std::make_unique<Px4SimulatorLink>(4560 + instance);
   });
+  const std::string px4 = private_bin(binary, work_dir);
+  write_rc_params(std::filesystem::path(px4).parent_path().string(), parameters);
   process_ = std::make_unique<ChildProcess>(
-      std::vector<std::string>{private_bin(binary, work_dir), "-d", "-i", std::to_string(instance_),
-                               "-w", work_dir, px4_romfs_of(binary)},
+      std::vector<std::string>{px4, "-d", "-i", std::to_string(instance_), "-w", work_dir,
+                               px4_romfs_of(binary)},
       log_, work_dir, std::vector<std::string>{"PX4_SIM_MODEL=" + config.model});
   const auto give_up =
       std::chrono::steady_clock::now() + std::chrono::duration<double>(config.step_timeout_s);
@@ -119,6 +142,18 @@ void Px4SitlPhysics::add_noise(mav::HilSensor& s) {
   s.abs_pressure += baro(noise_);
 }
 
+// In lockstep, no faster than real_time_factor: the step's simulated time is due on the wall
+// clock no earlier than that many times less after the lockstep began.
+void Px4SitlPhysics::pace() const {
+  if (!lockstep_ || config_.real_time_factor <= 0.0) {
+    return;
+  }
+  const double due_s = (steps_ - lockstep_step_) * kStepS / config_.real_time_factor;
+  std::this_thread::sleep_until(lockstep_wall_ +
+                                std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                    std::chrono::duration<double>(due_s)));
+}
+
 void Px4SitlPhysics::step(VehicleModel& vehicle) {
   const uint64_t t_us = (steps_ + 1) * static_cast<uint64_t>(kStepS * 1e6);
   mav::HilSensor sensor =
@@ -132,8 +167,13 @@ void Px4SitlPhysics::step(VehicleModel& vehicle) {
   // answer to this very step.
   const int wait_ms =
       lockstep_ ? static_cast<int>(config_.step_timeout_s * 1000) : static_cast<int>(kStepS * 1e3);
+  pace();
   mav::HilActuatorControls a;
   if (link_->receive_actuators(a, wait_ms)) {
+    if (!lockstep_ && (a.flags & mav::HilActuatorControls::kFlagLockstep) != 0) {
+      lockstep_wall_ = std::chrono::steady_clock::now();
+      lockstep_step_ = steps_;
+    }
     lockstep_ = (a.flags & mav::HilActuatorControls::kFlagLockstep) != 0;
     armed_ = (a.mode & kModeFlagSafetyArmed) != 0;
     for (std::size_t i = 0; i < 4; ++i) {

@@ -24,6 +24,9 @@ namespace {
 constexpr const char* kArduPilotKeys[] = {"GUID_TIMEOUT",   "GUID_OPTIONS", "FS_EKF_ACTION",
                                           "FS_EKF_THRESH",  "ANGLE_MAX",    "WPNAV_SPEED_UP",
                                           "WPNAV_SPEED_DN", "WPNAV_ACCEL_Z"};
+constexpr const char* kPx4Keys[] = {"COM_OF_LOSS_T",    "COM_OBL_RC_ACT",  "COM_POS_FS_DELAY",
+                                    "COM_POSCTL_NAVL",  "EKF2_NOAID_TOUT", "MPC_THR_HOVER",
+                                    "MPC_Z_VEL_MAX_UP", "MPC_Z_VEL_MAX_DN"};
 
 }  // namespace
 
@@ -44,6 +47,11 @@ void FirmwareParams::read(const ConfigNode& n) {
   for (const char* k : kArduPilotKeys) {
     if (n.has(k)) {
       ardupilot_given.emplace_back(k);
+    }
+  }
+  for (const char* k : kPx4Keys) {
+    if (n.has(k)) {
+      px4_given.emplace_back(k);
     }
   }
   n.read("GUID_TIMEOUT", guid_timeout_s);
@@ -101,6 +109,7 @@ void SimAutopilotConfig::read(const ConfigNode& n) {
   n.read("profile", profile);
   n.read("backend", backend);
   sitl.read(n.section("sitl"));
+  px4_sitl.read(n.section("px4_sitl"));
   params.read(n.section("params"));
   n.read("gps_sigma_m", gps_sigma_m);
   n.read("gps_vertical_sigma_m", gps_vertical_sigma_m);
@@ -126,9 +135,8 @@ void SimAutopilotConfig::read(const ConfigNode& n) {
 void SimAutopilotConfig::validate(const ConfigNode& n) const {
   n.require(profile == "ardupilot" || profile == "px4", "profile", "must be ardupilot or px4");
   n.require(backend == "sim" || backend == "sitl", "backend", "must be sim or sitl");
-  n.require(backend == "sim" || profile == "ardupilot", "backend",
-            "sitl is ArduPilot's firmware: it needs profile ardupilot");
   sitl.validate(n.section("sitl"));
+  px4_sitl.validate(n.section("px4_sitl"));
   n.require(gps_sigma_m >= 0.0 && gps_vertical_sigma_m >= 0.0 && baro_sigma_m >= 0.0, "gps_sigma_m",
             "noise must be >= 0");
   n.require(gps_tau_s > 0.0, "gps_tau_s", "must be > 0");
@@ -219,6 +227,7 @@ void SimAutopilot::accept_uploaded_mission(int64_t now_ns) {
   }
   const FlightPlan plan = flight_plan(site_, m, item0_is_home());
   set_mission(plan.waypoints, plan.speed_mps);
+  mission_items_ = m.count;
   char line[96];
   std::snprintf(line, sizeof(line), "mission of %zu waypoints at %.1f m/s uploaded",
                 plan.waypoints.size(), plan.speed_mps);
@@ -600,6 +609,13 @@ ActuatorCommand SimAutopilot::fly(int64_t now_ns, const VehicleTruth& truth) {
         if (!mission_done_) {
           mission_done_ = true;
           events_.push_back(AutopilotEvent{now_ns, "mission: last waypoint reached", false});
+          if (profile_ == drivers::AutopilotProfile::kPx4) {
+            // PX4's navigator holds once the last item is reached, in AUTO.LOITER ("Mission
+            // finished, loitering"; v1.15.4 SITL on the bench); ArduCopter stays in AUTO.
+            set_mode(FlightMode::kLoiter, now_ns, "mission finished, loitering", false);
+            return position_control(mission_.back(), Eigen::Vector3d::Zero(), hold_yaw_, true,
+                                    truth);
+          }
         }
         return position_control(mission_.back(), Eigen::Vector3d::Zero(), hold_yaw_, false, truth);
       }
@@ -725,6 +741,20 @@ ActuatorCommand SimAutopilot::offboard(int64_t now_ns, const VehicleTruth& truth
   return c;
 }
 
+// PX4's MISSION_CURRENT (mavlink_mission.cpp: on each change and once a second): the item
+// flown to, the last one from the start of the last leg on; the waypoints are the mission's
+// last items.
+mav::MissionCurrent SimAutopilot::mission_current() const {
+  mav::MissionCurrent c;
+  c.total = mission_items_;
+  const std::size_t first_waypoint =
+      mission_items_ - std::min<std::size_t>(mission_items_, mission_.size());
+  const std::size_t target =
+      mission_done_ || taking_off_ ? (mission_done_ ? mission_.size() - 1 : 0) : leg_ + 1;
+  c.seq = static_cast<uint16_t>(std::min<std::size_t>(first_waypoint + target, mission_items_ - 1));
+  return c;
+}
+
 void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vector<uint8_t>& out) {
   if (boot_ns_ < 0) {
     boot_ns_ = now_ns;
@@ -807,6 +837,11 @@ void SimAutopilot::transmit(int64_t now_ns, const VehicleTruth& truth, std::vect
     gps.eph = gps_ok_ ? 80 : 9999;
     gps.epv = gps_ok_ ? 120 : 9999;
     put(encoder_.encode(gps, buf));
+  }
+  if (profile_ == drivers::AutopilotProfile::kPx4 && mission_items_ > 0 &&
+      now_ns >= next_mission_current_ns_) {
+    put(encoder_.encode(mission_current(), buf));
+    next_mission_current_ns_ = now_ns + kNsPerSecond;
   }
   if (stream_due(TelemetryStream::kSysStatus, now_ns, next_sys_ns_)) {
     mav::SysStatus sys;

@@ -178,9 +178,11 @@ void add_options(CLI::App& app, Arguments& a) {
   app.add_flag("--realtime", a.realtime, "separate processes on the wall clock")->excludes(ls);
   app.add_flag("--quiet", a.quiet, "no progress lines");
   app.add_option("--autopilot", a.autopilot_backend,
-                 "the bench's autopilot: sim (written here) or sitl (ArduPilot's firmware, "
-                 "found by HOMEWARD_ARDUPILOT_SITL); default: the scenario's")
-      ->check(CLI::IsMember({"sim", "sitl"}));
+                 "the bench's autopilot: sim (written here), sitl (the scenario profile's own "
+                 "firmware: ArduPilot's found by HOMEWARD_ARDUPILOT_SITL, PX4's by "
+                 "HOMEWARD_PX4_SITL), ardupilot-sitl or px4-sitl (the same, naming the profile "
+                 "the scenario must have); default: the scenario's")
+      ->check(CLI::IsMember({"sim", "sitl", "ardupilot-sitl", "px4-sitl"}));
   app.add_option("--perception", a.perception,
                  "lockstep: perception's worker, loader and refinement inline on the frame's "
                  "thread or on their own threads as in homeward-perception (deterministic "
@@ -197,7 +199,13 @@ void add_options(CLI::App& app, Arguments& a) {
 homeward::hil::Scenario load_with_backend(const std::string& path, const Arguments& a) {
   homeward::hil::Scenario sc = homeward::hil::load_scenario(path);
   if (!a.autopilot_backend.empty()) {
-    sc.autopilot.backend = a.autopilot_backend;
+    const auto dash = a.autopilot_backend.find('-');
+    if (dash != std::string::npos && a.autopilot_backend.substr(0, dash) != sc.autopilot.profile) {
+      throw std::runtime_error("--autopilot " + a.autopilot_backend + ": scenario " + sc.name +
+                               " has profile " + sc.autopilot.profile + " (its parameters are " +
+                               sc.autopilot.profile + "'s)");
+    }
+    sc.autopilot.backend = dash == std::string::npos ? a.autopilot_backend : "sitl";
   }
   if (!a.perception.empty()) {
     if (a.realtime) {
@@ -206,12 +214,6 @@ homeward::hil::Scenario load_with_backend(const std::string& path, const Argumen
           "threads");
     }
     sc.perception = a.perception;
-  }
-  if (sc.autopilot.backend == "sitl") {
-    if (sc.autopilot.profile != "ardupilot") {
-      throw std::runtime_error("--autopilot sitl is ArduPilot's firmware: scenario " + sc.name +
-                               " has profile " + sc.autopilot.profile);
-    }
   }
   return sc;
 }

@@ -200,6 +200,31 @@ TEST(ControlCore, NoPathAndNoGimbalSwingBeforeTheFirstPlacement) {
   EXPECT_NEAR(h.out.gimbal.pitch_rad, 1.05 - 1.5 * 0.02, 1e-6) << "max_rate_rad_s from 1.05";
 }
 
+// PX4 turns to the first waypoint over the take-off point before it flies off, so the route's
+// first keyframes are one place seen at several headings: the trunk there, with those vertices
+// still in the window, is home.
+TEST(ControlCore, ARouteThatStartsWithATurnInPlaceArrivesHome) {
+  Harness h{ControlConfig{}};
+  h.step(nullptr, {command(ipc::CommandType::kLearn)});
+  h.autopilot.gps_ok = false;
+  for (int i = 0; i < 30 && h.core.state() == State::kLearn; ++i) {
+    h.step(nullptr);
+  }
+  ASSERT_EQ(h.core.state(), State::kReturn);
+  drivers::ModeResult ok{h.out.mode.id, drivers::FlightMode::kOffboard, true, 0};
+  auto s = snapshot_at(Eigen::Vector3d(0.3, -0.2, 0.0), 0.0, h.now, 23);
+  const Transform T_sv = sensor_looking_back();
+  for (uint32_t i = 0; i < 5; ++i) {
+    const Transform T_vtrunk_vvertex(rotation_from_euler(0.0, 0.0, -0.2 * (i + 1)),
+                                     Eigen::Vector3d::Zero());
+    s.window[i].id = 22 - i;
+    s.window[i].T_trunk_vertex = ipc::to_msg(T_sv * T_vtrunk_vvertex * T_sv.inverse());
+  }
+  s.window_count = 5;
+  h.step(&s, {}, &ok);
+  EXPECT_EQ(h.core.state(), State::kHomeHover);
+}
+
 TEST(ControlCore, LearnGpsLossReturnHoldRecoverAndHomeHover) {
   Harness h{ControlConfig{}};
   h.step(nullptr, {command(ipc::CommandType::kLearn)});

@@ -104,6 +104,56 @@ TEST(ModeAuthority, TheFailsafesExactModeCorroboratedIsNotATakeover) {
   }
 }
 
+// PX4 v1.15.4 leaves AUTO.MISSION for AUTO.LOITER by itself once the last item is reached: that
+// ends the learn's mission, not homeward's say; a Hold before the last item is the pilot's.
+TEST(ModeAuthority, Px4sOwnHoldAtTheMissionsEndIsNotATakeover) {
+  ModeAuthority a(FlightMode::kAltitude, mission_end_mode(AutopilotProfile::kPx4));
+  a.on_request(FlightMode::kMission, FlightMode::kMission, false);
+  AuthorityInputs in = reports(FlightMode::kLoiter, false, false, true);
+  in.at_last_item = true;
+  EXPECT_EQ(a.update(in), Takeover::kNone);
+  EXPECT_TRUE(a.may_request()) << "the return must still be able to ask for OFFBOARD";
+  EXPECT_TRUE(a.held()) << "the hold is the mission's end, still homeward's";
+  EXPECT_EQ(a.missions_ended(), 1u);
+  // The pilot's switch after it (ALTCTL once GPS is gone) is the pilot's.
+  EXPECT_EQ(a.update(reports(FlightMode::kAltitude, false, true, true)), Takeover::kPilot);
+  EXPECT_FALSE(a.may_request());
+}
+
+TEST(ModeAuthority, Px4sPositionFailsafeFromTheMissionsEndHoldIsNotATakeover) {
+  ModeAuthority a(FlightMode::kAltitude, mission_end_mode(AutopilotProfile::kPx4));
+  a.on_request(FlightMode::kMission, FlightMode::kMission, false);
+  AuthorityInputs in = reports(FlightMode::kLoiter, false, false, true);
+  in.at_last_item = true;
+  ASSERT_EQ(a.update(in), Takeover::kNone);
+  EXPECT_EQ(a.update(reports(FlightMode::kAltitude, true, true, true)), Takeover::kNone);
+  EXPECT_EQ(a.failsafes_excused(), 1u);
+}
+
+TEST(ModeAuthority, AHoldBeforeTheMissionsLastItemIsThePilots) {
+  ModeAuthority a(FlightMode::kAltitude, mission_end_mode(AutopilotProfile::kPx4));
+  a.on_request(FlightMode::kMission, FlightMode::kMission, false);
+  EXPECT_EQ(a.update(reports(FlightMode::kLoiter, false, false, true)), Takeover::kPilot);
+  EXPECT_FALSE(a.may_request());
+}
+
+TEST(ModeAuthority, OnlyThePx4ProfileEndsItsMissionInAnotherMode) {
+  // ArduCopter holds at the last waypoint in AUTO: its LOITER is always the pilot's.
+  ModeAuthority a(FlightMode::kLand, mission_end_mode(AutopilotProfile::kArduPilot));
+  a.on_request(FlightMode::kMission, FlightMode::kMission, false);
+  AuthorityInputs in = reports(FlightMode::kLoiter, false, false, true);
+  in.at_last_item = true;
+  EXPECT_EQ(a.update(in), Takeover::kPilot);
+}
+
+TEST(ModeAuthority, TheMissionsEndOutsideTheLearnIsThePilots) {
+  ModeAuthority a(FlightMode::kAltitude, mission_end_mode(AutopilotProfile::kPx4));
+  a.on_request(FlightMode::kOffboard, FlightMode::kOffboard, false);
+  AuthorityInputs in = reports(FlightMode::kLoiter);
+  in.at_last_item = true;
+  EXPECT_EQ(a.update(in), Takeover::kPilot) << "homeward held OFFBOARD, not the mission";
+}
+
 TEST(ModeAuthority, TheFailsafesModeWithoutCorroborationIsThePilots) {
   // ALT_HOLD is FS_EKF_ACTION 2's mode, but without MAV_STATE_CRITICAL it is the pilot's switch.
   ModeAuthority a(FlightMode::kAltitude);

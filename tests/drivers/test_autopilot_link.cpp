@@ -365,6 +365,77 @@ TEST(AutopilotLink, AModeAckForAnotherSenderIsNotOurs) {
   EXPECT_EQ(r.id, 3u);
 }
 
+// TEMPORARILY_REJECTED (PX4's answer to AUTO.MISSION just after a mission upload) is asked
+// again on the retry schedule; the switch succeeds when the autopilot accepts it.
+TEST(AutopilotLink, ATemporarilyRejectedModeIsAskedAgain) {
+  AutopilotConfig config;
+  config.profile = AutopilotProfile::kPx4;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  Heartbeat hb;
+  hb.type = kMavTypeQuadrotor;
+  hb.autopilot = kMavAutopilotPx4;
+  link.on_frame(ap.frame_of(hb), 0);
+  link.request_mode(ModeRequest{4, FlightMode::kMission}, 0);
+  CommandAck ack;
+  ack.command = kCmdDoSetMode;
+  ack.target_system = config.system_id;
+  ack.target_component = config.component_id;
+  uint8_t out[AutopilotLink::kOutputCapacity];
+  int sent = 0;
+  ModeResult r;
+  for (int64_t t = 0; t < ms(3000) && !link.take_mode_result(r); t += ms(20)) {
+    ap.received.clear();
+    ap.take(out, link.produce(t, out));
+    for (const auto& c : ap.all<CommandLong>()) {
+      if (c.command == kCmdDoSetMode) {
+        ++sent;
+        ack.result = sent == 1 ? kResultTemporarilyRejected : kResultAccepted;
+        link.on_frame(ap.frame_of(ack), t + ms(5));
+      }
+    }
+  }
+  EXPECT_EQ(sent, 2);
+  EXPECT_EQ(r.id, 4u);
+  EXPECT_TRUE(r.accepted);
+}
+
+TEST(AutopilotLink, ATemporaryRejectionOnTheLastAttemptIsTheAnswer) {
+  AutopilotConfig config;
+  config.profile = AutopilotProfile::kPx4;
+  AutopilotLink link(config);
+  FakeAutopilot ap;
+  Heartbeat hb;
+  hb.type = kMavTypeQuadrotor;
+  hb.autopilot = kMavAutopilotPx4;
+  link.on_frame(ap.frame_of(hb), 0);
+  link.request_mode(ModeRequest{5, FlightMode::kMission}, 0);
+  CommandAck ack;
+  ack.command = kCmdDoSetMode;
+  ack.target_system = config.system_id;
+  ack.target_component = config.component_id;
+  ack.result = kResultTemporarilyRejected;
+  uint8_t out[AutopilotLink::kOutputCapacity];
+  int sent = 0;
+  ModeResult r;
+  bool answered = false;
+  for (int64_t t = 0; t < ms(5000) && !answered; t += ms(20)) {
+    ap.received.clear();
+    ap.take(out, link.produce(t, out));
+    for (const auto& c : ap.all<CommandLong>()) {
+      if (c.command == kCmdDoSetMode) {
+        ++sent;
+        link.on_frame(ap.frame_of(ack), t + ms(5));
+      }
+    }
+    answered = link.take_mode_result(r);
+  }
+  ASSERT_TRUE(answered);
+  EXPECT_EQ(sent, config.command_attempts);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.mav_result, kResultTemporarilyRejected);
+}
+
 // A NaN from the autopilot never reaches control: the message is dropped and counted, and the
 // last good value stays (with its age).
 TEST(AutopilotLink, NonFiniteTelemetryIsDroppedAndCounted) {

@@ -8,12 +8,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "homeward/common/config.hpp"
 #include "homeward/hil/lockstep_mission.hpp"
+#include "homeward/hil/px4_sitl_config.hpp"
 #include "homeward/hil/scenario.hpp"
 #include "homeward/hil/sitl_config.hpp"
 #include "homeward/ipc/control_status.hpp"
@@ -339,6 +341,52 @@ TEST(LockstepMission, ArduPilotsOwnFirmwareFliesTheCiRouteHomeByVision) {
   // The firmware's own climb rates, read (airsim-quadX.parm sets them), not assumed.
   EXPECT_NE(r.firmware_parameters.find("WPNAV_SPEED_UP=400 WPNAV_SPEED_DN=300"), std::string::npos)
       << r.firmware_parameters;
+}
+
+double return_altitude_error_m(const MissionRecord& r, const Scenario& sc);
+
+#define SKIP_WITHOUT_PX4_SITL()                                                              \
+  if (find_px4_sitl(Px4SitlConfig{}).empty()) {                                              \
+    GTEST_SKIP() << "PX4 SITL not found: set HOMEWARD_PX4_SITL to the px4 binary (or place " \
+                    "it at ../shared/tools/px4-sitl/bin/px4)";                               \
+  }
+
+// PX4's own firmware (v1.15.4 SITL, in lockstep on the bench's sensors and motors) in the loop:
+// the pilot arms it on the pad, it takes the mission homeward relays and flies it in
+// AUTO.MISSION, loses GPS (HIL_GPS fix 0), and flies homeward's attitude targets home in
+// OFFBOARD before its own position-loss failsafe (about 6 s after the loss) lands it.
+TEST(LockstepMission, Px4sOwnFirmwareFliesTheCiRouteHomeByVision) {
+  SKIP_WITHOUT_PX4_SITL();
+  Scenario sc = load_scenario(scenario_path("px4-loop.yaml"));
+  sc.autopilot.backend = "sitl";
+  MissionOptions options;
+  options.out_dir = (fs::temp_directory_path() / "homeward-px4-sitl-mission").string();
+  options.progress = false;
+  const MissionOutcome o = run_lockstep_mission(sc, options);
+  const MissionRecord& r = o.record;
+  EXPECT_EQ(r.result, "home") << o.report_json;
+  EXPECT_TRUE(o.pass) << o.report_json;
+  // #35's bars for the firmware: tighter than the scenario's own.
+  const Stats ct = stats_of(cross_track(r, sc.return_altitude_offset_m).error_m);
+  std::printf(
+      "PX4 SITL px4-loop: cross-track rms %.2f m, max %.2f m, home error %.2f m, "
+      "altitude within %.2f m\n",
+      ct.rms, ct.max, r.home_error_m, return_altitude_error_m(r, sc));
+  EXPECT_LE(ct.max, 1.5);
+  EXPECT_LE(r.home_error_m, 1.5);
+  EXPECT_LE(return_altitude_error_m(r, sc), 1.0) << "from GPS loss to home";
+  auto has = [&r](const std::string& text) {
+    for (const auto& e : r.autopilot_events) {
+      if (e.find(text) != std::string::npos) {
+        return true;
+      }
+    }
+    return false;
+  };
+  EXPECT_TRUE(has("-> AUTO.MISSION")) << o.report_json;
+  EXPECT_TRUE(has("-> OFFBOARD")) << o.report_json;
+  EXPECT_FALSE(has("PX4's failsafe")) << "homeward took over before PX4's position failsafe";
+  EXPECT_NE(o.report_json.find("\"backend\": \"sitl\""), std::string::npos);
 }
 
 // The largest altitude error over the return (true altitude against the route's), m.

@@ -229,6 +229,24 @@ const char* ardupilot_mode_name(uint32_t cm) {
   }
 }
 
+// PX4's px4_custom_mode.h: main mode in bits 16-23, the AUTO sub mode in bits 24-31; the names
+// as commander prints them.
+std::string px4_mode_name(uint32_t cm) {
+  static constexpr const char* kMain[] = {"MODE?", "MANUAL",   "ALTCTL",     "POSCTL",   "AUTO",
+                                          "ACRO",  "OFFBOARD", "STABILIZED", "RATTITUDE"};
+  static constexpr const char* kAuto[] = {"?",   "READY", "TAKEOFF", "LOITER",        "MISSION",
+                                          "RTL", "LAND",  "RTGS",    "FOLLOW_TARGET", "PRECLAND"};
+  const uint32_t main = (cm >> 16) & 0xFF;
+  const uint32_t sub = (cm >> 24) & 0xFF;
+  if (main >= sizeof(kMain) / sizeof(kMain[0])) {
+    return "MODE?";
+  }
+  if (main != kPx4Auto) {
+    return kMain[main];
+  }
+  return std::string("AUTO.") + (sub < sizeof(kAuto) / sizeof(kAuto[0]) ? kAuto[sub] : "?");
+}
+
 void set_mode_params(AutopilotProfile profile, FlightMode mode, float& param2, float& param3) {
   const uint32_t cm = encode_custom_mode(profile, mode);
   if (profile == AutopilotProfile::kPx4) {
@@ -295,6 +313,13 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     if (parameters_.on_value(param)) {
       apply_parameters();
     }
+    return;
+  }
+  MissionCurrent current;
+  if (decode(f, current)) {
+    telemetry_.mission_seq = current.seq;
+    telemetry_.mission_total = current.total;
+    telemetry_.mission_t_ns = now_ns;
     return;
   }
   Heartbeat hb;
@@ -370,20 +395,29 @@ void AutopilotLink::on_frame(const Frame& f, int64_t now_ns) {
     telemetry_.battery_voltage_v = sys.voltage_battery / 1000.0;
     telemetry_.battery_remaining_pct = sys.battery_remaining;
   } else if (decode(f, ack)) {
-    if (ack.command == kCmdSetMessageInterval) {
-      streams_.on_ack(ack.result, now_ns);
-    }
-    // The answer to our own command: the ACK's target (a MAVLink 2 extension; 0 where the
-    // sender left it out) names the system and component that sent the COMMAND_LONG.
-    const bool ours = (ack.target_system == 0 || ack.target_system == config_.system_id) &&
-                      (ack.target_component == 0 || ack.target_component == config_.component_id);
-    if (pending_ && ours && ack.command == mode_command(config_.profile, pending_->request.mode)) {
-      const bool ok = ack.result == kResultAccepted;
-      // IN_PROGRESS (5) is not final: wait for the real answer.
-      if (ack.result != 5) {
-        result_ = ModeResult{pending_->request.id, pending_->request.mode, ok, ack.result};
-        pending_.reset();
-      }
+    on_command_ack(ack, now_ns);
+  }
+}
+
+void AutopilotLink::on_command_ack(const CommandAck& ack, int64_t now_ns) {
+  if (ack.command == kCmdSetMessageInterval) {
+    streams_.on_ack(ack.result, now_ns);
+  }
+  // The answer to our own command: the ACK's target (a MAVLink 2 extension; 0 where the
+  // sender left it out) names the system and component that sent the COMMAND_LONG.
+  const bool ours = (ack.target_system == 0 || ack.target_system == config_.system_id) &&
+                    (ack.target_component == 0 || ack.target_component == config_.component_id);
+  if (pending_ && ours && ack.command == mode_command(config_.profile, pending_->request.mode)) {
+    const bool ok = ack.result == kResultAccepted;
+    // IN_PROGRESS (5) is not final: wait for the real answer. TEMPORARILY_REJECTED is "valid,
+    // but cannot be executed at this time" (MAV_RESULT): asked again on the retry schedule
+    // while attempts are left. PX4 v1.15.4 answers AUTO.MISSION so for the moment after a
+    // mission upload, before its navigator has checked the new mission (SITL on the bench).
+    const bool again =
+        ack.result == kResultTemporarilyRejected && pending_->attempts < config_.command_attempts;
+    if (ack.result != 5 && !again) {
+      result_ = ModeResult{pending_->request.id, pending_->request.mode, ok, ack.result};
+      pending_.reset();
     }
   }
 }

@@ -13,6 +13,15 @@
 // failsafe is active). That is the event homeward's return answers, not a pilot. Any other mode
 // then, the pilot's ALT_HOLD or STABILIZE above all, is the pilot's and wins.
 //
+// And the end of the learn's mission where the firmware leaves the mission mode by itself: PX4
+// switches AUTO.MISSION to AUTO.LOITER once the last item is reached ("Mission finished,
+// loitering", navigator's mission.cpp; measured in v1.15.4 SITL on the bench), ArduPilot stays
+// in AUTO. Only the profile's end-of-mission mode, only from the mission homeward started, and
+// only while the autopilot's MISSION_CURRENT names the mission's last item: a pilot's Hold on
+// an earlier leg is the pilot's (on the last leg it cannot be told from the mission's end).
+// The hold then stands for the mission homeward started: the pilot's next switch is a
+// takeover, the position-loss failsafe from it is excused as from the mission.
+//
 // Pure logic, no clock: ControlCore tells it every request, every acknowledgement, and once a
 // cycle (before the operator's commands) what the autopilot reports.
 
@@ -53,12 +62,18 @@ struct AuthorityInputs {
   bool failsafe_active = false;  // the same HEARTBEAT says MAV_STATE_CRITICAL
   bool gps_loss_recent = false;  // GPS lost, within failsafe_window_s
   bool learning = false;         // LEARN, or a HOLD that resumes it
+  bool at_last_item = false;     // MISSION_CURRENT names the mission's last item
 };
+
+/// The mode the autopilot switches to by itself when its mission is done (kUnknown: it stays
+/// in the mission mode, as ArduPilot's AUTO does).
+FlightMode mission_end_mode(drivers::AutopilotProfile profile);
 
 class ModeAuthority {
  public:
-  explicit ModeAuthority(FlightMode failsafe_mode = FlightMode::kLand)
-      : failsafe_mode_(failsafe_mode) {}
+  explicit ModeAuthority(FlightMode failsafe_mode = FlightMode::kLand,
+                         FlightMode mission_end_mode = FlightMode::kUnknown)
+      : failsafe_mode_(failsafe_mode), mission_end_mode_(mission_end_mode) {}
 
   /// homeward asked for `mode`; `reported` is what the autopilot reports now. A request for
   /// the release mode (`release`) hands the vehicle to the pilot: homeward holds no authority
@@ -83,22 +98,27 @@ class ModeAuthority {
   uint32_t takeovers() const { return takeovers_; }
   /// The autopilot's position-loss failsafe, recognised and excused (not a takeover).
   uint32_t failsafes_excused() const { return failsafes_excused_; }
+  /// The learn's mission ended by the firmware's own end-of-mission switch.
+  uint32_t missions_ended() const { return missions_ended_; }
 
  private:
   enum class State : uint8_t { kNone, kPending, kHeld };
   bool is_position_loss_failsafe(const AuthorityInputs& in) const;
+  bool is_mission_end(const AuthorityInputs& in) const;
   void clear() {
     state_ = State::kNone;
     mode_ = FlightMode::kUnknown;
   }
 
   FlightMode failsafe_mode_;
+  FlightMode mission_end_mode_;
   State state_ = State::kNone;
   FlightMode mode_ = FlightMode::kUnknown;
   FlightMode before_ = FlightMode::kUnknown;  // reported when requested
   bool locked_out_ = false;
   uint32_t takeovers_ = 0;
   uint32_t failsafes_excused_ = 0;
+  uint32_t missions_ended_ = 0;
 };
 
 }  // namespace homeward::control

@@ -33,7 +33,7 @@
 #include "homeward/drivers/udp/udp_socket.hpp"
 #include "homeward/hil/autopilot_backend.hpp"
 #include "homeward/hil/child_process.hpp"
-#include "homeward/hil/foreign_component.hpp"
+#include "homeward/hil/link_faults.hpp"
 #include "homeward/hil/mission_plan.hpp"
 #include "homeward/hil/quad_frame.hpp"
 #include "homeward/hil/sim_autopilot.hpp"
@@ -72,8 +72,8 @@ class ArduPilotSitl : public AutopilotBackend {
   void set_attitude_silent(bool silent) override;
   /// The bench plays the link: one ATTITUDE with a NaN yaw in among the firmware's, and another
   /// component's (MAV_COMP_ID_GIMBAL) HEARTBEATs, go to the companion.
-  void send_nan_attitude() override { nan_attitude_pending_ = true; }
-  void set_foreign_component(bool on) override { foreign_.set_active(on); }
+  void send_nan_attitude() override { link_faults_.send_nan_attitude(); }
+  void set_foreign_component(bool on) override { link_faults_.set_foreign_component(on); }
 
   drivers::FlightMode mode() const override { return mode_; }
   bool armed() const override { return armed_; }
@@ -133,9 +133,7 @@ class ArduPilotSitl : public AutopilotBackend {
   bool levelled_ = false;        // GUID_TIMEOUT has replaced the target
   std::string last_prearm_;
   std::vector<AutopilotEvent> events_;
-  drivers::mavlink::Encoder link_encoder_{1, 1};  // injected as the autopilot's
-  bool nan_attitude_pending_ = false;
-  ForeignComponent foreign_;  // another component on the vehicle
+  LinkFaults link_faults_;
 };
 
 }  // namespace homeward::hil

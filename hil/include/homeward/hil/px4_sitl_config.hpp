@@ -18,7 +18,13 @@ struct Px4SitlConfig {
   std::string model = "none_iris";  // PX4_SIM_MODEL: an airframe of etc/init.d-posix/airframes
   int instance = -1;                // -i N; -1: chosen from the process id
   double step_timeout_s = 10.0;     // PX4 silent this long (wall) is an error
-  QuadFrameConfig frame;            // the motors' lag and the hover command (MPC_THR_HOVER)
+  // At most this many simulated seconds per wall-clock second once PX4 is in lockstep (0: as
+  // fast as PX4 and the bench go). PX4's MAVLink threads run on the wall clock, not on the
+  // lockstep clock (its rcS scales the link-loss timeouts by PX4_SIM_SPEED_FACTOR for that):
+  // faster than real time, each answer to homeward comes later in simulated time than a
+  // vehicle's would. 1 is what a vehicle does, and what Gazebo runs PX4 at by default.
+  double real_time_factor = 1.0;
+  QuadFrameConfig frame;  // the motors' lag and the hover command (MPC_THR_HOVER)
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;

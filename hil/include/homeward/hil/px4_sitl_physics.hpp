@@ -17,13 +17,16 @@
 // wall clock's pace until the first answer with the lockstep flag, then waits for one answer per
 // step, so that a run repeats as far as PX4's own threads allow.
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "homeward/hil/child_process.hpp"
 #include "homeward/hil/mission_plan.hpp"
+#include "homeward/hil/px4_parameter_file.hpp"
 #include "homeward/hil/px4_sensors.hpp"
 #include "homeward/hil/px4_simulator_link.hpp"
 #include "homeward/hil/px4_sitl_config.hpp"
@@ -37,10 +40,11 @@ class Px4SitlPhysics {
   static constexpr double kStepS = 0.004;
   static constexpr int kGpsEverySteps = 25;  // 10 Hz
 
-  /// Starts PX4 in work_dir (its parameters, dataman, ULog in work_dir/log). Throws
-  /// std::runtime_error naming what failed (no binary, no airframe, PX4 never connected).
+  /// Starts PX4 in work_dir (its parameters, dataman, ULog in work_dir/log) with `parameters`
+  /// set over the airframe's defaults. Throws std::runtime_error naming what failed (no binary,
+  /// no airframe, PX4 never connected).
   Px4SitlPhysics(const Px4SitlConfig& config, const VehicleConfig& vehicle, const Site& site,
-                 const std::string& work_dir);
+                 const std::string& work_dir, const std::vector<Px4Parameter>& parameters = {});
   ~Px4SitlPhysics();
 
   /// One sensor period of PX4 and the vehicle.
@@ -53,6 +57,8 @@ class Px4SitlPhysics {
   /// first: PX4 answers its first peer (px4-rc.mavlink's own remote port is 14540 + N only up
   /// to N = 9, 14549 for every instance above, so parallel runs would share it).
   int companion_port() const { return 14580 + instance_; }
+  /// PX4's GCS MAVLink port on UDP: 18570 + instance (it sends to 14550 until a peer speaks).
+  int gcs_port() const { return 18570 + instance_; }
   uint64_t steps() const { return steps_; }
   double sim_time_s() const { return steps_ * kStepS; }
   /// PX4 answers every step (its modules run).
@@ -63,6 +69,7 @@ class Px4SitlPhysics {
 
  private:
   void add_noise(drivers::mavlink::HilSensor& sensor);
+  void pace() const;
 
   Px4SitlConfig config_;
   Site site_;
@@ -77,6 +84,8 @@ class Px4SitlPhysics {
   std::mt19937 noise_{20260615};
   uint64_t steps_ = 0;
   bool lockstep_ = false;
+  std::chrono::steady_clock::time_point lockstep_wall_;  // when PX4 first answered in lockstep
+  uint64_t lockstep_step_ = 0;
   bool armed_ = false;
   bool gps_ = true;
 };

@@ -50,10 +50,12 @@
 #include "homeward/drivers/autopilot/autopilot_link.hpp"
 #include "homeward/drivers/autopilot/telemetry_streams.hpp"
 #include "homeward/drivers/mavlink/frame.hpp"
+#include "homeward/drivers/mavlink/messages.hpp"
 #include "homeward/drivers/mission/mission_protocol.hpp"
 #include "homeward/hil/autopilot_backend.hpp"
 #include "homeward/hil/foreign_component.hpp"
 #include "homeward/hil/mission_plan.hpp"
+#include "homeward/hil/px4_sitl_config.hpp"
 #include "homeward/hil/sitl_config.hpp"
 #include "homeward/hil/vehicle_model.hpp"
 
@@ -84,9 +86,10 @@ struct FirmwareParams {
   double thr_hover = 0.5;          // MPC_THR_HOVER, normalised
   double z_vel_max_up_mps = 3.0;   // MPC_Z_VEL_MAX_UP
   double z_vel_max_dn_mps = 1.5;   // MPC_Z_VEL_MAX_DN
-  // The ArduPilot parameters the scenario set (a SITL run sets only these over
-  // config/ardupilot/homeward.parm).
+  // The parameters the scenario set, per firmware (a SITL run sets only these over
+  // config/ardupilot/homeward.parm or config/px4/homeward.params).
   std::vector<std::string> ardupilot_given;
+  std::vector<std::string> px4_given;
 
   /// Every modelled parameter of a profile, by the firmware's name, with its value.
   std::vector<std::pair<std::string, double>> values(bool px4) const;
@@ -96,10 +99,12 @@ struct FirmwareParams {
 
 struct SimAutopilotConfig {
   std::string profile = "ardupilot";  // ardupilot | px4
-  // sim: the simulated autopilot below; sitl: ArduPilot's firmware (ardupilot_sitl.hpp), which
-  // then flies and estimates on its own, and only `params` and `sitl` apply.
+  // sim: the simulated autopilot below; sitl: the profile's own firmware (ardupilot_sitl.hpp,
+  // px4_sitl.hpp), which then flies and estimates on its own, and only `params` and `sitl` or
+  // `px4_sitl` apply.
   std::string backend = "sim";
   SitlConfig sitl;
+  Px4SitlConfig px4_sitl;
   double gps_sigma_m = 0.5;  // horizontal GPS error, standard deviation
   double gps_vertical_sigma_m = 0.8;
   double gps_tau_s = 30.0;            // how slowly the error wanders
@@ -182,6 +187,7 @@ class SimAutopilot : public AutopilotBackend {
   double climb_down_mps() const;
   void handle(const drivers::mavlink::Frame& f, int64_t now_ns);
   void accept_uploaded_mission(int64_t now_ns);
+  drivers::mavlink::MissionCurrent mission_current() const;
   void estimate(const VehicleTruth& truth, double dt);
   void check_position_failsafe(int64_t now_ns);
   ActuatorCommand fly(int64_t now_ns, const VehicleTruth& truth);
@@ -230,6 +236,8 @@ class SimAutopilot : public AutopilotBackend {
   std::size_t leg_ = 0;
   bool taking_off_ = true;
   bool mission_done_ = false;
+  uint16_t mission_items_ = 0;  // of the last upload
+  int64_t next_mission_current_ns_ = 0;
   // Offboard.
   drivers::AttitudeSetpoint setpoint_;
   double setpoint_thrust_ = 0.5;

@@ -43,6 +43,10 @@
 
 namespace homeward::drivers {
 
+namespace mavlink {
+struct CommandAck;
+}  // namespace mavlink
+
 struct AutopilotConfig {
   std::string device = "/dev/ttyUSB0";
   int baud = 921600;
@@ -104,6 +108,8 @@ uint32_t encode_custom_mode(AutopilotProfile profile, FlightMode mode);
 FlightMode decode_custom_mode(AutopilotProfile profile, uint32_t custom_mode);
 /// ArduCopter's own name of its custom_mode ("GUIDED_NOGPS"), for logs and reports.
 const char* ardupilot_mode_name(uint32_t custom_mode);
+/// PX4's own name of its custom_mode ("AUTO.MISSION", "OFFBOARD"), for logs and reports.
+std::string px4_mode_name(uint32_t custom_mode);
 /// The command that switches to a mode: MAV_CMD_DO_SET_MODE, or for ArduPilot's AUTO
 /// MAV_CMD_MISSION_START (which also starts the mission from the ground).
 uint16_t mode_command(AutopilotProfile profile, FlightMode mode);
@@ -165,6 +171,8 @@ class AutopilotLink {
   float thrust_for(double climb_rate_mps, double dt_s, int64_t now_ns);
   /// The thrust mapping from the firmware's parameters where read, else from the configuration.
   void apply_parameters();
+  /// A COMMAND_ACK: the stream requests' and the pending mode request's answer.
+  void on_command_ack(const mavlink::CommandAck& ack, int64_t now_ns);
 
   AutopilotConfig config_;
   mavlink::Encoder encoder_;

@@ -98,6 +98,12 @@ struct AutopilotTelemetry {
   int32_t gps_lon_e7 = 0;
   int32_t gps_alt_mm = 0;
   int64_t gps_t_ns = 0;
+  // MISSION_CURRENT: the mission item the autopilot flies to (or flew last), of how many.
+  // total is a MAVLink 2 extension: 0 where the autopilot leaves it out, UINT16_MAX for no
+  // mission (PX4's mavlink_mission.cpp).
+  uint16_t mission_seq = 0;
+  uint16_t mission_total = 0;
+  int64_t mission_t_ns = 0;
   // Battery.
   double battery_voltage_v = 0.0;
   int8_t battery_remaining_pct = -1;
