@@ -133,6 +133,13 @@ MatrixResult run_fault_entry(const Scenario& base, const MatrixEntry& e,
   // In real time the runner injects on its own 50 Hz tick, up to one tick after the nominal
   // start from which detection is timed.
   double limit = e.detect_within_ms + (realtime ? 20.0 : 0.0);
+  // PX4's firmware reports over MAVLink, whose threads run on the wall clock: commander's
+  // "Failsafe activated" after COM_OF_LOSS_T 1 s came 1.06 s after the last target (SITL on
+  // the bench), its HEARTBEATs as late. The bench allows that path 100 ms.
+  if (base.autopilot.backend == "sitl" && base.autopilot.profile == "px4" &&
+      e.detect_within_ms >= 0.0) {
+    limit += 100.0;
+  }
   if (realtime && e.in_flight_frame && !out.record.perception_frame_ms.empty()) {
     std::vector<double> latency = out.record.perception_frame_ms;
     std::sort(latency.begin(), latency.end());

@@ -77,6 +77,16 @@ void Px4Sitl::pilot_io(int64_t now_ns) {
     pilot_send(hb);
     next_heartbeat_ns_ = now_ns + kNsPerSecond;
   }
+  // Once the mission flies the pilot holds the transmitter, sticks centred: PX4's altitude and
+  // position modes need manual control (SITL takes it as a joystick, COM_RC_IN_MODE 1), and
+  // refuse the pilot's switch without it.
+  if (flown_ && now_ns >= next_sticks_ns_) {
+    mav::ManualControl sticks;
+    sticks.target = 1;
+    sticks.z = 500;
+    pilot_send(sticks);
+    next_sticks_ns_ = now_ns + kNsPerSecond / 20;
+  }
   // The pilot arms on the pad once PX4 runs its modules and the pre-arm checks let them (a
   // refusal is immediate, with the reason in STATUSTEXT), and again if PX4 disarmed for want of
   // a take-off (COM_DISARM_PRFLT) before the mission started.
@@ -107,7 +117,9 @@ void Px4Sitl::on_pilot_frame(const mav::Frame& f, int64_t now_ns) {
     on_heartbeat(hb.custom_mode, (hb.base_mode & mav::kModeFlagSafetyArmed) != 0, now_ns);
   } else if (mav::decode(f, st)) {
     const std::string text(st.text, strnlen(st.text, sizeof(st.text)));
-    event(now_ns, "firmware: " + text, false);
+    // commander's "Failsafe activated" (v1.15.4) comes as it acts, ahead of the HEARTBEAT
+    // that shows the failsafe's mode (up to a second later on the 1 Hz stream).
+    event(now_ns, "firmware: " + text, text.rfind("Failsafe activated", 0) == 0);
     // v1.15.4 sends no MISSION_ITEM_REACHED on its links (measured); its navigator says this
     // when the last item is reached (mission.cpp), and then holds in AUTO.LOITER.
     if (text.rfind("Mission finished", 0) == 0 && !mission_done_) {
@@ -119,8 +131,10 @@ void Px4Sitl::on_pilot_frame(const mav::Frame& f, int64_t now_ns) {
   }
 }
 
-// A mode nobody on the bench or the companion asked for, into LAND or RTL, is the firmware's
-// failsafe (PX4 v1.15 tells a GCS why in its events protocol, not in STATUSTEXT).
+// A mode nobody on the bench or the companion asked for, once the vehicle flies, is the
+// firmware's own failsafe (the offboard loss's COM_OBL_RC_ACT, the position loss's
+// COM_POSCTL_NAVL, a battery's LAND; PX4 v1.15 says why in its events protocol, not in
+// STATUSTEXT), except the hold that ends a finished mission.
 void Px4Sitl::on_heartbeat(uint32_t custom_mode, bool armed, int64_t now_ns) {
   if (armed != armed_) {
     event(now_ns, armed ? "armed" : "disarmed", false);
@@ -131,8 +145,9 @@ void Px4Sitl::on_heartbeat(uint32_t custom_mode, bool armed, int64_t now_ns) {
   }
   const FlightMode mode = drivers::decode_custom_mode(drivers::AutopilotProfile::kPx4, custom_mode);
   if (custom_mode_ != 0xFFFFFFFF) {
-    const bool failsafe =
-        mode != asked_ && (mode == FlightMode::kLand || mode == FlightMode::kReturnToLaunch);
+    const bool mission_end =
+        mode == FlightMode::kLoiter && mode_ == FlightMode::kMission && mission_done_;
+    const bool failsafe = flown_ && mode != asked_ && !mission_end;
     event(now_ns,
           drivers::px4_mode_name(custom_mode_) + " -> " + drivers::px4_mode_name(custom_mode) +
               (failsafe ? ": PX4's failsafe" : ""),

@@ -11,6 +11,7 @@
 #include "homeward/common/clock.hpp"
 #include "homeward/hil/fault_injector.hpp"
 #include "homeward/hil/fault_matrix.hpp"
+#include "homeward/hil/px4_sitl_config.hpp"
 #include "homeward/hil/sitl_config.hpp"
 
 #ifndef HOMEWARD_SOURCE_DIR
@@ -81,7 +82,22 @@ std::vector<MatrixEntry> threaded_rows() {
   return rows;
 }
 
+// Rows against PX4's own firmware (PX4 SITL): the companion dying (COM_OF_LOSS_T, then
+// COM_OBL_RC_ACT's mode without a position) and the pilot's mode switch in the return. The
+// rest: homeward-mission --faults KINDS --autopilot px4-sitl --scenario
+// config/scenarios/faults-base-px4.yaml.
+std::vector<MatrixEntry> px4_sitl_rows() {
+  std::vector<MatrixEntry> rows;
+  for (const auto& e : fault_matrix(base_for("px4").autopilot)) {
+    if (e.fault.type == "control_kill" || e.fault.type == "pilot_takeover") {
+      rows.push_back(e);
+    }
+  }
+  return rows;
+}
+
 class FaultMatrix : public ::testing::TestWithParam<MatrixEntry> {};
+class FaultMatrixPx4Sitl : public ::testing::TestWithParam<MatrixEntry> {};
 class FaultMatrixThreaded : public ::testing::TestWithParam<MatrixEntry> {};
 class FaultMatrixPx4 : public ::testing::TestWithParam<MatrixEntry> {};
 class FaultMatrixSitl : public ::testing::TestWithParam<MatrixEntry> {};
@@ -94,9 +110,14 @@ void fly(const MatrixEntry& e, const std::string& profile, const std::string& ba
   Scenario base = base_for(profile);
   base.autopilot.backend = backend;
   base.perception = perception;
-  if (backend == "sitl" && find_ardupilot_sitl(base.autopilot.sitl).empty()) {
+  if (backend == "sitl" && profile == "ardupilot" &&
+      find_ardupilot_sitl(base.autopilot.sitl).empty()) {
     GTEST_SKIP() << "ArduPilot SITL not found: set HOMEWARD_ARDUPILOT_SITL to the arducopter "
                     "binary (or place it at ../shared/tools/ardupilot-sitl/)";
+  }
+  if (backend == "sitl" && profile == "px4" && find_px4_sitl(base.autopilot.px4_sitl).empty()) {
+    GTEST_SKIP() << "PX4 SITL not found: set HOMEWARD_PX4_SITL to the px4 binary (or place it "
+                    "at ../shared/tools/px4-sitl/bin/px4)";
   }
   MissionOptions options;
   options.out_dir = (std::filesystem::temp_directory_path() /
@@ -129,6 +150,7 @@ TEST_P(FaultMatrixThreaded, IsDetectedInTimeAndHandledAsExpected) {
 TEST_P(FaultMatrixSitl, IsDetectedInTimeAndHandledAsExpected) {
   fly(GetParam(), "ardupilot", "sitl");
 }
+TEST_P(FaultMatrixPx4Sitl, IsDetectedInTimeAndHandledAsExpected) { fly(GetParam(), "px4", "sitl"); }
 
 std::string name(const ::testing::TestParamInfo<MatrixEntry>& info) {
   return info.param.fault.type;
@@ -137,6 +159,8 @@ std::string name(const ::testing::TestParamInfo<MatrixEntry>& info) {
 INSTANTIATE_TEST_SUITE_P(Lockstep, FaultMatrix,
                          ::testing::ValuesIn(fault_matrix(base_for("ardupilot").autopilot)), name);
 INSTANTIATE_TEST_SUITE_P(LockstepPx4, FaultMatrixPx4, ::testing::ValuesIn(px4_rows()), name);
+INSTANTIATE_TEST_SUITE_P(LockstepPx4Sitl, FaultMatrixPx4Sitl, ::testing::ValuesIn(px4_sitl_rows()),
+                         name);
 INSTANTIATE_TEST_SUITE_P(LockstepThreaded, FaultMatrixThreaded,
                          ::testing::ValuesIn(threaded_rows()), name);
 INSTANTIATE_TEST_SUITE_P(LockstepSitl, FaultMatrixSitl, ::testing::ValuesIn(sitl_rows()), name);

@@ -89,6 +89,7 @@ class Px4Sitl : public AutopilotBackend {
   double step_debt_s_ = 0.0;
   int64_t next_heartbeat_ns_ = 0;
   int64_t next_arm_ns_ = 0;
+  int64_t next_sticks_ns_ = 0;  // the pilot's MANUAL_CONTROL, 20 Hz
   // What the firmware reported on the GCS link.
   drivers::FlightMode mode_ = drivers::FlightMode::kUnknown;
   uint32_t custom_mode_ = 0xFFFFFFFF;

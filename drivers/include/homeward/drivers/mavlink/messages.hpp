@@ -347,6 +347,30 @@ struct CommandLong {
 };
 static_assert(message_definition_ok<CommandLong>());
 
+/// MANUAL_CONTROL (69): a pilot's sticks (joystick or RC through the ground station), each axis
+/// in [-1000, 1000], z (thrust) in [0, 1000] with 500 centred for the altitude modes.
+struct ManualControl {
+  static constexpr uint32_t kId = 69;
+  static constexpr std::string_view kName = "MANUAL_CONTROL";
+  static constexpr uint8_t kCrcExtra = 243;
+  static constexpr FieldSpec kFields[] = {
+      {"int16_t", "x", 0, false},        {"int16_t", "y", 0, false},
+      {"int16_t", "z", 0, false},        {"int16_t", "r", 0, false},
+      {"uint16_t", "buttons", 0, false}, {"uint8_t", "target", 0, false},
+  };
+  int16_t x = 0;
+  int16_t y = 0;
+  int16_t z = 0;
+  int16_t r = 0;
+  uint16_t buttons = 0;
+  uint8_t target = 0;
+  template <class S>
+  static auto tie(S& s) {
+    return std::tie(s.x, s.y, s.z, s.r, s.buttons, s.target);
+  }
+};
+static_assert(message_definition_ok<ManualControl>());
+
 /// COMMAND_ACK (77): The result of a command (MAV_RESULT).
 struct CommandAck {
   static constexpr uint32_t kId = 77;
@@ -750,10 +774,10 @@ struct NamedValueFloat {
 
 using AllMessages =
     std::tuple<Heartbeat, SysStatus, GpsRawInt, Attitude, LocalPositionNed, VfrHud,
-               RequestDataStream, CommandLong, CommandAck, SetAttitudeTarget, AttitudeTarget,
-               SetPositionTargetLocalNed, GimbalDeviceSetAttitude, GimbalDeviceAttitudeStatus,
-               MissionCurrent, MissionCount, MissionAck, MissionRequest, MissionRequestInt,
-               MissionItemInt, StatusText, NamedValueFloat, ParamRequestRead, ParamValue,
-               HilActuatorControls, HilSensor, HilGps>;
+               RequestDataStream, CommandLong, ManualControl, CommandAck, SetAttitudeTarget,
+               AttitudeTarget, SetPositionTargetLocalNed, GimbalDeviceSetAttitude,
+               GimbalDeviceAttitudeStatus, MissionCurrent, MissionCount, MissionAck, MissionRequest,
+               MissionRequestInt, MissionItemInt, StatusText, NamedValueFloat, ParamRequestRead,
+               ParamValue, HilActuatorControls, HilSensor, HilGps>;
 
 }  // namespace homeward::drivers::mavlink
