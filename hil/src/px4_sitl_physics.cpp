@@ -98,6 +98,13 @@ Px4SitlPhysics::Px4SitlPhysics(const Px4SitlConfig& config, const VehicleConfig&
       frame_(config.frame, vehicle.mass_kg, rotors_of(binary_of(config), config.model)) {
   const std::string binary = binary_of(config);
   std::filesystem::create_directories(work_dir);
+  // PX4 keeps its parameters and its mission store in the working directory across runs; a
+  // run starts from the airframe's defaults and the bench's parameters alone, as ArduPilot's
+  // --wipe does (its ULogs in log/ stay).
+  for (const char* state : {"parameters.bson", "parameters_backup.bson", "dataman"}) {
+    std::error_code ec;
+    std::filesystem::remove(std::filesystem::path(work_dir) / state, ec);
+  }
   instance_ = claim_free_instance(config.instance, [this](int instance) {
     link_ = std::make_unique<Px4SimulatorLink>(4560 + instance);
   });
