@@ -158,7 +158,7 @@ add_dependencies(test_perception_process homeward-perception homeward-camera)
 homeward_test(test_hil
   SOURCES hil/test_world_renderer.cpp hil/test_vehicle_gimbal.cpp hil/test_sim_devices.cpp
     hil/test_sitl_bridge.cpp hil/test_shipped_file.cpp hil/test_px4_airframe.cpp hil/test_px4_sitl.cpp
-    hil/test_px4_sensors.cpp
+    hil/test_px4_sensors.cpp hil/test_px4_parameter_file.cpp
   LIBS homeward::hil_sim)
 # The real loop body through every state against the scripted world, its allocations counted.
 homeward_test(test_rt_loop
