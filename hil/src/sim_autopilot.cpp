@@ -218,6 +218,9 @@ void SimAutopilot::set_mission(const std::vector<Eigen::Vector3d>& waypoints, do
   leg_ = 0;
   taking_off_ = true;
   mission_done_ = false;
+  // A mission set by the bench (preloaded, or the GPS return's) is its waypoints alone; an
+  // upload's item count replaces this (accept_uploaded_mission).
+  mission_items_ = static_cast<uint16_t>(waypoints.size());
 }
 
 void SimAutopilot::accept_uploaded_mission(int64_t now_ns) {
