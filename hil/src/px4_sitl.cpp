@@ -31,8 +31,7 @@ std::vector<Px4Parameter> px4_sitl_parameters(const FirmwareParams& scenario) {
 }
 
 Px4Sitl::Px4Sitl(const SimAutopilotConfig& config, const VehicleConfig& vehicle, const Site& site,
-                 const std::string& work_dir)
-    : config_(config) {
+                 const std::string& work_dir) {
   const std::vector<Px4Parameter> parameters = px4_sitl_parameters(config.params);
   for (const auto& p : parameters) {
     if (p.name == "COM_OF_LOSS_T") {

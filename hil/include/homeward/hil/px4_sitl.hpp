@@ -77,7 +77,6 @@ class Px4Sitl : public AutopilotBackend {
   void pilot_set_mode(drivers::FlightMode mode);
   void event(int64_t now_ns, const std::string& text, bool failsafe);
 
-  SimAutopilotConfig config_;
   double of_loss_timeout_s_ = 1.0;
   std::unique_ptr<Px4SitlPhysics> physics_;
   drivers::UdpSocket companion_{"127.0.0.1:0"};  // homeward's end of the onboard link
