@@ -4,6 +4,7 @@ add_library(homeward_drivers
   src/mavlink/sha256.cpp
   src/mavlink/frame.cpp
   src/mavlink/signing_key_file.cpp
+  src/mavlink/status_text_assembler.cpp
   src/serial/serial_port.cpp
   src/serial/tcp_stream.cpp
   src/udp/udp_socket.cpp

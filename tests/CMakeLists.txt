@@ -53,6 +53,7 @@ homeward_test(test_drivers
     drivers/test_telemetry_streams.cpp drivers/test_firmware_parameters.cpp
     drivers/test_dronecan.cpp drivers/test_can.cpp drivers/test_gimbal.cpp
     drivers/test_mission_protocol.cpp drivers/test_udp_socket.cpp
+    drivers/test_status_text_assembler.cpp
   LIBS homeward::drivers)
 
 # Interoperability with node-mavlink, where node is installed (skips cleanly otherwise).

@@ -72,32 +72,11 @@ void GroundStation::heartbeat(std::vector<uint8_t>& out) {
   out.insert(out.end(), buf, buf + len);
 }
 
-// STATUSTEXT, reassembled where it comes in chunks (id non-zero; the chunk with a NUL ends it).
-// A lost chunk loses its line, never shows a wrong one: chunks after the gap are dropped until
-// the next line begins.
+// STATUSTEXT, reassembled where it comes in chunks (status_text_assembler.hpp).
 void GroundStation::on_text(const mav::StatusText& t) {
-  const std::size_t n = strnlen(t.text, sizeof(t.text));
   std::string line;
-  if (t.id == 0) {
-    line.assign(t.text, n);
-  } else {
-    if (t.id != chunked_id_ || t.chunk_seq != next_chunk_) {
-      chunked_.clear();
-      if (t.chunk_seq != 0) {
-        chunked_id_ = 0;
-        next_chunk_ = 0;
-        return;
-      }
-    }
-    chunked_id_ = t.id;
-    next_chunk_ = static_cast<uint8_t>(t.chunk_seq + 1);
-    chunked_.append(t.text, n);
-    if (n == sizeof(t.text)) {
-      return;  // more to come
-    }
-    line.swap(chunked_);
-    chunked_id_ = 0;
-    next_chunk_ = 0;
+  if (!texts_.push(t, line)) {
+    return;
   }
   view_.texts.push_back(std::move(line));
   ++view_.texts_total;

@@ -280,7 +280,10 @@ void ArduPilotSitl::on_pilot_frame(const mav::Frame& f, int64_t now_ns) {
       mode_ = drivers::decode_custom_mode(drivers::AutopilotProfile::kArduPilot, hb.custom_mode);
     }
   } else if (mav::decode(f, st)) {
-    const std::string text(st.text, strnlen(st.text, sizeof(st.text)));
+    std::string text;
+    if (!pilot_texts_.push(st, text)) {
+      return;
+    }
     if (text.rfind("PreArm", 0) == 0 || text.rfind("Arm:", 0) == 0) {
       if (text != last_prearm_) {
         event(now_ns, "firmware: " + text, false);  // once per reason, not every retry

@@ -490,7 +490,10 @@ void LockstepMission::play_operator(int64_t t, const drivers::AutopilotTelemetry
   vehicle.ready_for_route = t >= kNsPerSecond / 2 && telemetry.armed;
   vehicle.ready_to_start = telemetry.armed;
   vehicle.flying_mission = telemetry.mode == drivers::FlightMode::kMission;
-  vehicle.altitude_m = telemetry.position_enu_m[2];
+  // The operator sees the vehicle's height (as the real-time bench's operator does), not the
+  // autopilot's local-frame estimate: cued on PX4 SITL's LOCAL_POSITION_NED, one learn never
+  // began though the vehicle was 11.7 m up against the cue's 11.5 m.
+  vehicle.altitude_m = bench_.vehicle().truth().p_enu[2];
   script_.tick(t, vehicle, op_);
   if (script_.mission_started() && !mission_flying_ && vehicle.flying_mission) {
     faults_.on_mission_started(t);

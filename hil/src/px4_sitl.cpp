@@ -115,7 +115,10 @@ void Px4Sitl::on_pilot_frame(const mav::Frame& f, int64_t now_ns) {
   if (mav::decode(f, hb)) {
     on_heartbeat(hb.custom_mode, (hb.base_mode & mav::kModeFlagSafetyArmed) != 0, now_ns);
   } else if (mav::decode(f, st)) {
-    const std::string text(st.text, strnlen(st.text, sizeof(st.text)));
+    std::string text;
+    if (!pilot_texts_.push(st, text)) {
+      return;
+    }
     // commander's "Failsafe activated" (v1.15.4) comes as it acts, ahead of the HEARTBEAT
     // that shows the failsafe's mode (up to a second later on the 1 Hz stream).
     event(now_ns, "firmware: " + text, text.rfind("Failsafe activated", 0) == 0);

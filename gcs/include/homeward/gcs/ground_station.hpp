@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "homeward/drivers/mavlink/frame.hpp"
+#include "homeward/drivers/mavlink/status_text_assembler.hpp"
 #include "homeward/drivers/mission/mission_protocol.hpp"
 #include "homeward/ipc/control_status.hpp"
 #include "homeward/ipc/operator_command.hpp"
@@ -77,10 +78,7 @@ class GroundStation {
   std::vector<CommandResult> acks_;
   drivers::mission::MissionSender mission_;
   std::vector<uint8_t> replies_;
-  // A long STATUSTEXT being put together: its id and the text of its chunks so far.
-  uint16_t chunked_id_ = 0;
-  uint8_t next_chunk_ = 0;
-  std::string chunked_;
+  drivers::mavlink::StatusTextAssembler texts_;
   void on_text(const drivers::mavlink::StatusText& t);
 };
 

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "homeward/drivers/mavlink/frame.hpp"
+#include "homeward/drivers/mavlink/status_text_assembler.hpp"
 #include "homeward/drivers/serial/serial_port.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
 #include "homeward/hil/autopilot_backend.hpp"
@@ -110,7 +111,8 @@ class ArduPilotSitl : public AutopilotBackend {
   std::unique_ptr<SitlCompanionPort> companion_;       // SERIAL1
   drivers::mavlink::Encoder pilot_encoder_{255, 190};  // a ground station's ids
   drivers::mavlink::Parser pilot_parser_;
-  drivers::mavlink::Parser companion_parser_;  // watches homeward's bytes on the way in
+  drivers::mavlink::StatusTextAssembler pilot_texts_;  // the firmware's STATUSTEXT on that link
+  drivers::mavlink::Parser companion_parser_;          // watches homeward's bytes on the way in
   QuadFrame frame_;
   SitlState last_state_;
   uint32_t last_frame_count_ = 0;

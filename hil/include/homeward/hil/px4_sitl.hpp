@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "homeward/drivers/mavlink/frame.hpp"
+#include "homeward/drivers/mavlink/status_text_assembler.hpp"
 #include "homeward/drivers/udp/udp_socket.hpp"
 #include "homeward/hil/autopilot_backend.hpp"
 #include "homeward/hil/link_faults.hpp"
@@ -83,8 +84,9 @@ class Px4Sitl : public AutopilotBackend {
   drivers::UdpSocket pilot_{"127.0.0.1:0"};      // the ground station's
   drivers::mavlink::Encoder pilot_encoder_{255, 190};
   drivers::mavlink::Parser pilot_parser_;
-  drivers::mavlink::Parser companion_parser_;  // watches homeward's bytes on the way in
-  drivers::mavlink::Parser firmware_parser_;   // and PX4's answers on the way out
+  drivers::mavlink::StatusTextAssembler pilot_texts_;  // the firmware's STATUSTEXT on that link
+  drivers::mavlink::Parser companion_parser_;          // watches homeward's bytes on the way in
+  drivers::mavlink::Parser firmware_parser_;           // and PX4's answers on the way out
   double step_debt_s_ = 0.0;
   int64_t next_heartbeat_ns_ = 0;
   int64_t next_arm_ns_ = 0;
