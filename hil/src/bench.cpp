@@ -19,12 +19,7 @@ std::unique_ptr<AutopilotBackend> make_autopilot(const Scenario& sc, const std::
     const std::string dir =
         work_dir.empty() ? "/tmp/homeward-sitl-" + std::to_string(getpid()) : work_dir;
     if (sc.autopilot.profile == "px4") {
-      if (clock != BenchClock::kLockstep) {
-        throw std::runtime_error(
-            "PX4 SITL flies on the lockstep bench only so far (homeward-mission without "
-            "--realtime)");
-      }
-      return std::make_unique<Px4Sitl>(sc.autopilot, sc.vehicle, Site{}, dir);
+      return std::make_unique<Px4Sitl>(sc.autopilot, sc.vehicle, Site{}, dir, clock);
     }
     return std::make_unique<ArduPilotSitl>(sc.autopilot, sc.vehicle, Site{}, dir, clock);
   }

@@ -31,16 +31,45 @@ std::vector<Px4Parameter> px4_sitl_parameters(const FirmwareParams& scenario) {
 }
 
 Px4Sitl::Px4Sitl(const SimAutopilotConfig& config, const VehicleConfig& vehicle, const Site& site,
-                 const std::string& work_dir) {
+                 const std::string& work_dir, BenchClock clock) {
   const std::vector<Px4Parameter> parameters = px4_sitl_parameters(config.params);
   for (const auto& p : parameters) {
     if (p.name == "COM_OF_LOSS_T") {
       of_loss_timeout_s_ = p.value;
     }
   }
-  physics_ = std::make_unique<Px4SitlPhysics>(config.px4_sitl, vehicle, site, work_dir, parameters);
+  Px4SitlConfig sitl = config.px4_sitl;
+  const bool wall_clock = clock == BenchClock::kWallClock;
+  if (wall_clock) {
+    sitl.real_time_factor = 0.0;  // the bench's own clock paces every step
+  }
+  if (sitl.companion == "serial" || (sitl.companion == "auto" && wall_clock)) {
+    serial_ = SitlCompanionPort::pty();
+  }
+  physics_ = std::make_unique<Px4SitlPhysics>(sitl, vehicle, site, work_dir, parameters,
+                                              serial_ ? serial_->device() : std::string());
   companion_.set_peer("127.0.0.1:" + std::to_string(physics_->companion_port()));
   pilot_.set_peer("127.0.0.1:" + std::to_string(physics_->gcs_port()));
+  event(0,
+        serial_ ? "companion wired to PX4's serial MAVLink (" + serial_->device() + ", 921600)"
+                : "companion on PX4's onboard UDP link (port " +
+                      std::to_string(physics_->companion_port()) + ")",
+        false);
+}
+
+void Px4Sitl::companion_send(const uint8_t* data, std::size_t n) {
+  if (serial_) {
+    serial_->write(data, n);
+  } else {
+    companion_.send(data, n);
+  }
+}
+
+std::size_t Px4Sitl::companion_receive(uint8_t* data, std::size_t n) {
+  if (serial_) {
+    return static_cast<std::size_t>(serial_->read(data, n));
+  }
+  return companion_.receive(data, n);
 }
 
 void Px4Sitl::step(int64_t now_ns, double dt_s, VehicleModel& vehicle) {
@@ -112,6 +141,7 @@ void Px4Sitl::on_pilot_frame(const mav::Frame& f, int64_t now_ns) {
   mav::Heartbeat hb;
   mav::StatusText st;
   mav::MissionItemReached reached;
+  mav::CommandAck ack;
   if (mav::decode(f, hb)) {
     on_heartbeat(hb.custom_mode, (hb.base_mode & mav::kModeFlagSafetyArmed) != 0, now_ns);
   } else if (mav::decode(f, st)) {
@@ -130,6 +160,12 @@ void Px4Sitl::on_pilot_frame(const mav::Frame& f, int64_t now_ns) {
     }
   } else if (mav::decode(f, reached)) {
     on_item_reached(reached.seq, now_ns);
+  } else if (mav::decode(f, ack) && ack.result != mav::kResultAccepted &&
+             ack.command != mav::kCmdComponentArmDisarm) {  // STATUSTEXT says why
+    event(now_ns,
+          "firmware: the ground station's command " + std::to_string(ack.command) +
+              " refused (MAV_RESULT " + std::to_string(ack.result) + ")",
+          false);
   }
 }
 
@@ -209,12 +245,12 @@ void Px4Sitl::receive(const uint8_t* data, std::size_t n, int64_t now_ns) {
     return;
   }
   watch_companion(data, n, now_ns);
-  companion_.send(data, n);
+  companion_send(data, n);
 }
 
 void Px4Sitl::transmit(int64_t now_ns, const VehicleTruth&, std::vector<uint8_t>& out) {
   uint8_t in[8192];
-  for (std::size_t got; (got = companion_.receive(in, sizeof(in))) > 0;) {
+  for (std::size_t got; (got = companion_receive(in, sizeof(in))) > 0;) {
     out.insert(out.end(), in, in + got);
     watch_firmware(in, got, now_ns);
   }
@@ -224,7 +260,7 @@ void Px4Sitl::transmit(int64_t now_ns, const VehicleTruth&, std::vector<uint8_t>
 void Px4Sitl::set_attitude_silent(bool silent) {
   const mav::CommandLong c = attitude_interval_command(silent);
   uint8_t buf[mav::kMaxFrameLength];
-  companion_.send(buf, pilot_encoder_.encode(c, buf));
+  companion_send(buf, pilot_encoder_.encode(c, buf));
 }
 
 void Px4Sitl::set_gps_available(bool available, int64_t now_ns) {
@@ -253,9 +289,15 @@ bool Px4Sitl::pilot_mode_switch(FlightMode mode, int64_t now_ns) {
   return true;  // the firmware's HEARTBEAT says whether it took it
 }
 
+// The battery failsafe's LAND, as the ground station's DO_SET_MODE: PX4 v1.15.4's own battery
+// failsafe, reached by emptying the simulated pack (MAV_CMD_INJECT_FAILURE, SYSTEM_BATTERY OFF,
+// SYS_FAILURE_EN 1), said "Failsafe activated" 2.7 s after and "Low battery level" 3.6 s after,
+// then left homeward flying OFFBOARD home for 12 s more without a mode change (the pack's state
+// of charge is filtered on its way to COM_LOW_BAT_ACT's critical level): too slow, and too
+// dependent on that filter, for a row that times homeward's answer to the mode change.
 void Px4Sitl::failsafe_land(int64_t now_ns, const std::string& why) {
   pilot_set_mode(FlightMode::kLand);
-  event(now_ns, "AUTO.LAND: " + why, true);
+  event(now_ns, "AUTO.LAND from the ground station, as the " + why, true);
 }
 
 }  // namespace homeward::hil

@@ -13,6 +13,7 @@ void Px4SitlConfig::read(const ConfigNode& n) {
   n.read("instance", instance);
   n.read("step_timeout_s", step_timeout_s);
   n.read("real_time_factor", real_time_factor);
+  n.read("companion", companion);
   frame.read(n.section("frame"));
 }
 
@@ -24,6 +25,8 @@ void Px4SitlConfig::validate(const ConfigNode& n) const {
   n.require(step_timeout_s > 0.0, "step_timeout_s", "must be > 0");
   n.require(real_time_factor >= 0.0 && real_time_factor <= 100.0, "real_time_factor",
             "must be in [0, 100] (0: unpaced)");
+  n.require(companion == "auto" || companion == "udp" || companion == "serial", "companion",
+            "must be auto, udp or serial");
   frame.validate(n.section("frame"));
 }
 

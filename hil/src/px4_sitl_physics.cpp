@@ -86,11 +86,33 @@ void write_rc_params(const std::string& bin, const std::vector<Px4Parameter>& pa
   }
 }
 
+// rcS sources px4-rc.mavlink from PATH the same way ("user defined mavlink streams for
+// instances can be in PATH"). With a companion on a serial line the bench's copy starts PX4's
+// own links, then one more instance on that line, as a flight controller's TELEM2 has it
+// (`mavlink start -d DEVICE -b BAUD -m onboard`), sending at most 46 kB/s: half of what 921600
+// baud carries (8N1), a UART's margin.
+void write_rc_mavlink(const std::string& bin, const std::string& device) {
+  const std::string path = bin + "/px4-rc.mavlink";
+  std::error_code ec;
+  std::filesystem::remove(path, ec);
+  if (device.empty()) {
+    return;  // PX4's own, from etc/init.d-posix
+  }
+  std::ofstream f(path);
+  f << "#!/bin/sh\n# Written by the bench for this run: PX4's links, then the companion's serial "
+       "line.\n. etc/init.d-posix/px4-rc.mavlink\nmavlink start -d "
+    << device << " -b 921600 -m onboard -r 46080\n";
+  if (!f) {
+    throw std::runtime_error("cannot write " + path);
+  }
+}
+
 }  // namespace
 
 Px4SitlPhysics::Px4SitlPhysics(const Px4SitlConfig& config, const VehicleConfig& vehicle,
                                const Site& site, const std::string& work_dir,
-                               const std::vector<Px4Parameter>& parameters)
+                               const std::vector<Px4Parameter>& parameters,
+                               const std::string& companion_device)
     : config_(config),
       site_(site),
       work_dir_(work_dir),
@@ -110,6 +132,7 @@ Px4SitlPhysics::Px4SitlPhysics(const Px4SitlConfig& config, const VehicleConfig&
   });
   const std::string px4 = private_bin(binary, work_dir);
   write_rc_params(std::filesystem::path(px4).parent_path().string(), parameters);
+  write_rc_mavlink(std::filesystem::path(px4).parent_path().string(), companion_device);
   process_ = std::make_unique<ChildProcess>(
       std::vector<std::string>{px4, "-d", "-i", std::to_string(instance_), "-w", work_dir,
                                px4_romfs_of(binary)},

@@ -217,7 +217,7 @@ std::vector<std::string> RealtimeMission::bench_arguments() const {
                                    "--autopilot",
                                    sc_.autopilot.backend,
                                    "--autopilot-dir",
-                                   options_.out_dir + "/sitl"};
+                                   firmware_work_dir(sc_.autopilot, options_.out_dir)};
   // The scenario's faults as the runner has them (the fault matrix adds its entry to the base
   // file's), so that the bench injects the same ones.
   for (const auto& f : sc_.faults) {

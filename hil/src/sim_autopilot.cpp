@@ -24,9 +24,9 @@ namespace {
 constexpr const char* kArduPilotKeys[] = {"GUID_TIMEOUT",   "GUID_OPTIONS", "FS_EKF_ACTION",
                                           "FS_EKF_THRESH",  "ANGLE_MAX",    "WPNAV_SPEED_UP",
                                           "WPNAV_SPEED_DN", "WPNAV_ACCEL_Z"};
-constexpr const char* kPx4Keys[] = {"COM_OF_LOSS_T",    "COM_OBL_RC_ACT",  "COM_POS_FS_DELAY",
-                                    "COM_POSCTL_NAVL",  "EKF2_NOAID_TOUT", "MPC_THR_HOVER",
-                                    "MPC_Z_VEL_MAX_UP", "MPC_Z_VEL_MAX_DN"};
+constexpr const char* kPx4Keys[] = {
+    "COM_OF_LOSS_T", "COM_OBL_RC_ACT",   "COM_POS_FS_DELAY", "COM_POSCTL_NAVL", "EKF2_NOAID_TOUT",
+    "MPC_THR_HOVER", "MPC_Z_VEL_MAX_UP", "MPC_Z_VEL_MAX_DN", "MPC_TKO_SPEED",   "MPC_TKO_RAMP_T"};
 
 }  // namespace
 
@@ -35,7 +35,8 @@ std::vector<std::pair<std::string, double>> FirmwareParams::values(bool px4) con
     return {{"COM_OF_LOSS_T", of_loss_timeout_s},   {"COM_OBL_RC_ACT", obl_rc_action},
             {"COM_POS_FS_DELAY", pos_fs_delay_s},   {"COM_POSCTL_NAVL", posctl_navl},
             {"EKF2_NOAID_TOUT", noaid_timeout_us},  {"MPC_THR_HOVER", thr_hover},
-            {"MPC_Z_VEL_MAX_UP", z_vel_max_up_mps}, {"MPC_Z_VEL_MAX_DN", z_vel_max_dn_mps}};
+            {"MPC_Z_VEL_MAX_UP", z_vel_max_up_mps}, {"MPC_Z_VEL_MAX_DN", z_vel_max_dn_mps},
+            {"MPC_TKO_SPEED", tko_speed_mps},       {"MPC_TKO_RAMP_T", tko_ramp_s}};
   }
   return {{"GUID_TIMEOUT", guid_timeout_s},       {"GUID_OPTIONS", guid_options},
           {"FS_EKF_ACTION", fs_ekf_action},       {"FS_EKF_THRESH", fs_ekf_thresh},
@@ -70,6 +71,8 @@ void FirmwareParams::read(const ConfigNode& n) {
   n.read("MPC_THR_HOVER", thr_hover);
   n.read("MPC_Z_VEL_MAX_UP", z_vel_max_up_mps);
   n.read("MPC_Z_VEL_MAX_DN", z_vel_max_dn_mps);
+  n.read("MPC_TKO_SPEED", tko_speed_mps);
+  n.read("MPC_TKO_RAMP_T", tko_ramp_s);
 }
 
 // The firmware's own ranges (its @Range): a value outside it is a typo, not a test.
@@ -103,6 +106,13 @@ void FirmwareParams::validate(const ConfigNode& n) const {
   n.require(z_vel_max_up_mps >= 0.5 && z_vel_max_up_mps <= 8.0 && z_vel_max_dn_mps >= 0.5 &&
                 z_vel_max_dn_mps <= 4.0,
             "MPC_Z_VEL_MAX_UP", "must be in [0.5, 8] m/s (MPC_Z_VEL_MAX_DN in [0.5, 4])");
+  n.require(tko_speed_mps >= 0.5 && tko_speed_mps <= z_vel_max_up_mps, "MPC_TKO_SPEED",
+            "must be in [0.5, MPC_Z_VEL_MAX_UP] m/s");
+  n.require(tko_ramp_s >= 0.0 && tko_ramp_s <= 5.0, "MPC_TKO_RAMP_T", "must be in [0, 5] s");
+}
+
+std::string firmware_work_dir(const SimAutopilotConfig& autopilot, const std::string& out_dir) {
+  return out_dir + (autopilot.profile == "px4" ? "/px4" : "/sitl");
 }
 
 void SimAutopilotConfig::read(const ConfigNode& n) {
@@ -217,6 +227,7 @@ void SimAutopilot::set_mission(const std::vector<Eigen::Vector3d>& waypoints, do
   mission_speed_ = speed_mps;
   leg_ = 0;
   taking_off_ = true;
+  takeoff_start_ns_ = -1;
   mission_done_ = false;
   // A mission set by the bench (preloaded, or the GPS return's) is its waypoints alone; an
   // upload's item count replaces this (accept_uploaded_mission).
@@ -557,6 +568,26 @@ ActuatorCommand SimAutopilot::position_control(const Eigen::Vector3d& p_target,
   return vertical(roll, pitch, yaw_rate, climb, truth);
 }
 
+// The take-off's height target. ArduCopter climbs at WPNAV_SPEED_UP (climb_up_mps); PX4's
+// take-off climbs at MPC_TKO_SPEED, reached over MPC_TKO_RAMP_T (FlightTaskAuto's smooth
+// take-off), not at MPC_Z_VEL_MAX_UP: v1.15.4 SITL took 12.4 s from "Takeoff detected" to
+// 11.5 m, the simulation at 3 m/s 4.7 s. A target that leads the vehicle by the climb rate over
+// the altitude gain asks for that rate, and for less once it is near the mission's height.
+double SimAutopilot::takeoff_height(int64_t now_ns) {
+  const double final_z = mission_.front().z();
+  if (profile_ != drivers::AutopilotProfile::kPx4) {
+    return final_z;
+  }
+  if (takeoff_start_ns_ < 0) {
+    takeoff_start_ns_ = now_ns;
+  }
+  const double ramp_s = config_.params.tko_ramp_s;
+  const double since_s = ns_to_seconds(now_ns - takeoff_start_ns_);
+  const double climb =
+      config_.params.tko_speed_mps * (ramp_s > 0.0 ? std::min(1.0, since_s / ramp_s) : 1.0);
+  return std::min(final_z, p_est_.z() + climb / config_.altitude_gain);
+}
+
 // The firmware's vertical speed limits: ArduPilot's WPNAV_SPEED_UP / DN (the climb rates
 // thrust 1 and 0 stand for, and AUTO's), PX4's MPC_Z_VEL_MAX_UP / DN.
 double SimAutopilot::climb_up_mps() const {
@@ -601,8 +632,8 @@ ActuatorCommand SimAutopilot::fly(int64_t now_ns, const VehicleTruth& truth) {
         return ActuatorCommand{0.0, 0.0, 0.0, 0.5 * vehicle_.mass_kg * g};
       }
       if (taking_off_) {
-        const Eigen::Vector3d target(hold_target_.x(), hold_target_.y(), mission_.front().z());
-        if (std::abs(p_est_.z() - target.z()) < 0.5) {
+        const Eigen::Vector3d target(hold_target_.x(), hold_target_.y(), takeoff_height(now_ns));
+        if (std::abs(p_est_.z() - mission_.front().z()) < 0.5) {
           taking_off_ = false;
           events_.push_back(AutopilotEvent{now_ns, "mission: take-off complete", false});
         }

@@ -119,6 +119,11 @@ void fly(const MatrixEntry& e, const std::string& profile, const std::string& ba
     GTEST_SKIP() << "PX4 SITL not found: set HOMEWARD_PX4_SITL to the px4 binary (or place it "
                     "at ../shared/tools/px4-sitl/bin/px4)";
   }
+  if (backend == "sitl" && profile == "px4") {
+    // The CI mission flies PX4's onboard UDP link; these rows fly a serial line to PX4's own
+    // `mavlink start -d` instance, as a flight controller's TELEM2 carries it.
+    base.autopilot.px4_sitl.companion = "serial";
+  }
   MissionOptions options;
   options.out_dir = (std::filesystem::temp_directory_path() /
                      ("homeward-fault-matrix-" + profile + "-" + backend + "-" + perception))

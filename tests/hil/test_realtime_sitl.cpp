@@ -1,9 +1,9 @@
-// ArduPilot's own firmware on the wall clock, as a user bench-tests a companion computer against
-// their flight controller: homeward-mission --realtime --autopilot sitl starts RouDi,
-// homeward-hil (the world, and ArduCopter SITL answered on the wall clock), homeward-perception
-// and homeward-control (SCHED_FIFO where granted) on a pseudo-terminal bridged to SITL's
-// SERIAL1. What the user would see go wrong: the vehicle not home, the firmware's modes not
-// the ones homeward asked for, the parameters not read, no latency figures, or a fault row
+// The autopilots' own firmware on the wall clock (ArduPilot's, then PX4's), as a user bench-tests a
+// companion computer against their flight controller: homeward-mission --realtime --autopilot sitl
+// starts RouDi, homeward-hil (the world, and ArduCopter SITL answered on the wall clock),
+// homeward-perception and homeward-control (SCHED_FIFO where granted) on a pseudo-terminal bridged
+// to SITL's SERIAL1. What the user would see go wrong: the vehicle not home, the firmware's modes
+// not the ones homeward asked for, the parameters not read, no latency figures, or a fault row
 // whose failsafe does not happen.
 
 #include <gtest/gtest.h>
@@ -12,6 +12,7 @@
 #include <string>
 
 #include "../tool_run.hpp"
+#include "homeward/hil/px4_sitl_config.hpp"
 #include "homeward/hil/sitl_config.hpp"
 
 namespace homeward::hil {
@@ -80,6 +81,33 @@ TEST(RealtimeSitl, AControlKillIsCaughtByTheFirmwaresGuidedTimeout) {
   EXPECT_TRUE(has(faults, "\"backend\": \"sitl\", \"perception\": \"process\"")) << faults;
   const std::string report = test::file_contents(out + "/control_kill/report.json");
   EXPECT_TRUE(has(report, "GUID_TIMEOUT: no attitude target")) << report;
+}
+
+// PX4's own firmware on the wall clock: homeward-control's serial line, bridged by the bench to
+// a MAVLink instance PX4 runs on a pseudo-terminal (`mavlink start -d`), as a companion wired
+// to a flight controller's TELEM2. What the user would see go wrong: the vehicle not home, the
+// learn not PX4's AUTO.MISSION or the return not OFFBOARD, PX4's failsafe landing it, PX4's
+// parameters not read, or no ULog of PX4's own.
+TEST(RealtimeSitl, TheDeployedProcessesFlyPx4sFirmwareHomeOverASerialLine) {
+  if (find_px4_sitl(Px4SitlConfig{}).empty()) {
+    GTEST_SKIP() << "PX4 SITL not found: set HOMEWARD_PX4_SITL to the px4 binary (or place it "
+                    "at ../shared/tools/px4-sitl/bin/px4)";
+  }
+  const std::string out = fresh_dir("homeward-realtime-px4-sitl");
+  const auto run = test::run_tool(mission("--scenario " + std::string(HOMEWARD_SOURCE_DIR) +
+                                          "/config/scenarios/faults-base-px4.yaml --out " + out));
+  const std::string report = test::file_contents(out + "/report.json");
+  ASSERT_FALSE(report.empty()) << run.output;
+  EXPECT_EQ(run.status, 0) << run.output;
+  EXPECT_TRUE(has(report, "\"result\": \"home\"")) << run.output;
+  EXPECT_TRUE(has(report, "companion wired to PX4's serial MAVLink")) << report;
+  EXPECT_TRUE(has(report, "-> AUTO.MISSION\"")) << report;
+  EXPECT_TRUE(has(report, "-> OFFBOARD\"")) << report;
+  EXPECT_FALSE(has(report, "-> AUTO.LAND")) << report;
+  EXPECT_TRUE(has(report, "\"parameters_read\": \"COM_OF_LOSS_T=1 COM_OBL_RC_ACT=1")) << report;
+  EXPECT_FALSE(has(report, "\"capture_to_command_ms\": {\"p50\": null")) << report;
+  EXPECT_TRUE(fs::exists(out + "/px4/px4.log"));
+  EXPECT_TRUE(fs::exists(out + "/px4/log")) << "PX4's ULog folder";
 }
 
 }  // namespace

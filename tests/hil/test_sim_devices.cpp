@@ -156,6 +156,35 @@ TEST(SimAutopilot, ArduPilotsAutoOnThePadWaitsForMissionStart) {
   EXPECT_GT(rig.vehicle_.truth().p_enu.z(), 3.0);
 }
 
+// PX4 climbs out at MPC_TKO_SPEED, reached over MPC_TKO_RAMP_T, not at MPC_Z_VEL_MAX_UP
+// (v1.15.4 SITL: 12.4 s from "Takeoff detected" to 11.5 m); ArduCopter at WPNAV_SPEED_UP.
+// What goes wrong otherwise: every PX4 mission on the simulation starts its learn 7 s early.
+TEST(SimAutopilot, Px4TakesOffAtItsTakeoffSpeedAndArduPilotAtWpnavSpeedUp) {
+  const auto seconds_to_climb = [](const std::string& profile, double height_m) {
+    AutopilotRig rig(profile);
+    rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
+    double t = 0.0;
+    while (rig.vehicle_.truth().p_enu.z() < height_m && t < 30.0) {
+      rig.run(0.1);
+      t += 0.1;
+    }
+    return t;
+  };
+  // 9.5 m of the mission's 10: 1.5 m/s after a 3 s ramp is about 7.8 s; 2.5 m/s about 4 s.
+  const double px4_s = seconds_to_climb("px4", 9.5);
+  const double ardupilot_s = seconds_to_climb("ardupilot", 9.5);
+  EXPECT_GT(px4_s, 7.0);
+  EXPECT_LT(px4_s, 11.0);
+  EXPECT_LT(ardupilot_s, 6.0);
+  FirmwareParams fast;
+  fast.tko_speed_mps = 3.0;
+  fast.tko_ramp_s = 0.0;
+  AutopilotRig rig("px4", fast);
+  rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);
+  rig.run(4.5);
+  EXPECT_GT(rig.vehicle_.truth().p_enu.z(), 9.0) << "MPC_TKO_SPEED 3 m/s without a ramp";
+}
+
 TEST(SimAutopilot, FliesTheMissionWhenAskedAndRejectsItWithoutGps) {
   AutopilotRig rig;
   rig.link_.request_mode(drivers::ModeRequest{1, FlightMode::kMission}, 0);

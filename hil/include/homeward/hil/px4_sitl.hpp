@@ -6,11 +6,12 @@
 //
 // Wiring, as PX4's SITL starts its MAVLink instances (etc/init.d-posix/px4-rc.mavlink):
 // homeward's bytes go to the onboard (offboard API) instance on UDP 14580 + N, which answers
-// its first peer; the bench's ground station talks to the GCS instance on UDP 18570 + N: it
-// arms the vehicle on the pad once the pre-arm checks pass, flips the "RC mode switch" (a
-// DO_SET_MODE from the pilot's side), and reads the firmware's own account of the flight from
-// that link: HEARTBEAT mode changes, STATUSTEXT, MISSION_ITEM_REACHED. GPS fails when the bench
-// sends HIL_GPS with fix 0.
+// its first peer, or (Px4SitlConfig::companion, the wall clock's default) to one more onboard
+// instance on a pseudo-terminal that PX4 opens as a serial device, a flight controller's TELEM2;
+// the bench's ground station talks to the GCS instance on UDP 18570 + N: it arms the vehicle on the
+// pad once the pre-arm checks pass, flips the "RC mode switch" (a DO_SET_MODE from the pilot's
+// side), and reads the firmware's own account of the flight from that link: HEARTBEAT mode changes,
+// STATUSTEXT, MISSION_ITEM_REACHED. GPS fails when the bench sends HIL_GPS with fix 0.
 //
 // Parameters: the airframe's defaults, config/px4/homeward.params (what a user loads for
 // homeward), the scenario's bench.autopilot.params in PX4's names, and the bench's wiring:
@@ -28,6 +29,7 @@
 #include "homeward/hil/px4_parameter_file.hpp"
 #include "homeward/hil/px4_sitl_physics.hpp"
 #include "homeward/hil/sim_autopilot.hpp"
+#include "homeward/hil/sitl_companion_port.hpp"
 
 namespace homeward::hil {
 
@@ -38,8 +40,9 @@ std::vector<Px4Parameter> px4_sitl_parameters(const FirmwareParams& scenario);
 class Px4Sitl : public AutopilotBackend {
  public:
   /// Starts PX4 in work_dir and opens both links. Throws std::runtime_error naming what failed.
+  /// On the wall clock the bench's clock paces PX4 (real_time_factor is not applied).
   Px4Sitl(const SimAutopilotConfig& config, const VehicleConfig& vehicle, const Site& site,
-          const std::string& work_dir);
+          const std::string& work_dir, BenchClock clock = BenchClock::kLockstep);
 
   void step(int64_t now_ns, double dt_s, VehicleModel& vehicle) override;
   void receive(const uint8_t* data, std::size_t n, int64_t now_ns) override;
@@ -77,11 +80,15 @@ class Px4Sitl : public AutopilotBackend {
   void pilot_send(const M& m);
   void pilot_set_mode(drivers::FlightMode mode);
   void event(int64_t now_ns, const std::string& text, bool failsafe);
+  void companion_send(const uint8_t* data, std::size_t n);
+  std::size_t companion_receive(uint8_t* data, std::size_t n);
 
   double of_loss_timeout_s_ = 1.0;
   std::unique_ptr<Px4SitlPhysics> physics_;
-  drivers::UdpSocket companion_{"127.0.0.1:0"};  // homeward's end of the onboard link
-  drivers::UdpSocket pilot_{"127.0.0.1:0"};      // the ground station's
+  // homeward's end of its link to PX4: the serial line where there is one, else UDP.
+  std::unique_ptr<SitlCompanionPort> serial_;
+  drivers::UdpSocket companion_{"127.0.0.1:0"};
+  drivers::UdpSocket pilot_{"127.0.0.1:0"};  // the ground station's
   drivers::mavlink::Encoder pilot_encoder_{255, 190};
   drivers::mavlink::Parser pilot_parser_;
   drivers::mavlink::StatusTextAssembler pilot_texts_;  // the firmware's STATUSTEXT on that link

@@ -25,6 +25,11 @@ struct Px4SitlConfig {
   // vehicle's would. 1 is what a vehicle does, and what Gazebo runs PX4 at by default.
   double real_time_factor = 1.0;
   QuadFrameConfig frame;  // the motors' lag and the hover command (MPC_THR_HOVER)
+  // homeward's link to PX4: "udp", PX4's onboard instance on UDP 14580 + N (as MAVSDK
+  // companions connect); "serial", a pseudo-terminal PX4 opens as a serial device, as a flight
+  // controller's TELEM2 (px4_sitl_physics.hpp); "auto", UDP in lockstep and serial on the wall
+  // clock (the real-time bench, where homeward-control's own serial line is a pty too).
+  std::string companion = "auto";
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;

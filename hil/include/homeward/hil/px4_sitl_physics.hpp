@@ -41,10 +41,12 @@ class Px4SitlPhysics {
   static constexpr int kGpsEverySteps = 25;  // 10 Hz
 
   /// Starts PX4 in work_dir (its parameters, dataman, ULog in work_dir/log) with `parameters`
-  /// set over the airframe's defaults. Throws std::runtime_error naming what failed (no binary,
-  /// no airframe, PX4 never connected).
+  /// set over the airframe's defaults and, where companion_device names a serial device, one
+  /// more onboard MAVLink instance on it. Throws std::runtime_error naming what failed (no
+  /// binary, no airframe, PX4 never connected).
   Px4SitlPhysics(const Px4SitlConfig& config, const VehicleConfig& vehicle, const Site& site,
-                 const std::string& work_dir, const std::vector<Px4Parameter>& parameters = {});
+                 const std::string& work_dir, const std::vector<Px4Parameter>& parameters = {},
+                 const std::string& companion_device = "");
   ~Px4SitlPhysics();
 
   /// One sensor period of PX4 and the vehicle.

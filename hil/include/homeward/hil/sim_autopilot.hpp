@@ -86,6 +86,8 @@ struct FirmwareParams {
   double thr_hover = 0.5;          // MPC_THR_HOVER, normalised
   double z_vel_max_up_mps = 3.0;   // MPC_Z_VEL_MAX_UP
   double z_vel_max_dn_mps = 1.5;   // MPC_Z_VEL_MAX_DN
+  double tko_speed_mps = 1.5;      // MPC_TKO_SPEED: the take-off's climb rate
+  double tko_ramp_s = 3.0;         // MPC_TKO_RAMP_T: the time to reach it
   // The parameters the scenario set, per firmware (a SITL run sets only these over
   // config/ardupilot/homeward.parm or config/px4/homeward.params).
   std::vector<std::string> ardupilot_given;
@@ -129,6 +131,10 @@ struct SimAutopilotConfig {
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
 };
+
+/// Where a SITL run of this autopilot works in a mission's output: OUT/px4 (PX4's ULogs in
+/// OUT/px4/log) or OUT/sitl (ArduPilot's logs and EEPROM).
+std::string firmware_work_dir(const SimAutopilotConfig& autopilot, const std::string& out_dir);
 
 class SimAutopilot : public AutopilotBackend {
  public:
@@ -183,6 +189,7 @@ class SimAutopilot : public AutopilotBackend {
   bool item0_is_home() const { return profile_ == drivers::AutopilotProfile::kArduPilot; }
   void set_mode(drivers::FlightMode mode, int64_t now_ns, const std::string& why, bool failsafe);
   void answer_parameter(const drivers::mavlink::ParamRequestRead& request);
+  double takeoff_height(int64_t now_ns);
   double climb_up_mps() const;
   double climb_down_mps() const;
   void handle(const drivers::mavlink::Frame& f, int64_t now_ns);
@@ -235,6 +242,7 @@ class SimAutopilot : public AutopilotBackend {
   std::vector<double> leg_yaw_;
   std::size_t leg_ = 0;
   bool taking_off_ = true;
+  int64_t takeoff_start_ns_ = -1;  // when the take-off began climbing
   bool mission_done_ = false;
   uint16_t mission_items_ = 0;  // of the last upload
   int64_t next_mission_current_ns_ = 0;

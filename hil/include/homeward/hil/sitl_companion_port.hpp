@@ -1,5 +1,7 @@
 #pragma once
-// The bench's end of the cable to SITL's SERIAL1 (TELEM2, where a companion computer is wired).
+// The bench's end of the cable to a firmware's companion serial port (TELEM2, where a companion
+// computer is wired): ArduPilot SITL's SERIAL1, or a MAVLink instance PX4 SITL starts on a
+// pseudo-terminal (px4_sitl_physics.hpp).
 // In lockstep it is SITL's TCP port (5762 + 10 N): the bench and SITL share one simulated
 // clock and a socket loses nothing. On the wall clock it is a pseudo-terminal whose slave SITL
 // opens as a serial device (`--serial1 uart:/dev/pts/N:921600`, SITL's UARTDriver with termios,
@@ -28,6 +30,8 @@ class SitlCompanionPort {
   SitlCompanionPort(const SitlCompanionPort&) = delete;
   SitlCompanionPort& operator=(const SitlCompanionPort&) = delete;
 
+  /// The pseudo-terminal's slave, the device the firmware opens (PX4: `mavlink start -d`).
+  const std::string& device() const { return pty_.slave_path; }
   /// SITL's command-line arguments for this wiring: `--serial1 uart:PATH:921600`, or none.
   std::vector<std::string> sitl_arguments() const;
   /// Connects the TCP port if it is not yet (retried every 0.2 s: SITL listens once booted).
