@@ -14,7 +14,11 @@ mission:
 follower:
   mode: curvature      # curvature | paper (Warren et al.'s law as printed: mode paper,
                        # tau_theta 1.6, integral_time_s 0)
+  speed_source: learn  # learn: each stretch at the speed it was learned at, within
+                       # [min_speed_mps, max_speed_mps]; fixed: speed_mps everywhere
   speed_mps: 3.0
+  max_speed_mps: 12.0
+  min_speed_mps: 1.0
   zeta_theta: 0.9
   tau_theta: 1.2
   zeta_z: 0.8
@@ -32,6 +36,7 @@ follower:
   integral_time_s: 8.0 # integral action on the position error; 0: off (the paper's law)
   max_integral_accel_mps2: 1.5
   integral_band_m: 0.5  # the error integrated is clipped to this (a corner's transient)
+  speed_integral_time_s: 4.0  # integral action on the speed along the path; 0: off
 gimbal_controller:
   roll_limit_rad: 0.6
   pitch_min_rad: -0.5

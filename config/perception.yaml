@@ -55,7 +55,7 @@ vo:
   keyframe_translation_m: 1.0
   keyframe_rotation_rad: 0.17
 resident_keyframes: 12       # learn: the newest keyframes' landmarks kept in RAM
-snapshot_window: 8           # upcoming route vertices in each snapshot, 1-16
+snapshot_window: 16          # upcoming route vertices in each snapshot, 1-16
 localization_thread: true    # false: inline on the frame thread (the bench's lockstep mode)
 checkpoint_period_s: 1.0     # the return's progress saved beside the map
 flight_log:

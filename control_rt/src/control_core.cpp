@@ -38,7 +38,8 @@ bool finite(const ipc::LocalizationSnapshot& s) {
     }
   }
   for (uint32_t i = 0; i < s.window_count; ++i) {
-    if (!finite(s.window[i].T_trunk_vertex)) {
+    if (!finite(s.window[i].T_trunk_vertex) || !std::isfinite(s.window[i].learned_speed_mps) ||
+        s.window[i].learned_speed_mps < 0.0) {
       return false;
     }
   }
@@ -405,10 +406,12 @@ bool ControlCore::build_follow_input(int64_t now_ns, FollowInput& in) const {
   const Eigen::Vector3d vehicle_in_sensor = T_sv_trunk.r();
   in.window_count = std::min<std::size_t>(s.window_count, in.window.size());
   for (std::size_t i = 0; i < in.window_count; ++i) {
+    in.window_speed_mps[i] = s.window[i].learned_speed_mps;
     in.window[i] =
         T_vtrunk_strunk * (ipc::from_msg(s.window[i].T_trunk_vertex) * vehicle_in_sensor);
   }
   in.distance_to_start_m = s.distance_to_start_m;
+  in.localization_failures = s.consecutive_failures;
   return true;
 }
 

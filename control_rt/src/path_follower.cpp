@@ -10,7 +10,10 @@ namespace homeward::control {
 
 void PathFollowerConfig::read(const ConfigNode& n) {
   n.read("mode", mode);
+  n.read("speed_source", speed_source);
   n.read("speed_mps", speed_mps);
+  n.read("max_speed_mps", max_speed_mps);
+  n.read("min_speed_mps", min_speed_mps);
   n.read("zeta_theta", zeta_theta);
   n.read("tau_theta", tau_theta);
   n.read("zeta_z", zeta_z);
@@ -28,11 +31,18 @@ void PathFollowerConfig::read(const ConfigNode& n) {
   n.read("integral_time_s", integral_time_s);
   n.read("max_integral_accel_mps2", max_integral_accel_mps2);
   n.read("integral_band_m", integral_band_m);
+  n.read("speed_integral_time_s", speed_integral_time_s);
 }
 
 void PathFollowerConfig::validate(const ConfigNode& n) const {
   n.require(mode == "paper" || mode == "curvature", "mode", "must be paper or curvature");
+  n.require(speed_source == "learn" || speed_source == "fixed", "speed_source",
+            "must be learn or fixed");
   n.require(speed_mps > 0.0 && speed_mps <= 20.0, "speed_mps", "must be in (0, 20] m/s");
+  n.require(max_speed_mps > 0.0 && max_speed_mps <= 20.0, "max_speed_mps",
+            "must be in (0, 20] m/s");
+  n.require(min_speed_mps > 0.0 && min_speed_mps <= max_speed_mps, "min_speed_mps",
+            "must be in (0, max_speed_mps]");
   // Far from the taught height the map's landmarks are seen at another scale and localization
   // fails; below it, the ground and what stands on it are nearer than the route cleared.
   n.require(
@@ -54,6 +64,8 @@ void PathFollowerConfig::validate(const ConfigNode& n) const {
             "must be 0 (off) or above tau_theta / (2 zeta_theta), where the PID is stable");
   n.require(max_integral_accel_mps2 >= 0.0, "max_integral_accel_mps2", "must be >= 0");
   n.require(integral_band_m > 0.0, "integral_band_m", "must be > 0");
+  n.require(speed_integral_time_s == 0.0 || speed_integral_time_s >= 1.0, "speed_integral_time_s",
+            "must be 0 (off) or at least 1 s");
 }
 
 namespace {
@@ -131,6 +143,35 @@ void PathFollower::integrate(const FollowInput& in, const Eigen::Vector2d& e_p_t
   }
 }
 
+// The speed PI's integral share, along the reference velocity: Kp / T_i times the integral, Kp
+// the velocity term's 2 zeta / tau. Only while cruising: braking for a curve or the arrival,
+// the vehicle lags the falling reference by design, and an integral of that would push it on
+// past the stop; the integral is held meanwhile and applies again on the next straight.
+Eigen::Vector2d PathFollower::speed_integral_accel(const Eigen::Vector3d& v_ref) const {
+  const auto& c = config_;
+  const double speed = v_ref.head<2>().norm();
+  if (c.speed_integral_time_s <= 0.0 || speed < 1e-3 || !cruising_) {
+    return Eigen::Vector2d::Zero();
+  }
+  const double ki = 2.0 * c.zeta_theta / (c.tau_theta * c.speed_integral_time_s);
+  return (ki * speed_integral_m_ / speed) * v_ref.head<2>();
+}
+
+// Clamped to the acceleration the position integral may command, and held while the tilt
+// saturates (the caller's conditional integration).
+void PathFollower::integrate_speed(const FollowInput& in, const Eigen::Vector3d& v_ref) {
+  const auto& c = config_;
+  const double speed = v_ref.head<2>().norm();
+  if (c.speed_integral_time_s <= 0.0 || in.dt_s <= 0.0 || speed < 1e-3 || !cruising_) {
+    return;
+  }
+  const double along = in.v_leaf.head<2>().dot(v_ref.head<2>()) / speed;
+  speed_integral_m_ += (speed - along) * in.dt_s;
+  const double ki = 2.0 * c.zeta_theta / (c.tau_theta * c.speed_integral_time_s);
+  const double limit = c.max_integral_accel_mps2 / ki;
+  speed_integral_m_ = std::clamp(speed_integral_m_, -limit, limit);
+}
+
 FollowOutput PathFollower::commands(const FollowInput& in, const Eigen::Vector3d& p_ref,
                                     const Eigen::Vector3d& v_ref, const Eigen::Vector2d& a_ff) {
   const auto& c = config_;
@@ -143,7 +184,7 @@ FollowOutput PathFollower::commands(const FollowInput& in, const Eigen::Vector3d
   out.cross_track_m = e_p.norm();
   // Lateral PD on the position and velocity errors, as a second-order system with natural
   // period tau_theta and damping zeta_theta, plus any feed-forward acceleration.
-  out.integral_accel = integral_accel(in);
+  out.integral_accel = integral_accel(in) + speed_integral_accel(v_ref);
   out.accel = e_p.head<2>() / (c.tau_theta * c.tau_theta) +
               (2.0 * c.zeta_theta / c.tau_theta) * e_v.head<2>() + a_ff + out.integral_accel;
   const double z_ref = p_ref.z() + c.altitude_offset_m;
@@ -172,11 +213,13 @@ FollowOutput PathFollower::commands(const FollowInput& in, const Eigen::Vector3d
   if (!tilt_saturated) {
     integrate(
         in, e_norm > c.integral_band_m ? Eigen::Vector2d(e_h * (c.integral_band_m / e_norm)) : e_h);
+    integrate_speed(in, v_ref);
   }
   return out;
 }
 
 FollowOutput PathFollower::hold_position(const FollowInput& in, const Eigen::Vector3d& target) {
+  cruising_ = false;
   return commands(in, target, Eigen::Vector3d::Zero(), Eigen::Vector2d::Zero());
 }
 
@@ -196,9 +239,10 @@ FollowOutput PathFollower::follow(const FollowInput& in) {
 
   // Stop at the start of the route: never faster than a constant deceleration allows.
   const double remaining = std::max(0.0, in.distance_to_start_m - s);
-  double speed =
-      std::min(config_.speed_mps, std::sqrt(2.0 * config_.arrival_decel_mps2 * remaining));
+  const double cruise = cruise_speed(in, p_ref);
+  double speed = std::min(cruise, std::sqrt(2.0 * config_.arrival_decel_mps2 * remaining));
   if (!curvature_) {
+    cruising_ = speed >= 0.95 * cruise;
     return commands(in, p_ref, speed * u, Eigen::Vector2d::Zero());
   }
   const PathAhead path(in);
@@ -207,7 +251,7 @@ FollowOutput PathFollower::follow(const FollowInput& in) {
   const double station_s = s * u.head<2>().norm();  // the projection's station, horizontal
   // Beyond the distance that brakes the cruise to a stop, no curve can lower the speed: the
   // search ends there (a bounded loop on the real-time thread, however long a segment is).
-  const double reach = config_.speed_mps * config_.speed_mps / (2.0 * config_.corner_decel_mps2);
+  const double reach = cruise * cruise / (2.0 * config_.corner_decel_mps2);
   for (double si = station_s; si <= std::min(path.length(), station_s + reach); si += 0.5) {
     const double kappa = std::max(std::abs(path.curvature(si, h)), 1e-6);
     const double v_curve = std::sqrt(config_.max_lateral_accel_mps2 / kappa);
@@ -221,7 +265,38 @@ FollowOutput PathFollower::follow(const FollowInput& in) {
   const Eigen::Vector2d a_ff = speed * speed * kappa * Eigen::Vector2d(-t.y(), t.x());
   Eigen::Vector3d direction;
   direction << u.head<2>().norm() * t, u.z();
+  cruising_ = speed >= 0.95 * cruise;
   return commands(in, p_ref, speed * direction, a_ff);
+}
+
+// The learned speed profile ahead: each window stretch's speed, reached by braking at
+// corner_decel_mps2 from where the vehicle is (v <= sqrt(v_k^2 + 2 a d_k), d_k the distance to
+// the stretch's start), within [min_speed_mps, max_speed_mps], and at most speed_mps while
+// localization fails. Without a learned speed (a map without vertex times) speed_mps stands.
+double PathFollower::cruise_speed(const FollowInput& in, const Eigen::Vector3d& p_ref) const {
+  if (!learned_speed_) {
+    return config_.speed_mps;
+  }
+  double speed = config_.max_speed_mps;
+  bool known = false;
+  double d = 0.0;  // to the start of stretch k, along the window
+  Eigen::Vector3d from = p_ref;
+  for (std::size_t k = 0; k < in.window_count; ++k) {
+    const double v = in.window_speed_mps[k];
+    if (v > 0.0) {
+      known = true;
+      speed = std::min(
+          speed, std::sqrt(std::max(v, config_.min_speed_mps) * std::max(v, config_.min_speed_mps) +
+                           2.0 * config_.corner_decel_mps2 * d));
+    }
+    d += (in.window[k] - from).norm();
+    from = in.window[k];
+  }
+  if (!known) {
+    return config_.speed_mps;
+  }
+  speed = std::max(speed, config_.min_speed_mps);
+  return in.localization_failures > 0 ? std::min(speed, config_.speed_mps) : speed;
 }
 
 }  // namespace homeward::control

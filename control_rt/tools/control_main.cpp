@@ -30,6 +30,28 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
+// --return-speed: "learn", or a speed in m/s that fixes it. The follower's validation checks
+// the number's range.
+void apply_return_speed(const std::string& value, homeward::control::PathFollowerConfig& f) {
+  if (value == "learn") {
+    f.speed_source = "learn";
+    return;
+  }
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size()) {
+    throw std::runtime_error("--return-speed: expected a speed in m/s or learn, got '" + value +
+                             "'");
+  }
+  f.speed_source = "fixed";
+  f.speed_mps = v;
+}
+
 // The autopilot's device is there and this user may open it. (Checked with access(2), not by
 // opening it: closing a pty's last slave descriptor would hang up the other end.)
 bool device_usable(const std::string& device) {
@@ -100,7 +122,8 @@ struct Overrides {
   std::string serial, can, ground_key, ground_bind, ground_peer, flight_log, profile;
   // Optional values, applied over the file's and then validated with them: -5 was ignored
   // (a "> 0 means given" test) and nan passed.
-  std::optional<double> return_speed, altitude_offset;
+  std::optional<std::string> return_speed;
+  std::optional<double> altitude_offset;
   bool allow_non_rt = false;
 };
 
@@ -123,7 +146,7 @@ homeward::control::ControlConfig configured(const std::string& path, const Overr
   set_if_given(o.ground_peer, config.ground.ground);
   set_if_given(o.can, config.gimbal.bus);
   if (o.return_speed) {
-    config.follower.speed_mps = *o.return_speed;
+    apply_return_speed(*o.return_speed, config.follower);
   }
   if (o.altitude_offset) {
     config.follower.altitude_offset_m = *o.altitude_offset;
@@ -155,9 +178,10 @@ int main(int argc, char** argv) {
                  "with --check: RouDi's pool configuration, to size the memlock limit");
   app.add_option("--serial", o.serial, "autopilot serial device (overrides autopilot.device)");
   app.add_option("--can", o.can, "gimbal CAN bus: socketcan:IFACE or ucan:PATH");
-  app.add_option_function<double>(
-      "--return-speed", [&](double v) { o.return_speed = v; },
-      "speed along the route on the way home, m/s (overrides follower.speed_mps)");
+  app.add_option_function<std::string>(
+      "--return-speed", [&](const std::string& v) { o.return_speed = v; },
+      "speed along the route on the way home: m/s (follower.speed_source fixed at that "
+      "speed_mps) or learn (each stretch at the speed it was learned at)");
   app.add_option_function<double>(
       "--altitude-offset", [&](double v) { o.altitude_offset = v; },
       "fly the return this many metres above the taught path (overrides "

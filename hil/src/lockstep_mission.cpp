@@ -192,6 +192,7 @@ control::ControlConfig LockstepMission::control_config(const Scenario& sc,
                                   ? control::ControlConfig{}
                                   : control::load_control_config(options.control_config);
   cc.follower.speed_mps = sc.return_speed_mps;
+  cc.follower.speed_source = sc.return_speed_learned ? "learn" : "fixed";
   cc.follower.altitude_offset_m = sc.return_altitude_offset_m;
   cc.autopilot.profile = sc.autopilot.profile == "px4" ? drivers::AutopilotProfile::kPx4
                                                        : drivers::AutopilotProfile::kArduPilot;

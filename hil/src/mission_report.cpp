@@ -126,6 +126,30 @@ KeyframeSample keyframe_sample(const MissionRecord& r, double t_s, const Eigen::
   return k;
 }
 
+Stats return_ground_speed(const MissionRecord& r) {
+  std::vector<double> speed;
+  for (std::size_t i = 1; i < r.ticks.size(); ++i) {
+    const TickSample& a = r.ticks[i - 1];
+    const TickSample& b = r.ticks[i];
+    if (a.state == "RETURN" && b.state == "RETURN" && b.t_s > a.t_s) {
+      speed.push_back((b.p - a.p).head<2>().norm() / (b.t_s - a.t_s));
+    }
+  }
+  return stats_of(speed);
+}
+
+double return_duration_s(const MissionRecord& r) {
+  double start = -1.0;
+  for (const auto& t : r.transitions) {
+    if (t.to == "RETURN" && start < 0.0) {
+      start = t.t_s;
+    } else if (t.to == "HOME_HOVER" && start >= 0.0) {
+      return t.t_s - start;
+    }
+  }
+  return -1.0;
+}
+
 void set_home_error(MissionRecord& r, const std::vector<Eigen::Vector3d>& hover,
                     double altitude_offset_m) {
   if (!r.home || hover.empty()) {
@@ -286,6 +310,7 @@ void return_json(std::ostream& j, const MissionRecord& r, const Stats& ct, const
     inliers.push_back(k.inliers);
   }
   const Stats in = stats_of(inliers);
+  const Stats speed = return_ground_speed(r);
   j << "  \"return\": {\"cross_track_m\": {\"rms\": " << num(ct.rms) << ", \"p95\": " << num(ct.p95)
     << ", \"max\": " << num(ct.max) << ", \"samples\": " << ct.count
     << "}, \"cross_track_corner_max_m\": " << num(split.corners.max)
@@ -293,7 +318,10 @@ void return_json(std::ostream& j, const MissionRecord& r, const Stats& ct, const
     << ", \"cross_track_straight_rms_m\": " << num(split.straights.rms)
     << ", \"cross_track_straight_max_m\": " << num(split.straights.max)
     << ", \"home_error_m\": " << num(r.home_error_m)
-    << ", \"home_error_horizontal_m\": " << num(r.home_error_horizontal_m) << "},\n";
+    << ", \"home_error_horizontal_m\": " << num(r.home_error_horizontal_m) << ", \"duration_s\": "
+    << (return_duration_s(r) < 0.0 ? std::string("null") : num(return_duration_s(r)))
+    << ", \"ground_speed_mps\": {\"p50\": " << num(speed.p50) << ", \"max\": " << num(speed.max)
+    << "}},\n";
   j << "  \"localization\": {\"keyframes\": " << r.keyframes.size()
     << ", \"localized\": " << localized << ", \"success_rate\": " << num(success)
     << ", \"inliers\": {\"median\": " << num(in.median) << ", \"p10\": " << num(in.p10)

@@ -247,7 +247,9 @@ void RealtimeMission::start_processes() {
   control_ = std::make_unique<ChildProcess>(
       std::vector<std::string>{bin_ + "/homeward-control", "--allow-non-rt", "--flight-log", logs_,
                                "--config", control_config_, "--serial", pty_, "--can", can_,
-                               "--return-speed", number(sc_.return_speed_mps),
+                               "--return-speed",
+                               sc_.return_speed_learned ? std::string("learn")
+                                                        : number(sc_.return_speed_mps),
                                "--altitude-offset", number(sc_.return_altitude_offset_m),
                                "--profile", sc_.autopilot.profile, "--ground-key", op_->key_path(),
                                "--ground-bind", "127.0.0.1:0",

@@ -55,7 +55,17 @@ void Scenario::read(const ConfigNode& n) {
   }
   n.section("learn").read("speed_mps", learn_speed_mps);
   const ConfigNode ret = n.section("return");
-  ret.read("speed_mps", return_speed_mps);
+  // A number fixes the return's speed; "learn" flies each stretch at the speed it was learned
+  // at (the follower's speed_source), learn.speed_mps standing for it in the timeout and the
+  // GPS return.
+  std::string speed;
+  ret.read("speed_mps", speed);
+  return_speed_learned = speed == "learn";
+  if (return_speed_learned) {
+    return_speed_mps = learn_speed_mps;
+  } else {
+    ret.read("speed_mps", return_speed_mps);
+  }
   ret.read("altitude_offset_m", return_altitude_offset_m);
   ret.read("control", return_control);
   wind.read(n.section("wind"));

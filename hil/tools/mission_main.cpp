@@ -35,8 +35,16 @@ void print_summary(const homeward::hil::Scenario& sc, const homeward::hil::Missi
   }
   std::printf("\n== %s (%s) ==\n", sc.name.c_str(), r.mode.c_str());
   std::printf("result: %s   pass: %s\n", r.result.c_str(), o.pass ? "true" : "false");
-  std::printf("route: %.0f m at %.0f m, learned at %.1f m/s, returned at %.1f m/s\n",
-              sc.route_length_m(), sc.altitude_m, sc.learn_speed_mps, sc.return_speed_mps);
+  const double back_s = homeward::hil::return_duration_s(r);
+  char speed[48];
+  std::snprintf(speed, sizeof(speed), "at %.1f m/s", sc.return_speed_mps);
+  const auto ground = homeward::hil::return_ground_speed(r);
+  std::printf("route: %.0f m at %.0f m, learned at %.1f m/s, returned %s (median %.1f m/s), %s\n",
+              sc.route_length_m(), sc.altitude_m, sc.learn_speed_mps,
+              sc.return_speed_learned ? "at the learned speed" : speed, ground.p50,
+              back_s < 0.0
+                  ? "never home"
+                  : (std::to_string(std::lround(back_s)) + " s from RETURN to home").c_str());
   std::printf("cross-track: rms %.2f m, p95 %.2f m, max %.2f m (limits %.2f / %.2f m)\n", ct.rms,
               ct.p95, ct.max, sc.pass.cross_track_rms_m, sc.pass.cross_track_max_m);
   const auto split = homeward::hil::split_at_corners(xt, r, sc.route_with_home());

@@ -461,6 +461,19 @@ void PerceptionCore::flush_backlog() {
   }
 }
 
+namespace {
+
+// The speed the learn flew from vertex `to` to vertex `from` (the graph's two keyframes and the
+// transform between them): the stretch's length over the time between them. 0 where they are
+// not apart in time (a map written without times).
+double learned_speed_mps(const PoseGraph& graph, uint64_t from, uint64_t to,
+                         const Transform& T_from_to) {
+  const int64_t dt_ns = graph.vertex(from).t_ns - graph.vertex(to).t_ns;
+  return dt_ns > 0 ? T_from_to.translation_norm() / ns_to_seconds(dt_ns) : 0.0;
+}
+
+}  // namespace
+
 void PerceptionCore::fill_return(ipc::LocalizationSnapshot& s) const {
   const LocalizationChain& chain = tracker_->chain();
   if (!chain.initialised()) {
@@ -496,6 +509,7 @@ void PerceptionCore::fill_return(ipc::LocalizationSnapshot& s) const {
     T_trunk_cur = T_trunk_cur * *T_cur_prev;
     s.window[count].id = *prev;
     s.window[count].T_trunk_vertex = ipc::to_msg(T_trunk_cur);
+    s.window[count].learned_speed_mps = learned_speed_mps(graph_, id, *prev, *T_cur_prev);
     ++count;
     id = *prev;
   }

@@ -281,5 +281,53 @@ TEST(PathFollower, TheIntegralKeepsItsDirectionWhenTheTrunkTurns) {
   EXPECT_NEAR(after.y(), -before.x(), 1e-5);
 }
 
+// The return at the learn's speed (speed_source learn): what goes wrong otherwise is a return
+// at the paper's 3 m/s on a battery the 7 m/s learn has spent, or one that meets a slower
+// learned stretch (a climb-out, a hover) too fast to brake for.
+FollowInput learned(double speed_mps, std::size_t vertices, double spacing_m) {
+  FollowInput in;
+  for (std::size_t k = 0; k < vertices; ++k) {
+    in.window[k] = Eigen::Vector3d(spacing_m * static_cast<double>(k + 1), 0, 0);
+    in.window_speed_mps[k] = speed_mps;
+  }
+  in.window_count = vertices;
+  in.distance_to_start_m = 1000.0;
+  return in;
+}
+
+TEST(PathFollower, TheLearnedSpeedIsFlownWithinItsBounds) {
+  PathFollowerConfig c;
+  c.speed_source = "learn";
+  c.speed_mps = 3.0;
+  c.max_speed_mps = 10.0;
+  PathFollower f(c);
+  const Eigen::Vector3d here = Eigen::Vector3d::Zero();
+  EXPECT_DOUBLE_EQ(f.cruise_speed(learned(7.0, 8, 2.0), here), 7.0);
+  EXPECT_DOUBLE_EQ(f.cruise_speed(learned(14.0, 8, 2.0), here), 10.0) << "max_speed_mps";
+  EXPECT_DOUBLE_EQ(f.cruise_speed(learned(0.2, 8, 2.0), here), c.min_speed_mps);
+  EXPECT_DOUBLE_EQ(f.cruise_speed(learned(0.0, 8, 2.0), here), 3.0) << "no times in the map";
+  FollowInput lost = learned(7.0, 8, 2.0);
+  lost.localization_failures = 2;
+  EXPECT_DOUBLE_EQ(f.cruise_speed(lost, here), 3.0) << "dead reckoning: no faster than speed_mps";
+  c.speed_source = "fixed";
+  EXPECT_DOUBLE_EQ(PathFollower(c).cruise_speed(learned(7.0, 8, 2.0), here), 3.0);
+}
+
+TEST(PathFollower, ASlowerLearnedStretchAheadIsBrakedFor) {
+  PathFollowerConfig c;
+  c.speed_source = "learn";
+  c.corner_decel_mps2 = 1.0;
+  PathFollower f(c);
+  FollowInput in = learned(7.0, 8, 2.0);
+  in.window_speed_mps[5] = 2.0;  // its stretch starts at window[4], 10 m ahead
+  EXPECT_NEAR(f.cruise_speed(in, Eigen::Vector3d::Zero()), std::sqrt(2.0 * 2.0 + 2.0 * 10.0), 1e-9);
+  // On it, the stretch's own speed.
+  FollowInput on = learned(7.0, 8, 2.0);
+  on.window_speed_mps[0] = 2.0;
+  EXPECT_NEAR(f.cruise_speed(on, Eigen::Vector3d::Zero()), 2.0, 1e-9);
+  // The follower flies it: the reference speed is the cruise (a straight, far from home).
+  EXPECT_NEAR(f.follow(in).speed_mps, std::sqrt(24.0), 1e-6);
+}
+
 }  // namespace
 }  // namespace homeward::control

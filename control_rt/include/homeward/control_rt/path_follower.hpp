@@ -43,6 +43,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 
 #include <Eigen/Core>
@@ -53,7 +54,15 @@ namespace homeward::control {
 
 struct PathFollowerConfig {
   std::string mode = "curvature";  // curvature | paper (Warren et al.'s law as printed)
+  // The return's speed along the route: "learn", the speed each stretch was learned at (the
+  // map's vertex times), at most max_speed_mps and at least min_speed_mps, braking at
+  // corner_decel_mps2 to a slower stretch ahead, and no faster than speed_mps while
+  // localization fails (dead reckoning drifts with distance: the slower, the less); "fixed",
+  // speed_mps everywhere (the paper's 3 m/s). Either way the curves and the arrival slow it.
+  std::string speed_source = "learn";
   double speed_mps = 3.0;
+  double max_speed_mps = 12.0;
+  double min_speed_mps = 1.0;
   double zeta_theta = 0.9;
   double tau_theta = 1.2;  // the paper's 1.6 leaves gusts 0.4 m rms on the straights
   double zeta_z = 0.8;
@@ -73,6 +82,10 @@ struct PathFollowerConfig {
   double integral_time_s = 8.0;
   double max_integral_accel_mps2 = 1.5;
   double integral_band_m = 0.5;  // the error integrated is clipped to this (a corner's transient)
+  // Integral action on the speed along the path (a PI with the velocity term's gain), 0 off:
+  // the velocity term alone leaves the drag's and a headwind's share as a steady shortfall
+  // (0.6 m/s at 7 m/s on the bench), the position integral above sees only the cross-track.
+  double speed_integral_time_s = 4.0;
 
   void read(const ConfigNode& node);
   void validate(const ConfigNode& node) const;
@@ -84,6 +97,10 @@ struct FollowInput {
   double psi = 0.0;                 // leaf yaw in the trunk vehicle frame
   /// Upcoming privileged vertices in the trunk vehicle frame, in order of travel.
   std::array<Eigen::Vector3d, 16> window{};
+  /// The speed the learn flew the stretch ending at each window vertex (0: unknown).
+  std::array<double, 16> window_speed_mps{};
+  /// Keyframe localizations failed since the last success: the leaf is VO's dead reckoning.
+  uint32_t localization_failures = 0;
   std::size_t window_count = 0;
   double distance_to_start_m = 1e9;
   /// For the integral: the leaf's heading in ENU from the autopilot, and the time since the
@@ -110,12 +127,20 @@ class PathFollower {
  public:
   static constexpr double kGravity = 9.80665;
   explicit PathFollower(const PathFollowerConfig& config)
-      : config_(config), curvature_(config.mode == "curvature") {}
+      : config_(config),
+        curvature_(config.mode == "curvature"),
+        learned_speed_(config.speed_source == "learn") {}
   FollowOutput follow(const FollowInput& in);
+  /// The speed to cruise at from p_ref: speed_mps, or the learned speeds ahead within the
+  /// configured bounds (speed_source).
+  double cruise_speed(const FollowInput& in, const Eigen::Vector3d& p_ref) const;
   /// Hover over a point (HOME_HOVER, and the start vertex when the window is empty).
   FollowOutput hold_position(const FollowInput& in, const Eigen::Vector3d& target);
   /// Forgets the integral (a new return, or after flying on anything but vision).
-  void reset() { integral_enu_.setZero(); }
+  void reset() {
+    integral_enu_.setZero();
+    speed_integral_m_ = 0.0;
+  }
   const PathFollowerConfig& config() const { return config_; }
   /// The tilt limit in use: the configured one, or the firmware's ANGLE_MAX where smaller.
   void set_max_tilt(double max_tilt_rad) { config_.max_tilt_rad = max_tilt_rad; }
@@ -126,9 +151,14 @@ class PathFollower {
   /// The integral's acceleration in the trunk frame, and one step of its integration.
   Eigen::Vector2d integral_accel(const FollowInput& in) const;
   void integrate(const FollowInput& in, const Eigen::Vector2d& e_p_trunk);
+  Eigen::Vector2d speed_integral_accel(const Eigen::Vector3d& v_ref) const;
+  void integrate_speed(const FollowInput& in, const Eigen::Vector3d& v_ref);
   PathFollowerConfig config_;
-  bool curvature_;  // the configured mode, judged once rather than every cycle
+  bool curvature_;      // the configured mode, judged once rather than every cycle
+  bool learned_speed_;  // speed_source learn
   Eigen::Vector2d integral_enu_{0.0, 0.0};  // integral of the horizontal position error, m s
+  double speed_integral_m_ = 0.0;           // integral of the along-path speed error, m
+  bool cruising_ = false;  // this cycle's reference is the cruise speed (not braking)
 };
 
 }  // namespace homeward::control

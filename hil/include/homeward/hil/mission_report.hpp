@@ -125,6 +125,10 @@ struct CrossTrack {
 };
 /// Distances of the return's positions from the learned path (shifted by the altitude offset),
 /// perpendicular to it: the y-z error of the paper.
+/// The vehicle's true horizontal speed while control flies RETURN.
+Stats return_ground_speed(const MissionRecord& r);
+/// From the first RETURN to the HOME_HOVER after it, seconds; < 0 where it never arrived.
+double return_duration_s(const MissionRecord& r);
 CrossTrack cross_track(const MissionRecord& r, double altitude_offset_m);
 
 /// The return's cross-track split where the paper reports it separately: at the corners (within

@@ -6,7 +6,8 @@
 //   seed: 7
 //   route: {altitude_m: 12, waypoints: [[0, 0], [150, 0], [150, 80], [0, 80], [0, 10]]}
 //   learn: {speed_mps: 7}
-//   return: {speed_mps: 3, altitude_offset_m: 0, control: visual}
+//   return: {speed_mps: 3, altitude_offset_m: 0, control: visual}   # speed_mps: learn, the
+//                                           # learn's own speed stretch by stretch
 //   wind: {mean_mps: [2, 0, 0], gust_mps: 3}
 //   gps_failure: {at: route_end}          # or {at_s: 60}
 //   faults: [{type: camera_freeze, at_s: 120, duration_s: 2}]
@@ -64,6 +65,7 @@ struct Scenario {
   std::vector<Eigen::Vector2d> waypoints;
   double learn_speed_mps = 7.0;
   double return_speed_mps = 3.0;
+  bool return_speed_learned = false;  // return.speed_mps: learn
   double return_altitude_offset_m = 0.0;
   std::string return_control = "visual";  // visual | gps
   WindConfig wind;

@@ -11,15 +11,19 @@ namespace homeward::ipc {
 
 enum class Phase : uint8_t { kIdle = 0, kLearn, kReturn };
 
-/// A privileged vertex ahead along the direction of travel, in the trunk frame.
+/// A privileged vertex ahead along the direction of travel, in the trunk frame, and the speed
+/// the learn flew the stretch that ends at it (towards the route's start): its length over the
+/// time between its vertices. 0 where the map cannot say.
 struct WindowVertex {
   uint64_t id = 0;
   PoseMsg T_trunk_vertex;
+  double learned_speed_mps = 0.0;
 };
 
 struct LocalizationSnapshot {
-  // v2: map_vertex_count; v3: map_on_disk, placed; v4: map_vertices_durable, map_storage_failed
-  static constexpr uint16_t kVersion = 4;
+  // v2: map_vertex_count; v3: map_on_disk, placed; v4: map_vertices_durable, map_storage_failed;
+  // v5: the window's learned_speed_mps
+  static constexpr uint16_t kVersion = 5;
   static constexpr uint32_t kMaxWindow = 16;
 
   uint16_t version = kVersion;

@@ -39,7 +39,7 @@ struct PerceptionConfig {
   std::string map_dir = default_map_dir();
   VoConfig vo;
   int resident_keyframes = 12;
-  int snapshot_window = 8;  // upcoming privileged vertices in each snapshot (at most 16)
+  int snapshot_window = 16;  // upcoming privileged vertices in each snapshot (at most 16)
   // Localization and map loading in their own threads (the process); off, they run inline on
   // the frame's thread (the bench's deterministic lockstep mode).
   bool localization_thread = true;
