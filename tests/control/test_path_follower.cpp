@@ -251,6 +251,34 @@ TEST(PathFollower, IntegralActionRemovesTheSteadyOffsetOfAWind) {
   EXPECT_NEAR(integral.y(), -0.3, 0.01) << "the integral carries the disturbance";
 }
 
+// A steady deceleration along the path (the drag at cruise, a headwind): the velocity term
+// alone leaves a shortfall of drag / Kp, the speed integral flies the reference speed.
+double speed_shortfall(PathFollower& f, double drag_mps2, double seconds) {
+  FollowInput in;
+  in.window[0] = Eigen::Vector3d(1e5, 0, 0);
+  in.window_count = 1;
+  in.distance_to_start_m = 1e5;
+  in.dt_s = 0.02;
+  FollowOutput out;
+  for (int k = 0; k < static_cast<int>(seconds / in.dt_s); ++k) {
+    out = f.follow(in);
+    const Eigen::Vector2d a = out.accel - Eigen::Vector2d(drag_mps2, 0.0);
+    in.v_leaf.head<2>() += a * in.dt_s;
+    in.p_leaf.head<2>() += in.v_leaf.head<2>() * in.dt_s;
+  }
+  return out.speed_mps - in.v_leaf.x();
+}
+
+TEST(PathFollower, TheSpeedIntegralFliesTheReferenceSpeedAgainstDrag) {
+  PathFollowerConfig c = unit_gains();  // Kp = 2 zeta / tau = 1 /s
+  c.speed_integral_time_s = 0.0;
+  PathFollower p(c);
+  EXPECT_NEAR(speed_shortfall(p, 0.5, 60.0), 0.5, 0.02);
+  c.speed_integral_time_s = 4.0;
+  PathFollower pi(c);
+  EXPECT_LT(std::abs(speed_shortfall(pi, 0.5, 60.0)), 0.02);
+}
+
 TEST(PathFollower, TheIntegralIsClampedAndForgottenOnReset) {
   PathFollowerConfig c = unit_gains();
   c.integral_time_s = 6.0;
