@@ -622,6 +622,7 @@ void ControlCore::fill_status(const ControlInputs& in, const SafetyVerdict& verd
   st.rt_granted = in.rt_granted ? 1 : 0;
   st.t_ns = now;
   st.cross_track_m = out.follow.cross_track_m;
+  st.speed_limit = static_cast<uint8_t>(out.follow.speed_limit);
   st.distance_to_home_m = snapshot_seen_ ? snapshot_.distance_to_start_m : 0.0;
   st.cmd_roll_rad = out.send_setpoint ? out.setpoint.roll_rad : 0.0;
   st.cmd_pitch_rad = out.send_setpoint ? out.setpoint.pitch_rad : 0.0;

@@ -8,6 +8,22 @@
 
 namespace homeward::control {
 
+const char* to_string(SpeedLimit limit) {
+  switch (limit) {
+    case SpeedLimit::kCruise:
+      return "cruise";
+    case SpeedLimit::kLearnedAhead:
+      return "learned_ahead";
+    case SpeedLimit::kCurve:
+      return "curve";
+    case SpeedLimit::kArrival:
+      return "arrival";
+    case SpeedLimit::kLocalization:
+      return "localization";
+  }
+  return "cruise";
+}
+
 void PathFollowerConfig::read(const ConfigNode& n) {
   n.read("mode", mode);
   n.read("speed_source", speed_source);
@@ -239,11 +255,16 @@ FollowOutput PathFollower::follow(const FollowInput& in) {
 
   // Stop at the start of the route: never faster than a constant deceleration allows.
   const double remaining = std::max(0.0, in.distance_to_start_m - s);
-  const double cruise = cruise_speed(in, p_ref);
-  double speed = std::min(cruise, std::sqrt(2.0 * config_.arrival_decel_mps2 * remaining));
+  SpeedLimit why = SpeedLimit::kCruise;
+  const double cruise = cruise_speed(in, p_ref, &why);
+  const double arrival = std::sqrt(2.0 * config_.arrival_decel_mps2 * remaining);
+  double speed = std::min(cruise, arrival);
+  why = arrival < cruise ? SpeedLimit::kArrival : why;
   if (!curvature_) {
     cruising_ = speed >= 0.95 * cruise;
-    return commands(in, p_ref, speed * u, Eigen::Vector2d::Zero());
+    FollowOutput out = commands(in, p_ref, speed * u, Eigen::Vector2d::Zero());
+    out.speed_limit = why;
+    return out;
   }
   const PathAhead path(in);
   const double h = config_.curvature_span_m;
@@ -255,8 +276,12 @@ FollowOutput PathFollower::follow(const FollowInput& in) {
   for (double si = station_s; si <= std::min(path.length(), station_s + reach); si += 0.5) {
     const double kappa = std::max(std::abs(path.curvature(si, h)), 1e-6);
     const double v_curve = std::sqrt(config_.max_lateral_accel_mps2 / kappa);
-    speed = std::min(
-        speed, std::sqrt(v_curve * v_curve + 2.0 * config_.corner_decel_mps2 * (si - station_s)));
+    const double v =
+        std::sqrt(v_curve * v_curve + 2.0 * config_.corner_decel_mps2 * (si - station_s));
+    if (v < speed) {
+      speed = v;
+      why = SpeedLimit::kCurve;
+    }
   }
   // (2) The tangent and the centripetal acceleration where the vehicle will be when it turns.
   const double lead = station_s + speed * config_.lead_s;
@@ -266,37 +291,47 @@ FollowOutput PathFollower::follow(const FollowInput& in) {
   Eigen::Vector3d direction;
   direction << u.head<2>().norm() * t, u.z();
   cruising_ = speed >= 0.95 * cruise;
-  return commands(in, p_ref, speed * direction, a_ff);
+  FollowOutput out = commands(in, p_ref, speed * direction, a_ff);
+  out.speed_limit = why;
+  return out;
 }
 
 // The learned speed profile ahead: each window stretch's speed, reached by braking at
 // corner_decel_mps2 from where the vehicle is (v <= sqrt(v_k^2 + 2 a d_k), d_k the distance to
 // the stretch's start), within [min_speed_mps, max_speed_mps], and at most speed_mps while
 // localization fails. Without a learned speed (a map without vertex times) speed_mps stands.
-double PathFollower::cruise_speed(const FollowInput& in, const Eigen::Vector3d& p_ref) const {
-  if (!learned_speed_) {
-    return config_.speed_mps;
-  }
-  double speed = config_.max_speed_mps;
+double PathFollower::cruise_speed(const FollowInput& in, const Eigen::Vector3d& p_ref,
+                                  SpeedLimit* why) const {
+  SpeedLimit limit = SpeedLimit::kCruise;
+  double speed = learned_speed_ ? config_.max_speed_mps : config_.speed_mps;
   bool known = false;
   double d = 0.0;  // to the start of stretch k, along the window
   Eigen::Vector3d from = p_ref;
-  for (std::size_t k = 0; k < in.window_count; ++k) {
-    const double v = in.window_speed_mps[k];
-    if (v > 0.0) {
+  for (std::size_t k = 0; learned_speed_ && k < in.window_count; ++k) {
+    const double v = std::max(in.window_speed_mps[k], config_.min_speed_mps);
+    if (in.window_speed_mps[k] > 0.0) {
+      const double reachable = std::sqrt(v * v + 2.0 * config_.corner_decel_mps2 * d);
+      if (reachable < speed) {
+        speed = reachable;
+        limit = k == 0 ? SpeedLimit::kCruise : SpeedLimit::kLearnedAhead;
+      }
       known = true;
-      speed = std::min(
-          speed, std::sqrt(std::max(v, config_.min_speed_mps) * std::max(v, config_.min_speed_mps) +
-                           2.0 * config_.corner_decel_mps2 * d));
     }
     d += (in.window[k] - from).norm();
     from = in.window[k];
   }
-  if (!known) {
-    return config_.speed_mps;
+  if (learned_speed_ && !known) {
+    speed = config_.speed_mps;
   }
-  speed = std::max(speed, config_.min_speed_mps);
-  return in.localization_failures > 0 ? std::min(speed, config_.speed_mps) : speed;
+  speed = learned_speed_ && known ? std::max(speed, config_.min_speed_mps) : speed;
+  if (learned_speed_ && known && in.localization_failures > 0 && config_.speed_mps < speed) {
+    speed = config_.speed_mps;
+    limit = SpeedLimit::kLocalization;
+  }
+  if (why != nullptr) {
+    *why = limit;
+  }
+  return speed;
 }
 
 }  // namespace homeward::control

@@ -684,6 +684,7 @@ void LockstepMission::record_tick(int64_t t) {
   s.gimbal_pitch = bench_.gimbal().joints().pitch;
   s.gimbal_yaw = bench_.gimbal().joints().yaw;
   s.cross_track_estimated_m = report_.status.cross_track_m;
+  s.speed_limit = report_.status.speed_limit;
   s.state = control::to_string(body_.state());
   s.autopilot_mode = drivers::to_string(bench_.autopilot().mode());
   s.snapshot_age_ms = report_.status.snapshot_age_ms;

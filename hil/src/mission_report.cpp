@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "homeward/control_rt/path_follower.hpp"
 #include "homeward/hil/report_plots.hpp"
 
 namespace homeward::hil {
@@ -138,6 +139,17 @@ Stats return_ground_speed(const MissionRecord& r) {
   return stats_of(speed);
 }
 
+std::array<double, 5> return_speed_limits_s(const MissionRecord& r) {
+  std::array<double, 5> seconds{};
+  for (std::size_t i = 1; i < r.ticks.size(); ++i) {
+    const TickSample& b = r.ticks[i];
+    if (b.state == "RETURN" && b.speed_limit < seconds.size()) {
+      seconds[b.speed_limit] += b.t_s - r.ticks[i - 1].t_s;
+    }
+  }
+  return seconds;
+}
+
 double return_duration_s(const MissionRecord& r) {
   double start = -1.0;
   for (const auto& t : r.transitions) {
@@ -192,6 +204,18 @@ std::string num(double v) {
   std::snprintf(buf, sizeof(buf), "%.4g", v);
   return buf;
 }
+
+// Seconds of the return by what set its speed, by the follower's names for them.
+std::string speed_limits_json(const MissionRecord& r) {
+  const std::array<double, 5> s = return_speed_limits_s(r);
+  std::string out = "{";
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    out += std::string(i ? ", " : "") + "\"" +
+           control::to_string(static_cast<control::SpeedLimit>(i)) + "\": " + num(s[i]);
+  }
+  return out + "}";
+}
+
 
 std::string lighting_json(const Lighting& l) {
   return "{\"sun_azimuth_deg\": " + num(l.sun_azimuth_deg) +
@@ -321,7 +345,7 @@ void return_json(std::ostream& j, const MissionRecord& r, const Stats& ct, const
     << ", \"home_error_horizontal_m\": " << num(r.home_error_horizontal_m) << ", \"duration_s\": "
     << (return_duration_s(r) < 0.0 ? std::string("null") : num(return_duration_s(r)))
     << ", \"ground_speed_mps\": {\"p50\": " << num(speed.p50) << ", \"max\": " << num(speed.max)
-    << "}},\n";
+    << "}, \"speed_set_by_s\": " << speed_limits_json(r) << "},\n";
   j << "  \"localization\": {\"keyframes\": " << r.keyframes.size()
     << ", \"localized\": " << localized << ", \"success_rate\": " << num(success)
     << ", \"inliers\": {\"median\": " << num(in.median) << ", \"p10\": " << num(in.p10)

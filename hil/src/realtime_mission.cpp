@@ -390,6 +390,7 @@ void RealtimeMission::on_truth(const BenchTruth& b) {
     s.cmd_yaw_rate = status_.cmd_yaw_rate_rad_s;
     s.cmd_climb = status_.cmd_climb_rate_mps;
     s.cross_track_estimated_m = status_.cross_track_m;
+    s.speed_limit = status_.speed_limit;
     s.snapshot_age_ms = status_.snapshot_age_ms;
     s.state = control::to_string(status_.state);
   } else {

@@ -45,6 +45,13 @@ void print_summary(const homeward::hil::Scenario& sc, const homeward::hil::Missi
               back_s < 0.0
                   ? "never home"
                   : (std::to_string(std::lround(back_s)) + " s from RETURN to home").c_str());
+  if (back_s > 0.0) {
+    const auto limits = homeward::hil::return_speed_limits_s(r);
+    std::printf(
+        "  speed set by: the cruise %.0f s, a slower learned stretch %.0f s, curves %.0f s, "
+        "the arrival %.0f s, failing localization %.0f s\n",
+        limits[0], limits[1], limits[2], limits[3], limits[4]);
+  }
   std::printf("cross-track: rms %.2f m, p95 %.2f m, max %.2f m (limits %.2f / %.2f m)\n", ct.rms,
               ct.p95, ct.max, sc.pass.cross_track_rms_m, sc.pass.cross_track_max_m);
   const auto split = homeward::hil::split_at_corners(xt, r, sc.route_with_home());

@@ -353,8 +353,15 @@ TEST(PathFollower, ASlowerLearnedStretchAheadIsBrakedFor) {
   FollowInput on = learned(7.0, 8, 2.0);
   on.window_speed_mps[0] = 2.0;
   EXPECT_NEAR(f.cruise_speed(on, Eigen::Vector3d::Zero()), 2.0, 1e-9);
-  // The follower flies it: the reference speed is the cruise (a straight, far from home).
+  // The follower flies it and says why (a straight, far from home): the slower stretch ahead.
   EXPECT_NEAR(f.follow(in).speed_mps, std::sqrt(24.0), 1e-6);
+  EXPECT_EQ(f.follow(in).speed_limit, SpeedLimit::kLearnedAhead);
+  EXPECT_EQ(f.follow(on).speed_limit, SpeedLimit::kCruise);
+  in.distance_to_start_m = 3.0;  // 3 m from home: the arrival's sqrt(2 a d) is the lower
+  EXPECT_EQ(f.follow(in).speed_limit, SpeedLimit::kArrival);
+  in.distance_to_start_m = 1000.0;
+  in.localization_failures = 1;
+  EXPECT_EQ(f.follow(in).speed_limit, SpeedLimit::kLocalization);
 }
 
 }  // namespace

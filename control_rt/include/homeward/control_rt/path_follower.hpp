@@ -109,6 +109,12 @@ struct FollowInput {
   double dt_s = 0.0;
 };
 
+/// What set the reference speed: the cruise (the learned stretch flown, or the fixed speed), a
+/// slower learned stretch ahead braked for, a curve ahead, the arrival at the route's start, or
+/// localization failing (no faster than speed_mps).
+enum class SpeedLimit : uint8_t { kCruise = 0, kLearnedAhead, kCurve, kArrival, kLocalization };
+const char* to_string(SpeedLimit limit);
+
 struct FollowOutput {
   double roll_rad = 0.0;
   double pitch_rad = 0.0;
@@ -119,7 +125,8 @@ struct FollowOutput {
   Eigen::Vector2d accel{0, 0};  // a_x, a_y before saturation, feed-forward and integral included
   Eigen::Vector2d integral_accel{0, 0};  // the integral's share, trunk frame
   double speed_mps = 0.0;                // the reference speed used
-  double cross_track_m = 0.0;            // |p_leaf - p_ref|, perpendicular to the path
+  SpeedLimit speed_limit = SpeedLimit::kCruise;
+  double cross_track_m = 0.0;  // |p_leaf - p_ref|, perpendicular to the path
   bool saturated = false;
 };
 
@@ -133,7 +140,8 @@ class PathFollower {
   FollowOutput follow(const FollowInput& in);
   /// The speed to cruise at from p_ref: speed_mps, or the learned speeds ahead within the
   /// configured bounds (speed_source).
-  double cruise_speed(const FollowInput& in, const Eigen::Vector3d& p_ref) const;
+  double cruise_speed(const FollowInput& in, const Eigen::Vector3d& p_ref,
+                      SpeedLimit* why = nullptr) const;
   /// Hover over a point (HOME_HOVER, and the start vertex when the window is empty).
   FollowOutput hold_position(const FollowInput& in, const Eigen::Vector3d& target);
   /// Forgets the integral (a new return, or after flying on anything but vision).

@@ -26,6 +26,7 @@ struct TickSample {
   double cmd_roll = 0.0, cmd_pitch = 0.0, cmd_yaw_rate = 0.0, cmd_climb = 0.0;
   double gimbal_roll = 0.0, gimbal_pitch = 0.0, gimbal_yaw = 0.0;
   double cross_track_estimated_m = 0.0;
+  uint8_t speed_limit = 0;  // control::SpeedLimit: what set the reference speed
   std::string state;
   bool returning = false;  // on the way home (control's RETURN, or the GPS-flown return)
   std::string autopilot_mode;
@@ -127,6 +128,8 @@ struct CrossTrack {
 /// perpendicular to it: the y-z error of the paper.
 /// The vehicle's true horizontal speed while control flies RETURN.
 Stats return_ground_speed(const MissionRecord& r);
+/// Seconds of RETURN by what set the reference speed (control::SpeedLimit, by index).
+std::array<double, 5> return_speed_limits_s(const MissionRecord& r);
 /// From the first RETURN to the HOME_HOVER after it, seconds; < 0 where it never arrived.
 double return_duration_s(const MissionRecord& r);
 CrossTrack cross_track(const MissionRecord& r, double altitude_offset_m);

@@ -40,8 +40,9 @@ constexpr bool flying_on_vision(ControlState state, ControlState resume) {
 
 struct ControlStatus {
   // 2: capture_to_command_ms; 3: verdicts; 4: telemetry_missing; 7: perception_mode;
-  // 8: map_storage_failed, map_vertices, map_vertices_durable; 9: command_to_wire_*
-  static constexpr uint16_t kVersion = 9;
+  // 8: map_storage_failed, map_vertices, map_vertices_durable; 9: command_to_wire_*;
+  // 10: speed_limit
+  static constexpr uint16_t kVersion = 10;
   static constexpr uint32_t kVerdicts = 4;
 
   /// Control's verdict on one operator command (ipc::CommandVerdict), by the command's source
@@ -90,7 +91,9 @@ struct ControlStatus {
   /// Perception's map (from the newest snapshot): 1 once a record could not be stored (the map
   /// goes on in memory), its vertices and how many of them are on the disk.
   uint8_t map_storage_failed = 0;
-  uint8_t reserved2 = 0;
+  /// What set the return's reference speed this cycle (control's SpeedLimit: the cruise, a
+  /// slower learned stretch ahead, a curve, the arrival, a failing localization).
+  uint8_t speed_limit = 0;
   uint32_t map_vertices = 0;
   uint32_t map_vertices_durable = 0;
   /// The autopilot driver's command to wire (the loop's setpoint to the write(2) that carries
