@@ -28,7 +28,7 @@ follower:
   max_climb_rate_mps: 1.5
   max_yaw_rate_rad_s: 0.6
   altitude_offset_m: 0.0
-  arrival_decel_mps2: 0.6
+  arrival_decel_mps2: 1.0
   curvature_span_m: 0.75 # curvature: the tangent's half chord along the route ahead
   lead_s: 0.3          # curvature: the turn fed forward this far ahead (the attitude's lag)
   max_lateral_accel_mps2: 1.5

@@ -72,7 +72,10 @@ struct PathFollowerConfig {
   double max_climb_rate_mps = 1.5;
   double max_yaw_rate_rad_s = 0.6;
   double altitude_offset_m = 0.0;   // fly the return this much above the learned path
-  double arrival_decel_mps2 = 0.6;  // slow down to stop at the start of the route
+  // Slow down to stop at the start of the route. 0.6 took 10 s from 7 m/s; 1.0 brought
+  // scenario (a) home sooner and nearer at both speeds (3 m/s: home 0.32 -> 0.27 m; the
+  // learn's speed: 0.59 -> 0.25 m, 78 -> 76 s).
+  double arrival_decel_mps2 = 1.0;
   // Curvature-aware follower.
   double curvature_span_m = 0.75;  // h: the tangent's half chord
   double lead_s = 0.3;             // tau_lead: how far ahead the turn is fed forward
