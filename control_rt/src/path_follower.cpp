@@ -302,14 +302,19 @@ FollowOutput PathFollower::follow(const FollowInput& in) {
 // localization fails. Without a learned speed (a map without vertex times) speed_mps stands.
 double PathFollower::cruise_speed(const FollowInput& in, const Eigen::Vector3d& p_ref,
                                   SpeedLimit* why) const {
-  SpeedLimit limit = SpeedLimit::kCruise;
-  double speed = learned_speed_ ? config_.max_speed_mps : config_.speed_mps;
+  SpeedLimit unused;
+  SpeedLimit& limit = why != nullptr ? *why : unused;
+  limit = SpeedLimit::kCruise;
+  if (!learned_speed_) {
+    return config_.speed_mps;
+  }
+  double speed = config_.max_speed_mps;
   bool known = false;
   double d = 0.0;  // to the start of stretch k, along the window
   Eigen::Vector3d from = p_ref;
-  for (std::size_t k = 0; learned_speed_ && k < in.window_count; ++k) {
-    const double v = std::max(in.window_speed_mps[k], config_.min_speed_mps);
+  for (std::size_t k = 0; k < in.window_count; ++k) {
     if (in.window_speed_mps[k] > 0.0) {
+      const double v = std::max(in.window_speed_mps[k], config_.min_speed_mps);
       const double reachable = std::sqrt(v * v + 2.0 * config_.corner_decel_mps2 * d);
       if (reachable < speed) {
         speed = reachable;
@@ -320,16 +325,14 @@ double PathFollower::cruise_speed(const FollowInput& in, const Eigen::Vector3d& 
     d += (in.window[k] - from).norm();
     from = in.window[k];
   }
-  if (learned_speed_ && !known) {
-    speed = config_.speed_mps;
+  if (!known) {
+    limit = SpeedLimit::kCruise;
+    return config_.speed_mps;
   }
-  speed = learned_speed_ && known ? std::max(speed, config_.min_speed_mps) : speed;
-  if (learned_speed_ && known && in.localization_failures > 0 && config_.speed_mps < speed) {
+  speed = std::max(speed, config_.min_speed_mps);
+  if (in.localization_failures > 0 && config_.speed_mps < speed) {
     speed = config_.speed_mps;
     limit = SpeedLimit::kLocalization;
-  }
-  if (why != nullptr) {
-    *why = limit;
   }
   return speed;
 }

@@ -93,15 +93,13 @@ void write_rc_params(const std::string& bin, const std::vector<Px4Parameter>& pa
 // baud carries (8N1), a UART's margin.
 void write_rc_mavlink(const std::string& bin, const std::string& device) {
   const std::string path = bin + "/px4-rc.mavlink";
-  std::error_code ec;
-  std::filesystem::remove(path, ec);
-  if (device.empty()) {
-    return;  // PX4's own, from etc/init.d-posix
-  }
   std::ofstream f(path);
-  f << "#!/bin/sh\n# Written by the bench for this run: PX4's links, then the companion's serial "
-       "line.\n. etc/init.d-posix/px4-rc.mavlink\nmavlink start -d "
-    << device << " -b 921600 -m onboard -r 46080\n";
+  f << "#!/bin/sh\n# Written by the bench for this run: PX4's links";
+  f << (device.empty() ? ".\n" : ", then the companion's serial line.\n");
+  f << ". etc/init.d-posix/px4-rc.mavlink\n";
+  if (!device.empty()) {
+    f << "mavlink start -d " << device << " -b 921600 -m onboard -r 46080\n";
+  }
   if (!f) {
     throw std::runtime_error("cannot write " + path);
   }
